@@ -1,8 +1,9 @@
-"""The proof ledger machinery (issue 4): obligations, their registry, and the runner.
+"""The proof ledger machinery: obligations, their registry, and the runner.
 
-The obligations themselves live in the top-level ``proofs`` package, one module per
-theorem or corollary (``proofs/theorem1.py`` ...), plus ``proofs/model_identities.py`` for
-the shared model identities of Section III. Each module registers its obligations with the
+The obligations themselves live in the ``gpc_verify.proofs`` package (the repository's
+top-level ``proofs/`` folder, installed inside the package), one module per theorem or
+corollary (``proofs/theorem1.py`` ...), plus ``proofs/model_identities.py`` for the shared
+model identities of Section III. Each module registers its obligations with the
 :func:`obligation` decorator; :func:`run_ledger` imports them all and runs every check.
 
 No verdict is ever written as a literal: every check function computes its
@@ -22,11 +23,11 @@ import numpy as np
 from .verdict import Evidence, Kind, Outcome, Verdict
 
 PROOF_MODULES = (
-    "proofs.model_identities",
-    "proofs.theorem1",
-    "proofs.corollary1",
-    "proofs.theorem2",
-    "proofs.corollary2",
+    "gpc_verify.proofs.model_identities",
+    "gpc_verify.proofs.theorem1",
+    "gpc_verify.proofs.corollary1",
+    "gpc_verify.proofs.theorem2",
+    "gpc_verify.proofs.corollary2",
 )
 
 THEOREMS = ("model", "theorem1", "corollary1", "theorem2", "corollary2")

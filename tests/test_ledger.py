@@ -18,12 +18,12 @@ import sympy as sp
 
 from gpc_verify.ledger import Context, load_obligations, run_obligation
 from gpc_verify.verdict import Kind, Verdict
-from proofs import _common as C
-from proofs import model_identities as M
-from proofs import theorem1 as T1
+from gpc_verify.proofs import _common as C
+from gpc_verify.proofs import model_identities as M
+from gpc_verify.proofs import theorem1 as T1
 
-MY_MODULES = ("proofs.model_identities", "proofs.theorem1", "proofs.corollary1", "proofs.theorem2",
-              "proofs.corollary2")
+MY_MODULES = ("gpc_verify.proofs.model_identities", "gpc_verify.proofs.theorem1", "gpc_verify.proofs.corollary1", "gpc_verify.proofs.theorem2",
+              "gpc_verify.proofs.corollary2")
 
 
 def _mine(ob) -> bool:
@@ -187,7 +187,7 @@ def test_every_obligation_is_well_formed():
 def test_modules_have_static_and_trajectory_sections():
     import inspect
 
-    for mod in (T1, __import__("proofs.theorem2", fromlist=["x"])):
+    for mod in (T1, __import__("gpc_verify.proofs.theorem2", fromlist=["x"])):
         src = inspect.getsource(mod)
         assert src.index("# static obligations") < src.index("# trajectory obligations (simulation)")
 

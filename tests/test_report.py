@@ -170,7 +170,7 @@ TEST_OBLIGATIONS = [
 
 def _ledger_results() -> list[ledger.ObligationResult]:
     results: list[ledger.ObligationResult] = []
-    if importlib.util.find_spec("proofs.model_identities") is not None:
+    if importlib.util.find_spec("gpc_verify.proofs.model_identities") is not None:
         results += ledger.run_ledger(profile="ci", seed=7, only="M.")
     ctx = Context(profile="ci", seed=7)
     results += [run_obligation(ob, ctx) for ob in TEST_OBLIGATIONS]
