@@ -20,17 +20,15 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .registry import Claim, Registry, RegistryError, registry
 from .verdict import Evidence, Kind, Outcome, Verdict
 
-PROOF_MODULES = (
-    "gpc_verify.proofs.model_identities",
-    "gpc_verify.proofs.theorem1",
-    "gpc_verify.proofs.corollary1",
-    "gpc_verify.proofs.theorem2",
-    "gpc_verify.proofs.corollary2",
-)
+def _theorems() -> tuple[str, ...]:
+    return registry().theorem_keys
 
-THEOREMS = ("model", "theorem1", "corollary1", "theorem2", "corollary2")
+
+THEOREMS = _theorems()
+"""Theorem keys of the paper in use, in ledger order (from the claim registry)."""
 
 
 @dataclass
@@ -91,6 +89,17 @@ class Obligation:
     method: str
     check: Callable[[Context], Outcome]
     order: int = 0
+    role: str = "step"
+    origin: str = "paper"
+    depends_on: tuple[str, ...] = ()
+    repairs: tuple[str, ...] = ()
+    property: str | None = None
+
+    @classmethod
+    def from_claim(cls, claim: Claim, check: Callable[[Context], Outcome], order: int) -> Obligation:
+        """The obligation for a registry claim, decided by ``check``."""
+        return cls(claim.id, claim.theorem, claim.location, claim.latex, claim.text, claim.kind, claim.method,
+                   check, order, claim.role, claim.origin, claim.depends_on, claim.repairs, claim.property)
 
 
 @dataclass
@@ -109,6 +118,10 @@ class ObligationResult:
             "statement_text": ob.statement_text,
             "kind": ob.kind.value,
             "method": ob.method,
+            "role": ob.role,
+            "origin": ob.origin,
+            "depends_on": list(ob.depends_on),
+            "repairs": list(ob.repairs),
             "verdict": self.outcome.verdict.value,
             "summary": self.outcome.summary,
             "evidence": self.outcome.evidence.to_json(),
@@ -116,30 +129,51 @@ class ObligationResult:
         }
 
 
-_REGISTRY: dict[str, Obligation] = {}
+Check = Callable[[Context], Outcome]
+
+_DECIDERS: dict[str, Check] = {}
+_DECIDER_MODULES: dict[str, str] = {}
 
 
-def obligation(id: str, theorem: str, location: str, latex: str, text: str, kind: Kind | str,
-               method: str) -> Callable[[Callable[[Context], Outcome]], Callable[[Context], Outcome]]:
-    """Decorator registering ``check(ctx) -> Outcome`` as an obligation of the ledger."""
-    if theorem not in THEOREMS:
-        raise ValueError(f"obligation {id}: theorem must be one of {THEOREMS}, got {theorem!r}")
+def decides(claim_id: str) -> Callable[[Check], Check]:
+    """Register ``check(ctx) -> Outcome`` as the decider of the registry claim ``claim_id``.
 
-    def deco(fn: Callable[[Context], Outcome]) -> Callable[[Context], Outcome]:
-        if id in _REGISTRY and _REGISTRY[id].check.__qualname__ != fn.__qualname__:
-            raise ValueError(f"duplicate obligation id {id!r}")
-        _REGISTRY[id] = Obligation(id, theorem, location, latex, text, Kind(kind), method, fn,
-                                   order=len(_REGISTRY))
+    The claim's statement, location, kind and dependencies live in the paper file
+    (:mod:`gpc_verify.registry`); the decider only computes the verdict.
+    """
+
+    def deco(fn: Check) -> Check:
+        prev = _DECIDERS.get(claim_id)
+        if prev is not None and prev.__qualname__ != fn.__qualname__:
+            raise ValueError(f"claim {claim_id!r} has two deciders: {prev.__qualname__} and {fn.__qualname__}")
+        _DECIDERS[claim_id] = fn
+        _DECIDER_MODULES[claim_id] = fn.__module__
         return fn
 
     return deco
 
 
-def load_obligations() -> list[Obligation]:
-    """Import every proof module and return the obligations in ledger order."""
-    for mod in PROOF_MODULES:
+def load_obligations(reg: Registry | None = None) -> list[Obligation]:
+    """Import the paper's decider modules and pair every registry claim with its decider.
+
+    Raises
+    ------
+    RegistryError
+        A claim has no decider, or a decider module decides a claim the registry does not know.
+    """
+    reg = reg or registry()
+    for mod in reg.paper.modules:
         importlib.import_module(mod)
-    return sorted(_REGISTRY.values(), key=lambda o: (THEOREMS.index(o.theorem), o.order))
+    known = set(reg.ids)
+    orphans = sorted(cid for cid, mod in _DECIDER_MODULES.items() if mod in reg.paper.modules and cid not in known)
+    if orphans:
+        raise RegistryError(f"{reg.path}: deciders for claims that are not in the registry: {orphans}")
+    missing = [c.id for c in reg.claims if c.id not in _DECIDERS]
+    if missing:
+        raise RegistryError(f"{reg.path}: claims without a decider (@decides) in {list(reg.paper.modules)}: {missing}")
+    order = {k: i for i, k in enumerate(reg.theorem_keys)}
+    obs = [Obligation.from_claim(c, _DECIDERS[c.id], i) for i, c in enumerate(reg.claims)]
+    return sorted(obs, key=lambda o: (order[o.theorem], o.order))
 
 
 def run_obligation(ob: Obligation, ctx: Context) -> ObligationResult:
@@ -160,11 +194,11 @@ def run_obligation(ob: Obligation, ctx: Context) -> ObligationResult:
 
 
 def run_ledger(profile: str = "ci", seed: int = 20261214, only: str | None = None,
-               progress: Callable[[str], None] | None = None) -> list[ObligationResult]:
-    """Run every obligation (or those whose id starts with ``only``)."""
+               progress: Callable[[str], None] | None = None, reg: Registry | None = None) -> list[ObligationResult]:
+    """Run every obligation of the registry (or those whose id starts with ``only``)."""
     ctx = Context(profile=profile, seed=seed)
     results = []
-    for ob in load_obligations():
+    for ob in load_obligations(reg):
         if only and not ob.id.startswith(only):
             continue
         if progress:

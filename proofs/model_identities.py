@@ -18,7 +18,7 @@ import networkx as nx
 import numpy as np
 import sympy as sp
 
-from gpc_verify.ledger import Context, obligation
+from gpc_verify.ledger import Context, decides
 from gpc_verify.model import laplacian
 from gpc_verify.verdict import Evidence, Kind, Outcome, Verdict
 
@@ -106,12 +106,7 @@ def eq14_symbolic_N(coef: sp.Expr = 1 / N_SYM) -> Outcome:
 # ======================================================================================
 
 
-@obligation(
-    id="M.eq3", theorem=THEOREM, location="eq. (3)",
-    latex=r"\dot{x} = \left(I_N \otimes A - L_{\sigma,w} \otimes BK_u\right)x,\quad "
-          r"\dot{x}_i = Ax_i + BK_u\sum_{k \in N_{\sigma,i}} w_{\sigma,ik}(x_k - x_i)",
-    text="The stacked dynamics (3) equal the agent dynamics (1) under protocol (2).",
-    kind=Kind.IDENTITY, method="sympy, symbolic states/weights/A/B/K_u, graphs N = 2..5, d = 1..2")
+@decides("M.eq3")
 def check_eq3(ctx: Context) -> Outcome:
     cases = []
     per_n = 2 if ctx.profile == "ci" else 6
@@ -127,13 +122,7 @@ def check_eq3(ctx: Context) -> Outcome:
     return identity_outcome(cases, "sympy exact", scope)
 
 
-@obligation(
-    id="M.UUt=LN", theorem=THEOREM, location="proof of Theorem 1, after (12); Remark 4; proof of Theorem 2",
-    latex=r"U_\sigma U_\sigma^{T} = I_N \Rightarrow \tilde{U}_\sigma\tilde{U}_\sigma^{T} = "
-          r"I_N - \frac{1}{N}\mathbf{1}_N\mathbf{1}_N^{T} = L_N",
-    text="For an orthonormal eigenbasis U = [1/sqrt(N), U~] of L_0, U~ U~^T = I - 11^T/N = L_N.",
-    kind=Kind.IDENTITY,
-    method="sympy: block algebra for symbolic N; exact orthonormal eigenbases for graphs N = 2..7")
+@decides("M.UUt=LN")
 def check_UUt(ctx: Context) -> Outcome:
     s = nc_symbols()
     u, ut, W, Wt = s["u"], s["ut"], s["W"], s["Wt"]
@@ -165,12 +154,7 @@ def check_UUt(ctx: Context) -> Outcome:
                                  "excluded (cubic radicals; covered by the symbolic-N part)": sorted(CUBIC_EXCLUDED)})
 
 
-@obligation(
-    id="M.LN", theorem=THEOREM, location="after (12): L_N definition; Remark 4",
-    latex=r"L_N = I_N - \frac{1}{N}\mathbf{1}_N\mathbf{1}_N^{T} \text{ is the Laplacian of the complete graph with "
-          r"weights } \frac{1}{N}",
-    text="I - 11^T/N is the Laplacian matrix of the complete graph whose edge weights are all 1/N.",
-    kind=Kind.IDENTITY, method="sympy: entrywise with KroneckerDelta for symbolic N; exact for N = 2..7")
+@decides("M.LN")
 def check_LN(ctx: Context) -> Outcome:
     i, j, k = sp.symbols("i j k", integer=True)
     lap_entry = (sp.KroneckerDelta(i, j) * sp.Sum((1 - sp.KroneckerDelta(i, k)) / N_SYM, (k, 1, N_SYM))
@@ -189,14 +173,7 @@ def check_LN(ctx: Context) -> Outcome:
     return merge_outcomes({"symbolic N": sym, "N = 2..7": conc}, "sympy")
 
 
-@obligation(
-    id="M.block", theorem=THEOREM, location="Section III, before (4)",
-    latex=r"U_\sigma^{T}L_{\sigma,w}U_\sigma = \begin{bmatrix} 0 & \mathbf{0}^{T} \\ \mathbf{0} & "
-          r"\tilde{U}_\sigma^{T}L_{\sigma,w}\tilde{U}_\sigma \end{bmatrix}",
-    text="For a weighted Laplacian L_w (L_w 1 = 0, 1^T L_w = 0) and U = [1/sqrt(N), U~], U^T L_w U is "
-         "block diagonal with a zero (1,1) block.",
-    kind=Kind.IDENTITY,
-    method="sympy: block algebra for symbolic N; symbolic weights on graphs N = 2..5 with exact bases")
+@decides("M.block")
 def check_block(ctx: Context) -> Outcome:
     s = nc_symbols()
     u, ut, W, Wt, M = s["u"], s["ut"], s["W"], s["Wt"], s["M"]
@@ -223,14 +200,7 @@ def check_block(ctx: Context) -> Outcome:
     return merge_outcomes({"symbolic N (structural)": structural, "concrete graphs": conc}, "sympy")
 
 
-@obligation(
-    id="M.Lw-spectrum", theorem=THEOREM, location="Section II.A (spectra of L_0 and L_w)",
-    latex=r"x^{T}L_{\sigma,w}x = \sum_{(i,k)\in E}w_{ik}(x_i - x_k)^{2} \ge 0,\quad 0 = \lambda_1(L_{\sigma,w}) < "
-          r"\lambda_2(L_{\sigma,w})",
-    text="For a connected graph and weights w_ik >= 1, L_w is positive semidefinite with a simple zero eigenvalue "
-         "(so are L_0 and L_N).",
-    kind=Kind.IDENTITY,
-    method="sympy: quadratic form = weighted sum of squares (graphs N = 2..5); numeric lambda_2 > 0 on random graphs")
+@decides("M.Lw-spectrum")
 def check_Lw_spectrum(ctx: Context) -> Outcome:
     cases = []
     for n in range(2, 6):
@@ -260,13 +230,7 @@ def check_Lw_spectrum(ctx: Context) -> Outcome:
     return merge_outcomes({"exact": exact, "numeric": num}, "sympy + numeric")
 
 
-@obligation(
-    id="M.eq4-5", theorem=THEOREM, location="eqs. (4)-(5)",
-    latex=r"\dot{\tilde{x}}_1 = A\tilde{x}_1,\quad \dot{\zeta} = \left(I_{N-1}\otimes A - "
-          r"\tilde{U}_\sigma^{T}L_{\sigma,w}\tilde{U}_\sigma \otimes BK_u\right)\zeta",
-    text="With x~ = (U^T (x) I)x = [x~_1; zeta], system (3) splits into the consensus part (4) and the "
-         "disagreement part (5).",
-    kind=Kind.IDENTITY, method="sympy, symbolic states/weights/A/B/K_u, graphs N = 2..4, d = 1..2")
+@decides("M.eq4-5")
 def check_eq45(ctx: Context) -> Outcome:
     cases = []
     for n in range(2, 5):
@@ -289,14 +253,7 @@ def check_eq45(ctx: Context) -> Outcome:
                             + ", p = 1")
 
 
-@obligation(
-    id="M.eq6-9", theorem=THEOREM, location="eqs. (6)-(9) and x = x_c + x_cbar",
-    latex=r"x_{\bar{c}} = \sum_{i=2}^{N} U_\sigma e_i \otimes \tilde{x}_i = (U_\sigma\otimes I_d)"
-          r"\begin{bmatrix}\mathbf{0}\\ \zeta\end{bmatrix},\ x_c = U_\sigma e_1\otimes\tilde{x}_1 = "
-          r"\frac{1}{\sqrt{N}}\mathbf{1}_N\otimes\tilde{x}_1 = (U_\sigma\otimes I_d)"
-          r"\begin{bmatrix}\tilde{x}_1\\ \mathbf{0}\end{bmatrix},\ x = x_c + x_{\bar{c}}",
-    text="Definitions (6)-(7), the forms (8)-(9) and the decomposition x = x_c + x_cbar.",
-    kind=Kind.IDENTITY, method="sympy, symbolic states, graphs N = 2..5, d = 1..2")
+@decides("M.eq6-9")
 def check_eq69(ctx: Context) -> Outcome:
     cases = []
     for n in range(2, 6):
@@ -325,13 +282,7 @@ def check_eq69(ctx: Context) -> Outcome:
     return identity_outcome(cases, "sympy exact", "graphs N = 2..5 (3 per N, rational spectra), d = 1..2")
 
 
-@obligation(
-    id="M.xc-orth", theorem=THEOREM, location="after (9): consensus iff zeta -> 0",
-    latex=r"x_c^{T}x_{\bar{c}} = 0,\quad \|x_{\bar{c}}\|^2 = \|\zeta\|^2 = x^{T}(L_N\otimes I_d)x = "
-          r"\frac{1}{2N}\sum_{i=1}^{N}\sum_{k=1}^{N}\|x_i - x_k\|^2",
-    text="x_c and x_cbar are orthogonal and ||x_cbar|| = ||zeta|| measures the disagreement, so the system "
-         "reaches consensus iff zeta -> 0 (what makes the paper's 'iff' true).",
-    kind=Kind.IDENTITY, method="sympy: symbolic N for the last equality; exact bases for N = 2..5, d = 1..2")
+@decides("M.xc-orth")
 def check_xc_orth(ctx: Context) -> Outcome:
     i, k = _I, _K
     b = B_FORM
@@ -359,13 +310,7 @@ def check_xc_orth(ctx: Context) -> Outcome:
     return merge_outcomes({"symbolic N": sym, "concrete": conc}, "sympy")
 
 
-@obligation(
-    id="M.xc-indep", theorem=THEOREM, location="after (9)",
-    latex=r"(U_\sigma\otimes I_d) \text{ nonsingular} \Rightarrow x_{\bar{c}}(t),\ x_c(t) \text{ linearly independent}",
-    text="The paper states that x_cbar(t) and x_c(t) are linearly independent since U (x) I is nonsingular. "
-         "Minor imprecision: they are orthogonal (M.xc-orth), hence independent only when both are nonzero; a "
-         "consensual (or zero-mean) state gives a zero component.",
-    kind=Kind.IMPLICATION, method="sympy: exact instance with x_i = v for all i")
+@decides("M.xc-indep")
 def check_xc_indep(ctx: Context) -> Outcome:
     n, d = 3, 1
     b = exact_basis(n, tuple([(0, 1), (1, 2)]), "path P_3")
@@ -385,11 +330,7 @@ def check_xc_indep(ctx: Context) -> Outcome:
     return Outcome(verdict, ev, f"rank[x_c, x_cbar] = {rank} for the consensual state x = (2,2,2)")
 
 
-@obligation(
-    id="M.eq14", theorem=THEOREM, location="eq. (14)",
-    latex=r"\frac{1}{N}\sum_{i=1}^{N}\sum_{k=1}^{N}(x_k - x_i)^{T}Q(x_k - x_i) = x^{T}(2L_N\otimes Q)x",
-    text="The all-pairs cost integrand equals x^T (2 L_N (x) Q) x.",
-    kind=Kind.IDENTITY, method="sympy: symbolic N (double sums, Kronecker deltas); symbolic states N = 2..7, d = 1..3")
+@decides("M.eq14")
 def check_eq14(ctx: Context) -> Outcome:
     sym = eq14_symbolic_N()
     n3 = range(2, 6) if ctx.profile == "ci" else range(2, 8)
@@ -422,13 +363,7 @@ def eq15_cases(profile: str, ds: tuple[int, ...] = (1, 2), Q_name: str = "q",
     return cases
 
 
-@obligation(
-    id="M.eq15", theorem=THEOREM, location="eq. (15)",
-    latex=r"U_\sigma^{T}L_NU_\sigma = \mathrm{diag}\{0, I_{N-1}\} \Rightarrow x^{T}(L_N\otimes Q)x = "
-          r"\sum_{i=2}^{N}\tilde{x}_i^{T}Q\tilde{x}_i",
-    text="U^T L_N U = diag(0, I) and hence x^T (L_N (x) Q) x = sum_{i>=2} x~_i^T Q x~_i.",
-    kind=Kind.IDENTITY,
-    method="sympy: block algebra for symbolic N; exact eigenbases of graphs N = 2..7, symbolic states, d = 1..2")
+@decides("M.eq15")
 def check_eq15(ctx: Context) -> Outcome:
     s = nc_symbols()
     u, ut, W, Wt = s["u"], s["ut"], s["W"], s["Wt"]
@@ -447,13 +382,7 @@ def check_eq15(ctx: Context) -> Outcome:
     return merge_outcomes({"symbolic N (structural)": structural, "concrete": conc}, "sympy")
 
 
-@obligation(
-    id="M.eq17", theorem=THEOREM, location="eq. (17)",
-    latex=r"\zeta^{T}(0)(I_{N-1}\otimes R)\zeta(0) = x^{T}(0)\left(\left(I_N - "
-          r"\frac{1}{N}\mathbf{1}_N\mathbf{1}_N^{T}\right)\otimes R\right)x(0)",
-    text="With zeta = [0, I](U^T (x) I)x: zeta^T (I (x) R) zeta = x^T ((I - 11^T/N) (x) R) x.",
-    kind=Kind.IDENTITY,
-    method="sympy: exact bases, symbolic states, N = 2..7 (rational spectra: direct zeta), d = 1..2")
+@decides("M.eq17")
 def check_eq17(ctx: Context) -> Outcome:
     cases = []
     per_n = 1 if ctx.profile == "ci" else 6
@@ -493,12 +422,7 @@ def eq21_sum_cases(Ns: range | list[int], ds: range | list[int]) -> list[Identit
     return cases
 
 
-@obligation(
-    id="M.eq21-sum", theorem=THEOREM, location="proof of Theorem 1, before (21)",
-    latex=r"\sum_{i=1}^{N}\sum_{k=1,k\ne i}^{N}\dot{w}_{\sigma,ik} = 2N\,x^{T}(L_N\otimes K_w)x",
-    text="With w'_ik = (x_k - x_i)^T K_w (x_k - x_i) for every pair (practical or virtual), the sum of all "
-         "weight derivatives is 2N x^T (L_N (x) K_w) x.",
-    kind=Kind.IDENTITY, method="sympy: symbolic N (double sums); symbolic states N = 2..7, d = 1..2, general K_w")
+@decides("M.eq21-sum")
 def check_eq21_sum(ctx: Context) -> Outcome:
     i, k = _I, _K
     lhs = [((1 - sp.KroneckerDelta(i, k)) * quad_pair(i, k), [(i, 1, N_SYM), (k, 1, N_SYM)])]

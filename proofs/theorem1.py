@@ -16,7 +16,7 @@ import numpy as np
 import sympy as sp
 
 from gpc_verify.design import theorem1_lhs
-from gpc_verify.ledger import Context, obligation
+from gpc_verify.ledger import Context, decides
 from gpc_verify.verdict import Evidence, Kind, Outcome, Verdict
 
 from ._common import (
@@ -85,15 +85,7 @@ def _small_specs(ctx: Context) -> list[tuple[tuple, int]]:
 # ======================================================================================
 
 
-@obligation(
-    id="T1.eq11", theorem=THEOREM, location="eq. (11)",
-    latex=r"\dot{V} = \zeta^{T}\left(I_{N-1}\otimes(RA + A^{T}R) - \tilde{U}^{T}L_{\sigma,w}\tilde{U}\otimes"
-          r"(RBK_u + K_u^{T}B^{T}R)\right)\zeta + \sum_{i=1}^{N}\sum_{k\in N_{\sigma,i}}(w_{\sigma,ik} + "
-          r"l_{\sigma,ik})\dot{w}_{\sigma,ik} - \frac{\gamma}{N}\sum_{i=1}^{N}\sum_{k=1,k\ne i}^{N}\dot{w}_{\sigma,ik}",
-    text="On a switching interval, the time derivative of V in (10) along (3) and (2) is (11) (the '+' "
-         "missing between the first two terms in the typeset (11) is restored).",
-    kind=Kind.IDENTITY,
-    method="sympy: chain rule on V(x, w) vs. the formula; symbolic states, weights, A, B, R, K_u, K_w")
+@decides("T1.eq11")
 def check_eq11(ctx: Context) -> Outcome:
     cases = []
     for spec, d in _small_specs(ctx):
@@ -133,13 +125,7 @@ def eq12_cases(ctx: Context, LN_fn: Callable[[int], sp.Matrix] = L_N) -> list[Id
     return cases
 
 
-@obligation(
-    id="T1.wdot>=0", theorem=THEOREM, location="Section II.A ('w_ik >= 1 is designed later') and protocol (2)",
-    latex=r"K_w = RBB^{T}R \Rightarrow \dot{w}_{\sigma,ik} = \|B^{T}R(x_k - x_i)\|^{2} \ge 0 \Rightarrow "
-          r"w_{\sigma,ik}(t) \ge 1",
-    text="With K_w = R B B^T R the adaptive law makes every weight nondecreasing between resets; with w(0) = 1 and "
-         "resets to 1, w_ik >= 1 as required in Section II.A.",
-    kind=Kind.IMPLICATION, method="sympy: w-dot = squared norm exactly, d = 1..3, p = 1..2")
+@decides("T1.wdot>=0")
 def check_wdot_nonneg(ctx: Context) -> Outcome:
     cases = []
     for d in (1, 2, 3):
@@ -152,26 +138,14 @@ def check_wdot_nonneg(ctx: Context) -> Outcome:
                             {"argument": "w' is a squared norm; w(0) = 1 and resets to 1 give w >= 1"})
 
 
-@obligation(
-    id="T1.eq12", theorem=THEOREM, location="eq. (12)",
-    latex=r"\sum_{i=1}^{N}\sum_{k\in N_{\sigma,i}}(w_{\sigma,ik} + l_{\sigma,ik})\dot{w}_{\sigma,ik} - "
-          r"\frac{\gamma}{N}\sum_{i=1}^{N}\sum_{k\ne i}\dot{w}_{\sigma,ik} = "
-          r"2x^{T}\left((L_{\sigma,w} - L_{\sigma,0} - \gamma L_N)\otimes K_w\right)x",
-    text="With the adaptive law of (2), the weight terms of (11) equal 2 x^T ((L_w - L_0 - gamma L_N) (x) K_w) x.",
-    kind=Kind.IDENTITY, method="sympy: symbolic states, weights and K_w entries; graphs N = 2..5, d = 1..2")
+@decides("T1.eq12")
 def check_eq12(ctx: Context) -> Outcome:
     scope = ("N = 2..5, 2 graphs per N, d = 1 (d = 2 for N <= 4)" if ctx.profile == "ci"
              else "N = 2..5, all rational-spectrum test graphs, d = 1..2")
     return identity_outcome(eq12_cases(ctx), "sympy exact", scope + ", general (non-symmetric) K_w")
 
 
-@obligation(
-    id="T1.eq13", theorem=THEOREM, location="eq. (13)",
-    latex=r"x^{T}\left((L_{\sigma,w} - L_{\sigma,0} - \gamma L_N)\otimes K_w\right)x = \zeta^{T}\left("
-          r"(\tilde{U}^{T}L_{\sigma,w}\tilde{U} - \tilde{U}^{T}L_{\sigma,0}\tilde{U} - \gamma I_{N-1})\otimes "
-          r"K_w\right)\zeta",
-    text="Changing to zeta = (U~^T (x) I)x turns the quadratic form of (12) into (13) (uses U~^T L_N U~ = I).",
-    kind=Kind.IDENTITY, method="sympy: exact eigenbases, symbolic states/weights/K_w, graphs N = 2..4, d = 1..2")
+@decides("T1.eq13")
 def check_eq13(ctx: Context) -> Outcome:
     cases = []
     for n in range(2, 5):
@@ -196,13 +170,7 @@ def check_eq13(ctx: Context) -> Outcome:
                             + (", d = 2 on one graph for N = 2, 3" if ctx.profile == "ci" else "..2"))
 
 
-@obligation(
-    id="T1.Vdot", theorem=THEOREM, location="proof of Theorem 1, step after (13)",
-    latex=r"K_u = B^{T}R,\ K_w = RBB^{T}R \Rightarrow \dot{V} = \sum_{i=2}^{N}\tilde{x}_i^{T}\left(RA + A^{T}R - "
-          r"2(\lambda_{\sigma,i} + \gamma)RBB^{T}R\right)\tilde{x}_i",
-    text="With K_u = B^T R and K_w = R B B^T R, (11)-(13) give V-dot = sum_{i>=2} x~_i^T (RA + A^T R - "
-         "2(lambda_i + gamma) R B B^T R) x~_i on each switching interval.",
-    kind=Kind.IDENTITY, method="sympy: chain rule on V with exact eigenbases (incl. repeated eigenvalues)")
+@decides("T1.Vdot")
 def check_vdot(ctx: Context) -> Outcome:
     cases = []
     for spec, d in _small_specs(ctx):
@@ -217,13 +185,7 @@ def check_vdot(ctx: Context) -> Outcome:
                             + ", p = 1, symbolic A, B, R")
 
 
-@obligation(
-    id="T1.translation", theorem=THEOREM, location="proof of Theorem 1, after the V-dot expression",
-    latex=r"\lambda_{\sigma,i} > 0 \Rightarrow RA + A^{T}R - 2(\lambda_{\sigma,i}+\gamma)RBB^{T}R \le RA + A^{T}R - "
-          r"2\gamma RBB^{T}R",
-    text="Dropping the eigenvalues lambda_i > 0 can only increase the matrix (eigenvalue-translation step).",
-    kind=Kind.INEQUALITY,
-    method="sympy: difference = 2 lambda (B^T R)^T (B^T R) (Gram form, d = 1..3, p = 1..2); numeric corroboration")
+@decides("T1.translation")
 def check_translation(ctx: Context) -> Outcome:
     lam, g = sp.symbols("lambda gamma", positive=True)
     cases = []
@@ -284,12 +246,7 @@ def _riccati_instances(rng: np.random.Generator, n: int) -> list[dict]:
     return out
 
 
-@obligation(
-    id="T1.strict", theorem=THEOREM, location="proof of Theorem 1, after the eigenvalue translation",
-    latex=r"RA + A^{T}R - \gamma RBB^{T}R + 2Q \le 0 \Rightarrow RA + A^{T}R - 2\gamma RBB^{T}R < 0",
-    text="Since Q > 0 and R B B^T R >= 0, the Riccati inequality implies RA + A^T R - 2 gamma R B B^T R < 0.",
-    kind=Kind.IMPLICATION,
-    method="sympy identity (LHS = Riccati - 2Q - gamma K^T K); numeric on ARE solutions and constructed instances")
+@decides("T1.strict")
 def check_strict(ctx: Context) -> Outcome:
     g = sp.Symbol("gamma", positive=True)
     cases = []
@@ -324,12 +281,7 @@ def check_strict(ctx: Context) -> Outcome:
     return merge_outcomes({"exact": exact, "numeric": num}, "sympy + numeric", corroboration=("numeric",))
 
 
-@obligation(
-    id="T1.Jxh", theorem=THEOREM, location="proof of Theorem 1, after (15)",
-    latex=r"J_{xh} = \sum_{i=2}^{N}\int_0^h 2\tilde{x}_i^{T}Q\tilde{x}_i\,\mathrm{d}t \quad(\text{integrands: }"
-          r"\frac{1}{N}\sum_{i,k}(x_k-x_i)^{T}Q(x_k-x_i) = \sum_{i=2}^{N}2\tilde{x}_i^{T}Q\tilde{x}_i)",
-    text="By (14) and (15) the cost integrand equals sum_{i>=2} 2 x~_i^T Q x~_i (pointwise in t).",
-    kind=Kind.IDENTITY, method="sympy: exact eigenbases, symbolic states, graphs N = 2..5, d = 1..2")
+@decides("T1.Jxh")
 def check_Jxh(ctx: Context) -> Outcome:
     cases = []
     for n in range(2, 6):
@@ -347,15 +299,7 @@ def check_Jxh(ctx: Context) -> Outcome:
     return identity_outcome(cases, "sympy exact", "2 graphs per N = 2..5, d = 1..2")
 
 
-@obligation(
-    id="T1.eq16", theorem=THEOREM, location="eq. (16)",
-    latex=r"J_{xh} \le -\gamma\sum_{i=2}^{N}\int_0^{+\infty}\tilde{x}_i^{T}RBB^{T}R\tilde{x}_i\,\mathrm{d}t + V(0) - "
-          r"V(h)",
-    text="The paper's (16), with the integral up to +infinity while J_xh runs to h. At h = 0 the left side is 0 "
-         "and the right side is -gamma int_0^oo (...) < 0 for any non-consensual start: false. Checked on a "
-         "closed-form two-agent example satisfying Theorem 1's hypotheses (fixed edge, no switching).",
-    kind=Kind.INEQUALITY,
-    method="sympy closed form of the two-agent integrator example; solve_ivp cross-check")
+@decides("T1.eq16")
 def check_eq16(ctx: Context) -> Outcome:
     r, z0, gamma, q = sp.Integer(1), sp.sqrt(2), sp.Integer(2), sp.Integer(1)
     # Theorem 1 data: A = 0, B = 1, Q = q, gamma = 2: R = 1 solves RA + A^T R - gamma R B B^T R + 2Q = 0
@@ -403,14 +347,7 @@ def check_eq16(ctx: Context) -> Outcome:
                    if refuted else "no violation found on the example")
 
 
-@obligation(
-    id="T1.V-continuity", theorem=THEOREM, location="proof of Theorem 1, (16): int_0^h V-dot dt = V(h) - V(0)",
-    latex=r"V(t_m^{+}) - V(t_m^{-}) = \frac{2\gamma}{N}\sum_{(i,k)\ \mathrm{added}}\left(w_{ik}(t_m^{-}) - 1\right) - "
-          r"\sum_{(i,k)\ \mathrm{removed}}\left(w_{ik}(t_m^{-}) - 1\right)^{2} \ne 0",
-    text="(16) uses int_0^h V-dot dt = V(h) - V(0), i.e. V absolutely continuous. With the reset rule (w = 1 for "
-         "a newly added edge) V jumps at switching instants: exact jump formula for a symbolic 3-agent "
-         "switch, and a jump of +4/3 for gamma = 1, w_13(t_m^-) = 3 (edge 13 added).",
-    kind=Kind.IDENTITY, method="sympy: V of (10) before and after a symbolic switch, two different exact eigenbases")
+@decides("T1.V-continuity")
 def check_V_continuity(ctx: Context) -> Outcome:
     n = 3
     G1 = exact_basis(3, tuple(edges_path(3)), "path P_3")            # edges 12, 23
@@ -450,12 +387,7 @@ def check_V_continuity(ctx: Context) -> Outcome:
     return Outcome(verdict, ev, f"jump formula exact; V jumps by {val} at the switch (V not continuous)")
 
 
-@obligation(
-    id="T1.eq18", theorem=THEOREM, location="eq. (18)",
-    latex=r"\sum_{i=1}^{N}\sum_{k\in N_{\sigma(0),i}}\frac{(w_{\sigma(0),ik}(0) + l_{\sigma(0),ik})^2}{2} - "
-          r"\sum_{i=1}^{N}\sum_{k\in N_{\sigma(h),i}}\frac{(w_{\sigma(h),ik}(h) + l_{\sigma(h),ik})^2}{2} \le 0",
-    text="With w(0) = 1 and l_ik = -1 on edges, the first sum is 0 and the second a sum of squares, so (18) holds.",
-    kind=Kind.INEQUALITY, method="sympy: exact evaluation, sum of squares of real symbols")
+@decides("T1.eq18")
 def check_eq18(ctx: Context) -> Outcome:
     cases = []
     sos_ok = True
@@ -474,14 +406,7 @@ def check_eq18(ctx: Context) -> Outcome:
     return Outcome(verdict, out.evidence, out.summary + ("; second sum is a sum of squares" if sos_ok else ""))
 
 
-@obligation(
-    id="T1.assump-gamma_ik", theorem=THEOREM, location="Section II.B (assumption on w) and (19)",
-    latex=r"w_{\sigma(t),ik}(t) \le \gamma_{ik}\ \forall t \quad\text{and}\quad \lim_{t\to+\infty}(\gamma_{ik} - "
-          r"w_{\sigma(t),ik}(t)) = 0",
-    text="The paper assumes w_ik bounded with upper bound gamma_ik, and (19) uses lim (gamma_ik - w_ik) = 0. "
-         "Under the paper's own reset rule both cannot hold: a virtual weight that grows to 3, is reset to 1 "
-         "when its edge is added, and then grows by less than 2 has sup w = 3 > lim w.",
-    kind=Kind.ASSUMPTION, method="exact arithmetic (sympy) on a hand-built piecewise weight of a 3-agent switch")
+@decides("T1.assump-gamma_ik")
 def check_assump_gamma(ctx: Context) -> Outcome:
     t = sp.Symbol("t", nonnegative=True)
     # pair (1,3): virtual on [0, 1) (graph {12, 23}), newly added at t = 1 (graph K_3): reset to 1
@@ -513,15 +438,7 @@ def check_assump_gamma(ctx: Context) -> Outcome:
                    f"and the limit (gap >= {best_gap})" if refuted else "example did not build")
 
 
-@obligation(
-    id="T1.eq21", theorem=THEOREM, location="eq. (21) (given (20))",
-    latex=r"\frac{\gamma}{N}\sum_{i=1}^{N}\sum_{k\ne i}\dot{w}_{\sigma,ik} = "
-          r"2\gamma\sum_{i=2}^{N}\tilde{x}_i^{T}RBB^{T}R\tilde{x}_i"
-          r"\ \Rightarrow\ (20) \Rightarrow (21)",
-    text="The integrand identity behind (21): (gamma/N) sum of all w'_ik = 2 gamma sum_{i>=2} x~_i^T K_w x~_i with "
-         "K_w = R B B^T R; integrating gives (21) from (20). (20) itself needs w continuous and is left to the "
-         "trajectory obligations.",
-    kind=Kind.IMPLICATION, method="sympy: exact eigenbases, symbolic states, N = 2..5, d = 1..2")
+@decides("T1.eq21")
 def check_eq21(ctx: Context) -> Outcome:
     g = sp.Symbol("gamma", positive=True)
     cases = []
@@ -541,13 +458,7 @@ def check_eq21(ctx: Context) -> Outcome:
     return identity_outcome(cases, "sympy exact", "one graph per N = 2..5, d = 1..2, K_w = R B B^T R symbolic")
 
 
-@obligation(
-    id="T1.assembly", theorem=THEOREM, location="end of the proof of Theorem 1 (h -> oo in (16)-(21))",
-    latex=r"J_x \le -\gamma I_\infty + J^{*}_{x(0)} + 2\gamma I_\infty = J^{*}_{x(0)} + \gamma I_\infty,\quad "
-          r"I_\infty = \sum_{i=2}^{N}\int_0^{+\infty}\tilde{x}_i^{T}RBB^{T}R\tilde{x}_i\,\mathrm{d}t",
-    text="Conditional algebra only: if (16), (17), (18), (19) and (21) held, letting h -> oo gives J* = J*_x(0) + "
-         "J*_x(t). (The premises (16), (19), (20) are refuted or open elsewhere in the ledger.)",
-    kind=Kind.IMPLICATION, method="sympy, abstract scalars")
+@decides("T1.assembly")
 def check_assembly(ctx: Context) -> Outcome:
     g, I_inf, J0, t2h = sp.symbols("gamma I_inf J0 t2h", nonnegative=True)
     third0 = 2 * g * I_inf                   # (21): third term of V(0)
@@ -562,16 +473,7 @@ def check_assembly(ctx: Context) -> Outcome:
                                           "(21) [T1.eq21, needs (20)]"]})
 
 
-@obligation(
-    id="T1.ARE-unique", theorem=THEOREM, location="remark after Theorem 1",
-    latex=r"(A,B)\ \text{stabilizable} \Rightarrow RA + A^{T}R - \gamma RBB^{T}R + 2Q = 0 \text{ has a unique } R = "
-          r"R^{T} > 0",
-    text="For stabilizable (A, B), Q > 0 and gamma > 0 the Riccati equation has exactly one positive definite "
-         "solution (the stabilizing one). Checked against every solution built from invariant subspaces of the "
-         "Hamiltonian (several symmetric solutions exist; only one is PD).",
-    kind=Kind.IMPLICATION,
-    method="scipy solve_continuous_are + enumeration of Hamiltonian invariant subspaces (random pairs, incl. "
-           "uncontrollable stable modes)")
+@decides("T1.ARE-unique")
 def check_ARE(ctx: Context) -> Outcome:
     rng = ctx.rng("T1.ARE-unique")
     n = ctx.n_cases(24, 300)
@@ -647,12 +549,7 @@ def _sweep_check(ctx: Context, metric: Callable[[dict, int, np.ndarray], dict | 
                            ctx.seed, {"grid": grid.tolist(), "systems": len(sw["systems"])}, what=what)
 
 
-@obligation(
-    id="T1.gamma.R", theorem=THEOREM, location="remark after Theorem 1 ('a large gamma can decrease ...')",
-    latex=r"\gamma_1 < \gamma_2 \Rightarrow R(\gamma_2) \le R(\gamma_1)",
-    text="Sub-claim (universal reading): the ARE solution R(gamma), hence J*_x(0) = x(0)^T(L_N (x) R)x(0), is "
-         "non-increasing in gamma (Loewner order).",
-    kind=Kind.INEQUALITY, method="scipy ARE, random stabilizable systems, gamma grid")
+@decides("T1.gamma.R")
 def check_gamma_R(ctx: Context) -> Outcome:
     tol = 1e-8
 
@@ -663,12 +560,7 @@ def check_gamma_R(ctx: Context) -> Outcome:
     return _sweep_check(ctx, metric, "R(gamma_1) - R(gamma_2) >= 0", tol)
 
 
-@obligation(
-    id="T1.gamma.Ku", theorem=THEOREM, location="remark after Theorem 1 ('... decrease the consensus control gain')",
-    latex=r"\gamma_1 < \gamma_2 \Rightarrow \|K_u(\gamma_2)\| = \|B^{T}R(\gamma_2)\| \le \|B^{T}R(\gamma_1)\|",
-    text="Sub-claim (universal reading): the consensus gain norm ||K_u|| = ||B^T R(gamma)|| (spectral norm) is "
-         "non-increasing in gamma.",
-    kind=Kind.INEQUALITY, method="scipy ARE, random stabilizable systems, gamma grid")
+@decides("T1.gamma.Ku")
 def check_gamma_Ku(ctx: Context) -> Outcome:
     tol = 1e-9
 
@@ -679,12 +571,7 @@ def check_gamma_Ku(ctx: Context) -> Outcome:
     return _sweep_check(ctx, metric, "||K_u(gamma_2)|| <= ||K_u(gamma_1)||", tol)
 
 
-@obligation(
-    id="T1.gamma.Kw", theorem=THEOREM, location="remark after Theorem 1",
-    latex=r"\gamma_1 < \gamma_2 \Rightarrow K_w(\gamma_2) = R(\gamma_2)BB^{T}R(\gamma_2) \le K_w(\gamma_1)",
-    text="Sub-claim (universal reading): the adaptation gain K_w = R B B^T R is non-increasing in gamma in the "
-         "Loewner order (fails when the direction B^T R changes; its norm ||K_w|| = ||K_u||^2 follows T1.gamma.Ku).",
-    kind=Kind.INEQUALITY, method="scipy ARE, random stabilizable systems, gamma grid")
+@decides("T1.gamma.Kw")
 def check_gamma_Kw(ctx: Context) -> Outcome:
     tol = 1e-8
 
@@ -698,15 +585,7 @@ def check_gamma_Kw(ctx: Context) -> Outcome:
     return _sweep_check(ctx, metric, "K_w(gamma_1) - K_w(gamma_2) >= 0", tol)
 
 
-@obligation(
-    id="T1.gamma.cost-weight", theorem=THEOREM,
-    location="remark after Theorem 1 ('... and the guaranteed-performance cost')",
-    latex=r"\gamma_1 < \gamma_2 \Rightarrow \gamma_2 R(\gamma_2)BB^{T}R(\gamma_2) \le \gamma_1 "
-          r"R(\gamma_1)BB^{T}R(\gamma_1)",
-    text="Sub-claim (universal reading): the weight gamma R B B^T R of the integral part J*_x(t) is non-increasing "
-         "in gamma. Exact counterexample: scalar a = -1, b = 1, q = 1/2: gamma K_w = 1/3 at gamma = 3, 1/2 at "
-         "gamma = 8 (for a < 0 it increases to 2q; for a > 0 it decreases).",
-    kind=Kind.INEQUALITY, method="exact scalar ARE (sympy) + random systems (scipy)")
+@decides("T1.gamma.cost-weight")
 def check_gamma_cost_weight(ctx: Context) -> Outcome:
     a, b, q = sp.Integer(-1), sp.Integer(1), sp.Rational(1, 2)
     vals = {}
@@ -745,13 +624,7 @@ def _pair_Jstar(ctx: Context, gamma: sp.Expr, q: sp.Expr = sp.Integer(1), z0: sp
             "J*": sp.simplify(J0 + Jt), "checks": pc.verified, "int": pc.int_zeta2_inf, "pc": pc}
 
 
-@obligation(
-    id="T1.gamma.Jstar", theorem=THEOREM, location="remark after Theorem 1 ('... and the guaranteed-performance cost')",
-    latex=r"\gamma_1 < \gamma_2 \Rightarrow J^{*}(\gamma_2) \le J^{*}(\gamma_1)",
-    text="Sub-claim (universal reading): the guaranteed-performance cost J* of Theorem 1 (with R the ARE "
-         "solution) is non-increasing in gamma. Two integrator agents (A = 0, B = 1, Q = 1, x(0) = (1, -1)): "
-         "J*(8) = 4 sqrt(2) - 3 ~ 2.657 < J*(32) ~ 4.096 (J* -> oo as gamma -> oo).",
-    kind=Kind.INEQUALITY, method="exact closed form of the two-agent example (sympy) + solve_ivp cross-check")
+@decides("T1.gamma.Jstar")
 def check_gamma_Jstar(ctx: Context) -> Outcome:
     gs = [sp.Rational(1, 2), sp.Integer(2), sp.Integer(8), sp.Integer(32)]
     rows = [ctx.cached(f"pairJ.{g}", lambda g=g: _pair_Jstar(ctx, g)) for g in gs]
@@ -786,13 +659,7 @@ def check_gamma_Jstar(ctx: Context) -> Outcome:
     return Outcome(verdict, ev, "J*(gamma): " + ", ".join(f"{k}: {v['J*_float']:.4f}" for k, v in table.items()))
 
 
-@obligation(
-    id="T1.gamma.exists", theorem=THEOREM, location="remark after Theorem 1",
-    latex=r"\exists\,(A,B,Q,x(0)),\ \gamma_1 < \gamma_2:\ \|K_u(\gamma_2)\| < \|K_u(\gamma_1)\|,\ J^{*}(\gamma_2) < "
-          r"J^{*}(\gamma_1)",
-    text="Existential reading of 'a large gamma can decrease the consensus control gain and the guaranteed-"
-         "performance cost': one witness suffices (two integrator agents, gamma = 2 -> 8).",
-    kind=Kind.INEQUALITY, method="exact closed form (sympy)")
+@decides("T1.gamma.exists")
 def check_gamma_exists(ctx: Context) -> Outcome:
     r1 = ctx.cached("pairJ.2", lambda: _pair_Jstar(ctx, sp.Integer(2)))
     r2 = ctx.cached("pairJ.8", lambda: _pair_Jstar(ctx, sp.Integer(8)))
@@ -806,20 +673,7 @@ def check_gamma_exists(ctx: Context) -> Outcome:
                    f"gamma 2 -> 8: K_u {r1['r']} -> {r2['r']}, J* {float(r1['J*']):.4f} -> {float(r2['J*']):.4f}")
 
 
-@obligation(
-    id="T1.repair", theorem=THEOREM, location="conclusion of Theorem 1 (alternative argument, not the paper's)",
-    latex=r"J_{xh} \le J^{*}_{x(0)} + \gamma\int_0^{h}x^{T}\left(L_N\otimes RBB^{T}R\right)x\,\mathrm{d}t\ \ \forall "
-          r"h \ge 0:"
-          r"\ \frac{\mathrm{d}}{\mathrm{d}t}\left[\zeta^{T}(I_{N-1}\otimes R)\zeta\right] = "
-          r"\sum_{i=2}^{N}\tilde{x}_i^{T}"
-          r"(RA + A^{T}R)\tilde{x}_i - 2\zeta^{T}(\tilde{U}^{T}L_{\sigma,w}\tilde{U}\otimes K_w)\zeta \le "
-          r"\sum_{i=2}^{N}\tilde{x}_i^{T}(\gamma K_w - 2Q)\tilde{x}_i",
-    text="THE SUITE'S ARGUMENT, NOT THE PAPER'S: with W = zeta^T (I (x) R) zeta = x^T (L_N (x) R) x (continuous "
-         "across switches, unlike V), W' = sum x~^T (RA + A^T R) x~ - 2 zeta^T (U~^T L_w U~ (x) K_w) zeta <= "
-         "sum x~^T (gamma K_w - 2Q) x~ because L_w >= 0 and the Riccati inequality; integrating gives J_xh <= "
-         "J*_x(0) + J*_x(t)(h) for every h and every switching signal, without (16), (19) or (20).",
-    kind=Kind.IMPLICATION,
-    method="sympy: derivative identity, sum-of-squares form and continuity (small N); numeric corroboration")
+@decides("T1.repair")
 def check_repair(ctx: Context) -> Outcome:
     parts = ctx.cached("t1.repair.parts", lambda: repair_parts(ctx, nonlinear=False))
     num = repair_numeric(ctx, nonlinear=False, salt="T1.repair")
@@ -851,15 +705,7 @@ def _once(ctx: Context, oid: str, fn: Callable[[], Outcome]) -> Outcome:
     return ctx.cached(f"outcome.{oid}", fn)
 
 
-@obligation(
-    id="T1.traj.vdot-identity", theorem=THEOREM, location="proof of Theorem 1, expression for V-dot after (13)",
-    latex=r"\dot V(t) = \sum_{i=2}^{N}\tilde{x}_i^{T}\left(RA + A^{T}R - 2(\lambda_{\sigma(t),i} + \gamma)RBB^{T}R\right)"
-          r"\tilde{x}_i\ \text{along trajectories}",
-    text="The V-dot expression after (13) equals the derivative of V (10) computed from the simulated state and "
-         "weights, between switching instants.",
-    kind=Kind.IDENTITY,
-    method="falsify.run_property('vdot_identity'), ci 6 / thorough 100 random cases (relative tolerance 1e-8 of "
-           "max |V-dot|), plus the bundled Example 1")
+@decides("T1.traj.vdot-identity")
 def check_traj_vdot_identity(ctx: Context) -> Outcome:
     def run() -> Outcome:
         prop, _ = TR.property_part(ctx, "vdot_identity", 6, 100, "T1.traj.vdot-identity")
@@ -869,13 +715,7 @@ def check_traj_vdot_identity(ctx: Context) -> Outcome:
     return _once(ctx, "T1.traj.vdot-identity", run)
 
 
-@obligation(
-    id="T1.traj.vdot<=0", theorem=THEOREM, location="proof of Theorem 1, after (13) ('one can obtain V-dot <= 0')",
-    latex=r"\dot V(t) \le 0\ \text{between switching instants}",
-    text="V-dot <= 0 between switching instants, on simulated trajectories.",
-    kind=Kind.INEQUALITY,
-    method="falsify.run_property('vdot_nonpositive'), ci 6 / thorough 100 random cases (all four design methods; "
-           "relative tolerance 1e-9 of max |V-dot|), plus Example 1 and the stored counterexample consensus_resets.toml")
+@decides("T1.traj.vdot<=0")
 def check_traj_vdot_nonpos(ctx: Context) -> Outcome:
     def run() -> Outcome:
         prop, _ = TR.property_part(ctx, "vdot_nonpositive", 6, 100, "T1.traj.vdot<=0")
@@ -886,16 +726,7 @@ def check_traj_vdot_nonpos(ctx: Context) -> Outcome:
     return _once(ctx, "T1.traj.vdot<=0", run)
 
 
-@obligation(
-    id="T1.traj.V-monotone", theorem=THEOREM, location="proof of Theorem 1, (16)-(18) (integral of V-dot = V(h) - V(0))",
-    latex=r"V(t_2) \le V(t_1)\ \ \forall\, t_2 \ge t_1 \ge 0\ \text{(switching instants included)}",
-    text="V of (10) is non-increasing over the whole run, switching instants included (the proof needs it: "
-         "int_0^h V-dot = V(h) - V(0) in (16)). At a switch, Delta V = (2 gamma/N) sum_added (w_old - 1) - "
-         "sum_removed (w - 1)^2 (reset rule).",
-    kind=Kind.INEQUALITY,
-    method="falsify.run_property('v_nonincreasing'), ci 8 / thorough 100 switching cases (relative tolerance 1e-7 "
-           "of V(0)); the largest jump over the property's counterexample and consensus_resets.toml, with the jump "
-           "formula recomputed (must match the simulator within 1e-8 of V(0))")
+@decides("T1.traj.V-monotone")
 def check_traj_v_monotone(ctx: Context) -> Outcome:
     return _once(ctx, "T1.traj.V-monotone", lambda: TR.vmonotone_outcome(
         ctx, TR.property_part(ctx, "v_nonincreasing", 8, 100, "T1.traj.V-monotone"), None, [T1_STORED], "theorem1"))
@@ -920,15 +751,7 @@ def _eq16_corrected_static(ctx: Context) -> Outcome:
                    if nonneg else f"fails already without switching: {gap}")
 
 
-@obligation(
-    id="T1.eq16.corrected", theorem=THEOREM, location="eq. (16) with the integral up to h (corrected statement)",
-    latex=r"J_{xh} \le -\gamma\sum_{i=2}^{N}\int_0^{h}\tilde{x}_i^{T}RBB^{T}R\tilde{x}_i\,\mathrm{d}t + V(0) - V(h)",
-    text="The corrected (16) (integral up to h), the version the derivation supports between switches. Checked "
-         "at every sample h of simulated switched trajectories (V jumps at switches, T1.V-continuity); the exact "
-         "fixed-edge two-agent closed form is kept as a part.",
-    kind=Kind.INEQUALITY,
-    method="simulation: Example 1, consensus_resets.toml and ci 6 / thorough 40 random Theorem 1 cases, every "
-           "sample h, relative tolerance 1e-6 of max(V(0), J_x); static: exact closed form (fixed topology)")
+@decides("T1.eq16.corrected")
 def check_eq16_corrected(ctx: Context) -> Outcome:
     def run() -> Outcome:
         rr = _t1_random(ctx)
@@ -949,15 +772,7 @@ def check_eq16_corrected(ctx: Context) -> Outcome:
 EQ19_TOL = 1e-6
 
 
-@obligation(
-    id="T1.eq19", theorem=THEOREM, location="eq. (19)",
-    latex=r"\lim_{h\to\infty}\sum_{i=1}^{N}\sum_{k\ne i}\left(\gamma_{ik} - w_{\sigma(h),ik}(h)\right) = 0",
-    text="(19) with gamma_ik = sup of w_ik over the run (the smallest valid upper bound): on converged simulated "
-         "switched runs, sum over ordered pairs of (sup w - final w) is compared to 0; a weight reset to 1 after "
-         "its peak (reset rule) keeps it away from gamma_ik.",
-    kind=Kind.LIMIT,
-    method="simulation: Example 1 and ci 6 / thorough 40 random Theorem 1 cases; only converged runs (final "
-           "disagreement <= 1e-4 x initial) count; tolerance 1e-6 x max(1, sum sup w)")
+@decides("T1.eq19")
 def check_eq19(ctx: Context) -> Outcome:
     def run() -> Outcome:
         rr = _t1_random(ctx)
@@ -980,16 +795,7 @@ def check_eq19(ctx: Context) -> Outcome:
 EQ20_TOL = 1e-6
 
 
-@obligation(
-    id="T1.eq20", theorem=THEOREM, location="eq. (20) and the identity after it",
-    latex=r"\sum_{i=1}^{N}\sum_{k\ne i}\left(\gamma_{ik} - w_{\sigma(0),ik}(0)\right) = \sum_{i=1}^{N}\sum_{k\ne i}"
-          r"\int_0^{\infty}\dot w_{\sigma(t),ik}(t)\,\mathrm{d}t",
-    text="(20) with gamma_ik = sup w_ik: with resets the right side (total growth of the weights, = 2N int "
-         "x^T(L_N (x) K_w)x) exceeds the left side. Both sides computed from converged simulated runs.",
-    kind=Kind.IDENTITY,
-    method="simulation: Example 1 and ci 6 / thorough 40 random Theorem 1 cases (converged runs only); right side "
-           "from the sampled weights (increments within switching intervals) cross-checked with 2N J*_x(t)/gamma; "
-           "relative tolerance 1e-6")
+@decides("T1.eq20")
 def check_eq20(ctx: Context) -> Outcome:
     def run() -> Outcome:
         rr = _t1_random(ctx)
@@ -1017,16 +823,7 @@ def check_eq20(ctx: Context) -> Outcome:
 GROWTH_TOL = 1e-3
 
 
-@obligation(
-    id="T1.assump-bounded", theorem=THEOREM, location="Section II.B / proof of Theorem 1 (gamma_ik >= w_ik assumed)",
-    latex=r"\exists\,\gamma_{ik}:\ w_{\sigma(t),ik}(t) \le \gamma_{ik}\ \ \forall t \ge 0",
-    text="Assumption: the adaptive weights are bounded. Simulation can only show boundedness on a finite horizon: "
-         "maximum weight and its relative growth over the last quarter of the horizon.",
-    kind=Kind.ASSUMPTION,
-    method="falsify.run_property('weights_bounded') ci 6 / thorough 100 cases (cap 1e6) plus Example 1, "
-           "consensus_resets.toml and ci 6 / thorough 40 random Theorem 1 runs: growth of max w over the last quarter "
-           "<= 1e-3 relative; holds only on the stated horizons (the infinite-horizon assumption cannot be checked "
-           "by simulation)")
+@decides("T1.assump-bounded")
 def check_assump_bounded(ctx: Context) -> Outcome:
     def run() -> Outcome:
         rr = _t1_random(ctx)
@@ -1051,15 +848,7 @@ def check_assump_bounded(ctx: Context) -> Outcome:
     return _once(ctx, "T1.assump-bounded", run)
 
 
-@obligation(
-    id="T1.traj.Jx<=Jstar", theorem=THEOREM, location="Theorem 1 (J* formula)",
-    latex=r"J_{x}(h) \le J^{*}(h) = x^{T}(0)\left(L_N\otimes R\right)x(0) + \gamma\int_0^{h}x^{T}\left(L_N\otimes "
-          r"RBB^{T}R\right)x\,\mathrm{d}t",
-    text="J_x(h) <= J*(h) at every output time, Theorem form, on simulated switched trajectories (the suite's own "
-         "argument T1.repair proves it).",
-    kind=Kind.INEQUALITY,
-    method="falsify.run_property('jx_le_jstar') ci 6 / thorough 100 cases, falsify('jx_le_jstar') budget ci 10 / "
-           "thorough 60, Example 1 and consensus_resets.toml; relative tolerance 1e-6")
+@decides("T1.traj.Jx<=Jstar")
 def check_traj_jx(ctx: Context) -> Outcome:
     def run() -> Outcome:
         prop, _ = TR.property_part(ctx, "jx_le_jstar", 6, 100, "T1.traj.Jx<=Jstar")
@@ -1071,15 +860,7 @@ def check_traj_jx(ctx: Context) -> Outcome:
     return _once(ctx, "T1.traj.Jx<=Jstar", run)
 
 
-@obligation(
-    id="T1.consensus", theorem=THEOREM, location="proof of Theorem 1 ('V-dot <= 0 ... lim zeta = 0'); Definition 1",
-    latex=r"\lim_{t\to\infty}\left(x_i(t) - x_k(t)\right) = 0",
-    text="Consensus under protocol (2) with the reset rule, for every switching signal with dwell time and "
-         "connected graphs.",
-    kind=Kind.LIMIT,
-    method="re-simulate gpc_verify/counterexamples/consensus_resets.toml (CLI path): disagreement envelope over "
-           "the last period at h = 100 and 2h = 200 (non-decay ratio >= 0.99) and the monodromy radius; "
-           "falsify.run_property('consensus') ci 4 / thorough 60 cases")
+@decides("T1.consensus")
 def check_t1_consensus(ctx: Context) -> Outcome:
     def run() -> Outcome:
         prop, _ = TR.property_part(ctx, "consensus", 4, 60, "T1.consensus")
@@ -1089,14 +870,7 @@ def check_t1_consensus(ctx: Context) -> Outcome:
     return _once(ctx, "T1.consensus", run)
 
 
-@obligation(
-    id="T1.statement", theorem=THEOREM, location="Theorem 1 (conclusion); Definition 1",
-    latex=r"\text{(1) is adaptively guaranteed-performance consensualizable: } \lim(x_i - x_k) = 0\ \wedge\ "
-          r"J_x \le J^{*}",
-    text="Theorem 1's conclusion (Definition 1: consensus AND J_x <= J* for any bounded x(0)), from T1.consensus "
-         "and T1.traj.Jx<=Jstar.",
-    kind=Kind.IMPLICATION,
-    method="conjunction of T1.consensus and T1.traj.Jx<=Jstar (same runs)")
+@decides("T1.statement")
 def check_t1_statement(ctx: Context) -> Outcome:
     return TR.statement_outcome(check_t1_consensus(ctx), check_traj_jx(ctx), "Theorem 1")
 
@@ -1110,14 +884,7 @@ from gpc_verify.certificates import certify_theorem1_strict  # noqa: E402
 from . import _certs as CE  # noqa: E402
 
 
-@obligation(
-    id="T1.cert", theorem="theorem1", location="Theorem 1 (hypothesis), Section V Example 1",
-    latex=r"\exists R = R^{T} > 0:\ RA + A^{T}R - \gamma RBB^{T}R + 2Q \le 0 \quad (\text{Example 1},\ \gamma = 5)",
-    text="Theorem 1's Riccati inequality holds on Example 1, proved in exact rational arithmetic: for the "
-         "suite's design (the Riccati equation: zero margin), a strict variant (2Q -> 2(1+delta)Q), and the "
-         "published gain (some R with B^T R = K_u).",
-    kind=Kind.INEQUALITY,
-    method="exact certificates (rounding + projection + LDL^T over Q), re-checked by check-certificate")
+@decides("T1.cert")
 def check_t1_cert(ctx: Context) -> Outcome:
     s = CE.example("example1.toml")
     return CE.certify_rows(ctx, [

@@ -16,7 +16,7 @@ import numpy as np
 import sympy as sp
 
 from gpc_verify.design import theorem2_lhs
-from gpc_verify.ledger import Context, obligation
+from gpc_verify.ledger import Context, decides
 from gpc_verify.model import Nonlinearity, laplacian
 from gpc_verify.verdict import Evidence, Kind, Outcome, Verdict
 
@@ -95,13 +95,7 @@ def _random_lipschitz(rng: np.random.Generator, d: int) -> tuple[Callable[[np.nd
 # ======================================================================================
 
 
-@obligation(
-    id="T2.eq23-24", theorem=THEOREM, location="eqs. (23)-(24)",
-    latex=r"\dot{\tilde{x}}_1 = A\tilde{x}_1 + \left(\frac{1}{\sqrt{N}}\mathbf{1}_N^{T}\otimes I_d\right)F(x),\quad"
-          r"\dot{\zeta} = \left(I_{N-1}\otimes A - \tilde{U}^{T}L_{\sigma,w}\tilde{U}\otimes BK_u\right)\zeta + "
-          r"\left(\tilde{U}^{T}\otimes I_d\right)F(x)",
-    text="The transformed dynamics of (22) under protocol (2): (23) and (24) (and (22)+(2) equal the stacked form).",
-    kind=Kind.IDENTITY, method="sympy, symbolic states/weights/f values, graphs N = 2..4, d = 1..2")
+@decides("T2.eq23-24")
 def check_eq2324(ctx: Context) -> Outcome:
     cases = []
     for n in range(2, 5):
@@ -126,13 +120,7 @@ def check_eq2324(ctx: Context) -> Outcome:
                             + ", symbolic F")
 
 
-@obligation(
-    id="T2.eq25-identity", theorem=THEOREM, location="proof of Theorem 2, first display",
-    latex=r"F^{T}(x)\left(\tilde{U}\tilde{U}^{T}\otimes I_d\right)F(x) = "
-          r"\frac{1}{2N}\sum_{i=1}^{N}\sum_{k=1}^{N}\|f(x_i) - f(x_k)\|^{2}",
-    text="Since U~U~^T = L_N, the disagreement part of F has squared norm (1/2N) sum ||f(x_i) - f(x_k)||^2.",
-    kind=Kind.IDENTITY,
-    method="sympy: symbolic N (double sums); exact eigenbases N = 2..7, symbolic f values, d = 1..2")
+@decides("T2.eq25-identity")
 def check_eq25_identity(ctx: Context) -> Outcome:
     i, k = _I, _K
     sym = symbolic_N_outcome([((sp.KroneckerDelta(i, k) - 1 / N_SYM) * B_FORM[i, k], [(i, 1, N_SYM), (k, 1, N_SYM)])],
@@ -152,12 +140,7 @@ def check_eq25_identity(ctx: Context) -> Outcome:
     return merge_outcomes({"symbolic N": sym, "concrete": conc}, "sympy")
 
 
-@obligation(
-    id="T2.eq25-lipschitz", theorem=THEOREM, location="proof of Theorem 2, (25) first inequality",
-    latex=r"\frac{1}{2N}\sum_{i,k}\|f(x_i) - f(x_k)\|^{2} \le \frac{\mu^{2}}{2N}\sum_{i,k}\|x_i - x_k\|^{2}",
-    text="The Lipschitz condition bounds the disagreement of F by mu^2 times that of x.",
-    kind=Kind.INEQUALITY,
-    method="numeric: random states, random Lipschitz f (sin, tanh, atan, sat, rotated) with known mu")
+@decides("T2.eq25-lipschitz")
 def check_eq25_lipschitz(ctx: Context) -> Outcome:
     rng = ctx.rng("T2.eq25-lipschitz")
     n_cases = ctx.n_cases(300, 10000)
@@ -179,13 +162,7 @@ def check_eq25_lipschitz(ctx: Context) -> Outcome:
                            {"families": fams}, what="Lipschitz bound (25)")
 
 
-@obligation(
-    id="T2.eq25-equality", theorem=THEOREM, location="proof of Theorem 2, (25) equalities",
-    latex=r"\frac{\mu^{2}}{2N}\sum_{i,k}\|x_i - x_k\|^{2} = \mu^{2}x^{T}\left(\tilde{U}\tilde{U}^{T}\otimes "
-          r"I_d\right)x = "
-          r"\mu^{2}\sum_{i=2}^{N}\tilde{x}_i^{T}\tilde{x}_i",
-    text="The two equalities in (25).",
-    kind=Kind.IDENTITY, method="sympy: symbolic N for the first equality; exact eigenbases N = 2..7 for both")
+@decides("T2.eq25-equality")
 def check_eq25_equality(ctx: Context) -> Outcome:
     i, k = _I, _K
     sym = symbolic_N_outcome([(quad_pair(i, k) / (2 * N_SYM), [(i, 1, N_SYM), (k, 1, N_SYM)])],
@@ -212,12 +189,7 @@ def check_eq25_equality(ctx: Context) -> Outcome:
     return merge_outcomes({"symbolic N": sym, "concrete": conc}, "sympy")
 
 
-@obligation(
-    id="T2.eq26", theorem=THEOREM, location="eq. (26)",
-    latex=r"2\zeta^{T}\left(\tilde{U}^{T}\otimes P\right)F \le \sum_{i=2}^{N}\tilde{x}_i^{T}PP\tilde{x}_i + "
-          r"F^{T}\left(\tilde{U}\tilde{U}^{T}\otimes I_d\right)F",
-    text="Young's inequality 2a^T b <= a^T a + b^T b with a = (I (x) P) zeta, b = (U~^T (x) I) F.",
-    kind=Kind.INEQUALITY, method="sympy: RHS - LHS = ||a - b||^2 exactly (N = 3, d = 1..2); numeric corroboration")
+@decides("T2.eq26")
 def check_eq26(ctx: Context) -> Outcome:
     cases = []
     for spec, d in _specs(ctx):
@@ -249,14 +221,7 @@ def check_eq26(ctx: Context) -> Outcome:
     return merge_outcomes({"exact": exact, "numeric": num}, "sympy + numeric", corroboration=("numeric",))
 
 
-@obligation(
-    id="T2.Vdot", theorem=THEOREM, location="proof of Theorem 2 (V-dot from (25)-(26) with R replaced by P)",
-    latex=r"\dot{V} \le \sum_{i=2}^{N}\tilde{x}_i^{T}\left(PA + A^{T}P - 2(\lambda_{\sigma,i} + \gamma)PBB^{T}P + PP "
-          r"+ \mu^{2}I\right)\tilde{x}_i",
-    text="With K_u = B^T P, K_w = P B B^T P and V as in (10) with P: V-dot = sum x~^T (PA + A^T P - 2(lambda_i + "
-         "gamma) P B B^T P) x~ + 2 zeta^T (U~^T (x) P) F exactly, hence the bound by (25)-(26).",
-    kind=Kind.INEQUALITY,
-    method="sympy chain rule (symbolic F, N = 3, d = 1..2) + numeric bound with random Lipschitz f")
+@decides("T2.Vdot")
 def check_vdot2(ctx: Context) -> Outcome:
     cases = []
     for spec, d in _specs(ctx):
@@ -321,14 +286,7 @@ def check_vdot2(ctx: Context) -> Outcome:
                           corroboration=("numeric bound",))
 
 
-@obligation(
-    id="T2.strict", theorem=THEOREM,
-    location="proof of Theorem 2 (analogue of the step after the eigenvalue translation)",
-    latex=r"PA + A^{T}P - P(\gamma BB^{T} - I)P + 2Q + \mu^{2}I \le 0 \Rightarrow PA + A^{T}P - 2\gamma PBB^{T}P + "
-          r"PP + \mu^{2}I < 0",
-    text="The Riccati inequality of Theorem 2 (the P(gamma BB^T - I)P form) implies the matrix of the V-dot bound "
-         "with lambda dropped is negative definite.",
-    kind=Kind.IMPLICATION, method="sympy identity (d = 1..3) + numeric on constructed instances (incl. equality)")
+@decides("T2.strict")
 def check_strict2(ctx: Context) -> Outcome:
     g, mu = sp.symbols("gamma mu", positive=True)
     cases = []
@@ -366,16 +324,7 @@ def check_strict2(ctx: Context) -> Outcome:
     return merge_outcomes({"exact": exact, "numeric": num}, "sympy + numeric", corroboration=("numeric",))
 
 
-@obligation(
-    id="T2.eq16-analog", theorem=THEOREM,
-    location="proof of Theorem 2 ('by constructing a similar Lyapunov function ...'), analogue of (16)",
-    latex=r"J_{xh} \le -\gamma\sum_{i=2}^{N}\int_0^{+\infty}\tilde{x}_i^{T}PBB^{T}P\tilde{x}_i\,\mathrm{d}t + V(0) - "
-          r"V(h)",
-    text="Theorem 2's proof repeats Theorem 1's cost argument, including (16) with the integral to +infinity. "
-         "Counterexample satisfying Theorem 2's hypotheses: A = -1, f(x) = x (mu = 1), B = 1, Q = 1, gamma = 2, "
-         "P = 1 (Riccati expression = 0); the closed loop is the integrator pair of T1.eq16, so at h = 0 the "
-         "right side is 1 - sqrt(3) < 0 = J_x0.",
-    kind=Kind.INEQUALITY, method="sympy closed form of the two-agent example; solve_ivp cross-check")
+@decides("T2.eq16-analog")
 def check_eq16_analog(ctx: Context) -> Outcome:
     A, mu, B, Q, gamma, P = sp.Integer(-1), sp.Integer(1), sp.Integer(1), sp.Integer(1), sp.Integer(2), sp.Integer(1)
     ric = 2 * P * A - P * (gamma * B**2 - 1) * P + 2 * Q + mu**2
@@ -400,19 +349,7 @@ def check_eq16_analog(ctx: Context) -> Outcome:
     return Outcome(verdict, ev, f"at h = 0: J_x0 = 0 > {rhs0} ~ {float(rhs0):.4f}" if refuted else "no violation")
 
 
-@obligation(
-    id="T2.repair", theorem=THEOREM, location="conclusion of Theorem 2 (alternative argument, not the paper's)",
-    latex=r"\frac{\mathrm{d}}{\mathrm{d}t}\left[\zeta^{T}(I_{N-1}\otimes P)\zeta\right] \le "
-          r"\sum_{i=2}^{N}\tilde{x}_i^{T}"
-          r"(\gamma K_w - 2Q)\tilde{x}_i \Rightarrow J_{xh} \le J^{*}_{x(0)} + \gamma\int_0^{h}x^{T}(L_N\otimes "
-          r"PBB^{T}P)x\,\mathrm{d}t",
-    text="THE SUITE'S ARGUMENT, NOT THE PAPER'S: for W = zeta^T (I (x) P) zeta (continuous across switches), "
-         "W' = sum x~^T (PA + A^T P) x~ - 2 zeta^T (U~^T L_w U~ (x) K_w) zeta + 2 zeta^T (U~^T (x) P) F <= "
-         "sum x~^T (gamma K_w - 2Q) x~ by (25), (26), L_w >= 0 and Theorem 2's Riccati inequality; integrating "
-         "gives J_xh <= J*_x(0) + J*_x(t)(h) for every h and every switching signal.",
-    kind=Kind.IMPLICATION,
-    method="sympy: derivative identity, sum of squares, Young/Lipschitz decomposition, continuity; numeric "
-           "corroboration")
+@decides("T2.repair")
 def check_repair2(ctx: Context) -> Outcome:
     parts = ctx.cached("t2.repair.parts", lambda: repair_parts(ctx, nonlinear=True))
     num = repair_numeric(ctx, nonlinear=True, salt="T2.repair")
@@ -463,14 +400,7 @@ def _once(ctx: Context, oid: str, fn: Callable[[], Outcome]) -> Outcome:
     return ctx.cached(f"outcome.{oid}", fn)
 
 
-@obligation(
-    id="T2.traj.vdot<=0", theorem=THEOREM, location="proof of Theorem 2, (23)-(26) (V-dot <= 0 with P for R)",
-    latex=r"\dot V(t) \le 0\ \text{between switching instants (agents (22))}",
-    text="V-dot <= 0 between switching instants for the Lipschitz agents (22) with the Theorem 2 design, on "
-         "simulated trajectories.",
-    kind=Kind.INEQUALITY,
-    method="falsifier claim 'vdot_nonpositive' on ci 6 / thorough 60 random Theorem 2 cases (relative tolerance "
-           "1e-9 of max |V-dot|) and on theorem2_consensus.toml")
+@decides("T2.traj.vdot<=0")
 def check_t2_traj_vdot(ctx: Context) -> Outcome:
     def run() -> Outcome:
         return TR.merge({"random Theorem 2 cases": TR.counts_part("vdot_nonpositive", _t2_random(ctx), "theorem2"),
@@ -479,30 +409,13 @@ def check_t2_traj_vdot(ctx: Context) -> Outcome:
     return _once(ctx, "T2.traj.vdot<=0", run)
 
 
-@obligation(
-    id="T2.traj.V-monotone", theorem=THEOREM, location="proof of Theorem 2 ('a similar Lyapunov function in (10)')",
-    latex=r"V(t_2) \le V(t_1)\ \ \forall\, t_2 \ge t_1 \ge 0\ \text{(switching instants included)}",
-    text="V (10) with P for R is non-increasing over the whole run, switching instants included (needed as in "
-         "(16)); the reset rule makes it jump by (2 gamma/N) sum_added (w_old - 1) - sum_removed (w - 1)^2.",
-    kind=Kind.INEQUALITY,
-    method="falsifier claim 'v_nonincreasing' on ci 6 / thorough 60 random switching cases with the Theorem 2 "
-           "design (relative tolerance 1e-7 of V(0)); largest jump over them and theorem2_consensus.toml with the "
-           "jump formula recomputed")
+@decides("T2.traj.V-monotone")
 def check_t2_traj_v_monotone(ctx: Context) -> Outcome:
     return _once(ctx, "T2.traj.V-monotone",
                  lambda: TR.vmonotone_outcome(ctx, None, _t2_switching(ctx), [T2_STORED], "theorem2"))
 
 
-@obligation(
-    id="T2.traj.Jx<=Jstar", theorem=THEOREM, location="Theorem 2 (J* formula with P)",
-    latex=r"J_{x}(h) \le x^{T}(0)\left(L_N\otimes P\right)x(0) + \gamma\int_0^{h}x^{T}\left(L_N\otimes PBB^{T}P\right)"
-          r"x\,\mathrm{d}t",
-    text="J_x(h) <= J*(h) at every output time for the agents (22), Theorem 2 form (the suite's T2.repair "
-         "proves it).",
-    kind=Kind.INEQUALITY,
-    method="falsifier claim 'jx_le_jstar' on ci 6 / thorough 60 random Theorem 2 cases, falsify('jx_le_jstar') "
-           "restricted to Theorem 2 cases with budget ci 8 / thorough 60, and theorem2_consensus.toml; relative "
-           "tolerance 1e-6")
+@decides("T2.traj.Jx<=Jstar")
 def check_t2_traj_jx(ctx: Context) -> Outcome:
     def run() -> Outcome:
         return TR.merge({"random Theorem 2 cases": TR.counts_part("jx_le_jstar", _t2_random(ctx), "theorem2"),
@@ -514,13 +427,7 @@ def check_t2_traj_jx(ctx: Context) -> Outcome:
     return _once(ctx, "T2.traj.Jx<=Jstar", run)
 
 
-@obligation(
-    id="T2.consensus", theorem=THEOREM, location="Theorem 2 (conclusion: consensus); Definition 1",
-    latex=r"\lim_{t\to\infty}\left(x_i(t) - x_k(t)\right) = 0\ \text{(agents (22))}",
-    text="Consensus of the Lipschitz agents (22) under protocol (2) with the reset rule.",
-    kind=Kind.LIMIT,
-    method="re-simulate gpc_verify/counterexamples/theorem2_consensus.toml (CLI path): disagreement envelope over "
-           "the last period at h = 20 and 2h = 40 (non-decay ratio >= 0.99, not below 1e-2 x initial)")
+@decides("T2.consensus")
 def check_t2_consensus(ctx: Context) -> Outcome:
     def run() -> Outcome:
         part = TR.consensus_stored_part(ctx, T2_STORED)
@@ -529,13 +436,7 @@ def check_t2_consensus(ctx: Context) -> Outcome:
     return _once(ctx, "T2.consensus", run)
 
 
-@obligation(
-    id="T2.statement", theorem=THEOREM, location="Theorem 2 (conclusion); Definition 1",
-    latex=r"\text{(22) is adaptively guaranteed-performance consensualizable: } \lim(x_i - x_k) = 0\ \wedge\ "
-          r"J_x \le J^{*}",
-    text="Theorem 2's conclusion (consensus AND J_x <= J*), from T2.consensus and T2.traj.Jx<=Jstar.",
-    kind=Kind.IMPLICATION,
-    method="conjunction of T2.consensus and T2.traj.Jx<=Jstar (same runs)")
+@decides("T2.statement")
 def check_t2_statement(ctx: Context) -> Outcome:
     return TR.statement_outcome(check_t2_consensus(ctx), check_t2_traj_jx(ctx), "Theorem 2")
 
@@ -549,14 +450,7 @@ from gpc_verify.certificates import certify_theorem2_strict  # noqa: E402
 from . import _certs as CE  # noqa: E402
 
 
-@obligation(
-    id="T2.cert", theorem="theorem2", location="Theorem 2 (hypothesis), Section V Example 2",
-    latex=r"\exists P = P^{T} > 0:\ PA + A^{T}P - P(\gamma BB^{T} - I)P + 2Q + \mu^{2}I \le 0"
-          r" \quad (\text{Example 2},\ \gamma = 21.1207)",
-    text="Theorem 2's Riccati inequality holds on Example 2 with the published gamma, proved exactly for a strict "
-         "variant of the Riccati solution and for the published eps = 5 gain (some P with B^T P = K_u).",
-    kind=Kind.INEQUALITY,
-    method="exact certificates (rounding + projection + LDL^T over Q), re-checked by check-certificate")
+@decides("T2.cert")
 def check_t2_cert(ctx: Context) -> Outcome:
     s = CE.example("example2_eps5_published.toml")
     return CE.certify_rows(ctx, [

@@ -44,3 +44,14 @@ _profile = os.environ.get(PROFILE_ENV, "ci")
 if _profile not in ("ci", "thorough"):
     raise RuntimeError(f"{PROFILE_ENV}={_profile!r}: unknown hypothesis profile (use 'ci' or 'thorough')")
 settings.load_profile(_profile)
+
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def ci_ledger() -> list:
+    """One ci-profile ledger run (the default seed), shared by every test that reads the ledger."""
+    from gpc_verify import ledger
+
+    return ledger.run_ledger(profile="ci")

@@ -1,0 +1,65 @@
+"""The ci-profile ledger against a fixture written before the layout was restructured.
+
+A restructure moves code, never verdicts: every obligation of the fixture must come out with the
+same verdict, case counts and counterexample. Obligations whose meaning was deliberately changed
+afterwards are listed in ``CHANGED`` with the reason; obligations added later are not in the
+fixture and are not compared.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+FIXTURE = Path(__file__).parent / "fixtures" / "ledger_ci_before_restructure.json"
+
+CHANGED: dict[str, str] = {}
+"""Obligation id -> why its verdict-relevant fields differ from the fixture on purpose."""
+
+
+def _close(a: Any, b: Any, path: str) -> list[str]:
+    """Differences between two JSON values (floats to 1e-6 relative: BLAS may differ in the last bits)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        out = [f"{path}: keys {sorted(set(a) ^ set(b))}"] if set(a) != set(b) else []
+        for k in set(a) & set(b):
+            out += _close(a[k], b[k], f"{path}.{k}")
+        return out
+    if isinstance(a, list) and isinstance(b, list):
+        if len(a) != len(b):
+            return [f"{path}: length {len(a)} != {len(b)}"]
+        return [d for i, (x, y) in enumerate(zip(a, b)) for d in _close(x, y, f"{path}[{i}]")]
+    if isinstance(a, float) or isinstance(b, float):
+        if isinstance(a, (int, float)) and isinstance(b, (int, float)):
+            if math.isclose(float(a), float(b), rel_tol=1e-6, abs_tol=1e-12):
+                return []
+        return [f"{path}: {a!r} != {b!r}"]
+    return [] if a == b else [f"{path}: {a!r} != {b!r}"]
+
+
+def test_ledger_verdicts_match_the_fixture(ci_ledger: list) -> None:
+    fixture = json.loads(FIXTURE.read_text())
+    now = {r.obligation.id: r.to_json() for r in ci_ledger}
+    problems = []
+    for old in fixture["obligations"]:
+        oid = old["id"]
+        if oid in CHANGED:
+            continue
+        if oid not in now:
+            problems.append(f"{oid}: missing from the ledger")
+            continue
+        ev = now[oid]["evidence"]
+        new = {"id": oid, "theorem": now[oid]["theorem"], "kind": now[oid]["kind"], "verdict": now[oid]["verdict"],
+               "cases": ev.get("cases"), "failures": ev.get("failures"), "tolerance": ev.get("tolerance"),
+               "seed": ev.get("seed"), "counterexample": ev.get("counterexample")}
+        problems += _close(old, new, oid)
+    assert not problems, "\n".join(problems[:40])
+
+
+def test_changed_obligations_were_kept_or_split(ci_ledger: list) -> None:
+    ids = {r.obligation.id for r in ci_ledger}
+    fixture_ids = {o["id"] for o in json.loads(FIXTURE.read_text())["obligations"]}
+    assert set(CHANGED) <= fixture_ids
+    gone = [oid for oid in CHANGED if oid not in ids and not any(i.startswith(oid + ".") for i in ids)]
+    assert not gone, f"neither kept nor split: {gone}"
