@@ -42,6 +42,7 @@ import threading
 import warnings
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from collections.abc import Mapping
 from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
@@ -56,6 +57,7 @@ from .design import (Design, design_corollary1, design_corollary2, design_theore
 from .errors import DesignError, SpecError
 from .model import Agent, Edge, Nonlinearity, Topology, laplacian
 from .simulate import SimResult, SimulationError, simulate
+from .registry import registry
 from .verdict import Check, Verdict, jsonable, verdict_from_counts
 
 __all__ = [
@@ -591,37 +593,73 @@ _THM = ("theorem1", "theorem2")
 _COR = ("corollary1", "corollary2")
 _ALL = _THM + _COR
 
-CLAIMS: dict[str, Claim] = {c.name: c for c in (
-    Claim("jx_le_jstar",
-          "J_x(h) <= J*(h) = x(0)^T((I - 11^T/N) (x) R)x(0) + gamma int_0^h x^T((I - 11^T/N) (x) RBB^TR)x "
-          "at every output time h (Theorem 1 / Theorem 2 form; implies J_x <= J* as h -> infinity)",
-          "Theorem 1 (J* formula), inequality (16); Theorem 2", J_TOL, _THM, _m_j("theorem")),
-    Claim("jx_le_jstar_corollary",
-          "J_x(h) <= J*_cor(h) = sum_{i>=2} (eps ||xt_i(0)||^2 + gamma eps^2 int_0^h ||B^T xt_i||^2) at every "
-          "output time h (Corollary 1 / 2 form, resting on R B B^T R <= eps^2 B B^T claimed before Corollary 1)",
-          "Corollary 1, Corollary 2 (J* formula); text before Corollary 1", J_TOL, _COR, _m_j("corollary")),
-    Claim("v_nonincreasing",
-          "V(t) of eq. (10) never increases over the run, switching instants included (the proof uses "
-          "V(h) <= V(0) in (16)-(18))",
-          "proof of Theorem 1, eq. (10), (16)-(18)", V_TOL, _ALL, _m_v_nonincreasing, needs_pair_weights=True),
-    Claim("vdot_nonpositive",
-          "dV/dt <= 0 between switching instants (proof of Theorem 1, after (13))",
-          "proof of Theorem 1, after eq. (13)", VDOT_TOL, _ALL, _m_vdot_nonpositive),
-    Claim("vdot_identity",
-          "the expression dV/dt = sum_{i>=2} xt_i^T (RA + A^T R - 2(lambda_i + gamma) RBB^TR) xt_i after (13) "
-          "equals the derivative of V along the trajectory (linear agent)",
-          "proof of Theorem 1, eqs. (11)-(13)", IDENTITY_TOL, ("theorem1", "corollary1"), _m_vdot_identity,
-          linear_only=True),
-    Claim("consensus",
-          f"lim (x_i - x_k) = 0: disagreement at the horizon <= {CONSENSUS_THRESHOLD:g} x initial; a violation "
-          f"is conclusive only if the disagreement envelope is not decaying (last-quarter / previous-quarter "
-          f">= {NON_DECAY_RATIO}) or the linearization at consensus of the period map is unstable",
-          "Definition 1; Theorem 1 (and Theorem 2, Corollaries 1-2)", 0.0, _ALL, _m_consensus),
-    Claim("weights_bounded",
-          f"the adaptive weights w_ik stay bounded (the paper assumes bounds gamma_ik); checked as "
-          f"max w <= {WEIGHT_CAP:g} over the horizon",
-          "Section II.B (assumption on w), eq. (10)", 0.0, _ALL, _m_weights),
-)}
+_TEXT_VALUES = {"consensus_threshold": CONSENSUS_THRESHOLD, "non_decay_ratio": NON_DECAY_RATIO,
+                "weight_cap": WEIGHT_CAP}
+"""Values the registry's property texts name as ``${...}`` placeholders."""
+
+
+@dataclass(frozen=True)
+class _MarginDef:
+    tolerance: float
+    methods: tuple[str, ...]
+    margin: MarginFn
+    linear_only: bool = False
+    needs_pair_weights: bool = False
+
+
+_MARGINS: dict[str, _MarginDef] = {}
+
+
+def falsifiable(name: str, tolerance: float, methods: Sequence[str], *, linear_only: bool = False,
+                needs_pair_weights: bool = False) -> Callable[[MarginFn], MarginFn]:
+    """Register ``margin(case, design, sim)`` as the robustness margin of the registry property ``name``.
+
+    The property's statement and location come from the claim registry; a registered margin
+    makes it a falsifier claim (``falsify --list``).
+    """
+
+    def deco(fn: MarginFn) -> MarginFn:
+        _MARGINS[name] = _MarginDef(float(tolerance), tuple(methods), fn, linear_only, needs_pair_weights)
+        return fn
+
+    return deco
+
+
+class _ClaimTable(Mapping[str, Claim]):
+    """The falsifier's claims: registry properties that are falsifiable and have a margin.
+
+    A live view, so that a property added to the registry with a registered margin shows up
+    without editing this module.
+    """
+
+    def _names(self) -> list[str]:
+        props = registry().properties
+        return [n for n, p in props.items() if p.falsifiable and n in _MARGINS]
+
+    def __getitem__(self, name: str) -> Claim:
+        if name not in self._names():
+            raise KeyError(name)
+        p, m = registry().properties[name], _MARGINS[name]
+        return Claim(name, p.describe(**_TEXT_VALUES), p.location, m.tolerance, m.methods, m.margin,
+                     m.linear_only, m.needs_pair_weights)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._names())
+
+    def __len__(self) -> int:
+        return len(self._names())
+
+
+falsifiable("jx_le_jstar", J_TOL, _THM)(_m_j("theorem"))
+falsifiable("jx_le_jstar_corollary", J_TOL, _COR)(_m_j("corollary"))
+falsifiable("v_nonincreasing", V_TOL, _ALL, needs_pair_weights=True)(_m_v_nonincreasing)
+falsifiable("vdot_nonpositive", VDOT_TOL, _ALL)(_m_vdot_nonpositive)
+falsifiable("vdot_identity", IDENTITY_TOL, ("theorem1", "corollary1"), linear_only=True)(_m_vdot_identity)
+falsifiable("consensus", 0.0, _ALL)(_m_consensus)
+falsifiable("weights_bounded", 0.0, _ALL)(_m_weights)
+
+CLAIMS: Mapping[str, Claim] = _ClaimTable()
+"""Name -> falsifier claim (statement and location from the claim registry)."""
 
 
 # ======================================================================================
@@ -893,35 +931,25 @@ def _eval_consensus_extending(case: Case) -> Evaluation:
     return ev
 
 
+def _prop(name: str, space: Callable[[], st.SearchStrategy[Case]], **kw: Any) -> PropertyDef:
+    """A property whose statement and location come from the registry's ``[property.<name>]``."""
+    p = registry().property_of(name)
+    claim = name if p.falsifiable else None
+    return PropertyDef(name, claim, p.describe(**_TEXT_VALUES), p.location, space, **kw)
+
+
 PROPERTIES: dict[str, PropertyDef] = {p.name: p for p in (
-    PropertyDef("vdot_identity", "vdot_identity", CLAIMS["vdot_identity"].description,
-                CLAIMS["vdot_identity"].location,
-                lambda: generic_cases(methods=("theorem1", "corollary1"), horizon=2.0)),
-    PropertyDef("vdot_nonpositive", "vdot_nonpositive", CLAIMS["vdot_nonpositive"].description,
-                CLAIMS["vdot_nonpositive"].location, lambda: generic_cases(methods=_ALL, horizon=2.0)),
-    PropertyDef("v_jumps_bookkeeping", None,
-                "V across switching instants: the suite's reported jumps equal the independent formula "
-                "-sum_removed (w-1)^2 + (2 gamma/N) sum_added (w_old - 1), and the suite's verdict on "
-                "'V nonincreasing' agrees with it (the jumps themselves are a finding: they are positive "
-                "whenever a newly added edge had w_old > 1)",
-                "proof of Theorem 1, eq. (10); reset rule of Section II.B",
-                lambda: switching_cases(horizon_intervals=4), evaluator=_eval_v_jumps, tolerance=V_BOOKKEEPING_TOL),
-    PropertyDef("v_nonincreasing", "v_nonincreasing", CLAIMS["v_nonincreasing"].description,
-                CLAIMS["v_nonincreasing"].location, lambda: switching_cases(horizon_intervals=4),
-                samples_per_interval=4),
-    PropertyDef("jx_le_jstar", "jx_le_jstar", CLAIMS["jx_le_jstar"].description, CLAIMS["jx_le_jstar"].location,
-                lambda: generic_cases(methods=_THM, horizon=4.0)),
-    PropertyDef("jx_le_jstar_corollary", "jx_le_jstar_corollary", CLAIMS["jx_le_jstar_corollary"].description,
-                CLAIMS["jx_le_jstar_corollary"].location, lambda: generic_cases(methods=_COR, horizon=4.0)),
-    PropertyDef("consensus", "consensus", CLAIMS["consensus"].description, CLAIMS["consensus"].location,
-                lambda: generic_cases(methods=("theorem1",), horizon=10.0, max_n=4), evaluator=_eval_consensus_extending),
-    PropertyDef("weights_bounded", "weights_bounded", CLAIMS["weights_bounded"].description,
-                CLAIMS["weights_bounded"].location, lambda: generic_cases(methods=_THM, horizon=4.0)),
-    PropertyDef("published_gains", None,
-                "Example 1's published gains (K_u from Section V, K_w = K_u^T K_u, J* with the audit's "
-                "certificate R) on random connected switching sets of six agents: J_x(h) <= J*(h) at every "
-                f"output time and consensus (disagreement <= {CONSENSUS_THRESHOLD:g} x initial) by h = 20",
-                "Section V, Example 1; Theorem 1", lambda: published_gain_cases(), evaluator=_eval_published),
+    _prop("vdot_identity", lambda: generic_cases(methods=("theorem1", "corollary1"), horizon=2.0)),
+    _prop("vdot_nonpositive", lambda: generic_cases(methods=_ALL, horizon=2.0)),
+    _prop("v_jumps_bookkeeping", lambda: switching_cases(horizon_intervals=4), evaluator=_eval_v_jumps,
+          tolerance=V_BOOKKEEPING_TOL),
+    _prop("v_nonincreasing", lambda: switching_cases(horizon_intervals=4), samples_per_interval=4),
+    _prop("jx_le_jstar", lambda: generic_cases(methods=_THM, horizon=4.0)),
+    _prop("jx_le_jstar_corollary", lambda: generic_cases(methods=_COR, horizon=4.0)),
+    _prop("consensus", lambda: generic_cases(methods=("theorem1",), horizon=10.0, max_n=4),
+          evaluator=_eval_consensus_extending),
+    _prop("weights_bounded", lambda: generic_cases(methods=_THM, horizon=4.0)),
+    _prop("published_gains", lambda: published_gain_cases(), evaluator=_eval_published),
 )}
 
 
