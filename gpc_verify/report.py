@@ -42,24 +42,16 @@ from latex2mathml.converter import convert as latex_to_mathml
 from markupsafe import Markup
 
 from . import ledger as _ledger
+from .registry import registry, schema_enums
 from .verdict import Check, Verdict, check_le, jsonable
 
 SCHEMA_VERSION = 1
-PAPER = ("Xi, Wang, Liu, Wang: \"Completely Distributed Guaranteed-performance Consensualization for "
-         "High-order Multiagent Systems with Switching Topologies\"")
 TITLE = "gpc_verify verification report"
 
 PACKAGES = ("numpy", "scipy", "sympy", "cvxpy", "clarabel", "control", "hypothesis", "networkx",
             "jinja2", "matplotlib", "latex2mathml", "jsonschema", "rich")
 """Distributions whose versions the provenance section records (the first ten are required)."""
 
-THEOREM_LABELS = {
-    "model": "Model identities (Sections II-III)",
-    "theorem1": "Theorem 1",
-    "corollary1": "Corollary 1",
-    "theorem2": "Theorem 2",
-    "corollary2": "Corollary 2",
-}
 VERDICTS = tuple(v.value for v in Verdict)
 REPRO_VERDICTS = ("reproduced", "consistent", "not reproducible", "contradicted")
 LEDGER_FINDING_VERDICTS = ("refuted", "inconclusive")
@@ -260,7 +252,7 @@ def assemble_report_data(ledger_entries: list[dict[str, Any]], reproduction: dic
         "schema_version": SCHEMA_VERSION,
         "meta": {
             "title": TITLE,
-            "paper": PAPER,
+            "paper": registry().paper.citation,
             "generated": generated,
             "profile": profile,
             "seed": int(seed),
@@ -281,7 +273,7 @@ def assemble_report_data(ledger_entries: list[dict[str, Any]], reproduction: dic
 
 
 def _count_verdicts(ledger_entries: list[dict[str, Any]]) -> dict[str, dict[str, int]]:
-    counts = {t: {v: 0 for v in VERDICTS} for t in (*_ledger.THEOREMS, "total")}
+    counts = {t: {v: 0 for v in VERDICTS} for t in (*registry().theorem_keys, "total")}
     for e in ledger_entries:
         counts[e["theorem"]][e["verdict"]] += 1
         counts["total"][e["verdict"]] += 1
@@ -291,7 +283,7 @@ def _count_verdicts(ledger_entries: list[dict[str, Any]]) -> dict[str, dict[str,
 def summary_counts(results: list[_ledger.ObligationResult]) -> dict[str, dict[str, int]]:
     """``ledger.summarize`` with every theorem present (zero rows for theorems with no obligation)."""
     got = _ledger.summarize(results)
-    return {t: {v: got.get(t, {}).get(v, 0) for v in VERDICTS} for t in (*_ledger.THEOREMS, "total")}
+    return {t: {v: got.get(t, {}).get(v, 0) for v in VERDICTS} for t in (*registry().theorem_keys, "total")}
 
 
 def findings(ledger_entries: list[dict[str, Any]], reproduction: dict[str, Any],
@@ -303,7 +295,7 @@ def findings(ledger_entries: list[dict[str, Any]], reproduction: dict[str, Any],
     for e in ledger_entries:
         if e["verdict"] in LEDGER_FINDING_VERDICTS:
             out.append({"source": "ledger", "id": e["id"], "verdict": e["verdict"],
-                        "title": f"{THEOREM_LABELS[e['theorem']]}, {e['location']}",
+                        "title": f"{registry().labels[e['theorem']]}, {e['location']}",
                         "summary": e["summary"] or e["statement_text"], "anchor": obligation_anchor(e["id"])})
     for i, row in enumerate(reproduction["rows"]):
         if row["verdict"] in REPRO_FINDING_VERDICTS:
@@ -495,10 +487,16 @@ def _now() -> str:
 # --------------------------------------------------------------------------------------
 
 
-@lru_cache(maxsize=1)
 def load_schema() -> dict[str, Any]:
-    """The report's JSON Schema (draft 2020-12)."""
-    return json.loads(SCHEMA_PATH.read_text(encoding="utf-8"))
+    """The report's JSON Schema (draft 2020-12), its enumerations of theorems and claim kinds
+    taken from the claim registry in use (the stored file lists those of the bundled paper)."""
+    schema: dict[str, Any] = json.loads(SCHEMA_PATH.read_text(encoding="utf-8"))
+    enums = schema_enums()
+    schema["$defs"]["theorem"]["enum"] = enums["theorem"]
+    entry = schema["$defs"]["ledgerEntry"]["properties"]
+    for key in ("kind", "role", "origin"):
+        entry[key]["enum"] = enums[key]
+    return schema
 
 
 def validate_report_data(data: dict[str, Any]) -> None:
@@ -757,7 +755,7 @@ def _environment() -> jinja2.Environment:
                        matrix=matrix_mathml, anchor=obligation_anchor, vclass=verdict_class,
                        inline_kv=inline_kv, columns=record_columns)
     env.tests.update(matrix=is_matrix, scalar=is_scalar, flat_mapping=is_flat_mapping, records=is_records)
-    env.globals.update(THEOREMS=_ledger.THEOREMS, THEOREM_LABELS=THEOREM_LABELS, VERDICTS=VERDICTS,
+    env.globals.update(THEOREMS=registry().theorem_keys, THEOREM_LABELS=registry().labels, VERDICTS=VERDICTS,
                        REPRO_VERDICTS=REPRO_VERDICTS, MARKS=VERDICT_MARKS,
                        RECONSTRUCTION_NOTICE=RECONSTRUCTION_NOTICE)
     return env
@@ -765,7 +763,7 @@ def _environment() -> jinja2.Environment:
 
 def render_html(data: dict[str, Any]) -> str:
     """The HTML text of the report (no validation, no writing)."""
-    by_theorem = {t: [e for e in data["ledger"] if e["theorem"] == t] for t in _ledger.THEOREMS}
+    by_theorem = {t: [e for e in data["ledger"] if e["theorem"] == t] for t in registry().theorem_keys}
     return _environment().get_template("report.html.j2").render(d=data, by_theorem=by_theorem,
                                                                  section_ids=SECTION_IDS)
 

@@ -1,0 +1,58 @@
+"""The bundled claim registry (gpc_verify/papers/xi.toml) and what is derived from it."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from gpc_verify import falsify as F
+from gpc_verify import ledger
+from gpc_verify.registry import ROLES, registry, schema_enums
+
+SCHEMA = Path(ledger.__file__).parent / "schemas" / "report.schema.json"
+
+
+def test_bundled_registry_is_complete() -> None:
+    reg = registry("xi")
+    obs = ledger.load_obligations(reg)
+    assert [o.id for o in obs] == [c.id for c in reg.claims]
+    assert reg.paper.title.startswith("Completely Distributed Guaranteed-performance Consensualization")
+    assert reg.theorem_keys == ("model", "theorem1", "corollary1", "theorem2", "corollary2")
+    conclusions = {c.theorem for c in reg.claims if c.role == "conclusion"}
+    assert conclusions == {"theorem1", "corollary1", "theorem2", "corollary2"}
+
+
+def test_suite_statements_are_labelled_and_repair_paper_claims() -> None:
+    reg = registry("xi")
+    for c in reg.claims:
+        if c.role == "repair":
+            assert c.origin == "suite" and c.repairs, c.id
+            assert all(reg.claim(r).origin == "paper" for r in c.repairs), c.id
+
+
+def test_serves_follows_the_argument() -> None:
+    reg = registry("xi")
+    assert "T1.statement" in reg.serves("T1.eq12")
+    assert "T1.consensus" in reg.serves("T1.V-continuity")
+    assert reg.serves("T1.statement") == ("C1.statement",)
+    assert reg.serves("C2.statement") == ()
+
+
+def test_stored_schema_enums_match_the_registry() -> None:
+    schema = json.loads(SCHEMA.read_text())
+    enums = schema_enums(registry("xi"))
+    assert schema["$defs"]["theorem"]["enum"] == enums["theorem"]
+    entry = schema["$defs"]["ledgerEntry"]["properties"]
+    assert entry["kind"]["enum"] == enums["kind"]
+    assert entry["role"]["enum"] == list(ROLES) == enums["role"]
+    assert entry["origin"]["enum"] == enums["origin"]
+
+
+def test_falsifier_claims_come_from_registry_properties() -> None:
+    reg = registry("xi")
+    assert set(F.CLAIMS) == {n for n, p in reg.properties.items() if p.falsifiable}
+    for name, c in F.CLAIMS.items():
+        assert c.location == reg.properties[name].location
+        assert "${" not in c.description
+    for name, p in F.PROPERTIES.items():
+        assert p.description == reg.properties[name].describe(**F._TEXT_VALUES)
