@@ -1129,7 +1129,7 @@ def write_spec(doc: dict[str, Any], path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     try:
         from .spec import dump_spec, parse_spec
-    except ImportError:  # pragma: no cover - the lead's spec.py is part of the package
+    except ImportError:  # pragma: no cover - spec.py ships with the package
         import tomli_w
 
         path.write_text(tomli_w.dumps(doc), encoding="utf-8")

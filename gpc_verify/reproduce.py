@@ -1,4 +1,4 @@
-"""Reproduction and audit of the paper's Section V (Examples 1 and 2), issue 6.
+"""Reproduction and audit of the paper's Section V (Examples 1 and 2).
 
 For every number and claim of Section V, a :class:`Row` gives the published value, the value the
 suite recomputes, the method, the difference, and a verdict:

@@ -1,4 +1,4 @@
-"""Spec files (TOML): the stable input format of the suite (issue 2).
+"""Spec files (TOML): the stable input format of the suite.
 
 A spec describes one multiagent system of the paper's family: the agent (eq. (1) or (22)),
 the cost matrix ``Q`` of ``J_x`` in protocol (2), the design method (Theorem 1, Theorem 2,

@@ -30,7 +30,7 @@ class Verdict(str, enum.Enum):
 
 
 class Kind(str, enum.Enum):
-    """Kind of a proof obligation (issue 4)."""
+    """Kind of a proof obligation."""
 
     IDENTITY = "identity"
     INEQUALITY = "inequality"

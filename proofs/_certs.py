@@ -1,4 +1,4 @@
-"""Exact-certificate checks shared by the theorem modules (issue 8).
+"""Exact-certificate checks shared by the theorem modules.
 
 Each function certifies, in exact rational arithmetic (:mod:`gpc_verify.certificates`), the matrix
 inequalities behind one theorem or corollary on the paper's own example data: the suite's design,

@@ -163,7 +163,7 @@ def check_c1_statement(ctx: Context) -> Outcome:
 
 
 # ======================================================================================
-# exact certificates (issue 8)
+# exact certificates
 # ======================================================================================
 
 from gpc_verify.certificates import certify_design  # noqa: E402

@@ -84,7 +84,7 @@ def check_c2_statement(ctx: Context) -> Outcome:
 
 
 # ======================================================================================
-# exact certificates (issue 8)
+# exact certificates
 # ======================================================================================
 
 from . import _certs as CE  # noqa: E402

@@ -876,7 +876,7 @@ def check_t1_statement(ctx: Context) -> Outcome:
 
 
 # ======================================================================================
-# exact certificates (issue 8)
+# exact certificates
 # ======================================================================================
 
 from gpc_verify.certificates import certify_theorem1_strict  # noqa: E402

@@ -442,7 +442,7 @@ def check_t2_statement(ctx: Context) -> Outcome:
 
 
 # ======================================================================================
-# exact certificates (issue 8)
+# exact certificates
 # ======================================================================================
 
 from gpc_verify.certificates import certify_theorem2_strict  # noqa: E402

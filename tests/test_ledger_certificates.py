@@ -1,4 +1,4 @@
-"""The ledger shows the exact-certificate status of the designs and audits (issue 8)."""
+"""The ledger shows the exact-certificate status of the designs and audits."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Section V audit (issue 6): printed-digit rules and the audit rows, computed on the run."""
+"""Section V audit: printed-digit rules and the audit rows, computed on the run."""
 
 from __future__ import annotations
 

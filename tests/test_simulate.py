@@ -2,7 +2,7 @@
 
 Closed forms (two agents, scalar), the invariant eq. (4), a naive dense implementation of
 eq. (3), the reset rule of Section II on a hand-built case, the bookkeeping of V (eq. (10)) and
-its derivative (eq. (11), the expression after eq. (13)), and the lead's counterexample to
+its derivative (eq. (11), the expression after eq. (13)), and the stored counterexample to
 consensus under switching. No mocks, no timing assertions.
 """
 
@@ -276,7 +276,7 @@ def _V_from_state(res, j: int, gamma: float, R: np.ndarray, graphs) -> float:
 
 def test_V_terms_and_jumps_bookkeeping(example1_run, example1) -> None:
     """V_jumps before/after equal V recomputed from the state just before/after each switch, and the
-    jump equals -sum_removed (w - 1)^2 + (2 gamma / N) sum_added (w_old - 1) (the lead's fact)."""
+    jump equals -sum_removed (w - 1)^2 + (2 gamma / N) sum_added (w_old - 1) (the jump formula of the reset rule)."""
     _, des, top = example1
     res = example1_run
     N = 6
@@ -356,7 +356,7 @@ def test_counterexample_no_consensus_short() -> None:
 
 @pytest.mark.thorough
 def test_counterexample_periodic_orbit_t500() -> None:
-    """The lead's numbers: at t = 500 the disagreement is 1.2537 and the weights 1.4977 at most, on the
+    """Reference numbers of an independent run: at t = 500 the disagreement is 1.2537 and the weights 1.4977 at most, on the
     orbit reached when the final interval uses G0 (signal starting with G1; with G0 first the same
     orbit is sampled half a period later)."""
     res = _counterexample((1, 0), 500.0)
