@@ -42,6 +42,8 @@ from latex2mathml.converter import convert as latex_to_mathml
 from markupsafe import Markup
 
 from . import ledger as _ledger
+from . import pipeline
+from .pipeline import SpecRun
 from .registry import registry, schema_enums
 from .verdict import Check, Verdict, check_le, jsonable
 
@@ -185,9 +187,9 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
     prog.stage("certificates (Section V designs and audits)", len(examples))
     for path in examples:  # the designs and audits of Section V, from the bundled example specs
         prog.step(path.name)
-        ex = load_spec(path)
-        certificates += certificate_rows(f"cert-sv-{path.stem}", f"Section V: {ex.title or path.stem}",
-                                         "section V", ex, design_for_spec(ex))
+        run = pipeline.run_file(path)
+        certificates += certificate_rows(f"cert-sv-{path.stem}", f"Section V: {run.spec.title or path.stem}",
+                                         "section V", run.spec, run.design, run)
 
     spec_entries: list[dict[str, Any]] = []
     if loaded:
@@ -319,21 +321,25 @@ def findings(ledger_entries: list[dict[str, Any]], reproduction: dict[str, Any],
     return sorted(out, key=lambda f: severity.get(f["verdict"], 3))  # stable: ledger order kept
 
 
-def certificate_rows(row_id: str, subject: str, source: str, spec: Any, design: Any) -> list[dict[str, Any]]:
+def certificate_rows(row_id: str, subject: str, source: str, spec: Any, design: Any,
+                     run: SpecRun | None = None) -> list[dict[str, Any]]:
     """Exact certificates of one design or audit: ``certify_design``, and for the Riccati designs
     of Theorems 1-2 (tight by construction, so rounding cannot prove them) also the strict variant
     (``certify_theorem1_strict`` / ``certify_theorem2_strict``).
 
     A certificate that cannot even be attempted (no certificate matrix for given gains, no strict
-    Riccati solution) is a row with status ``not attempted`` and the reason.
+    Riccati solution) is a row with status ``not attempted`` and the reason. With ``run`` (the
+    spec's pipeline) the certificates are the pipeline's, computed once per process.
     """
     from .certificates import certify_design, certify_theorem1_strict, certify_theorem2_strict
     from .errors import DesignError, SpecError
 
     A, B, Q, mu = spec.agent.A, spec.agent.B, spec.Q, spec.agent.mu
     attempts: list[tuple[str, Callable[[], Any]]] = [
-        ("design", lambda: certify_design(design, A, B, Q, mu))]
-    if design.method == "theorem1":
+        ("design", (lambda: run.certificate) if run is not None else lambda: certify_design(design, A, B, Q, mu))]
+    if run is not None and design.method in ("theorem1", "theorem2"):
+        attempts.append(("strict variant (2(1 + 1e-3) Q)", lambda: run.strict_certificate))
+    elif design.method == "theorem1":
         attempts.append(("strict variant (2(1 + 1e-3) Q)",
                          lambda: certify_theorem1_strict(A, B, Q, design.gamma)))
     elif design.method == "theorem2":

@@ -29,6 +29,7 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
+from . import pipeline
 from .design import audit_given, design_for_spec, xi_hat
 from .figures import Figure, fig_histogram, simulation_figures
 from .model import Topology, is_connected
@@ -156,10 +157,15 @@ def _matches_printed(published: Any, recomputed: Any) -> tuple[bool, float, floa
 # --------------------------------------------------------------------------------------
 
 
-def _example(name: str) -> Spec:
+def _pipeline(name: str) -> pipeline.SpecRun:
+    """A bundled example's pipeline (parsed and designed once per process)."""
     from importlib import resources
 
-    return load_spec(Path(str(resources.files("gpc_verify") / "examples" / name)))
+    return pipeline.run_file(Path(str(resources.files("gpc_verify") / "examples" / name)))
+
+
+def _example(name: str) -> Spec:
+    return _pipeline(name).spec
 
 
 def random_reconstruction(rng: np.random.Generator, n: int = 6, m: int = 4, p: float = 0.4) -> list[tuple]:
@@ -240,9 +246,9 @@ def reproduce(profile: str = "ci", seed: int = 20261214, figures_dir: Path | Non
     ex210p = _example("example2_eps10_published.toml")
     pub1, pub25, pub210 = ex1.published, ex25.published, ex210.published
 
-    d1 = design_for_spec(ex1)
-    d25 = design_for_spec(ex25)
-    d210 = design_for_spec(ex210)
+    d1 = _pipeline("example1.toml").design
+    d25 = _pipeline("example2_eps5.toml").design
+    d210 = _pipeline("example2_eps10.toml").design
     a1 = _audit(ex1p)
     a25 = _audit(ex25p)
     a210 = _audit(ex210p)

@@ -782,16 +782,12 @@ def simulate_spec(spec: Any) -> tuple[Any, SimResult]:
     """Design and simulate a validated spec exactly as ``gpc-verify simulate`` does.
 
     ``design_for_spec`` (Theorem 1/2, Corollary 1/2 or the audit of given gains), then
-    :func:`simulate` with the spec's ``[simulation]`` tolerances when given. Returns
-    ``(design, result)``. Raises :class:`SpecError` naming the first missing section.
+    :func:`simulate` with the spec's ``[simulation]`` tolerances when given (the one pipeline
+    of :mod:`gpc_verify.pipeline`). Returns ``(design, result)``. Raises :class:`SpecError`
+    naming the first missing section.
     """
-    from .design import design_for_spec
+    from .pipeline import SpecRun
 
     spec.require_simulation()
-    design = design_for_spec(spec)
-    kw: dict[str, Any] = {}
-    if spec.rtol is not None:
-        kw["rtol"] = spec.rtol
-    if spec.atol is not None:
-        kw["atol"] = spec.atol
-    return design, simulate(spec.agent, spec.Q, design, spec.topology, spec.x0, spec.horizon, **kw)
+    run = SpecRun("<spec>", "", spec)
+    return run.design, run.simulation

@@ -14,14 +14,19 @@ from pathlib import Path
 from typing import Any, Callable
 
 from gpc_verify.certificates import Certificate, certify_design, check_certificate
-from gpc_verify.design import audit_given, design_for_spec
+from gpc_verify.design import audit_given
+from gpc_verify import pipeline
 from gpc_verify.ledger import Context
-from gpc_verify.spec import Spec, load_spec
+from gpc_verify.spec import Spec
 from gpc_verify.verdict import Evidence, Outcome, Verdict
 
 
 def example(name: str) -> Spec:
-    return load_spec(Path(str(resources.files("gpc_verify") / "examples" / name)))
+    return _run(name).spec
+
+
+def _run(name: str) -> pipeline.SpecRun:
+    return pipeline.run_file(Path(str(resources.files("gpc_verify") / "examples" / name)))
 
 
 def _row(label: str, cert: Certificate) -> dict[str, Any]:
@@ -52,9 +57,16 @@ def certify_rows(ctx: Context, rows: list[tuple[str, Callable[[], Certificate]]]
 
 def design_cert(spec_name: str) -> Callable[[], Certificate]:
     def make() -> Certificate:
-        s = example(spec_name)
-        d = design_for_spec(s)
-        return certify_design(d, s.agent.A, s.agent.B, s.Q, s.agent.mu)
+        return _run(spec_name).certificate
+    return make
+
+
+def strict_cert(spec_name: str) -> Callable[[], Certificate]:
+    def make() -> Certificate:
+        cert = _run(spec_name).strict_certificate
+        if cert is None:
+            raise ValueError(f"{spec_name}: not a Riccati design, no strict variant")
+        return cert
     return make
 
 

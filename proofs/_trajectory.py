@@ -17,7 +17,6 @@ No verdict is a literal: every verdict is computed from the runs made here.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
@@ -27,9 +26,10 @@ from hypothesis import seed as hypothesis_seed
 
 import gpc_verify
 from gpc_verify import falsify as F
+from gpc_verify import pipeline
 from gpc_verify.ledger import Context
 from gpc_verify.simulate import SimResult, pair_index, simulate_spec
-from gpc_verify.spec import dump_spec, load_spec, loads_spec
+from gpc_verify.spec import dump_spec, loads_spec
 from gpc_verify.verdict import Evidence, Outcome, Verdict, jsonable, verdict_from_counts
 
 from ._common import combine
@@ -52,15 +52,15 @@ def _simulate_spec(spec: Any) -> tuple[Any, SimResult]:
 
 
 def spec_run(ctx: Context, path: Path) -> dict[str, Any]:
-    """Re-simulate a spec file (cached per ledger run): spec, design, sim, TOML text, command."""
+    """Re-simulate a spec file (once per process, :mod:`gpc_verify.pipeline`): spec, design, sim,
+    TOML text, command."""
     path = Path(path)
 
     def run() -> dict[str, Any]:
-        spec = load_spec(path)
-        design, sim = _simulate_spec(spec)
+        r = pipeline.run_file(path)
         rel = path.relative_to(PKG.parent) if path.is_relative_to(PKG.parent) else path
-        return {"path": str(rel), "spec": spec, "design": design, "sim": sim, "case": F.case_from_spec(spec),
-                "toml": path.read_text(), "command": f"gpc-verify simulate {rel} --json"}
+        return {"path": str(rel), "spec": r.spec, "design": r.design, "sim": r.simulation,
+                "case": F.case_from_spec(r.spec), "toml": r.text, "command": f"gpc-verify simulate {rel} --json"}
     return ctx.cached(f"traj.spec.{path}", run)
 
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 import sympy as sp
 
 from gpc_verify.ledger import Context, decides
-from gpc_verify.verdict import Evidence, Kind, Outcome, Verdict
+from gpc_verify.verdict import Evidence, Outcome, Verdict
 
 from ._common import (
     eps_inverse_exact,

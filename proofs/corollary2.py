@@ -7,7 +7,7 @@ registered here with Corollary 2's matrices ``P``, ``Pt`` and ``Xi^``.
 from __future__ import annotations
 
 from gpc_verify.ledger import Context, decides
-from gpc_verify.verdict import Kind, Outcome
+from gpc_verify.verdict import Outcome
 
 from ._common import integrand_correct_outcome, integrand_outcome, jstar_x0_outcome, rbbr_outcome
 from .corollary1 import eps_inverse_outcome, schur_outcome

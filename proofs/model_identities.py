@@ -20,7 +20,7 @@ import sympy as sp
 
 from gpc_verify.ledger import Context, decides
 from gpc_verify.model import laplacian
-from gpc_verify.verdict import Evidence, Kind, Outcome, Verdict
+from gpc_verify.verdict import Evidence, Outcome, Verdict
 
 from ._common import (
     _I,

@@ -17,7 +17,7 @@ import sympy as sp
 
 from gpc_verify.design import theorem1_lhs
 from gpc_verify.ledger import Context, decides
-from gpc_verify.verdict import Evidence, Kind, Outcome, Verdict
+from gpc_verify.verdict import Evidence, Outcome, Verdict
 
 from ._common import (
     K3,
@@ -879,18 +879,15 @@ def check_t1_statement(ctx: Context) -> Outcome:
 # exact certificates
 # ======================================================================================
 
-from gpc_verify.certificates import certify_theorem1_strict  # noqa: E402
 
 from . import _certs as CE  # noqa: E402
 
 
 @decides("T1.cert")
 def check_t1_cert(ctx: Context) -> Outcome:
-    s = CE.example("example1.toml")
     return CE.certify_rows(ctx, [
         ("Example 1 design (stabilizing Riccati solution)", CE.design_cert("example1.toml")),
-        ("Example 1 strict variant (delta = 1e-3)",
-         lambda: certify_theorem1_strict(s.agent.A, s.agent.B, s.Q, s.design.gamma)),
+        ("Example 1 strict variant (delta = 1e-3)", CE.strict_cert("example1.toml")),
         ("Example 1 published gain (audit, B^T R = K_u)", CE.audit_cert("example1_published.toml")),
     ], ["Example 1 strict variant (delta = 1e-3)", "Example 1 published gain (audit, B^T R = K_u)"],
         "Theorem 1 hypothesis on Example 1")

@@ -18,7 +18,7 @@ import sympy as sp
 from gpc_verify.design import theorem2_lhs
 from gpc_verify.ledger import Context, decides
 from gpc_verify.model import Nonlinearity, laplacian
-from gpc_verify.verdict import Evidence, Kind, Outcome, Verdict
+from gpc_verify.verdict import Evidence, Outcome, Verdict
 
 from ._common import (
     B_FORM,

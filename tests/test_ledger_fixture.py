@@ -15,6 +15,9 @@ from typing import Any
 
 FIXTURE = Path(__file__).parent / "fixtures" / "ledger_ci_before_restructure.json"
 
+PRESENTATION = ("spec_toml", "command", "spec_path")
+"""Counterexample fields that say how to show or re-run it (text, paths), not what it is."""
+
 CHANGED: dict[str, str] = {}
 """Obligation id -> why its verdict-relevant fields differ from the fixture on purpose."""
 
@@ -38,6 +41,10 @@ def _close(a: Any, b: Any, path: str) -> list[str]:
     return [] if a == b else [f"{path}: {a!r} != {b!r}"]
 
 
+def _strip(cex: Any) -> Any:
+    return {k: v for k, v in cex.items() if k not in PRESENTATION} if isinstance(cex, dict) else cex
+
+
 def test_ledger_verdicts_match_the_fixture(ci_ledger: list) -> None:
     fixture = json.loads(FIXTURE.read_text())
     now = {r.obligation.id: r.to_json() for r in ci_ledger}
@@ -53,6 +60,8 @@ def test_ledger_verdicts_match_the_fixture(ci_ledger: list) -> None:
         new = {"id": oid, "theorem": now[oid]["theorem"], "kind": now[oid]["kind"], "verdict": now[oid]["verdict"],
                "cases": ev.get("cases"), "failures": ev.get("failures"), "tolerance": ev.get("tolerance"),
                "seed": ev.get("seed"), "counterexample": ev.get("counterexample")}
+        old = {**old, "counterexample": _strip(old["counterexample"])}
+        new["counterexample"] = _strip(new["counterexample"])
         problems += _close(old, new, oid)
     assert not problems, "\n".join(problems[:40])
 
