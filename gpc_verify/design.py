@@ -38,6 +38,7 @@ import scipy.linalg as sla
 
 from .errors import DesignError, SpecError
 from .model import as_matrix, is_stabilizable, require_spd
+from .validate import check_positive, check_system
 from .verdict import Check, check_ge, check_gt, check_le, check_lt, jsonable
 
 # --------------------------------------------------------------------------------------
@@ -325,30 +326,12 @@ def xi_hat(Pt: np.ndarray, A: np.ndarray, B: np.ndarray, Q: np.ndarray, gamma: f
 
 
 def _positive(value: Any, fieldname: str, *, allow_zero: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise SpecError(fieldname, f"must be a number, got {type(value).__name__}")
-    x = float(value)
-    if not math.isfinite(x):
-        raise SpecError(fieldname, f"must be finite, got {x!r}")
-    if x < 0 or (x == 0 and not allow_zero):
-        raise SpecError(fieldname, f"must be {'>= 0' if allow_zero else '> 0'}, got {x:g}")
-    return x
+    return check_positive(fieldname, value, allow_zero=allow_zero)
 
 
 def _system(A: Any, B: Any, Q: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Validate ``A`` (d x d), ``B`` (d x p) and ``Q = Q^T > 0`` (d x d)."""
-    A = as_matrix(A, "agent.A")
-    if A.shape[0] != A.shape[1]:
-        raise SpecError("agent.A", f"must be square, got {A.shape[0]} x {A.shape[1]}")
-    d = A.shape[0]
-    B = as_matrix(B, "agent.B")
-    if B.shape[0] != d:
-        raise SpecError("agent.B", f"must have d = {d} rows (as A), got {B.shape[0]} x {B.shape[1]}")
-    Q = as_matrix(Q, "cost.Q")
-    if Q.shape != (d, d):
-        raise SpecError("cost.Q", f"must be {d} x {d} (as A), got {Q.shape[0]} x {Q.shape[1]}")
-    require_spd(Q, "cost.Q")
-    return A, B, (Q + Q.T) / 2
+    return check_system(A, B, Q)
 
 
 def _require_stabilizable(A: np.ndarray, B: np.ndarray) -> None:
