@@ -30,6 +30,7 @@ from gpc_verify.design import (
 )
 from gpc_verify.errors import DesignError, SpecError
 from gpc_verify.model import is_stabilizable
+from gpc_verify.sdp import solve_sdp
 from gpc_verify.spec import load_spec
 
 EXAMPLES = {p.stem: p for p in __import__("gpc_verify.spec", fromlist=["x"]).bundled_examples()}
@@ -350,7 +351,7 @@ def test_not_stabilizable_is_spec_error(call) -> None:
 
 def test_non_optimal_status_is_never_a_pass() -> None:
     X = cp.Variable((2, 2), symmetric=True)
-    sdp = dz._solve_sdp(cp.Minimize(cp.trace(X)), [X >> np.eye(2), X << -np.eye(2)], {"X": X},
+    sdp = solve_sdp(cp.Minimize(cp.trace(X)), [X >> np.eye(2), X << -np.eye(2)], {"X": X},
                         lambda v: [], "infeasible test")
     assert sdp.status.startswith("infeasible")
     assert sdp.values is None and not sdp.checks[0].passed and sdp.notes

@@ -8,8 +8,16 @@ import numpy as np
 import pytest
 
 from gpc_verify.errors import SpecError
-from gpc_verify.validate import (as_matrix, check_number, check_positive, check_shape, check_spd,
-                                 check_square, check_symmetric, check_system)
+from gpc_verify.validate import (
+    as_matrix,
+    check_number,
+    check_positive,
+    check_shape,
+    check_spd,
+    check_square,
+    check_symmetric,
+    check_system,
+)
 
 
 def _field(excinfo: pytest.ExceptionInfo[SpecError]) -> str:
