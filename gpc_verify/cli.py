@@ -159,9 +159,25 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 
 def cmd_check_certificate(args: argparse.Namespace) -> int:
-    from .certificates import cli_check_certificate
+    """Re-check a certificate file exactly: prints one line; exit ``0`` valid, ``1`` invalid (the
+    failing claim is named), ``2`` unreadable or bad format (a message, never a traceback)."""
+    from .certificates import check_certificate
 
-    return cli_check_certificate(Path(args.file))
+    path = Path(args.file)
+    try:
+        out = check_certificate(path)
+    except Exception as e:  # the CLI must never show a traceback
+        print(f"error: cannot check certificate {path}: {type(e).__name__}: {e}", file=sys.stderr)
+        return 2
+    status = out.evidence.details.get("status")
+    if status == "valid":
+        print(f"valid: {path}: {out.summary}")
+        return 0
+    if status == "invalid":
+        print(f"invalid: {path}: {out.summary}")
+        return 1
+    print(f"error: {path}: {out.summary}", file=sys.stderr)
+    return 2
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -15,6 +15,10 @@ import pytest
 import scipy.linalg as sl
 
 from gpc_verify import certificates as C
+from gpc_verify import exact as X
+from gpc_verify.cert_kinds import parse_inputs
+from gpc_verify.cli import main as cli_main
+from gpc_verify.riccati import solve_stabilizing
 from gpc_verify.errors import SpecError
 from gpc_verify.verdict import Verdict
 
@@ -58,7 +62,7 @@ def test_exact_conversion_of_inputs():
     for bad in (float("nan"), float("inf"), True, "abc", "1/0", object()):
         with pytest.raises(SpecError):
             C.to_fraction(bad)
-    assert C.to_fraction_matrix([0, 1.5, 0, 0]) == [[0], [Fraction(3, 2)], [0], [0]]  # 1-D B is a column
+    assert C.to_fraction_matrix([0, 1.5, 0, 0]).tolist() == [[0], [Fraction(3, 2)], [0], [0]]  # 1-D B is a column
 
 
 def test_ldl_pivots_and_exact_definiteness():
@@ -98,18 +102,18 @@ def test_exact_projection_onto_gain_constraint():
     B = C.to_fraction_matrix(rng.integers(-3, 4, (n, p)).tolist())
     S = rng.integers(-5, 6, (n, n))
     S = C.to_fraction_matrix((S + S.T).tolist())
-    K = C._mm(C._T(B), S)  # consistent: K = B^T S with S symmetric
+    K = B.T @ S  # consistent: K = B^T S with S symmetric
     R0 = C.to_fraction_matrix(rng.standard_normal((n, n)).round(6).tolist())
     R = C.project_onto_gain_constraint(R0, B, K)
-    assert C._mm(C._T(B), R) == K and R == C._T(R)
-    assert C.project_onto_gain_constraint(R, B, K) == R  # idempotent
+    assert (B.T @ R == K).all() and (R == R.T).all()
+    assert (C.project_onto_gain_constraint(R, B, K) == R).all()  # idempotent
     # orthogonality: the correction is Frobenius-orthogonal to the directions of the affine set
-    D = C._add(C._sym(R0), C._neg(R))
+    D = X.sym(R0) - R
     for _ in range(5):
         E = rng.standard_normal((n, n))
         E = C.to_fraction_matrix((E + E.T).round(4).tolist())
-        N = C.project_onto_gain_constraint(E, B, C._zeros(p, n))  # a direction of the affine set
-        assert C._mm(C._T(B), N) == C._zeros(p, n)
+        N = C.project_onto_gain_constraint(E, B, X.zeros(p, n))  # a direction of the affine set
+        assert (B.T @ N == X.zeros(p, n)).all()
         assert sum(D[i][j] * N[i][j] for i in range(n) for j in range(n)) == 0
     # inconsistent gains: with B = [e1 e2], B^T R = K_u needs the 2 x 2 block K_u B to be symmetric
     Be = [[1, 0], [0, 1], [0, 0], [0, 0]]
@@ -144,7 +148,7 @@ def test_theorem1_strict_variant_on_example1_is_proved_and_rechecked(tmp_path):
     path = cert.write(tmp_path / "t1.json")
     out = C.check_certificate(path)
     assert out.verdict is Verdict.PROVED and out.evidence.details["status"] == "valid"
-    assert C.cli_check_certificate(path) == 0
+    assert cli_main(["check-certificate", str(path)]) == 0
 
 
 def test_theorem1_equality_solution_is_not_proved():
@@ -180,8 +184,8 @@ def test_theorem2_strict_variant_on_example2_is_proved():
     assert cert.proved, cert.outcome.summary
     assert C.check_certificate(cert.to_json()).verdict is Verdict.PROVED
     # the equality solution (design) is not
-    P0 = C._solve_riccati(_arr(A2), 21.1207 * _arr(B2) @ _arr(B2).T - np.eye(4),
-                          2 * _arr(Q2) + MU2**2 * np.eye(4), "test")
+    P0 = solve_stabilizing(_arr(A2), 21.1207 * _arr(B2) @ _arr(B2).T - np.eye(4),
+                           2 * _arr(Q2) + MU2**2 * np.eye(4), "test")
     design = SimpleNamespace(method="theorem2", gamma=21.1207, epsilon=None, R=P0, K_u=None, Rtilde=None, mu=MU2)
     cd = C.certify_design(design, A2, B2, Q2)
     assert cd.outcome.verdict is Verdict.INCONCLUSIVE and "no strict margin" in cd.reason
@@ -288,16 +292,16 @@ def test_audit_of_the_papers_printed_gain_is_proved_exactly(tmp_path):
     assert cert.kind == "audit_theorem1"
     assert cert.proved, cert.outcome.summary
     # the projection made B^T R = K_u hold exactly, with K_u the printed decimals
-    assert C._mm(C._T(C.to_fraction_matrix(B1)), cert.variables["R"]) == C.to_fraction_matrix(K_U_PAPER)
+    assert (C.to_fraction_matrix(B1).T @ cert.variables["R"] == C.to_fraction_matrix(K_U_PAPER)).all()
     assert cert.to_json()["inputs"]["K_u"] == [["2653/10000", "10549/10000", "3939/5000", "679/1000"]]
     path = cert.write(tmp_path / "audit.json")
-    assert C.cli_check_certificate(path) == 0
+    assert cli_main(["check-certificate", str(path)]) == 0
 
 
 def test_audit_theorem2_block_form_is_proved():
     gamma, mu = 21.1207, MU2
-    P = C._solve_riccati(_arr(A2), gamma * _arr(B2) @ _arr(B2).T - np.eye(4),
-                         2 * 1.01 * _arr(Q2) + mu**2 * np.eye(4), "test")
+    P = solve_stabilizing(_arr(A2), gamma * _arr(B2) @ _arr(B2).T - np.eye(4),
+                          2 * 1.01 * _arr(Q2) + mu**2 * np.eye(4), "test")
     K_u = np.round(_arr(B2).T @ P, 6)  # given gain: 6 decimals
     # R with B^T R = K_u near P; the projection handles the rounding of K_u
     cert = C.certify("audit_theorem2", {"A": A2, "B": B2, "Q": Q2, "gamma": gamma, "mu": mu, "K_u": K_u}, {"R": P})
@@ -324,18 +328,18 @@ def _pinned_case(sign):
     """B = I pins R = K_u; Q is chosen so that the audit matrix is exactly -1e-6 I (feasible with a
     tiny margin); sign = +1 perturbs Q by +1e-6 I so that the matrix is +1e-6 I: infeasible for
     every R, since B^T R = K_u leaves no freedom."""
-    A = [[Fraction(-2), Fraction(1, 2), 0], [Fraction(1, 4), Fraction(-3), Fraction(1)], [0, Fraction(-1, 2), -1]]
-    R = [[Fraction(2), Fraction(1, 3), 0], [Fraction(1, 3), Fraction(1), Fraction(1, 5)],
-         [0, Fraction(1, 5), Fraction(3, 2)]]
+    A = C.to_fraction_matrix([[Fraction(-2), Fraction(1, 2), 0], [Fraction(1, 4), Fraction(-3), Fraction(1)],
+                              [0, Fraction(-1, 2), -1]])
+    R = C.to_fraction_matrix([[Fraction(2), Fraction(1, 3), 0], [Fraction(1, 3), Fraction(1), Fraction(1, 5)],
+                              [0, Fraction(1, 5), Fraction(3, 2)]])
     g = Fraction(1)
-    At = C._T(A)
-    base = C._add(C._mm(R, A), C._mm(At, R), C._scale(-g, C._mm(R, R)))  # R A + A^T R - g R^2
+    base = R @ A + A.T @ R - g * (R @ R)  # R A + A^T R - g R^2
     eta = Fraction(1, 10**6)
-    Q = C._scale(Fraction(1, 2), C._add(C._neg(base), C._eye(3, -eta)))
+    Q = Fraction(1, 2) * (-base + X.eye(3, -eta))
     if sign > 0:
-        Q = C._add(Q, C._eye(3, eta))
+        Q = Q + X.eye(3, eta)
     assert C.is_positive_definite(Q)
-    inputs = {"A": A, "B": C._eye(3), "Q": Q, "gamma": g, "K_u": R}
+    inputs = {"A": A, "B": X.eye(3), "Q": Q, "gamma": g, "K_u": R}
     return inputs, np.array([[float(v) for v in r] for r in R])
 
 
@@ -343,7 +347,8 @@ def test_tiny_margin_is_proved_but_perturbed_infeasible_case_never_is():
     inputs, Rf = _pinned_case(-1)
     assert C.certify("audit_theorem1", inputs, {"R": Rf}).proved
     inputs, Rf = _pinned_case(+1)
-    M = C._var_a1(C._parse_inputs(C.KINDS["audit_theorem1"], inputs), {"R": inputs["K_u"]})[-1].matrix
+    kind = C.KINDS["audit_theorem1"]
+    M = kind.variable_claims(parse_inputs(kind, inputs), {"R": inputs["K_u"]})[-1].matrix
     assert max(np.linalg.eigvalsh(np.array([[float(v) for v in r] for r in M]))) == pytest.approx(1e-6)
     rng = np.random.default_rng(0)
     for R_try in [Rf, Rf + 1e-3 * rng.standard_normal((3, 3)), Rf + 1e-7 * rng.standard_normal((3, 3))]:
@@ -355,7 +360,8 @@ def test_tiny_margin_is_proved_but_perturbed_infeasible_case_never_is():
     # (Q + eta I with eta chosen so that the Riccati matrix gets the eigenvalue ~ +1e-6)
     cert = C.certify_theorem1_strict(A1, B1, Q1, G1, delta=1e-4)
     assert cert.proved
-    lhs = next(c for c in C._var_t1(cert.inputs, cert.variables) if c.name == "Theorem 1 Riccati inequality")
+    lhs = next(c for c in C.KINDS["theorem1"].variable_claims(cert.inputs, cert.variables)
+               if c.name == "Theorem 1 Riccati inequality")
     lam = max(np.linalg.eigvalsh(np.array([[float(v) for v in r] for r in lhs.matrix])))
     assert -1e-4 < lam < 0  # the strict margin is small
     eta = C.round_fraction(Fraction((-lam + 1e-6) / 2), 12)
@@ -395,7 +401,7 @@ def test_one_digit_edit_of_R_breaks_the_gain_constraint(audit_cert_json, tmp_pat
     assert "B^T R = K_u" in out.summary
     path = tmp_path / "edited.json"
     path.write_text(json.dumps(bad))
-    assert C.cli_check_certificate(path) == 1
+    assert cli_main(["check-certificate", str(path)]) == 1
     # one digit in R off the row pinned by K_u: symmetry breaks
     bad2 = copy.deepcopy(audit_cert_json)
     bad2["variables"]["R"][0][3] = _edit_digit(bad2["variables"]["R"][0][3])
@@ -442,7 +448,7 @@ def test_float_instead_of_rational_string_is_rejected(audit_cert_json, tmp_path,
     assert "variables.R[0][0]" in out.summary and out.evidence.details["status"] == "bad_format"
     path = tmp_path / "float.json"
     path.write_text(json.dumps(bad))
-    assert C.cli_check_certificate(path) == 2
+    assert cli_main(["check-certificate", str(path)]) == 2
     err = capsys.readouterr().err
     assert "variables.R[0][0]" in err and "Traceback" not in err
 
@@ -451,13 +457,13 @@ def test_float_instead_of_rational_string_is_rejected(audit_cert_json, tmp_path,
 def test_cli_exit_status_2_for_unreadable_files(tmp_path, capsys, content):
     path = tmp_path / "bad.json"
     path.write_text(content)
-    assert C.cli_check_certificate(path) == 2
+    assert cli_main(["check-certificate", str(path)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("error:") and "Traceback" not in err
 
 
 def test_cli_missing_file_and_bad_shapes(tmp_path, audit_cert_json, capsys):
-    assert C.cli_check_certificate(tmp_path / "nope.json") == 2
+    assert cli_main(["check-certificate", str(tmp_path / "nope.json")]) == 2
     bad = copy.deepcopy(audit_cert_json)
     bad["inputs"]["B"] = bad["inputs"]["B"][:3]
     assert C.check_certificate(bad).evidence.details["status"] == "bad_format"
