@@ -1,10 +1,12 @@
-"""The proof ledger machinery: obligations, their registry, and the runner.
+"""The proof ledger: claims of the registry paired with their deciders, and the runner.
 
-The obligations themselves live in the ``gpc_verify.proofs`` package (the repository's
-top-level ``proofs/`` folder, installed inside the package), one module per theorem or
-corollary (``proofs/theorem1.py`` ...), plus ``proofs/model_identities.py`` for the shared
-model identities of Section III. Each module registers its obligations with the
-:func:`obligation` decorator; :func:`run_ledger` imports them all and runs every check.
+What is claimed (statement, location, kind, dependencies) is data in the claim registry
+(:mod:`gpc_verify.registry`, ``gpc_verify/papers/xi.toml``); how it is decided is code in the
+``gpc_verify.proofs`` package (the repository's top-level ``proofs/`` folder, installed inside
+the package), one module per theorem or corollary (``proofs/theorem1.py`` ...), plus
+``proofs/model_identities.py`` for the shared identities of Section III. Each module registers
+its deciders with :func:`decides`; :func:`run_ledger` imports the modules the paper file names,
+pairs every claim with its decider and runs every check.
 
 No verdict is ever written as a literal: every check function computes its
 :class:`~gpc_verify.verdict.Outcome` on the run.
@@ -60,24 +62,11 @@ class Context:
 
 @dataclass
 class Obligation:
-    """One step of a proof, as a checkable obligation.
+    """A registry claim paired with the function that decides it.
 
-    Attributes
-    ----------
-    id : str
-        Stable identifier, e.g. ``"T1.eq12"``.
-    theorem : str
-        One of ``model, theorem1, corollary1, theorem2, corollary2``.
-    location : str
-        Where it sits in the paper, e.g. ``"eq. (12)"`` or ``"proof of Theorem 1, step after (13)"``.
-    statement_latex, statement_text : str
-        The claim, as LaTeX and as plain text.
-    kind : Kind
-        identity, inequality, implication, limit or assumption.
-    method : str
-        How it is checked (e.g. ``"sympy, symbolic N"``, ``"hypothesis, 200 cases"``).
-    check : callable
-        ``check(ctx) -> Outcome``.
+    The fields repeat those of :class:`gpc_verify.registry.Claim` (``statement_latex`` and
+    ``statement_text`` are its ``latex`` and ``text``) so that a result carries its statement;
+    ``check(ctx) -> Outcome`` computes the verdict.
     """
 
     id: str
