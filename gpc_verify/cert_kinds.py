@@ -120,17 +120,23 @@ def _in_c1(inp: Inputs) -> list[Claim]:
     return _standing_claims(inp, gamma=False, eps=True, bbt=True, src="Corollary 1")
 
 
+def _corollary_claims(cor: str, name: str, xi_name: str, xi_expr: str, Xt: FMat, g: Fraction, eps: Fraction,
+                      xi: FMat) -> list[Claim]:
+    """Corollary 1 / 2: ``gamma > 0``, ``Xt = Xt^T``, ``Xt >= eps^-1 I`` and the LMI ``xi < 0``."""
+    n = Xt.shape[0]
+    return [
+        Claim("gamma > 0", "gamma", PD, f"{cor}: gamma > 0", _s(g), False),
+        Claim(f"{name} symmetric", f"{name} - {name}^T", ZERO, f"{cor}: {name}^T = {name}", Xt - Xt.T, False),
+        Claim(f"{name} - eps^-1 I >= 0", f"{name} - epsilon^-1 I", PSD, f"{cor}: {name} >= epsilon^-1 I",
+              Xt + eye(n, -1 / eps), False),
+        Claim(f"{cor} LMI {xi_name} < 0", xi_expr, ND, f"{cor}: {xi_name} < 0", xi, False),
+    ]
+
+
 def _var_c1(inp: Inputs, var: Inputs) -> list[Claim]:
     A, B, Q, eps, Rt, g = inp["A"], inp["B"], inp["Q"], inp["epsilon"], var["Rt"], var["gamma"]
-    n = A.shape[0]
-    return [
-        Claim("gamma > 0", "gamma", PD, "Corollary 1: gamma > 0", _s(g), False),
-        Claim("Rt symmetric", "Rt - Rt^T", ZERO, "Corollary 1: Rt^T = Rt", Rt - Rt.T, False),
-        Claim("Rt - eps^-1 I >= 0", "Rt - epsilon^-1 I", PSD, "Corollary 1: Rt >= epsilon^-1 I",
-              Rt + eye(n, -1 / eps), False),
-        Claim("Corollary 1 LMI Xi~ < 0", "[[A Rt + Rt A^T - gamma B B^T, 2 Rt Q], [2 Q Rt, -2 Q]]", ND,
-              "Corollary 1: Xi~ < 0", xi_tilde(Rt, A, B, Q, g), False),
-    ]
+    return _corollary_claims("Corollary 1", "Rt", "Xi~", "[[A Rt + Rt A^T - gamma B B^T, 2 Rt Q], [2 Q Rt, -2 Q]]",
+                             Rt, g, eps, xi_tilde(Rt, A, B, Q, g))
 
 
 def _in_c2(inp: Inputs) -> list[Claim]:
@@ -139,16 +145,10 @@ def _in_c2(inp: Inputs) -> list[Claim]:
 
 def _var_c2(inp: Inputs, var: Inputs) -> list[Claim]:
     A, B, Q, eps, mu, Pt, g = inp["A"], inp["B"], inp["Q"], inp["epsilon"], inp["mu"], var["Pt"], var["gamma"]
-    n = A.shape[0]
-    return [
-        Claim("gamma > 0", "gamma", PD, "Corollary 2: gamma > 0", _s(g), False),
-        Claim("Pt symmetric", "Pt - Pt^T", ZERO, "Corollary 2: Pt^T = Pt", Pt - Pt.T, False),
-        Claim("Pt - eps^-1 I >= 0", "Pt - epsilon^-1 I", PSD, "Corollary 2: Pt >= epsilon^-1 I",
-              Pt + eye(n, -1 / eps), False),
-        Claim("Corollary 2 LMI Xi^ < 0",
-              "[[A Pt + Pt A^T - gamma B B^T + I, 2 Pt Q, mu Pt], [2 Q Pt, -2 Q, 0], [mu Pt, 0, -I]]", ND,
-              "Corollary 2: Xi^ < 0", xi_hat(Pt, A, B, Q, g, mu), False),
-    ]
+    return _corollary_claims(
+        "Corollary 2", "Pt", "Xi^",
+        "[[A Pt + Pt A^T - gamma B B^T + I, 2 Pt Q, mu Pt], [2 Q Pt, -2 Q, 0], [mu Pt, 0, -I]]",
+        Pt, g, eps, xi_hat(Pt, A, B, Q, g, mu))
 
 
 def _in_a1(inp: Inputs) -> list[Claim]:

@@ -18,8 +18,8 @@ from gpc_verify import certificates as C
 from gpc_verify import exact as X
 from gpc_verify.cert_kinds import parse_inputs
 from gpc_verify.cli import main as cli_main
-from gpc_verify.riccati import solve_stabilizing
 from gpc_verify.errors import SpecError
+from gpc_verify.riccati import solve_stabilizing
 from gpc_verify.verdict import Verdict
 
 # Example 1 of the paper (Section V)
