@@ -9,9 +9,10 @@ never counts.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from gpc_verify.certificates import Certificate, certify_design, check_certificate
 from gpc_verify.design import audit_given
