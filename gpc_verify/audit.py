@@ -15,6 +15,7 @@ from typing import Any
 
 import cvxpy as cp
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .conditions import audit_lhs, theorem1_lhs, theorem2_lhs
 from .design_result import Design
@@ -263,9 +264,9 @@ def _audit_min_gamma(name: str, form: str, A: np.ndarray, B: np.ndarray, Q: np.n
                   f"(to {GAMMA_BISECT_RTOL:g} relative, {solves} LMI solves)"]
 
 
-def audit_given(A: Any, B: Any, Q: Any, K_u: Any, gamma: float | None, mu: float = 0.0,
-                epsilon: float | None = None, R: Any = None, x0: Any = None, *, K_w: Any = None,
-                form: str | None = None, rtol: float = AUDIT_RTOL) -> Audit:
+def audit_given(A: ArrayLike, B: ArrayLike, Q: ArrayLike, K_u: ArrayLike, gamma: float | None, mu: float = 0.0,
+                epsilon: float | None = None, R: ArrayLike | None = None, x0: ArrayLike | None = None, *,
+                K_w: ArrayLike | None = None, form: str | None = None, rtol: float = AUDIT_RTOL) -> Audit:
     """Audit user-supplied gains: does some ``R > 0`` with ``B^T R = K_u`` satisfy the theorem?
 
     With ``K_u`` fixed, ``K_w = K_u^T K_u`` is fixed and the inequality of Theorem 1

@@ -39,6 +39,7 @@ import control
 import cvxpy as cp
 import numpy as np
 import scipy.linalg as sla
+from numpy.typing import ArrayLike
 
 from .audit import Audit, AuditVariant, audit_given
 from .conditions import audit_lhs, theorem1_lhs, theorem2_lhs, xi_hat, xi_tilde
@@ -121,7 +122,7 @@ def _require_stabilizable(A: np.ndarray, B: np.ndarray) -> None:
 # --------------------------------------------------------------------------------------
 
 
-def design_theorem1(A: Any, B: Any, Q: Any, gamma: float) -> Design:
+def design_theorem1(A: ArrayLike, B: ArrayLike, Q: ArrayLike, gamma: float) -> Design:
     """Theorem 1 with the stabilizing solution of ``RA + A^T R - gamma R B B^T R + 2Q = 0``.
 
     The remark after Theorem 1: for stabilizable ``(A, B)`` this Riccati equation has a unique
@@ -232,7 +233,8 @@ def _theorem2_lmi(A: np.ndarray, B: np.ndarray, Q: np.ndarray, gamma: float, mu:
     return solve_sdp(cp.Minimize(cp.trace(X)), cons, {"Pt": Pt}, post, "Theorem 2 LMI"), delta
 
 
-def design_theorem2(A: Any, B: Any, Q: Any, gamma: float, mu: float, *, route: str = "auto") -> Design:
+def design_theorem2(A: ArrayLike, B: ArrayLike, Q: ArrayLike, gamma: float, mu: float, *,
+                    route: str = "auto") -> Design:
     """Theorem 2: ``P = P^T > 0`` with ``PA + A^T P - P(gamma BB^T - I)P + 2Q + mu^2 I <= 0``.
 
     Route ``"riccati"``: the stabilizing solution of the equation from the stable invariant
@@ -313,7 +315,7 @@ def design_theorem2(A: Any, B: Any, Q: Any, gamma: float, mu: float, *, route: s
 # --------------------------------------------------------------------------------------
 
 
-def _design_corollary(which: str, A: Any, B: Any, Q: Any, epsilon: float, mu: float,
+def _design_corollary(which: str, A: ArrayLike, B: ArrayLike, Q: ArrayLike, epsilon: float, mu: float,
                       objective: str | None, gamma_max: float) -> Design:
     A, B, Q = check_system(A, B, Q)
     epsilon = check_positive("design.epsilon", epsilon)
@@ -397,7 +399,7 @@ def _design_corollary(which: str, A: Any, B: Any, Q: Any, epsilon: float, mu: fl
     return Design(which, gamma, epsilon, R, K_u, K_w, checks, solver, notes, Rtilde=Rtv, mu=mu if cor2 else 0.0)
 
 
-def design_corollary1(A: Any, B: Any, Q: Any, epsilon: float, objective: str | None = None, *,
+def design_corollary1(A: ArrayLike, B: ArrayLike, Q: ArrayLike, epsilon: float, objective: str | None = None, *,
                       gamma_max: float = GAMMA_MAX) -> Design:
     """Corollary 1: ``gamma > 0`` and ``Rt = Rt^T >= epsilon^{-1} I`` with ``Xi~ < 0``.
 
@@ -430,8 +432,8 @@ def design_corollary1(A: Any, B: Any, Q: Any, epsilon: float, objective: str | N
     return _design_corollary("corollary1", A, B, Q, epsilon, 0.0, objective, gamma_max)
 
 
-def design_corollary2(A: Any, B: Any, Q: Any, epsilon: float, mu: float, objective: str | None = None, *,
-                      gamma_max: float = GAMMA_MAX) -> Design:
+def design_corollary2(A: ArrayLike, B: ArrayLike, Q: ArrayLike, epsilon: float, mu: float,
+                      objective: str | None = None, *, gamma_max: float = GAMMA_MAX) -> Design:
     """Corollary 2: ``gamma > 0`` and ``Pt = Pt^T >= epsilon^{-1} I`` with ``Xi^ < 0``.
 
     As :func:`design_corollary1` with Corollary 2's ``Xi^`` (Lipschitz constant ``mu``);

@@ -14,9 +14,10 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from gpc_verify import pipeline
 from gpc_verify.certificates import Certificate, certify_design, check_certificate
 from gpc_verify.design import audit_given
-from gpc_verify import pipeline
+from gpc_verify.errors import SpecError
 from gpc_verify.ledger import Context
 from gpc_verify.spec import Spec
 from gpc_verify.verdict import Evidence, Outcome, Verdict
@@ -75,6 +76,8 @@ def audit_cert(spec_name: str) -> Callable[[], Certificate]:
     def make() -> Certificate:
         s = example(spec_name)
         ds, ag = s.design, s.agent
+        if ds.K_u is None:
+            raise SpecError("design.K_u", f"{spec_name}: the audit of published gains needs the gains")
         a = audit_given(ag.A, ag.B, s.Q, ds.K_u, ds.gamma, ag.mu, ds.epsilon, None, None, K_w=ds.K_w)
         return certify_design(a.design, ag.A, ag.B, s.Q, ag.mu)
     return make
