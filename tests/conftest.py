@@ -11,14 +11,20 @@ Select one with the environment variable ``GPC_HYPOTHESIS_PROFILE`` (default ``c
     example database ``.hypothesis/examples`` (git-ignored) and replayed first next time.
 
 Heavier tests carry ``@pytest.mark.thorough`` and run only with ``-m thorough``.
+
+Shared fixtures: ``example1`` and ``example2``, the paper's examples of Section V read from the
+bundled spec files (:mod:`tests.paper_examples`).
 """
 
 from __future__ import annotations
 
 import os
 
+import pytest
 from hypothesis import HealthCheck, settings
 from hypothesis.database import DirectoryBasedExampleDatabase
+
+from .paper_examples import EXAMPLE1, EXAMPLE2, PaperExample
 
 PROFILE_ENV = "GPC_HYPOTHESIS_PROFILE"
 
@@ -46,12 +52,21 @@ if _profile not in ("ci", "thorough"):
 settings.load_profile(_profile)
 
 
-import pytest  # noqa: E402
-
-
 @pytest.fixture(scope="session")
 def ci_ledger() -> list:
     """One ci-profile ledger run (the default seed), shared by every test that reads the ledger."""
     from gpc_verify import ledger
 
     return ledger.run_ledger(profile="ci")
+
+
+@pytest.fixture(scope="session")
+def example1() -> PaperExample:
+    """Example 1 (linear agents): A, B, Q, gamma = 5 and the printed K_u."""
+    return EXAMPLE1
+
+
+@pytest.fixture(scope="session")
+def example2() -> PaperExample:
+    """Example 2 (Lipschitz agents): A, B, Q, mu = 0.0333, epsilon = 5, gamma = 21.1207, printed K_u."""
+    return EXAMPLE2

@@ -22,20 +22,11 @@ from gpc_verify.errors import SpecError
 from gpc_verify.riccati import solve_stabilizing
 from gpc_verify.verdict import Verdict
 
-# Example 1 of the paper (Section V)
-A1 = [[-3.375, -4.5, -4.125, -3.25], [1.625, -1.5, -1.125, 1.25], [-0.875, 0.5, -1.625, 1.75],
-      [1.75, 3.5, 2.75, -0.5]]
-B1 = [[0], [1.5], [0], [0]]
-Q1 = [[.1, .02, .01, 0], [.02, .1, .01, .02], [.01, .01, .1, .03], [0, .02, .03, .1]]
-G1 = 5
-K_U_PAPER = [[0.2653, 1.0549, 0.7878, 0.6790]]  # printed in Example 1
+from .paper_examples import EXAMPLE1, EXAMPLE2
 
-# Example 2 of the paper (Lipschitz case)
-A2 = [[-3.125, -5.25, -4.625, -4.25], [0.875, -2.25, -2.625, -0.75], [-0.625, 1.75, -0.125, 2.75],
-      [2.25, 3.0, 2.75, 0.5]]
-B2 = [[0], [1], [0], [0]]
-Q2 = [[0.2, 0.02, 0.01, 0], [0.02, 0.1, 0.03, 0.02], [0.01, 0.03, 0.2, 0.03], [0, 0.02, 0.03, 0.1]]
-MU2 = 0.0333
+# The paper's examples (Section V), from the bundled spec files
+A1, B1, Q1, G1, K_U_PAPER = EXAMPLE1.A, EXAMPLE1.B, EXAMPLE1.Q, EXAMPLE1.gamma, EXAMPLE1.K_u_published
+A2, B2, Q2, MU2 = EXAMPLE2.A, EXAMPLE2.B, EXAMPLE2.Q, EXAMPLE2.mu
 
 
 def _arr(M):

@@ -33,6 +33,8 @@ from gpc_verify.model import is_stabilizable
 from gpc_verify.sdp import solve_sdp
 from gpc_verify.spec import load_spec
 
+from .paper_examples import PaperExample
+
 EXAMPLES = {p.stem: p for p in __import__("gpc_verify.spec", fromlist=["x"]).bundled_examples()}
 
 # --------------------------------------------------------------------------------------
@@ -79,8 +81,8 @@ def cases(seed: int, n: int):
         yield rng, A, B, random_spd(rng, d_c + d_u)
 
 
-def paper(name: str):
-    s = load_spec(EXAMPLES[name])
+def paper(ex: PaperExample):
+    s = ex.spec
     return s.agent.A, s.agent.B, s.Q, s
 
 
@@ -130,8 +132,8 @@ def test_theorem1_random_solves_riccati_and_stabilizes() -> None:
     assert n_uncontrollable >= 3  # uncontrollable-but-stable modes were exercised
 
 
-def test_theorem1_example1() -> None:
-    A, B, Q, _ = paper("example1")
+def test_theorem1_example1(example1: PaperExample) -> None:
+    A, B, Q, _ = paper(example1)
     D = design_theorem1(A, B, Q, 5.0)
     print("Example 1, Theorem 1, gamma = 5: K_u =", np.round(D.K_u, 4), "(published [0.2653 1.0549 0.7878 0.6790])")
     assert D.ok
@@ -201,8 +203,8 @@ def test_theorem2_no_design_raises() -> None:
     assert "imaginary axis" in msg and "LMI" in msg
 
 
-def test_theorem2_example2() -> None:
-    A, B, Q, s = paper("example2_eps5")
+def test_theorem2_example2(example2: PaperExample) -> None:
+    A, B, Q, s = paper(example2)
     D = design_theorem2(A, B, Q, 21.1207, s.agent.mu)
     print("Example 2, Theorem 2, gamma = 21.1207: route", D.solver["route"], "K_u =", np.round(D.K_u, 4))
     assert D.ok
@@ -259,8 +261,8 @@ def test_corollaries_random(cor2: bool) -> None:
     assert ok_objectives == set(objectives)
 
 
-def test_corollary2_example2() -> None:
-    A, B, Q, s = paper("example2_eps5")
+def test_corollary2_example2(example2: PaperExample) -> None:
+    A, B, Q, s = paper(example2)
     for eps in (5.0, 10.0):
         D = design_corollary2(A, B, Q, eps, s.agent.mu)
         print(f"Example 2, Corollary 2, epsilon = {eps:g}, objective {D.solver['objective']}: "
@@ -269,8 +271,8 @@ def test_corollary2_example2() -> None:
         _check_corollary(D, A, B, Q, eps, s.agent.mu, True)
 
 
-def test_corollary_hypothesis_reported_not_enforced() -> None:
-    A, B, Q, _ = paper("example1")  # B = [0, 1.5, 0, 0]^T: lambda_max(BB^T) = 2.25 > 1
+def test_corollary_hypothesis_reported_not_enforced(example1: PaperExample) -> None:
+    A, B, Q, _ = paper(example1)  # B = [0, 1.5, 0, 0]^T: lambda_max(BB^T) = 2.25 > 1
     D = design_corollary1(A, B, Q, 5.0)
     failed = [c.name for c in D.failed()]
     assert failed == ["hypothesis lambda_max(B B^T) <= 1"]
@@ -419,7 +421,8 @@ def test_audit_infeasible_gains() -> None:
 @pytest.mark.parametrize("name", ["example1_published", "example2_eps5_published", "example2_eps10_published"])
 def test_audit_published_gains_well_formed(name: str) -> None:
     """The paper's published gains: the outcome is printed, not asserted."""
-    A, B, Q, s = paper(name)
+    s = load_spec(EXAMPLES[name])
+    A, B, Q = s.agent.A, s.agent.B, s.Q
     ds = s.design
     a = audit_given(A, B, Q, ds.K_u, ds.gamma, s.agent.mu, ds.epsilon, ds.R, s.x0, K_w=ds.K_w,
                     form="theorem2" if s.agent.f is not None else "theorem1")
