@@ -121,7 +121,8 @@ def check_symmetric(name: str, M: np.ndarray, *, rtol: float = SYMMETRY_RTOL) ->
         return M
     scale = max(1.0, float(np.max(np.abs(M)))) if M.size else 1.0
     if M.size and float(np.max(np.abs(M - M.T))) > rtol * scale:
-        raise SpecError(name, "must be symmetric (Q^T = Q)" if name.endswith("Q") else "must be symmetric")
+        sym = name.rsplit(".", 1)[-1]
+        raise SpecError(name, f"must be symmetric ({sym}^T = {sym})")
     return (M + M.T) / 2
 
 

@@ -459,3 +459,20 @@ def test_design_for_spec_bundled_examples(name: str) -> None:
     assert np.array(out["K_w"]).shape == (s.agent.d, s.agent.d)
     if s.design.method != "given":
         assert D.ok, [c.name for c in D.failed()]
+
+
+def test_design_methods_table_drives_the_dispatch() -> None:
+    from dataclasses import replace
+
+    from gpc_verify.spec import METHODS
+
+    assert tuple(dz.DESIGN_METHODS) == tuple(METHODS)  # the spec accepts exactly the table's methods
+    for name, m in dz.DESIGN_METHODS.items():
+        assert m.name == name and m.requires and m.result
+    s = load_spec(EXAMPLES["example1"])
+    assert dz.DESIGN_METHODS["theorem1"].run(s).to_json() == design_for_spec(s).to_json()
+    # a required field missing at dispatch is named; an unknown method lists the table
+    with pytest.raises(SpecError, match=r"design\.gamma: is required for method 'theorem1'"):
+        design_for_spec(replace(s, design=replace(s.design, gamma=None)))
+    with pytest.raises(SpecError, match=r"design\.method: unknown method 'theorem3' \(one of theorem1, theorem2"):
+        design_for_spec(replace(s, design=replace(s.design, method="theorem3")))
