@@ -467,6 +467,10 @@ class MethodSpec:
         One line: what is solved.
     run : callable
         ``Spec -> Design``.
+    solve : callable or None
+        ``solve(A, B, Q, *, gamma, epsilon, mu, objective) -> Design``: the design from the
+        system's data alone (``None`` for ``given``, whose gains come from the user); the
+        falsifier designs its generated cases through it.
     """
 
     name: str
@@ -475,6 +479,7 @@ class MethodSpec:
     lipschitz: bool
     summary: str
     run: Callable[[Spec], Design]
+    solve: Callable[..., Design] | None = None
 
 
 def _need(spec: Spec, name: str) -> Any:
@@ -482,6 +487,32 @@ def _need(spec: Spec, name: str) -> Any:
     if val is None:
         raise SpecError(f"design.{name}", f"is required for method {spec.design.method!r}")
     return val
+
+
+def _solve_theorem1(A: ArrayLike, B: ArrayLike, Q: ArrayLike, *, gamma: float | None, epsilon: float | None = None,
+                    mu: float = 0.0, objective: str = DEFAULT_OBJECTIVE) -> Design:
+    return design_theorem1(A, B, Q, _required(gamma, "gamma"))
+
+
+def _solve_theorem2(A: ArrayLike, B: ArrayLike, Q: ArrayLike, *, gamma: float | None, epsilon: float | None = None,
+                    mu: float = 0.0, objective: str = DEFAULT_OBJECTIVE) -> Design:
+    return design_theorem2(A, B, Q, _required(gamma, "gamma"), mu)
+
+
+def _solve_corollary1(A: ArrayLike, B: ArrayLike, Q: ArrayLike, *, gamma: float | None = None,
+                      epsilon: float | None, mu: float = 0.0, objective: str = DEFAULT_OBJECTIVE) -> Design:
+    return design_corollary1(A, B, Q, _required(epsilon, "epsilon"), objective)
+
+
+def _solve_corollary2(A: ArrayLike, B: ArrayLike, Q: ArrayLike, *, gamma: float | None = None,
+                      epsilon: float | None, mu: float = 0.0, objective: str = DEFAULT_OBJECTIVE) -> Design:
+    return design_corollary2(A, B, Q, _required(epsilon, "epsilon"), mu, objective)
+
+
+def _required(value: float | None, name: str) -> float:
+    if value is None:
+        raise SpecError(f"design.{name}", "is required for this method")
+    return float(value)
 
 
 def _run_theorem1(spec: Spec) -> Design:
@@ -518,14 +549,15 @@ def _run_given(spec: Spec) -> Design:
 DESIGN_METHODS: dict[str, MethodSpec] = {
     m.name: m for m in (
         MethodSpec("theorem1", "Theorem 1", ("gamma",), False,
-                   "stabilizing solution of RA + A^T R - gamma R B B^T R + 2Q = 0", _run_theorem1),
+                   "stabilizing solution of RA + A^T R - gamma R B B^T R + 2Q = 0", _run_theorem1,
+                   _solve_theorem1),
         MethodSpec("theorem2", "Theorem 2", ("gamma",), True,
                    "P > 0 with PA + A^T P - P(gamma BB^T - I)P + 2Q + mu^2 I <= 0 (Riccati, else LMI)",
-                   _run_theorem2),
+                   _run_theorem2, _solve_theorem2),
         MethodSpec("corollary1", "Corollary 1", ("epsilon",), False,
-                   "LMI Xi~ < 0 in (gamma, Rt), Rt >= I/epsilon", _run_corollary1),
+                   "LMI Xi~ < 0 in (gamma, Rt), Rt >= I/epsilon", _run_corollary1, _solve_corollary1),
         MethodSpec("corollary2", "Corollary 2", ("epsilon",), True,
-                   "LMI Xi^ < 0 in (gamma, Pt), Pt >= I/epsilon", _run_corollary2),
+                   "LMI Xi^ < 0 in (gamma, Pt), Pt >= I/epsilon", _run_corollary2, _solve_corollary2),
         MethodSpec("given", "Theorem 1 / Theorem 2 (audit of given gains)", ("K_u",), False,
                    "audit: some R > 0 with B^T R = K_u satisfies the theorem's inequality", _run_given),
     )

@@ -52,8 +52,7 @@ from hypothesis import seed as hypothesis_seed
 from hypothesis import strategies as st
 
 from . import strategies as gs
-from .design import (Design, design_corollary1, design_corollary2, design_theorem1,
-                     design_theorem2)
+from .design import DESIGN_METHODS, Design
 from .errors import DesignError, SpecError
 from .model import Agent, Edge, Nonlinearity, Topology, laplacian
 from .simulate import SimResult, SimulationError, simulate
@@ -228,28 +227,18 @@ def case_design(case: Case) -> Design:
                case.K_u if case.K_u is not None else None, case.R if case.R is not None else None)
     if key in _DESIGN_CACHE:
         return _DESIGN_CACHE[key]
-    if m == "theorem1":
-        des = design_theorem1(case.A, case.B, case.Q, _req(case.gamma, "gamma"))
-    elif m == "theorem2":
-        des = design_theorem2(case.A, case.B, case.Q, _req(case.gamma, "gamma"), case.mu)
-    elif m == "corollary1":
-        des = design_corollary1(case.A, case.B, case.Q, _req(case.epsilon, "epsilon"), case.objective)
-    elif m == "corollary2":
-        des = design_corollary2(case.A, case.B, case.Q, _req(case.epsilon, "epsilon"), case.mu, case.objective)
-    elif m == "given":
+    if m == "given":
         des = _given_design(case)
     else:
-        raise SpecError("design.method", f"unknown method {m!r}")
+        entry = DESIGN_METHODS.get(m)
+        if entry is None or entry.solve is None:
+            raise SpecError("design.method", f"unknown method {m!r}")
+        des = entry.solve(case.A, case.B, case.Q, gamma=case.gamma, epsilon=case.epsilon, mu=case.mu,
+                          objective=case.objective)
     if len(_DESIGN_CACHE) >= _DESIGN_CACHE_MAX:
         _DESIGN_CACHE.clear()
     _DESIGN_CACHE[key] = des
     return des
-
-
-def _req(v: float | None, name: str) -> float:
-    if v is None:
-        raise SpecError(f"design.{name}", "is required for this method")
-    return float(v)
 
 
 def _given_design(case: Case) -> Design:

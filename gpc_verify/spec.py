@@ -23,7 +23,12 @@ import numpy as np
 from .errors import SpecError
 from .model import Agent, Nonlinearity, Topology, as_matrix, normalize_graph, require_spd
 
-METHODS = ("theorem1", "theorem2", "corollary1", "corollary2", "given")
+def design_methods() -> tuple[str, ...]:
+    """The accepted ``design.method`` names: the keys of the one method table,
+    :data:`gpc_verify.design.DESIGN_METHODS` (imported on first validation)."""
+    from .design import DESIGN_METHODS
+
+    return tuple(DESIGN_METHODS)
 
 _ALLOWED: dict[str, set[str]] = {
     "": {"title", "agent", "cost", "design", "topology", "initial", "simulation", "published", "notes"},
@@ -154,8 +159,8 @@ def parse_spec(doc: dict[str, Any], source: str = "<string>") -> Spec:
     ds = _table(doc, "design", True)
     assert ds is not None
     method = ds.get("method")
-    if method not in METHODS:
-        raise SpecError("design.method", f"must be one of {list(METHODS)}, got {method!r}")
+    if method not in design_methods():
+        raise SpecError("design.method", f"must be one of {list(design_methods())}, got {method!r}")
     gamma = epsilon = None
     if "gamma" in ds:
         gamma = _number(ds["gamma"], "design.gamma", positive=True)

@@ -464,11 +464,12 @@ def test_design_for_spec_bundled_examples(name: str) -> None:
 def test_design_methods_table_drives_the_dispatch() -> None:
     from dataclasses import replace
 
-    from gpc_verify.spec import METHODS
+    from gpc_verify.spec import design_methods
 
-    assert tuple(dz.DESIGN_METHODS) == tuple(METHODS)  # the spec accepts exactly the table's methods
+    assert tuple(dz.DESIGN_METHODS) == design_methods()  # the spec accepts exactly the table's methods
     for name, m in dz.DESIGN_METHODS.items():
         assert m.name == name and m.requires and m.result
+        assert (m.solve is None) == (name == "given")
     s = load_spec(EXAMPLES["example1"])
     assert dz.DESIGN_METHODS["theorem1"].run(s).to_json() == design_for_spec(s).to_json()
     # a required field missing at dispatch is named; an unknown method lists the table
