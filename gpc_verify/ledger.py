@@ -23,7 +23,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .registry import Claim, Registry, RegistryError, registry
-from .verdict import Evidence, Kind, Outcome, Verdict
+from .verdict import Evidence, Kind, Outcome, Scope, Verdict
 
 def _theorems() -> tuple[str, ...]:
     return registry().theorem_keys
@@ -112,6 +112,7 @@ class ObligationResult:
             "depends_on": list(ob.depends_on),
             "repairs": list(ob.repairs),
             "verdict": self.outcome.verdict.value,
+            **self.outcome.scope_json(),
             "summary": self.outcome.summary,
             "evidence": self.outcome.evidence.to_json(),
             "seconds": round(self.seconds, 3),
@@ -197,10 +198,18 @@ def run_ledger(profile: str = "ci", seed: int = 20261214, only: str | None = Non
 
 
 def summarize(results: list[ObligationResult]) -> dict[str, dict[str, int]]:
-    """Counts of each verdict, per theorem and in total."""
+    """Counts of each verdict, per theorem and in total.
+
+    Besides one count per verdict, each row splits ``proved`` by scope: ``proved_general``
+    (symbolic in everything the claim quantifies over) and ``proved_instances`` (exact on a
+    listed set of instances, shown as "proved on k instances"); ``proved`` is their sum.
+    """
     out: dict[str, dict[str, int]] = {}
     for r in results:
         for key in (r.obligation.theorem, "total"):
-            row = out.setdefault(key, {v.value: 0 for v in Verdict})
+            row = out.setdefault(key, {**{v.value: 0 for v in Verdict}, "proved_general": 0, "proved_instances": 0})
             row[r.outcome.verdict.value] += 1
+            if r.outcome.verdict == Verdict.PROVED:
+                general = r.outcome.resolved_scope() == Scope.GENERAL
+                row["proved_general" if general else "proved_instances"] += 1
     return out

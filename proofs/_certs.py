@@ -20,7 +20,7 @@ from gpc_verify.design import audit_given
 from gpc_verify.errors import SpecError
 from gpc_verify.ledger import Context
 from gpc_verify.spec import Spec
-from gpc_verify.verdict import Evidence, Outcome, Verdict
+from gpc_verify.verdict import Evidence, Outcome, Scope, Verdict
 
 
 def example(name: str) -> Spec:
@@ -41,7 +41,11 @@ def _row(label: str, cert: Certificate) -> dict[str, Any]:
 def certify_rows(ctx: Context, rows: list[tuple[str, Callable[[], Certificate]]], need: list[str],
                  what: str) -> Outcome:
     """Certify every row; the obligation is ``proved`` when every row named in ``need`` is proved
-    and re-checked by :func:`check_certificate`, ``inconclusive`` otherwise (never a float pass)."""
+    and re-checked by :func:`check_certificate`, ``inconclusive`` otherwise (never a float pass).
+    Rows not in ``need`` are optional: reported, and said to be, but they never change the verdict.
+
+    The claim is about the example's own data, which the exact certificate covers entirely, so a
+    proved certificate has scope ``general`` for that claim."""
     out = []
     for label, make in rows:
         cert = ctx.cached(f"cert:{label}", make)
@@ -49,12 +53,14 @@ def certify_rows(ctx: Context, rows: list[tuple[str, Callable[[], Certificate]]]
     needed = [r for r in out if r["row"] in need]
     ok = all(r["verdict"] == "proved" and r["exact_recheck"] == "proved" for r in needed)
     verdict = Verdict.PROVED if ok and needed else Verdict.INCONCLUSIVE
-    summary = "; ".join(f"{r['row']}: {r['verdict']}" + (f" ({r['reason']})" if r["reason"] else "")
-                        for r in out)
+    summary = "; ".join(f"{r['row']}" + ("" if r["row"] in need else " (optional, does not affect the verdict)")
+                        + f": {r['verdict']}" + (f" ({r['reason']})" if r["reason"] else "") for r in out)
     return Outcome(verdict, Evidence(method="Peyrl-Parrilo rounding + exact LDL^T over Q "
                                             "(gpc_verify.certificates), re-checked by check_certificate",
-                                     cases=len(out), details={"rows": out, "required": need, "claim": what}),
-                   summary)
+                                     cases=len(out), details={"rows": out, "required": need, "claim": what,
+                                                              "scope": "the claim is about the example's data; "
+                                                                       "the exact certificate covers it entirely"}),
+                   summary, scope=Scope.GENERAL if verdict == Verdict.PROVED else None)
 
 
 def design_cert(spec_name: str) -> Callable[[], Certificate]:

@@ -36,7 +36,7 @@ from sympy.matrices import kronecker_product
 from sympy.polys.rings import ring as sp_ring
 
 from gpc_verify.design import theorem1_lhs, theorem2_lhs, xi_hat, xi_tilde  # residual helpers (one home)
-from gpc_verify.verdict import Evidence, Outcome, Verdict, verdict_from_counts
+from gpc_verify.verdict import Evidence, Outcome, Scope, Verdict, conjoin, verdict_from_counts
 
 # ======================================================================================
 # verdict plumbing
@@ -239,7 +239,7 @@ def identity_outcome(cases: Iterable[IdentityCase], method: str, scope: str,
         summary = f"{len(undecided)} of {n} case(s) undecided by the exact zero test"
     else:
         summary = f"exact on {n} case(s): {scope}"
-    return Outcome(verdict, ev, summary)
+    return Outcome(verdict, ev, summary, scope=Scope.INSTANCES, instances=labels)
 
 
 def numeric_outcome(cases: int, failures: list[dict[str, Any]], tolerance: float, method: str,
@@ -275,34 +275,63 @@ def numeric_outcome(cases: int, failures: list[dict[str, Any]], tolerance: float
 
 
 def merge_outcomes(parts: dict[str, Outcome], method: str, summary_prefix: str = "",
-                   extra: dict[str, Any] | None = None, corroboration: Sequence[str] = ()) -> Outcome:
-    """Combine named sub-outcomes (conjunction). The first failing part's counterexample is
-    the counterexample; every part's evidence is kept under ``details.parts``.
+                   extra: dict[str, Any] | None = None, corroboration: Sequence[str] = (),
+                   optional: Sequence[str] = ()) -> Outcome:
+    """Combine named sub-outcomes (conjunction, :func:`gpc_verify.verdict.conjoin`): the verdict
+    and scope of the weakest required part; every part's evidence under ``details.parts``.
 
-    Parts named in ``corroboration`` are numeric cross-checks of a part that is already exact:
-    they do not lower ``proved`` to ``holds``, but a refuted corroboration refutes.
+    Parts named in ``corroboration`` are cross-checks of a part that is already exact (numeric
+    corroboration, or exact instances of an identity proved in general): they do not lower the
+    verdict, and a refuted cross-check of a proved part is a contradiction (``inconclusive``).
+    Parts named in ``optional`` are reported only.
     """
-    primary = [o.verdict for k, o in parts.items() if k not in corroboration]
-    verdict = combine(*primary)
-    if any(o.verdict == Verdict.REFUTED for k, o in parts.items() if k in corroboration):
-        verdict = Verdict.REFUTED
-    cex = None
-    for name, o in parts.items():
-        if o.verdict == Verdict.REFUTED and o.evidence.counterexample is not None:
-            cex = {"part": name, **o.evidence.counterexample}
-            break
-    cases = sum(o.evidence.cases or 0 for o in parts.values())
-    failures = sum(o.evidence.failures for o in parts.values())
-    tols = [o.evidence.tolerance for o in parts.values() if o.evidence.tolerance is not None]
-    seeds = [o.evidence.seed for o in parts.values() if o.evidence.seed is not None]
-    ev = Evidence(method=method, cases=cases, failures=failures,
-                  tolerance=max(tols) if tols else None, seed=seeds[0] if seeds else None,
-                  counterexample=cex,
-                  details={"parts": {k: {"verdict": o.verdict.value, "summary": o.summary,
-                                         **o.evidence.to_json()} for k, o in parts.items()},
-                           **(extra or {})})
-    summary = summary_prefix + "; ".join(f"{k}: {o.verdict.value}" for k, o in parts.items())
-    return Outcome(verdict, ev, summary)
+    return conjoin(parts, method, optional=optional, cross_checks=corroboration,
+                   summary_prefix=summary_prefix, extra=extra)
+
+
+def general_outcome(ok: bool | None, method: str, argument: str, details: dict[str, Any] | None = None,
+                    counterexample: dict[str, Any] | None = None, summary: str = "") -> Outcome:
+    """Outcome of a general (symbolic in everything the claim quantifies over) proof attempt.
+
+    ``ok=True``: ``proved`` with scope ``general``; ``ok=False`` (a nonzero residual made
+    concrete by ``counterexample``): ``refuted``; ``ok=None``: ``inconclusive`` (the prover could
+    not decide).
+    """
+    if ok is False and counterexample is None:
+        ok = None
+    verdict = {True: Verdict.PROVED, False: Verdict.REFUTED, None: Verdict.INCONCLUSIVE}[ok]
+    ev = Evidence(method=method, cases=1, failures=int(ok is False), tolerance=0.0, counterexample=counterexample,
+                  details={"argument": argument, **(details or {})})
+    text = summary or {True: f"proved in general: {argument}", False: "general prover: identity false",
+                       None: "general prover could not decide"}[ok]
+    return Outcome(verdict, ev, text, scope=Scope.GENERAL if ok is not None else None)
+
+
+def rescope_general(out: Outcome, argument: str) -> Outcome:
+    """An exact check whose cases are themselves symbolic in everything the claim quantifies
+    over (noncommutative blocks for every ``N``, abstract scalars): scope ``general``."""
+    if out.verdict == Verdict.INCONCLUSIVE:
+        return out
+    out.evidence.details["general because"] = argument
+    return Outcome(out.verdict, out.evidence, out.summary, scope=Scope.GENERAL)
+
+
+def general_with_instances(general: Outcome, instances: Outcome | None, method: str,
+                           extra: dict[str, Any] | None = None) -> Outcome:
+    """A general proof with its exact instance checks kept as cross-checks.
+
+    ``proved`` (general) when the general proof succeeds and no instance contradicts it (an
+    instance that does is a prover bug: ``inconclusive``); ``refuted`` when the general prover
+    exhibits a counterexample; when the general prover cannot decide, the instances decide
+    ("proved on k instances" at best), and the evidence says so.
+    """
+    if instances is None:
+        return general
+    parts = {"general": general, "instances": instances}
+    if general.verdict == Verdict.INCONCLUSIVE:
+        return conjoin(parts, method, optional=("general",),
+                       extra={"general prover": "undecided; the verdict rests on the instances", **(extra or {})})
+    return conjoin(parts, method, cross_checks=("instances",), extra=extra)
 
 
 # ======================================================================================
@@ -438,7 +467,7 @@ def symbolic_N_outcome(lhs: Sequence[tuple[sp.Expr, Sequence[tuple]]], rhs: Sequ
                   counterexample=cex, details={"scope": scope, **res, **(details or {})})
     summary = {True: f"proved for symbolic N ({scope})", False: "coefficients differ: identity false",
                None: "sympy could not decide the coefficient comparison"}[ok]
-    return Outcome(verdict, ev, summary)
+    return Outcome(verdict, ev, summary, scope=Scope.GENERAL if ok is not None else None)
 
 
 def quad_pair(i: sp.Expr, k: sp.Expr) -> sp.Expr:
@@ -1688,7 +1717,10 @@ def jstar_x0_outcome(rng: np.random.Generator, seed: int, cases: int, tol: float
         eps = sp.Symbol("epsilon", positive=True)
         cases_sym.append(IdentityCase(f"d={d}", eps * scalar(x.T * x) - scalar(x.T * R * x),
                                       scalar(x.T * (eps * sp.eye(d) - R) * x)))
-    sym = identity_outcome(cases_sym, "sympy", "d = 1..3, symbolic R, x, eps")
+    from ._general import jstar_x0_general  # noqa: PLC0415 - the general provers import this module
+
+    sym = general_with_instances(jstar_x0_general(), identity_outcome(cases_sym, "sympy", "d = 1..3, symbolic R, x, eps"),
+                                 "general proof (Kronecker algebra, any N, d); exact instances as cross-checks")
     failures = []
     for _ in range(cases):
         n = int(rng.integers(2, 7))

@@ -22,6 +22,7 @@ from gpc_verify.ledger import Context, decides
 from gpc_verify.model import laplacian
 from gpc_verify.verdict import Evidence, Outcome, Verdict
 
+from . import _general as G
 from ._common import (
     _I,
     _K,
@@ -32,6 +33,7 @@ from ._common import (
     N_SYM,
     block_vec,
     exact_basis,
+    general_with_instances,
     graph_families,
     identity_outcome,
     kron,
@@ -39,6 +41,7 @@ from ._common import (
     make_setup,
     merge_outcomes,
     nc_reduce,
+    rescope_general,
     nc_symbols,
     numeric_outcome,
     quad_pair,
@@ -119,7 +122,9 @@ def check_eq3(ctx: Context) -> Outcome:
                 cases.append(IdentityCase(f"{name}, d={d}, p={p}", s.xdot_compact(), s.xdot_agents()))
     scope = ("N = 2..5, 2 graphs per N, (d,p) in {(1,1),(2,1)}, and (2,2) for N <= 3" if ctx.profile == "ci"
              else "N = 2..5, all rational-spectrum test graphs, (d,p) in {(1,1),(2,1),(2,2)}")
-    return identity_outcome(cases, "sympy exact", scope)
+    inst = identity_outcome(cases, "sympy exact", scope)
+    return general_with_instances(G.eq3_general(), inst, "general proof (index calculus, symbolic N and graph, "
+                                  "noncommutative A, B, K_u); exact instances as cross-checks")
 
 
 @decides("M.UUt=LN")
@@ -148,8 +153,10 @@ def check_UUt(ctx: Context) -> Outcome:
             cases.append(IdentityCase(f"{name}: U~U~^T = I - 11^T/N", b.UtUtT(), L_N(n)))
     concrete = identity_outcome(cases, "sympy exact eigenbases (Gram-Schmidt inside eigenspaces)",
                                 f"{len(graphs)} graphs, N = 2..7")
+    structural = rescope_general(structural, "noncommutative blocks u, U~: every N")
     return merge_outcomes({"symbolic N (structural)": structural, "concrete graphs": concrete},
-                          "sympy: symbolic-N block algebra + exact eigenbases",
+                          "sympy: symbolic-N block algebra + exact eigenbases (cross-checks)",
+                          corroboration=("concrete graphs",),
                           extra={"graphs": graphs, "repeated eigenvalues": "complete, star, cycle, wheel, bipartite",
                                  "excluded (cubic radicals; covered by the symbolic-N part)": sorted(CUBIC_EXCLUDED)})
 
@@ -170,7 +177,8 @@ def check_LN(ctx: Context) -> Outcome:
         edges = [(a, b) for a in range(n) for b in range(a + 1, n)]
         cases.append(IdentityCase(f"N={n}", laplacian_exact(n, edges, [sp.Rational(1, n)] * len(edges)), L_N(n)))
     conc = identity_outcome(cases, "sympy exact", "N = 2..7")
-    return merge_outcomes({"symbolic N": sym, "N = 2..7": conc}, "sympy")
+    return general_with_instances(rescope_general(sym, "entry (i, j) for symbolic N"), conc,
+                                  "sympy: symbolic N; N = 2..7 as cross-checks")
 
 
 @decides("M.block")
@@ -197,7 +205,9 @@ def check_block(ctx: Context) -> Outcome:
             target = sp.diag(sp.Integer(0), Ut.T * Lw * Ut)
             cases.append(IdentityCase(f"{name}: U^T L_w U block form", T, target))
     conc = identity_outcome(cases, "sympy exact", "graphs N = 2..5 (rational spectra), symbolic weights")
-    return merge_outcomes({"symbolic N (structural)": structural, "concrete graphs": conc}, "sympy")
+    return general_with_instances(rescope_general(structural, "noncommutative blocks: every N, every L_w with "
+                                                  "L_w 1 = 0 and 1^T L_w = 0"), conc,
+                                  "sympy: symbolic-N block algebra; concrete graphs as cross-checks")
 
 
 @decides("M.Lw-spectrum")
@@ -247,10 +257,12 @@ def check_eq45(ctx: Context) -> Outcome:
                 zdot = (kron(sp.eye(n - 1), s.A) - kron(Ut.T * s.Lw() * Ut, s.B * s.Ku)) * zeta
                 cases.append(IdentityCase(f"{name}, d={d}: (4)", xt_dot[:d, :], s.A * xt[0]))
                 cases.append(IdentityCase(f"{name}, d={d}: (5)", xt_dot[d:, :], zdot))
-    return identity_outcome(cases, "sympy exact",
+    inst = identity_outcome(cases, "sympy exact",
                             ("graphs N = 2..4 with rational spectra (3 per N), d = 1; d = 2 on one graph for N = 2, 3"
                              if ctx.profile == "ci" else "all rational-spectrum test graphs N = 2..4, d = 1..2")
                             + ", p = 1")
+    return general_with_instances(G.eq45_general(), inst, "general proof (Kronecker algebra); exact instances as "
+                                  "cross-checks")
 
 
 @decides("M.eq6-9")
@@ -279,7 +291,9 @@ def check_eq69(ctx: Context) -> Outcome:
                                  kron(U, sp.eye(d)) * block_vec([xt[0], sp.zeros((n - 1) * d, 1)])),
                     IdentityCase(f"{name}, d={d}: x = x_c + x_cbar", x_c + x_cbar, X),
                 ]
-    return identity_outcome(cases, "sympy exact", "graphs N = 2..5 (3 per N, rational spectra), d = 1..2")
+    inst = identity_outcome(cases, "sympy exact", "graphs N = 2..5 (3 per N, rational spectra), d = 1..2")
+    return general_with_instances(G.eq69_general(), inst, "general proof (Kronecker algebra); exact instances as "
+                                  "cross-checks")
 
 
 @decides("M.xc-orth")
@@ -307,7 +321,9 @@ def check_xc_orth(ctx: Context) -> Outcome:
                                           scalar(zeta.T * zeta),
                                           pair_sum_quadratic(xs, sp.eye(d)) / (2 * n)))
     conc = identity_outcome(cases, "sympy exact", "graphs N = 2..5, d = 1..2")
-    return merge_outcomes({"symbolic N": sym, "concrete": conc}, "sympy")
+    general = merge_outcomes({"symbolic N": sym, "orthogonality and norms": G.xc_orth_general()}, "general proofs")
+    return general_with_instances(general, conc, "general proof (index calculus + Kronecker algebra); exact "
+                                  "instances as cross-checks")
 
 
 @decides("M.xc-indep")
@@ -337,7 +353,7 @@ def check_eq14(ctx: Context) -> Outcome:
     cases = eq14_cases(range(2, 8), (1, 2)) + eq14_cases(n3, (3,))
     conc = identity_outcome(cases, "sympy exact (polynomial expansion)",
                             f"N = 2..7 with d = 1..2, and d = 3 for N = {n3.start}..{n3.stop - 1}")
-    return merge_outcomes({"symbolic N": sym, "concrete": conc}, "sympy")
+    return general_with_instances(sym, conc, "sympy: symbolic N and d; exact instances as cross-checks")
 
 
 def eq15_cases(profile: str, ds: tuple[int, ...] = (1, 2), Q_name: str = "q",
@@ -379,7 +395,11 @@ def check_eq15(ctx: Context) -> Outcome:
     else:
         cases, scope = eq15_cases("thorough", (1, 2, 3)), "all test graphs N = 2..7, d = 1..3"
     conc = identity_outcome(cases, "sympy exact", scope + " (exact eigenbases)")
-    return merge_outcomes({"symbolic N (structural)": structural, "concrete": conc}, "sympy")
+    general = merge_outcomes({"symbolic N (structural)": rescope_general(structural, "noncommutative blocks: every N"),
+                              "quadratic form": G.quad_zeta_general("(15)", "Q", "x^T (L_N (x) Q) x = zeta^T (I (x) Q) "
+                                                                    "zeta")}, "general proofs")
+    return general_with_instances(general, conc, "general proof (block and Kronecker algebra); exact instances as "
+                                  "cross-checks")
 
 
 @decides("M.eq17")
@@ -402,11 +422,13 @@ def check_eq17(ctx: Context) -> Outcome:
     scope = ("one rational-spectrum graph per N = 2..7, d = 1; d = 2 for N <= 5" if ctx.profile == "ci"
              else "all rational-spectrum test graphs N = 2..7, d = 1..2")
     conc = identity_outcome(cases, "sympy exact", scope)
+    general = G.quad_zeta_general("(17)", "R", "zeta^T (I (x) R) zeta = x^T (L_N (x) R) x")
+    method = "general proof (Kronecker algebra); exact instances as cross-checks"
     if ctx.profile == "ci":
-        return conc
+        return general_with_instances(general, conc, method)
     more = identity_outcome(eq15_cases(ctx.profile, (1, 2), "r"), "sympy exact",
                             "all test graphs N = 2..7 via sum_{i>=2} x~_i^T R x~_i")
-    return merge_outcomes({"direct zeta": conc, "all graphs": more}, "sympy")
+    return general_with_instances(general, merge_outcomes({"direct zeta": conc, "all graphs": more}, "sympy"), method)
 
 
 def eq21_sum_cases(Ns: range | list[int], ds: range | list[int]) -> list[IdentityCase]:
@@ -429,4 +451,4 @@ def check_eq21_sum(ctx: Context) -> Outcome:
     rhs = [(2 * N_SYM * (sp.KroneckerDelta(i, k) - 1 / N_SYM) * B_FORM[i, k], [(i, 1, N_SYM), (k, 1, N_SYM)])]
     sym = symbolic_N_outcome(lhs, rhs, _DELTA_METHOD, "symbolic N and d, b_ik = x_i^T K_w x_k")
     conc = identity_outcome(eq21_sum_cases(range(2, 8), (1, 2)), "sympy exact", "N = 2..7, d = 1..2")
-    return merge_outcomes({"symbolic N": sym, "concrete": conc}, "sympy")
+    return general_with_instances(sym, conc, "sympy: symbolic N and d; exact instances as cross-checks")

@@ -17,8 +17,9 @@ import sympy as sp
 
 from gpc_verify.design import theorem1_lhs
 from gpc_verify.ledger import Context, decides
-from gpc_verify.verdict import Evidence, Outcome, Verdict
+from gpc_verify.verdict import Evidence, Outcome, Scope, Verdict
 
+from . import _general as G
 from ._common import (
     K3,
     L_N,
@@ -31,6 +32,7 @@ from ._common import (
     edges_complete,
     edges_path,
     exact_basis,
+    general_with_instances,
     graph_families,
     hamiltonian_solutions,
     identity_outcome,
@@ -99,9 +101,12 @@ def check_eq11(ctx: Context) -> Outcome:
                  sp.Integer(0))
         t3 = -s.gamma / s.n * sum((s.wdot(i, k) for i in range(s.n) for k in range(s.n) if k != i), sp.Integer(0))
         cases.append(IdentityCase(f"{spec[0]}, d={d}", _vdot(ctx, spec, d, "general"), t1 + t2 + t3))
-    return identity_outcome(cases, "sympy chain rule, exact eigenbases",
+    inst = identity_outcome(cases, "sympy chain rule, exact eigenbases",
                             "; ".join(f"{sp_[0]} d={d}" for sp_, d in _small_specs(ctx)) + ", p = 1, general K_u, K_w",
                             {"reading": "missing '+' in the typeset (11) restored"})
+    return general_with_instances(G.eq11_general(), inst, "general proof (Kronecker algebra + index calculus); "
+                                  "exact instances as cross-checks",
+                                  {"reading": "missing '+' in the typeset (11) restored"})
 
 
 def eq12_cases(ctx: Context, LN_fn: Callable[[int], sp.Matrix] = L_N) -> list[IdentityCase]:
@@ -134,15 +139,20 @@ def check_wdot_nonneg(ctx: Context) -> Outcome:
             e = sym_matrix("e", d, 1)  # e = x_k - x_i
             v = B.T * R * e
             cases.append(IdentityCase(f"d={d}, p={p}", scalar(e.T * R * B * B.T * R * e), scalar(v.T * v)))
-    return identity_outcome(cases, "sympy", "d = 1..3, p = 1..2, symbolic R, B, x_k - x_i",
+    inst = identity_outcome(cases, "sympy", "d = 1..3, p = 1..2, symbolic R, B, x_k - x_i",
                             {"argument": "w' is a squared norm; w(0) = 1 and resets to 1 give w >= 1"})
+    return general_with_instances(G.gram_general("w'"), inst, "general proof (Kronecker algebra, any d, p); "
+                                  "exact instances as cross-checks",
+                                  {"argument": "w' is a squared norm; w(0) = 1 and resets to 1 give w >= 1"})
 
 
 @decides("T1.eq12")
 def check_eq12(ctx: Context) -> Outcome:
     scope = ("N = 2..5, 2 graphs per N, d = 1 (d = 2 for N <= 4)" if ctx.profile == "ci"
              else "N = 2..5, all rational-spectrum test graphs, d = 1..2")
-    return identity_outcome(eq12_cases(ctx), "sympy exact", scope + ", general (non-symmetric) K_w")
+    inst = identity_outcome(eq12_cases(ctx), "sympy exact", scope + ", general (non-symmetric) K_w")
+    return general_with_instances(G.eq12_general(), inst, "general proof (index calculus, symbolic N and graph, "
+                                  "any d and K_w); exact instances as cross-checks")
 
 
 @decides("T1.eq13")
@@ -166,8 +176,10 @@ def check_eq13(ctx: Context) -> Outcome:
                 Mz = Ut.T * s.Lw() * Ut - Ut.T * s.L0() * Ut - s.gamma * sp.eye(n - 1)
                 rhs = scalar(z.T * kron(Mz, s.Kw) * z)
                 cases.append(IdentityCase(f"{name}, d={d}", lhs, rhs))
-    return identity_outcome(cases, "sympy exact", "graphs N = 2..4 (rational spectra; 3 per N in ci), d = 1"
+    inst = identity_outcome(cases, "sympy exact", "graphs N = 2..4 (rational spectra; 3 per N in ci), d = 1"
                             + (", d = 2 on one graph for N = 2, 3" if ctx.profile == "ci" else "..2"))
+    return general_with_instances(G.eq13_general(), inst, "general proof (Kronecker algebra); exact instances as "
+                                  "cross-checks")
 
 
 @decides("T1.Vdot")
@@ -181,8 +193,10 @@ def check_vdot(ctx: Context) -> Outcome:
         rhs = sum((scalar(xt[i].T * (R * A + A.T * R - 2 * (b.lams[i] + g) * R * B * B.T * R) * xt[i])
                    for i in range(1, s.n)), sp.Integer(0))
         cases.append(IdentityCase(f"{spec[0]}, d={d}", _vdot(ctx, spec, d, "theorem"), rhs))
-    return identity_outcome(cases, "sympy chain rule", "; ".join(f"{sp_[0]} d={d}" for sp_, d in _small_specs(ctx))
+    inst = identity_outcome(cases, "sympy chain rule", "; ".join(f"{sp_[0]} d={d}" for sp_, d in _small_specs(ctx))
                             + ", p = 1, symbolic A, B, R")
+    return general_with_instances(G.vdot_general(), inst, "general proof ((11)-(13) in the Kronecker algebra with "
+                                  "K_u = B^T R, K_w = R B B^T R); exact instances as cross-checks")
 
 
 @decides("T1.translation")
@@ -198,8 +212,11 @@ def check_translation(ctx: Context) -> Outcome:
             small = R * A + A.T * R - 2 * (lam + g) * R * B * B.T * R
             K = B.T * R
             cases.append(IdentityCase(f"d={d}, p={p}", big - small, 2 * lam * K.T * K))
-    exact = identity_outcome(cases, "sympy", "d = 1..3, p = 1..2, symbolic R, A, B, lambda, gamma",
-                             {"argument": "difference = 2 lambda K^T K with K = B^T R: PSD for lambda > 0"})
+    exact = general_with_instances(
+        G.gram_general("(RA"),
+        identity_outcome(cases, "sympy", "d = 1..3, p = 1..2, symbolic R, A, B, lambda, gamma"),
+        "general proof (Kronecker algebra, any d, p); exact instances as cross-checks",
+        {"argument": "difference = 2 lambda K^T K with K = B^T R: PSD for lambda > 0"})
     rng = ctx.rng("T1.translation")
     n = ctx.n_cases(200, 5000)
     tol = 1e-10
@@ -255,8 +272,10 @@ def check_strict(ctx: Context) -> Outcome:
         ric = R * A + A.T * R - g * R * B * B.T * R + 2 * Q
         K = B.T * R
         cases.append(IdentityCase(f"d={d}", R * A + A.T * R - 2 * g * R * B * B.T * R, ric - 2 * Q - g * K.T * K))
-    exact = identity_outcome(cases, "sympy", "d = 1..3, p = 1",
-                             {"argument": "Riccati <= 0, Q > 0, K^T K >= 0 give LHS <= -2Q < 0"})
+    exact = general_with_instances(
+        G.gram_general("RA"), identity_outcome(cases, "sympy", "d = 1..3, p = 1"),
+        "general proof (Kronecker algebra, any d, p); exact instances as cross-checks",
+        {"argument": "Riccati <= 0, Q > 0, K^T K >= 0 give LHS <= -2Q < 0"})
     rng = ctx.rng("T1.strict")
     n = ctx.n_cases(60, 1000)
     tol = 1e-8
@@ -296,7 +315,9 @@ def check_Jxh(ctx: Context) -> Outcome:
                     y = kron(b.V[:, j].T, sp.eye(d)) * X
                     rhs += 2 * scalar(y.T * Q * y) / b.nsq[j]
                 cases.append(IdentityCase(f"{name}, d={d}", lhs, rhs))
-    return identity_outcome(cases, "sympy exact", "2 graphs per N = 2..5, d = 1..2")
+    inst = identity_outcome(cases, "sympy exact", "2 graphs per N = 2..5, d = 1..2")
+    return general_with_instances(G.jxh_general(), inst, "general proof ((14) by index calculus, (15) by Kronecker "
+                                  "algebra); exact instances as cross-checks")
 
 
 @decides("T1.eq16")
@@ -403,7 +424,10 @@ def check_eq18(ctx: Context) -> Outcome:
     out = identity_outcome(cases, "sympy exact", "N = 3, 4, pairs of test graphs")
     verdict = combine(out.verdict, Verdict.PROVED if sos_ok else Verdict.REFUTED)
     out.evidence.details["second sum nonnegative (sympy: sum of squares of real symbols)"] = sos_ok
-    return Outcome(verdict, out.evidence, out.summary + ("; second sum is a sum of squares" if sos_ok else ""))
+    inst = Outcome(verdict, out.evidence, out.summary + ("; second sum is a sum of squares" if sos_ok else ""),
+                   scope=out.scope, instances=out.instances)
+    return general_with_instances(G.eq18_general(), inst, "general proof (index calculus, symbolic N and graph); "
+                                  "exact instances as cross-checks")
 
 
 @decides("T1.assump-gamma_ik")
@@ -455,7 +479,9 @@ def check_eq21(ctx: Context) -> Outcome:
                     y = kron(b.V[:, j].T, sp.eye(d)) * X
                     rhs += 2 * g * scalar(y.T * Kw * y) / b.nsq[j]
                 cases.append(IdentityCase(f"{name}, d={d}", lhs, rhs))
-    return identity_outcome(cases, "sympy exact", "one graph per N = 2..5, d = 1..2, K_w = R B B^T R symbolic")
+    inst = identity_outcome(cases, "sympy exact", "one graph per N = 2..5, d = 1..2, K_w = R B B^T R symbolic")
+    return general_with_instances(G.eq21_general(), inst, "general proof (index calculus + Kronecker algebra); exact "
+                                  "instances as cross-checks")
 
 
 @decides("T1.assembly")
@@ -466,11 +492,14 @@ def check_assembly(ctx: Context) -> Outcome:
     lim_Vh_lower = 0 + t2h + 0               # zeta -> 0, (19); t2h >= 0 is the second term
     bound = -g * I_inf + V0 - lim_Vh_lower    # (16) as written, h -> oo
     target = J0 + g * I_inf - t2h
-    return identity_outcome([IdentityCase("h -> oo", bound, target)], "sympy",
-                            "abstract scalars; J* = J0 + gamma I_inf follows since t2h >= 0",
+    out = identity_outcome([IdentityCase("h -> oo", bound, target)], "sympy",
+                           "abstract scalars; J* = J0 + gamma I_inf follows since t2h >= 0",
                             {"premises": ["(16) [refuted: T1.eq16]", "(17) [M.eq17]", "(18) [T1.eq18]",
                                           "(19) [assumption refuted: T1.assump-gamma_ik]",
                                           "(21) [T1.eq21, needs (20)]"]})
+    # the abstract scalars are the quantities themselves (for every N, graph, d, trajectory): general
+    return Outcome(out.verdict, out.evidence, out.summary, scope=Scope.GENERAL if out.verdict != Verdict.INCONCLUSIVE
+                   else None)
 
 
 @decides("T1.ARE-unique")
@@ -669,16 +698,20 @@ def check_gamma_exists(ctx: Context) -> Outcome:
                   details={"witness": {"A": [[0]], "B": [[1]], "Q": [[1]], "x(0)": [1, -1], "N": 2,
                                        "gamma=2": {"K_u": str(r1["r"]), "J*": str(r1["J*"])},
                                        "gamma=8": {"K_u": str(r2["r"]), "J*": str(r2["J*"])}}})
+    ev.details["scope"] = "existential claim: one exact witness proves it"
     return Outcome(Verdict.PROVED if ok else Verdict.REFUTED, ev,
-                   f"gamma 2 -> 8: K_u {r1['r']} -> {r2['r']}, J* {float(r1['J*']):.4f} -> {float(r2['J*']):.4f}")
+                   f"gamma 2 -> 8: K_u {r1['r']} -> {r2['r']}, J* {float(r1['J*']):.4f} -> {float(r2['J*']):.4f}",
+                   scope=Scope.GENERAL if ok else Scope.INSTANCES)
 
 
 @decides("T1.repair")
 def check_repair(ctx: Context) -> Outcome:
     parts = ctx.cached("t1.repair.parts", lambda: repair_parts(ctx, nonlinear=False))
     num = repair_numeric(ctx, nonlinear=False, salt="T1.repair")
-    return merge_outcomes({**parts, "numeric": num},
-                          "sympy exact identities + numeric corroboration", corroboration=("numeric",),
+    inst = merge_outcomes(parts, "sympy exact identities on instances")
+    return merge_outcomes({"general": G.repair_general(nonlinear=False), "instances": inst, "numeric": num},
+                          "general proof (Kronecker algebra + index calculus); exact instances and numeric "
+                          "corroboration as cross-checks", corroboration=("instances", "numeric"),
                           extra={"argument": "W(h) - W(0) <= gamma int_0^h x^T(L_N (x) K_w)x - J_xh, W >= 0, "
                                              "W(0) = J*_x(0) (M.eq17)",
                                  "not the paper's proof": True})
@@ -883,11 +916,22 @@ def check_t1_statement(ctx: Context) -> Outcome:
 from . import _certs as CE  # noqa: E402
 
 
-@decides("T1.cert")
-def check_t1_cert(ctx: Context) -> Outcome:
-    return CE.certify_rows(ctx, [
-        ("Example 1 design (stabilizing Riccati solution)", CE.design_cert("example1.toml")),
-        ("Example 1 strict variant (delta = 1e-3)", CE.strict_cert("example1.toml")),
-        ("Example 1 published gain (audit, B^T R = K_u)", CE.audit_cert("example1_published.toml")),
-    ], ["Example 1 strict variant (delta = 1e-3)", "Example 1 published gain (audit, B^T R = K_u)"],
-        "Theorem 1 hypothesis on Example 1")
+@decides("T1.cert.riccati")
+def check_t1_cert_riccati(ctx: Context) -> Outcome:
+    row = "Example 1 design (stabilizing Riccati solution)"
+    return CE.certify_rows(ctx, [(row, CE.design_cert("example1.toml"))], [row],
+                           "Theorem 1 hypothesis on Example 1, the suite's Riccati design")
+
+
+@decides("T1.cert.strict")
+def check_t1_cert_strict(ctx: Context) -> Outcome:
+    row = "Example 1 strict variant (delta = 1e-3)"
+    return CE.certify_rows(ctx, [(row, CE.strict_cert("example1.toml"))], [row],
+                           "Theorem 1 hypothesis (strict variant) on Example 1")
+
+
+@decides("T1.cert.published")
+def check_t1_cert_published(ctx: Context) -> Outcome:
+    row = "Example 1 published gain (audit, B^T R = K_u)"
+    return CE.certify_rows(ctx, [(row, CE.audit_cert("example1_published.toml"))], [row],
+                           "Theorem 1 hypothesis for the published gain of Example 1")

@@ -20,6 +20,7 @@ from gpc_verify.ledger import Context, decides
 from gpc_verify.model import Nonlinearity, laplacian
 from gpc_verify.verdict import Evidence, Outcome, Verdict
 
+from . import _general as G
 from ._common import (
     B_FORM,
     K3,
@@ -32,6 +33,7 @@ from ._common import (
     _K,
     construct_A,
     exact_basis,
+    general_with_instances,
     graph_families,
     identity_outcome,
     integrator_pair_numeric,
@@ -114,10 +116,14 @@ def check_eq2324(ctx: Context) -> Outcome:
                         + kron(Ut.T, sp.eye(d)) * F)
                 cases.append(IdentityCase(f"{name}, d={d}: (23)", xt_dot[:d, :], c1))
                 cases.append(IdentityCase(f"{name}, d={d}: (24)", xt_dot[d:, :], zdot))
-    return identity_outcome(cases, "sympy exact",
+    inst = identity_outcome(cases, "sympy exact",
                             ("graphs N = 2..4 with rational spectra (3 per N), d = 1; d = 2 on one graph for N = 2, 3"
                              if ctx.profile == "ci" else "all rational-spectrum test graphs N = 2..4, d = 1..2")
                             + ", symbolic F")
+    general = merge_outcomes({"(22)+(2) stacked": G.eq3_general(nonlinear=True),
+                              "(23)-(24)": G.eq45_general(nonlinear=True)}, "general proofs")
+    return general_with_instances(general, inst, "general proof (index calculus + Kronecker algebra); exact "
+                                  "instances as cross-checks")
 
 
 @decides("T2.eq25-identity")
@@ -137,7 +143,9 @@ def check_eq25_identity(ctx: Context) -> Outcome:
                 lhs = scalar(F.T * kron(b.UtUtT(), sp.eye(d)) * F)
                 cases.append(IdentityCase(f"{name}, d={d}", lhs, pair_sum_quadratic(fs, sp.eye(d)) / (2 * n)))
     conc = identity_outcome(cases, "sympy exact", "2 test graphs per N = 2..7, d = 1 (d = 2 for N <= 5 in ci)")
-    return merge_outcomes({"symbolic N": sym, "concrete": conc}, "sympy")
+    general = merge_outcomes({"symbolic N": sym, "U~U~^T = L_N": G.lipschitz_equalities_general()}, "general proofs")
+    return general_with_instances(general, conc, "general proof (index calculus + Kronecker algebra); exact "
+                                  "instances as cross-checks")
 
 
 @decides("T2.eq25-lipschitz")
@@ -186,7 +194,9 @@ def check_eq25_equality(ctx: Context) -> Outcome:
                 cases.append(IdentityCase(f"{name}, d={d}: first = second", first, second))
                 cases.append(IdentityCase(f"{name}, d={d}: second = third", second, third))
     conc = identity_outcome(cases, "sympy exact", "2 test graphs per N = 2..7")
-    return merge_outcomes({"symbolic N": sym, "concrete": conc}, "sympy")
+    general = merge_outcomes({"symbolic N": sym, "U~U~^T -> zeta": G.lipschitz_equalities_general()}, "general proofs")
+    return general_with_instances(general, conc, "general proof (index calculus + Kronecker algebra); exact "
+                                  "instances as cross-checks")
 
 
 @decides("T2.eq26")
@@ -205,8 +215,10 @@ def check_eq26(ctx: Context) -> Outcome:
         a = kron(sp.eye(s.n - 1), P) * z
         bv = kron(Ut.T, sp.eye(d)) * F
         cases.append(IdentityCase(f"{spec[0]}, d={d}", rhs - lhs, scalar((a - bv).T * (a - bv))))
-    exact = identity_outcome(cases, "sympy", ", ".join(f"{sp_[0]} d={d}" for sp_, d in _specs(ctx)),
-                             {"argument": "RHS - LHS is a squared norm"})
+    exact = general_with_instances(
+        G.young_general(), identity_outcome(cases, "sympy", ", ".join(f"{sp_[0]} d={d}" for sp_, d in _specs(ctx))),
+        "general proof (Kronecker algebra); exact instances as cross-checks",
+        {"argument": "RHS - LHS is a squared norm"})
     rng = ctx.rng("T2.eq26")
     n_cases = ctx.n_cases(200, 5000)
     tol = 1e-10
@@ -242,9 +254,12 @@ def check_vdot2(ctx: Context) -> Outcome:
         lip = scalar(b_vec.T * b_vec) - mu**2 * sum((scalar(xt[i].T * xt[i]) for i in range(1, s.n)), sp.Integer(0))
         cases.append(IdentityCase(f"{spec[0]}, d={d}: V-dot - bound = -||a-b||^2 + lip", vd - bound,
                                   -scalar((a_vec - b_vec).T * (a_vec - b_vec)) + lip))
-    exact = identity_outcome(cases, "sympy chain rule", ", ".join(f"{sp_[0]} d={d}" for sp_, d in _specs(ctx)),
-                             {"argument": "V-dot - bound = -(square) + [F^T(U~U~^T (x) I)F - mu^2 sum||x~_i||^2], "
-                                          "the bracket <= 0 being the Lipschitz bound (25)"})
+    exact = general_with_instances(
+        G.vdot_general(nonlinear=True),
+        identity_outcome(cases, "sympy chain rule", ", ".join(f"{sp_[0]} d={d}" for sp_, d in _specs(ctx))),
+        "general proof (Kronecker algebra + index calculus); exact instances as cross-checks",
+        {"argument": "V-dot - bound = -(square) + [F^T(U~U~^T (x) I)F - mu^2 sum||x~_i||^2], "
+                     "the bracket <= 0 being the Lipschitz bound (25)"})
     # numeric bound
     rng = ctx.rng("T2.Vdot")
     n_cases = ctx.n_cases(100, 2000)
@@ -297,8 +312,10 @@ def check_strict2(ctx: Context) -> Outcome:
         K = B.T * P
         cases.append(IdentityCase(f"d={d}", P * A + A.T * P - 2 * g * P * B * B.T * P + P * P + mu**2 * I,
                                   ric - 2 * Q - g * K.T * K))
-    exact = identity_outcome(cases, "sympy", "d = 1..3",
-                             {"argument": "Riccati <= 0, Q > 0, K^T K >= 0 give LHS <= -2Q"})
+    exact = general_with_instances(
+        G.strict2_general(), identity_outcome(cases, "sympy", "d = 1..3"),
+        "general proof (Kronecker algebra, any d, p); exact instances as cross-checks",
+        {"argument": "Riccati <= 0, Q > 0, K^T K >= 0 give LHS <= -2Q"})
     rng = ctx.rng("T2.strict")
     n_cases = ctx.n_cases(60, 1000)
     tol = 1e-8
@@ -353,8 +370,10 @@ def check_eq16_analog(ctx: Context) -> Outcome:
 def check_repair2(ctx: Context) -> Outcome:
     parts = ctx.cached("t2.repair.parts", lambda: repair_parts(ctx, nonlinear=True))
     num = repair_numeric(ctx, nonlinear=True, salt="T2.repair")
-    return merge_outcomes({**parts, "numeric": num}, "sympy exact identities + numeric corroboration",
-                          corroboration=("numeric",),
+    inst = merge_outcomes(parts, "sympy exact identities on instances")
+    return merge_outcomes({"general": G.repair_general(nonlinear=True), "instances": inst, "numeric": num},
+                          "general proof (Kronecker algebra + index calculus); exact instances and numeric "
+                          "corroboration as cross-checks", corroboration=("instances", "numeric"),
                           extra={"argument": "(d): W' - sum x~^T(gamma K_w - 2Q)x~ = sum x~^T Ric2 x~ - 2 sum w||B^T P "
                                              "(x_i - x_k)||^2 - ||a - b||^2 + [F^T(U~U~^T (x) I)F - mu^2 "
                                              "sum||x~_i||^2], "
@@ -450,12 +469,17 @@ from gpc_verify.certificates import certify_theorem2_strict  # noqa: E402
 from . import _certs as CE  # noqa: E402
 
 
-@decides("T2.cert")
-def check_t2_cert(ctx: Context) -> Outcome:
+@decides("T2.cert.strict")
+def check_t2_cert_strict(ctx: Context) -> Outcome:
     s = CE.example("example2_eps5_published.toml")
-    return CE.certify_rows(ctx, [
-        ("Example 2 strict Riccati variant (gamma = 21.1207)",
-         lambda: certify_theorem2_strict(s.agent.A, s.agent.B, s.Q, s.design.gamma, s.agent.mu)),
-        ("Example 2 published eps = 5 gain (audit, Theorem 2 form)", CE.audit_cert("example2_eps5_published.toml")),
-    ], ["Example 2 strict Riccati variant (gamma = 21.1207)",
-        "Example 2 published eps = 5 gain (audit, Theorem 2 form)"], "Theorem 2 hypothesis on Example 2")
+    row = "Example 2 strict Riccati variant (gamma = 21.1207)"
+    return CE.certify_rows(ctx, [(row, lambda: certify_theorem2_strict(s.agent.A, s.agent.B, s.Q, s.design.gamma,
+                                                                        s.agent.mu))],
+                           [row], "Theorem 2 hypothesis on Example 2 (strict variant)")
+
+
+@decides("T2.cert.published")
+def check_t2_cert_published(ctx: Context) -> Outcome:
+    row = "Example 2 published eps = 5 gain (audit, Theorem 2 form)"
+    return CE.certify_rows(ctx, [(row, CE.audit_cert("example2_eps5_published.toml"))], [row],
+                           "Theorem 2 hypothesis for the published eps = 5 gain of Example 2")
