@@ -12,18 +12,20 @@ def _run(oid: str):
 
 
 def test_theorem1_certificate_rows() -> None:
-    r = _run("T1.cert").outcome
-    rows = {row["row"]: row for row in r.evidence.details["rows"]}
     # the design solves the Riccati *equation*: zero margin, never "proved" by rounding
-    eq = rows["Example 1 design (stabilizing Riccati solution)"]
+    r = _run("T1.cert.riccati").outcome
+    eq = r.evidence.details["rows"][0]
     assert eq["verdict"] == "inconclusive" and "margin" in eq["reason"]
-    # the obligation's verdict follows the required rows, each re-checked in exact arithmetic
-    required = [rows[k] for k in r.evidence.details["required"]]
-    expected = Verdict.PROVED if all(x["verdict"] == x["exact_recheck"] == "proved" for x in required) \
-        else Verdict.INCONCLUSIVE
-    assert r.verdict == expected
+    assert r.verdict == Verdict.INCONCLUSIVE
+    # each split obligation follows its one row, re-checked in exact arithmetic
+    for oid in ("T1.cert.strict", "T1.cert.published"):
+        out = _run(oid).outcome
+        row = out.evidence.details["rows"][0]
+        expected = Verdict.PROVED if row["verdict"] == row["exact_recheck"] == "proved" else Verdict.INCONCLUSIVE
+        assert out.verdict == expected, oid
 
 
 def test_every_theorem_has_a_certificate_obligation() -> None:
     ids = {o.id for o in load_obligations()}
-    assert {"T1.cert", "C1.cert", "T2.cert", "C2.cert"} <= ids
+    assert {"T1.cert.riccati", "T1.cert.strict", "T1.cert.published", "C1.cert", "T2.cert.strict",
+            "T2.cert.published", "C2.cert"} <= ids
