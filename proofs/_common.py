@@ -1717,7 +1717,7 @@ def jstar_x0_outcome(rng: np.random.Generator, seed: int, cases: int, tol: float
         eps = sp.Symbol("epsilon", positive=True)
         cases_sym.append(IdentityCase(f"d={d}", eps * scalar(x.T * x) - scalar(x.T * R * x),
                                       scalar(x.T * (eps * sp.eye(d) - R) * x)))
-    from ._general import jstar_x0_general  # noqa: PLC0415 - the general provers import this module
+    from ._general import jstar_x0_general
 
     sym = general_with_instances(jstar_x0_general(), identity_outcome(cases_sym, "sympy", "d = 1..3, symbolic R, x, eps"),
                                  "general proof (Kronecker algebra, any N, d); exact instances as cross-checks")

@@ -20,8 +20,29 @@ import sympy as sp
 from gpc_verify.verdict import Outcome, conjoin
 
 from . import _index as IX
-from ._common import B_FORM, N_SYM, _I, _K, _P, _Q, exact_basis, edges_path, laplacian_exact
-from ._kron import Algebra, KronIdentity, Rules, Witness, dot, deriv, op, prove, quad, vec
+from ._common import (
+    _I,
+    _K,
+    _P,
+    _Q,
+    B_FORM,
+    N_SYM,
+    edges_path,
+    exact_basis,
+    laplacian_exact,
+)
+from ._kron import (
+    Algebra,
+    KronIdentity,
+    Rules,
+    Witness,
+    deriv,
+    dot,
+    op,
+    prove,
+    quad,
+    vec,
+)
 
 GAMMA = sp.Symbol("gamma", positive=True)
 MU = sp.Symbol("mu", positive=True)
@@ -309,7 +330,7 @@ def gram_general(only: str = "") -> Outcome:
 def jxh_general() -> Outcome:
     """``(1/N) sum_{i,k} (x_k - x_i)^T Q (x_k - x_i) = sum_{i>=2} 2 x~_i^T Q x~_i``: (14) in
     general (double sums) and (15) in general (Kronecker algebra)."""
-    from .model_identities import eq14_symbolic_N  # noqa: PLC0415 - avoids an import cycle
+    from .model_identities import eq14_symbolic_N
 
     return conjoin({"(14)": eq14_symbolic_N(), "(15)": quad_zeta_general("(15)", "Q", "x^T (L_N (x) Q) x = "
                                                                          "zeta^T (I (x) Q) zeta")},
@@ -337,7 +358,7 @@ def eq18_general() -> Outcome:
     first = IX.canon(summand.subs(w[i, k], 1))
     square = IX.canon(summand - a[i, k] * (w[i, k] - 1) ** 2 / 2)
     ok = first == 0 and square == 0
-    from ._common import general_outcome  # noqa: PLC0415
+    from ._common import general_outcome
 
     return general_outcome(ok if ok else None, INDEX_METHOD,
                            "summand a_ik (w_ik + l_ik)^2 / 2 with l_ik = (L_0)_ik: at w = 1 it is 0 (a_ik^2 = a_ik, "

@@ -21,11 +21,12 @@ A nonzero difference is made a counterexample by evaluating it exactly on concre
 
 from __future__ import annotations
 
-from typing import Any, Sequence
+from collections.abc import Sequence
+from typing import Any
 
 import sympy as sp
 
-from ._common import B_FORM, N_SYM, _I, _K, _P, _Q, general_outcome
+from ._common import _I, _K, _P, _Q, B_FORM, N_SYM, general_outcome
 
 ADJ = sp.IndexedBase("a")      # 0-1 adjacency of G_sigma
 WGT = sp.IndexedBase("w")      # weights w_{sigma,ik}

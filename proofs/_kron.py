@@ -25,8 +25,9 @@ The Kronecker mixed-product rule ``(a (x) b)(c (x) d) = ac (x) bd`` and
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any, Self, overload
 
 import sympy as sp
 
@@ -67,7 +68,7 @@ class Rules:
     def tw(self, w: Word) -> Word:
         return tuple(self.t(s) for s in reversed(w))
 
-    def add(self, lhs: str, rhs: Sequence[tuple[Any, str]] | str | int, statement: str = "") -> "Rules":
+    def add(self, lhs: str, rhs: Sequence[tuple[Any, str]] | str | int, statement: str = "") -> Rules:
         """Add ``lhs -> rhs`` (and its transpose); ``rhs`` is ``0``, a word, or ``[(c, word), ...]``."""
         pat = word(lhs)
         if isinstance(rhs, int) and rhs == 0:
@@ -75,7 +76,8 @@ class Rules:
         elif isinstance(rhs, str):
             repl = [(sp.Integer(1), word(rhs))]
         else:
-            repl = [(sp.sympify(c), word(w)) for c, w in rhs]  # type: ignore[misc]
+            assert not isinstance(rhs, int), "a rewriting rule's right side is 0, a word or a list of terms"
+            repl = [(sp.sympify(c), word(w)) for c, w in rhs]
         self.rules.append((pat, repl))
         tpat = self.tw(pat)
         trepl = [(c, self.tw(w)) for c, w in repl]
@@ -137,29 +139,35 @@ class Lin:
     def _acc(self, k: Any, c: Any) -> None:
         self.terms[k] = self.terms.get(k, 0) + c
 
-    def _new(self, terms: Mapping[Any, Any]) -> "Lin":
+    def _new(self, terms: Mapping[Any, Any]) -> Self:
         return type(self)(terms)
 
-    def __add__(self, o: "Lin") -> "Lin":
+    def __add__(self, o: Self) -> Self:
         out = self._new(self.terms)
         for k, c in o.terms.items():
             out._acc(k, c)
         return out
 
-    def __neg__(self) -> "Lin":
+    def __neg__(self) -> Self:
         return self._new({k: -c for k, c in self.terms.items()})
 
-    def __sub__(self, o: "Lin") -> "Lin":
+    def __sub__(self, o: Self) -> Self:
         return self + (-o)
 
-    def __rmul__(self, c: Any) -> "Lin":
+    def __rmul__(self, c: Any) -> Self:
         return self._new({k: sp.sympify(c) * v for k, v in self.terms.items()})
 
 
 class Op(Lin):
     """An operator ``sum c (W_N (x) W_d)``; keys ``(W_N, W_d)``."""
 
-    def __matmul__(self, o: "Op | Vec") -> "Op | Vec":
+    @overload
+    def __matmul__(self, o: Op) -> Op: ...
+
+    @overload
+    def __matmul__(self, o: Vec) -> Vec: ...
+
+    def __matmul__(self, o: Op | Vec) -> Op | Vec:
         if isinstance(o, Op):
             return Op({(a1 + a2, b1 + b2): c1 * c2 for (a1, b1), c1 in self.terms.items()
                        for (a2, b2), c2 in o.terms.items()})
@@ -169,7 +177,7 @@ class Op(Lin):
                 out._acc((a1 + a2, b1 + b2, v), c1 * c2)
         return out
 
-    def T(self, alg: Algebra) -> "Op":
+    def T(self, alg: Algebra) -> Op:
         return Op({(alg.n.tw(a), alg.d.tw(b)): c for (a, b), c in self.terms.items()})
 
 
@@ -213,9 +221,9 @@ def deriv(alg: Algebra, f: Form, rates: Mapping[str, Vec]) -> Form:
     out = Form()
     for (v1, n, d, v2), c in f.terms.items():
         if v1 in rates:
-            out = out + c * dot(alg, rates[v1], Vec({((), (), v2): 1}), op(n, d))  # type: ignore[assignment]
+            out = out + c * dot(alg, rates[v1], Vec({((), (), v2): 1}), op(n, d))
         if v2 in rates:
-            out = out + c * dot(alg, Vec({((), (), v1): 1}), rates[v2], op(n, d))  # type: ignore[assignment]
+            out = out + c * dot(alg, Vec({((), (), v1): 1}), rates[v2], op(n, d))
     return out
 
 
@@ -324,7 +332,7 @@ class KronIdentity:
 
 
 def prove(alg: Algebra, identities: Iterable[KronIdentity], method: str, argument: str,
-          witness: "Witness | None" = None, details: dict[str, Any] | None = None) -> Outcome:
+          witness: Witness | None = None, details: dict[str, Any] | None = None) -> Outcome:
     """Prove identities in the Kronecker algebra ``alg`` (general in ``N``, the graph, ``d``, ``p``).
 
     Each residual ``lhs - rhs`` is brought to normal form. All zero: ``proved`` (scope

@@ -22,7 +22,7 @@ from gpc_verify.ledger import Context, decides
 from gpc_verify.model import laplacian
 from gpc_verify.verdict import Evidence, Outcome, Verdict
 
-from . import _general as G
+from . import _general as GP
 from ._common import (
     _I,
     _K,
@@ -123,7 +123,7 @@ def check_eq3(ctx: Context) -> Outcome:
     scope = ("N = 2..5, 2 graphs per N, (d,p) in {(1,1),(2,1)}, and (2,2) for N <= 3" if ctx.profile == "ci"
              else "N = 2..5, all rational-spectrum test graphs, (d,p) in {(1,1),(2,1),(2,2)}")
     inst = identity_outcome(cases, "sympy exact", scope)
-    return general_with_instances(G.eq3_general(), inst, "general proof (index calculus, symbolic N and graph, "
+    return general_with_instances(GP.eq3_general(), inst, "general proof (index calculus, symbolic N and graph, "
                                   "noncommutative A, B, K_u); exact instances as cross-checks")
 
 
@@ -261,7 +261,7 @@ def check_eq45(ctx: Context) -> Outcome:
                             ("graphs N = 2..4 with rational spectra (3 per N), d = 1; d = 2 on one graph for N = 2, 3"
                              if ctx.profile == "ci" else "all rational-spectrum test graphs N = 2..4, d = 1..2")
                             + ", p = 1")
-    return general_with_instances(G.eq45_general(), inst, "general proof (Kronecker algebra); exact instances as "
+    return general_with_instances(GP.eq45_general(), inst, "general proof (Kronecker algebra); exact instances as "
                                   "cross-checks")
 
 
@@ -292,7 +292,7 @@ def check_eq69(ctx: Context) -> Outcome:
                     IdentityCase(f"{name}, d={d}: x = x_c + x_cbar", x_c + x_cbar, X),
                 ]
     inst = identity_outcome(cases, "sympy exact", "graphs N = 2..5 (3 per N, rational spectra), d = 1..2")
-    return general_with_instances(G.eq69_general(), inst, "general proof (Kronecker algebra); exact instances as "
+    return general_with_instances(GP.eq69_general(), inst, "general proof (Kronecker algebra); exact instances as "
                                   "cross-checks")
 
 
@@ -321,7 +321,7 @@ def check_xc_orth(ctx: Context) -> Outcome:
                                           scalar(zeta.T * zeta),
                                           pair_sum_quadratic(xs, sp.eye(d)) / (2 * n)))
     conc = identity_outcome(cases, "sympy exact", "graphs N = 2..5, d = 1..2")
-    general = merge_outcomes({"symbolic N": sym, "orthogonality and norms": G.xc_orth_general()}, "general proofs")
+    general = merge_outcomes({"symbolic N": sym, "orthogonality and norms": GP.xc_orth_general()}, "general proofs")
     return general_with_instances(general, conc, "general proof (index calculus + Kronecker algebra); exact "
                                   "instances as cross-checks")
 
@@ -396,7 +396,7 @@ def check_eq15(ctx: Context) -> Outcome:
         cases, scope = eq15_cases("thorough", (1, 2, 3)), "all test graphs N = 2..7, d = 1..3"
     conc = identity_outcome(cases, "sympy exact", scope + " (exact eigenbases)")
     general = merge_outcomes({"symbolic N (structural)": rescope_general(structural, "noncommutative blocks: every N"),
-                              "quadratic form": G.quad_zeta_general("(15)", "Q", "x^T (L_N (x) Q) x = zeta^T (I (x) Q) "
+                              "quadratic form": GP.quad_zeta_general("(15)", "Q", "x^T (L_N (x) Q) x = zeta^T (I (x) Q) "
                                                                     "zeta")}, "general proofs")
     return general_with_instances(general, conc, "general proof (block and Kronecker algebra); exact instances as "
                                   "cross-checks")
@@ -422,7 +422,7 @@ def check_eq17(ctx: Context) -> Outcome:
     scope = ("one rational-spectrum graph per N = 2..7, d = 1; d = 2 for N <= 5" if ctx.profile == "ci"
              else "all rational-spectrum test graphs N = 2..7, d = 1..2")
     conc = identity_outcome(cases, "sympy exact", scope)
-    general = G.quad_zeta_general("(17)", "R", "zeta^T (I (x) R) zeta = x^T (L_N (x) R) x")
+    general = GP.quad_zeta_general("(17)", "R", "zeta^T (I (x) R) zeta = x^T (L_N (x) R) x")
     method = "general proof (Kronecker algebra); exact instances as cross-checks"
     if ctx.profile == "ci":
         return general_with_instances(general, conc, method)

@@ -19,7 +19,7 @@ from gpc_verify.design import theorem1_lhs
 from gpc_verify.ledger import Context, decides
 from gpc_verify.verdict import Evidence, Outcome, Scope, Verdict
 
-from . import _general as G
+from . import _general as GP
 from ._common import (
     K3,
     L_N,
@@ -104,7 +104,7 @@ def check_eq11(ctx: Context) -> Outcome:
     inst = identity_outcome(cases, "sympy chain rule, exact eigenbases",
                             "; ".join(f"{sp_[0]} d={d}" for sp_, d in _small_specs(ctx)) + ", p = 1, general K_u, K_w",
                             {"reading": "missing '+' in the typeset (11) restored"})
-    return general_with_instances(G.eq11_general(), inst, "general proof (Kronecker algebra + index calculus); "
+    return general_with_instances(GP.eq11_general(), inst, "general proof (Kronecker algebra + index calculus); "
                                   "exact instances as cross-checks",
                                   {"reading": "missing '+' in the typeset (11) restored"})
 
@@ -141,7 +141,7 @@ def check_wdot_nonneg(ctx: Context) -> Outcome:
             cases.append(IdentityCase(f"d={d}, p={p}", scalar(e.T * R * B * B.T * R * e), scalar(v.T * v)))
     inst = identity_outcome(cases, "sympy", "d = 1..3, p = 1..2, symbolic R, B, x_k - x_i",
                             {"argument": "w' is a squared norm; w(0) = 1 and resets to 1 give w >= 1"})
-    return general_with_instances(G.gram_general("w'"), inst, "general proof (Kronecker algebra, any d, p); "
+    return general_with_instances(GP.gram_general("w'"), inst, "general proof (Kronecker algebra, any d, p); "
                                   "exact instances as cross-checks",
                                   {"argument": "w' is a squared norm; w(0) = 1 and resets to 1 give w >= 1"})
 
@@ -151,7 +151,7 @@ def check_eq12(ctx: Context) -> Outcome:
     scope = ("N = 2..5, 2 graphs per N, d = 1 (d = 2 for N <= 4)" if ctx.profile == "ci"
              else "N = 2..5, all rational-spectrum test graphs, d = 1..2")
     inst = identity_outcome(eq12_cases(ctx), "sympy exact", scope + ", general (non-symmetric) K_w")
-    return general_with_instances(G.eq12_general(), inst, "general proof (index calculus, symbolic N and graph, "
+    return general_with_instances(GP.eq12_general(), inst, "general proof (index calculus, symbolic N and graph, "
                                   "any d and K_w); exact instances as cross-checks")
 
 
@@ -178,7 +178,7 @@ def check_eq13(ctx: Context) -> Outcome:
                 cases.append(IdentityCase(f"{name}, d={d}", lhs, rhs))
     inst = identity_outcome(cases, "sympy exact", "graphs N = 2..4 (rational spectra; 3 per N in ci), d = 1"
                             + (", d = 2 on one graph for N = 2, 3" if ctx.profile == "ci" else "..2"))
-    return general_with_instances(G.eq13_general(), inst, "general proof (Kronecker algebra); exact instances as "
+    return general_with_instances(GP.eq13_general(), inst, "general proof (Kronecker algebra); exact instances as "
                                   "cross-checks")
 
 
@@ -195,7 +195,7 @@ def check_vdot(ctx: Context) -> Outcome:
         cases.append(IdentityCase(f"{spec[0]}, d={d}", _vdot(ctx, spec, d, "theorem"), rhs))
     inst = identity_outcome(cases, "sympy chain rule", "; ".join(f"{sp_[0]} d={d}" for sp_, d in _small_specs(ctx))
                             + ", p = 1, symbolic A, B, R")
-    return general_with_instances(G.vdot_general(), inst, "general proof ((11)-(13) in the Kronecker algebra with "
+    return general_with_instances(GP.vdot_general(), inst, "general proof ((11)-(13) in the Kronecker algebra with "
                                   "K_u = B^T R, K_w = R B B^T R); exact instances as cross-checks")
 
 
@@ -213,7 +213,7 @@ def check_translation(ctx: Context) -> Outcome:
             K = B.T * R
             cases.append(IdentityCase(f"d={d}, p={p}", big - small, 2 * lam * K.T * K))
     exact = general_with_instances(
-        G.gram_general("(RA"),
+        GP.gram_general("(RA"),
         identity_outcome(cases, "sympy", "d = 1..3, p = 1..2, symbolic R, A, B, lambda, gamma"),
         "general proof (Kronecker algebra, any d, p); exact instances as cross-checks",
         {"argument": "difference = 2 lambda K^T K with K = B^T R: PSD for lambda > 0"})
@@ -273,7 +273,7 @@ def check_strict(ctx: Context) -> Outcome:
         K = B.T * R
         cases.append(IdentityCase(f"d={d}", R * A + A.T * R - 2 * g * R * B * B.T * R, ric - 2 * Q - g * K.T * K))
     exact = general_with_instances(
-        G.gram_general("RA"), identity_outcome(cases, "sympy", "d = 1..3, p = 1"),
+        GP.gram_general("RA"), identity_outcome(cases, "sympy", "d = 1..3, p = 1"),
         "general proof (Kronecker algebra, any d, p); exact instances as cross-checks",
         {"argument": "Riccati <= 0, Q > 0, K^T K >= 0 give LHS <= -2Q < 0"})
     rng = ctx.rng("T1.strict")
@@ -316,7 +316,7 @@ def check_Jxh(ctx: Context) -> Outcome:
                     rhs += 2 * scalar(y.T * Q * y) / b.nsq[j]
                 cases.append(IdentityCase(f"{name}, d={d}", lhs, rhs))
     inst = identity_outcome(cases, "sympy exact", "2 graphs per N = 2..5, d = 1..2")
-    return general_with_instances(G.jxh_general(), inst, "general proof ((14) by index calculus, (15) by Kronecker "
+    return general_with_instances(GP.jxh_general(), inst, "general proof ((14) by index calculus, (15) by Kronecker "
                                   "algebra); exact instances as cross-checks")
 
 
@@ -426,7 +426,7 @@ def check_eq18(ctx: Context) -> Outcome:
     out.evidence.details["second sum nonnegative (sympy: sum of squares of real symbols)"] = sos_ok
     inst = Outcome(verdict, out.evidence, out.summary + ("; second sum is a sum of squares" if sos_ok else ""),
                    scope=out.scope, instances=out.instances)
-    return general_with_instances(G.eq18_general(), inst, "general proof (index calculus, symbolic N and graph); "
+    return general_with_instances(GP.eq18_general(), inst, "general proof (index calculus, symbolic N and graph); "
                                   "exact instances as cross-checks")
 
 
@@ -480,7 +480,7 @@ def check_eq21(ctx: Context) -> Outcome:
                     rhs += 2 * g * scalar(y.T * Kw * y) / b.nsq[j]
                 cases.append(IdentityCase(f"{name}, d={d}", lhs, rhs))
     inst = identity_outcome(cases, "sympy exact", "one graph per N = 2..5, d = 1..2, K_w = R B B^T R symbolic")
-    return general_with_instances(G.eq21_general(), inst, "general proof (index calculus + Kronecker algebra); exact "
+    return general_with_instances(GP.eq21_general(), inst, "general proof (index calculus + Kronecker algebra); exact "
                                   "instances as cross-checks")
 
 
@@ -709,7 +709,7 @@ def check_repair(ctx: Context) -> Outcome:
     parts = ctx.cached("t1.repair.parts", lambda: repair_parts(ctx, nonlinear=False))
     num = repair_numeric(ctx, nonlinear=False, salt="T1.repair")
     inst = merge_outcomes(parts, "sympy exact identities on instances")
-    return merge_outcomes({"general": G.repair_general(nonlinear=False), "instances": inst, "numeric": num},
+    return merge_outcomes({"general": GP.repair_general(nonlinear=False), "instances": inst, "numeric": num},
                           "general proof (Kronecker algebra + index calculus); exact instances and numeric "
                           "corroboration as cross-checks", corroboration=("instances", "numeric"),
                           extra={"argument": "W(h) - W(0) <= gamma int_0^h x^T(L_N (x) K_w)x - J_xh, W >= 0, "

@@ -20,7 +20,7 @@ from gpc_verify.ledger import Context, decides
 from gpc_verify.model import Nonlinearity, laplacian
 from gpc_verify.verdict import Evidence, Outcome, Verdict
 
-from . import _general as G
+from . import _general as GP
 from ._common import (
     B_FORM,
     K3,
@@ -120,8 +120,8 @@ def check_eq2324(ctx: Context) -> Outcome:
                             ("graphs N = 2..4 with rational spectra (3 per N), d = 1; d = 2 on one graph for N = 2, 3"
                              if ctx.profile == "ci" else "all rational-spectrum test graphs N = 2..4, d = 1..2")
                             + ", symbolic F")
-    general = merge_outcomes({"(22)+(2) stacked": G.eq3_general(nonlinear=True),
-                              "(23)-(24)": G.eq45_general(nonlinear=True)}, "general proofs")
+    general = merge_outcomes({"(22)+(2) stacked": GP.eq3_general(nonlinear=True),
+                              "(23)-(24)": GP.eq45_general(nonlinear=True)}, "general proofs")
     return general_with_instances(general, inst, "general proof (index calculus + Kronecker algebra); exact "
                                   "instances as cross-checks")
 
@@ -143,7 +143,7 @@ def check_eq25_identity(ctx: Context) -> Outcome:
                 lhs = scalar(F.T * kron(b.UtUtT(), sp.eye(d)) * F)
                 cases.append(IdentityCase(f"{name}, d={d}", lhs, pair_sum_quadratic(fs, sp.eye(d)) / (2 * n)))
     conc = identity_outcome(cases, "sympy exact", "2 test graphs per N = 2..7, d = 1 (d = 2 for N <= 5 in ci)")
-    general = merge_outcomes({"symbolic N": sym, "U~U~^T = L_N": G.lipschitz_equalities_general()}, "general proofs")
+    general = merge_outcomes({"symbolic N": sym, "U~U~^T = L_N": GP.lipschitz_equalities_general()}, "general proofs")
     return general_with_instances(general, conc, "general proof (index calculus + Kronecker algebra); exact "
                                   "instances as cross-checks")
 
@@ -194,7 +194,7 @@ def check_eq25_equality(ctx: Context) -> Outcome:
                 cases.append(IdentityCase(f"{name}, d={d}: first = second", first, second))
                 cases.append(IdentityCase(f"{name}, d={d}: second = third", second, third))
     conc = identity_outcome(cases, "sympy exact", "2 test graphs per N = 2..7")
-    general = merge_outcomes({"symbolic N": sym, "U~U~^T -> zeta": G.lipschitz_equalities_general()}, "general proofs")
+    general = merge_outcomes({"symbolic N": sym, "U~U~^T -> zeta": GP.lipschitz_equalities_general()}, "general proofs")
     return general_with_instances(general, conc, "general proof (index calculus + Kronecker algebra); exact "
                                   "instances as cross-checks")
 
@@ -216,7 +216,7 @@ def check_eq26(ctx: Context) -> Outcome:
         bv = kron(Ut.T, sp.eye(d)) * F
         cases.append(IdentityCase(f"{spec[0]}, d={d}", rhs - lhs, scalar((a - bv).T * (a - bv))))
     exact = general_with_instances(
-        G.young_general(), identity_outcome(cases, "sympy", ", ".join(f"{sp_[0]} d={d}" for sp_, d in _specs(ctx))),
+        GP.young_general(), identity_outcome(cases, "sympy", ", ".join(f"{sp_[0]} d={d}" for sp_, d in _specs(ctx))),
         "general proof (Kronecker algebra); exact instances as cross-checks",
         {"argument": "RHS - LHS is a squared norm"})
     rng = ctx.rng("T2.eq26")
@@ -255,7 +255,7 @@ def check_vdot2(ctx: Context) -> Outcome:
         cases.append(IdentityCase(f"{spec[0]}, d={d}: V-dot - bound = -||a-b||^2 + lip", vd - bound,
                                   -scalar((a_vec - b_vec).T * (a_vec - b_vec)) + lip))
     exact = general_with_instances(
-        G.vdot_general(nonlinear=True),
+        GP.vdot_general(nonlinear=True),
         identity_outcome(cases, "sympy chain rule", ", ".join(f"{sp_[0]} d={d}" for sp_, d in _specs(ctx))),
         "general proof (Kronecker algebra + index calculus); exact instances as cross-checks",
         {"argument": "V-dot - bound = -(square) + [F^T(U~U~^T (x) I)F - mu^2 sum||x~_i||^2], "
@@ -313,7 +313,7 @@ def check_strict2(ctx: Context) -> Outcome:
         cases.append(IdentityCase(f"d={d}", P * A + A.T * P - 2 * g * P * B * B.T * P + P * P + mu**2 * I,
                                   ric - 2 * Q - g * K.T * K))
     exact = general_with_instances(
-        G.strict2_general(), identity_outcome(cases, "sympy", "d = 1..3"),
+        GP.strict2_general(), identity_outcome(cases, "sympy", "d = 1..3"),
         "general proof (Kronecker algebra, any d, p); exact instances as cross-checks",
         {"argument": "Riccati <= 0, Q > 0, K^T K >= 0 give LHS <= -2Q"})
     rng = ctx.rng("T2.strict")
@@ -371,7 +371,7 @@ def check_repair2(ctx: Context) -> Outcome:
     parts = ctx.cached("t2.repair.parts", lambda: repair_parts(ctx, nonlinear=True))
     num = repair_numeric(ctx, nonlinear=True, salt="T2.repair")
     inst = merge_outcomes(parts, "sympy exact identities on instances")
-    return merge_outcomes({"general": G.repair_general(nonlinear=True), "instances": inst, "numeric": num},
+    return merge_outcomes({"general": GP.repair_general(nonlinear=True), "instances": inst, "numeric": num},
                           "general proof (Kronecker algebra + index calculus); exact instances and numeric "
                           "corroboration as cross-checks", corroboration=("instances", "numeric"),
                           extra={"argument": "(d): W' - sum x~^T(gamma K_w - 2Q)x~ = sum x~^T Ric2 x~ - 2 sum w||B^T P "
