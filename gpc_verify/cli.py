@@ -127,7 +127,7 @@ def cmd_ledger(args: argparse.Namespace) -> int:
         ev = r.outcome.evidence
         tol = f", tol {ev.tolerance:g}" if ev.tolerance is not None else ""
         cases = f", {ev.cases} cases" if ev.cases is not None else ""
-        print(f"  {r.outcome.verdict.value.upper():<12} {ob.id:<22} {ob.location}{cases}{tol}")
+        print(f"  {r.outcome.label().upper():<12} {ob.id:<22} {ob.location}{cases}{tol}")
         print(f"  {'':<12} {r.outcome.summary}")
     print("\nsummary:")
     for k, row in summarize(results).items():
