@@ -300,7 +300,8 @@ def general_outcome(ok: bool | None, method: str, argument: str, details: dict[s
     if ok is False and counterexample is None:
         ok = None
     verdict = {True: Verdict.PROVED, False: Verdict.REFUTED, None: Verdict.INCONCLUSIVE}[ok]
-    ev = Evidence(method=method, cases=1, failures=int(ok is False), tolerance=0.0, counterexample=counterexample,
+    # a general proof is not a count of cases: ``cases`` stays None (instances are counted elsewhere)
+    ev = Evidence(method=method, cases=None, failures=int(ok is False), tolerance=0.0, counterexample=counterexample,
                   details={"argument": argument, **(details or {})})
     text = summary or {True: f"proved in general: {argument}", False: "general prover: identity false",
                        None: "general prover could not decide"}[ok]

@@ -332,7 +332,9 @@ def jxh_general() -> Outcome:
     general (double sums) and (15) in general (Kronecker algebra)."""
     from .model_identities import eq14_symbolic_N
 
-    return conjoin({"(14)": eq14_symbolic_N(), "(15)": quad_zeta_general("(15)", "Q", "x^T (L_N (x) Q) x = "
+    e14 = eq14_symbolic_N()
+    e14.evidence.cases = None  # a general proof counts no cases; the instances are counted by the caller
+    return conjoin({"(14)": e14, "(15)": quad_zeta_general("(15)", "Q", "x^T (L_N (x) Q) x = "
                                                                          "zeta^T (I (x) Q) zeta")},
                    "general: index calculus + Kronecker algebra")
 

@@ -18,7 +18,11 @@ FIXTURE = Path(__file__).parent / "fixtures" / "ledger_ci_before_restructure.jso
 PRESENTATION = ("spec_toml", "command", "spec_path")
 """Counterexample fields that say how to show or re-run it (text, paths), not what it is."""
 
-CHANGED: dict[str, str] = {}
+CHANGED: dict[str, str] = {
+    "T1.cert": "split into T1.cert.riccati (inconclusive: zero margin), T1.cert.strict and T1.cert.published: "
+               "the bundle said 'proved' although its design row was inconclusive",
+    "T2.cert": "split into T2.cert.strict and T2.cert.published (one claim each)",
+}
 """Obligation id -> why its verdict-relevant fields differ from the fixture on purpose."""
 
 
