@@ -14,6 +14,7 @@ from gpc_verify.verdict import Evidence, Outcome, Verdict
 
 from ._common import (
     eps_inverse_exact,
+    general_with_instances,
     identity_outcome,
     integrand_correct_outcome,
     integrand_outcome,
@@ -23,6 +24,7 @@ from ._common import (
     merge_outcomes,
     numeric_outcome,
     rbbr_outcome,
+    rescope_general,
     schur_nc,
     schur_numeric,
     schur_symbolic,
@@ -49,6 +51,13 @@ def schur_outcome(ctx: Context, nonlinear: bool, salt: str) -> Outcome:
                            "any d, p (noncommutative blocks with Q Q^-1 = I, R Rt = I) and explicit entries for d = "
                            + ("1" if ctx.profile == "ci" else "1, 2") + ", symbolic A, B, Q, Rt, gamma"
                            + (", mu" if nonlinear else ""))
+    # the noncommutative-block cases alone are the general proof (every d, p); all cases together,
+    # explicit entries included, stay as exact cross-checks
+    general = rescope_general(identity_outcome(list(schur_nc(nonlinear).values()), "sympy noncommutative blocks",
+                                               "any d, p"), "noncommutative blocks: every dimension d, p")
+    general.evidence.cases = None
+    sym = general_with_instances(general, sym, "general proof (noncommutative blocks); explicit entries as "
+                                 "cross-checks")
     rng = ctx.rng(salt)
     res = schur_numeric(rng, ctx.n_cases(150, 3000), nonlinear)
     num = numeric_outcome(res["cases"], res["failures"], res["tolerance"],
