@@ -119,3 +119,18 @@ def test_ledger_json_carries_scope_and_summary_splits_proved() -> None:
     assert js["scope"] == "instances" and js["instances"] == ["N=2"] and js["instance_count"] == 1
     row = summarize(results + [inst])["total"]
     assert row["proved"] == 4 and row["proved_general"] == 3 and row["proved_instances"] == 1
+
+
+def test_ci_ledger_scopes(ci_ledger: list) -> None:
+    """Every proved carries a scope; the paper's matrix identities are proved in general."""
+    by_id = {r.obligation.id: r.to_json() for r in ci_ledger}
+    for oid, js in by_id.items():
+        if js["verdict"] == "proved":
+            assert js["scope"] in ("general", "instances"), oid
+            if js["scope"] == "instances":
+                assert js["instance_count"] and js["instances"], oid
+    for oid in ("T1.eq11", "T1.Vdot", "T1.eq12", "T1.eq13", "M.eq3"):
+        assert by_id[oid]["verdict"] == "proved" and by_id[oid]["scope"] == "general", oid
+    total = summarize(ci_ledger)["total"]
+    assert total["proved_general"] >= 30
+    assert total["proved"] == total["proved_general"] + total["proved_instances"]
