@@ -274,18 +274,26 @@ def assemble_report_data(ledger_entries: list[dict[str, Any]], reproduction: dic
     return jsonable(data)
 
 
+COUNT_KEYS = (*VERDICTS, "proved_general", "proved_instances")
+"""Summary columns: the four verdicts, and "proved" split by scope (general / on instances)."""
+
+
 def _count_verdicts(ledger_entries: list[dict[str, Any]]) -> dict[str, dict[str, int]]:
-    counts = {t: {v: 0 for v in VERDICTS} for t in (*registry().theorem_keys, "total")}
+    counts = {t: dict.fromkeys(COUNT_KEYS, 0) for t in (*registry().theorem_keys, "total")}
     for e in ledger_entries:
-        counts[e["theorem"]][e["verdict"]] += 1
-        counts["total"][e["verdict"]] += 1
+        keys = [e["verdict"]]
+        if e["verdict"] == "proved":
+            keys.append("proved_general" if e.get("scope") == "general" else "proved_instances")
+        for t in (e["theorem"], "total"):
+            for k in keys:
+                counts[t][k] += 1
     return counts
 
 
 def summary_counts(results: list[_ledger.ObligationResult]) -> dict[str, dict[str, int]]:
     """``ledger.summarize`` with every theorem present (zero rows for theorems with no obligation)."""
     got = _ledger.summarize(results)
-    return {t: {v: got.get(t, {}).get(v, 0) for v in VERDICTS} for t in (*registry().theorem_keys, "total")}
+    return {t: {v: got.get(t, {}).get(v, 0) for v in COUNT_KEYS} for t in (*registry().theorem_keys, "total")}
 
 
 def findings(ledger_entries: list[dict[str, Any]], reproduction: dict[str, Any],
