@@ -1,4 +1,4 @@
-"""Command line: ``gpc-verify {design,simulate,ledger,falsify,reproduce,report,check-certificate}``.
+"""Command line: ``gpc-verify {design,simulate,ledger,falsify,boundary,reproduce,report,check-certificate}``.
 
 Exit status: 0 success; 1 no design exists / a check failed / could not produce output;
 2 bad input (a message naming the field, never a traceback).
@@ -181,6 +181,40 @@ def cmd_check_certificate(args: argparse.Namespace) -> int:
     return 2
 
 
+def cmd_boundary(args: argparse.Namespace) -> int:
+    from .spec import load_spec
+
+    spec = load_spec(args.spec)
+    spec.require_simulation()
+    lo = hi = None
+    if args.range is not None:
+        lo, hi = args.range
+    from .boundary import boundary, plot_boundary
+
+    res = boundary(spec, args.parameter, lo, hi, tolerance=args.tolerance, check=args.check)
+    if args.plot:
+        plot_boundary(res, Path(args.plot), title=spec.title)
+    if args.json:
+        _emit_json(res.to_json())
+    else:
+        print(f"{spec.title or spec.source}")
+        print(f"  parameter: {res.parameter}  (spec value {res.value_in_spec:g}, radius {res.radius_in_spec:.6g})")
+        print(f"  criterion: {res.criterion}")
+        if res.threshold is None:
+            print("  no threshold in the range")
+        else:
+            print(f"  threshold: {res.threshold:.8g} (relative tolerance {res.tolerance:g}); radius there "
+                  f"{res.radius_at_threshold:.8g}; consensus holds {res.side} the threshold")
+        if res.checks:
+            for side in ("inside", "outside"):
+                c = res.checks[side]
+                print(f"  simulation {side} ({res.parameter} = {c['value']:.6g}): disagreement ratio "
+                      f"{c['disagreement_ratio_final']:.3g} at h = {c['horizon']:g}, agrees: {c['agrees']}")
+        for n in res.notes:
+            print(f"  note: {n}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="gpc-verify", description=__doc__.splitlines()[0])
     sub = p.add_subparsers(dest="command", required=True)
@@ -225,6 +259,18 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--profile", choices=("ci", "thorough"), default="ci")
     rp.add_argument("--seed", type=int, default=DEFAULT_SEED)
     rp.set_defaults(fn=cmd_report)
+
+    b = sub.add_parser("boundary", help="where consensus holds under the reset rule: threshold of gamma, dwell "
+                                        "or epsilon (radius of the linearized period map = 1)")
+    b.add_argument("spec")
+    b.add_argument("--parameter", required=True, choices=("gamma", "dwell", "epsilon"))
+    b.add_argument("--range", nargs=2, type=float, metavar=("LO", "HI"))
+    b.add_argument("--tolerance", type=float, default=1e-6, help="relative width of the final bracket")
+    b.add_argument("--check", action="store_true",
+                   help="simulate the adaptive system just inside and just outside the threshold")
+    b.add_argument("--json", action="store_true")
+    b.add_argument("--plot", metavar="FILE", help="write radius vs parameter (PNG or SVG)")
+    b.set_defaults(fn=cmd_boundary)
 
     c = sub.add_parser("check-certificate", help="re-check an exact rational certificate (exact arithmetic only)")
     c.add_argument("file")

@@ -62,7 +62,7 @@ from .verdict import Check, Verdict, jsonable, verdict_from_counts
 __all__ = [
     "Case", "Evaluation", "Claim", "CLAIMS", "PropertyReport", "PROPERTIES", "FalsifyResult",
     "case_design", "case_from_spec", "run_case", "score", "evaluate", "run_property", "falsify", "cli_falsify", "write_spec",
-    "expected_v_jumps", "consensus_monodromy_radius", "CONSENSUS_THRESHOLD", "WEIGHT_CAP",
+    "expected_v_jumps", "consensus_monodromy_radius", "CONSENSUS_THRESHOLD", "WEIGHT_CAP", "min_lambda2",
 ]
 
 #: Relative tolerance of the J_x <= J* margins (the accumulators are ODE states integrated
@@ -125,6 +125,7 @@ class Case:
     R: np.ndarray | None = None
     title: str = ""
     note: str = ""
+    reset: str = "one"
     design_factory: Callable[["Case"], Design] | None = field(default=None, repr=False, compare=False)
 
     @property
@@ -179,6 +180,8 @@ class Case:
         }
         if self.note:
             doc["notes"] = self.note
+        if self.reset != "one":
+            doc["protocol"] = {"reset": self.reset}
         return doc
 
 
@@ -194,7 +197,8 @@ def case_from_spec(spec: Any) -> Case:
     return Case(np.asarray(spec.agent.A, float), np.asarray(spec.agent.B, float), np.asarray(spec.Q, float),
                 ds.method, tuple(tuple(g) for g in topo.graphs), float(topo.dwell), tuple(topo.signal),
                 np.asarray(spec.x0, float), float(spec.horizon), gamma=ds.gamma, epsilon=ds.epsilon,
-                objective=ds.objective, f=spec.agent.f, K_u=ds.K_u, R=ds.R, title=spec.title)
+                objective=ds.objective, f=spec.agent.f, K_u=ds.K_u, R=ds.R, title=spec.title,
+                reset=getattr(spec, "reset", "one"))
 
 
 _DESIGN_CACHE: dict[tuple, Design] = {}
@@ -362,6 +366,8 @@ class Claim:
     margin: MarginFn
     linear_only: bool = False
     needs_pair_weights: bool = False
+    scope: Callable[["Case"], str | None] | None = None
+    """Hypotheses of a repaired statement: ``scope(case)`` is None in scope, else the reason it is not."""
 
 
 def run_case(case: Case, *, samples_per_interval: int = 20, time_limit: float | None = SIM_TIME_LIMIT,
@@ -381,7 +387,7 @@ def run_case(case: Case, *, samples_per_interval: int = 20, time_limit: float | 
         with _time_limit(time_limit), np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             sim = simulate(case.agent(), case.Q, design, case.topology(), case.x0, case.horizon,
-                           samples_per_interval=samples_per_interval)
+                           samples_per_interval=samples_per_interval, reset=case.reset)
     except _Timeout:
         return Evaluation(math.nan, "timeout", False, {"time_limit": time_limit})
     except (SimulationError, FloatingPointError, ValueError) as exc:
@@ -411,6 +417,10 @@ def evaluate(claim: Claim | str, case: Case, *, samples_per_interval: int = 20,
     ``gpc-verify simulate``, so an evaluation with the defaults is what the CLI reproduces.
     """
     cl = CLAIMS[claim] if isinstance(claim, str) else claim
+    if cl.scope is not None:
+        why = cl.scope(case)
+        if why is not None:
+            return Evaluation(math.nan, "out_of_scope", False, {"reason": why}, cl.tolerance)
     r = run_case(case, samples_per_interval=samples_per_interval, time_limit=time_limit,
                  linear_only=cl.linear_only)
     if isinstance(r, Evaluation):
@@ -531,7 +541,7 @@ def consensus_monodromy_radius(case: Case, design: Design) -> float | None:
     subspace. A radius ``> 1`` makes consensus an unstable fixed point: only initial states on
     its stable manifold (a null set) can reach consensus. Returns None when it does not apply.
     """
-    if case.f is not None:
+    if case.f is not None or case.reset != "one":
         return None
     sig = list(case.signal)
     if len(sig) < 2:
@@ -582,6 +592,57 @@ _THM = ("theorem1", "theorem2")
 _COR = ("corollary1", "corollary2")
 _ALL = _THM + _COR
 
+# ------------------------------------------------------------------ repaired statements
+# Claims of the suite's repaired statements (gpc_verify.proofs.repairs), attacked with the same
+# search machinery as the paper's claims. Their hypotheses are ``scope`` functions: a case
+# outside them is out of scope, never a counterexample.
+
+
+def min_lambda2(case: Case) -> float:
+    """``min_sigma lambda_2(L_{sigma,0})`` over the graphs the signal visits (algebraic connectivity)."""
+    used = sorted(set(int(s) for s in case.signal))
+    return float(min(np.linalg.eigvalsh(laplacian(case.n, case.graphs[g]))[1] for g in used))
+
+
+def _scope_keep(case: Case) -> str | None:
+    return None if case.reset == "keep" else f"the repair is for reset = 'keep' (case has {case.reset!r})"
+
+
+def _scope_small_gamma(case: Case) -> str | None:
+    try:
+        des = case_design(case)
+    except (DesignError, SpecError, np.linalg.LinAlgError) as exc:
+        return f"no design: {type(exc).__name__}: {exc}"
+    if des.gamma is None:
+        return "design has no gamma"
+    lam = min_lambda2(case)
+    if not float(des.gamma) <= 2.0 * lam:
+        return f"gamma = {float(des.gamma):.6g} > 2 min lambda_2 = {2.0 * lam:.6g}"
+    return None
+
+
+def _m_jx_le_jx0(case: Case, design: Design, sim: SimResult) -> tuple[float, bool, dict[str, Any]]:
+    if sim.J_star_x0 is None:
+        return math.nan, False, {"reason": "J*_x(0) needs R"}
+    J0 = max(float(sim.J_star_x0), _TINY)
+    diff = (J0 - sim.J_x) / J0
+    k = int(np.argmin(diff))
+    return float(diff[k]), True, {"J_x_worst": float(sim.J_x[k]), "J_star_x0": J0, "t_worst": float(sim.t[k]),
+                                  "disagreement_ratio_final": _converged(sim)}
+
+
+def _m_j_cor_repaired(case: Case, design: Design, sim: SimResult) -> tuple[float, bool, dict[str, Any]]:
+    if sim.J_star_xt is None or design.epsilon is None:
+        return math.nan, False, {"reason": "needs epsilon, gamma and R"}
+    eps = float(design.epsilon)
+    Js = eps * float(np.sum(sim.e[0] ** 2)) + sim.J_star_xt
+    scale = np.maximum(np.abs(Js), _TINY)
+    diff = (Js - sim.J_x) / scale
+    k = int(np.argmin(diff))
+    return float(diff[k]), True, {"t_worst": float(sim.t[k]), "J_x_worst": float(sim.J_x[k]),
+                                  "J_star_repaired_worst": float(Js[k]), "final_margin": float(diff[-1])}
+
+
 _TEXT_VALUES = {"consensus_threshold": CONSENSUS_THRESHOLD, "non_decay_ratio": NON_DECAY_RATIO,
                 "weight_cap": WEIGHT_CAP}
 """Values the registry's property texts name as ``${...}`` placeholders."""
@@ -594,13 +655,15 @@ class _MarginDef:
     margin: MarginFn
     linear_only: bool = False
     needs_pair_weights: bool = False
+    scope: Callable[[Case], str | None] | None = None
 
 
 _MARGINS: dict[str, _MarginDef] = {}
 
 
 def falsifiable(name: str, tolerance: float, methods: Sequence[str], *, linear_only: bool = False,
-                needs_pair_weights: bool = False) -> Callable[[MarginFn], MarginFn]:
+                needs_pair_weights: bool = False,
+                scope: Callable[[Case], str | None] | None = None) -> Callable[[MarginFn], MarginFn]:
     """Register ``margin(case, design, sim)`` as the robustness margin of the registry property ``name``.
 
     The property's statement and location come from the claim registry; a registered margin
@@ -608,7 +671,7 @@ def falsifiable(name: str, tolerance: float, methods: Sequence[str], *, linear_o
     """
 
     def deco(fn: MarginFn) -> MarginFn:
-        _MARGINS[name] = _MarginDef(float(tolerance), tuple(methods), fn, linear_only, needs_pair_weights)
+        _MARGINS[name] = _MarginDef(float(tolerance), tuple(methods), fn, linear_only, needs_pair_weights, scope)
         return fn
 
     return deco
@@ -630,7 +693,7 @@ class _ClaimTable(Mapping[str, Claim]):
             raise KeyError(name)
         p, m = registry().properties[name], _MARGINS[name]
         return Claim(name, p.describe(**_TEXT_VALUES), p.location, m.tolerance, m.methods, m.margin,
-                     m.linear_only, m.needs_pair_weights)
+                     m.linear_only, m.needs_pair_weights, m.scope)
 
     def __iter__(self) -> Iterator[str]:
         return iter(self._names())
@@ -646,6 +709,11 @@ falsifiable("vdot_nonpositive", VDOT_TOL, _ALL)(_m_vdot_nonpositive)
 falsifiable("vdot_identity", IDENTITY_TOL, ("theorem1", "corollary1"), linear_only=True)(_m_vdot_identity)
 falsifiable("consensus", 0.0, _ALL)(_m_consensus)
 falsifiable("weights_bounded", 0.0, _ALL)(_m_weights)
+
+falsifiable("consensus_keep", 0.0, _ALL, scope=_scope_keep)(_m_consensus)
+falsifiable("consensus_small_gamma", 0.0, _ALL, scope=_scope_small_gamma)(_m_consensus)
+falsifiable("jx_le_jx0_small_gamma", J_TOL, _ALL, scope=_scope_small_gamma)(_m_jx_le_jx0)
+falsifiable("jx_le_jstar_corollary_repaired", J_TOL, _COR)(_m_j_cor_repaired)
 
 CLAIMS: Mapping[str, Claim] = _ClaimTable()
 """Name -> falsifier claim (statement and location from the claim registry)."""
@@ -756,9 +824,22 @@ def corollary_cases(draw: st.DrawFn, horizon: float = 40.0) -> Case:
                 title="Corollary 1 bound with B^T R xt large, B^T xt small")
 
 
+def _small_gamma(c: Case, u: float) -> Case:
+    return replace(c, gamma=float(u * 2.0 * min_lambda2(c)), title="consensus, gamma <= 2 min lambda_2")
+
+
 def _space(claim: str) -> st.SearchStrategy[Case]:
     if claim == "consensus":
         return consensus_cases()
+    if claim == "consensus_keep":
+        return st.one_of(consensus_cases(), generic_cases(methods=_ALL, horizon=10.0, max_n=4)).map(
+            lambda c: replace(c, reset="keep"))
+    if claim in ("consensus_small_gamma", "jx_le_jx0_small_gamma"):
+        resets = st.sampled_from(("one", "keep"))
+        return st.tuples(consensus_cases(), st.sampled_from((1.0, 0.99, 0.9, 0.5, 0.2)), resets).map(
+            lambda t: replace(_small_gamma(t[0], t[1]), reset=t[2]))
+    if claim == "jx_le_jstar_corollary_repaired":
+        return st.one_of(corollary_cases(), generic_cases(methods=_COR, horizon=5.0))
     if claim == "jx_le_jstar_corollary":
         return st.one_of(corollary_cases(), generic_cases(methods=_COR, horizon=5.0))
     if claim == "v_nonincreasing":
@@ -1259,7 +1340,7 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
             if ev.violated:
                 confirmed = (cand, ev)
                 break
-        if confirmed is not None and claim == "consensus":
+        if confirmed is not None and claim.startswith("consensus"):
             cand, ev = confirmed
             ev2 = evaluate(cl, replace(cand, horizon=2 * cand.horizon), samples_per_interval=20, time_limit=None)
             details["confirmation_2x_horizon"] = {"margin": ev2.margin, "status": ev2.status,

@@ -65,6 +65,7 @@ class SpecRun:
             kw["rtol"] = spec.rtol
         if spec.atol is not None:
             kw["atol"] = spec.atol
+        kw["reset"] = getattr(spec, "reset", "one")
         with np.errstate(all="ignore"):
             return simulate(spec.agent, spec.Q, self.design, spec.topology, spec.x0, spec.horizon, **kw)
 

@@ -62,8 +62,11 @@ from .errors import GpcError, SpecError
 from .model import Agent, Edge, Topology, laplacian
 from .verdict import jsonable
 
-__all__ = ["SimResult", "SimulationError", "simulate", "pair_index", "pair_arrays", "pair_position",
+__all__ = ["RESET_RULES", "SimResult", "SimulationError", "simulate", "pair_index", "pair_arrays", "pair_position",
            "DenseReference", "simulate_dense_reference"]
+
+RESET_RULES = ("one", "keep")
+"""Protocol variants for a newly added edge: Section II's ``w = 1`` (``"one"``) or no reset (``"keep"``)."""
 
 _METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 _EIGENBASIS_MAX_N = 1000
@@ -350,7 +353,7 @@ class _Graph:
 
 def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, horizon: float, *,
              rtol: float = 1e-9, atol: float = 1e-11, method: str = "DOP853",
-             samples_per_interval: int = 20, pair_weights: bool = True) -> SimResult:
+             samples_per_interval: int = 20, pair_weights: bool = True, reset: str = "one") -> SimResult:
     """Simulate eq. (1)/(22) under protocol (2) on the switching topology, with ``J_x``, ``J*``, ``V``.
 
     Parameters
@@ -377,6 +380,10 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
     pair_weights : bool
         Track every pair's weight (``O(N^2)``; needed for ``V``) or only the weights on the
         union of the switching set's edges (``O(|E|)``; ``V`` is then None).
+    reset : {"one", "keep"}
+        What a newly added edge's weight does at a switching instant: ``"one"`` is the rule
+        of Section II (``w = 1``); ``"keep"`` continues from its virtual weight (no jump of any
+        weight). Every weight adapts by protocol (2) in both variants.
 
     Returns
     -------
@@ -430,6 +437,8 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
             or samples_per_interval < 1):
         raise SpecError("simulation.samples_per_interval", f"must be an integer >= 1, got {samples_per_interval!r}")
     spi = int(samples_per_interval)
+    if reset not in RESET_RULES:
+        raise SpecError("protocol.reset", f"must be one of {list(RESET_RULES)}, got {reset!r}")
 
     notes: list[str] = []
     Qs = (Qm + Qm.T) / 2
@@ -545,12 +554,13 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
             max_mean_removed = max(max_mean_removed, float(np.max(np.abs(delta))))
             y[oE:oW] = (E - delta).ravel()
             y[:d] = y[:d] + delta
-            # reset of newly added edges (Section II): w = 1
+            # reset of newly added edges (Section II): w = 1; under "keep" nothing jumps
             key = (prev, g)
             if key not in reset_cache:
                 added = [e for e in G.edges if e not in graphs[prev].edge_set]
                 reset_cache[key] = positions(added)
-            y[oW + reset_cache[key]] = 1.0
+            if reset == "one":
+                y[oW + reset_cache[key]] = 1.0
         t_eval = np.linspace(t0, t1, spi + 1)
         sol = solve_ivp(make_rhs(G), (t0, t1), y, method=method, t_eval=t_eval, rtol=rtol, atol=atol)
         if sol.status < 0:
@@ -634,7 +644,7 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
         V=V, V_terms=V_terms, V_jumps=jumps, max_increase_between_switches=max_inc,
         vdot_actual=vdot_actual, vdot_formula=vdot_formula, disagreement=disagreement, horizon=hz,
         gamma_ik=gamma_ik, gamma_ik_choice="sup over run",
-        integrator={"method": method, "rtol": rtol, "atol": atol,
+        integrator={"method": method, "rtol": rtol, "atol": atol, "reset": reset,
                     "reprojection": {"when": "E re-projected to zero mean at each interval start "
                                              "(mean moved to xbar)",
                                      "max_mean_removed": max_mean_removed},

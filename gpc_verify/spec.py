@@ -30,8 +30,14 @@ def design_methods() -> tuple[str, ...]:
 
     return tuple(DESIGN_METHODS)
 
+
+RESET_RULES = ("one", "keep")
+"""``[protocol] reset``: Section II's rule ``w = 1`` for a newly added edge, or ``keep`` its virtual weight."""
+
 _ALLOWED: dict[str, set[str]] = {
-    "": {"title", "agent", "cost", "design", "topology", "initial", "simulation", "published", "notes"},
+    "": {"title", "agent", "cost", "design", "protocol", "topology", "initial", "simulation", "published",
+         "notes"},
+    "protocol": {"reset"},
     "agent": {"A", "B", "f", "lipschitz"},
     "cost": {"Q"},
     "design": {"method", "gamma", "epsilon", "K_u", "K_w", "R", "objective"},
@@ -71,6 +77,7 @@ class Spec:
     published: dict[str, Any] = field(default_factory=dict)
     source: str = "<string>"
     raw: dict[str, Any] = field(default_factory=dict)
+    reset: str = "one"
 
     @property
     def can_simulate(self) -> bool:
@@ -219,8 +226,14 @@ def parse_spec(doc: dict[str, Any], source: str = "<string>") -> Spec:
     if topo is not None:
         topology = _parse_topology(topo, x0, horizon)
 
+    proto = _table(doc, "protocol", False) or {}
+    reset = proto.get("reset", "one")
+    if reset not in RESET_RULES:
+        raise SpecError("protocol.reset", f"must be one of {list(RESET_RULES)}, got {reset!r}")
+
     published = _table(doc, "published", False) or {}
-    return Spec(title, agent, Q, design, topology, x0, horizon, rtol, atol, dict(published), source, doc)
+    return Spec(title, agent, Q, design, topology, x0, horizon, rtol, atol, dict(published), source, doc,
+                reset)
 
 
 def _parse_topology(topo: dict, x0: np.ndarray | None, horizon: float | None) -> Topology:
