@@ -39,21 +39,32 @@ where consensus holds (``rho < 1``): ``below`` or ``above`` the threshold.
 
 from __future__ import annotations
 
+import itertools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
 from scipy.integrate import solve_ivp
 
 from .errors import DesignError, SpecError
-from .model import laplacian
 
-__all__ = ["PARAMETERS", "BoundaryResult", "period_radius", "radius_function", "boundary", "check_sides",
-           "plot_boundary", "threshold_table", "persistent_edges",
-           "TABLE_TOPOLOGIES", "TABLE_DWELLS"]
+__all__ = [
+    "PARAMETERS",
+    "TABLE_DWELLS",
+    "TABLE_TOPOLOGIES",
+    "BoundaryResult",
+    "boundary",
+    "check_sides",
+    "period_radius",
+    "persistent_edges",
+    "plot_boundary",
+    "radius_function",
+    "threshold_table",
+]
 
 PARAMETERS = ("gamma", "dwell", "epsilon")
 DEFAULT_TOLERANCE = 1e-6
@@ -291,7 +302,7 @@ def boundary(spec: Any, parameter: str, lo: float | None = None, hi: float | Non
     notes: list[str] = []
     if len(good) < len(samples):
         notes.append(f"{len(samples) - len(good)} grid values have no valid design (radius nan, skipped)")
-    brackets = [(a, b) for a, b in zip(good, good[1:]) if (a[1] - 1.0) * (b[1] - 1.0) < 0 or a[1] == 1.0]
+    brackets = [(a, b) for a, b in itertools.pairwise(good) if (a[1] - 1.0) * (b[1] - 1.0) < 0 or a[1] == 1.0]
     persistent = persistent_edges(case)
     if persistent:
         notes.append(f"edges {[(i + 1, k + 1) for i, k in persistent]} are in every graph of the period and are "
