@@ -19,8 +19,14 @@ import scipy.linalg as sla
 
 import gpc_verify
 from gpc_verify import falsify as F
-from gpc_verify.boundary import (boundary, check_sides, period_radius, persistent_edges, radius_function,
-                                 threshold_table)
+from gpc_verify.boundary import (
+    boundary,
+    check_sides,
+    period_radius,
+    persistent_edges,
+    radius_function,
+    threshold_table,
+)
 from gpc_verify.cli import main
 from gpc_verify.errors import SpecError
 from gpc_verify.spec import dump_spec, load_spec, loads_spec
@@ -115,7 +121,7 @@ def test_persistent_edges_are_reported():
 def test_non_periodic_signal_uses_the_growth_rate_per_interval():
     text = (CEX / "consensus_resets.toml").read_text().replace("signal = [0, 1]", 'signal = "random"\nseed = 3')
     spec = loads_spec(text)
-    rho, value, case, criterion = radius_function(spec, "gamma")
+    rho, value, _case, criterion = radius_function(spec, "gamma")
     assert "non-periodic" in criterion
     r = rho(value)
     assert math.isfinite(r) and r > 0

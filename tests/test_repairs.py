@@ -117,7 +117,7 @@ def test_u_is_continuous_under_keep_exactly_and_v_jumps_by_the_edge_term():
 
 def test_u_is_continuous_and_v_jumps_as_predicted_on_simulated_keep_runs():
     spec = _keep_spec(horizon=3.0)
-    design, sim = simulate_spec(spec)
+    _design, sim = simulate_spec(spec)
     idx = pair_index(4)
     scale = float(sim.V[0])
     jumps_u = RP._u_jumps(sim)
