@@ -608,6 +608,10 @@ def _scope_keep(case: Case) -> str | None:
     return None if case.reset == "keep" else f"the repair is for reset = 'keep' (case has {case.reset!r})"
 
 
+def _scope_hold(case: Case) -> str | None:
+    return None if case.reset == "hold" else f"the repair is for reset = 'hold' (case has {case.reset!r})"
+
+
 def _scope_small_gamma(case: Case) -> str | None:
     try:
         des = case_design(case)
@@ -711,6 +715,7 @@ falsifiable("consensus", 0.0, _ALL)(_m_consensus)
 falsifiable("weights_bounded", 0.0, _ALL)(_m_weights)
 
 falsifiable("consensus_keep", 0.0, _ALL, scope=_scope_keep)(_m_consensus)
+falsifiable("consensus_hold", 0.0, _ALL, scope=_scope_hold)(_m_consensus)
 falsifiable("consensus_small_gamma", 0.0, _ALL, scope=_scope_small_gamma)(_m_consensus)
 falsifiable("jx_le_jx0_small_gamma", J_TOL, _ALL, scope=_scope_small_gamma)(_m_jx_le_jx0)
 falsifiable("jx_le_jstar_corollary_repaired", J_TOL, _COR)(_m_j_cor_repaired)
@@ -831,9 +836,10 @@ def _small_gamma(c: Case, u: float) -> Case:
 def _space(claim: str) -> st.SearchStrategy[Case]:
     if claim == "consensus":
         return consensus_cases()
-    if claim == "consensus_keep":
+    if claim in ("consensus_keep", "consensus_hold"):
+        rule = claim.split("_")[1]
         return st.one_of(consensus_cases(), generic_cases(methods=_ALL, horizon=10.0, max_n=4)).map(
-            lambda c: replace(c, reset="keep"))
+            lambda c: replace(c, reset=rule))
     if claim in ("consensus_small_gamma", "jx_le_jx0_small_gamma"):
         resets = st.sampled_from(("one", "keep"))
         return st.tuples(consensus_cases(), st.sampled_from((1.0, 0.99, 0.9, 0.5, 0.2)), resets).map(

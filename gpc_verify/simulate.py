@@ -65,8 +65,10 @@ from .verdict import jsonable
 __all__ = ["RESET_RULES", "SimResult", "SimulationError", "simulate", "pair_index", "pair_arrays", "pair_position",
            "DenseReference", "simulate_dense_reference"]
 
-RESET_RULES = ("one", "keep")
-"""Protocol variants for a newly added edge: Section II's ``w = 1`` (``"one"``) or no reset (``"keep"``)."""
+RESET_RULES = ("one", "keep", "hold")
+"""Protocol variants at switching instants: Section II's ``w = 1`` for a newly added edge (``"one"``);
+no reset, every pair adapting (``"keep"``); no reset, only current edges adapting, so a removed edge
+holds its weight until it is added again (``"hold"``)."""
 
 _METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 _EIGENBASIS_MAX_N = 1000
@@ -349,6 +351,7 @@ class _Graph:
     pos: np.ndarray          # (m,) positions in the tracked weight vector
     inc_T: Any               # (N, m) transpose of the oriented incidence (sparse; dense when tiny)
     edge_set: frozenset
+    mask: np.ndarray | None = None   # reset "hold": 1 on the graph's edges, 0 elsewhere (only edges adapt)
 
 
 def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, horizon: float, *,
@@ -380,10 +383,11 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
     pair_weights : bool
         Track every pair's weight (``O(N^2)``; needed for ``V``) or only the weights on the
         union of the switching set's edges (``O(|E|)``; ``V`` is then None).
-    reset : {"one", "keep"}
+    reset : {"one", "keep", "hold"}
         What a newly added edge's weight does at a switching instant: ``"one"`` is the rule
         of Section II (``w = 1``); ``"keep"`` continues from its virtual weight (no jump of any
-        weight). Every weight adapts by protocol (2) in both variants.
+        weight; every pair adapts by protocol (2), as with ``"one"``); ``"hold"`` continues too,
+        but only the current edges adapt (a removed edge holds its weight).
 
     Returns
     -------
@@ -487,7 +491,12 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
         inc_T = _incidence(N, arr[:, 0], arr[:, 1]).T.tocsr()
         if N <= _DENSE_INCIDENCE_MAX_N:
             inc_T = inc_T.toarray()   # same matrix; numpy beats scipy.sparse call overhead when tiny
-        graphs.append(_Graph(edges, positions(edges), inc_T, frozenset(edges)))
+        pos_g = positions(edges)
+        mask = None
+        if reset == "hold":
+            mask = np.zeros(len(tracked))
+            mask[pos_g] = 1.0
+        graphs.append(_Graph(edges, pos_g, inc_T, frozenset(edges), mask))
 
     # state layout
     oE, oW = d, d + N * d
@@ -502,6 +511,8 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
         W = y[oW:oA]
         D = E[I_tr] - E[K_tr]                      # e_i - e_k = x_i - x_k for tracked pairs i < k
         wdot = ((D @ Kws) * D).sum(axis=1)         # w_ik' = (x_k - x_i)^T K_w (x_k - x_i), eq. (2)
+        if G.mask is not None:
+            wdot = wdot * G.mask                   # reset "hold": absent edges do not adapt
         LE = G.inc_T @ (W[G.pos][:, None] * D[G.pos])  # L_{sigma,w} E
         Edot = E @ AT - LE @ BKT                   # e_i' = A e_i + B u_i, u_i = -K_u (L_w E)_i
         if F is not None:
@@ -627,7 +638,7 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
             G = graphs[ivs[m][2]]
             for j in range(a, b + 1):
                 _, Edot, wdot, _, _ = parts(Y[j], G)
-                sum_pairs = (float(np.sum(wdot)) if pair_weights
+                sum_pairs = (float(np.sum(wdot)) if (pair_weights or reset == "hold")
                              else N * _qsum(E[j], Kws))
                 vdot_actual[j] = (2.0 * float(np.sum((E[j] @ Rs) * Edot))
                                   + 2.0 * float(np.dot(Wt[j, G.pos] - 1.0, wdot[G.pos]))

@@ -31,8 +31,9 @@ def design_methods() -> tuple[str, ...]:
     return tuple(DESIGN_METHODS)
 
 
-RESET_RULES = ("one", "keep")
-"""``[protocol] reset``: Section II's rule ``w = 1`` for a newly added edge, or ``keep`` its virtual weight."""
+RESET_RULES = ("one", "keep", "hold")
+"""``[protocol] reset``: Section II's rule ``w = 1`` for a newly added edge (``one``); ``keep`` its
+virtual weight (every pair adapts); ``hold`` (only current edges adapt, a removed edge holds its weight)."""
 
 _ALLOWED: dict[str, set[str]] = {
     "": {"title", "agent", "cost", "design", "protocol", "topology", "initial", "simulation", "published",

@@ -232,6 +232,71 @@ def check_small_gamma(ctx: Context) -> Outcome:
 
 
 # ======================================================================================
+# R.consensus-hold: completely distributed consensus under reset = "hold" (proved)
+# ======================================================================================
+
+
+def _hold_identity(n: int, edges: list[tuple[int, int]], d: int, name: str,
+                   adapt_all: bool = False) -> IdentityCase:
+    """``V_alpha' + 2x^T(L_N (x) Q)x = x^T(L_N (x) M)x + (gamma - 2 alpha lam) x^T(L_N (x) K)x
+    - 2 alpha x^T((L_0 - lam L_N) (x) K)x`` along ``x' = (I (x) A - L_w (x) BB^TR)x`` with
+    ``w' = (x_i - x_k)^T K (x_i - x_k)`` on the graph's edges and ``w' = 0`` on every other pair
+    (``V_alpha = x^T(L_N (x) R)x + sum_{all pairs} (w - alpha)^2``; symbolic everything).
+    ``adapt_all`` lets every pair adapt (the variants "one"/"keep"): the identity then fails."""
+    xs, X = _state(n, d)
+    A = sym_matrix("a", d, d)
+    B = sym_matrix("b", d, 1)
+    R = sym_symmetric("r", d)
+    Q = sym_symmetric("q", d)
+    g, lam, al = (sp.Symbol("gamma", positive=True), sp.Symbol("lambda", positive=True),
+                  sp.Symbol("alpha", positive=True))
+    pairs = [(i, k) for i in range(n) for k in range(i + 1, n)]
+    ws = {e: sp.Symbol(f"w{e[0] + 1}{e[1] + 1}", positive=True) for e in pairs}
+    K = R * B * B.T * R
+    L0 = laplacian_exact(n, edges)
+    Lw = laplacian_exact(n, edges, [ws[e] for e in edges])
+    LN = L_N_exact(n)
+    xdot = (kron(sp.eye(n), A) - kron(Lw, B * B.T * R)) * X
+    Va = scalar(X.T * kron(LN, R) * X) + sum(((ws[e] - al) ** 2 for e in pairs), sp.Integer(0))
+    wdot = {e: (scalar((xs[e[0]] - xs[e[1]]).T * K * (xs[e[0]] - xs[e[1]])) if (e in edges or adapt_all)
+                else sp.Integer(0)) for e in pairs}
+    dV = sum((sp.diff(Va, s_) * v for s_, v in zip(list(X), list(xdot))), sp.Integer(0))
+    dV += sum((sp.diff(Va, ws[e]) * wdot[e] for e in pairs), sp.Integer(0))
+    M = R * A + A.T * R - g * K + 2 * Q
+    rhs = (scalar(X.T * kron(LN, M) * X) + (g - 2 * al * lam) * scalar(X.T * kron(LN, K) * X)
+           - 2 * al * scalar(X.T * kron(L0 - lam * LN, K) * X))
+    return IdentityCase(f"{name} (non-edge pairs held), d={d}", dV + 2 * scalar(X.T * kron(LN, Q) * X), rhs)
+
+
+@decides("R.consensus-hold")
+def check_consensus_hold(ctx: Context) -> Outcome:
+    def run() -> Outcome:
+        specs = [(P3[0], 3, list(P3[2]), 1), (P3[0], 3, list(P3[2]), 2), ("star S_4", 4, list(S4[2]), 1)]
+        ident = identity_outcome([_hold_identity(n, e, d, nm) for nm, n, e, d in specs],
+                                 "sympy exact (symbolic A, B, R, Q, gamma, lambda, alpha, all pair weights)",
+                                 "P_3 (d = 1, 2), S_4: graphs with non-edge pairs")
+        lemma = _lambda2_lemma([(P3[0], 3, list(P3[2])), (S4[0], 4, list(S4[2])), ("path P_4", 4, edges_path(4)),
+                                ("edge-disjoint P_4 {13,14,24}", 4, [(0, 2), (0, 3), (1, 3)])])
+        stored = _consensus_stored_outcome([_stored_consensus_under(ctx, nm, _with_reset("hold"), "reset hold")
+                                            for nm in CONSENSUS_STORED], "under reset = 'hold'")
+        fz = TR.falsify_part(ctx, "consensus_hold", 10, 100, "R.consensus-hold")
+        return merge_outcomes({"V_alpha' identity (sympy)": ident, "L_0 >= lambda_2 L_N (exact)": lemma,
+                               "stored counterexamples re-run under reset hold": stored,
+                               "falsify consensus_hold": fz},
+                              "sympy identity + exact lemma (the proof); stored counterexamples and falsifier "
+                              "(corroboration)",
+                              corroboration=("stored counterexamples re-run under reset hold", "falsify consensus_hold"),
+                              extra={"argument": "no weight jumps under 'hold' and V_alpha depends on (x, w) only: "
+                                                 "V_alpha is continuous at switching instants. With alpha >= gamma / "
+                                                 "(2 min lambda_2) every term of V_alpha' + 2x^T(L_N (x) Q)x is <= 0, "
+                                                 "so (w - alpha)^2 <= V_alpha(0) (weights bounded), int x~^T Q x~ < oo "
+                                                 "and x~' bounded: x~ -> 0 (Barbalat). alpha appears in the proof only.",
+                                     "not the paper's statement": True,
+                                     "distributed?": "yes: the protocol and the design do not use the graphs"})
+    return _once(ctx, "R.consensus-hold", run)
+
+
+# ======================================================================================
 # R.consensus-keep: consensus under reset = "keep"
 # ======================================================================================
 
@@ -684,6 +749,7 @@ __all__ = [
     "check_boundary",
     "check_c1_jstar",
     "check_c2_jstar",
+    "check_consensus_hold",
     "check_consensus_keep",
     "check_eps_feasible",
     "check_eq16_keep",

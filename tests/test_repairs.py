@@ -154,6 +154,30 @@ def test_small_gamma_identity_proved_and_a_dropped_term_refuted():
     assert C.identity_outcome([broken], "sympy", "test").verdict == Verdict.REFUTED
 
 
+def test_hold_identity_proved_and_fails_when_non_edges_adapt():
+    edges = [(0, 1), (1, 2)]
+    assert C.identity_outcome([RP._hold_identity(3, edges, 1, "P_3")], "sympy", "t").verdict == Verdict.PROVED
+    # under "one"/"keep" the virtual pair 13 adapts too: its (w_13 - alpha) w_13' term is left over
+    keep = RP._hold_identity(3, edges, 1, "P_3", adapt_all=True)
+    assert C.identity_outcome([keep], "sympy", "t").verdict == Verdict.REFUTED
+
+
+def test_v_alpha_is_non_increasing_on_a_simulated_hold_run():
+    spec = replace(_keep_spec(horizon=4.0), reset="hold")
+    design, sim = simulate_spec(spec)
+    case = F.case_from_spec(spec)
+    alpha = max(1.0, float(design.gamma) / (2 * F.min_lambda2(case)))
+    Va = sim.V_terms[:, 0] + np.sum((sim.w - alpha) ** 2, axis=1)
+    assert np.max(np.diff(Va)) <= 1e-9 * Va[0]
+    # weights of removed edges are held: between switches only current edges move
+    idx = pair_index(4)
+    for m in range(3):
+        rows = np.flatnonzero(sim.interval == m)
+        current = [idx[e] for e in spec.topology.graphs[int(sim.sigma[rows[0]])]]
+        held = np.setdiff1d(np.arange(sim.w.shape[1]), current)
+        assert np.all(sim.w[rows][:, held] == sim.w[rows[0], held])
+
+
 def test_lambda2_lemma_detects_a_too_large_translation():
     ok = RP._lambda2_lemma([("path P_3", 3, [(0, 1), (1, 2)])])
     assert ok.verdict == Verdict.PROVED
@@ -191,7 +215,7 @@ def test_falsifier_scopes_keep_cases_outside_the_repairs_hypotheses_out():
 def test_repair_claims_are_the_suites_and_name_what_they_repair():
     reg = registry()
     ids = [c.id for c in reg.claims if c.id.startswith("R")]
-    assert {"R1.small-gamma", "R.consensus-keep", "R.V-keep", "R.U-keep", "R1.eq16", "R-C1.Jstar",
+    assert {"R1.small-gamma", "R.consensus-hold", "R.consensus-keep", "R.V-keep", "R.U-keep", "R1.eq16", "R-C1.Jstar",
             "R-C2.Jstar", "R1.gamma-feasible", "R-C1.eps-feasible", "R1.boundary"} <= set(ids)
     known = set(reg.ids)
     for cid in ids:
@@ -219,11 +243,11 @@ def test_feasible_set_restatements_are_proved(ctx):
 
 def test_every_repair_verdict_in_the_ci_ledger(ci_ledger):
     got = {r.obligation.id: r for r in ci_ledger if r.obligation.id.startswith("R")}
-    expect = {"R1.small-gamma": "proved", "R.consensus-keep": "holds", "R.V-keep": "refuted", "R.U-keep": "proved",
+    expect = {"R1.small-gamma": "proved", "R.consensus-hold": "proved", "R.consensus-keep": "holds", "R.V-keep": "refuted", "R.U-keep": "proved",
               "R1.eq16": "proved", "R-C1.Jstar": "proved", "R-C2.Jstar": "proved", "R1.gamma-feasible": "proved",
               "R-C1.eps-feasible": "proved", "R1.boundary": "holds"}
     assert {k: got[k].outcome.verdict.value for k in expect} == expect
-    for cid in ("R1.small-gamma", "R.consensus-keep", "R-C1.Jstar"):
+    for cid in ("R1.small-gamma", "R.consensus-hold", "R.consensus-keep", "R-C1.Jstar"):
         parts = got[cid].outcome.evidence.details["parts"]
         fz = [p for name, p in parts.items() if name.startswith("falsify")]
         assert fz and all(p["failures"] == 0 and p["verdict"] == "holds" for p in fz)
@@ -243,7 +267,7 @@ def test_every_repair_verdict_in_the_ci_ledger(ci_ledger):
 
 
 @pytest.mark.thorough
-@pytest.mark.parametrize("claim", ["consensus_keep", "consensus_small_gamma", "jx_le_jx0_small_gamma",
+@pytest.mark.parametrize("claim", ["consensus_hold", "consensus_keep", "consensus_small_gamma", "jx_le_jx0_small_gamma",
                                    "jx_le_jstar_corollary_repaired"])
 def test_budget_60_falsifier_finds_nothing_against_a_repair(claim):
     res = F.falsify(claim, budget=60, seed=20261214)
