@@ -745,6 +745,33 @@ def check_boundary(ctx: Context) -> Outcome:
     return _once(ctx, "R1.boundary", run)
 
 
+def side_by_side(results: list[Any]) -> list[dict[str, Any]]:
+    """Rows for a report: each paper claim that a suite repair replaces, next to the repair and, for
+    the consensus conclusions, the boundary of validity (``R1.boundary``).
+
+    ``results`` are :class:`gpc_verify.ledger.ObligationResult` of one ledger run. Rows:
+    ``{paper_claim, paper_verdict, paper_text, repair, repair_verdict, repair_text, boundary}``.
+    """
+    from gpc_verify.registry import registry
+
+    reg = registry()
+    by_id = {r.obligation.id: r for r in results}
+    bd = by_id.get("R1.boundary")
+    boundary_summary = bd.outcome.summary if bd is not None else None
+    rows = []
+    for c in reg.claims:
+        if c.origin != "suite" or c.role != "repair":
+            continue
+        for pid in c.repairs:
+            pr, rr = by_id.get(pid), by_id.get(c.id)
+            rows.append({"paper_claim": pid, "paper_verdict": None if pr is None else pr.outcome.verdict.value,
+                         "paper_text": reg.claim(pid).text, "repair": c.id,
+                         "repair_verdict": None if rr is None else rr.outcome.verdict.value, "repair_text": c.text,
+                         "boundary": boundary_summary if reg.claim(pid).role == "conclusion"
+                         or pid.endswith(".consensus") else None})
+    return rows
+
+
 __all__ = [
     "check_boundary",
     "check_c1_jstar",
@@ -758,4 +785,5 @@ __all__ = [
     "check_u_keep",
     "check_v_keep",
     "combine",
+    "side_by_side",
 ]
