@@ -264,6 +264,10 @@ def test_every_repair_verdict_in_the_ci_ledger(ci_ledger):
     d = out.evidence.details["parts"]["stored counterexample re-run under the repair"]["details"]
     assert d["J_x_final"] > d["paper_J_star_cor_final"]                 # the paper's bound fails there
     assert d["J_x_final"] <= d["repaired_b_final"] <= d["repaired_a_final"]
+    # side by side: the refuted conclusion next to its repairs and the boundary
+    rows = [r for r in RP.side_by_side(ci_ledger) if r["paper_claim"] == "T1.consensus"]
+    assert {r["repair"] for r in rows} >= {"R.consensus-hold", "R.consensus-keep", "R1.small-gamma", "R1.boundary"}
+    assert all(r["paper_verdict"] == "refuted" and r["boundary"] for r in rows)
 
 
 @pytest.mark.thorough
