@@ -366,7 +366,7 @@ class Claim:
     margin: MarginFn
     linear_only: bool = False
     needs_pair_weights: bool = False
-    scope: Callable[["Case"], str | None] | None = None
+    scope: Callable[[Case], str | None] | None = None
     """Hypotheses of a repaired statement: ``scope(case)`` is None in scope, else the reason it is not."""
 
 

@@ -69,6 +69,34 @@ JSTAR_STORED = ("corollary1_jstar", "corollary2_jstar")
 JUMP_TOL = 1e-9
 """Relative tolerance (of V(0)) of a continuity check of U at simulated switching instants."""
 
+_SMALL_GAMMA_ARGUMENT = (
+    "W' + 2x^T(L_N (x) Q)x = x^T(L_N (x) M)x + (gamma - 2 lam)x^T(L_N (x) K)x - 2x^T((L_0 - lam L_N) (x) "
+    'K)x - 2 sum_edges (w - 1)||B^T R(x_i - x_k)||^2 with lam = lambda_2(L_sigma,0): every term <= 0 when'
+    ' M <= 0 (Riccati inequality), gamma <= 2 lam, L_0 >= lam L_N and w >= 1 (both reset rules keep w >= '
+    '1). W depends on x only, so it is continuous at switching instants: W(h) + J_x(h) <= W(0) = J*_x(0) '
+    "for every h and every signal, and W' <= -2 (q_min / r_max) W gives exponential consensus"
+)
+_HOLD_ARGUMENT = (
+    "no weight jumps under 'hold' and V_alpha depends on (x, w) only: V_alpha is continuous at switching "
+    "instants. With alpha >= gamma / (2 min lambda_2) every term of V_alpha' + 2x^T(L_N (x) Q)x is <= 0, "
+    "so (w - alpha)^2 <= V_alpha(0) (weights bounded), int x~^T Q x~ < oo and x~' bounded: x~ -> 0 "
+    '(Barbalat). alpha appears in the proof only.'
+)
+_RBBR_ARGUMENT = (
+    'v^T R B B^T R v = ||B^T R v||^2 <= lambda_max(BB^T) ||R v||^2 <= lambda_max(BB^T) eps^2 ||v||^2 '
+    'since 0 < R <= eps I'
+)
+_GAMMA_FOLLOWS = (
+    'min over the feasible set of J*_x(0) = x(0)^T(L_N (x) R)x(0) is non-increasing in gamma; the '
+    'integral term J*_x(t) and K_w are not monotone (T1.gamma.Jstar, T1.gamma.Kw stay refuted)'
+)
+_EPS_FOLLOWS = (
+    'the feasible set grows with eps, so gamma*(eps) = min gamma is non-increasing; every feasible R = '
+    'Rt^-1 has lambda_max(R) <= eps, and the least admissible eps equals inf over Xi~ < 0 of '
+    "lambda_max(Rt^-1) (eps is an upper bound on R's eigenvalues, equal to the largest only at that "
+    'optimum)'
+)
+
 
 def _once(ctx: Context, key: str, fn: Callable[[], Outcome]) -> Outcome:
     return ctx.cached(f"outcome.{key}", fn)
@@ -219,13 +247,7 @@ def check_small_gamma(ctx: Context) -> Outcome:
                                      "falsifier (corroboration)",
                               corroboration=("stored counterexamples re-run under the repair",
                                              "falsify consensus_small_gamma", "falsify jx_le_jx0_small_gamma"),
-                              extra={"argument": "W' + 2x^T(L_N (x) Q)x = x^T(L_N (x) M)x + (gamma - 2 lam)x^T(L_N (x) K)x "
-                                                 "- 2x^T((L_0 - lam L_N) (x) K)x - 2 sum_edges (w - 1)||B^T R(x_i - x_k)||^2 "
-                                                 "with lam = lambda_2(L_sigma,0): every term <= 0 when M <= 0 (Riccati "
-                                                 "inequality), gamma <= 2 lam, L_0 >= lam L_N and w >= 1 (both reset rules "
-                                                 "keep w >= 1). W depends on x only, so it is continuous at switching "
-                                                 "instants: W(h) + J_x(h) <= W(0) = J*_x(0) for every h and every signal, "
-                                                 "and W' <= -2 (q_min / r_max) W gives exponential consensus",
+                              extra={"argument": _SMALL_GAMMA_ARGUMENT,
                                      "not the paper's statement": True,
                                      "distributed?": "no: the condition uses min lambda_2 of the switching set"})
     return _once(ctx, "R1.small-gamma", run)
@@ -285,12 +307,9 @@ def check_consensus_hold(ctx: Context) -> Outcome:
                                "falsify consensus_hold": fz},
                               "sympy identity + exact lemma (the proof); stored counterexamples and falsifier "
                               "(corroboration)",
-                              corroboration=("stored counterexamples re-run under reset hold", "falsify consensus_hold"),
-                              extra={"argument": "no weight jumps under 'hold' and V_alpha depends on (x, w) only: "
-                                                 "V_alpha is continuous at switching instants. With alpha >= gamma / "
-                                                 "(2 min lambda_2) every term of V_alpha' + 2x^T(L_N (x) Q)x is <= 0, "
-                                                 "so (w - alpha)^2 <= V_alpha(0) (weights bounded), int x~^T Q x~ < oo "
-                                                 "and x~' bounded: x~ -> 0 (Barbalat). alpha appears in the proof only.",
+                              corroboration=("stored counterexamples re-run under reset hold",
+                                             "falsify consensus_hold"),
+                              extra={"argument": _HOLD_ARGUMENT,
                                      "not the paper's statement": True,
                                      "distributed?": "yes: the protocol and the design do not use the graphs"})
     return _once(ctx, "R.consensus-hold", run)
@@ -473,7 +492,8 @@ def check_eq16_keep(ctx: Context) -> Outcome:
         sim_out = numeric_outcome(len(rows), fails, F.J_TOL,
                                   "J_xh <= -gamma int_0^h x~^T RBB^TR x~ + U(0) - U(h) at every sample of simulated "
                                   "runs with reset 'keep' (relative tolerance of max(U(0), J_x))", ctx.seed,
-                                  {"runs": jsonable(rows), "same with V of (10) (edge term included)": jsonable(with_v)},
+                                  {"runs": jsonable(rows),
+                                   "same with V of (10) (edge term included)": jsonable(with_v)},
                                   what="corrected (16) with U")
         neg_v = sum(1 for w in with_v if w["relative_margin_with_V_of_(10)"] is not None
                     and w["relative_margin_with_V_of_(10)"] < -F.J_TOL)
@@ -519,8 +539,7 @@ def _rbbr_lemma_exact(rng: np.random.Generator, cases: int) -> Outcome:
     return Outcome(v, Evidence(method="exact rational instances, Sylvester minors of lambda_max(BB^T) eps^2 I - RBB^TR",
                                cases=done, failures=len(fails), tolerance=0.0,
                                counterexample=fails[0] if fails else None,
-                               details={"general argument": "v^T R B B^T R v = ||B^T R v||^2 <= lambda_max(BB^T) ||R v||^2 "
-                                                            "<= lambda_max(BB^T) eps^2 ||v||^2 since 0 < R <= eps I"}),
+                               details={"general argument": _RBBR_ARGUMENT}),
                    f"lambda_max(BB^T) eps^2 I - RBB^TR >= 0 on {done} exact instances")
 
 
@@ -539,7 +558,8 @@ def _jstar_form_a(ctx: Context, name: str) -> dict[str, Any]:
     e0 = eps * float(np.sum(sim.e[0] ** 2))
     Jb = e0 + sim.J_star_xt
     Ja = e0 + gamma * eps**2 * lam_b * int_x2
-    return {"spec": run_["path"], "J_x_final": float(sim.J_x[-1]), "paper_J_star_cor_final": float(sim.J_star_corollary[-1]),
+    return {"spec": run_["path"], "J_x_final": float(sim.J_x[-1]),
+            "paper_J_star_cor_final": float(sim.J_star_corollary[-1]),
             "repaired_b_final": float(Jb[-1]), "repaired_a_final": float(Ja[-1]),
             "margin_b": float(np.min((Jb - sim.J_x) / np.maximum(Jb, 1e-300))),
             "margin_a": float(np.min((Ja - sim.J_x) / np.maximum(Ja, 1e-300))),
@@ -593,7 +613,9 @@ def check_gamma_feasible(ctx: Context) -> Outcome:
         d = 2
         A, B, R, Q = sym_matrix("a", d, d), sym_matrix("b", d, 1), sym_symmetric("r", d), sym_symmetric("q", d)
         g1, dg = sp.Symbol("gamma_1", positive=True), sp.Symbol("delta", positive=True)
-        lhs = lambda g: R * A + A.T * R - g * R * B * B.T * R + 2 * Q
+
+        def lhs(g: sp.Expr) -> sp.Matrix:
+            return R * A + A.T * R - g * R * B * B.T * R + 2 * Q
         ident = identity_outcome([IdentityCase(f"d = {d}, entry {i}{j}", (lhs(g1 + dg) - lhs(g1))[i, j],
                                                (-dg * R * B * B.T * R)[i, j]) for i in range(d) for j in range(d)],
                                  "sympy exact", "Ric(gamma_1 + delta) - Ric(gamma_1) = -delta R B B^T R <= 0")
@@ -622,10 +644,9 @@ def check_gamma_feasible(ctx: Context) -> Outcome:
                                                   "stabilizable systems", ctx.seed,
                               {"systems": n}, what="R(gamma_1) feasible at gamma_2 and R(gamma_2) <= R(gamma_1)")
         return merge_outcomes({"nested feasible sets (sympy)": ident, "ARE solutions (numeric)": num},
-                              "sympy identity (proof of nesting) + numeric corroboration", corroboration=("ARE solutions (numeric)",),
-                              extra={"what follows": "min over the feasible set of J*_x(0) = x(0)^T(L_N (x) R)x(0) is "
-                                                     "non-increasing in gamma; the integral term J*_x(t) and K_w are not "
-                                                     "monotone (T1.gamma.Jstar, T1.gamma.Kw stay refuted)",
+                              "sympy identity (proof of nesting) + numeric corroboration",
+                              corroboration=("ARE solutions (numeric)",),
+                              extra={"what follows": _GAMMA_FOLLOWS,
                                      "not the paper's statement": True})
     return _once(ctx, "R1.gamma-feasible", run)
 
@@ -681,11 +702,7 @@ def check_eps_feasible(ctx: Context) -> Outcome:
         return merge_outcomes({"nested feasible sets (sympy)": exact, "optimal gamma (numeric)": num},
                               "sympy (proof) + LMI solves (corroboration, solver tolerance)",
                               corroboration=("optimal gamma (numeric)",),
-                              extra={"what follows": "the feasible set grows with eps, so gamma*(eps) = min gamma is "
-                                                     "non-increasing; every feasible R = Rt^-1 has lambda_max(R) <= eps, "
-                                                     "and the least admissible eps equals inf over Xi~ < 0 of "
-                                                     "lambda_max(Rt^-1) (eps is an upper bound on R's eigenvalues, equal "
-                                                     "to the largest only at that optimum)",
+                              extra={"what follows": _EPS_FOLLOWS,
                                      "not the paper's statement": True})
     return _once(ctx, "R-C1.eps-feasible", run)
 
@@ -710,7 +727,8 @@ def check_boundary(ctx: Context) -> Outcome:
             ok = (res.threshold is not None and res.radius_tolerance is not None
                   and abs(res.radius_at_threshold - 1.0) <= max(res.radius_tolerance, 1e-12)
                   and bool(chk.get("agree")) and res.radius_in_spec > 1.0)
-            row = {"spec": f"gpc_verify/counterexamples/{name}.toml", "parameter": par, "value_in_spec": res.value_in_spec,
+            row = {"spec": f"gpc_verify/counterexamples/{name}.toml", "parameter": par,
+                   "value_in_spec": res.value_in_spec,
                    "radius_in_spec": res.radius_in_spec, "threshold": res.threshold, "side": res.side,
                    "radius_at_threshold": res.radius_at_threshold, "radius_tolerance": res.radius_tolerance,
                    "checks": chk, "command": f"gpc-verify boundary gpc_verify/counterexamples/{name}.toml "

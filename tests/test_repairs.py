@@ -243,7 +243,8 @@ def test_feasible_set_restatements_are_proved(ctx):
 
 def test_every_repair_verdict_in_the_ci_ledger(ci_ledger):
     got = {r.obligation.id: r for r in ci_ledger if r.obligation.id.startswith("R")}
-    expect = {"R1.small-gamma": "proved", "R.consensus-hold": "proved", "R.consensus-keep": "holds", "R.V-keep": "refuted", "R.U-keep": "proved",
+    expect = {"R1.small-gamma": "proved", "R.consensus-hold": "proved", "R.consensus-keep": "holds",
+              "R.V-keep": "refuted", "R.U-keep": "proved",
               "R1.eq16": "proved", "R-C1.Jstar": "proved", "R-C2.Jstar": "proved", "R1.gamma-feasible": "proved",
               "R-C1.eps-feasible": "proved", "R1.boundary": "holds"}
     assert {k: got[k].outcome.verdict.value for k in expect} == expect
