@@ -20,17 +20,7 @@ import sympy as sp
 from gpc_verify.verdict import Outcome, conjoin
 
 from . import _index as IX
-from ._common import (
-    _I,
-    _K,
-    _P,
-    _Q,
-    B_FORM,
-    N_SYM,
-    edges_path,
-    exact_basis,
-    laplacian_exact,
-)
+from ._graphs import edges_path, exact_basis, laplacian_exact
 from ._kron import (
     Algebra,
     KronIdentity,
@@ -43,6 +33,8 @@ from ._kron import (
     quad,
     vec,
 )
+from ._outcomes import general_outcome
+from ._symbolic_n import _I, _K, _P, _Q, B_FORM, N_SYM
 
 GAMMA = sp.Symbol("gamma", positive=True)
 MU = sp.Symbol("mu", positive=True)
@@ -360,8 +352,6 @@ def eq18_general() -> Outcome:
     first = IX.canon(summand.subs(w[i, k], 1))
     square = IX.canon(summand - a[i, k] * (w[i, k] - 1) ** 2 / 2)
     ok = first == 0 and square == 0
-    from ._common import general_outcome
-
     return general_outcome(ok if ok else None, INDEX_METHOD,
                            "summand a_ik (w_ik + l_ik)^2 / 2 with l_ik = (L_0)_ik: at w = 1 it is 0 (a_ik^2 = a_ik, "
                            "a_ii = 0); in general it is a_ik (w_ik - 1)^2 / 2 >= 0 (a_ik in {0, 1})",

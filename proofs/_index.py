@@ -26,7 +26,8 @@ from typing import Any
 
 import sympy as sp
 
-from ._common import _I, _K, _P, _Q, B_FORM, N_SYM, general_outcome
+from ._outcomes import general_outcome
+from ._symbolic_n import _I, _K, _P, _Q, B_FORM, N_SYM
 
 ADJ = sp.IndexedBase("a")      # 0-1 adjacency of G_sigma
 WGT = sp.IndexedBase("w")      # weights w_{sigma,ik}

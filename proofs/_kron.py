@@ -33,6 +33,8 @@ import sympy as sp
 
 from gpc_verify.verdict import Outcome
 
+from ._outcomes import general_outcome
+
 Word = tuple[str, ...]
 Repl = list[tuple[Any, Word]]
 
@@ -340,8 +342,6 @@ def prove(alg: Algebra, identities: Iterable[KronIdentity], method: str, argumen
     nonzero there, ``refuted`` with that instance as the counterexample; zero there (the
     rewriting may simply lack a relation), ``inconclusive``.
     """
-    from ._common import general_outcome
-
     ids = list(identities)
     residuals = {}
     for idn in ids:

@@ -32,7 +32,7 @@ from gpc_verify.simulate import SimResult, pair_index, simulate_spec
 from gpc_verify.spec import dump_spec, loads_spec
 from gpc_verify.verdict import Evidence, Outcome, Verdict, jsonable, verdict_from_counts
 
-from ._common import combine
+from ._outcomes import combine
 
 PKG = Path(gpc_verify.__file__).resolve().parent
 COUNTEREXAMPLES = PKG / "counterexamples"

@@ -12,23 +12,18 @@ import sympy as sp
 from gpc_verify.ledger import Context, decides
 from gpc_verify.verdict import Evidence, Outcome, Verdict
 
-from ._common import (
+from ._corollary_lemmas import (
     eps_inverse_exact,
-    general_with_instances,
-    identity_outcome,
     integrand_correct_outcome,
     integrand_outcome,
-    is_nd_exact,
-    is_psd_exact,
     jstar_x0_outcome,
-    merge_outcomes,
-    numeric_outcome,
     rbbr_outcome,
-    rescope_general,
     schur_nc,
     schur_numeric,
     schur_symbolic,
 )
+from ._exact import is_nd_exact, is_psd_exact
+from ._outcomes import general_with_instances, identity_outcome, merge_outcomes, numeric_outcome, rescope_general
 
 THEOREM = "corollary1"
 

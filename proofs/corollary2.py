@@ -9,7 +9,7 @@ from __future__ import annotations
 from gpc_verify.ledger import Context, decides
 from gpc_verify.verdict import Outcome
 
-from ._common import integrand_correct_outcome, integrand_outcome, jstar_x0_outcome, rbbr_outcome
+from ._corollary_lemmas import integrand_correct_outcome, integrand_outcome, jstar_x0_outcome, rbbr_outcome
 from .corollary1 import eps_inverse_outcome, schur_outcome
 
 THEOREM = "corollary2"

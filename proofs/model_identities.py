@@ -12,7 +12,7 @@ each obligation says which was done.
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import networkx as nx
 import numpy as np
@@ -23,33 +23,18 @@ from gpc_verify.model import laplacian
 from gpc_verify.verdict import Evidence, Outcome, Verdict
 
 from . import _general as GP
-from ._common import (
-    _I,
-    _K,
-    B_FORM,
-    CUBIC_EXCLUDED,
+from ._graphs import CUBIC_EXCLUDED, L_N, exact_basis, graph_families, laplacian_exact
+from ._outcomes import (
     IdentityCase,
-    L_N,
-    N_SYM,
-    block_vec,
-    exact_basis,
     general_with_instances,
-    graph_families,
     identity_outcome,
-    kron,
-    laplacian_exact,
-    make_setup,
     merge_outcomes,
-    nc_reduce,
-    rescope_general,
-    nc_symbols,
     numeric_outcome,
-    quad_pair,
-    scalar,
-    sym_matrix,
-    sym_symmetric,
-    symbolic_N_outcome,
+    rescope_general,
 )
+from ._setups import make_setup
+from ._symbolic import block_vec, kron, scalar, sym_matrix, sym_symmetric
+from ._symbolic_n import _I, _K, B_FORM, N_SYM, _in_range, nc_reduce, nc_symbols, quad_pair, symbolic_N_outcome
 
 THEOREM = "model"
 _DELTA_METHOD = "sympy: coefficient of every b[p,q], Kronecker-delta sums evaluated exactly"
@@ -166,8 +151,6 @@ def check_LN(ctx: Context) -> Outcome:
     i, j, k = sp.symbols("i j k", integer=True)
     lap_entry = (sp.KroneckerDelta(i, j) * sp.Sum((1 - sp.KroneckerDelta(i, k)) / N_SYM, (k, 1, N_SYM))
                  - (1 - sp.KroneckerDelta(i, j)) / N_SYM)
-    from ._common import _in_range  # noqa: PLC0415 - private helper of this package
-
     lap_entry = sp.simplify(_in_range(lap_entry.doit(), i))
     target = sp.KroneckerDelta(i, j) - 1 / N_SYM
     sym = identity_outcome([IdentityCase("entry (i,j), symbolic N, 1 <= i <= N", lap_entry, target)],

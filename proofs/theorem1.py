@@ -10,55 +10,42 @@ switched closed loop) first; at the end a marked section *trajectory obligations
 from __future__ import annotations
 
 import math
-from typing import Any, Callable
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import sympy as sp
 
+from gpc_verify import falsify as F
 from gpc_verify.design import theorem1_lhs
 from gpc_verify.ledger import Context, decides
 from gpc_verify.verdict import Evidence, Outcome, Scope, Verdict
 
 from . import _general as GP
-from ._common import (
-    K3,
-    L_N,
-    P3,
-    S4,
-    AdaptiveSetup,
-    IdentityCase,
-    combine,
+from . import _trajectory as TR
+from ._graphs import K3, L_N, P3, S4, edges_complete, edges_path, exact_basis, graph_families, spec_basis
+from ._integrator_pair import integrator_pair, integrator_pair_numeric, pair_example, pair_lyapunov
+from ._numeric import (
     construct_A,
-    edges_complete,
-    edges_path,
-    exact_basis,
-    general_with_instances,
-    graph_families,
     hamiltonian_solutions,
-    identity_outcome,
-    integrator_pair,
-    integrator_pair_numeric,
-    kron,
-    make_setup,
-    merge_outcomes,
-    numeric_outcome,
-    pair_example,
-    pair_lyapunov,
     rand_spd,
-    repair_numeric,
-    repair_parts,
     riccati_R,
-    scalar,
-    spec_basis,
     stabilizable_pair,
     sym_eigmax,
     sym_eigmin,
-    sym_matrix,
-    sym_symmetric,
 )
+from ._outcomes import (
+    IdentityCase,
+    combine,
+    general_with_instances,
+    identity_outcome,
+    merge_outcomes,
+    numeric_outcome,
+)
+from ._repair_argument import repair_numeric, repair_parts
+from ._setups import AdaptiveSetup, make_setup
+from ._symbolic import kron, scalar, sym_matrix, sym_symmetric
 from .model_identities import pair_sum_quadratic, state_vector
-from . import _trajectory as TR
-from gpc_verify import falsify as F
 
 THEOREM = "theorem1"
 

@@ -10,7 +10,7 @@ Layout: *static obligations* first; at the end a marked section *trajectory obli
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 import sympy as sp
@@ -21,41 +21,14 @@ from gpc_verify.model import Nonlinearity, laplacian
 from gpc_verify.verdict import Evidence, Outcome, Verdict
 
 from . import _general as GP
-from ._common import (
-    B_FORM,
-    K3,
-    N_SYM,
-    P3,
-    S4,
-    AdaptiveSetup,
-    IdentityCase,
-    _I,
-    _K,
-    construct_A,
-    exact_basis,
-    general_with_instances,
-    graph_families,
-    identity_outcome,
-    integrator_pair_numeric,
-    kron,
-    make_setup,
-    merge_outcomes,
-    numeric_outcome,
-    pair_example,
-    pair_lyapunov,
-    quad_pair,
-    rand_spd,
-    random_connected_graph,
-    repair_numeric,
-    repair_parts,
-    scalar,
-    spec_basis,
-    sym_eigmax,
-    sym_eigmin,
-    sym_matrix,
-    sym_symmetric,
-    symbolic_N_outcome,
-)
+from ._graphs import K3, P3, S4, exact_basis, graph_families, random_connected_graph, spec_basis
+from ._integrator_pair import integrator_pair_numeric, pair_example, pair_lyapunov
+from ._numeric import construct_A, rand_spd, sym_eigmax, sym_eigmin
+from ._outcomes import IdentityCase, general_with_instances, identity_outcome, merge_outcomes, numeric_outcome
+from ._repair_argument import repair_numeric, repair_parts
+from ._setups import AdaptiveSetup, make_setup
+from ._symbolic import kron, scalar, sym_matrix, sym_symmetric
+from ._symbolic_n import _I, _K, B_FORM, N_SYM, quad_pair, symbolic_N_outcome
 from .model_identities import pair_sum_quadratic, state_vector
 
 THEOREM = "theorem2"

@@ -16,11 +16,25 @@ import numpy as np
 import pytest
 import sympy as sp
 
+from gpc_verify.design import theorem1_lhs
 from gpc_verify.ledger import Context, load_obligations, run_obligation
-from gpc_verify.verdict import Kind, Verdict
-from gpc_verify.proofs import _common as C
+from gpc_verify.proofs import _corollary_lemmas as LEMMAS
 from gpc_verify.proofs import model_identities as M
 from gpc_verify.proofs import theorem1 as T1
+from gpc_verify.proofs._corollary_lemmas import (
+    bound_correct,
+    bound_paper,
+    integrand_bound_check,
+    schur_numeric,
+    shrink_rbbr,
+)
+from gpc_verify.proofs._exact import is_pd_exact, is_psd_exact, is_zero, residual
+from gpc_verify.proofs._graphs import edges_complete, exact_basis
+from gpc_verify.proofs._integrator_pair import integrator_pair, integrator_pair_numeric
+from gpc_verify.proofs._numeric import hamiltonian_solutions, riccati_R
+from gpc_verify.proofs._outcomes import identity_outcome
+from gpc_verify.proofs._symbolic_n import N_SYM, nc_reduce, nc_symbols, quad_pair
+from gpc_verify.verdict import Kind, Verdict
 
 MY_MODULES = ("gpc_verify.proofs.model_identities", "gpc_verify.proofs.theorem1", "gpc_verify.proofs.corollary1", "gpc_verify.proofs.theorem2",
               "gpc_verify.proofs.corollary2")
@@ -44,11 +58,11 @@ def ci_results():
 
 def test_wrong_LN_is_refuted_and_true_LN_proved():
     wrong = lambda n: sp.eye(n) - sp.ones(n, n) / (n - 1)  # noqa: E731 - the broken L_N
-    out_wrong = C.identity_outcome(M.eq14_cases([3, 4], [1, 2], LN_fn=wrong), "sympy", "test")
+    out_wrong = identity_outcome(M.eq14_cases([3, 4], [1, 2], LN_fn=wrong), "sympy", "test")
     assert out_wrong.verdict == Verdict.REFUTED
     cex = out_wrong.evidence.counterexample
     assert cex["witness"]["substitution"] is not None and cex["witness"]["value"] != "0"
-    out_true = C.identity_outcome(M.eq14_cases([3, 4], [1, 2]), "sympy", "test")
+    out_true = identity_outcome(M.eq14_cases([3, 4], [1, 2]), "sympy", "test")
     assert out_true.verdict == Verdict.PROVED
     assert out_true.evidence.failures == 0 and out_true.evidence.cases == 4
 
@@ -56,14 +70,14 @@ def test_wrong_LN_is_refuted_and_true_LN_proved():
 def test_witness_reproduces_the_nonzero_residual():
     wrong = lambda n: sp.eye(n) - sp.ones(n, n) / (n - 1)  # noqa: E731
     case = M.eq14_cases([3], [1], LN_fn=wrong)[0]
-    out = C.identity_outcome([case], "sympy", "test")
+    out = identity_outcome([case], "sympy", "test")
     sub = {sp.Symbol(k, real=True): v for k, v in out.evidence.counterexample["witness"]["substitution"].items()}
     val = sp.nsimplify(sp.expand((case.lhs - case.rhs).subs(sub)))
     assert val != 0 and str(val) == out.evidence.counterexample["witness"]["value"]
 
 
 def test_symbolic_N_prover_refutes_wrong_coefficient_and_proves_the_paper():
-    N = C.N_SYM
+    N = N_SYM
     assert M.eq14_symbolic_N().verdict == Verdict.PROVED
     bad = M.eq14_symbolic_N(coef=1 / (N - 1))
     assert bad.verdict == Verdict.REFUTED
@@ -71,7 +85,7 @@ def test_symbolic_N_prover_refutes_wrong_coefficient_and_proves_the_paper():
     # recompute the coefficient of b[p,q] by brute force at the witness N
     n, p, q = w["N"], w["p"], w["q"]
     b = sp.IndexedBase("b")
-    lhs = sum(C.quad_pair(i, k) for i in range(1, n + 1) for k in range(1, n + 1)) / n
+    lhs = sum(quad_pair(i, k) for i in range(1, n + 1) for k in range(1, n + 1)) / n
     rhs = 2 * sum((sp.KroneckerDelta(i, k) - sp.Rational(1, n - 1)) * b[i, k]
                   for i in range(1, n + 1) for k in range(1, n + 1))
     assert sp.expand(lhs - rhs).coeff(b[p, q]) != 0
@@ -79,31 +93,31 @@ def test_symbolic_N_prover_refutes_wrong_coefficient_and_proves_the_paper():
 
 def test_is_zero_is_exact_with_algebraic_numbers():
     x = sp.Symbol("x", real=True)
-    assert C.is_zero((sp.sqrt(2) * sp.sqrt(3) - sp.sqrt(6)) * x)
-    assert C.is_zero(sp.sqrt(5 + 2 * sp.sqrt(6)) - sp.sqrt(2) - sp.sqrt(3))  # nested radical
-    assert not C.is_zero(sp.sqrt(2) * x - sp.Rational(14142, 10000) * x)
-    assert not C.is_zero(x / 3 - x / 4)
+    assert is_zero((sp.sqrt(2) * sp.sqrt(3) - sp.sqrt(6)) * x)
+    assert is_zero(sp.sqrt(5 + 2 * sp.sqrt(6)) - sp.sqrt(2) - sp.sqrt(3))  # nested radical
+    assert not is_zero(sp.sqrt(2) * x - sp.Rational(14142, 10000) * x)
+    assert not is_zero(x / 3 - x / 4)
 
 
 def test_nc_block_algebra_detects_missing_relation():
-    s = C.nc_symbols()
+    s = nc_symbols()
     U = sp.Matrix([[s["u"], s["W"]]])
     UT = sp.Matrix([[s["ut"]], [s["Wt"]]])
     good = {s["ut"] * s["u"]: 1, s["Wt"] * s["u"]: 0, s["ut"] * s["W"]: 0, s["Wt"] * s["W"]: 1}
     LN = 1 - s["u"] * s["ut"]
-    M_good = (UT * LN * U).applyfunc(lambda e: C.nc_reduce(e, good))
-    assert C.residual(M_good, sp.Matrix([[0, 0], [0, 1]])) == []
+    M_good = (UT * LN * U).applyfunc(lambda e: nc_reduce(e, good))
+    assert residual(M_good, sp.Matrix([[0, 0], [0, 1]])) == []
     partial = {k: v for k, v in good.items() if k != s["ut"] * s["u"]}  # drop u^T u = 1
-    M_bad = (UT * LN * U).applyfunc(lambda e: C.nc_reduce(e, partial))
-    assert C.residual(M_bad, sp.Matrix([[0, 0], [0, 1]])) != []
+    M_bad = (UT * LN * U).applyfunc(lambda e: nc_reduce(e, partial))
+    assert residual(M_bad, sp.Matrix([[0, 0], [0, 1]])) != []
 
 
 def test_exact_basis_is_orthonormal_with_repeated_eigenvalues():
-    b = C.exact_basis(5, tuple(C.edges_complete(5)), "complete K_5")
+    b = exact_basis(5, tuple(edges_complete(5)), "complete K_5")
     assert list(b.lams).count(5) == 4
     U = b.U()
-    assert C.residual(U.T * U, sp.eye(5)) == []
-    assert C.residual(U * U.T, sp.eye(5)) == []
+    assert residual(U.T * U, sp.eye(5)) == []
+    assert residual(U * U.T, sp.eye(5)) == []
 
 
 # --------------------------------------------------------------------------------------
@@ -113,34 +127,34 @@ def test_exact_basis_is_orthonormal_with_repeated_eigenvalues():
 
 def test_planted_counterexample_in_integrand_bound_is_refuted():
     rng = np.random.default_rng(1)
-    half = lambda R, B, eps, x: 0.5 * C.bound_correct(R, B, eps, x)  # noqa: E731 - planted: too small
-    out = C.integrand_bound_check(rng, 1, 200, half)
+    half = lambda R, B, eps, x: 0.5 * bound_correct(R, B, eps, x)  # noqa: E731 - planted: too small
+    out = integrand_bound_check(rng, 1, 200, half)
     assert out.verdict == Verdict.REFUTED and out.evidence.counterexample is not None
     ce = out.evidence.counterexample
     R, B, x = np.array(ce["R"]), np.array(ce["B"]), np.array(ce["x"])
     assert x @ R @ B @ B.T @ R @ x > half(R, B, ce["eps"], x)
-    assert C.integrand_bound_check(np.random.default_rng(1), 1, 200, C.bound_correct).verdict == Verdict.HOLDS
-    assert C.integrand_bound_check(np.random.default_rng(1), 1, 200, C.bound_paper).verdict == Verdict.REFUTED
+    assert integrand_bound_check(np.random.default_rng(1), 1, 200, bound_correct).verdict == Verdict.HOLDS
+    assert integrand_bound_check(np.random.default_rng(1), 1, 200, bound_paper).verdict == Verdict.REFUTED
 
 
 def test_shrinker_returns_an_exact_counterexample_from_a_planted_float_one():
     planted = {"R": [[1.0, 0.3], [0.3, 1.0]], "B": [[0.6], [0.8]], "eps": 1.3}
-    small = C.shrink_rbbr(planted)
+    small = shrink_rbbr(planted)
     assert small is not None
     R, B, eps, x = small["R"], small["B"], small["eps"], small["witness_x"]
-    assert C.is_pd_exact(R) and C.is_psd_exact(eps * sp.eye(2) - R) and C.is_psd_exact(sp.eye(2) - B * B.T)
+    assert is_pd_exact(R) and is_psd_exact(eps * sp.eye(2) - R) and is_psd_exact(sp.eye(2) - B * B.T)
     assert (x.T * (eps**2 * B * B.T - R * B * B.T * R) * x)[0, 0] < 0
     # a float "counterexample" that is not one (R maps range(B) into itself) is not turned into one
-    assert C.shrink_rbbr({"R": [[1.0, 0.0], [0.0, 2.0]], "B": [[1.0], [0.0]], "eps": 2.0}) is None
+    assert shrink_rbbr({"R": [[1.0, 0.0], [0.0, 2.0]], "B": [[1.0], [0.0]], "eps": 2.0}) is None
 
 
 def test_schur_numeric_detects_a_planted_wrong_schur_complement(monkeypatch):
     # plant a wrong Schur complement (sign of the 2 Rt Q Rt term flipped): signs must disagree somewhere
-    real = C.schur_numeric
+    real = schur_numeric
     res = real(np.random.default_rng(3), 100, nonlinear=False)
     assert res["failures"] == [] and res["feasible"] > 0 and res["infeasible"] > 0
-    orig = C.theorem1_lhs
-    monkeypatch.setattr(C, "theorem1_lhs", lambda R, A, B, Q, g: orig(R, A, B, Q, g) - 4 * Q)
+    orig = theorem1_lhs
+    monkeypatch.setattr(LEMMAS, "theorem1_lhs", lambda R, A, B, Q, g: orig(R, A, B, Q, g) - 4 * Q)
     res_bad = real(np.random.default_rng(3), 100, nonlinear=False)
     assert res_bad["failures"], "a wrong equivalence must be detected"
 
@@ -149,17 +163,17 @@ def test_hamiltonian_enumeration_finds_several_symmetric_but_one_pd_solution():
     A = np.array([[1.0, 0.0], [0.0, 2.0]])
     B = np.eye(2)
     Q = np.eye(2)
-    res = C.hamiltonian_solutions(A, B, Q, 1.0)
+    res = hamiltonian_solutions(A, B, Q, 1.0)
     sym = [s for s in res["solutions"] if s["symmetric"]]
     pd = [s for s in sym if s["min_eig"] > 0]
     assert len(sym) == 4 and len(pd) == 1
-    assert np.allclose(pd[0]["X"], C.riccati_R(A, B, Q, 1.0), atol=1e-8)
+    assert np.allclose(pd[0]["X"], riccati_R(A, B, Q, 1.0), atol=1e-8)
 
 
 def test_pair_closed_form_matches_numeric_integration():
-    pc = C.integrator_pair(sp.Integer(1), sp.sqrt(2))
+    pc = integrator_pair(sp.Integer(1), sp.sqrt(2))
     assert all(pc.verified.values())
-    num = C.integrator_pair_numeric(1.0, np.sqrt(2))
+    num = integrator_pair_numeric(1.0, np.sqrt(2))
     assert abs(num["int_zeta2"] - float(pc.int_zeta2_inf)) < 1e-8
 
 
@@ -270,6 +284,6 @@ def test_eq16_counterexample_recomputed(ci_results):
     results = ci_results
     ce = results["T1.eq16"].outcome.evidence.counterexample
     # independent numeric recomputation: integrate the two agents to a long horizon
-    num = C.integrator_pair_numeric(1.0, np.sqrt(2), horizon=80.0)
+    num = integrator_pair_numeric(1.0, np.sqrt(2), horizon=80.0)
     rhs0 = -2 * 1 * num["int_zeta2"]  # -gamma * K_w * int_0^oo zeta^2, V(0) - V(0) = 0
     assert ce["J_x0"] == 0 and rhs0 < -0.7 and abs(rhs0 - ce["RHS_float"]) < 1e-6

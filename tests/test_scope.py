@@ -12,10 +12,13 @@ from __future__ import annotations
 import sympy as sp
 
 from gpc_verify.ledger import Context, load_obligations, run_obligation, summarize
-from gpc_verify.proofs import _common as C
 from gpc_verify.proofs import _general as G
 from gpc_verify.proofs import _kron as KR
 from gpc_verify.proofs import theorem1 as T1
+from gpc_verify.proofs._graphs import L_N, exact_basis
+from gpc_verify.proofs._outcomes import IdentityCase, general_with_instances, identity_outcome
+from gpc_verify.proofs._setups import make_setup
+from gpc_verify.proofs._symbolic import kron, scalar
 from gpc_verify.verdict import Evidence, Outcome, Scope, Verdict, conjoin
 
 
@@ -38,7 +41,7 @@ def test_optional_inconclusive_part_keeps_the_verdict_and_says_so() -> None:
 
 
 def test_weakest_part_ranks_instances_below_general() -> None:
-    inst = C.identity_outcome([C.IdentityCase("N=2", sp.Integer(1), sp.Integer(1))], "sympy", "N = 2")
+    inst = identity_outcome([IdentityCase("N=2", sp.Integer(1), sp.Integer(1))], "sympy", "N = 2")
     assert inst.resolved_scope() == Scope.INSTANCES and inst.instance_count() == 1
     out = conjoin({"general": _out(Verdict.PROVED, Scope.GENERAL), "instance": inst}, "test")
     assert out.verdict == Verdict.PROVED and out.resolved_scope() == Scope.INSTANCES
@@ -54,11 +57,11 @@ def test_unscoped_proved_is_read_as_instances() -> None:
 
 
 def test_cross_check_contradicting_a_general_proof_is_inconclusive() -> None:
-    out = C.general_with_instances(_out(Verdict.PROVED, Scope.GENERAL), _out(Verdict.REFUTED, Scope.INSTANCES), "t")
+    out = general_with_instances(_out(Verdict.PROVED, Scope.GENERAL), _out(Verdict.REFUTED, Scope.INSTANCES), "t")
     assert out.verdict == Verdict.INCONCLUSIVE
     assert "conflict" in out.evidence.details
     # an undecided general prover leaves the verdict to the instances, scoped as instances
-    fallback = C.general_with_instances(_out(Verdict.INCONCLUSIVE), _out(Verdict.PROVED, Scope.INSTANCES), "t")
+    fallback = general_with_instances(_out(Verdict.INCONCLUSIVE), _out(Verdict.PROVED, Scope.INSTANCES), "t")
     assert fallback.verdict == Verdict.PROVED and fallback.resolved_scope() == Scope.INSTANCES
 
 
@@ -71,14 +74,14 @@ def test_sign_flip_in_eq12_is_refuted_by_the_general_prover() -> None:
     # the counterexample's graph, rebuilt independently, violates the flipped statement exactly
     n = cex["N"]
     edges = [(a - 1, b - 1) for a, b in cex["edges (1-based)"]]
-    basis = C.exact_basis(n, tuple(edges), cex["graph"])
-    s = C.make_setup(basis, 1, 1)
+    basis = exact_basis(n, tuple(edges), cex["graph"])
+    s = make_setup(basis, 1, 1)
     lhs = (sum(((s.w[s.pair(i, k)] + s.l(i, k)) * s.wdot(i, k) for i in range(n) for k in s.neighbors(i)),
                sp.Integer(0))
            - s.gamma / n * sum((s.wdot(i, k) for i in range(n) for k in range(n) if k != i), sp.Integer(0)))
-    flipped = 2 * C.scalar(s.X.T * C.kron(s.Lw() - s.L0() + s.gamma * C.L_N(n), s.Kw) * s.X)
+    flipped = 2 * scalar(s.X.T * kron(s.Lw() - s.L0() + s.gamma * L_N(n), s.Kw) * s.X)
     assert sp.expand(lhs - flipped) != 0
-    assert C.identity_outcome(T1.eq12_cases(Context(profile="ci")), "sympy", "ci").verdict == Verdict.PROVED
+    assert identity_outcome(T1.eq12_cases(Context(profile="ci")), "sympy", "ci").verdict == Verdict.PROVED
 
 
 def test_kron_prover_refutes_a_wrong_vdot_and_is_undecided_without_a_relation() -> None:
@@ -114,7 +117,7 @@ def test_ledger_json_carries_scope_and_summary_splits_proved() -> None:
         js = r.to_json()
         assert js["verdict"] == "proved" and js["scope"] == "general", js["id"]
     inst = run_obligation(obs["T1.eq12"], ctx)
-    inst.outcome = C.identity_outcome([C.IdentityCase("N=2", sp.Integer(0), sp.Integer(0))], "sympy", "N = 2")
+    inst.outcome = identity_outcome([IdentityCase("N=2", sp.Integer(0), sp.Integer(0))], "sympy", "N = 2")
     js = inst.to_json()
     assert js["scope"] == "instances" and js["instances"] == ["N=2"] and js["instance_count"] == 1
     row = summarize(results + [inst])["total"]
