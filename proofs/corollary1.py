@@ -1,7 +1,7 @@
 """Corollary 1 of Xi et al. (LMI version of Theorem 1 with a gain factor eps) and the text
 before it.
 
-All lemma checks are shared with Corollary 2 and live in :mod:`proofs._common`; this module
+All lemma checks are shared with Corollary 2 and live in :mod:`proofs._corollary_lemmas`; this module
 only registers the obligations (with Corollary 1's matrices ``R``, ``Rt`` and ``Xi~``).
 """
 
@@ -32,7 +32,7 @@ def schur_outcome(ctx: Context, nonlinear: bool, salt: str) -> Outcome:
     """Schur-complement equivalence of Corollary 1 (``nonlinear=False``) or Corollary 2.
 
     Symbolic: the congruence and the multiplication by ``R = Rt^{-1}`` with noncommutative
-    blocks (any dimension, :func:`proofs._common.schur_nc`) and with explicit symbolic
+    blocks (any dimension, :func:`proofs._corollary_lemmas.schur_nc`) and with explicit symbolic
     entries (``d = 1``; ``d = 1, 2`` in the thorough profile). Numeric: the signs of
     ``lambda_max`` of ``Xi``, the Schur complement and the Riccati expression agree.
     """

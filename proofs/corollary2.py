@@ -1,6 +1,6 @@
 """Corollary 2 of Xi et al. (LMI version of Theorem 2, Lipschitz agents (22)).
 
-The lemma checks are the shared ones of :mod:`proofs._common` (also used by Corollary 1),
+The lemma checks are the shared ones of :mod:`proofs._corollary_lemmas` (also used by Corollary 1),
 registered here with Corollary 2's matrices ``P``, ``Pt`` and ``Xi^``.
 """
 

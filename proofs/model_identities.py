@@ -4,7 +4,7 @@ Corollaries 1-2 all use.
 
 Every check is exact (sympy). Where the structure allows it the identity is proved for a
 *symbolic* number of agents ``N`` (double sums linear in a bilinear form, see
-:func:`proofs._common.prove_double_sum_identity`, or block algebra of ``U = [u, U~]`` with
+:func:`proofs._symbolic_n.prove_double_sum_identity`, or block algebra of ``U = [u, U~]`` with
 noncommutative symbols); in addition, or otherwise, it is checked exactly for every ``N``
 of a stated range on concrete graphs with exact orthonormal eigenbases. The evidence of
 each obligation says which was done.
