@@ -132,14 +132,14 @@ def schur_numeric(rng: np.random.Generator, cases: int, nonlinear: bool, tol: fl
         d = int(rng.integers(1, 4))
         A = rng.normal(size=(d, d))
         B = rng.normal(size=(d, 1))
-        B = B / max(1.0, np.linalg.norm(B))
+        B = B / max(1.0, float(np.linalg.norm(B)))
         Q = rand_spd(rng, d, 0.05, 1.0)
         gamma = float(rng.uniform(0.3, 5.0))
         mu = float(rng.uniform(0.05, 0.8)) if nonlinear else None
         Rt = rand_spd(rng, d, 0.05, 2.0)
-        Xi = xi_hat(Rt, A, B, Q, gamma, mu) if nonlinear else xi_tilde(Rt, A, B, Q, gamma)
+        Xi = xi_hat(Rt, A, B, Q, gamma, mu) if mu is not None else xi_tilde(Rt, A, B, Q, gamma)
         R = np.linalg.inv(Rt)
-        if nonlinear:
+        if mu is not None:
             S = A @ Rt + Rt @ A.T - gamma * B @ B.T + np.eye(d) + 2 * Rt @ Q @ Rt + mu**2 * Rt @ Rt
             ric = theorem2_lhs(R, A, B, Q, gamma, mu)
         else:
@@ -274,8 +274,9 @@ def shrink_rbbr(cex: dict[str, Any]) -> dict[str, Any] | None:
         B = e1.reshape(d, 1)
     best = None
     for q in range(1, 11):
-        Rr = sp.Matrix(d, d, lambda i, j: sp.Rational(round(R[min(i, j), max(i, j)] * q), q))
-        Br = sp.Matrix(d, p, lambda i, j: sp.Rational(round(B[i, j] * q), q))
+        Rr = sp.Matrix([[sp.Rational(round(float(R[min(i, j), max(i, j)]) * q), q) for j in range(d)]
+                        for i in range(d)])
+        Br = sp.Matrix([[sp.Rational(round(float(B[i, j]) * q), q) for j in range(p)] for i in range(d)])
         best = _rbbr_exact(Rr, Br)
         if best is not None:
             best["denominator"] = q
@@ -338,16 +339,16 @@ def realize_in_corollary(R: sp.Matrix, B: sp.Matrix, eps: sp.Expr, nonlinear: bo
     mu = sp.Rational(1, 2) if nonlinear else None
     D = sp.eye(d)
     S = gamma * R * B * B.T * R - 2 * Q - D
-    if nonlinear:
+    if mu is not None:
         S = S - R * R - mu**2 * sp.eye(d)
     A = R.inv() * S / 2
-    if nonlinear:
+    if mu is not None:
         ric = R * A + A.T * R - R * (gamma * B * B.T - sp.eye(d)) * R + 2 * Q + mu**2 * sp.eye(d)
     else:
         ric = R * A + A.T * R - gamma * R * B * B.T * R + 2 * Q
     Rt = R.inv()
     X11 = A * Rt + Rt * A.T - gamma * B * B.T
-    if not nonlinear:
+    if mu is None:
         Xi = sp.Matrix(sp.BlockMatrix([[X11, 2 * Rt * Q], [(2 * Rt * Q).T, -2 * Q]]))
     else:
         Z = sp.zeros(d, d)
@@ -384,19 +385,19 @@ def rbbr_outcome(rng: np.random.Generator, seed: int, cases: int, nonlinear: boo
         return Outcome(Verdict.REFUTED if res["violations"] else Verdict.INCONCLUSIVE, ev,
                        "float violations found; exact shrinking failed")
     real = realize_in_corollary(small["R"], small["B"], small["eps"], nonlinear)
+    hypotheses = {f"{name} > 0": is_pd_exact(small["R"]),
+                  f"{name} <= eps I": is_psd_exact(small["eps"] * sp.eye(small["R"].rows) - small["R"]),
+                  "lambda_max(BB^T) <= 1": is_psd_exact(sp.eye(small["R"].rows) - small["B"] * small["B"].T)}
     cex = {name: exact_str(small["R"]), "B": exact_str(small["B"]), "eps": str(small["eps"]),
            "x": exact_str(small["witness_x"].T)[0],
            f"x^T(eps^2 BB^T - {name}BB^T{name})x": str(small["x^T(eps^2 BB^T - RBB^TR)x"]),
            f"lambda_max({name})": str(max(small["R"].eigenvals())),
-           "hypotheses_exact": {f"{name} > 0": is_pd_exact(small["R"]),
-                                f"{name} <= eps I": is_psd_exact(small["eps"] * sp.eye(small["R"].rows) - small["R"]),
-                                "lambda_max(BB^T) <= 1": is_psd_exact(sp.eye(small["R"].rows)
-                                                                      - small["B"] * small["B"].T)},
+           "hypotheses_exact": hypotheses,
            "embedded_in_corollary_instance": real,
            "smallest_dimension_with_violation": {"d": res["first"]["d"], "p": res["first"]["p"]},
            "impact": "the corollary's J* (eps^2 int ||B^T x~||^2) need not dominate Theorem %s's J*; "
                      "J_x <= J*_corollary must be checked on trajectories" % ("2" if nonlinear else "1")}
-    exact_ok = (all(cex["hypotheses_exact"].values()) and small["x^T(eps^2 BB^T - RBB^TR)x"] < 0)
+    exact_ok = (all(hypotheses.values()) and small["x^T(eps^2 BB^T - RBB^TR)x"] < 0)
     verdict = Verdict.REFUTED if exact_ok else Verdict.INCONCLUSIVE
     ev = Evidence(method="random search over the hypotheses, then exact shrinking (rational arithmetic)",
                   cases=res["cases"], failures=res["violations"], tolerance=res["tolerance"], seed=seed,
@@ -478,7 +479,8 @@ def jstar_x0_outcome(rng: np.random.Generator, seed: int, cases: int, tol: float
         eps = sp.Symbol("epsilon", positive=True)
         cases_sym.append(IdentityCase(f"d={d}", eps * scalar(x.T * x) - scalar(x.T * R * x),
                                       scalar(x.T * (eps * sp.eye(d) - R) * x)))
-    sym = general_with_instances(jstar_x0_general(), identity_outcome(cases_sym, "sympy", "d = 1..3, symbolic R, x, eps"),
+    instances = identity_outcome(cases_sym, "sympy", "d = 1..3, symbolic R, x, eps")
+    sym = general_with_instances(jstar_x0_general(), instances,
                                  "general proof (Kronecker algebra, any N, d); exact instances as cross-checks")
     failures = []
     for _ in range(cases):

@@ -290,7 +290,8 @@ def vdot_general(nonlinear: bool = False, lam_coef: int = 2) -> Outcome:
         a_v = op("", "P") @ z
         b_v = op("Ut^T") @ vec("F")
         lip = quad(alg, vec("F"), op("Ut Ut^T")) - MU**2 * dot(alg, z, z)
-        ids.append(KronIdentity("V-dot - bound = -||a - b||^2 + lip", vd - bound, -dot(alg, a_v - b_v, a_v - b_v) + lip))
+        ids.append(KronIdentity("V-dot - bound = -||a - b||^2 + lip", vd - bound,
+                                -dot(alg, a_v - b_v, a_v - b_v) + lip))
     quad_part = prove(alg, ids, KRON_METHOD,
                       "(11) with K_u = B^T R; weight terms by (12) (T1.eq12, general); L_0 = U~ Lambda U~^T; "
                       "zeta = [x~_2; ...; x~_N], Lambda = diag(lambda_2..lambda_N)", witness())

@@ -59,9 +59,10 @@ def check_identity_cases(cases: Iterable[IdentityCase]) -> tuple[int, list[dict[
         bad = residual(c.lhs, c.rhs)
         if bad:
             idx, expr = bad[0]
+            wit = witness(expr)
             rec = {"case": c.label, "entry": list(idx) if idx else None,
-                   "residual": str(expr)[:600], "witness": witness(expr), "nonzero_entries": len(bad)}
-            (failures if rec["witness"]["substitution"] is not None else undecided).append(rec)
+                   "residual": str(expr)[:600], "witness": wit, "nonzero_entries": len(bad)}
+            (failures if wit["substitution"] is not None else undecided).append(rec)
     return n, failures, undecided
 
 

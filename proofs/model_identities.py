@@ -12,7 +12,7 @@ each obligation says which was done.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 
 import networkx as nx
 import numpy as np
@@ -63,7 +63,7 @@ def pair_sum_quadratic(xs: list[sp.Matrix], M: sp.Matrix, off_diagonal_only: boo
     return s
 
 
-def eq14_cases(Ns: range | list[int], ds: range | list[int],
+def eq14_cases(Ns: Iterable[int], ds: Iterable[int],
                LN_fn: Callable[[int], sp.Matrix] = L_N) -> list[IdentityCase]:
     """Instances of (14): ``(1/N) sum_i sum_k (x_k - x_i)^T Q (x_k - x_i) = x^T (2 L_N (x) Q) x``.
     ``LN_fn`` builds the matrix used for ``L_N`` (a test passes a wrong one)."""
@@ -378,9 +378,9 @@ def check_eq15(ctx: Context) -> Outcome:
     else:
         cases, scope = eq15_cases("thorough", (1, 2, 3)), "all test graphs N = 2..7, d = 1..3"
     conc = identity_outcome(cases, "sympy exact", scope + " (exact eigenbases)")
+    quad_form = GP.quad_zeta_general("(15)", "Q", "x^T (L_N (x) Q) x = zeta^T (I (x) Q) zeta")
     general = merge_outcomes({"symbolic N (structural)": rescope_general(structural, "noncommutative blocks: every N"),
-                              "quadratic form": GP.quad_zeta_general("(15)", "Q", "x^T (L_N (x) Q) x = zeta^T (I (x) Q) "
-                                                                    "zeta")}, "general proofs")
+                              "quadratic form": quad_form}, "general proofs")
     return general_with_instances(general, conc, "general proof (block and Kronecker algebra); exact instances as "
                                   "cross-checks")
 
@@ -414,7 +414,7 @@ def check_eq17(ctx: Context) -> Outcome:
     return general_with_instances(general, merge_outcomes({"direct zeta": conc, "all graphs": more}, "sympy"), method)
 
 
-def eq21_sum_cases(Ns: range | list[int], ds: range | list[int]) -> list[IdentityCase]:
+def eq21_sum_cases(Ns: Iterable[int], ds: Iterable[int]) -> list[IdentityCase]:
     """Instances of the sum identity behind (21) with a general (non-symmetric) ``K_w``."""
     cases = []
     for n in Ns:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -643,7 +644,7 @@ def _pair_Jstar(ctx: Context, gamma: sp.Expr, q: sp.Expr = sp.Integer(1), z0: sp
 @decides("T1.gamma.Jstar")
 def check_gamma_Jstar(ctx: Context) -> Outcome:
     gs = [sp.Rational(1, 2), sp.Integer(2), sp.Integer(8), sp.Integer(32)]
-    rows = [ctx.cached(f"pairJ.{g}", lambda g=g: _pair_Jstar(ctx, g)) for g in gs]
+    rows = [ctx.cached(f"pairJ.{g}", partial(_pair_Jstar, ctx, g)) for g in gs]
     tol = 1e-7
     num_err = 0.0
     for row in rows:

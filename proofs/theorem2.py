@@ -200,7 +200,7 @@ def check_eq26(ctx: Context) -> Outcome:
         m = int(rng.integers(1, 12))
         a = rng.normal(size=m) * rng.uniform(0.01, 10)
         b = rng.normal(size=m) * rng.uniform(0.01, 10)
-        if 2 * a @ b > a @ a + b @ b + tol * max(1.0, a @ a + b @ b):
+        if 2 * a @ b > a @ a + b @ b + tol * max(1.0, float(a @ a + b @ b)):
             fails.append({"a": a, "b": b})
     num = numeric_outcome(n_cases, fails, tol, "numpy random vectors", ctx.seed, what="2a^T b <= a^T a + b^T b")
     return merge_outcomes({"exact": exact, "numeric": num}, "sympy + numeric", corroboration=("numeric",))
@@ -216,7 +216,7 @@ def check_vdot2(ctx: Context) -> Outcome:
         P, A, B, g = s.R, s.A, s.B, s.gamma
         rhs = sum((scalar(xt[i].T * (P * A + A.T * P - 2 * (b.lams[i] + g) * P * B * B.T * P) * xt[i])
                    for i in range(1, s.n)), sp.Integer(0)) + 2 * scalar(s.zeta().T * kron(s.Ut.T, P) * s.F())
-        vd = ctx.cached(f"t2.vdot.{spec[0]}.{d}", lambda s=s: s.Vdot_chain())
+        vd = ctx.cached(f"t2.vdot.{spec[0]}.{d}", s.Vdot_chain)
         cases.append(IdentityCase(f"{spec[0]}, d={d}: V-dot", vd, rhs))
         # V-dot - bound = -||a - b||^2 + [F^T (U~U~^T (x) I) F - mu^2 sum ||x~_i||^2]  (bracket <= 0 is (25))
         mu = sp.Symbol("mu", positive=True)
@@ -262,8 +262,9 @@ def check_vdot2(ctx: Context) -> Outcome:
         L0 = laplacian(n, edges)
         lam, U = np.linalg.eigh(L0)
         Xt = U.T @ X
-        M = lambda l: P @ A + A.T @ P - 2 * (l + gamma) * Kw + P @ P + mu**2 * np.eye(d)  # noqa: E731
-        bound = sum(float(Xt[j] @ M(lam[j]) @ Xt[j]) for j in range(1, n))
+        # the matrix of the bound at each nonzero Laplacian eigenvalue lambda_j
+        bound = sum(float(Xt[j] @ (P @ A + A.T @ P - 2 * (lam[j] + gamma) * Kw + P @ P + mu**2 * np.eye(d)) @ Xt[j])
+                    for j in range(1, n))
         scale = max(1.0, abs(Vdot), abs(bound))
         if Vdot > bound + tol * scale:
             fails.append({"n": n, "edges": edges, "A": A, "B": B, "P": P, "gamma": gamma, "mu": mu, "X": X,
