@@ -27,7 +27,7 @@ from typing import Any
 import sympy as sp
 
 from ._outcomes import general_outcome
-from ._symbolic_n import _I, _K, _P, _Q, B_FORM, N_SYM
+from ._symbolic_n import _I, _K, _P, _Q, B_FORM, N_SYM, collapse_delta
 
 ADJ = sp.IndexedBase("a")      # 0-1 adjacency of G_sigma
 WGT = sp.IndexedBase("w")      # weights w_{sigma,ik}
@@ -97,17 +97,9 @@ def isum(expr: sp.Expr, var: sp.Symbol) -> sp.Expr:
             out += N_SYM * term
             continue
         factors = sp.Mul.make_args(term)
-        hit = None
-        for f in factors:
-            if isinstance(f, sp.KroneckerDelta) and var in f.free_symbols:
-                other = f.args[1] if f.args[0] == var else f.args[0]
-                if other != var:
-                    hit = (f, other)
-                    break
-        if hit is not None:
-            f, other = hit
-            rest = sp.Mul(*[g for g in factors if g is not f])
-            out += canon(rest.subs(var, other))
+        collapsed = collapse_delta(factors, var)
+        if collapsed is not None:
+            out += canon(collapsed)
             continue
         dep = [g for g in factors if var in g.free_symbols]
         indep = [g for g in factors if var not in g.free_symbols]

@@ -30,6 +30,18 @@ def _in_range(expr: sp.Expr, *idx: sp.Symbol) -> sp.Expr:
     return sp.piecewise_fold(expr).subs(reps)
 
 
+def collapse_delta(factors: Sequence[sp.Expr], var: sp.Symbol) -> sp.Expr | None:
+    """``sum_{var=1}^{N}`` of the product of ``factors`` when one of them is a Kronecker delta
+    ``delta(var, j)`` with ``j`` another index: the other factors at ``var = j`` (the free indices
+    range over ``1..N``). ``None`` when there is no such delta."""
+    for f in factors:
+        if isinstance(f, sp.KroneckerDelta) and var in f.free_symbols:
+            other = f.args[1] if f.args[0] == var else f.args[0]
+            if other != var:
+                return sp.Mul(*[g for g in factors if g is not f]).subs(var, other)
+    return None
+
+
 def delta_sum(expr: sp.Expr, var: sp.Symbol) -> sp.Expr:
     """Exact ``sum_{var=1}^{N}`` of a polynomial in Kronecker deltas (free indices in ``1..N``).
 
@@ -42,19 +54,10 @@ def delta_sum(expr: sp.Expr, var: sp.Symbol) -> sp.Expr:
         if var not in term.free_symbols:
             out += N_SYM * term
             continue
-        factors = sp.Mul.make_args(term)
-        hit = None
-        for f in factors:
-            if isinstance(f, sp.KroneckerDelta) and var in f.free_symbols:
-                other = f.args[1] if f.args[0] == var else f.args[0]
-                if other != var:
-                    hit = (f, other)
-                    break
-        if hit is None:
+        collapsed = collapse_delta(sp.Mul.make_args(term), var)
+        if collapsed is None:
             raise ValueError(f"cannot sum {term} over {var}")
-        f, other = hit
-        rest = sp.Mul(*[g for g in factors if g is not f])
-        out += rest.subs(var, other)
+        out += collapsed
     return sp.expand(out)
 
 
