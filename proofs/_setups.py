@@ -8,11 +8,12 @@ and gains, and the Lyapunov function (10). It serves (11)-(13), the V-expression
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import sympy as sp
 
-from ._graphs import Edge, ExactBasis, laplacian_exact
+from ._graphs import Edge, ExactBasis, exact_basis, graph_families, laplacian_exact
 from ._symbolic import block_vec, kron, scalar, sym_matrix, sym_symmetric
 
 
@@ -195,3 +196,16 @@ def make_setup(basis: ExactBasis, d: int, p: int = 1, gains: str = "general",
     if nonlinear:
         f = [sp.Matrix(d, 1, lambda j, _c, i=i: sp.Symbol(f"f{i + 1}_{j + 1}", real=True)) for i in range(n)]
     return AdaptiveSetup(basis, d, p, x, w, gam, sp.Symbol("gamma", positive=True), A, B, R, Ku, Kw, f)
+
+
+def model_setups(profile: str, nonlinear: bool = False) -> Iterator[tuple[str, int, AdaptiveSetup]]:
+    """The instances ``(graph name, d, setup)`` of the transformations (3)-(5) and (23)-(24):
+    ``N = 2..4`` on the test graphs with rational Laplacian spectra, ``d = 1, 2``, ``p = 1``,
+    symbolic gains. The ``ci`` profile keeps the first three graphs of each ``N`` with ``d = 1``
+    and the first graph of ``N = 2, 3`` with ``d = 2``."""
+    for n in range(2, 5):
+        for gi, (name, edges) in enumerate(graph_families(n, profile, rational_only=True)):
+            for d in (1, 2):
+                if profile == "ci" and (gi > 2 or (d == 2 and (gi > 0 or n > 3))):
+                    continue
+                yield name, d, make_setup(exact_basis(n, tuple(edges), name), d, 1, nonlinear=nonlinear)

@@ -9,8 +9,7 @@ from __future__ import annotations
 from gpc_verify.ledger import Context, decides
 from gpc_verify.verdict import Outcome
 
-from ._corollary_lemmas import integrand_correct_outcome, integrand_outcome, jstar_x0_outcome, rbbr_outcome
-from .corollary1 import eps_inverse_outcome, schur_outcome
+from ._corollary_lemmas import LemmaClaims, register_lemma_deciders
 
 THEOREM = "corollary2"
 
@@ -19,35 +18,10 @@ THEOREM = "corollary2"
 # ======================================================================================
 
 
-@decides("C2.schur")
-def check_schur2(ctx: Context) -> Outcome:
-    return schur_outcome(ctx, nonlinear=True, salt="C2.schur")
-
-
-@decides("C2.eps-inverse")
-def check_eps_inverse2(ctx: Context) -> Outcome:
-    return eps_inverse_outcome(ctx, "C2.eps-inverse")
-
-
-@decides("C2.PBBP")
-def check_PBBP(ctx: Context) -> Outcome:
-    return ctx.cached("C2.PBBP.outcome",
-                      lambda: rbbr_outcome(ctx.rng("C2.PBBP"), ctx.seed, ctx.n_cases(500, 10000), True))
-
-
-@decides("C2.Jstar-x0")
-def check_Jstar_x0_2(ctx: Context) -> Outcome:
-    return jstar_x0_outcome(ctx.rng("C2.Jstar-x0"), ctx.seed, ctx.n_cases(100, 2000))
-
-
-@decides("C2.integrand")
-def check_integrand2(ctx: Context) -> Outcome:
-    return integrand_outcome(ctx.rng("C2.PBBP"), ctx.seed, ctx.n_cases(500, 10000), True)
-
-
-@decides("C2.integrand-correct")
-def check_integrand_correct2(ctx: Context) -> Outcome:
-    return integrand_correct_outcome(ctx.rng("C2.integrand-correct"), ctx.seed, ctx.n_cases(500, 20000))
+register_lemma_deciders(LemmaClaims(schur="C2.schur", eps_inverse="C2.eps-inverse", rbbr="C2.PBBP",
+                                    jstar_x0="C2.Jstar-x0", integrand="C2.integrand",
+                                    integrand_correct="C2.integrand-correct"),
+                        nonlinear=True, module=__name__)
 
 
 # ======================================================================================
@@ -60,26 +34,21 @@ def check_integrand_correct2(ctx: Context) -> Outcome:
 from gpc_verify import falsify as F  # noqa: E402  (trajectory section)
 
 from . import _trajectory as TR  # noqa: E402
+from ._deciders import decides_once  # noqa: E402
 from .corollary1 import jstar_cor_outcome  # noqa: E402
 
 
-def _once(ctx: Context, oid: str, fn) -> Outcome:
-    return ctx.cached(f"outcome.{oid}", fn)
-
-
-@decides("C2.traj.Jx<=Jstar-cor")
+@decides_once("C2.traj.Jx<=Jstar-cor")
 def check_c2_traj_jstar(ctx: Context) -> Outcome:
-    def run() -> Outcome:
-        rr = TR.random_runs(ctx, "c2", lambda: F.generic_cases(methods=("corollary2",), horizon=2.0),
-                            ctx.n_cases(4, 60), TR.seed_for(ctx, "c2.random"))
-        return jstar_cor_outcome(ctx, "corollary2_jstar",
-                                 ("random Corollary 2 cases", TR.counts_part("jx_le_jstar_corollary", rr, "corollary2")))
-    return _once(ctx, "C2.traj.Jx<=Jstar-cor", run)
+    rr = TR.random_runs(ctx, "c2", lambda: F.generic_cases(methods=("corollary2",), horizon=2.0),
+                        ctx.n_cases(4, 60), TR.seed_for(ctx, "c2.random"))
+    return jstar_cor_outcome(ctx, "corollary2_jstar",
+                             ("random Corollary 2 cases", TR.counts_part("jx_le_jstar_corollary", rr, "corollary2")))
 
 
 @decides("C2.statement")
 def check_c2_statement(ctx: Context) -> Outcome:
-    cons = _once(ctx, "C2.consensus-part", lambda: TR.consensus_stored_part(ctx, "corollary2_consensus"))
+    cons = ctx.cached("outcome.C2.consensus-part", lambda: TR.consensus_stored_part(ctx, "corollary2_consensus"))
     return TR.statement_outcome(cons, check_c2_traj_jstar(ctx), "Corollary 2")
 
 

@@ -32,7 +32,7 @@ from ._outcomes import (
     numeric_outcome,
     rescope_general,
 )
-from ._setups import make_setup
+from ._setups import make_setup, model_setups
 from ._symbolic import block_vec, kron, scalar, sym_matrix, sym_symmetric
 from ._symbolic_n import _I, _K, B_FORM, N_SYM, _in_range, nc_reduce, nc_symbols, quad_pair, symbolic_N_outcome
 
@@ -226,20 +226,15 @@ def check_Lw_spectrum(ctx: Context) -> Outcome:
 @decides("M.eq4-5")
 def check_eq45(ctx: Context) -> Outcome:
     cases = []
-    for n in range(2, 5):
-        for gi, (name, edges) in enumerate(graph_families(n, ctx.profile, rational_only=True)):
-            for d in (1, 2):
-                if ctx.profile == "ci" and (gi > 2 or (d == 2 and (gi > 0 or n > 3))):
-                    continue
-                s = make_setup(exact_basis(n, tuple(edges), name), d, 1)
-                Ud = kron(s.U.T, sp.eye(d))
-                xt_dot = Ud * s.xdot_compact()
-                xt = s.xtilde()
-                zeta = s.zeta()
-                Ut = s.Ut
-                zdot = (kron(sp.eye(n - 1), s.A) - kron(Ut.T * s.Lw() * Ut, s.B * s.Ku)) * zeta
-                cases.append(IdentityCase(f"{name}, d={d}: (4)", xt_dot[:d, :], s.A * xt[0]))
-                cases.append(IdentityCase(f"{name}, d={d}: (5)", xt_dot[d:, :], zdot))
+    for name, d, s in model_setups(ctx.profile):
+        Ud = kron(s.U.T, sp.eye(d))
+        xt_dot = Ud * s.xdot_compact()
+        xt = s.xtilde()
+        zeta = s.zeta()
+        Ut = s.Ut
+        zdot = (kron(sp.eye(s.n - 1), s.A) - kron(Ut.T * s.Lw() * Ut, s.B * s.Ku)) * zeta
+        cases.append(IdentityCase(f"{name}, d={d}: (4)", xt_dot[:d, :], s.A * xt[0]))
+        cases.append(IdentityCase(f"{name}, d={d}: (5)", xt_dot[d:, :], zdot))
     inst = identity_outcome(cases, "sympy exact",
                             ("graphs N = 2..4 with rational spectra (3 per N), d = 1; d = 2 on one graph for N = 2, 3"
                              if ctx.profile == "ci" else "all rational-spectrum test graphs N = 2..4, d = 1..2")

@@ -24,6 +24,7 @@ from gpc_verify.verdict import Evidence, Outcome, Scope, Verdict
 
 from . import _general as GP
 from . import _trajectory as TR
+from ._deciders import decides_once
 from ._graphs import K3, L_N, P3, S4, edges_complete, edges_path, exact_basis, graph_families, spec_basis
 from ._integrator_pair import integrator_pair, integrator_pair_numeric, pair_example, pair_lyapunov
 from ._numeric import (
@@ -722,35 +723,27 @@ def _t1_random(ctx: Context) -> dict:
                           ctx.n_cases(6, 40), TR.seed_for(ctx, "t1.random"))
 
 
-def _once(ctx: Context, oid: str, fn: Callable[[], Outcome]) -> Outcome:
-    return ctx.cached(f"outcome.{oid}", fn)
-
-
-@decides("T1.traj.vdot-identity")
+@decides_once("T1.traj.vdot-identity")
 def check_traj_vdot_identity(ctx: Context) -> Outcome:
-    def run() -> Outcome:
-        prop, _ = TR.property_part(ctx, "vdot_identity", 6, 100, "T1.traj.vdot-identity")
-        return TR.merge({"property vdot_identity": prop,
-                         "example1": TR.run_claim_part(TR.example(ctx, T1_EXAMPLE), "vdot_identity")},
-                        "V-dot formula vs derivative of V from the simulated state", "V-dot identity: ")
-    return _once(ctx, "T1.traj.vdot-identity", run)
+    prop, _ = TR.property_part(ctx, "vdot_identity", 6, 100, "T1.traj.vdot-identity")
+    return TR.merge({"property vdot_identity": prop,
+                     "example1": TR.run_claim_part(TR.example(ctx, T1_EXAMPLE), "vdot_identity")},
+                    "V-dot formula vs derivative of V from the simulated state", "V-dot identity: ")
 
 
-@decides("T1.traj.vdot<=0")
+@decides_once("T1.traj.vdot<=0")
 def check_traj_vdot_nonpos(ctx: Context) -> Outcome:
-    def run() -> Outcome:
-        prop, _ = TR.property_part(ctx, "vdot_nonpositive", 6, 100, "T1.traj.vdot<=0")
-        return TR.merge({"property vdot_nonpositive": prop,
-                         "example1": TR.run_claim_part(TR.example(ctx, T1_EXAMPLE), "vdot_nonpositive"),
-                         "consensus_resets": TR.run_claim_part(TR.stored(ctx, T1_STORED), "vdot_nonpositive")},
-                        "dV/dt from the simulated state, between switches", "V-dot <= 0: ")
-    return _once(ctx, "T1.traj.vdot<=0", run)
+    prop, _ = TR.property_part(ctx, "vdot_nonpositive", 6, 100, "T1.traj.vdot<=0")
+    return TR.merge({"property vdot_nonpositive": prop,
+                     "example1": TR.run_claim_part(TR.example(ctx, T1_EXAMPLE), "vdot_nonpositive"),
+                     "consensus_resets": TR.run_claim_part(TR.stored(ctx, T1_STORED), "vdot_nonpositive")},
+                    "dV/dt from the simulated state, between switches", "V-dot <= 0: ")
 
 
-@decides("T1.traj.V-monotone")
+@decides_once("T1.traj.V-monotone")
 def check_traj_v_monotone(ctx: Context) -> Outcome:
-    return _once(ctx, "T1.traj.V-monotone", lambda: TR.vmonotone_outcome(
-        ctx, TR.property_part(ctx, "v_nonincreasing", 8, 100, "T1.traj.V-monotone"), None, [T1_STORED], "theorem1"))
+    prop = TR.property_part(ctx, "v_nonincreasing", 8, 100, "T1.traj.V-monotone")
+    return TR.vmonotone_outcome(ctx, prop, None, [T1_STORED], "theorem1")
 
 
 def _eq16_corrected_static(ctx: Context) -> Outcome:
@@ -772,123 +765,119 @@ def _eq16_corrected_static(ctx: Context) -> Outcome:
                    if nonneg else f"fails already without switching: {gap}")
 
 
-@decides("T1.eq16.corrected")
+@decides_once("T1.eq16.corrected")
 def check_eq16_corrected(ctx: Context) -> Outcome:
-    def run() -> Outcome:
-        rr = _t1_random(ctx)
+    rr = _t1_random(ctx)
 
-        def fn(r: dict) -> tuple[str, bool, dict]:
-            m = TR.eq16_corrected_margin(r["sim"])
-            if m is None:
-                return "skip", False, {"reason": "V unavailable"}
-            return "ok", m["relative"] < -F.J_TOL, m
-        sim_part = TR.multi_run_outcome(TR.as_runs(ctx, [T1_EXAMPLE], [T1_STORED], rr), fn, F.J_TOL,
-                                        "J_xh vs -J*_x(t)(h) + V(0) - V(h) at every sample of switched runs",
-                                        "corrected (16) with switching", seed=rr["seed"], worst_key="relative")
-        return TR.merge({"switched trajectories": sim_part, "fixed topology (exact)": _eq16_corrected_static(ctx)},
-                        "simulation (switching) + exact closed form (fixed edge)", "corrected (16): ")
-    return _once(ctx, "T1.eq16.corrected", run)
+    def fn(r: dict) -> tuple[str, bool, dict]:
+        m = TR.eq16_corrected_margin(r["sim"])
+        if m is None:
+            return "skip", False, {"reason": "V unavailable"}
+        return "ok", m["relative"] < -F.J_TOL, m
+    sim_part = TR.multi_run_outcome(TR.as_runs(ctx, [T1_EXAMPLE], [T1_STORED], rr), fn, F.J_TOL,
+                                    "J_xh vs -J*_x(t)(h) + V(0) - V(h) at every sample of switched runs",
+                                    "corrected (16) with switching", seed=rr["seed"], worst_key="relative")
+    return TR.merge({"switched trajectories": sim_part, "fixed topology (exact)": _eq16_corrected_static(ctx)},
+                    "simulation (switching) + exact closed form (fixed edge)", "corrected (16): ")
+
+
+RunRecord = tuple[str, bool, dict]
+
+
+def _converged_runs_outcome(ctx: Context, check: Callable[[dict, float], RunRecord], tol: float, method: str,
+                            what: str, worst_key: str) -> Outcome:
+    """(19) and (20) are statements about ``t -> oo``: they are checked at the horizon of the runs
+    (Example 1 and the random Theorem 1 cases) whose agents have converged there; the other runs
+    are skipped and counted. ``check(run, disagreement_ratio)`` decides one converged run."""
+    rr = _t1_random(ctx)
+
+    def fn(r: dict) -> RunRecord:
+        ratio = TR.converged_ratio(r["sim"])
+        if ratio > F.CONVERGED_RATIO or r["sim"].w is None:
+            return "skip", False, {"reason": "not converged at the horizon", "disagreement_ratio": ratio}
+        return check(r, ratio)
+    return TR.multi_run_outcome(TR.as_runs(ctx, [T1_EXAMPLE], [], rr), fn, tol, method, what,
+                                seed=rr["seed"], worst_key=worst_key)
 
 
 EQ19_TOL = 1e-6
 
 
-@decides("T1.eq19")
+@decides_once("T1.eq19")
 def check_eq19(ctx: Context) -> Outcome:
-    def run() -> Outcome:
-        rr = _t1_random(ctx)
-
-        def fn(r: dict) -> tuple[str, bool, dict]:
-            ratio = TR.converged_ratio(r["sim"])
-            if ratio > F.CONVERGED_RATIO or r["sim"].w is None:
-                return "skip", False, {"reason": "not converged at the horizon", "disagreement_ratio": ratio}
-            rec = TR.weight_reset_record(r["case"], r["sim"])
-            tol = EQ19_TOL * max(1.0, 2.0 * float(np.sum(r["sim"].w.max(axis=0))))
-            bad = rec["sum_ordered_pairs_sup_minus_final"] > tol and rec["reset_after_peak"]
-            return "ok", bad, {**rec, "tolerance_abs": tol, "disagreement_ratio": ratio,
-                               "neg_gap": -rec["sum_ordered_pairs_sup_minus_final"]}
-        return TR.multi_run_outcome(TR.as_runs(ctx, [T1_EXAMPLE], [], rr), fn, EQ19_TOL,
-                                    "sum over ordered pairs of (sup_t w_ik - w_ik(h)) at the horizon of converged runs",
-                                    "(19)", seed=rr["seed"], worst_key="neg_gap")
-    return _once(ctx, "T1.eq19", run)
+    def check(r: dict, ratio: float) -> RunRecord:
+        rec = TR.weight_reset_record(r["case"], r["sim"])
+        tol = EQ19_TOL * max(1.0, 2.0 * float(np.sum(r["sim"].w.max(axis=0))))
+        bad = rec["sum_ordered_pairs_sup_minus_final"] > tol and rec["reset_after_peak"]
+        return "ok", bad, {**rec, "tolerance_abs": tol, "disagreement_ratio": ratio,
+                           "neg_gap": -rec["sum_ordered_pairs_sup_minus_final"]}
+    return _converged_runs_outcome(ctx, check, EQ19_TOL,
+                                   "sum over ordered pairs of (sup_t w_ik - w_ik(h)) at the horizon of converged runs",
+                                   "(19)", "neg_gap")
 
 
 EQ20_TOL = 1e-6
 
 
-@decides("T1.eq20")
+@decides_once("T1.eq20")
 def check_eq20(ctx: Context) -> Outcome:
-    def run() -> Outcome:
-        rr = _t1_random(ctx)
-
-        def fn(r: dict) -> tuple[str, bool, dict]:
-            ratio = TR.converged_ratio(r["sim"])
-            if ratio > F.CONVERGED_RATIO or r["sim"].w is None:
-                return "skip", False, {"reason": "not converged at the horizon", "disagreement_ratio": ratio}
-            sd = TR.eq20_sides(r["case"], r["design"], r["sim"])
-            scale = max(1.0, abs(sd["rhs_sum_int_wdot_from_weights"]))
-            acc = sd["rhs_2N_int_xLKx_from_Jstar_xt"]
-            sd["cross_check_relative_error"] = (None if acc is None else
-                                                abs(acc - sd["rhs_sum_int_wdot_from_weights"]) / scale)
-            if acc is not None and sd["cross_check_relative_error"] > 1e-5:
-                return "skip", False, {"reason": "the two computations of sum int w' disagree", **sd}
-            rel = sd["difference_rhs_minus_lhs"] / scale
-            return "ok", abs(rel) > EQ20_TOL, {**sd, "relative_difference": rel, "neg_rel": -abs(rel),
-                                               "disagreement_ratio": ratio}
-        return TR.multi_run_outcome(TR.as_runs(ctx, [T1_EXAMPLE], [], rr), fn, EQ20_TOL,
-                                    "both sides of (20) over ordered pairs, converged runs", "(20)",
-                                    seed=rr["seed"], worst_key="neg_rel")
-    return _once(ctx, "T1.eq20", run)
+    def check(r: dict, ratio: float) -> RunRecord:
+        sd = TR.eq20_sides(r["case"], r["design"], r["sim"])
+        scale = max(1.0, abs(sd["rhs_sum_int_wdot_from_weights"]))
+        acc = sd["rhs_2N_int_xLKx_from_Jstar_xt"]
+        sd["cross_check_relative_error"] = (None if acc is None else
+                                            abs(acc - sd["rhs_sum_int_wdot_from_weights"]) / scale)
+        if acc is not None and sd["cross_check_relative_error"] > 1e-5:
+            return "skip", False, {"reason": "the two computations of sum int w' disagree", **sd}
+        rel = sd["difference_rhs_minus_lhs"] / scale
+        return "ok", abs(rel) > EQ20_TOL, {**sd, "relative_difference": rel, "neg_rel": -abs(rel),
+                                           "disagreement_ratio": ratio}
+    return _converged_runs_outcome(ctx, check, EQ20_TOL, "both sides of (20) over ordered pairs, converged runs",
+                                   "(20)", "neg_rel")
 
 
 GROWTH_TOL = 1e-3
 
 
-@decides("T1.assump-bounded")
+@decides_once("T1.assump-bounded")
 def check_assump_bounded(ctx: Context) -> Outcome:
-    def run() -> Outcome:
-        rr = _t1_random(ctx)
-        prop, _ = TR.property_part(ctx, "weights_bounded", 6, 100, "T1.assump-bounded")
+    rr = _t1_random(ctx)
+    prop, _ = TR.property_part(ctx, "weights_bounded", 6, 100, "T1.assump-bounded")
 
-        def fn(r: dict) -> tuple[str, bool, dict]:
-            g = TR.weight_growth(r["sim"])
-            return "ok", g["relative_growth_last_quarter"] > GROWTH_TOL, g
-        growth = TR.multi_run_outcome(TR.as_runs(ctx, [T1_EXAMPLE], [T1_STORED], rr), fn, GROWTH_TOL,
-                                      "growth of the largest weight over the last quarter of the horizon",
-                                      "weights growing at the horizon", seed=rr["seed"])
-        parts = {"property weights_bounded": prop, "growth over the last quarter": growth}
-        out = TR.merge(parts, "finite-horizon evidence for an infinite-horizon assumption", "w bounded: ",
-                       extra={"limitation": "boundedness for all t >= 0 cannot be decided by a finite simulation"})
-        if out.verdict == Verdict.REFUTED:
-            # a weight still growing at the horizon does not refute boundedness: undecided
-            out = Outcome(Verdict.INCONCLUSIVE, out.evidence,
-                          out.summary + " -- weights still growing at the horizon: boundedness undecided")
-        else:
-            out.summary += " (on the stated horizons only; t -> infinity not checkable by simulation)"
-        return out
-    return _once(ctx, "T1.assump-bounded", run)
+    def fn(r: dict) -> tuple[str, bool, dict]:
+        g = TR.weight_growth(r["sim"])
+        return "ok", g["relative_growth_last_quarter"] > GROWTH_TOL, g
+    growth = TR.multi_run_outcome(TR.as_runs(ctx, [T1_EXAMPLE], [T1_STORED], rr), fn, GROWTH_TOL,
+                                  "growth of the largest weight over the last quarter of the horizon",
+                                  "weights growing at the horizon", seed=rr["seed"])
+    parts = {"property weights_bounded": prop, "growth over the last quarter": growth}
+    out = TR.merge(parts, "finite-horizon evidence for an infinite-horizon assumption", "w bounded: ",
+                   extra={"limitation": "boundedness for all t >= 0 cannot be decided by a finite simulation"})
+    if out.verdict == Verdict.REFUTED:
+        # a weight still growing at the horizon does not refute boundedness: undecided
+        out = Outcome(Verdict.INCONCLUSIVE, out.evidence,
+                      out.summary + " -- weights still growing at the horizon: boundedness undecided")
+    else:
+        out.summary += " (on the stated horizons only; t -> infinity not checkable by simulation)"
+    return out
 
 
-@decides("T1.traj.Jx<=Jstar")
+@decides_once("T1.traj.Jx<=Jstar")
 def check_traj_jx(ctx: Context) -> Outcome:
-    def run() -> Outcome:
-        prop, _ = TR.property_part(ctx, "jx_le_jstar", 6, 100, "T1.traj.Jx<=Jstar")
-        return TR.merge({"property jx_le_jstar": prop,
-                         "falsify jx_le_jstar": TR.falsify_part(ctx, "jx_le_jstar", 10, 60, "T1.traj.Jx<=Jstar"),
-                         "example1": TR.jstar_part(ctx, TR.example(ctx, T1_EXAMPLE), "theorem"),
-                         "consensus_resets": TR.jstar_part(ctx, TR.stored(ctx, T1_STORED), "theorem")},
-                        "J_x <= J* (Theorem 1 form) on simulated trajectories", "J_x <= J*: ")
-    return _once(ctx, "T1.traj.Jx<=Jstar", run)
+    prop, _ = TR.property_part(ctx, "jx_le_jstar", 6, 100, "T1.traj.Jx<=Jstar")
+    return TR.merge({"property jx_le_jstar": prop,
+                     "falsify jx_le_jstar": TR.falsify_part(ctx, "jx_le_jstar", 10, 60, "T1.traj.Jx<=Jstar"),
+                     "example1": TR.jstar_part(ctx, TR.example(ctx, T1_EXAMPLE), "theorem"),
+                     "consensus_resets": TR.jstar_part(ctx, TR.stored(ctx, T1_STORED), "theorem")},
+                    "J_x <= J* (Theorem 1 form) on simulated trajectories", "J_x <= J*: ")
 
 
-@decides("T1.consensus")
+@decides_once("T1.consensus")
 def check_t1_consensus(ctx: Context) -> Outcome:
-    def run() -> Outcome:
-        prop, _ = TR.property_part(ctx, "consensus", 4, 60, "T1.consensus")
-        return TR.merge({"stored counterexample consensus_resets.toml": TR.consensus_stored_part(ctx, T1_STORED),
-                         "property consensus": prop},
-                        "stored counterexample re-simulated + random cases", "consensus: ")
-    return _once(ctx, "T1.consensus", run)
+    prop, _ = TR.property_part(ctx, "consensus", 4, 60, "T1.consensus")
+    return TR.merge({"stored counterexample consensus_resets.toml": TR.consensus_stored_part(ctx, T1_STORED),
+                     "property consensus": prop},
+                    "stored counterexample re-simulated + random cases", "consensus: ")
 
 
 @decides("T1.statement")

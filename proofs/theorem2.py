@@ -26,7 +26,7 @@ from ._integrator_pair import integrator_pair_numeric, pair_example, pair_lyapun
 from ._numeric import construct_A, rand_spd, sym_eigmax, sym_eigmin
 from ._outcomes import IdentityCase, general_with_instances, identity_outcome, merge_outcomes, numeric_outcome
 from ._repair_argument import repair_numeric, repair_parts
-from ._setups import AdaptiveSetup, make_setup
+from ._setups import AdaptiveSetup, make_setup, model_setups
 from ._symbolic import kron, scalar, sym_matrix, sym_symmetric
 from ._symbolic_n import _I, _K, B_FORM, N_SYM, quad_pair, symbolic_N_outcome
 from .model_identities import pair_sum_quadratic, state_vector
@@ -73,22 +73,17 @@ def _random_lipschitz(rng: np.random.Generator, d: int) -> tuple[Callable[[np.nd
 @decides("T2.eq23-24")
 def check_eq2324(ctx: Context) -> Outcome:
     cases = []
-    for n in range(2, 5):
-        for gi, (name, edges) in enumerate(graph_families(n, ctx.profile, rational_only=True)):
-            for d in (1, 2):
-                if ctx.profile == "ci" and (gi > 2 or (d == 2 and (gi > 0 or n > 3))):
-                    continue
-                s = make_setup(exact_basis(n, tuple(edges), name), d, 1, nonlinear=True)
-                cases.append(IdentityCase(f"{name}, d={d}: (22)+(2) stacked", s.xdot_compact(), s.xdot_agents()))
-                xt_dot = kron(s.U.T, sp.eye(d)) * s.xdot_compact()
-                xt = s.xtilde()
-                F = s.F()
-                c1 = s.A * xt[0] + kron(sp.ones(1, n) / sp.sqrt(n), sp.eye(d)) * F
-                Ut = s.Ut
-                zdot = ((kron(sp.eye(n - 1), s.A) - kron(Ut.T * s.Lw() * Ut, s.B * s.Ku)) * s.zeta()
-                        + kron(Ut.T, sp.eye(d)) * F)
-                cases.append(IdentityCase(f"{name}, d={d}: (23)", xt_dot[:d, :], c1))
-                cases.append(IdentityCase(f"{name}, d={d}: (24)", xt_dot[d:, :], zdot))
+    for name, d, s in model_setups(ctx.profile, nonlinear=True):
+        cases.append(IdentityCase(f"{name}, d={d}: (22)+(2) stacked", s.xdot_compact(), s.xdot_agents()))
+        xt_dot = kron(s.U.T, sp.eye(d)) * s.xdot_compact()
+        xt = s.xtilde()
+        F = s.F()
+        c1 = s.A * xt[0] + kron(sp.ones(1, s.n) / sp.sqrt(s.n), sp.eye(d)) * F
+        Ut = s.Ut
+        zdot = ((kron(sp.eye(s.n - 1), s.A) - kron(Ut.T * s.Lw() * Ut, s.B * s.Ku)) * s.zeta()
+                + kron(Ut.T, sp.eye(d)) * F)
+        cases.append(IdentityCase(f"{name}, d={d}: (23)", xt_dot[:d, :], c1))
+        cases.append(IdentityCase(f"{name}, d={d}: (24)", xt_dot[d:, :], zdot))
     inst = identity_outcome(cases, "sympy exact",
                             ("graphs N = 2..4 with rational spectra (3 per N), d = 1; d = 2 on one graph for N = 2, 3"
                              if ctx.profile == "ci" else "all rational-spectrum test graphs N = 2..4, d = 1..2")
@@ -370,6 +365,7 @@ from gpc_verify import falsify as F  # noqa: E402
 from gpc_verify import strategies as gs  # noqa: E402
 
 from . import _trajectory as TR  # noqa: E402
+from ._deciders import decides_once  # noqa: E402
 
 T2_STORED = "theorem2_consensus"
 
@@ -389,44 +385,33 @@ def _t2_switching(ctx: Context) -> dict:
     return TR.random_runs(ctx, "t2.switching", strategy, ctx.n_cases(6, 60), TR.seed_for(ctx, "t2.switching"))
 
 
-def _once(ctx: Context, oid: str, fn: Callable[[], Outcome]) -> Outcome:
-    return ctx.cached(f"outcome.{oid}", fn)
-
-
-@decides("T2.traj.vdot<=0")
+@decides_once("T2.traj.vdot<=0")
 def check_t2_traj_vdot(ctx: Context) -> Outcome:
-    def run() -> Outcome:
-        return TR.merge({"random Theorem 2 cases": TR.counts_part("vdot_nonpositive", _t2_random(ctx), "theorem2"),
-                         "theorem2_consensus": TR.run_claim_part(TR.stored(ctx, T2_STORED), "vdot_nonpositive")},
-                        "dV/dt from the simulated state, between switches", "V-dot <= 0: ")
-    return _once(ctx, "T2.traj.vdot<=0", run)
+    return TR.merge({"random Theorem 2 cases": TR.counts_part("vdot_nonpositive", _t2_random(ctx), "theorem2"),
+                     "theorem2_consensus": TR.run_claim_part(TR.stored(ctx, T2_STORED), "vdot_nonpositive")},
+                    "dV/dt from the simulated state, between switches", "V-dot <= 0: ")
 
 
-@decides("T2.traj.V-monotone")
+@decides_once("T2.traj.V-monotone")
 def check_t2_traj_v_monotone(ctx: Context) -> Outcome:
-    return _once(ctx, "T2.traj.V-monotone",
-                 lambda: TR.vmonotone_outcome(ctx, None, _t2_switching(ctx), [T2_STORED], "theorem2"))
+    return TR.vmonotone_outcome(ctx, None, _t2_switching(ctx), [T2_STORED], "theorem2")
 
 
-@decides("T2.traj.Jx<=Jstar")
+@decides_once("T2.traj.Jx<=Jstar")
 def check_t2_traj_jx(ctx: Context) -> Outcome:
-    def run() -> Outcome:
-        return TR.merge({"random Theorem 2 cases": TR.counts_part("jx_le_jstar", _t2_random(ctx), "theorem2"),
-                         "falsify (Theorem 2 cases)": TR.falsify_part(
-                             ctx, "jx_le_jstar", 8, 60, "T2.traj.Jx<=Jstar",
-                             space=F.generic_cases(methods=("theorem2",), horizon=4.0)),
-                         "theorem2_consensus": TR.jstar_stored_part(ctx, T2_STORED, "theorem")},
-                        "J_x <= J* (Theorem 2 form) on simulated trajectories", "J_x <= J*: ")
-    return _once(ctx, "T2.traj.Jx<=Jstar", run)
+    return TR.merge({"random Theorem 2 cases": TR.counts_part("jx_le_jstar", _t2_random(ctx), "theorem2"),
+                     "falsify (Theorem 2 cases)": TR.falsify_part(
+                         ctx, "jx_le_jstar", 8, 60, "T2.traj.Jx<=Jstar",
+                         space=F.generic_cases(methods=("theorem2",), horizon=4.0)),
+                     "theorem2_consensus": TR.jstar_stored_part(ctx, T2_STORED, "theorem")},
+                    "J_x <= J* (Theorem 2 form) on simulated trajectories", "J_x <= J*: ")
 
 
-@decides("T2.consensus")
+@decides_once("T2.consensus")
 def check_t2_consensus(ctx: Context) -> Outcome:
-    def run() -> Outcome:
-        part = TR.consensus_stored_part(ctx, T2_STORED)
-        return TR.merge({"stored counterexample theorem2_consensus.toml": part},
-                        "stored counterexample re-simulated", "consensus: ")
-    return _once(ctx, "T2.consensus", run)
+    part = TR.consensus_stored_part(ctx, T2_STORED)
+    return TR.merge({"stored counterexample theorem2_consensus.toml": part},
+                    "stored counterexample re-simulated", "consensus: ")
 
 
 @decides("T2.statement")
