@@ -12,7 +12,7 @@ import sympy as sp
 from gpc_verify.ledger import Context, decides
 from gpc_verify.verdict import Evidence, Outcome, Verdict
 
-from ._corollary_lemmas import LemmaClaims, register_lemma_deciders
+from ._corollary_claims import LemmaClaims, register_lemma_deciders
 from ._exact import is_nd_exact, is_psd_exact
 
 THEOREM = "corollary1"

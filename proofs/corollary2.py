@@ -9,7 +9,7 @@ from __future__ import annotations
 from gpc_verify.ledger import Context, decides
 from gpc_verify.verdict import Outcome
 
-from ._corollary_lemmas import LemmaClaims, register_lemma_deciders
+from ._corollary_claims import LemmaClaims, register_lemma_deciders
 
 THEOREM = "corollary2"
 

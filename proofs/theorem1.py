@@ -567,14 +567,20 @@ def _sweep_check(ctx: Context, metric: Callable[[dict, int, np.ndarray], dict | 
                            ctx.seed, {"grid": grid.tolist(), "systems": len(sw["systems"])}, what=what)
 
 
+def _loewner_decrease(M1: np.ndarray, M2: np.ndarray, tol: float, label: str,
+                      extra: dict | None = None) -> dict | None:
+    """``None`` when ``M1 - M2 >= 0`` up to ``tol`` (relative to ``max |M1|``), else the violation
+    record: ``lambda_min(M1 - M2)`` under ``label``, with ``extra``."""
+    e = sym_eigmin(M1 - M2)
+    return None if e >= -tol * max(1.0, np.abs(M1).max()) else {label: e, **(extra or {})}
+
+
 @decides("T1.gamma.R")
 def check_gamma_R(ctx: Context) -> Outcome:
     tol = 1e-8
 
     def metric(s, j, grid):
-        R1, R2 = s["R"][j], s["R"][j + 1]
-        e = sym_eigmin(R1 - R2)
-        return None if e >= -tol * max(1.0, np.abs(R1).max()) else {"lambda_min(R1 - R2)": e}
+        return _loewner_decrease(s["R"][j], s["R"][j + 1], tol, "lambda_min(R1 - R2)")
     return _sweep_check(ctx, metric, "R(gamma_1) - R(gamma_2) >= 0", tol)
 
 
@@ -597,9 +603,7 @@ def check_gamma_Kw(ctx: Context) -> Outcome:
         B = s["B"]
         K1 = s["R"][j] @ B @ B.T @ s["R"][j]
         K2 = s["R"][j + 1] @ B @ B.T @ s["R"][j + 1]
-        e = sym_eigmin(K1 - K2)
-        return None if e >= -tol * max(1.0, np.abs(K1).max()) else {"lambda_min(K_w(g1) - K_w(g2))": e,
-                                                                     "R1": s["R"][j], "R2": s["R"][j + 1]}
+        return _loewner_decrease(K1, K2, tol, "lambda_min(K_w(g1) - K_w(g2))", {"R1": s["R"][j], "R2": s["R"][j + 1]})
     return _sweep_check(ctx, metric, "K_w(gamma_1) - K_w(gamma_2) >= 0", tol)
 
 
