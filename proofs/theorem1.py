@@ -550,15 +550,19 @@ def _gamma_sweep(ctx: Context, salt: str) -> dict[str, Any]:
     return ctx.cached("t1.gamma.sweep", build)
 
 
-def _sweep_check(ctx: Context, metric: Callable[[dict, int, np.ndarray], dict | None], what: str,
-                 tol: float) -> Outcome:
+SweepMetric = Callable[[dict, np.ndarray, np.ndarray, float, float], dict | None]
+
+
+def _sweep_check(ctx: Context, metric: SweepMetric, what: str, tol: float) -> Outcome:
+    """``metric(system, R(gamma_1), R(gamma_2), gamma_1, gamma_2)`` on consecutive points
+    ``gamma_1 < gamma_2`` of the sweep: ``None`` or the violation record."""
     sw = _gamma_sweep(ctx, "T1.gamma")
     grid = sw["grid"]
     fails, cases = [], 0
     for s in sw["systems"]:
         for j in range(len(grid) - 1):
             cases += 1
-            viol = metric(s, j, grid)
+            viol = metric(s, s["R"][j], s["R"][j + 1], grid[j], grid[j + 1])
             if viol is not None:
                 fails.append({"A": s["A"], "B": s["B"], "Q": s["Q"], "gamma_1": float(grid[j]),
                               "gamma_2": float(grid[j + 1]), **viol})
@@ -578,33 +582,29 @@ def _loewner_decrease(M1: np.ndarray, M2: np.ndarray, tol: float, label: str,
 @decides("T1.gamma.R")
 def check_gamma_R(ctx: Context) -> Outcome:
     tol = 1e-8
-
-    def metric(s, j, grid):
-        return _loewner_decrease(s["R"][j], s["R"][j + 1], tol, "lambda_min(R1 - R2)")
-    return _sweep_check(ctx, metric, "R(gamma_1) - R(gamma_2) >= 0", tol)
+    return _sweep_check(ctx, lambda s, R1, R2, *_: _loewner_decrease(R1, R2, tol, "lambda_min(R1 - R2)"),
+                        "R(gamma_1) - R(gamma_2) >= 0", tol)
 
 
 @decides("T1.gamma.Ku")
 def check_gamma_Ku(ctx: Context) -> Outcome:
     tol = 1e-9
 
-    def metric(s, j, grid):
-        B = s["B"]
-        n1, n2 = np.linalg.norm(B.T @ s["R"][j], 2), np.linalg.norm(B.T @ s["R"][j + 1], 2)
+    def norms(s: dict, R1: np.ndarray, R2: np.ndarray, *_: float) -> dict | None:
+        n1, n2 = np.linalg.norm(s["B"].T @ R1, 2), np.linalg.norm(s["B"].T @ R2, 2)
         return None if n2 <= n1 * (1 + tol) + tol else {"||K_u(g1)||": n1, "||K_u(g2)||": n2}
-    return _sweep_check(ctx, metric, "||K_u(gamma_2)|| <= ||K_u(gamma_1)||", tol)
+    return _sweep_check(ctx, norms, "||K_u(gamma_2)|| <= ||K_u(gamma_1)||", tol)
 
 
 @decides("T1.gamma.Kw")
 def check_gamma_Kw(ctx: Context) -> Outcome:
     tol = 1e-8
 
-    def metric(s, j, grid):
+    def gains(s: dict, R1: np.ndarray, R2: np.ndarray, *_: float) -> dict | None:
         B = s["B"]
-        K1 = s["R"][j] @ B @ B.T @ s["R"][j]
-        K2 = s["R"][j + 1] @ B @ B.T @ s["R"][j + 1]
-        return _loewner_decrease(K1, K2, tol, "lambda_min(K_w(g1) - K_w(g2))", {"R1": s["R"][j], "R2": s["R"][j + 1]})
-    return _sweep_check(ctx, metric, "K_w(gamma_1) - K_w(gamma_2) >= 0", tol)
+        return _loewner_decrease(R1 @ B @ B.T @ R1, R2 @ B @ B.T @ R2, tol, "lambda_min(K_w(g1) - K_w(g2))",
+                                 {"R1": R1, "R2": R2})
+    return _sweep_check(ctx, gains, "K_w(gamma_1) - K_w(gamma_2) >= 0", tol)
 
 
 @decides("T1.gamma.cost-weight")
@@ -619,13 +619,10 @@ def check_gamma_cost_weight(ctx: Context) -> Outcome:
     exact_refuted = bool(ok_are and bool(vals[8] > vals[3]))
     tol = 1e-9
 
-    def metric(s, j, grid):
+    def scaled_gains(s: dict, R1: np.ndarray, R2: np.ndarray, g1: float, g2: float) -> dict | None:
         B = s["B"]
-        K1 = grid[j] * s["R"][j] @ B @ B.T @ s["R"][j]
-        K2 = grid[j + 1] * s["R"][j + 1] @ B @ B.T @ s["R"][j + 1]
-        e = sym_eigmin(K1 - K2)
-        return None if e >= -tol * max(1.0, np.abs(K1).max()) else {"lambda_min(g1 K_w1 - g2 K_w2)": e}
-    num = _sweep_check(ctx, metric, "gamma_1 K_w(gamma_1) - gamma_2 K_w(gamma_2) >= 0", tol)
+        return _loewner_decrease(g1 * R1 @ B @ B.T @ R1, g2 * R2 @ B @ B.T @ R2, tol, "lambda_min(g1 K_w1 - g2 K_w2)")
+    num = _sweep_check(ctx, scaled_gains, "gamma_1 K_w(gamma_1) - gamma_2 K_w(gamma_2) >= 0", tol)
     exact = Outcome(Verdict.REFUTED if exact_refuted else Verdict.INCONCLUSIVE,
                     Evidence(method="exact scalar ARE", cases=1, failures=int(exact_refuted), tolerance=0.0,
                              counterexample={"A": [[-1]], "B": [[1]], "Q": [["1/2"]],

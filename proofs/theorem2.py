@@ -10,7 +10,7 @@ Layout: *static obligations* first; at the end a marked section *trajectory obli
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 
 import numpy as np
 import sympy as sp
@@ -21,7 +21,7 @@ from gpc_verify.model import Nonlinearity, laplacian
 from gpc_verify.verdict import Evidence, Outcome, Verdict
 
 from . import _general as GP
-from ._graphs import K3, P3, S4, exact_basis, graph_families, random_connected_graph, spec_basis
+from ._graphs import K3, P3, S4, ExactBasis, exact_basis, graph_families, random_connected_graph, spec_basis
 from ._integrator_pair import integrator_pair_numeric, pair_example, pair_lyapunov
 from ._numeric import construct_A, rand_spd, sym_eigmax, sym_eigmin
 from ._outcomes import IdentityCase, general_with_instances, identity_outcome, merge_outcomes, numeric_outcome
@@ -94,6 +94,18 @@ def check_eq2324(ctx: Context) -> Outcome:
                                   "instances as cross-checks")
 
 
+def _lipschitz_instances(profile: str) -> Iterator[tuple[str, int, int, ExactBasis]]:
+    """Instances ``(graph name, N, d, exact basis)`` of the identities behind (25): two test graphs
+    per ``N = 2..7``, ``d = 1, 2`` (``ci``: ``d = 2`` only for ``N <= 5``)."""
+    for n in range(2, 8):
+        for name, edges in graph_families(n, profile)[:2]:
+            b = exact_basis(n, tuple(edges), name)
+            for d in (1, 2):
+                if profile == "ci" and d == 2 and n > 5:
+                    continue
+                yield name, n, d, b
+
+
 @decides("T2.eq25-identity")
 def check_eq25_identity(ctx: Context) -> Outcome:
     i, k = _I, _K
@@ -101,15 +113,10 @@ def check_eq25_identity(ctx: Context) -> Outcome:
                              [(quad_pair(i, k) / (2 * N_SYM), [(i, 1, N_SYM), (k, 1, N_SYM)])],
                              _DELTA_METHOD, "symbolic N, b_ik = f(x_i)^T f(x_k), with U~U~^T = L_N (M.UUt=LN)")
     cases = []
-    for n in range(2, 8):
-        for name, edges in graph_families(n, ctx.profile)[:2]:
-            b = exact_basis(n, tuple(edges), name)
-            for d in (1, 2):
-                if ctx.profile == "ci" and d == 2 and n > 5:
-                    continue
-                fs, F = state_vector(n, d, "f")
-                lhs = scalar(F.T * kron(b.UtUtT(), sp.eye(d)) * F)
-                cases.append(IdentityCase(f"{name}, d={d}", lhs, pair_sum_quadratic(fs, sp.eye(d)) / (2 * n)))
+    for name, n, d, b in _lipschitz_instances(ctx.profile):
+        fs, F = state_vector(n, d, "f")
+        lhs = scalar(F.T * kron(b.UtUtT(), sp.eye(d)) * F)
+        cases.append(IdentityCase(f"{name}, d={d}", lhs, pair_sum_quadratic(fs, sp.eye(d)) / (2 * n)))
     conc = identity_outcome(cases, "sympy exact", "2 test graphs per N = 2..7, d = 1 (d = 2 for N <= 5 in ci)")
     general = merge_outcomes({"symbolic N": sym, "U~U~^T = L_N": GP.lipschitz_equalities_general()}, "general proofs")
     return general_with_instances(general, conc, "general proof (index calculus + Kronecker algebra); exact "
@@ -146,21 +153,16 @@ def check_eq25_equality(ctx: Context) -> Outcome:
                              _DELTA_METHOD, "symbolic N, b_ik = x_i^T x_k")
     mu = sp.Symbol("mu", positive=True)
     cases = []
-    for n in range(2, 8):
-        for name, edges in graph_families(n, ctx.profile)[:2]:
-            b = exact_basis(n, tuple(edges), name)
-            for d in (1, 2):
-                if ctx.profile == "ci" and d == 2 and n > 5:
-                    continue
-                xs, X = state_vector(n, d)
-                first = mu**2 * pair_sum_quadratic(xs, sp.eye(d)) / (2 * n)
-                second = mu**2 * scalar(X.T * kron(b.UtUtT(), sp.eye(d)) * X)
-                third = sp.Integer(0)
-                for j in range(1, n):
-                    y = kron(b.V[:, j].T, sp.eye(d)) * X
-                    third += mu**2 * scalar(y.T * y) / b.nsq[j]
-                cases.append(IdentityCase(f"{name}, d={d}: first = second", first, second))
-                cases.append(IdentityCase(f"{name}, d={d}: second = third", second, third))
+    for name, n, d, b in _lipschitz_instances(ctx.profile):
+        xs, X = state_vector(n, d)
+        first = mu**2 * pair_sum_quadratic(xs, sp.eye(d)) / (2 * n)
+        second = mu**2 * scalar(X.T * kron(b.UtUtT(), sp.eye(d)) * X)
+        third = sp.Integer(0)
+        for j in range(1, n):
+            y = kron(b.V[:, j].T, sp.eye(d)) * X
+            third += mu**2 * scalar(y.T * y) / b.nsq[j]
+        cases.append(IdentityCase(f"{name}, d={d}: first = second", first, second))
+        cases.append(IdentityCase(f"{name}, d={d}: second = third", second, third))
     conc = identity_outcome(cases, "sympy exact", "2 test graphs per N = 2..7")
     general = merge_outcomes({"symbolic N": sym, "U~U~^T -> zeta": GP.lipschitz_equalities_general()}, "general proofs")
     return general_with_instances(general, conc, "general proof (index calculus + Kronecker algebra); exact "
