@@ -212,3 +212,14 @@ def random_connected_graph(rng: np.random.Generator, n: int, p: float) -> nx.Gra
     while not nx.is_connected(g):
         g = nx.gnp_random_graph(n, p, seed=int(rng.integers(1 << 30)))
     return g
+
+
+def random_network(rng: np.random.Generator) -> tuple[int, int, int, list[Edge]]:
+    """Sizes and graph of a random numeric instance of the closed loop (3): ``N`` in 2..6 agents,
+    state dimension ``d`` in 1..3, input dimension ``p`` in 1..d, and the edges ``(i, k)``,
+    ``i < k``, of a connected ``G(N, 1/2)`` (drawn in this order from ``rng``)."""
+    n = int(rng.integers(2, 7))
+    d = int(rng.integers(1, 4))
+    p = int(rng.integers(1, d + 1))
+    edges: list[Edge] = [(min(e), max(e)) for e in random_connected_graph(rng, n, 0.5).edges()]
+    return n, d, p, edges

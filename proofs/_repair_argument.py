@@ -15,7 +15,7 @@ import sympy as sp
 from gpc_verify.model import laplacian
 from gpc_verify.verdict import Outcome
 
-from ._graphs import K3, P3, S4, graph_families, random_connected_graph, spec_basis
+from ._graphs import K3, P3, S4, graph_families, random_network, spec_basis
 from ._numeric import construct_A, rand_spd
 from ._outcomes import IdentityCase, identity_outcome, numeric_outcome
 from ._setups import make_setup
@@ -99,10 +99,7 @@ def repair_numeric(ctx: Any, nonlinear: bool, salt: str) -> Outcome:
     tol = 1e-8
     fails = []
     for _ in range(n_cases):
-        n = int(rng.integers(2, 7))
-        d = int(rng.integers(1, 4))
-        p = int(rng.integers(1, d + 1))
-        edges = list(random_connected_graph(rng, n, 0.5).edges())
+        n, d, p, edges = random_network(rng)
         Q = rand_spd(rng, d, 0.05, 2.0)
         gamma = float(rng.uniform(0.1, 10))
         P = rand_spd(rng, d)

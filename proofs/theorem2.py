@@ -21,7 +21,16 @@ from gpc_verify.model import Nonlinearity, laplacian
 from gpc_verify.verdict import Evidence, Outcome, Verdict
 
 from . import _general as GP
-from ._graphs import K3, P3, S4, ExactBasis, exact_basis, graph_families, random_connected_graph, spec_basis
+from ._graphs import (
+    K3,
+    P3,
+    S4,
+    ExactBasis,
+    exact_basis,
+    graph_families,
+    random_network,
+    spec_basis,
+)
 from ._integrator_pair import integrator_pair_numeric, pair_example, pair_lyapunov
 from ._numeric import construct_A, rand_spd, sym_eigmax, sym_eigmin
 from ._outcomes import IdentityCase, general_with_instances, identity_outcome, merge_outcomes, numeric_outcome
@@ -236,10 +245,7 @@ def check_vdot2(ctx: Context) -> Outcome:
     tol = 1e-8
     fails = []
     for _ in range(n_cases):
-        n = int(rng.integers(2, 7))
-        d = int(rng.integers(1, 4))
-        p = int(rng.integers(1, d + 1))
-        edges = [tuple(sorted(e)) for e in random_connected_graph(rng, n, 0.5).edges()]
+        n, d, p, edges = random_network(rng)
         pairs = [(a, c) for a in range(n) for c in range(a + 1, n)]
         A = rng.normal(size=(d, d))
         B = rng.normal(size=(d, p))
