@@ -87,6 +87,14 @@ class LemmaClaims:
     integrand: str
     integrand_correct: str
 
+    @classmethod
+    def of_corollary(cls, k: int, rbbr: str) -> LemmaClaims:
+        """The ids ``C<k>.schur``, ``C<k>.eps-inverse``, ``C<k>.<rbbr>``, ``C<k>.Jstar-x0``,
+        ``C<k>.integrand``, ``C<k>.integrand-correct``."""
+        c = f"C{k}"
+        return cls(f"{c}.schur", f"{c}.eps-inverse", f"{c}.{rbbr}", f"{c}.Jstar-x0", f"{c}.integrand",
+                   f"{c}.integrand-correct")
+
 
 def register_lemma_deciders(claims: LemmaClaims, nonlinear: bool, module: str) -> None:
     """Register the deciders of the lemma claims shared by Corollaries 1 and 2 for one corollary.

@@ -18,6 +18,8 @@ import networkx as nx
 import numpy as np
 import sympy as sp
 
+from ._symbolic import kron, scalar
+
 Edge = tuple[int, int]
 
 
@@ -140,6 +142,15 @@ class ExactBasis:
         for k in range(1, self.n):
             P += self.V[:, k] * self.V[:, k].T / self.nsq[k]
         return P.applyfunc(_clean)
+
+    def zeta_form(self, X: sp.Matrix, d: int, M: sp.Matrix) -> sp.Expr:
+        """``zeta^T (I_{N-1} (x) M) zeta = sum_{j>=2} x~_j^T M x~_j`` for the stacked state ``X``
+        (``N d`` entries), exactly: ``sum_{j>=2} y_j^T M y_j / nsq_j`` with ``y_j = (v_j^T (x) I_d) X``."""
+        out = sp.Integer(0)
+        for j in range(1, self.n):
+            y = kron(self.V[:, j].T, sp.eye(d)) * X
+            out += scalar(y.T * M * y) / self.nsq[j]
+        return out
 
 
 _BASIS_CACHE: dict[tuple[int, tuple[Edge, ...]], ExactBasis] = {}

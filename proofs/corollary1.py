@@ -23,10 +23,8 @@ THEOREM = "corollary1"
 # ======================================================================================
 
 
-register_lemma_deciders(LemmaClaims(schur="C1.schur", eps_inverse="C1.eps-inverse", rbbr="C1.RBBR",
-                                    jstar_x0="C1.Jstar-x0", integrand="C1.integrand",
-                                    integrand_correct="C1.integrand-correct"),
-                        nonlinear=False, module=__name__)
+# C1.schur, C1.eps-inverse, C1.RBBR, C1.Jstar-x0, C1.integrand, C1.integrand-correct
+register_lemma_deciders(LemmaClaims.of_corollary(1, rbbr="RBBR"), nonlinear=False, module=__name__)
 
 
 @decides("C1.eps-eig")
@@ -66,6 +64,13 @@ def jstar_cor_outcome(ctx: Context, stored_name: str, random_part: tuple[str, Ou
                     "J_x <= J*_cor on simulated trajectories", "J_x <= J*_cor: ")
 
 
+def corollary_statement(ctx: Context, k: int, jstar: Outcome) -> Outcome:
+    """The statement of Corollary ``k``: consensus (the stored counterexample ``corollary<k>_consensus``
+    re-simulated) and ``J_x <= J*_cor`` (shared by C1/C2)."""
+    cons = ctx.cached(f"outcome.C{k}.consensus-part", lambda: TR.consensus_stored_part(ctx, f"corollary{k}_consensus"))
+    return TR.statement_outcome(cons, jstar, f"Corollary {k}")
+
+
 @decides_once("C1.traj.Jx<=Jstar-cor")
 def check_c1_traj_jstar(ctx: Context) -> Outcome:
     prop, _ = TR.property_part(ctx, "jx_le_jstar_corollary", 6, 100, "C1.traj.Jx<=Jstar-cor")
@@ -74,8 +79,7 @@ def check_c1_traj_jstar(ctx: Context) -> Outcome:
 
 @decides("C1.statement")
 def check_c1_statement(ctx: Context) -> Outcome:
-    cons = ctx.cached("outcome.C1.consensus-part", lambda: TR.consensus_stored_part(ctx, "corollary1_consensus"))
-    return TR.statement_outcome(cons, check_c1_traj_jstar(ctx), "Corollary 1")
+    return corollary_statement(ctx, 1, check_c1_traj_jstar(ctx))
 
 
 # ======================================================================================

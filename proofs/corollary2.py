@@ -18,10 +18,8 @@ THEOREM = "corollary2"
 # ======================================================================================
 
 
-register_lemma_deciders(LemmaClaims(schur="C2.schur", eps_inverse="C2.eps-inverse", rbbr="C2.PBBP",
-                                    jstar_x0="C2.Jstar-x0", integrand="C2.integrand",
-                                    integrand_correct="C2.integrand-correct"),
-                        nonlinear=True, module=__name__)
+# C2.schur, C2.eps-inverse, C2.PBBP, C2.Jstar-x0, C2.integrand, C2.integrand-correct (Corollary 2's P, Pt, Xi^)
+register_lemma_deciders(LemmaClaims.of_corollary(2, rbbr="PBBP"), nonlinear=True, module=__name__)
 
 
 # ======================================================================================
@@ -35,7 +33,7 @@ from gpc_verify import falsify as F  # noqa: E402  (trajectory section)
 
 from . import _trajectory as TR  # noqa: E402
 from ._deciders import decides_once  # noqa: E402
-from .corollary1 import jstar_cor_outcome  # noqa: E402
+from .corollary1 import corollary_statement, jstar_cor_outcome  # noqa: E402
 
 
 @decides_once("C2.traj.Jx<=Jstar-cor")
@@ -48,8 +46,7 @@ def check_c2_traj_jstar(ctx: Context) -> Outcome:
 
 @decides("C2.statement")
 def check_c2_statement(ctx: Context) -> Outcome:
-    cons = ctx.cached("outcome.C2.consensus-part", lambda: TR.consensus_stored_part(ctx, "corollary2_consensus"))
-    return TR.statement_outcome(cons, check_c2_traj_jstar(ctx), "Corollary 2")
+    return corollary_statement(ctx, 2, check_c2_traj_jstar(ctx))
 
 
 # ======================================================================================

@@ -349,10 +349,7 @@ def eq15_cases(profile: str, ds: tuple[int, ...] = (1, 2), Q_name: str = "q",
                 xs, X = state_vector(n, d)
                 Q = sym_symmetric(Q_name, d)
                 lhs = scalar(X.T * kron(L_N(n), Q) * X)
-                rhs = sp.Integer(0)
-                for j in range(1, n):
-                    y = kron(b.V[:, j].T, sp.eye(d)) * X
-                    rhs += scalar(y.T * Q * y) / b.nsq[j]
+                rhs = b.zeta_form(X, d, Q)
                 cases.append(IdentityCase(f"{name}, d={d}", lhs, rhs))
     return cases
 

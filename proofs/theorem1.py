@@ -299,10 +299,7 @@ def check_Jxh(ctx: Context) -> Outcome:
                 xs, X = state_vector(n, d)
                 Q = sym_symmetric("q", d)
                 lhs = pair_sum_quadratic(xs, Q) / n
-                rhs = sp.Integer(0)
-                for j in range(1, n):
-                    y = kron(b.V[:, j].T, sp.eye(d)) * X
-                    rhs += 2 * scalar(y.T * Q * y) / b.nsq[j]
+                rhs = 2 * b.zeta_form(X, d, Q)
                 cases.append(IdentityCase(f"{name}, d={d}", lhs, rhs))
     inst = identity_outcome(cases, "sympy exact", "2 graphs per N = 2..5, d = 1..2")
     return general_with_instances(GP.jxh_general(), inst, "general proof ((14) by index calculus, (15) by Kronecker "
@@ -463,10 +460,7 @@ def check_eq21(ctx: Context) -> Outcome:
                 R, B = sym_symmetric("r", d), sym_matrix("b", d, 1)
                 Kw = R * B * B.T * R
                 lhs = g / n * pair_sum_quadratic(xs, Kw, off_diagonal_only=True)
-                rhs = sp.Integer(0)
-                for j in range(1, n):
-                    y = kron(b.V[:, j].T, sp.eye(d)) * X
-                    rhs += 2 * g * scalar(y.T * Kw * y) / b.nsq[j]
+                rhs = 2 * g * b.zeta_form(X, d, Kw)
                 cases.append(IdentityCase(f"{name}, d={d}", lhs, rhs))
     inst = identity_outcome(cases, "sympy exact", "one graph per N = 2..5, d = 1..2, K_w = R B B^T R symbolic")
     return general_with_instances(GP.eq21_general(), inst, "general proof (index calculus + Kronecker algebra); exact "

@@ -115,6 +115,14 @@ def _lipschitz_instances(profile: str) -> Iterator[tuple[str, int, int, ExactBas
                 yield name, n, d, b
 
 
+def _with_lipschitz_general(sym: Outcome, label: str, instances: Outcome) -> Outcome:
+    """The identities behind (25): the symbolic-N proof and the general ``U~ U~^T`` equalities are the
+    general proof (part ``label``), the exact instances cross-check it."""
+    general = merge_outcomes({"symbolic N": sym, label: GP.lipschitz_equalities_general()}, "general proofs")
+    return general_with_instances(general, instances, "general proof (index calculus + Kronecker algebra); exact "
+                                  "instances as cross-checks")
+
+
 @decides("T2.eq25-identity")
 def check_eq25_identity(ctx: Context) -> Outcome:
     i, k = _I, _K
@@ -127,9 +135,7 @@ def check_eq25_identity(ctx: Context) -> Outcome:
         lhs = scalar(F.T * kron(b.UtUtT(), sp.eye(d)) * F)
         cases.append(IdentityCase(f"{name}, d={d}", lhs, pair_sum_quadratic(fs, sp.eye(d)) / (2 * n)))
     conc = identity_outcome(cases, "sympy exact", "2 test graphs per N = 2..7, d = 1 (d = 2 for N <= 5 in ci)")
-    general = merge_outcomes({"symbolic N": sym, "U~U~^T = L_N": GP.lipschitz_equalities_general()}, "general proofs")
-    return general_with_instances(general, conc, "general proof (index calculus + Kronecker algebra); exact "
-                                  "instances as cross-checks")
+    return _with_lipschitz_general(sym, "U~U~^T = L_N", conc)
 
 
 @decides("T2.eq25-lipschitz")
@@ -166,16 +172,11 @@ def check_eq25_equality(ctx: Context) -> Outcome:
         xs, X = state_vector(n, d)
         first = mu**2 * pair_sum_quadratic(xs, sp.eye(d)) / (2 * n)
         second = mu**2 * scalar(X.T * kron(b.UtUtT(), sp.eye(d)) * X)
-        third = sp.Integer(0)
-        for j in range(1, n):
-            y = kron(b.V[:, j].T, sp.eye(d)) * X
-            third += mu**2 * scalar(y.T * y) / b.nsq[j]
+        third = mu**2 * b.zeta_form(X, d, sp.eye(d))
         cases.append(IdentityCase(f"{name}, d={d}: first = second", first, second))
         cases.append(IdentityCase(f"{name}, d={d}: second = third", second, third))
     conc = identity_outcome(cases, "sympy exact", "2 test graphs per N = 2..7")
-    general = merge_outcomes({"symbolic N": sym, "U~U~^T -> zeta": GP.lipschitz_equalities_general()}, "general proofs")
-    return general_with_instances(general, conc, "general proof (index calculus + Kronecker algebra); exact "
-                                  "instances as cross-checks")
+    return _with_lipschitz_general(sym, "U~U~^T -> zeta", conc)
 
 
 @decides("T2.eq26")
