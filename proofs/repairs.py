@@ -38,31 +38,13 @@ from gpc_verify.spec import dump_spec, load_spec, parse_spec
 from gpc_verify.verdict import Evidence, Outcome, Verdict, jsonable
 
 from . import _trajectory as TR
-from ._common import (
-    K3,
-    P3,
-    S4,
-    IdentityCase,
-    combine,
-    edges_cycle,
-    edges_path,
-    exact_basis,
-    identity_outcome,
-    is_psd_exact,
-    kron,
-    laplacian_exact,
-    make_setup,
-    merge_outcomes,
-    numeric_outcome,
-    rand_spd,
-    riccati_R,
-    scalar,
-    stabilizable_pair,
-    sym_eigmin,
-    sym_matrix,
-    sym_symmetric,
-)
-from ._common import L_N as L_N_exact
+from ._exact import is_psd_exact
+from ._graphs import K3, P3, S4, edges_cycle, edges_path, exact_basis, laplacian_exact
+from ._graphs import L_N as L_N_exact
+from ._numeric import rand_spd, riccati_R, stabilizable_pair, sym_eigmin
+from ._outcomes import IdentityCase, combine, identity_outcome, merge_outcomes, numeric_outcome
+from ._setups import make_setup
+from ._symbolic import kron, scalar, sym_matrix, sym_symmetric
 
 CONSENSUS_STORED = ("consensus_resets", "corollary1_consensus", "theorem2_consensus", "corollary2_consensus")
 JSTAR_STORED = ("corollary1_jstar", "corollary2_jstar")

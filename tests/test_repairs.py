@@ -25,8 +25,10 @@ from gpc_verify import falsify as F
 from gpc_verify.cli import main
 from gpc_verify.errors import SpecError
 from gpc_verify.ledger import Context
-from gpc_verify.proofs import _common as C
 from gpc_verify.proofs import repairs as RP
+from gpc_verify.proofs._exact import is_psd_exact, is_zero
+from gpc_verify.proofs._graphs import L_N, laplacian_exact
+from gpc_verify.proofs._outcomes import IdentityCase, identity_outcome
 from gpc_verify.registry import registry
 from gpc_verify.simulate import pair_index, simulate, simulate_spec
 from gpc_verify.spec import load_spec, loads_spec
@@ -102,17 +104,17 @@ def test_case_round_trip_keeps_the_variant():
 
 def test_u_is_continuous_under_keep_exactly_and_v_jumps_by_the_edge_term():
     cases_u, _ = RP._keep_switch_cases("U")
-    out_u = C.identity_outcome(cases_u, "sympy", "test")
+    out_u = identity_outcome(cases_u, "sympy", "test")
     assert out_u.verdict == Verdict.PROVED and out_u.evidence.cases == 2
     cases_v, formulas = RP._keep_switch_cases("V")
-    out_v = C.identity_outcome(cases_v, "sympy", "test")
+    out_v = identity_outcome(cases_v, "sympy", "test")
     assert out_v.verdict == Verdict.PROVED  # the jump formula is exact ...
     assert all(f != "0" for f in formulas.values())
     # ... and the jump is not zero: V itself is not continuous under keep
-    assert all(not C.is_zero(c.lhs) for c in cases_v)
+    assert all(not is_zero(c.lhs) for c in cases_v)
     # a wrong continuity claim for V (jump = 0) is refuted by the same checker
-    wrong = [C.IdentityCase(c.label, c.lhs, sp.Integer(0)) for c in cases_v]
-    assert C.identity_outcome(wrong, "sympy", "test").verdict == Verdict.REFUTED
+    wrong = [IdentityCase(c.label, c.lhs, sp.Integer(0)) for c in cases_v]
+    assert identity_outcome(wrong, "sympy", "test").verdict == Verdict.REFUTED
 
 
 def test_u_is_continuous_and_v_jumps_as_predicted_on_simulated_keep_runs():
@@ -145,21 +147,21 @@ def test_u_is_continuous_and_v_jumps_as_predicted_on_simulated_keep_runs():
 
 def test_small_gamma_identity_proved_and_a_dropped_term_refuted():
     case = RP._small_gamma_identity(3, [(0, 1), (1, 2)], 1, "P_3")
-    assert C.identity_outcome([case], "sympy", "test").verdict == Verdict.PROVED
+    assert identity_outcome([case], "sympy", "test").verdict == Verdict.PROVED
     # drop the edge-weight term -2 sum (w - 1) ||B^T R (x_i - x_k)||^2: no longer an identity
     w12 = sp.Symbol("w12", positive=True)
     x1, x2 = sp.Symbol("x1_1", real=True), sp.Symbol("x2_1", real=True)
     r, b = sp.Symbol("r1_1", real=True), sp.Symbol("b1_1", real=True)
-    broken = C.IdentityCase("broken", case.lhs, case.rhs + 2 * (w12 - 1) * (r * b * r) * b * (x1 - x2) ** 2)
-    assert C.identity_outcome([broken], "sympy", "test").verdict == Verdict.REFUTED
+    broken = IdentityCase("broken", case.lhs, case.rhs + 2 * (w12 - 1) * (r * b * r) * b * (x1 - x2) ** 2)
+    assert identity_outcome([broken], "sympy", "test").verdict == Verdict.REFUTED
 
 
 def test_hold_identity_proved_and_fails_when_non_edges_adapt():
     edges = [(0, 1), (1, 2)]
-    assert C.identity_outcome([RP._hold_identity(3, edges, 1, "P_3")], "sympy", "t").verdict == Verdict.PROVED
+    assert identity_outcome([RP._hold_identity(3, edges, 1, "P_3")], "sympy", "t").verdict == Verdict.PROVED
     # under "one"/"keep" the virtual pair 13 adapts too: its (w_13 - alpha) w_13' term is left over
     keep = RP._hold_identity(3, edges, 1, "P_3", adapt_all=True)
-    assert C.identity_outcome([keep], "sympy", "t").verdict == Verdict.REFUTED
+    assert identity_outcome([keep], "sympy", "t").verdict == Verdict.REFUTED
 
 
 def test_v_alpha_is_non_increasing_on_a_simulated_hold_run():
@@ -181,8 +183,8 @@ def test_v_alpha_is_non_increasing_on_a_simulated_hold_run():
 def test_lambda2_lemma_detects_a_too_large_translation():
     ok = RP._lambda2_lemma([("path P_3", 3, [(0, 1), (1, 2)])])
     assert ok.verdict == Verdict.PROVED
-    L0 = C.laplacian_exact(3, [(0, 1), (1, 2)])
-    assert not C.is_psd_exact(L0 - 2 * C.L_N(3))  # 2 > lambda_2(P_3) = 1
+    L0 = laplacian_exact(3, [(0, 1), (1, 2)])
+    assert not is_psd_exact(L0 - 2 * L_N(3))  # 2 > lambda_2(P_3) = 1
 
 
 def test_repaired_corollary_bound_holds_where_the_papers_fails():
