@@ -163,14 +163,14 @@ def _consensus_stored_outcome(runs: list[dict[str, Any]], what: str) -> Outcome:
         if r.get("skipped"):
             rows.append({"spec": r["name"], "status": "out of the repair's scope"})
             continue
-        ev = F.score("consensus", r["case"], r["design"], r["sim"])
-        row = {"spec": r["path"], "margin": ev.margin, "decided": ev.decided, "violated": ev.violated,
-               "disagreement_ratio_final": ev.details.get("disagreement_ratio_final"),
-               "envelope_trend": ev.details.get("envelope_trend"), "max_weight": r["sim"].max_weight}
+        sc = F.score("consensus", r["case"], r["design"], r["sim"])
+        row = {"spec": r["path"], "margin": sc.margin, "decided": sc.decided, "violated": sc.violated,
+               "disagreement_ratio_final": sc.details.get("disagreement_ratio_final"),
+               "envelope_trend": sc.details.get("envelope_trend"), "max_weight": r["sim"].max_weight}
         rows.append(row)
-        if not ev.decided:
+        if not sc.decided:
             undecided += 1
-        elif ev.violated:
+        elif sc.violated:
             fails.append({**row, "spec_toml": r["toml"], "command": r["command"]})
     n = sum(1 for r in rows if "margin" in r)
     v = Verdict.REFUTED if fails else (Verdict.HOLDS if n and not undecided else Verdict.INCONCLUSIVE)
@@ -656,14 +656,15 @@ def check_eps_feasible(ctx: Context) -> Outcome:
             A_, B_ = stabilizable_pair(rng, dd, 1)
             B_ = B_ / max(1.0, float(np.linalg.norm(B_, 2)))
             Q_ = rand_spd(rng, dd, 0.05, 2.0)
-            gam, lam_ok = [], True
+            gam: list[float | None] = []
+            lam_ok = True
             for eps in grid:
                 try:
                     des = design_corollary1(A_, B_, Q_, eps, "min_gamma")
                 except Exception:  # noqa: BLE001 - an infeasible or failed solve is recorded, not fatal
                     gam.append(None)
                     continue
-                if not des.ok:
+                if not des.ok or des.gamma is None or des.R is None:
                     gam.append(None)
                     continue
                 gam.append(float(des.gamma))
@@ -705,8 +706,11 @@ def check_boundary(ctx: Context) -> Outcome:
                           ("theorem2_consensus", "gamma"), ("corollary2_consensus", "epsilon")):
             spec = load_spec(TR.COUNTEREXAMPLES / f"{name}.toml")
             res = boundary(spec, par, tolerance=BOUNDARY_TOL, n_grid=15)
-            chk = check_sides(spec, par, res.threshold, res.side) if res.threshold is not None else {}
-            ok = (res.threshold is not None and res.radius_tolerance is not None
+            chk: dict = {}
+            if res.threshold is not None and res.side is not None:
+                chk = check_sides(spec, par, res.threshold, res.side)
+            ok = (res.threshold is not None and res.side is not None and res.radius_tolerance is not None
+                  and res.radius_at_threshold is not None
                   and abs(res.radius_at_threshold - 1.0) <= max(res.radius_tolerance, 1e-12)
                   and bool(chk.get("agree")) and res.radius_in_spec > 1.0)
             row = {"spec": f"gpc_verify/counterexamples/{name}.toml", "parameter": par,
