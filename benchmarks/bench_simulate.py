@@ -13,13 +13,15 @@ Rows
   signal, 20 switching instants. Larger N is tried while the estimated time (linear in the number
   of edges) fits in the budget.
 
-Each case runs ``simulate`` with ``pair_weights=True`` (all N(N-1)/2 pair weights as ODE states,
-needed for V) where N <= 300, and with ``pair_weights=False`` (weights on the union of the
-switching set's edges only). The ratio column is the wall time of a straightforward dense
-implementation of eq. (3) (``simulate_dense_reference``: x' = (I (x) A - L_w (x) B K_u) x with a
-dense ``np.kron`` per evaluation and an N x N weight matrix) divided by the row's wall time, run
-in the same process on the same case; it is skipped for N > 100 (one evaluation builds an
-(Nd)^2 dense matrix).
+Each case runs ``simulate`` in its default mode ("aggregate": the weights on the union of the
+switching set's edges are ODE states and the other pairs enter V through one accumulator -- V,
+its jumps, J_x and J* exact) and, where N <= 300, with ``pair_weights=True`` ("pairs": all
+N(N-1)/2 pair weights as ODE states, the reference). V is computed in both (V on). The ratio
+column is the wall time of a straightforward dense implementation of eq. (3)
+(``simulate_dense_reference``: x' = (I (x) A - L_w (x) B K_u) x with a dense ``np.kron`` per
+evaluation and an N x N weight matrix) divided by the row's wall time, run in the same process
+on the same case; it is skipped for N > 300 (one evaluation builds an (Nd)^2 dense matrix).
+The last column is the largest |V_aggregate - V_pairs| / max V where both ran.
 """
 
 from __future__ import annotations
@@ -41,7 +43,7 @@ from gpc_verify.simulate import simulate, simulate_dense_reference
 EXAMPLES = Path(__file__).resolve().parents[1] / "gpc_verify" / "examples"
 DWELL = 0.5
 HORIZON = 21 * DWELL          # 21 intervals: 20 switching instants
-DENSE_MAX_N = 100
+DENSE_MAX_N = 300
 PAIRS_MAX_N = 300
 
 
@@ -86,27 +88,32 @@ def timed(fn):  # type: ignore[no-untyped-def]
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--budget", type=float, default=60.0, help="total seconds to spend (approximate)")
+    ap.add_argument("--budget", type=float, default=240.0, help="total seconds to spend (approximate)")
+    ap.add_argument("--max-n", type=int, default=10000, help="largest N tried")
     args = ap.parse_args()
     print(f"platform: {platform.platform()}; python {platform.python_version()}; "
-          f"CPUs: {os.cpu_count()}; numpy {np.__version__}; scipy {scipy.__version__}; networkx {nx.__version__}")
+          f"CPUs: {os.cpu_count()}; load average {os.getloadavg()[0]:.2f}; numpy {np.__version__}; "
+          f"scipy {scipy.__version__}; networkx {nx.__version__}")
     print(f"protocol (2), d = 4, dwell {DWELL} s, horizon {HORIZON} s (20 switching instants), "
-          f"DOP853 rtol 1e-9 atol 1e-11, 20 samples per interval")
-    hdr = (f"{'case':<14}{'N':>7}{'edges/graph':>12}{'weights':>10}{'mode':>7}{'wall [s]':>10}"
-           f"{'rhs evals':>11}{'dense [s]':>11}{'dense/ours':>11}{'|dJx|/Jx':>10}")
+          f"DOP853 rtol 1e-9 atol 1e-11, 20 samples per interval, V on in every row")
+    hdr = (f"{'case':<14}{'N':>7}{'edges/graph':>12}{'weights':>10}{'mode':>11}{'wall [s]':>10}"
+           f"{'rhs evals':>11}{'dense [s]':>11}{'dense/ours':>11}{'|dJx|/Jx':>10}{'|dV|/V':>10}")
     print(hdr)
     print("-" * len(hdr))
 
     case0 = example1_case()
     agent, Q, des = case0[1], case0[2], case0[3]
-    cases = [case0] + [random_case(n, agent, Q, des) for n in (10, 100)]
+    # warm-up (imports, first-call caches), not timed
+    simulate(agent, Q, des, case0[4], case0[5], HORIZON)
+    simulate_dense_reference(agent, Q, des, case0[4], case0[5], HORIZON)
+    cases = [case0] + [random_case(n, agent, Q, des) for n in (10, 100, 300)]
     spent = 0.0
-    per_edge = None      # seconds per (edge x rhs evaluation) of the largest run, for extrapolation
+    per_edge = None      # seconds per (tracked weight x rhs evaluation) of the largest run, for extrapolation
     n = 1000
     skipped: list[str] = []
     while True:
         if not cases:
-            if per_edge is None:
+            if per_edge is None or n > args.max_n:
                 break
             m_est = 4 * 1.1 * n  # tracked union edges ~ 4 graphs x 1.1 N
             est = per_edge * m_est * 2000
@@ -121,24 +128,31 @@ def main() -> None:
         dense = None
         t_dense = None
         if N <= DENSE_MAX_N:
-            dense, t_dense = timed(lambda: simulate_dense_reference(agent_, Q_, des_, top, x0, HORIZON))
+            dense, t_dense = timed(lambda a=agent_, q=Q_, g=des_, tp=top, x=x0: simulate_dense_reference(a, q, g, tp, x, HORIZON))
             spent += t_dense
-        for pw in ([True, False] if N <= PAIRS_MAX_N else [False]):
-            res, t_ours = timed(lambda: simulate(agent_, Q_, des_, top, x0, HORIZON, pair_weights=pw))
+        runs = {}
+        for pw in ([False, True] if N <= PAIRS_MAX_N else [False]):
+            res, t_ours = timed(lambda a=agent_, q=Q_, g=des_, tp=top, x=x0, p=pw: simulate(a, q, g, tp, x, HORIZON,
+                                                                                   pair_weights=p))
             spent += t_ours
+            runs[pw] = res
+            assert res.V is not None
             tracked = res.w_tracked.shape[1]
             if not pw:
                 per_edge = t_ours / (max(tracked, 1) * max(res.n_rhs, 1))
             ratio = "" if t_dense is None else f"{t_dense / t_ours:.1f}"
             dj = "" if dense is None else f"{abs(res.J_x[-1] - dense.J_x[-1]) / abs(dense.J_x[-1]):.1e}"
-            print(f"{label:<14}{N:>7}{m_graph:>12.1f}{tracked:>10}{'pairs' if pw else 'union':>7}{t_ours:>10.3f}"
-                  f"{res.n_rhs:>11}{'' if t_dense is None else f'{t_dense:.3f}':>11}{ratio:>11}{dj:>10}",
-                  flush=True)
+            dv = ""
+            if pw and False in runs and len(runs[False].V) == len(res.V):
+                dv = f"{float(np.max(np.abs(runs[False].V - res.V)) / np.max(res.V)):.1e}"
+            print(f"{label:<14}{N:>7}{m_graph:>12.1f}{tracked:>10}{'pairs' if pw else 'aggregate':>11}"
+                  f"{t_ours:>10.3f}{res.n_rhs:>11}{'' if t_dense is None else f'{t_dense:.3f}':>11}{ratio:>11}"
+                  f"{dj:>10}{dv:>10}", flush=True)
         if N > DENSE_MAX_N:
             skipped.append(f"dense reference for N={N} (an (Nd)^2 = {(N * 4) ** 2:.1e}-entry np.kron per evaluation)")
     print("-" * len(hdr))
-    print(f"total {spent:.1f} s. mode 'pairs': all N(N-1)/2 pair weights tracked (V available); "
-          f"'union': weights on the union of the switching set's edges (V unavailable).")
+    print(f"total {spent:.1f} s. mode 'aggregate' (default): union of the switching set's edges tracked, the other "
+          f"pairs through one accumulator; 'pairs': all N(N-1)/2 pair weights tracked (the reference).")
     for s in skipped:
         print(f"skipped: {s}")
 

@@ -1,4 +1,4 @@
-"""Command line: ``gpc-verify {design,simulate,ledger,falsify,boundary,reproduce,report,check-certificate}``.
+"""Command line: ``gpc-verify {design,simulate,ledger,falsify,boundary,campaign,reproduce,report,check-certificate}``.
 
 Exit status: 0 success; 1 no design exists / a check failed / could not produce output;
 2 bad input (a message naming the field, never a traceback).
@@ -112,7 +112,8 @@ def cmd_ledger(args: argparse.Namespace) -> int:
     progress = None
     if sys.stderr.isatty():
         progress = lambda oid: print(f"  checking {oid} ...", file=sys.stderr)  # noqa: E731
-    results = run_ledger(profile=args.profile, seed=args.seed, only=args.only, progress=progress)
+    results = run_ledger(profile=args.profile, seed=args.seed, only=args.only, progress=progress,
+                         workers=args.workers, scheduler=args.scheduler)
     if args.json:
         _emit_json({"profile": args.profile, "seed": args.seed,
                     "obligations": [r.to_json() for r in results],
@@ -156,7 +157,24 @@ def cmd_report(args: argparse.Namespace) -> int:
     from .report import main_report
 
     specs = [Path(s) for s in args.spec] or None
-    return main_report(specs, Path(args.out), args.profile, args.seed)
+    return main_report(specs, Path(args.out), args.profile, args.seed, workers=args.workers,
+                       scheduler=args.scheduler)
+
+
+def cmd_campaign(args: argparse.Namespace) -> int:
+    from .campaign import cli_campaign
+
+    return cli_campaign(args.claim, args.cases, args.workers, args.scheduler, args.seed, args.out, args.json,
+                        _emit_json)
+
+
+def _add_dask_options(sp: argparse.ArgumentParser, default_workers: int | None) -> None:
+    """``--workers K`` / ``--scheduler ADDRESS``: run independent tasks on Dask distributed."""
+    sp.add_argument("--workers", type=int, default=default_workers, metavar="K",
+                    help="worker processes of an embedded Dask LocalCluster"
+                         + ("" if default_workers is None else f" (default {default_workers})"))
+    sp.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                    help="address of an existing Dask scheduler (e.g. tcp://host:8786) instead of a LocalCluster")
 
 
 def cmd_check_certificate(args: argparse.Namespace) -> int:
@@ -235,6 +253,7 @@ def build_parser() -> argparse.ArgumentParser:
     lg.add_argument("--profile", choices=("ci", "thorough"), default="ci")
     lg.add_argument("--seed", type=int, default=DEFAULT_SEED)
     lg.add_argument("--only", metavar="PREFIX", help="only obligations whose id starts with PREFIX")
+    _add_dask_options(lg, None)
     lg.set_defaults(fn=cmd_ledger)
 
     f = sub.add_parser("falsify", help="search for counterexamples to a claim")
@@ -258,6 +277,7 @@ def build_parser() -> argparse.ArgumentParser:
     rp.add_argument("--out", default="reports")
     rp.add_argument("--profile", choices=("ci", "thorough"), default="ci")
     rp.add_argument("--seed", type=int, default=DEFAULT_SEED)
+    _add_dask_options(rp, None)
     rp.set_defaults(fn=cmd_report)
 
     b = sub.add_parser("boundary", help="where consensus holds under the reset rule: threshold of gamma, dwell "
@@ -271,6 +291,16 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--json", action="store_true")
     b.add_argument("--plot", metavar="FILE", help="write radius vs parameter (PNG or SVG)")
     b.set_defaults(fn=cmd_boundary)
+
+    cp = sub.add_parser("campaign", help="evaluate many random cases of a claim on Dask distributed")
+    cp.add_argument("claim", help="a falsifier property (see `falsify --list`)")
+    cp.add_argument("--cases", type=int, default=100, help="number of random cases (default 100)")
+    _add_dask_options(cp, 2)
+    cp.add_argument("--seed", type=int, default=DEFAULT_SEED, help="campaign seed; case i uses (seed, i)")
+    cp.add_argument("--out", metavar="DIR", default=None,
+                    help="directory for the shrunk counterexample specs (default ./campaign-CLAIM-SEED)")
+    cp.add_argument("--json", action="store_true")
+    cp.set_defaults(fn=cmd_campaign)
 
     c = sub.add_parser("check-certificate", help="re-check an exact rational certificate (exact arithmetic only)")
     c.add_argument("file")

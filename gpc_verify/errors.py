@@ -18,3 +18,10 @@ class SpecError(GpcError, ValueError):
 
 class DesignError(GpcError):
     """No design exists for the given data (e.g. the Riccati equation has no P > 0)."""
+
+
+class SimulationDiverged(GpcError):
+    """A simulated state became non-finite or grew past the stated divergence bound; the run was stopped.
+
+    The message says which and at what time (``non-finite state at t = ...``).
+    """

@@ -55,8 +55,8 @@ from . import strategies as gs
 from .design import DESIGN_METHODS, Design
 from .errors import DesignError, SpecError
 from .model import Agent, Edge, Nonlinearity, Topology, laplacian
-from .simulate import SimResult, SimulationError, simulate
 from .registry import registry
+from .simulate import SimResult, SimulationDiverged, SimulationError, simulate
 from .verdict import Check, Verdict, jsonable, verdict_from_counts
 
 __all__ = [
@@ -371,9 +371,10 @@ class Claim:
 
 
 def run_case(case: Case, *, samples_per_interval: int = 20, time_limit: float | None = SIM_TIME_LIMIT,
-             linear_only: bool = False) -> tuple[Design, SimResult] | Evaluation:
+             linear_only: bool = False, pair_weights: bool = False) -> tuple[Design, SimResult] | Evaluation:
     """Design and simulate one case; an :class:`Evaluation` (with ``nan`` margin) when the case
-    is out of scope or the run fails, else ``(design, sim)``."""
+    is out of scope or the run fails, else ``(design, sim)``. ``pair_weights`` as in
+    :func:`gpc_verify.simulate.simulate` (the default is the CLI's)."""
     try:
         design = case_design(case)
     except (DesignError, SpecError, np.linalg.LinAlgError) as exc:
@@ -387,9 +388,12 @@ def run_case(case: Case, *, samples_per_interval: int = 20, time_limit: float | 
         with _time_limit(time_limit), np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             sim = simulate(case.agent(), case.Q, design, case.topology(), case.x0, case.horizon,
-                           samples_per_interval=samples_per_interval, reset=case.reset)
+                           samples_per_interval=samples_per_interval, reset=case.reset,
+                           pair_weights=pair_weights)
     except _Timeout:
         return Evaluation(math.nan, "timeout", False, {"time_limit": time_limit})
+    except SimulationDiverged as exc:
+        return Evaluation(math.nan, "nonfinite", False, {"reason": str(exc)})
     except (SimulationError, FloatingPointError, ValueError) as exc:
         return Evaluation(math.nan, "error", False, {"reason": f"{type(exc).__name__}: {exc}"})
     if not (np.all(np.isfinite(sim.e)) and np.all(np.isfinite(sim.J_x)) and np.all(np.isfinite(sim.w_tracked))):
@@ -470,11 +474,8 @@ def expected_v_jumps(case: Case, design: Design, sim: SimResult) -> list[dict[st
     sum_pairs (gamma_p - w_p)`` by ``(2 gamma / N)(w_old - 1)``. So
     ``Delta V = -sum_removed (w - 1)^2 + (2 gamma / N) sum_added (w_old - 1)``.
     """
-    if sim.w is None or design.gamma is None:
+    if sim.V is None or design.gamma is None:
         return []
-    from .simulate import pair_index
-
-    idx = pair_index(case.n)
     out = []
     ivs = case.topology().intervals(case.horizon)
     bounds = []
@@ -484,9 +485,9 @@ def expected_v_jumps(case: Case, design: Design, sim: SimResult) -> list[dict[st
     g = float(design.gamma)
     for m in range(1, len(ivs)):
         gp, gn = set(case.graphs[ivs[m - 1][2]]), set(case.graphs[ivs[m][2]])
-        wb = sim.w[bounds[m - 1][1]]
-        removed = sum((wb[idx[e]] - 1.0) ** 2 for e in gp - gn)
-        added = sum(wb[idx[e]] - 1.0 for e in gn - gp)
+        j = bounds[m - 1][1]
+        removed = float(np.sum((sim.edge_weights(sorted(gp - gn))[j] - 1.0) ** 2))
+        added = float(np.sum(sim.edge_weights(sorted(gn - gp))[j] - 1.0))
         out.append({"t": float(ivs[m][0]), "delta": float(-removed + 2.0 * g / case.n * added),
                     "removed_term": float(removed), "reset_term": float(2.0 * g / case.n * added)})
     return out

@@ -22,6 +22,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from .errors import SimulationDiverged
 from .registry import Claim, Registry, RegistryError, registry
 from .verdict import Evidence, Kind, Outcome, Scope, Verdict
 
@@ -174,6 +175,9 @@ def run_obligation(ob: Obligation, ctx: Context) -> ObligationResult:
         out = ob.check(ctx)
         if not isinstance(out, Outcome):
             raise TypeError(f"check returned {type(out).__name__}, not Outcome")
+    except SimulationDiverged as exc:
+        out = Outcome(Verdict.INCONCLUSIVE, Evidence(method="simulation stopped", details={"reason": str(exc)}),
+                      f"inconclusive: {exc}")
     except Exception as exc:  # noqa: BLE001 - a crashed check must be visible, not fatal
         out = Outcome(Verdict.INCONCLUSIVE,
                       Evidence(method="check raised an exception",
@@ -184,13 +188,23 @@ def run_obligation(ob: Obligation, ctx: Context) -> ObligationResult:
 
 
 def run_ledger(profile: str = "ci", seed: int = 20261214, only: str | None = None,
-               progress: Callable[[str], None] | None = None, reg: Registry | None = None) -> list[ObligationResult]:
-    """Run every obligation of the registry (or those whose id starts with ``only``)."""
+               progress: Callable[[str], None] | None = None, reg: Registry | None = None, *,
+               workers: int | None = None, scheduler: str | None = None) -> list[ObligationResult]:
+    """Run every obligation of the registry (or those whose id starts with ``only``).
+
+    With ``workers`` (or a Dask ``scheduler`` address) the obligations run as independent tasks
+    on Dask distributed (:func:`gpc_verify.parallel.run_obligations_parallel`): same verdicts
+    and evidence as the serial run, in ledger order.
+    """
+    selected = [ob for ob in load_obligations(reg) if not only or ob.id.startswith(only)]
+    if workers is not None or scheduler is not None:
+        from .parallel import run_obligations_parallel
+
+        return run_obligations_parallel(selected, profile, seed, workers=workers or 2, scheduler=scheduler,
+                                        progress=progress)
     ctx = Context(profile=profile, seed=seed)
     results = []
-    for ob in load_obligations(reg):
-        if only and not ob.id.startswith(only):
-            continue
+    for ob in selected:
         if progress:
             progress(ob.id)
         results.append(run_obligation(ob, ctx))

@@ -117,7 +117,8 @@ class CallbackProgress:
 
 
 def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
-                        progress: Progress | Callable[[str], None] | None = None) -> dict[str, Any]:
+                        progress: Progress | Callable[[str], None] | None = None, *,
+                        workers: int | None = None, scheduler: str | None = None) -> dict[str, Any]:
     """Run every check the report shows and assemble its data (a plain-JSON ``dict``).
 
     Parameters
@@ -176,7 +177,8 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
 
     n_obligations = len(_ledger.load_obligations())
     prog.stage("ledger", n_obligations)
-    results = _ledger.run_ledger(profile=profile, seed=seed, progress=prog.step)
+    results = _ledger.run_ledger(profile=profile, seed=seed, progress=prog.step, workers=workers,
+                                 scheduler=scheduler)  # obligations on Dask when workers/scheduler is given
     ledger_entries = [r.to_json() for r in results]
 
     prog.stage("reproduction (Section V)", None)
@@ -935,7 +937,8 @@ class _RichSink:
 
 
 def main_report(specs: Sequence[Path] | None, out_dir: Path, profile: str = "ci", seed: int = 20261214,
-                *, echo: Callable[[str], None] | None = None) -> int:
+                *, echo: Callable[[str], None] | None = None, workers: int | None = None,
+                scheduler: str | None = None) -> int:
     """Produce the report in ``out_dir``; the ``gpc-verify report`` command.
 
     Parameters
@@ -965,7 +968,8 @@ def main_report(specs: Sequence[Path] | None, out_dir: Path, profile: str = "ci"
         return 1
     try:
         with _console_progress(sys.stdout.isatty()) as prog:
-            data = collect_report_data(list(specs) if specs else None, profile, seed, prog)
+            data = collect_report_data(list(specs) if specs else None, profile, seed, prog, workers=workers,
+                                       scheduler=scheduler)
         html_path, json_path = render_report(data, out_dir)
     except SpecError as exc:
         _fail(f"bad spec file: {exc}")

@@ -36,13 +36,21 @@ unchanged); the largest mean removed is reported in ``integrator["reprojection"]
 Scale
 -----
 The right-hand side is vectorized over edges (gather of differences, scatter through a sparse
-incidence matrix): no Python loop over agents or edges. With ``pair_weights=True`` all
-``N(N-1)/2`` pair weights are ODE states (needed for the reset of virtual edges and for the
-supremum ``gamma_ik`` of ``V``'s third term); with ``pair_weights=False`` only the weights on
-the union of the edges of the switching set are tracked -- ``O(|E|)`` -- which gives the same
-trajectory (a non-edge's weight matters only if the edge is added, and then it is reset to 1),
-but ``V`` is then unavailable (``None``). ``J*`` never needs pair weights: the aggregate
-``sum_{i != k} w_ik' = 2N x^T (L_N (x) K_w) x = 2N sum_i e_i^T K_w e_i`` is used.
+incidence matrix): no Python loop over agents or edges. By default only the weights on the union
+of the edges of the switching set are ODE states. A pair outside that union is never an edge, so
+it is never reset and, with ``K_w >= 0``, its weight is nondecreasing: it enters ``V`` (eq. (10))
+only through ``sum_p (gamma_p - w_p(t)) = sum_p (w_p(T) - w_p(t))``, and that sum follows from
+one more accumulator, ``int (N sum_i e_i^T K_w e_i - sum_{tracked} w')`` (over unordered pairs,
+``sum (x_i - x_k)^T K_w (x_i - x_k) = N sum_i e_i^T K_w e_i``). So ``V``, its jumps, ``J_x`` and
+``J*`` are exact at ``O(|E_union| d + N d^2)`` per evaluation. ``pair_weights=True`` tracks all
+``N(N-1)/2`` pair weights and is kept as the reference (tests compare the two).
+
+Steps
+-----
+:func:`simulate` is :func:`_validate` (inputs, fields named), :func:`_weights` (tracked
+weights, incidence), :class:`_Dynamics` (right-hand side; stops on a non-finite or divergent
+state), :func:`_integrate` (interval by interval, reset of newly added edges by
+:func:`reset_added_edges`, bounded recording) and :func:`_bookkeeping` (J_x, J*, V, V').
 """
 
 from __future__ import annotations
@@ -50,20 +58,31 @@ from __future__ import annotations
 import csv
 import math
 import os
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sps
 from scipy.integrate import solve_ivp
 
-from .errors import GpcError, SpecError
+from .errors import GpcError, SimulationDiverged, SpecError
 from .model import Agent, Edge, Topology, laplacian
 from .verdict import jsonable
 
-__all__ = ["RESET_RULES", "SimResult", "SimulationError", "simulate", "pair_index", "pair_arrays", "pair_position",
-           "DenseReference", "simulate_dense_reference"]
+__all__ = [
+    "DenseReference",
+    "SimResult",
+    "SimulationDiverged",
+    "SimulationError",
+    "pair_arrays",
+    "pair_index",
+    "pair_position",
+    "reset_added_edges", "RESET_RULES",
+    "simulate",
+    "simulate_dense_reference",
+]
 
 RESET_RULES = ("one", "keep", "hold")
 """Protocol variants at switching instants: Section II's ``w = 1`` for a newly added edge (``"one"``);
@@ -79,8 +98,21 @@ _DENSE_INCIDENCE_MAX_N = 32
 """Up to this many agents the incidence matrix is held dense (scipy.sparse call overhead dominates)."""
 
 
-_MAX_SAMPLED_ENTRIES = 2e8
-"""Refuse runs whose sampled state (samples x state size) would exceed this many floats (1.6 GB)."""
+_MAX_STORED_ENTRIES = 5e7
+"""At most this many stored numbers (400 MB) in the recorded trajectory; beyond, it is decimated."""
+
+DEFAULT_MAX_SAMPLES = 200_000
+"""Default cap on stored samples (time points) of one run."""
+
+DIVERGENCE_BOUND = 1e100
+"""A run stops as divergent when a disagreement component ``|e_i|`` or a weight exceeds this
+(well below the overflow of the squares in ``w' = d^T K_w d``); the mean is not bounded."""
+
+_AUTO_PAIRS_MAX = 500_000
+"""Aggregate mode falls back to all pairs (indefinite ``K_w``) only up to this many pairs."""
+
+_PAIRS_MAX = 1_000_000
+"""``pair_weights=True`` refuses more pairs than this (the integrator holds about 13 copies of the state)."""
 
 
 class SimulationError(GpcError):
@@ -143,10 +175,10 @@ class SimResult:
         directly, so accurate even when ``x`` is dominated by an unstable mean).
     w : (T, P) array or None
         Weights of all pairs ``i < k`` (lexicographic, see :func:`pair_index`) when
-        ``pair_weights=True``.
+        ``pair_weights=True``; None in the default aggregate mode.
     tracked_pairs, w_tracked
         The pairs whose weights were ODE states (all pairs, or the union of the switching set's
-        edges when ``pair_weights=False``) and their sampled weights (T, M).
+        edges by default) and their sampled weights (T, M).
     J_x : (T,)
         ``J_x(t) = int_0^t (1/N) sum_i sum_k (x_k-x_i)^T Q (x_k-x_i) = int 2 sum_i e_i^T Q e_i``
         (eq. (2), identity (14)).
@@ -165,6 +197,9 @@ class SimResult:
         ``V2 = sum_{edges of G_sigma(t)} (w - 1)^2``,
         ``V3 = (2 gamma / N) sum_pairs (gamma_p - w_p(t))`` with ``gamma_p`` the supremum of
         ``w_p`` over the run (``gamma_ik_choice``). Needs ``R``, ``gamma`` and pair weights.
+    untracked_growth : (T,) or None
+        Default mode: ``sum over the untracked pairs of (w_p(t) - 1)`` (they are never reset),
+        integrated as ``int (N sum_i e_i^T K_w e_i - sum_tracked w')``; None with ``pair_weights``.
     V_jumps : list of dict
         ``{"t", "before", "after"}`` at each switching instant.
     max_increase_between_switches : float or None
@@ -179,10 +214,12 @@ class SimResult:
         orthonormal eigenbasis of the current ``L_{sigma,0}`` (linear agents only).
     disagreement : (T,)
         ``max_i ||x_i - xbar||_inf``.
-    gamma_ik : (P,) or None
-        The upper bounds ``gamma_ik`` used in ``V3``: the largest sampled weight of each pair
-        (interval ends are samples, and ``w`` is nondecreasing between resets when ``K_w >= 0``,
-        so this is the supremum over the run).
+    gamma_ik : (M,) or None
+        The upper bounds ``gamma_ik`` used in ``V3`` for the tracked pairs: the largest computed
+        sample of each weight (interval ends are samples, and ``w`` is nondecreasing between
+        resets when ``K_w >= 0``, so this is the supremum over the run). Untracked pairs (default
+        mode) are never reset, so their supremum is their final weight and enters ``V3`` through
+        the aggregate.
     integrator : dict
         ``method``, ``rtol``, ``atol``, ``reprojection`` (largest mean removed from ``E`` at an
         interval start), coordinates, tracked weights, basis used by ``vdot_formula``.
@@ -218,6 +255,7 @@ class SimResult:
     disagreement: np.ndarray
     horizon: float
     gamma_ik: np.ndarray | None = None
+    untracked_growth: np.ndarray | None = None
     gamma_ik_choice: str = "sup over run"
     integrator: dict[str, Any] = field(default_factory=dict)
     n_rhs: int = 0
@@ -227,8 +265,30 @@ class SimResult:
 
     @property
     def max_weight(self) -> float:
-        """Largest weight reached over the run by any tracked pair (all pairs when ``pair_weights``)."""
+        """Largest weight reached over the run by any tracked pair: the edges of the switching set
+        by default, every pair (virtual weights of never-adjacent pairs included) with ``pair_weights``."""
         return float(np.max(self.w_tracked)) if self.w_tracked.size else 1.0
+
+    def sum_sup_weights(self) -> float:
+        """``sum over all pairs of sup_t w_ik`` (untracked pairs are never reset: their sup is their
+        final weight, summed through :attr:`untracked_growth`)."""
+        s = float(np.sum(self.w_tracked.max(axis=0)))
+        if self.untracked_growth is not None:
+            s += float(self.integrator.get("untracked_pairs", 0)) + float(self.untracked_growth[-1])
+        return s
+
+    def edge_weights(self, edges: Sequence[Edge]) -> np.ndarray:
+        """Sampled weights ``(T, len(edges))`` of the given pairs ``(i, k)`` (0-based, either order).
+
+        Every edge of the switching set is tracked in both modes, so this works for them always;
+        other pairs only with ``pair_weights=True`` (``KeyError`` otherwise).
+        """
+        where = self.__dict__.get("_tracked_index")
+        if where is None:
+            where = {e: j for j, e in enumerate(self.tracked_pairs)}
+            self.__dict__["_tracked_index"] = where
+        cols = [where[(min(i, k), max(i, k))] for i, k in edges]
+        return self.w_tracked[:, cols]
 
     def to_json(self) -> dict[str, Any]:
         """The CLI contract: final values (floats), ``null`` where not applicable."""
@@ -339,69 +399,46 @@ def _positive(value: Any, fieldname: str) -> float:
 
 
 # --------------------------------------------------------------------------------------
-# the engine
+# the engine, step 1: validate
 # --------------------------------------------------------------------------------------
 
 
 @dataclass
-class _Graph:
-    """Per-graph precomputation: positions of its edges among the tracked weights, incidence."""
+class _Inputs:
+    """Validated, symmetrised data of one run (the output of :func:`_validate`)."""
 
-    edges: tuple[Edge, ...]
-    pos: np.ndarray          # (m,) positions in the tracked weight vector
-    inc_T: Any               # (N, m) transpose of the oriented incidence (sparse; dense when tiny)
-    edge_set: frozenset
-    mask: np.ndarray | None = None   # reset "hold": 1 on the graph's edges, 0 elsewhere (only edges adapt)
+    A: np.ndarray
+    B: np.ndarray
+    N: int
+    d: int
+    horizon: float
+    X0: np.ndarray
+    Qs: np.ndarray               # symmetric part of Q (same quadratic form)
+    Kws: np.ndarray              # symmetric part of K_w (same adaptation law)
+    Rs: np.ndarray | None        # symmetric part of R (Theorem 1), None without a certificate
+    M_xt: np.ndarray             # integrand matrix of J*_x(t): R B B^T R, or K_w without R
+    gamma: float | None
+    eps: float | None
+    AT: np.ndarray               # A^T (row-vector form of e_i' = A e_i)
+    BKT: np.ndarray              # (B K_u)^T
+    F: Callable[[np.ndarray], np.ndarray] | None
+    rtol: float
+    atol: float
+    method: str
+    spi: int
+    kw_psd: bool                 # K_w >= 0: weights are nondecreasing between resets
+    reset: str                   # one of RESET_RULES
+    notes: list[str]
+
+    @property
+    def wants_V(self) -> bool:
+        """V of eq. (10) needs the certificate ``R`` and ``gamma``."""
+        return self.Rs is not None and self.gamma is not None
 
 
-def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, horizon: float, *,
-             rtol: float = 1e-9, atol: float = 1e-11, method: str = "DOP853",
-             samples_per_interval: int = 20, pair_weights: bool = True, reset: str = "one") -> SimResult:
-    """Simulate eq. (1)/(22) under protocol (2) on the switching topology, with ``J_x``, ``J*``, ``V``.
-
-    Parameters
-    ----------
-    agent : Agent
-        ``A`` (d x d), ``B`` (d x p), optional Lipschitz ``f`` (eq. (22)).
-    Q : (d, d) array
-        Weight of the performance index ``J_x`` of eq. (2).
-    design : object
-        Duck-typed: ``K_u`` (p x d), ``K_w`` (d x d), ``R`` (d x d or None), ``gamma``,
-        ``epsilon`` (float or None), ``method`` (str). ``R`` is the Riccati solution of
-        Theorem 1 (``P`` of Theorem 2, ``Rt^{-1}`` of Corollary 1).
-    topology : Topology
-        Switching set and signal; ``topology.intervals(horizon)`` gives the breakpoints.
-    x0 : (N, d) array
-        Initial states, row ``i`` is agent ``i``.
-    horizon : float
-        Final time ``> 0``.
-    rtol, atol, method
-        Passed to :func:`scipy.integrate.solve_ivp` (one call per switching interval).
-    samples_per_interval : int
-        Each interval is sampled at ``samples_per_interval + 1`` equally spaced points
-        including both ends.
-    pair_weights : bool
-        Track every pair's weight (``O(N^2)``; needed for ``V``) or only the weights on the
-        union of the switching set's edges (``O(|E|)``; ``V`` is then None).
-    reset : {"one", "keep", "hold"}
-        What a newly added edge's weight does at a switching instant: ``"one"`` is the rule
-        of Section II (``w = 1``); ``"keep"`` continues from its virtual weight (no jump of any
-        weight; every pair adapts by protocol (2), as with ``"one"``); ``"hold"`` continues too,
-        but only the current edges adapt (a removed edge holds its weight).
-
-    Returns
-    -------
-    SimResult
-
-    Raises
-    ------
-    SpecError
-        Bad input; the field is named (``initial.x0``, ``simulation.horizon``,
-        ``design.K_u``, ``design.K_w``, ``design.R``, ``cost.Q``, ``simulation.*``).
-    SimulationError
-        ``solve_ivp`` failed.
-    """
-    # ---------------- validation
+def _validate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, horizon: Any, rtol: Any,
+              atol: Any, method: str, samples_per_interval: Any, reset: str = "one") -> _Inputs:
+    """Check every input and name the offending field (:class:`SpecError`)."""
     A = np.asarray(agent.A, float)
     B = np.asarray(agent.B, float)
     if A.ndim != 2 or A.shape[0] != A.shape[1] or A.size == 0:
@@ -433,14 +470,13 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
     gamma = None if gamma is None else _positive(gamma, "design.gamma")
     eps = getattr(design, "epsilon", None)
     eps = None if eps is None else _positive(eps, "design.epsilon")
-    rtol = _positive(rtol, "simulation.rtol")
-    atol = _positive(atol, "simulation.atol")
+    rtol_f = _positive(rtol, "simulation.rtol")
+    atol_f = _positive(atol, "simulation.atol")
     if method not in _METHODS:
         raise SpecError("simulation.method", f"unknown integrator {method!r}; choose one of {list(_METHODS)}")
     if (not isinstance(samples_per_interval, (int, np.integer)) or isinstance(samples_per_interval, bool)
             or samples_per_interval < 1):
         raise SpecError("simulation.samples_per_interval", f"must be an integer >= 1, got {samples_per_interval!r}")
-    spi = int(samples_per_interval)
     if reset not in RESET_RULES:
         raise SpecError("protocol.reset", f"must be one of {list(RESET_RULES)}, got {reset!r}")
 
@@ -459,12 +495,66 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
     else:
         M_xt = Kws
         notes.append("design.R is None: J*_x(0) and V are unavailable; J*_x(t) uses K_w.")
+    kw_psd = not bool(np.any(np.linalg.eigvalsh(Kws) < -1e-14 * max(1.0, float(np.max(np.abs(Kws))))))
     BK = B @ K_u
-    AT, BKT = A.T.copy(), BK.T.copy()
     F = agent.f.numpy() if agent.f is not None else None
+    return _Inputs(A=A, B=B, N=N, d=d, horizon=hz, X0=X0, Qs=Qs, Kws=Kws, Rs=Rs, M_xt=M_xt, gamma=gamma,
+                   eps=eps, AT=A.T.copy(), BKT=BK.T.copy(), F=F, rtol=rtol_f, atol=atol_f, method=method,
+                   spi=int(samples_per_interval), kw_psd=kw_psd, reset=reset, notes=notes)
 
-    # ---------------- tracked weights
-    if pair_weights:
+
+# --------------------------------------------------------------------------------------
+# step 2: which weights are ODE states
+# --------------------------------------------------------------------------------------
+
+
+@dataclass
+class _Graph:
+    """Per-graph precomputation: positions of its edges among the tracked weights, incidence."""
+
+    edges: tuple[Edge, ...]
+    pos: np.ndarray          # (m,) positions in the tracked weight vector
+    inc_T: Any               # (N, m) transpose of the oriented incidence (sparse; dense when tiny)
+    edge_set: frozenset[Edge]
+    mask: np.ndarray | None = None   # reset "hold": 1 on the graph's edges, 0 elsewhere (only edges adapt)
+
+
+@dataclass
+class _Weights:
+    """The tracked weights: all pairs (``mode == "pairs"``) or the union of the switching set's
+    edges with the remaining pairs in aggregate (``mode == "aggregate"``)."""
+
+    mode: str
+    tracked: list[Edge]
+    I_tr: np.ndarray
+    K_tr: np.ndarray
+    graphs: list[_Graph]
+    positions: Callable[[Sequence[Edge]], np.ndarray]
+    n_untracked: int         # pairs whose weights are only tracked through their sum
+
+    @property
+    def M(self) -> int:
+        return len(self.tracked)
+
+
+def _weights(inp: _Inputs, topology: Topology, pair_weights: bool) -> _Weights:
+    """Choose the tracked weights and precompute each graph's incidence (eq. (3): ``L_w = Inc^T W Inc``)."""
+    N = inp.N
+    mode = "pairs" if pair_weights else "aggregate"
+    if mode == "aggregate" and inp.wants_V and not inp.kw_psd:
+        # an indefinite K_w lets untracked weights decrease, so their supremum (gamma_ik of V's
+        # third term) is not their final value and the aggregate would not give V exactly
+        if N * (N - 1) // 2 <= _AUTO_PAIRS_MAX:
+            mode = "pairs"
+            inp.notes.append("K_w is indefinite: all pair weights are tracked so that gamma_ik in V is exact.")
+        else:
+            inp.notes.append("K_w is indefinite: V uses the untracked weights' final values as their "
+                             "supremum (exact only when they are nondecreasing).")
+    positions: Callable[[Sequence[Edge]], np.ndarray]
+    if mode == "pairs" and N * (N - 1) // 2 > _PAIRS_MAX:
+        raise SpecError("simulation.pair_weights", f"{N * (N - 1) // 2} pairs exceed the limit {_PAIRS_MAX} "
+                        f"for tracking every pair; the default (pair_weights=False) gives the same V")
+    if mode == "pairs":
         I_tr, K_tr = pair_arrays(N)
         tracked: list[Edge] = [(int(a), int(b)) for a, b in zip(I_tr, K_tr)]
 
@@ -483,7 +573,6 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
         def positions(edges: Sequence[Edge]) -> np.ndarray:
             return np.array([where[e] for e in edges], np.intp)
 
-    M = len(tracked)
     graphs: list[_Graph] = []
     for g in topology.graphs:
         edges = tuple((min(int(i), int(k)), max(int(i), int(k))) for i, k in g)   # pairs i < k
@@ -493,71 +582,195 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
             inc_T = inc_T.toarray()   # same matrix; numpy beats scipy.sparse call overhead when tiny
         pos_g = positions(edges)
         mask = None
-        if reset == "hold":
+        if inp.reset == "hold":
             mask = np.zeros(len(tracked))
             mask[pos_g] = 1.0
         graphs.append(_Graph(edges, pos_g, inc_T, frozenset(edges), mask))
+    return _Weights(mode, tracked, I_tr, K_tr, graphs, positions, N * (N - 1) // 2 - len(tracked))
 
-    # state layout
-    oE, oW = d, d + N * d
-    oA = oW + M
-    n_acc = 3  # int sum e^T Q e, int sum e^T M_xt e, int sum ||B^T e||^2
-    ny = oA + n_acc
 
-    def parts(y: np.ndarray, G: _Graph) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Derivatives of (xbar, E, tracked w, accumulators) and the pair differences (eq. (2))."""
+def added_edge_positions(w: _Weights, previous: _Graph, current: _Graph) -> np.ndarray:
+    """Positions (among the tracked weights) of the edges of ``current`` that are not in ``previous``."""
+    return w.positions([e for e in current.edges if e not in previous.edge_set])
+
+
+def reset_added_edges(W: np.ndarray, added: np.ndarray) -> None:
+    """Weights of newly added edges at a switching instant ``t_m``, in place (Section II).
+
+    ``W`` is the tracked weight vector at ``t_m``, ``added`` the positions of the edges in
+    ``G_sigma(t_m)`` but not in ``G_sigma(t_{m-1})``: each restarts from 1. Persisting edges
+    carry on, removed edges carry on as virtual ones (nothing to do for them here).
+    """
+    W[added] = 1.0
+
+
+# --------------------------------------------------------------------------------------
+# step 3: the right-hand side
+# --------------------------------------------------------------------------------------
+
+
+class _Stop(Exception):
+    """Raised inside the right-hand side to end the integration of a non-finite or divergent state."""
+
+    def __init__(self, t: float, what: str) -> None:
+        super().__init__(what)
+        self.t = t
+        self.what = what
+
+
+class _Dynamics:
+    """Right-hand side of the centred closed loop (module docstring) with the accumulators.
+
+    State layout: ``xbar`` (d), ``E`` (N d), tracked weights (M), then the accumulators
+    ``int sum e^T Q e``, ``int sum e^T M_xt e``, ``int sum ||B^T e||^2`` and, in aggregate mode,
+    ``int (sum over untracked pairs of w')``: the sum over all unordered pairs,
+    ``N sum_i e_i^T K_w e_i``, less the tracked pairs' rates.
+    """
+
+    def __init__(self, inp: _Inputs, w: _Weights, divergence_bound: float) -> None:
+        self.inp, self.w = inp, w
+        d, N = inp.d, inp.N
+        self.oE, self.oW = d, d + N * d
+        self.oA = self.oW + w.M
+        self.n_acc = 4 if w.mode == "aggregate" else 3
+        self.ny = self.oA + self.n_acc
+        self.bound = divergence_bound
+
+    def parts(self, y: np.ndarray, G: _Graph) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Derivatives of (xbar, E, tracked w, accumulators) (eq. (1)/(22) under protocol (2))."""
+        inp, d, N = self.inp, self.inp.d, self.inp.N
         xbar = y[:d]
-        E = y[oE:oW].reshape(N, d)
-        W = y[oW:oA]
-        D = E[I_tr] - E[K_tr]                      # e_i - e_k = x_i - x_k for tracked pairs i < k
-        wdot = ((D @ Kws) * D).sum(axis=1)         # w_ik' = (x_k - x_i)^T K_w (x_k - x_i), eq. (2)
+        E = y[self.oE:self.oW].reshape(N, d)
+        W = y[self.oW:self.oA]
+        D = E[self.w.I_tr] - E[self.w.K_tr]          # e_i - e_k = x_i - x_k for tracked pairs i < k
+        wdot = ((D @ inp.Kws) * D).sum(axis=1)       # w_ik' = (x_k - x_i)^T K_w (x_k - x_i), eq. (2)
         if G.mask is not None:
-            wdot = wdot * G.mask                   # reset "hold": absent edges do not adapt
+            wdot = wdot * G.mask                     # reset "hold": absent edges do not adapt
         LE = G.inc_T @ (W[G.pos][:, None] * D[G.pos])  # L_{sigma,w} E
-        Edot = E @ AT - LE @ BKT                   # e_i' = A e_i + B u_i, u_i = -K_u (L_w E)_i
-        if F is not None:
-            FX = F(xbar[None, :] + E)
+        Edot = E @ inp.AT - LE @ inp.BKT             # e_i' = A e_i + B u_i, u_i = -K_u (L_w E)_i
+        if inp.F is not None:
+            FX = inp.F(xbar[None, :] + E)
             mF = FX.mean(axis=0)
             Edot += FX - mF
-            xdot = A @ xbar + mF
+            xdot = inp.A @ xbar + mF
         else:
-            xdot = A @ xbar
-        EB = E @ B
-        acc = np.array([((E @ Qs) * E).sum(), ((E @ M_xt) * E).sum(), (EB * EB).sum()])
-        return xdot, Edot, wdot, acc, D
+            xdot = inp.A @ xbar
+        EB = E @ inp.B
+        acc = [((E @ inp.Qs) * E).sum(), ((E @ inp.M_xt) * E).sum(), (EB * EB).sum()]
+        if self.n_acc == 4:
+            # untracked pairs are never edges: under "hold" they do not adapt at all
+            acc.append(0.0 if G.mask is not None else N * ((E @ inp.Kws) * E).sum() - wdot.sum())
+        return xdot, Edot, wdot, np.array(acc)
 
-    def make_rhs(G: _Graph) -> Callable[[float, np.ndarray], np.ndarray]:
+    def rhs(self, G: _Graph) -> Callable[[float, np.ndarray], np.ndarray]:
+        """``y' = rhs(t, y)`` on one graph; stops on a non-finite or divergent state."""
+        oE, oW, oA, ny, d, bound = self.oE, self.oW, self.oA, self.ny, self.inp.d, self.bound
+
         def rhs(t: float, y: np.ndarray) -> np.ndarray:
-            xdot, Edot, wdot, acc, _ = parts(y, G)
+            xdot, Edot, wdot, acc = self.parts(y, G)
             out = np.empty(ny)
             out[:d] = xdot
             out[oE:oW] = Edot.ravel()
             out[oW:oA] = wdot
             out[oA:] = acc
+            if not np.isfinite(out).all():
+                raise _Stop(t, "non-finite state")
+            size = float(np.max(np.abs(y[oE:oA])))
+            if size > bound:
+                raise _Stop(t, f"state past the divergence bound {bound:.0e} (max |e_i|, |w_ik| = {size:.3e})")
             return out
         return rhs
 
-    # ---------------- integrate interval by interval
-    ivs = topology.intervals(hz)
-    n_samples = len(ivs) * (spi + 1)
-    if n_samples * ny > _MAX_SAMPLED_ENTRIES:
-        raise SpecError("simulation.pair_weights" if pair_weights else "simulation.samples_per_interval",
-                        f"the sampled state would hold {n_samples} x {ny} = {n_samples * ny:.2e} numbers "
-                        f"(limit {_MAX_SAMPLED_ENTRIES:.0e}); use pair_weights=False (O(|E|) weights), fewer "
-                        f"samples_per_interval or a shorter horizon")
-    y = np.empty(ny)
-    xbar0 = X0.mean(axis=0)
+
+# --------------------------------------------------------------------------------------
+# step 4: integrate interval by interval
+# --------------------------------------------------------------------------------------
+
+
+@dataclass
+class _Run:
+    """Output of :func:`_integrate`: the stored samples and the per-interval quantities that
+    :func:`_bookkeeping` needs exactly even when the stored samples are decimated."""
+
+    t: np.ndarray
+    Y: np.ndarray                    # (T, ny) stored samples
+    sigma: np.ndarray
+    interval: np.ndarray
+    ivs: list[tuple[float, float, int]]
+    nfev: int
+    max_mean_removed: float
+    w_sup: np.ndarray                # (M,) max over all computed samples of each tracked weight
+    # per interval, over all computed samples: V without its constant part at the first and last
+    # sample, and its largest increase between consecutive samples (None without R and gamma)
+    v_first: list[float]
+    v_last: list[float]
+    v_max_increase: list[float | None]
+    computed_samples: int
+    stored_interior: int | None      # stored samples per interval when decimated (None: all)
+    interval_stride: int
+
+
+def _recording_plan(n_iv: int, spi: int, ny: int, max_samples: int) -> tuple[np.ndarray, int, int | None]:
+    """Which computed samples are stored: ``(indices within an interval, interval stride, k)``.
+
+    All ``n_iv (spi + 1)`` samples are stored when they fit in ``max_samples`` samples and in
+    ``_MAX_STORED_ENTRIES`` numbers; otherwise each interval keeps ``k`` evenly spaced samples
+    including both ends, and if even 2 per interval do not fit, every ``stride``-th interval
+    (and the last) keeps its two ends. Switching jumps, ``gamma_ik`` and the largest increase of
+    ``V`` are computed on all samples regardless (see :class:`_Run`).
+    """
+    cap = max(2, min(int(max_samples), int(_MAX_STORED_ENTRIES // max(ny, 1))))
+    full = np.arange(spi + 1)
+    if n_iv * (spi + 1) <= cap:
+        return full, 1, None
+    k = cap // n_iv
+    if k >= 2:
+        return np.unique(np.round(np.linspace(0, spi, k)).astype(np.intp)), 1, k
+    return np.array([0, spi], np.intp), math.ceil(2 * n_iv / cap), 2
+
+
+def _v_partial(inp: _Inputs, dyn: _Dynamics, Yf: np.ndarray, G: _Graph) -> np.ndarray:
+    """``V`` of eq. (10) less its constant ``(2 gamma / N) sum_pairs gamma_ik``, at samples ``Yf``.
+
+    ``V1 + V2 - (2 gamma / N) (sum_tracked w + int untracked w')``: the untracked pairs start
+    at 1 and are never reset, so their sum is their count plus the last accumulator.
+    """
+    assert inp.Rs is not None and inp.gamma is not None
+    N, d = inp.N, inp.d
+    E = Yf[:, dyn.oE:dyn.oW].reshape(len(Yf), N, d)
+    W = Yf[:, dyn.oW:dyn.oA]
+    V1 = _qsum(E, inp.Rs, axes=(1, 2))
+    V2 = np.sum((W[:, G.pos] - 1.0) ** 2, axis=1)
+    s = W.sum(axis=1)
+    if dyn.n_acc == 4:
+        s = s + Yf[:, -1]
+    return np.asarray(V1 + V2 - (2.0 * inp.gamma / N) * s)
+
+
+def _integrate(inp: _Inputs, w: _Weights, dyn: _Dynamics, topology: Topology, max_samples: int) -> _Run:
+    """One ``solve_ivp`` call per switching interval, with the re-projection of ``E`` and the
+    reset of newly added edges at every switching instant."""
+    d, N, spi = inp.d, inp.N, inp.spi
+    oE, oW, oA = dyn.oE, dyn.oW, dyn.oA
+    ivs = topology.intervals(inp.horizon)
+    keep, stride, k_stored = _recording_plan(len(ivs), spi, dyn.ny, max_samples)
+    y = np.empty(dyn.ny)
+    xbar0 = inp.X0.mean(axis=0)
     y[:d] = xbar0
-    y[oE:oW] = (X0 - xbar0).ravel()
+    y[oE:oW] = (inp.X0 - xbar0).ravel()
     y[oW:oA] = 1.0
     y[oA:] = 0.0
     max_mean_removed = 0.0
     ts, Ys, sig, ivx = [], [], [], []
+    w_sup = np.ones(w.M)
+    v_first: list[float] = []
+    v_last: list[float] = []
+    v_inc: list[float | None] = []
     nfev = 0
     prev: int | None = None
-    reset_cache: dict[tuple[int, int], np.ndarray] = {}
+    added_cache: dict[tuple[int, int], np.ndarray] = {}
     for m, (t0, t1, g) in enumerate(ivs):
-        G = graphs[g]
+        G = w.graphs[g]
         if prev is not None:
             # re-projection of E to zero mean (a no-op in exact arithmetic)
             E = y[oE:oW].reshape(N, d)
@@ -565,36 +778,60 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
             max_mean_removed = max(max_mean_removed, float(np.max(np.abs(delta))))
             y[oE:oW] = (E - delta).ravel()
             y[:d] = y[:d] + delta
-            # reset of newly added edges (Section II): w = 1; under "keep" nothing jumps
-            key = (prev, g)
-            if key not in reset_cache:
-                added = [e for e in G.edges if e not in graphs[prev].edge_set]
-                reset_cache[key] = positions(added)
-            if reset == "one":
-                y[oW + reset_cache[key]] = 1.0
+            if inp.reset == "one":
+                if (prev, g) not in added_cache:
+                    added_cache[(prev, g)] = added_edge_positions(w, w.graphs[prev], G)
+                reset_added_edges(y[oW:oA], added_cache[(prev, g)])
         t_eval = np.linspace(t0, t1, spi + 1)
-        sol = solve_ivp(make_rhs(G), (t0, t1), y, method=method, t_eval=t_eval, rtol=rtol, atol=atol)
+        try:
+            sol = solve_ivp(dyn.rhs(G), (t0, t1), y, method=inp.method, t_eval=t_eval, rtol=inp.rtol,
+                            atol=inp.atol)
+        except _Stop as stop:
+            if stop.what == "non-finite state":
+                raise SimulationDiverged(f"non-finite state at t = {stop.t:.6g} (interval {m} "
+                                         f"[{t0:g}, {t1:g}]); the run is stopped") from None
+            raise SimulationDiverged(f"divergence at t = {stop.t:.6g} (interval {m} [{t0:g}, {t1:g}]): "
+                                     f"{stop.what}; the run is stopped") from None
         if sol.status < 0:
-            raise SimulationError(f"solve_ivp ({method}) failed on interval {m} [{t0}, {t1}]: {sol.message}")
+            raise SimulationError(f"solve_ivp ({inp.method}) failed on interval {m} [{t0}, {t1}]: {sol.message}")
         nfev += int(sol.nfev)
-        Y = sol.y.T.copy()
-        Y[0] = y                       # the sample at t0 is the initial state exactly
-        ts.append(sol.t)
-        Ys.append(Y)
-        sig.append(np.full(len(sol.t), g))
-        ivx.append(np.full(len(sol.t), m))
+        Yf = sol.y.T.copy()
+        Yf[0] = y                       # the sample at t0 is the initial state exactly
+        np.maximum(w_sup, Yf[:, oW:oA].max(axis=0), out=w_sup)
+        if inp.wants_V:
+            vp = _v_partial(inp, dyn, Yf, G)
+            v_first.append(float(vp[0]))
+            v_last.append(float(vp[-1]))
+            v_inc.append(float(np.max(np.diff(vp))) if len(vp) > 1 else None)
+        if m % stride == 0 or m == len(ivs) - 1:
+            sel = keep if len(sol.t) == spi + 1 else np.arange(len(sol.t))
+            ts.append(sol.t[sel])
+            Ys.append(Yf[sel])
+            sig.append(np.full(len(sel), g))
+            ivx.append(np.full(len(sel), m))
         y = sol.y[:, -1].copy()
         prev = g
+    return _Run(t=np.concatenate(ts), Y=np.concatenate(Ys), sigma=np.concatenate(sig).astype(int),
+                interval=np.concatenate(ivx).astype(int), ivs=ivs, nfev=nfev, max_mean_removed=max_mean_removed,
+                w_sup=w_sup, v_first=v_first, v_last=v_last, v_max_increase=v_inc,
+                computed_samples=len(ivs) * (spi + 1), stored_interior=k_stored, interval_stride=stride)
 
-    t = np.concatenate(ts)
-    Y = np.concatenate(Ys)
-    sigma = np.concatenate(sig).astype(int)
-    interval = np.concatenate(ivx).astype(int)
+
+# --------------------------------------------------------------------------------------
+# step 5: bookkeeping (J_x, J*, V of eq. (10), its derivative)
+# --------------------------------------------------------------------------------------
+
+
+def _bookkeeping(inp: _Inputs, w: _Weights, dyn: _Dynamics, run: _Run, topology: Topology) -> SimResult:
+    """Costs and the Lyapunov function of the proof of Theorem 1 from an integrated run."""
+    d, N = inp.d, inp.N
+    Rs, gamma, eps, notes = inp.Rs, inp.gamma, inp.eps, inp.notes
+    t, Y, ivs = run.t, run.Y, run.ivs
     T = len(t)
     xbar = Y[:, :d]
-    E = Y[:, oE:oW].reshape(T, N, d)
-    Wt = Y[:, oW:oA]
-    accs = Y[:, oA:]
+    E = Y[:, dyn.oE:dyn.oW].reshape(T, N, d)
+    Wt = Y[:, dyn.oW:dyn.oA]
+    accs = Y[:, dyn.oA:]
     x = xbar[:, None, :] + E
 
     J_x = 2.0 * accs[:, 0]
@@ -606,67 +843,149 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
         J_cor = eps * float(np.sum(E[0] ** 2)) + gamma * eps**2 * accs[:, 2]
     disagreement = np.max(np.abs(E), axis=(1, 2))
 
-    # ---------------- Lyapunov function (10)
+    # stored intervals: (first sample, last sample, graph)
+    segs = []
+    for m in np.unique(run.interval):
+        idx = np.flatnonzero(run.interval == m)
+        segs.append((int(idx[0]), int(idx[-1]), int(ivs[int(m)][2])))
+
     V = V_terms = gamma_ik = vdot_actual = vdot_formula = None
     jumps: list[dict[str, float]] = []
     max_inc = None
-    bounds = [(int(np.flatnonzero(interval == m)[0]), int(np.flatnonzero(interval == m)[-1]))
-              for m in range(len(ivs))]
     if Rs is not None and gamma is not None:
+        gamma_ik = np.maximum(1.0, run.w_sup)   # w nondecreasing between resets: sup at interval ends
+        # untracked pairs are never reset: with K_w >= 0 their supremum is their final value (the
+        # last stored sample is always the end of the run)
+        untracked_final = float(accs[-1, 3]) if dyn.n_acc == 4 else 0.0
         V1 = _qsum(E, Rs, axes=(1, 2))
-        if pair_weights:
-            gamma_ik = np.maximum(1.0, Wt.max(axis=0))   # w nondecreasing between resets: sup at interval ends
-            V2 = np.empty(T)
-            for m, (a, b) in enumerate(bounds):
-                pos = graphs[ivs[m][2]].pos
-                V2[a:b + 1] = np.sum((Wt[a:b + 1][:, pos] - 1.0) ** 2, axis=1)
-            V3 = (2.0 * gamma / N) * np.sum(gamma_ik[None, :] - Wt, axis=1)
-            V_terms = np.column_stack([V1, V2, V3])
-            V = V_terms.sum(axis=1)
-            incs = [float(np.max(np.diff(V[a:b + 1]))) for a, b in bounds if b > a]
-            max_inc = max(incs) if incs else None
-            for m in range(1, len(ivs)):
-                jumps.append({"t": float(t[bounds[m][0]]), "before": float(V[bounds[m - 1][1]]),
-                              "after": float(V[bounds[m][0]])})
-            if np.any(np.linalg.eigvalsh(Kws) < -1e-14 * max(1.0, np.max(np.abs(Kws)))):
-                notes.append("K_w is indefinite: weights may decrease, gamma_ik is the max over samples only.")
-        else:
-            notes.append("pair_weights=False: virtual weights of non-edges are not tracked, so V (eq. (10)) is None.")
+        V2 = np.empty(T)
+        for a, b, g in segs:
+            V2[a:b + 1] = np.sum((Wt[a:b + 1][:, w.graphs[g].pos] - 1.0) ** 2, axis=1)
+        V3 = (2.0 * gamma / N) * np.sum(gamma_ik[None, :] - Wt, axis=1)
+        if dyn.n_acc == 4:
+            V3 = V3 + (2.0 * gamma / N) * (untracked_final - accs[:, 3])
+        V_terms = np.column_stack([V1, V2, V3])
+        V = V_terms.sum(axis=1)
+        const = (2.0 * gamma / N) * (float(np.sum(gamma_ik)) + untracked_final)
+        incs = [v for v in run.v_max_increase if v is not None]
+        max_inc = max(incs) if incs else None
+        for m in range(1, len(ivs)):
+            jumps.append({"t": float(ivs[m][0]), "before": run.v_last[m - 1] + const,
+                          "after": run.v_first[m] + const})
+        if not inp.kw_psd:
+            notes.append("K_w is indefinite: weights may decrease, gamma_ik is the max over samples only.")
         # derivative of V along the trajectory, eq. (11), from the state
         vdot_actual = np.empty(T)
-        for m, (a, b) in enumerate(bounds):
-            G = graphs[ivs[m][2]]
+        for a, b, g in segs:
+            G = w.graphs[g]
             for j in range(a, b + 1):
-                _, Edot, wdot, _, _ = parts(Y[j], G)
-                sum_pairs = (float(np.sum(wdot)) if (pair_weights or reset == "hold")
-                             else N * _qsum(E[j], Kws))
+                _, Edot, wdot, _ = dyn.parts(Y[j], G)
+                sum_pairs = (float(np.sum(wdot)) if (w.mode == "pairs" or inp.reset == "hold")
+                             else N * _qsum(E[j], inp.Kws))
                 vdot_actual[j] = (2.0 * float(np.sum((E[j] @ Rs) * Edot))
                                   + 2.0 * float(np.dot(Wt[j, G.pos] - 1.0, wdot[G.pos]))
                                   - (2.0 * gamma / N) * sum_pairs)
-        if F is None:
-            vdot_formula = _vdot_formula(A, B, Rs, gamma, N, E, bounds, ivs, topology, notes)
+        if inp.F is None:
+            vdot_formula = _vdot_formula(inp.A, inp.B, Rs, gamma, N, E, segs, topology)
     else:
         notes.append("V, vdot_actual and vdot_formula need design.R and design.gamma.")
+    if run.stored_interior is not None:
+        notes.append(f"recording decimated: {T} of {run.computed_samples} computed samples stored; V_jumps, "
+                     f"gamma_ik and the largest increase of V use every computed sample.")
 
     return SimResult(
-        t=t, x=x, xbar=xbar, e=E, sigma=sigma, interval=interval,
-        w=Wt if pair_weights else None, tracked_pairs=tracked, w_tracked=Wt,
+        t=t, x=x, xbar=xbar, e=E, sigma=run.sigma, interval=run.interval,
+        w=Wt if w.mode == "pairs" else None, tracked_pairs=w.tracked, w_tracked=Wt,
         J_x=J_x, J_star_x0=J_star_x0, J_star_xt=J_star_xt, J_star=J_star, J_star_corollary=J_cor,
         V=V, V_terms=V_terms, V_jumps=jumps, max_increase_between_switches=max_inc,
-        vdot_actual=vdot_actual, vdot_formula=vdot_formula, disagreement=disagreement, horizon=hz,
-        gamma_ik=gamma_ik, gamma_ik_choice="sup over run",
-        integrator={"method": method, "rtol": rtol, "atol": atol, "reset": reset,
+        vdot_actual=vdot_actual, vdot_formula=vdot_formula, disagreement=disagreement, horizon=inp.horizon,
+        gamma_ik=gamma_ik, untracked_growth=accs[:, 3].copy() if dyn.n_acc == 4 else None,
+        gamma_ik_choice="sup over run",
+        integrator={"method": inp.method, "rtol": inp.rtol, "atol": inp.atol, "reset": inp.reset,
                     "reprojection": {"when": "E re-projected to zero mean at each interval start "
                                              "(mean moved to xbar)",
-                                     "max_mean_removed": max_mean_removed},
+                                     "max_mean_removed": run.max_mean_removed},
                     "coordinates": "centred (xbar, e_i = x_i - xbar)",
-                    "n_intervals": len(ivs), "samples_per_interval": spi,
-                    "pair_weights": bool(pair_weights), "tracked_weights": M,
+                    "n_intervals": len(ivs), "samples_per_interval": inp.spi,
+                    "pair_weights": w.mode == "pairs", "weights": w.mode, "tracked_weights": w.M,
+                    "untracked_pairs": w.n_untracked,
+                    "recording": {"computed_samples": run.computed_samples, "stored_samples": T,
+                                  "decimated": run.stored_interior is not None,
+                                  "interval_stride": run.interval_stride},
                     "vdot_formula_basis": ("eigenbasis of L_sigma,0 (numpy eigh)" if N <= _EIGENBASIS_MAX_N
                                            else "trace identity sum_i lambda_i xt_i^T K xt_i = "
                                                 "sum_edges d^T K d")},
-        n_rhs=nfev, signal=[int(g) for (_, _, g) in ivs], seed=topology.seed, notes=notes,
+        n_rhs=run.nfev, signal=[int(g) for (_, _, g) in ivs], seed=topology.seed, notes=notes,
     )
+
+
+def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, horizon: float, *,
+             rtol: float = 1e-9, atol: float = 1e-11, method: str = "DOP853",
+             samples_per_interval: int = 20, pair_weights: bool = False, reset: str = "one",
+             max_samples: int = DEFAULT_MAX_SAMPLES,
+             divergence_bound: float = DIVERGENCE_BOUND) -> SimResult:
+    """Simulate eq. (1)/(22) under protocol (2) on the switching topology, with ``J_x``, ``J*``, ``V``.
+
+    Parameters
+    ----------
+    agent : Agent
+        ``A`` (d x d), ``B`` (d x p), optional Lipschitz ``f`` (eq. (22)).
+    Q : (d, d) array
+        Weight of the performance index ``J_x`` of eq. (2).
+    design : object
+        Duck-typed: ``K_u`` (p x d), ``K_w`` (d x d), ``R`` (d x d or None), ``gamma``,
+        ``epsilon`` (float or None), ``method`` (str). ``R`` is the Riccati solution of
+        Theorem 1 (``P`` of Theorem 2, ``Rt^{-1}`` of Corollary 1).
+    topology : Topology
+        Switching set and signal; ``topology.intervals(horizon)`` gives the breakpoints.
+    x0 : (N, d) array
+        Initial states, row ``i`` is agent ``i``.
+    horizon : float
+        Final time ``> 0``.
+    rtol, atol, method
+        Passed to :func:`scipy.integrate.solve_ivp` (one call per switching interval).
+    samples_per_interval : int
+        Each interval is sampled at ``samples_per_interval + 1`` equally spaced points
+        including both ends.
+    pair_weights : bool
+        ``True``: every pair's weight is an ODE state (``O(N^2)``; the reference for the
+        default). ``False`` (default): the weights on the union of the switching set's edges are
+        states and the other pairs -- never reset, so nondecreasing when ``K_w >= 0`` -- enter
+        ``V`` only through their sum, integrated as one state; ``V``, its jumps, ``J_x`` and
+        ``J*`` are the same at ``O(|E_union| d + N d^2)`` per evaluation.
+    reset : {"one", "keep", "hold"}
+        What a newly added edge's weight does at a switching instant: ``"one"`` is the rule
+        of Section II (``w = 1``, :func:`reset_added_edges`); ``"keep"`` continues from its
+        virtual weight (no jump of any weight; every pair adapts by protocol (2), as with
+        ``"one"``); ``"hold"`` continues too, but only the current edges adapt (a removed edge
+        holds its weight).
+    max_samples : int
+        Cap on stored samples (also capped so that the stored state holds at most
+        ``_MAX_STORED_ENTRIES`` numbers); beyond it the recording is decimated (see
+        :func:`_recording_plan`).
+    divergence_bound : float
+        The run stops with :class:`SimulationDiverged` when some ``|e_i|`` component or weight
+        exceeds this bound; it also stops on any non-finite state.
+
+    Returns
+    -------
+    SimResult
+
+    Raises
+    ------
+    SpecError
+        Bad input; the field is named (``initial.x0``, ``simulation.horizon``,
+        ``design.K_u``, ``design.K_w``, ``design.R``, ``cost.Q``, ``simulation.*``).
+    SimulationDiverged
+        Non-finite state, or a state past ``divergence_bound``.
+    SimulationError
+        ``solve_ivp`` failed.
+    """
+    inp = _validate(agent, Q, design, topology, x0, horizon, rtol, atol, method, samples_per_interval, reset)
+    w = _weights(inp, topology, pair_weights)
+    dyn = _Dynamics(inp, w, float(divergence_bound))
+    run = _integrate(inp, w, dyn, topology, max_samples)
+    return _bookkeeping(inp, w, dyn, run, topology)
 
 
 def _qsum(X: np.ndarray, M: np.ndarray, axes: tuple[int, ...] | None = None) -> Any:
@@ -679,21 +998,20 @@ def _qsum(X: np.ndarray, M: np.ndarray, axes: tuple[int, ...] | None = None) -> 
 
 
 def _vdot_formula(A: np.ndarray, B: np.ndarray, R: np.ndarray, gamma: float, N: int, E: np.ndarray,
-                  bounds: list[tuple[int, int]], ivs: list[tuple[float, float, int]], topology: Topology,
-                  notes: list[str]) -> np.ndarray:
+                  segs: list[tuple[int, int, int]], topology: Topology) -> np.ndarray:
     """The paper's ``V'`` after eq. (13): ``sum_{i>=2} xt_i^T (RA + A^T R - 2(lambda_i+gamma) RBB^TR) xt_i``.
 
     ``xt = (U_sigma^T (x) I_d) x`` with ``U_sigma`` an orthonormal eigenbasis of ``L_{sigma,0}``
     (``U^T 1 = 0`` for ``i >= 2``, so it is applied to ``e`` to avoid cancellation against an
     unstable mean). For ``N > 1000`` the basis-free identity
     ``sum_{i>=2} lambda_i xt_i^T K xt_i = sum_edges (e_i - e_k)^T K (e_i - e_k)`` replaces ``eigh``.
+    ``segs`` lists the stored intervals as (first sample, last sample, graph index).
     """
     S = R @ A + A.T @ R
     K = R @ B @ B.T @ R
     out = np.empty(E.shape[0])
     cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-    for m, (a, b) in enumerate(bounds):
-        g = ivs[m][2]
+    for a, b, g in segs:
         Em = E[a:b + 1]
         if N <= _EIGENBASIS_MAX_N:
             if g not in cache:
@@ -749,9 +1067,9 @@ def simulate_dense_reference(agent: Agent, Q: Any, design: Any, topology: Topolo
     F = agent.f.numpy() if agent.f is not None else None
     IA = np.kron(np.eye(N), A)
     adj = []
-    for g in topology.graphs:
+    for graph in topology.graphs:
         a = np.zeros((N, N))
-        for i, k in g:
+        for i, k in graph:
             a[i, k] = a[k, i] = 1.0
         adj.append(a)
     n_rhs = [0]
@@ -794,8 +1112,8 @@ def simulate_dense_reference(agent: Agent, Q: Any, design: Any, topology: Topolo
     t = np.concatenate(ts)
     Y = np.concatenate(Ys)
     I, K = pair_arrays(N)
-    W = Y[:, N * d:N * d + N * N].reshape(len(t), N, N)
-    return DenseReference(t=t, x=Y[:, :N * d].reshape(len(t), N, d), w=W[:, I, K], J_x=Y[:, -1],
+    W_all = Y[:, N * d:N * d + N * N].reshape(len(t), N, N)
+    return DenseReference(t=t, x=Y[:, :N * d].reshape(len(t), N, d), w=W_all[:, I, K], J_x=Y[:, -1],
                           n_rhs=n_rhs[0])
 
 

@@ -28,7 +28,7 @@ import gpc_verify
 from gpc_verify import falsify as F
 from gpc_verify import pipeline
 from gpc_verify.ledger import Context
-from gpc_verify.simulate import SimResult, pair_index, simulate_spec
+from gpc_verify.simulate import SimResult, simulate_spec
 from gpc_verify.spec import dump_spec, loads_spec
 from gpc_verify.verdict import Evidence, Outcome, Verdict, jsonable, verdict_from_counts
 
@@ -46,7 +46,8 @@ _TINY = 1e-300
 
 
 def _simulate_spec(spec: Any) -> tuple[Any, SimResult]:
-    """The CLI's path (``gpc-verify simulate``): design_for_spec + simulate with the spec's tolerances."""
+    """The CLI's path (``gpc-verify simulate``): design_for_spec + simulate with the spec's tolerances,
+    tracking every pair's weight (the per-pair checks below read them)."""
     with np.errstate(all="ignore"):
         return simulate_spec(spec)
 
@@ -122,7 +123,7 @@ def random_runs(ctx: Context, key: str, strategy: Callable[[], Any], n: int, see
         for case in draw_cases(strategy(), n, seed):
             # no wall-clock limit here: a time-out would make the case set (and the verdict) depend on
             # the machine's load; the ledger must give the same verdicts for the same seed
-            r = F.run_case(case, samples_per_interval=8, time_limit=None)
+            r = F.run_case(case, samples_per_interval=8, time_limit=None, pair_weights=True)  # per-pair checks below
             if isinstance(r, F.Evaluation):
                 skipped[r.status] = skipped.get(r.status, 0) + 1
                 continue
@@ -270,16 +271,15 @@ def v_jumps_recomputed(case: F.Case, design: Any, sim: SimResult) -> list[dict[s
     """V's jump at every switching instant from the formula
     ``Delta V = (2 gamma / N) sum_added (w_old - 1) - sum_removed (w - 1)^2`` (reset rule of
     Section II, V of (10) in the simulator's normalization), next to the simulator's jump."""
-    if sim.w is None or design.gamma is None:
+    if sim.V is None or design.gamma is None:
         return []
-    idx = pair_index(case.n)
     out = []
     for m, jmp in enumerate(sim.V_jumps, start=1):
         a = int(np.flatnonzero(sim.interval == m - 1)[-1])
         gp, gn = set(case.graphs[sim.signal[m - 1]]), set(case.graphs[sim.signal[m]])
-        wb = sim.w[a]
-        removed = float(sum((wb[idx[e]] - 1.0) ** 2 for e in gp - gn))
-        added = float(sum(wb[idx[e]] - 1.0 for e in gn - gp))
+        # edges of the switching set are tracked in every simulation mode
+        removed = float(np.sum((sim.edge_weights(sorted(gp - gn))[a] - 1.0) ** 2))
+        added = float(np.sum(sim.edge_weights(sorted(gn - gp))[a] - 1.0))
         formula = 2.0 * float(design.gamma) / case.n * added - removed
         out.append({"t": jmp["t"], "formula": formula, "simulated": jmp["after"] - jmp["before"],
                     "reset_term": 2.0 * float(design.gamma) / case.n * added, "removed_term": removed})
@@ -303,14 +303,15 @@ def eq16_corrected_margin(sim: SimResult) -> dict[str, Any] | None:
 
 def weight_reset_record(case: F.Case, sim: SimResult) -> dict[str, Any]:
     """Per pair: ``sup w`` over the run (the smallest valid gamma_ik), final w, and the time of the sup;
-    the pair with the largest ``sup - final`` and whether it was reset after its peak."""
-    W = sim.w
+    the pair with the largest ``sup - final`` and whether it was reset after its peak. Pairs that are
+    not tracked individually (the simulator's default) are never reset, so their ``sup - final`` is 0."""
+    W = sim.w_tracked
     sup = W.max(axis=0)
     final = W[-1]
     gaps = sup - final
     p = int(np.argmax(gaps))
-    from gpc_verify.simulate import pair_arrays
-    I, K = pair_arrays(case.n)
+    I = [i for i, _ in sim.tracked_pairs]
+    K = [k for _, k in sim.tracked_pairs]
     k_sup = int(np.argmax(W[:, p]))
     drops = [float(sim.t[j + 1]) for j in range(len(sim.t) - 1)
              if sim.t[j + 1] == sim.t[j] and W[j + 1, p] < W[j, p] and j >= k_sup]
@@ -324,13 +325,15 @@ def eq20_sides(case: F.Case, design: Any, sim: SimResult) -> dict[str, Any]:
     """Both sides of (20) over ordered pairs: ``sum (gamma_ik - w_ik(0))`` with gamma_ik = sup w and
     ``sum int w'`` computed two ways: from the sampled weights (sum of the increments within each
     switching interval, resets excluded) and as ``2N int sum_i e_i^T K_w e_i`` (= 2N J*_x(t)/gamma when
-    R B B^T R = K_w)."""
-    W = sim.w
-    lhs = 2.0 * float(np.sum(W.max(axis=0) - W[0]))
+    R B B^T R = K_w). Untracked pairs (the simulator's default) are never reset: their weights' total
+    growth ``sim.untracked_growth`` enters both sides."""
+    W = sim.w_tracked
+    U = np.zeros(len(sim.t)) if sim.untracked_growth is None else sim.untracked_growth
+    lhs = 2.0 * (float(np.sum(W.max(axis=0) - W[0])) + float(U[-1] - U[0]))
     inc = 0.0
     for m in np.unique(sim.interval):
         pos = np.flatnonzero(sim.interval == m)
-        inc += float(np.sum(W[pos[-1]] - W[pos[0]]))
+        inc += float(np.sum(W[pos[-1]] - W[pos[0]])) + float(U[pos[-1]] - U[pos[0]])
     rhs_w = 2.0 * inc
     R = design.R
     kw_equal = R is not None and np.allclose(R @ case.B @ case.B.T @ R, design.K_w, rtol=1e-9,

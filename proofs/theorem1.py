@@ -788,7 +788,7 @@ def _converged_runs_outcome(ctx: Context, check: Callable[[dict, float], RunReco
 
     def fn(r: dict) -> RunRecord:
         ratio = TR.converged_ratio(r["sim"])
-        if ratio > F.CONVERGED_RATIO or r["sim"].w is None:
+        if ratio > F.CONVERGED_RATIO:
             return "skip", False, {"reason": "not converged at the horizon", "disagreement_ratio": ratio}
         return check(r, ratio)
     return TR.multi_run_outcome(TR.as_runs(ctx, [T1_EXAMPLE], [], rr), fn, tol, method, what,
@@ -802,7 +802,7 @@ EQ19_TOL = 1e-6
 def check_eq19(ctx: Context) -> Outcome:
     def check(r: dict, ratio: float) -> RunRecord:
         rec = TR.weight_reset_record(r["case"], r["sim"])
-        tol = EQ19_TOL * max(1.0, 2.0 * float(np.sum(r["sim"].w.max(axis=0))))
+        tol = EQ19_TOL * max(1.0, 2.0 * r["sim"].sum_sup_weights())
         bad = rec["sum_ordered_pairs_sup_minus_final"] > tol and rec["reset_after_peak"]
         return "ok", bad, {**rec, "tolerance_abs": tol, "disagreement_ratio": ratio,
                            "neg_gap": -rec["sum_ordered_pairs_sup_minus_final"]}

@@ -8,6 +8,7 @@ consensus under switching. No mocks, no timing assertions.
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 
@@ -19,8 +20,13 @@ from scipy.linalg import expm
 from gpc_verify.design import Design, design_theorem1
 from gpc_verify.errors import SpecError
 from gpc_verify.model import Agent, Nonlinearity, Topology, laplacian
-from gpc_verify.simulate import (pair_arrays, pair_index, pair_position, simulate,
-                                 simulate_dense_reference)
+from gpc_verify.simulate import (
+    pair_arrays,
+    pair_index,
+    pair_position,
+    simulate,
+    simulate_dense_reference,
+)
 
 # Example 1 of Section V (A, B, Q, gamma = 5)
 A1 = np.array([[-3.375, -4.500, -4.125, -3.250],
@@ -58,7 +64,7 @@ def example1() -> tuple[Agent, Design, Topology]:
 @pytest.fixture(scope="module")
 def example1_run(example1: tuple[Agent, Design, Topology]):
     agent, des, top = example1
-    return simulate(agent, Q1, des, top, X01, 6.0, rtol=1e-10, atol=1e-12)
+    return simulate(agent, Q1, des, top, X01, 6.0, rtol=1e-10, atol=1e-12, pair_weights=True)
 
 
 # --------------------------------------------------------------------------------------
@@ -77,7 +83,7 @@ def test_two_agents_scalar_closed_form() -> None:
     e0 = x0[1, 0] - x0[0, 0]
     top = Topology(2, (((0, 1),),), 0.75, (0,))
     res = simulate(Agent(np.zeros((1, 1)), np.ones((1, 1))), [[q]], given([[k]], [[kw]], gamma=gam),
-                   top, x0, 3.0, rtol=1e-11, atol=1e-13)
+                   top, x0, 3.0, rtol=1e-11, atol=1e-13, pair_weights=True)
     C = e0**2 + 2 * k / kw
     alpha, beta = kw * C, 2 * k
     c = math.atanh(math.sqrt(beta / alpha))
@@ -103,7 +109,7 @@ def test_unstable_mean_keeps_disagreement() -> None:
     top = Topology(2, (((0, 1),),), 10.0, (0,))
     x0 = np.array([[3.0], [1.0]])
     res = simulate(Agent(np.array([[a]]), np.ones((1, 1))), [[1.0]], given([[k]], [[kw]]), top, x0, 40.0,
-                   atol=1e-20)
+                   atol=1e-20, pair_weights=True)
 
     def f(t: float, y: np.ndarray) -> list[float]:
         e, w = y
@@ -150,7 +156,7 @@ def test_agrees_with_dense_kron_reference(nonlinear: bool) -> None:
     top = Topology.random_signal(5, graphs, 0.5, 4.0, seed=2)
     x0 = rng.normal(size=(5, 2)) * 2
     agent = Agent(A, B, f)
-    res = simulate(agent, np.eye(2), des, top, x0, 4.0, rtol=1e-11, atol=1e-13)
+    res = simulate(agent, np.eye(2), des, top, x0, 4.0, rtol=1e-11, atol=1e-13, pair_weights=True)
     ref = simulate_dense_reference(agent, np.eye(2), des, top, x0, 4.0, rtol=1e-11, atol=1e-13)
     np.testing.assert_array_equal(res.t, ref.t)
     np.testing.assert_allclose(res.x, ref.x, rtol=1e-8, atol=1e-9)
@@ -183,7 +189,7 @@ def test_reset_rule_three_agents() -> None:
     des = design_theorem1(A, B, np.eye(2) * 0.2, 1.0)
     top = Topology(3, (((0, 1), (1, 2)), ((0, 2), (1, 2))), 0.3, (0, 1))
     x0 = np.array([[2.0, 0.0], [0.0, 1.0], [-1.0, -2.0]])
-    res = simulate(Agent(A, B), np.eye(2), des, top, x0, 1.2)
+    res = simulate(Agent(A, B), np.eye(2), des, top, x0, 1.2, pair_weights=True)
     pidx = pair_index(3)
     w12, w13, w23 = pidx[(0, 1)], pidx[(0, 2)], pidx[(1, 2)]
     assert res.signal == [0, 1, 0, 1]
@@ -215,19 +221,125 @@ def test_aggregate_pair_weight_identity(example1_run) -> None:
         assert growth == pytest.approx(agg, rel=1e-7, abs=1e-9)
 
 
-def test_pair_weights_false_same_trajectory(example1: tuple[Agent, Design, Topology], example1_run) -> None:
-    """Tracking only the union of the switching set's edges gives the same x, J_x, J* and weights."""
+def test_aggregate_mode_same_trajectory(example1: tuple[Agent, Design, Topology], example1_run) -> None:
+    """The default (union of the switching set's edges tracked, other pairs in aggregate) gives the
+    same x, J_x, J*, union weights, V and V' as tracking every pair."""
     agent, des, top = example1
     res = example1_run
-    lean = simulate(agent, Q1, des, top, X01, 6.0, rtol=1e-10, atol=1e-12, pair_weights=False)
-    assert lean.w is None and lean.V is None
+    lean = simulate(agent, Q1, des, top, X01, 6.0, rtol=1e-10, atol=1e-12)
+    assert lean.w is None and lean.V is not None and lean.integrator["weights"] == "aggregate"
     np.testing.assert_allclose(lean.x, res.x, rtol=1e-7, atol=1e-8)
     np.testing.assert_allclose(lean.J_x, res.J_x, rtol=1e-7, atol=1e-9)
     np.testing.assert_allclose(lean.J_star, res.J_star, rtol=1e-7)
     cols = [pair_position(6, i, k) for i, k in lean.tracked_pairs]
     np.testing.assert_allclose(lean.w_tracked, res.w[:, cols], rtol=1e-7)
+    np.testing.assert_allclose(lean.V, res.V, rtol=1e-7)
     np.testing.assert_allclose(lean.vdot_actual, res.vdot_actual, rtol=1e-6, atol=1e-6)
     assert len(lean.tracked_pairs) == len({e for g in G6 for e in g}) < 15
+    assert lean.integrator["untracked_pairs"] == 15 - len(lean.tracked_pairs)
+    # the aggregate is the untracked pairs' total growth
+    others = [pair_position(6, i, k) for i in range(6) for k in range(i + 1, 6) if (i, k) not in lean.tracked_pairs]
+    np.testing.assert_allclose(lean.untracked_growth, np.sum(res.w[:, others] - 1.0, axis=1), rtol=1e-7, atol=1e-9)
+    np.testing.assert_array_equal(lean.edge_weights([(1, 0)]), lean.w_tracked[:, [lean.tracked_pairs.index((0, 1))]])
+
+
+def _random_switching_case(seed: int) -> tuple[Agent, np.ndarray, Design, Topology, np.ndarray]:
+    """A random stable-or-not agent, Theorem-1 gains and 3 random sparse connected graphs on N
+    nodes whose union misses many pairs, with a random signal (so edges are added and reset)."""
+    import networkx as nx
+
+    rng = np.random.default_rng([15, seed])
+    n, d = int(rng.integers(5, 9)), int(rng.integers(1, 4))
+    A = rng.normal(size=(d, d))
+    B = rng.normal(size=(d, 1))
+    Q = np.eye(d) * float(rng.uniform(0.1, 1.0))
+    des = design_theorem1(A, B, Q, float(rng.uniform(1.0, 4.0)))
+    graphs = []
+    for _ in range(3):
+        tree = nx.random_labeled_tree(n, seed=int(rng.integers(2**31)))
+        graphs.append(tuple(sorted((min(a, b), max(a, b)) for a, b in tree.edges())))
+    top = Topology.random_signal(n, graphs, 0.3, 3.0, seed=int(rng.integers(2**31)))
+    return Agent(A, B), Q, des, top, rng.normal(size=(n, d)) * 2
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_aggregate_V_equals_per_pair_V(seed: int) -> None:
+    """V of eq. (10), its three terms, its jumps at every switching instant, J_x and J* from the
+    aggregate mode equal the per-pair oracle to 1e-9 (relative to max V) on random switching runs
+    with resets of newly added edges."""
+    agent, Q, des, top, x0 = _random_switching_case(seed)
+    kw = {"rtol": 1e-12, "atol": 1e-14, "samples_per_interval": 10}
+    agg = simulate(agent, Q, des, top, x0, 3.0, **kw)
+    ref = simulate(agent, Q, des, top, x0, 3.0, pair_weights=True, **kw)
+    union = {e for g in top.graphs for e in g}
+    n = top.n
+    assert agg.integrator["weights"] == "aggregate" and ref.integrator["weights"] == "pairs"
+    assert agg.integrator["untracked_pairs"] == n * (n - 1) // 2 - len(union) > 0
+    sig = top.signal[:len(agg.signal)]
+    resets = sum(len(set(top.graphs[b]) - set(top.graphs[a])) for a, b in itertools.pairwise(sig))
+    assert resets > 0                                   # edges were added (and reset) in the run
+    scale = float(np.max(ref.V))
+    np.testing.assert_allclose(agg.V, ref.V, rtol=0, atol=1e-9 * scale)
+    np.testing.assert_allclose(agg.V_terms, ref.V_terms, rtol=0, atol=1e-9 * scale)
+    assert len(agg.V_jumps) == len(ref.V_jumps) == len(agg.signal) - 1
+    for ja, jr in zip(agg.V_jumps, ref.V_jumps):
+        assert ja["t"] == jr["t"]
+        assert abs(ja["before"] - jr["before"]) <= 1e-9 * scale and abs(ja["after"] - jr["after"]) <= 1e-9 * scale
+    assert agg.max_increase_between_switches == pytest.approx(ref.max_increase_between_switches, abs=1e-9 * scale)
+    np.testing.assert_allclose(agg.J_x, ref.J_x, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(agg.J_star, ref.J_star, rtol=1e-9)
+    np.testing.assert_allclose(agg.vdot_actual, ref.vdot_actual, rtol=0,
+                               atol=1e-8 * float(np.max(np.abs(ref.vdot_actual))))
+
+
+def test_reset_added_edges_only_touches_added() -> None:
+    """The reset rule of Section II in one place: newly added edges restart from 1, others keep."""
+    from gpc_verify.simulate import reset_added_edges
+
+    W = np.array([1.5, 2.0, 3.0, 4.0])
+    reset_added_edges(W, np.array([1, 3], np.intp))
+    np.testing.assert_array_equal(W, [1.5, 1.0, 3.0, 1.0])
+
+
+def test_non_finite_state_stops_the_run() -> None:
+    """f that evaluates to inf or nan (``9**9**9**9``, ``x1/x1`` at x1 = 0): the run stops at once
+    with 'non-finite state at t = ...' instead of shrinking its step forever."""
+    from gpc_verify.errors import SimulationDiverged
+
+    A = np.zeros((1, 1))
+    B = np.ones((1, 1))
+    top = Topology(2, (((0, 1),),), 1.0, (0,))
+    for expr, x0 in (("9**9**9**9", [[2.0], [3.0]]), ("x1/x1", [[0.0], [1.0]])):
+        f = Nonlinearity.parse([expr], 1.0, 1)
+        with np.errstate(all="ignore"), pytest.raises(SimulationDiverged, match=r"^non-finite state at t = 0 "):
+            simulate(Agent(A, B, f), [[1.0]], given([[0.0]], [[0.0]]), top, np.array(x0), 5.0)
+
+
+def test_divergence_bound_stops_the_run() -> None:
+    """Exponential growth of the disagreement past a stated bound is reported as divergence."""
+    from gpc_verify.errors import SimulationDiverged
+
+    top = Topology(2, (((0, 1),),), 1.0, (0,))
+    with pytest.raises(SimulationDiverged, match=r"divergence at t = .*bound 1e\+06"):
+        simulate(Agent(np.array([[1.0]]), np.ones((1, 1))), [[1.0]], given([[0.0]], [[0.0]]), top,
+                 np.array([[1.0], [-1.0]]), 30.0, divergence_bound=1e6)
+
+
+def test_recording_is_decimated_with_exact_bookkeeping(example1: tuple[Agent, Design, Topology],
+                                                      example1_run) -> None:
+    """With a cap on stored samples the trajectory is decimated, but V_jumps, gamma_ik and the
+    largest increase of V (computed on every sample) are unchanged, and stored samples match."""
+    agent, des, top = example1
+    res = example1_run
+    small = simulate(agent, Q1, des, top, X01, 6.0, rtol=1e-10, atol=1e-12, pair_weights=True, max_samples=40)
+    assert small.integrator["recording"]["decimated"] and len(small.t) <= 40 < len(res.t)
+    assert small.V_jumps == res.V_jumps
+    np.testing.assert_array_equal(small.gamma_ik, res.gamma_ik)
+    assert small.max_increase_between_switches == res.max_increase_between_switches
+    for j, tt in enumerate(small.t):
+        k = np.flatnonzero((res.t == tt) & (res.interval == small.interval[j]))[0]
+        np.testing.assert_array_equal(small.x[j], res.x[k])
+        assert small.V[j] == res.V[k]
 
 
 # --------------------------------------------------------------------------------------
@@ -341,7 +453,8 @@ def _counterexample(signal: tuple[int, ...], horizon: float):
     des = design_theorem1(A, B, Q, 5.0)
     assert float(des.R[0, 0]) == pytest.approx(0.44495, abs=5e-6)
     top = Topology(4, (((0, 1), (1, 2), (2, 3)), ((0, 2), (0, 3), (1, 3))), 0.2, signal)
-    return simulate(Agent(A, B), Q, des, top, np.array([[1.0], [-1.0], [0.5], [-0.5]]), horizon)
+    return simulate(Agent(A, B), Q, des, top, np.array([[1.0], [-1.0], [0.5], [-0.5]]), horizon,
+                    pair_weights=True)
 
 
 def test_counterexample_no_consensus_short() -> None:
