@@ -128,7 +128,8 @@ def main() -> None:
         dense = None
         t_dense = None
         if N <= DENSE_MAX_N:
-            dense, t_dense = timed(lambda a=agent_, q=Q_, g=des_, tp=top, x=x0: simulate_dense_reference(a, q, g, tp, x, HORIZON))
+            dense, t_dense = timed(lambda a=agent_, q=Q_, g=des_, tp=top, x=x0:
+                                   simulate_dense_reference(a, q, g, tp, x, HORIZON))
             spent += t_dense
         runs = {}
         for pw in ([False, True] if N <= PAIRS_MAX_N else [False]):

@@ -130,7 +130,8 @@ def shrink_case(name: str, seed: int, index: int) -> dict[str, Any]:
         margin = margin0
         steps: list[str] = []
         if ok:
-            for label, make in (("rounded", _round_case), ("x0 to 1 decimal", lambda c: replace(c, x0=np.round(c.x0, 1)))):
+            steps_try = (("rounded", _round_case), ("x0 to 1 decimal", lambda c: replace(c, x0=np.round(c.x0, 1))))
+            for label, make in steps_try:
                 cand = make(case)
                 bad, m = fails(cand)
                 if bad:

@@ -469,8 +469,8 @@ def test_counterexample_no_consensus_short() -> None:
 
 @pytest.mark.thorough
 def test_counterexample_periodic_orbit_t500() -> None:
-    """Reference numbers of an independent run: at t = 500 the disagreement is 1.2537 and the weights 1.4977 at most, on the
-    orbit reached when the final interval uses G0 (signal starting with G1; with G0 first the same
+    """Reference numbers of an independent run: at t = 500 the disagreement is 1.2537 and the weights
+    1.4977 at most, on the orbit reached when the final interval uses G0 (signal starting with G1; with G0 first the same
     orbit is sampled half a period later)."""
     res = _counterexample((1, 0), 500.0)
     assert res.disagreement[-1] == pytest.approx(1.2537, abs=1e-4)
@@ -535,3 +535,26 @@ def test_bad_inputs_name_the_field(example1: tuple[Agent, Design, Topology], cha
     with pytest.raises(SpecError) as ei:
         simulate(agent, Q1, d, top, args["x0"], args["horizon"], rtol=args["rtol"], method=args["method"])
     assert ei.value.field == field
+
+
+def test_cli_simulate_divergence_exits_1_quickly(tmp_path, capsys) -> None:
+    """``gpc-verify simulate`` on a run whose disagreement grows like e^{60 t} (A + 60 I, given
+    K_u = 0, so no coupling): exit 1 with 'divergence at t = ...' past the stated bound, no
+    traceback, instead of integrating towards overflow."""
+    from gpc_verify.cli import main
+    from gpc_verify.spec import bundled_examples
+
+    src = next(p for p in bundled_examples() if p.name == "example1.toml").read_text()
+    A = (np.array([[-3.375, -4.500, -4.125, -3.250], [1.625, -1.500, -1.125, 1.250],
+                   [-0.875, 0.500, -1.625, 1.750], [1.750, 3.500, 2.750, -0.500]]) + 60.0 * np.eye(4))
+    head, rest = src.split("[agent]", 1)
+    rest = rest.split("B = ", 1)[1]
+    bad = (head + "[agent]\nA = " + repr(A.tolist()) + "\nB = " + rest).replace(
+        'method = "theorem1"\ngamma = 5.0', 'method = "given"\ngamma = 5.0\nK_u = [[0.0, 0.0, 0.0, 0.0]]')
+    assert 'method = "given"' in bad
+    path = tmp_path / "diverging.toml"
+    path.write_text(bad)
+    with np.errstate(all="ignore"):
+        rc = main(["simulate", str(path), "--json"])
+    err = capsys.readouterr().err
+    assert rc == 1 and "divergence at t = " in err and "bound 1e+100" in err and "Traceback" not in err, err
