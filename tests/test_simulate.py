@@ -470,8 +470,8 @@ def test_counterexample_no_consensus_short() -> None:
 @pytest.mark.thorough
 def test_counterexample_periodic_orbit_t500() -> None:
     """Reference numbers of an independent run: at t = 500 the disagreement is 1.2537 and the weights
-    1.4977 at most, on the orbit reached when the final interval uses G0 (signal starting with G1; with G0 first the same
-    orbit is sampled half a period later)."""
+    1.4977 at most, on the orbit reached when the final interval uses G0 (signal starting with G1;
+    with G0 first the same orbit is sampled half a period later)."""
     res = _counterexample((1, 0), 500.0)
     assert res.disagreement[-1] == pytest.approx(1.2537, abs=1e-4)
     assert float(np.max(res.w[res.interval == res.interval[-1]])) == pytest.approx(1.4977, abs=1e-4)
