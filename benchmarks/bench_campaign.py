@@ -5,7 +5,8 @@ and saves nothing (counterexample specs go to a temporary directory).
 
 For 1 and then 2 worker processes of an embedded LocalCluster: the cluster start-up (including
 the import of the suite in every worker), a campaign of ``--cases`` random cases of ``--claim``
-(default ``v_nonincreasing``, V of eq. (10) across switching instants; evaluation and shrinking)
+(default ``v_nonincreasing``, V of eq. (10) across switching instants; evaluation, then shrinking
+of the worst counterexamples, one task each, a sequential chain of re-evaluations per task)
 and the ci-profile ledger, both on the started cluster. The results with 1 and 2 workers are
 compared (they must be identical, timing aside); the speedup is wall(1 worker) / wall(2 workers).
 """
@@ -55,6 +56,8 @@ def main() -> None:
                 res = run_campaign(args.claim, args.cases, seed=args.seed, client=client,
                                    out=Path(tmp) / f"w{k}", progress=False)
                 rows.setdefault(f"campaign {args.claim} ({args.cases} cases)", {})[k] = time.perf_counter() - t1
+                rows.setdefault("  of which: evaluating the cases", {})[k] = res.phase_seconds["evaluate"]
+                rows.setdefault("  of which: shrinking 3 counterexamples", {})[k] = res.phase_seconds["shrink"]
                 same["campaign"].append((res.passed, res.failed, res.inconclusive, res.skipped, res.worst_margin,
                                          res.records))
                 if not args.no_ledger:

@@ -170,6 +170,7 @@ class CampaignResult:
     out: str | None
     tolerance: float
     records: list[dict[str, Any]] = field(default_factory=list, repr=False)
+    phase_seconds: dict[str, float] = field(default_factory=dict)
 
     @property
     def verdict(self) -> str:
@@ -181,7 +182,9 @@ class CampaignResult:
             "claim": self.claim, "cases": self.cases, "passed": self.passed, "failed": self.failed,
             "inconclusive": self.inconclusive, "skipped": self.skipped, "worst_margin": self.worst_margin,
             "counterexamples": self.counterexamples, "seed": self.seed, "workers": self.workers,
-            "seconds": round(self.seconds, 3), "verdict": self.verdict, "tolerance": self.tolerance,
+            "seconds": round(self.seconds, 3),
+            "phase_seconds": {k: round(v, 3) for k, v in self.phase_seconds.items()},
+            "verdict": self.verdict, "tolerance": self.tolerance,
             "out": self.out,
             "statuses": _count(r["status"] for r in self.records),
         })
@@ -235,12 +238,18 @@ def run_campaign(claim: str, cases: int, *, seed: int = 0, workers: int = 2, sch
         raise SpecError("--out", f"{out_dir} exists and is not a directory")
     t0 = time.perf_counter()
 
+    phases: dict[str, float] = {}
+
     def body(cl: Any) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+        t_eval = time.perf_counter()
         recs = map_tasks(evaluate_case, [(claim, seed, i) for i in range(cases)], client=cl,
                          label=f"campaign {claim}", progress=progress)
+        phases["evaluate"] = time.perf_counter() - t_eval
+        t_shrink = time.perf_counter()
         failing = sorted((r for r in recs if r["outcome"] == "failed"), key=lambda r: (r["margin"], r["index"]))
         shr = map_tasks(shrink_case, [(claim, seed, r["index"]) for r in failing[:max_counterexamples]],
                         client=cl, label="shrinking", progress=progress) if failing else []
+        phases["shrink"] = time.perf_counter() - t_shrink
         return recs, shr
 
     n_workers = workers
@@ -265,7 +274,8 @@ def run_campaign(claim: str, cases: int, *, seed: int = 0, workers: int = 2, sch
                           inconclusive=counts.get("inconclusive", 0), skipped=counts.get("skipped", 0),
                           worst_margin=min(margins) if margins else None, counterexamples=cex, seed=seed,
                           workers=n_workers, seconds=time.perf_counter() - t0,
-                          out=str(out_dir) if cex else None, tolerance=tol, records=records)
+                          out=str(out_dir) if cex else None, tolerance=tol, records=records,
+                          phase_seconds=phases)
 
 
 def cli_campaign(claim: str, cases: int, workers: int, scheduler: str | None, seed: int, out: str | None,

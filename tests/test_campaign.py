@@ -51,7 +51,7 @@ def test_campaign_one_and_two_workers_identical(tmp_path) -> None:
         assert res.workers == k
         runs[k] = res
     one, two = (runs[k].to_json() for k in (1, 2))
-    for key in ("seconds", "workers", "out"):
+    for key in ("seconds", "phase_seconds", "workers", "out"):
         one.pop(key), two.pop(key)
     files = {k: [c.pop("file") for c in d["counterexamples"]] for k, d in ((1, one), (2, two))}
     for d in (one, two):
