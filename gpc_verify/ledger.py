@@ -200,8 +200,8 @@ def run_ledger(profile: str = "ci", seed: int = 20261214, only: str | None = Non
     if workers is not None or scheduler is not None:
         from .parallel import run_obligations_parallel
 
-        return run_obligations_parallel(selected, profile, seed, workers=workers or 2, scheduler=scheduler,
-                                        progress=progress)
+        return run_obligations_parallel(selected, profile, seed, workers=2 if workers is None else workers,
+                                        scheduler=scheduler, progress=progress)
     ctx = Context(profile=profile, seed=seed)
     results = []
     for ob in selected:
