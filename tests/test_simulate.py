@@ -262,13 +262,13 @@ def _random_switching_case(seed: int) -> tuple[Agent, np.ndarray, Design, Topolo
     return Agent(A, B), Q, des, top, rng.normal(size=(n, d)) * 2
 
 
-@pytest.mark.parametrize("seed", range(6))
-def test_aggregate_V_equals_per_pair_V(seed: int) -> None:
+@pytest.mark.parametrize("seed, reset", [(s, "one") for s in range(6)] + [(0, "keep"), (1, "hold")])
+def test_aggregate_V_equals_per_pair_V(seed: int, reset: str) -> None:
     """V of eq. (10), its three terms, its jumps at every switching instant, J_x and J* from the
     aggregate mode equal the per-pair oracle to 1e-9 (relative to max V) on random switching runs
-    with resets of newly added edges."""
+    with resets of newly added edges (Section II's rule; also the protocol variants keep / hold)."""
     agent, Q, des, top, x0 = _random_switching_case(seed)
-    kw = {"rtol": 1e-12, "atol": 1e-14, "samples_per_interval": 10}
+    kw: dict = {"rtol": 1e-12, "atol": 1e-14, "samples_per_interval": 10, "reset": reset}
     agg = simulate(agent, Q, des, top, x0, 3.0, **kw)
     ref = simulate(agent, Q, des, top, x0, 3.0, pair_weights=True, **kw)
     union = {e for g in top.graphs for e in g}
