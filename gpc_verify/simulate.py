@@ -1117,16 +1117,26 @@ def simulate_dense_reference(agent: Agent, Q: Any, design: Any, topology: Topolo
                           n_rhs=n_rhs[0])
 
 
-def simulate_spec(spec: Any) -> tuple[Any, SimResult]:
+def simulate_spec(spec: Any, *, pair_weights: bool = False) -> tuple[Any, SimResult]:
     """Design and simulate a validated spec exactly as ``gpc-verify simulate`` does.
 
     ``design_for_spec`` (Theorem 1/2, Corollary 1/2 or the audit of given gains), then
     :func:`simulate` with the spec's ``[simulation]`` tolerances when given (the one pipeline
-    of :mod:`gpc_verify.pipeline`). Returns ``(design, result)``. Raises :class:`SpecError`
-    naming the first missing section.
+    of :mod:`gpc_verify.pipeline`). ``pair_weights=True`` tracks every pair's weight (the
+    per-pair reference mode of :func:`simulate`; the CLI uses the default). Returns
+    ``(design, result)``. Raises :class:`SpecError` naming the first missing section.
     """
     from .pipeline import SpecRun
 
     spec.require_simulation()
     run = SpecRun("<spec>", "", spec)
-    return run.design, run.simulation
+    if not pair_weights:
+        return run.design, run.simulation
+    kw: dict[str, Any] = {"reset": getattr(spec, "reset", "one")}
+    if spec.rtol is not None:
+        kw["rtol"] = spec.rtol
+    if spec.atol is not None:
+        kw["atol"] = spec.atol
+    with np.errstate(all="ignore"):
+        return run.design, simulate(spec.agent, spec.Q, run.design, spec.topology, spec.x0, spec.horizon,
+                                    pair_weights=True, **kw)

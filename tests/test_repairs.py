@@ -63,7 +63,7 @@ def test_reset_option_default_keep_and_field_named_error(tmp_path, capsys):
 def test_keep_never_moves_a_weight_at_a_switch_and_one_resets_added_edges():
     for reset in ("one", "keep"):
         spec = replace(_keep_spec(), reset=reset)
-        _, sim = simulate_spec(spec)
+        _, sim = simulate_spec(spec, pair_weights=True)
         assert sim.integrator["reset"] == reset
         idx = pair_index(4)
         starts = np.flatnonzero(np.diff(sim.t) == 0)
@@ -119,7 +119,7 @@ def test_u_is_continuous_under_keep_exactly_and_v_jumps_by_the_edge_term():
 
 def test_u_is_continuous_and_v_jumps_as_predicted_on_simulated_keep_runs():
     spec = _keep_spec(horizon=3.0)
-    _design, sim = simulate_spec(spec)
+    _design, sim = simulate_spec(spec, pair_weights=True)
     idx = pair_index(4)
     scale = float(sim.V[0])
     jumps_u = RP._u_jumps(sim)
@@ -166,7 +166,7 @@ def test_hold_identity_proved_and_fails_when_non_edges_adapt():
 
 def test_v_alpha_is_non_increasing_on_a_simulated_hold_run():
     spec = replace(_keep_spec(horizon=4.0), reset="hold")
-    design, sim = simulate_spec(spec)
+    design, sim = simulate_spec(spec, pair_weights=True)
     case = F.case_from_spec(spec)
     alpha = max(1.0, float(design.gamma) / (2 * F.min_lambda2(case)))
     Va = sim.V_terms[:, 0] + np.sum((sim.w - alpha) ** 2, axis=1)
