@@ -44,13 +44,16 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.linalg as sla
 from scipy.integrate import solve_ivp
 
 from .errors import DesignError, SpecError
+
+if TYPE_CHECKING:
+    from .falsify import Case
 
 __all__ = [
     "PARAMETERS",
@@ -244,7 +247,7 @@ def radius_function(spec: Any, parameter: str, *, persistent_weight: float = 1.0
                  f"reset); A_c = {how}")
 
     def rho(v: float) -> float:
-        c = replace(case, **{parameter: float(v)})
+        c = _with_parameter(case, parameter, float(v))
         try:
             des = case_design(c)
         except (DesignError, SpecError, np.linalg.LinAlgError):
@@ -259,6 +262,17 @@ def radius_function(spec: Any, parameter: str, *, persistent_weight: float = 1.0
 # --------------------------------------------------------------------------------------
 # the search
 # --------------------------------------------------------------------------------------
+
+
+def _with_parameter(case: Case, parameter: str, value: float) -> Case:
+    """``case`` with the searched parameter (gamma, dwell or epsilon) set to ``value``."""
+    if parameter == "gamma":
+        return replace(case, gamma=value)
+    if parameter == "epsilon":
+        return replace(case, epsilon=value)
+    if parameter == "dwell":
+        return replace(case, dwell=value)
+    raise SpecError("--parameter", f"must be gamma, dwell or epsilon, got {parameter!r}")
 
 
 def boundary(spec: Any, parameter: str, lo: float | None = None, hi: float | None = None, *,
@@ -447,7 +461,8 @@ def threshold_table(spec: Any, dwells: list[float], graph_sets: list[tuple[str, 
             r = boundary(s, parameter, lo, hi, tolerance=tolerance, n_grid=15)
             from .falsify import case_from_spec
 
-            rows.append({"topology": name, "n": int(s.topology.n), "dwell": float(dw), "parameter": parameter,
+            n_agents = s.topology.n if s.topology is not None else n
+            rows.append({"topology": name, "n": int(n_agents), "dwell": float(dw), "parameter": parameter,
                          "threshold": r.threshold, "side": r.side, "radius_at_threshold": r.radius_at_threshold,
                          "persistent_edges": len(persistent_edges(case_from_spec(s)))})
     return rows

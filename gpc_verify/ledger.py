@@ -17,14 +17,16 @@ from __future__ import annotations
 import importlib
 import time
 import traceback
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
 from .errors import SimulationDiverged
 from .registry import Claim, Registry, RegistryError, registry
 from .verdict import Evidence, Kind, Outcome, Scope, Verdict
+
 
 def _theorems() -> tuple[str, ...]:
     return registry().theorem_keys

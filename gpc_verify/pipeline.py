@@ -17,6 +17,7 @@ from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from .errors import SpecError
 from .spec import Spec, load_spec, loads_spec
 
 if TYPE_CHECKING:
@@ -66,8 +67,11 @@ class SpecRun:
         if spec.atol is not None:
             kw["atol"] = spec.atol
         kw["reset"] = getattr(spec, "reset", "one")
+        topology, horizon = spec.topology, spec.horizon
+        if topology is None or horizon is None:  # require_simulation has said which section is missing
+            raise SpecError("topology" if topology is None else "simulation.horizon", "is required to simulate")
         with np.errstate(all="ignore"):
-            return simulate(spec.agent, spec.Q, self.design, spec.topology, spec.x0, spec.horizon, **kw)
+            return simulate(spec.agent, spec.Q, self.design, topology, spec.x0, horizon, **kw)
 
     @cached_property
     def certificate(self) -> Certificate:

@@ -20,11 +20,12 @@ from __future__ import annotations
 import os
 import string
 import tomllib
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 from .verdict import Kind
 

@@ -36,7 +36,8 @@ from gpc_verify.proofs._outcomes import identity_outcome
 from gpc_verify.proofs._symbolic_n import N_SYM, nc_reduce, nc_symbols, quad_pair
 from gpc_verify.verdict import Kind, Verdict
 
-MY_MODULES = ("gpc_verify.proofs.model_identities", "gpc_verify.proofs.theorem1", "gpc_verify.proofs.corollary1", "gpc_verify.proofs.theorem2",
+MY_MODULES = ("gpc_verify.proofs.model_identities", "gpc_verify.proofs.theorem1",
+              "gpc_verify.proofs.corollary1", "gpc_verify.proofs.theorem2",
               "gpc_verify.proofs.corollary2")
 
 

@@ -17,10 +17,10 @@ import pytest
 
 from gpc_verify.design import design_for_spec
 from gpc_verify.ledger import Context, load_obligations, run_obligation
+from gpc_verify.proofs import _trajectory as TR
 from gpc_verify.simulate import simulate
 from gpc_verify.spec import load_spec, loads_spec
 from gpc_verify.verdict import Verdict
-from gpc_verify.proofs import _trajectory as TR
 
 TRAJ_IDS = (
     "T1.traj.vdot-identity", "T1.traj.vdot<=0", "T1.traj.V-monotone", "T1.eq16.corrected", "T1.eq19", "T1.eq20",

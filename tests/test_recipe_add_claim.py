@@ -11,12 +11,13 @@ from __future__ import annotations
 import json
 import sys
 import textwrap
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Iterator
 
 import pytest
 
-from gpc_verify import ledger, registry as R
+from gpc_verify import ledger
+from gpc_verify import registry as R
 from gpc_verify.cli import main
 
 TOY_MODULE = '''
