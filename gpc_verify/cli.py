@@ -37,15 +37,72 @@ def _fmt(M: Any) -> str:
 # --------------------------------------------------------------------------------------
 
 
+def _limits(args: argparse.Namespace) -> Any:
+    """The resource limits of this run: the defaults of :mod:`gpc_verify.limits`, raised by flags."""
+    from .limits import DEFAULT
+
+    return DEFAULT.updated(max_intervals=args.max_intervals, max_memory=args.max_memory,
+                           max_steps=args.max_steps, max_agents=args.max_agents, max_dim=args.max_dim)
+
+
+def _add_limit_flags(p: argparse.ArgumentParser) -> None:
+    from .limits import DEFAULT, parse_size
+
+    def size(text: str) -> int:
+        try:
+            return parse_size(text)
+        except ValueError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    def count(text: str) -> int:
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"not an integer: {text!r}") from None
+        if v < 1:
+            raise argparse.ArgumentTypeError(f"must be >= 1, got {v}")
+        return v
+
+    g = p.add_argument_group("resource limits (checked before any work starts; exceeding one is exit 2)")
+    g.add_argument("--max-intervals", type=count, metavar="N",
+                   help=f"switching intervals horizon/dwell (default {DEFAULT.max_intervals})")
+    g.add_argument("--max-memory", type=size, metavar="BYTES",
+                   help=f"memory of the recorded trajectory, e.g. 500M, 2G (default {DEFAULT.max_memory:.0e})")
+    g.add_argument("--max-steps", type=count, metavar="N",
+                   help=f"integrator steps, lower estimate (default {DEFAULT.max_steps})")
+    g.add_argument("--max-agents", type=count, metavar="N", help=f"agents (default {DEFAULT.max_agents})")
+    g.add_argument("--max-dim", type=count, metavar="D", help=f"state dimension d (default {DEFAULT.max_dim})")
+
+
+def _check_new_output(path: Path, option: str, *, directory: bool = False) -> None:
+    """Refuse an output path that would overwrite a file (or that is not a directory, for ``directory``)."""
+    if directory:
+        if path.exists() and not path.is_dir():
+            raise SpecError(option, f"{path} exists and is not a directory")
+        return
+    if path.is_dir():
+        raise SpecError(option, f"{path} is a directory; give a file name")
+    if path.exists():
+        raise SpecError(option, f"{path} exists; choose a new file name (nothing is overwritten)")
+
+
 def cmd_design(args: argparse.Namespace) -> int:
+    from .limits import check_design
     from .spec import load_spec
 
-    spec = load_spec(args.spec)  # validate before importing the solvers (fast failure on bad input)
+    lim = _limits(args)
+    spec = load_spec(args.spec, limits=lim)  # validate before importing the solvers (fast failure on bad input)
+    check_design(spec, lim)
+    if getattr(args, "certify", None):
+        _check_new_output(Path(args.certify), "--certify")
     from .design import design_for_spec
 
     design = design_for_spec(spec)
     if args.json:
-        _emit_json(design.to_json())
+        out = design.to_json()
+        if spec.lipschitz_check is not None:
+            out["lipschitz_check"] = spec.lipschitz_check
+        _emit_json(out)
     else:
         print(f"{spec.title or spec.source}")
         print(f"method: {design.method}   gamma: {design.gamma}   epsilon: {design.epsilon}")
@@ -71,10 +128,15 @@ def cmd_design(args: argparse.Namespace) -> int:
 
 
 def cmd_simulate(args: argparse.Namespace) -> int:
+    from .limits import check_simulation
     from .spec import load_spec
 
-    spec = load_spec(args.spec)
+    lim = _limits(args)
+    spec = load_spec(args.spec, limits=lim)
     spec.require_simulation()  # before importing the solvers (fast failure on bad input)
+    check_simulation(spec, lim)
+    if args.csv:
+        _check_new_output(Path(args.csv), "--csv", directory=True)
     from .simulate import simulate_spec
 
     design, res = simulate_spec(spec)
@@ -112,6 +174,14 @@ def cmd_ledger(args: argparse.Namespace) -> int:
     progress = None
     if sys.stderr.isatty():
         progress = lambda oid: print(f"  checking {oid} ...", file=sys.stderr)  # noqa: E731
+    if args.only is not None:
+        from .ledger import load_obligations
+
+        ids = [ob.id for ob in load_obligations()]
+        if not any(i.startswith(args.only) for i in ids):
+            prefixes = sorted({i.split(".")[0] for i in ids})
+            raise SpecError("--only", f"no obligation id starts with {args.only!r} (ids start with "
+                            f"{', '.join(prefixes)})")
     results = run_ledger(profile=args.profile, seed=args.seed, only=args.only, progress=progress)
     if args.json:
         _emit_json({"profile": args.profile, "seed": args.seed,
@@ -136,9 +206,27 @@ def cmd_ledger(args: argparse.Namespace) -> int:
 
 
 def cmd_falsify(args: argparse.Namespace) -> int:
-    from .falsify import cli_falsify
+    from .falsify import CLAIMS, cli_falsify
 
-    return cli_falsify(args.claim, args.list, args.budget, args.seed, Path(args.out) if args.out else None)
+    out = Path(args.out) if args.out else None
+    if out is None and args.claim in CLAIMS and not args.list:
+        out = default_output_dir() / f"counterexample_{args.claim}_seed{args.seed}.toml"
+        print(f"counterexample file (if one is found): {out} (choose another with --out)", file=sys.stderr)
+    if out is not None and not args.list:
+        _check_new_output(out, "--out")
+    return cli_falsify(args.claim, args.list, args.budget, args.seed, out)
+
+
+def default_output_dir() -> Path:
+    """Where commands write files when no path is given: ``$GPC_VERIFY_OUT`` if set, else
+    ``$XDG_CACHE_HOME/gpc-verify`` (``~/.cache/gpc-verify``) -- never the current directory."""
+    import os
+
+    env = os.environ.get("GPC_VERIFY_OUT")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "gpc-verify"
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
@@ -222,12 +310,14 @@ def build_parser() -> argparse.ArgumentParser:
     d = sub.add_parser("design", help="design gains for a spec (Theorem 1/2, Corollary 1/2, or audit given gains)")
     d.add_argument("spec")
     d.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    _add_limit_flags(d)
     d.set_defaults(fn=cmd_design)
 
     s = sub.add_parser("simulate", help="simulate protocol (2) on the spec's switching topology")
     s.add_argument("spec")
     s.add_argument("--json", action="store_true")
     s.add_argument("--csv", metavar="DIR", help="write the sampled trajectories as CSV files")
+    _add_limit_flags(s)
     s.set_defaults(fn=cmd_simulate)
 
     lg = sub.add_parser("ledger", help="run the proof ledger (every step of every proof)")
@@ -242,7 +332,9 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--list", action="store_true", help="list the claims")
     f.add_argument("--budget", type=int, default=200)
     f.add_argument("--seed", type=int, default=DEFAULT_SEED)
-    f.add_argument("--out", metavar="PATH", help="where to write a counterexample spec")
+    f.add_argument("--out", metavar="PATH",
+                   help="where to write a counterexample spec (a new file; default "
+                        "$GPC_VERIFY_OUT or ~/.cache/gpc-verify/counterexample_<claim>_seed<seed>.toml)")
     f.set_defaults(fn=cmd_falsify)
 
     r = sub.add_parser("reproduce", help="reproduce and audit the paper's Section V examples")

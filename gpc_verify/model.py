@@ -24,9 +24,17 @@ from .errors import SpecError
 
 def as_matrix(value: object, fieldname: str, shape: tuple[int | None, int | None] | None = None) -> np.ndarray:
     """Convert ``value`` to a finite 2-D float array, or raise :class:`SpecError` naming the field."""
+    if isinstance(value, (list, tuple)):
+        for i, row in enumerate(value):
+            if not isinstance(row, (list, tuple, np.ndarray)):
+                raise SpecError(fieldname, f"row {i + 1} is not a list of numbers")
+            for v in row:
+                if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)):
+                    raise SpecError(fieldname, f"row {i + 1} holds {type(v).__name__} {str(v)[:20]!r}, "
+                                    "expected numbers")
     try:
         arr = np.array(value, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise SpecError(fieldname, "must be a matrix of numbers (a list of equal-length rows)") from None
     if arr.ndim != 2 or arr.size == 0:
         raise SpecError(fieldname, f"must be a non-empty matrix (list of rows), got shape {arr.shape}")
@@ -80,9 +88,50 @@ _FUNCS: dict[str, tuple[Callable, Callable]] = {
 }
 _CONSTS = {"pi": (sp.pi, math.pi)}
 _MAX_EXPR_LEN = 2000
+MAX_CONSTANT = 1e6
+"""Largest magnitude of a numeric literal in ``f`` (bounded at parse time, so that evaluating ``f``
+never builds huge integers and its values stay in floating-point range)."""
+MAX_EXPONENT = 8
+"""Exponents of ``**`` must be integer literals with ``|n| <= MAX_EXPONENT``: ``9**9**9**9`` or
+``x1**x2`` would make evaluation unbounded (or a tower of huge integers in sympy)."""
+MAX_DEPTH = 32
+"""Deepest nesting of operations in one component (the compilers below recurse on the tree)."""
+MAX_NODES = 400
+"""Most syntax-tree nodes in one component."""
+
+
+def _exponent_value(node: ast.AST) -> float | None:
+    """The value of an exponent written as a numeric literal, optionally signed; else None."""
+    sign = 1.0
+    while isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.UAdd, ast.USub)):
+        if isinstance(node.op, ast.USub):
+            sign = -sign
+        node = node.operand
+    if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
+        return sign * float(node.value)
+    return None
+
+
+def _tree_depth(tree: ast.AST) -> int:
+    """Depth of the expression tree, computed without recursion (deep input cannot overflow the stack)."""
+    deepest = 0
+    stack = [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        deepest = max(deepest, depth)
+        if depth > MAX_DEPTH:
+            return depth
+        stack.extend((child, depth + 1) for child in ast.iter_child_nodes(node)
+                     if not isinstance(child, (ast.operator, ast.unaryop, ast.expr_context)))
+    return deepest
 
 
 def _parse_component(text: str, d: int, fieldname: str) -> ast.AST:
+    """Parse one component of ``f`` in the whitelisted language, with bounds checked at parse time.
+
+    Bounds: length (``_MAX_EXPR_LEN`` characters), nesting (``MAX_DEPTH``), size (``MAX_NODES``),
+    literal magnitude (``MAX_CONSTANT``) and exponents (integer literals up to ``MAX_EXPONENT``).
+    """
     if not isinstance(text, str):
         raise SpecError(fieldname, "each component must be a string expression in x1..xd")
     if len(text) > _MAX_EXPR_LEN:
@@ -91,6 +140,13 @@ def _parse_component(text: str, d: int, fieldname: str) -> ast.AST:
         tree = ast.parse(text.replace("^", "**"), mode="eval")
     except SyntaxError:
         raise SpecError(fieldname, f"cannot parse expression {text!r}") from None
+    except (RecursionError, MemoryError):
+        raise SpecError(fieldname, f"expression nested too deeply (limit {MAX_DEPTH} levels)") from None
+    if _tree_depth(tree) > MAX_DEPTH:
+        raise SpecError(fieldname, f"expression nested too deeply (limit {MAX_DEPTH} levels) in {text[:80]!r}")
+    n_nodes = sum(1 for _ in ast.walk(tree))
+    if n_nodes > MAX_NODES:
+        raise SpecError(fieldname, f"expression too large ({n_nodes} syntax nodes, limit {MAX_NODES})")
     allowed_bin = (ast.Add, ast.Sub, ast.Mult, ast.Div, ast.Pow)
     for node in ast.walk(tree):
         if isinstance(node, ast.Expression):
@@ -98,12 +154,21 @@ def _parse_component(text: str, d: int, fieldname: str) -> ast.AST:
         if isinstance(node, ast.BinOp):
             if not isinstance(node.op, allowed_bin):
                 raise SpecError(fieldname, f"operator {type(node.op).__name__} not allowed in {text!r}")
+            if isinstance(node.op, ast.Pow):
+                e = _exponent_value(node.right)
+                if e is None or not math.isfinite(e) or e != int(e) or abs(e) > MAX_EXPONENT:
+                    raise SpecError(fieldname, "exponents must be integer numbers between "
+                                    f"-{MAX_EXPONENT} and {MAX_EXPONENT}, got {ast.unparse(node.right)!r} "
+                                    f"in {text[:80]!r}")
         elif isinstance(node, ast.UnaryOp):
             if not isinstance(node.op, (ast.UAdd, ast.USub)):
                 raise SpecError(fieldname, f"operator {type(node.op).__name__} not allowed in {text!r}")
         elif isinstance(node, ast.Constant):
             if isinstance(node.value, bool) or not isinstance(node.value, (int, float)):
                 raise SpecError(fieldname, f"only numeric constants are allowed in {text!r}")
+            if not (abs(node.value) <= MAX_CONSTANT):  # also refuses inf from literals like 1e999
+                raise SpecError(fieldname, f"constant {ast.unparse(node)[:40]} exceeds the limit "
+                                f"{MAX_CONSTANT:g} in magnitude")
         elif isinstance(node, ast.Name):
             name = node.id
             if name in _FUNCS or name in _CONSTS:

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from . import limits as _limits
 from .errors import SpecError
 from .model import Agent, Nonlinearity, Topology, as_matrix, normalize_graph, require_spd
 
@@ -79,6 +80,8 @@ class Spec:
     source: str = "<string>"
     raw: dict[str, Any] = field(default_factory=dict)
     reset: str = "one"
+    lipschitz_check: dict[str, Any] | None = None
+    """How the declared ``agent.lipschitz`` was checked (:mod:`gpc_verify.lipschitz`), when ``f`` is given."""
 
     @property
     def can_simulate(self) -> bool:
@@ -95,7 +98,10 @@ class Spec:
 def _number(v: Any, fieldname: str, positive: bool = False, nonneg: bool = False) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise SpecError(fieldname, f"must be a number, got {type(v).__name__}")
-    x = float(v)
+    try:
+        x = float(v)
+    except OverflowError:
+        raise SpecError(fieldname, "must be finite (the number is too large for a float)") from None
     if not math.isfinite(x):
         raise SpecError(fieldname, "must be finite")
     if positive and x <= 0:
@@ -119,8 +125,14 @@ def _table(doc: dict, name: str, required: bool) -> dict | None:
     return sec
 
 
-def parse_spec(doc: dict[str, Any], source: str = "<string>") -> Spec:
+def parse_spec(doc: dict[str, Any], source: str = "<string>", *, limits: _limits.Limits | None = None,
+               check_lipschitz: bool = True) -> Spec:
     """Validate a parsed TOML document and build a :class:`Spec`.
+
+    ``limits`` bound the sizes read (agents, graphs, length of a random switching signal);
+    default :data:`gpc_verify.limits.DEFAULT`. With ``check_lipschitz`` the declared
+    ``agent.lipschitz`` is attacked (:func:`gpc_verify.lipschitz.check_declared`): a pair of
+    states violating it is bad input, since Theorem 2 and Corollary 2 assume it.
 
     Raises
     ------
@@ -148,11 +160,16 @@ def parse_spec(doc: dict[str, Any], source: str = "<string>") -> Spec:
     d = A.shape[0]
     B = as_matrix(ag["B"], "agent.B", (d, None))
     f = None
+    lip_check = None
     if "f" in ag:
         if "lipschitz" not in ag:
             raise SpecError("agent.lipschitz", "is required when agent.f is given")
         mu = _number(ag["lipschitz"], "agent.lipschitz", nonneg=True)
         f = Nonlinearity.parse(ag["f"], mu, d, "agent.f")
+        if check_lipschitz:
+            from .lipschitz import check_declared
+
+            lip_check = check_declared(f).to_json()
     elif "lipschitz" in ag:
         raise SpecError("agent.lipschitz", "given without agent.f")
     agent = Agent(A, B, f)
@@ -225,7 +242,7 @@ def parse_spec(doc: dict[str, Any], source: str = "<string>") -> Spec:
     topo = _table(doc, "topology", False)
     topology = None
     if topo is not None:
-        topology = _parse_topology(topo, x0, horizon)
+        topology = _parse_topology(topo, x0, horizon, limits or _limits.DEFAULT)
 
     proto = _table(doc, "protocol", False) or {}
     reset = proto.get("reset", "one")
@@ -234,19 +251,27 @@ def parse_spec(doc: dict[str, Any], source: str = "<string>") -> Spec:
 
     published = _table(doc, "published", False) or {}
     return Spec(title, agent, Q, design, topology, x0, horizon, rtol, atol, dict(published), source, doc,
-                reset)
+                reset, lipschitz_check=lip_check)
 
 
-def _parse_topology(topo: dict, x0: np.ndarray | None, horizon: float | None) -> Topology:
+def _parse_topology(topo: dict, x0: np.ndarray | None, horizon: float | None,
+                    limits: _limits.Limits = _limits.DEFAULT) -> Topology:
     graphs_raw = topo.get("graphs")
     if not isinstance(graphs_raw, list) or not graphs_raw:
         raise SpecError("topology.graphs", "must be a non-empty list of graphs (each a list of [i, k] pairs)")
-    n_nodes = None
-    if x0 is not None:
-        n_nodes = x0.shape[0]
-    graphs = [normalize_graph(g, f"topology.graphs[{j}]", n_nodes) for j, g in enumerate(graphs_raw)]
-    if n_nodes is None:
-        n_nodes = 1 + max(k for g in graphs for (_, k) in g)
+    if len(graphs_raw) > limits.max_graphs:
+        raise SpecError("topology.graphs", f"{len(graphs_raw)} graphs exceed the limit of {limits.max_graphs}")
+    graphs = [normalize_graph(g, f"topology.graphs[{j}]") for j, g in enumerate(graphs_raw)]
+    # The agents are the nodes of the switching set: 1..N with N the largest node named in any
+    # graph. An x0 with another number of rows is an x0 problem (a graph that misses some of the
+    # N agents is a connectivity problem of that graph, reported by Topology).
+    n_nodes = 1 + max(k for g in graphs for (_, k) in g)
+    if n_nodes > limits.max_agents:
+        raise SpecError("topology.graphs", f"{n_nodes} agents exceed the limit of {limits.max_agents} "
+                        "(raise it with --max-agents)")
+    if x0 is not None and x0.shape[0] != n_nodes:
+        raise SpecError("initial.x0", f"has {x0.shape[0]} rows but the topology has {n_nodes} agents "
+                        f"(nodes 1..{n_nodes}); give one row per agent")
     if "dwell" not in topo:
         raise SpecError("topology.dwell", "is required (dwell time T_d > 0)")
     dwell = _number(topo["dwell"], "topology.dwell", positive=True)
@@ -260,6 +285,8 @@ def _parse_topology(topo: dict, x0: np.ndarray | None, horizon: float | None) ->
             raise SpecError("topology.seed", "an integer seed is required with signal = 'random'")
         if horizon is None:
             raise SpecError("simulation.horizon", "is required with signal = 'random' (sets its length)")
+        # the random signal is drawn here, one graph index per interval: bound its length first
+        _limits.check_interval_count(horizon, dwell, limits)
         return Topology.random_signal(n_nodes, graphs, dwell, horizon, seed, note)
     if isinstance(signal, str) or not isinstance(signal, list) or not signal:
         raise SpecError("topology.signal", "must be a non-empty list of graph indices or the string 'random'")
@@ -271,23 +298,38 @@ def _parse_topology(topo: dict, x0: np.ndarray | None, horizon: float | None) ->
     return Topology(n_nodes, tuple(graphs), dwell, tuple(signal), reconstruction_note=note)
 
 
-def loads_spec(text: str, source: str = "<string>") -> Spec:
+def loads_spec(text: str, source: str = "<string>", *, limits: _limits.Limits | None = None) -> Spec:
     """Parse TOML text into a :class:`Spec`."""
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise SpecError("spec", f"not valid TOML: {exc}") from None
-    return parse_spec(doc, source)
+    except ValueError as exc:
+        # e.g. an integer literal longer than Python's int-conversion limit (4300 digits)
+        raise SpecError("spec", f"not a usable TOML document: {str(exc).splitlines()[0][:200]}") from None
+    except RecursionError:
+        raise SpecError("spec", "not a usable TOML document: nested too deeply") from None
+    return parse_spec(doc, source, limits=limits)
 
 
-def load_spec(path: str | Path) -> Spec:
-    """Read and validate a spec file."""
+def load_spec(path: str | Path, *, limits: _limits.Limits | None = None) -> Spec:
+    """Read and validate a spec file (UTF-8 TOML, at most :data:`gpc_verify.limits.MAX_SPEC_BYTES`)."""
     p = Path(path)
+    if p.is_dir():
+        raise SpecError("spec", f"{p} is a directory, not a spec file")
     try:
-        text = p.read_text(encoding="utf-8")
+        with p.open("rb") as fh:
+            data = fh.read(_limits.MAX_SPEC_BYTES + 1)
     except OSError as exc:
         raise SpecError("spec", f"cannot read {p}: {exc.strerror or exc}") from None
-    return loads_spec(text, str(p))
+    if len(data) > _limits.MAX_SPEC_BYTES:
+        raise SpecError("spec", f"{p} is larger than {_limits.MAX_SPEC_BYTES} bytes; a spec is a small TOML file")
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise SpecError("spec", f"{p} is not UTF-8 text (byte {exc.start}: {data[exc.start:exc.start + 1]!r}); "
+                        "a spec is a TOML file") from None
+    return loads_spec(text, str(p), limits=limits)
 
 
 def dump_spec(doc: dict[str, Any] | Spec) -> str:

@@ -68,7 +68,13 @@ def test_base_is_valid() -> None:
         ("topology.graphs", [[[1, 2]], [[1, 3], [2, 3]]], "topology.graphs[0]", "not connected"),
         ("topology.graphs", [[[1, 1], [1, 2], [2, 3]]], "topology.graphs[0][0]", "self-loop"),
         ("topology.graphs", [[[1, 2], [2, 1], [2, 3]]], "topology.graphs[0][1]", "repeated"),
-        ("topology.graphs", [[[1, 2], [2, 4]]], "topology.graphs[0][1]", "out of range"),
+        ("topology.graphs", [[[1, 2], [2, 4]]], "initial.x0", "3 rows but the topology has 4 agents"),
+        ("initial.x0", [[1.0, 0.0], [0.0, 1.0], [-1.0, 0.5], [2.0, 2.0]], "initial.x0", "4 rows"),
+        ("initial.x0", [[1.0, 0.0], [0.0, 1.0]], "initial.x0", "2 rows"),
+        ("agent.A", [[0.0, 1.0], [-1.0]], "agent.A", "matrix"),
+        ("agent.A", [[0.0, True], [-1.0, 0.0]], "agent.A", "expected numbers"),
+        ("agent.A", [[0.0, 10**400], [-1.0, 0.0]], "agent.A", "matrix"),
+        ("design.gamma", 10**400, "design.gamma", "finite"),
         ("topology.graphs", [[[0, 1], [1, 2]]], "topology.graphs[0][0]", "out of range"),
         ("topology.signal", [0, 2], "topology.signal[1]", "no graph"),
         ("topology.signal", [], "topology.signal", "non-empty"),
@@ -173,3 +179,123 @@ def test_random_signal_is_seeded() -> None:
     d["topology"]["seed"] = 4
     c = parse_spec(d)
     assert c.topology.seed == 4
+
+
+@pytest.mark.parametrize(
+    "expr, words",
+    [
+        ("9**9**9**9", "exponents must be integer"),
+        ("x1**x2", "exponents must be integer"),
+        ("x1**0.5", "exponents must be integer"),
+        ("x1**9", "exponents must be integer"),
+        ("2**-9", "exponents must be integer"),
+        ("1e999 * x1", "exceeds the limit"),
+        ("10000000.0 * x1", "exceeds the limit"),
+        ("1" + "0" * 400 + " * x1", "exceeds the limit"),
+        ("(" * 40 + "x1" + ")" * 40 + " + " + "sin(" * 40 + "x1" + ")" * 40, "nested too deeply"),
+        ("-" * 100 + "x1", "nested too deeply"),
+        (" + ".join(["0.1*x1"] * 100), "nested too deeply"),
+        (" + ".join(["sin(x1)*0.001"] * 30) + " + " + " + ".join(["x2"] * 30), "nested too deeply"),
+    ],
+)
+def test_parser_bounds_constants_exponents_nesting(expr: str, words: str) -> None:
+    d = doc_with("agent", {"A": [[0.0, 1.0], [-1.0, 0.0]], "B": [[0.0], [1.0]],
+                           "f": ["0", expr], "lipschitz": 1.0})
+    with pytest.raises(SpecError) as ei:
+        parse_spec(d)
+    assert ei.value.field == "agent.f[1]"
+    assert words in str(ei.value)
+
+
+def test_parser_bounds_accept_the_ordinary() -> None:
+    f = Nonlinearity.parse(["x1**2 - x1**-1 * 0 + 2**8 * 0", "0.0333*sin(x1) + tanh(x2)^3"], 1.0, 2)
+    assert f.numpy()(np.array([[2.0, 0.0]]))[0, 0] == 4.0
+
+
+def test_size_node_bound() -> None:
+    from gpc_verify.model import MAX_NODES
+
+    # a flat sum is shallow in Python's AST only if parenthesised in a balanced way
+    terms = ["x1"] * 64
+    while len(terms) > 1:
+        terms = [f"({a} + {b})" for a, b in zip(terms[::2], terms[1::2])]
+    expr = " + ".join([terms[0]] * 4)
+    with pytest.raises(SpecError, match=rf"agent\.f\[0\].*limit {MAX_NODES}"):
+        Nonlinearity.parse([expr, "0"], 1.0, 2)
+
+
+LIP = {"A": [[0.0, 1.0], [-1.0, 0.0]], "B": [[0.0], [1.0]]}
+
+
+def test_lipschitz_violation_is_bad_input_with_witness() -> None:
+    d = doc_with("agent", {**LIP, "f": ["0", "5*sin(x1)"], "lipschitz": 0.001})
+    with pytest.raises(SpecError) as ei:
+        parse_spec(d)
+    assert ei.value.field == "agent.lipschitz"
+    msg = str(ei.value)
+    assert "violated" in msg and "x = [" in msg and "y = [" in msg
+    # the witness pair really violates the declared constant
+    import re
+
+    x = np.array(eval(re.search(r"x = (\[[^\]]*\])", msg).group(1)))  # noqa: S307 - our own message
+    y = np.array(eval(re.search(r"y = (\[[^\]]*\])", msg).group(1)))  # noqa: S307
+    ratio = np.linalg.norm(5 * np.sin(x[0]) - 5 * np.sin(y[0])) / np.linalg.norm(x - y)
+    assert ratio > 0.001 * 100
+
+
+@pytest.mark.parametrize("expr, mu", [("x1**2", 10.0), ("sin(x1*x2)", 1.0), ("exp(-x1**2)", 0.5),
+                                      ("abs(x2) - 2*abs(x1)", 1.5)])
+def test_lipschitz_attack_refutes_wrong_constants(expr: str, mu: float) -> None:
+    with pytest.raises(SpecError, match="agent.lipschitz"):
+        parse_spec(doc_with("agent", {**LIP, "f": ["0", expr], "lipschitz": mu}))
+
+
+@pytest.mark.parametrize("expr, mu, status", [
+    ("5*sin(x1)", 5.0, "proved"),
+    ("0.5*tanh(x1) + 0.2*sat(3*x2)", 1.1, "proved"),
+    ("pi*cos(x1 - x2)/2", 3.1416, "proved"),      # bound (pi/2)(1 + 1)
+    ("exp(-x1**2)", 0.86, "not refuted"),     # true constant sqrt(2/e) = 0.8578
+])
+def test_lipschitz_accepted_says_how(expr: str, mu: float, status: str) -> None:
+    s = parse_spec(doc_with("agent", {**LIP, "f": ["0", expr], "lipschitz": mu}))
+    assert s.lipschitz_check is not None and s.lipschitz_check["status"] == status
+    if status == "not refuted":
+        assert s.lipschitz_check["pairs"] > 1000 and s.lipschitz_check["best_ratio"] <= mu
+
+
+def test_lipschitz_symbolic_bound_is_not_trusted_when_too_small() -> None:
+    # 0.5*tanh(x1) + 0.2*sat(3*x2) has bound 0.5 + 0.6 = 1.1 and true constant sqrt(0.25+0.36) = 0.781
+    s = parse_spec(doc_with("agent", {**LIP, "f": ["0", "0.5*tanh(x1) + 0.2*sat(3*x2)"], "lipschitz": 0.79}))
+    assert s.lipschitz_check["status"] == "not refuted"
+    with pytest.raises(SpecError, match="agent.lipschitz"):
+        parse_spec(doc_with("agent", {**LIP, "f": ["0", "0.5*tanh(x1) + 0.2*sat(3*x2)"], "lipschitz": 0.77}))
+
+
+@pytest.mark.parametrize("expr, comp", [("1/0", "agent.f[1]"), ("x1/x1", "agent.f[1]"), ("1/(x1 - x1)", "agent.f[1]")])
+def test_non_finite_f_is_bad_input(expr: str, comp: str) -> None:
+    with pytest.raises(SpecError) as ei:
+        parse_spec(doc_with("agent", {**LIP, "f": ["0", expr], "lipschitz": 1.0}))
+    assert ei.value.field == comp and "not finite" in str(ei.value)
+
+
+def test_random_signal_length_is_bounded_before_drawing() -> None:
+    from gpc_verify.limits import Limits
+
+    d = doc_with("topology.signal", "random")
+    d["topology"]["seed"] = 3
+    d["simulation"]["horizon"] = 1e12
+    with pytest.raises(SpecError, match=r"simulation\.horizon.*--max-intervals"):
+        parse_spec(d)
+    d["simulation"]["horizon"] = 50.0
+    with pytest.raises(SpecError, match="limit 10 "):
+        parse_spec(d, limits=Limits(max_intervals=10))
+    assert len(parse_spec(d, limits=Limits(max_intervals=100)).topology.signal) == 100
+
+
+def test_intervals_end_exactly_at_a_horizon_not_a_multiple_of_dwell() -> None:
+    s = parse_spec(doc_with("simulation.horizon", 5.3))
+    ivs = s.topology.intervals(5.3)
+    assert len(ivs) == 11 and ivs[-1][1] == 5.3 and ivs[-1][0] == 5.0
+    assert all(a[1] == b[0] for a, b in zip(ivs, ivs[1:]))
+    assert ivs[0][0] == 0.0
+    assert [g for *_, g in ivs] == [m % 2 for m in range(11)]
