@@ -47,7 +47,7 @@ from typing import Any, Callable, Iterator, Sequence
 
 import numpy as np
 import scipy.linalg as sla
-from hypothesis import HealthCheck, Phase, Verbosity, given, settings, target
+from hypothesis import Phase, given, settings, target
 from hypothesis import seed as hypothesis_seed
 from hypothesis import strategies as st
 
@@ -917,9 +917,10 @@ class PropertyDef:
 
 
 def _hyp_settings(n: int, phases: Sequence[Phase] = (Phase.generate,)) -> settings:
-    return settings(max_examples=max(1, int(n)), database=None, deadline=None, derandomize=False,
-                    phases=tuple(phases), suppress_health_check=list(HealthCheck), print_blob=False,
-                    verbosity=Verbosity.quiet, report_multiple_bugs=False)
+    # no database, hypothesis' default profile; runs are wrapped in reproducible.controlled()
+    from .reproducible import settings_for
+
+    return settings_for(n, phases)
 
 
 def _eval_v_jumps(case: Case) -> Evaluation:
@@ -1081,7 +1082,10 @@ def run_property(name: str, n_cases: int, seed: int) -> PropertyReport:
     def run(case: Case) -> None:
         one(case)
 
-    run()
+    from .reproducible import controlled
+
+    with controlled():
+        run()
     cex = None
     if worst["fail_case"] is not None:
         cex = worst["fail_case"].spec_dict()
@@ -1253,7 +1257,7 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
     if design_factory is not None:
         strat = strat.map(lambda c: replace(c, design_factory=design_factory))
     state: dict[str, Any] = {"n": 0, "tries": 0, "best": None, "best_margin": math.inf, "best_eval": None, "found_by": None,
-                             "statuses": {}, "paper_best": None}
+                             "statuses": {}, "paper_best": None, "phases": {}}
 
     def run_eval(case: Case, phase: str) -> Evaluation:
         state["tries"] += 1
@@ -1261,6 +1265,7 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
         if ev.status != "out_of_scope":
             state["n"] += 1  # the budget counts simulations; out-of-scope cases cost no simulation
         state["statuses"][ev.status] = state["statuses"].get(ev.status, 0) + 1
+        state["phases"][phase] = state["phases"].get(phase, 0) + 1
         if ev.status in ("ok", "too_short") and math.isfinite(ev.margin):
             # rank decided cases first, undecided negative margins after them
             key = ev.margin if ev.decided else max(ev.margin, -cl.tolerance)
@@ -1284,7 +1289,10 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
         if ev.status in ("ok", "too_short") and math.isfinite(ev.margin):
             target(float(np.clip(-ev.margin, -1e12, 1e12)), label=f"-margin[{claim}]")
 
-    search()
+    from .reproducible import controlled
+
+    with controlled():
+        search()
 
     remaining = budget - state["n"]
     base = state["best"]
@@ -1322,9 +1330,13 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
     evaluations = state["n"]
     best_eval: Evaluation | None = state["best_eval"]
     details: dict[str, Any] = {"statuses": state["statuses"], "found_by": state["found_by"], "tries": state["tries"],
-                               "budget": budget, "search_samples_per_interval": samples_per_interval}
+                               "budget": budget, "search_samples_per_interval": samples_per_interval,
+                               "evaluations_by_method": dict(state["phases"])}
+    # the methods that actually evaluated a case (differential evolution needs a decided case
+    # and more remaining budget than its dimension; at small budgets it never runs)
+    ran = "+".join(m for m in ("hypothesis.target", "differential_evolution") if state["phases"].get(m)) or "none"
     if best_eval is None:
-        return FalsifyResult(claim, math.nan, evaluations, None, seed, "hypothesis.target+differential_evolution",
+        return FalsifyResult(claim, math.nan, evaluations, None, seed, ran,
                              False, cl.tolerance, {**details, "reason": "no case in scope was decided"})
     best_case: Case = state["best"]
     details["search_margin"] = best_eval.margin
@@ -1376,7 +1388,7 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
         else:
             details["not_confirmed"] = "the violation did not survive re-simulation with the CLI's settings"
     return FalsifyResult(claim, float(final_margin), evaluations, spec, seed,
-                         f"hypothesis.target+differential_evolution (best by {state['found_by']})",
+                         f"{ran} (best by {state['found_by']})",
                          refuted, cl.tolerance, details, path)
 
 

@@ -66,7 +66,7 @@ class Limits:
     max_dim: int = 64
     max_graphs: int = 1_000
 
-    def updated(self, **overrides: Any) -> "Limits":
+    def updated(self, **overrides: Any) -> Limits:
         """A copy with the given limits replaced (``None`` values are ignored)."""
         return replace(self, **{k: v for k, v in overrides.items() if v is not None})
 

@@ -21,13 +21,14 @@ from pathlib import Path
 from typing import Any, Callable, Sequence
 
 import numpy as np
-from hypothesis import HealthCheck, Phase, Verbosity, given, settings
+from hypothesis import Phase, given
 from hypothesis import seed as hypothesis_seed
 
 import gpc_verify
 from gpc_verify import falsify as F
 from gpc_verify import pipeline
 from gpc_verify.ledger import Context
+from gpc_verify.reproducible import controlled, settings_for
 from gpc_verify.simulate import SimResult, pair_index, simulate_spec
 from gpc_verify.spec import dump_spec, loads_spec
 from gpc_verify.verdict import Evidence, Outcome, Verdict, jsonable, verdict_from_counts
@@ -103,14 +104,14 @@ def draw_cases(strategy: Any, n: int, seed: int) -> list[F.Case]:
     """``n`` cases drawn from a hypothesis strategy (generation phase only, seeded, no database)."""
     out: list[F.Case] = []
 
-    @settings(max_examples=max(1, int(n)), database=None, deadline=None, derandomize=False,
-              phases=(Phase.generate,), suppress_health_check=list(HealthCheck), verbosity=Verbosity.quiet)
+    @settings_for(n, (Phase.generate,))
     @hypothesis_seed(seed)
     @given(strategy)
     def run(case: F.Case) -> None:
         out.append(case)
 
-    run()
+    with controlled():   # the draws depend on the seed only (install mode, cwd, pytest)
+        run()
     return out[:n]
 
 

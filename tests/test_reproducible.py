@@ -1,0 +1,133 @@
+"""Verdicts depend on the seed only: not on the install mode, the working directory or pytest.
+
+Hypothesis mines literal constants from *local* source files (outside ``site-packages``) and
+may replay an example database; :mod:`gpc_verify.reproducible` controls both. The decisive
+test runs a ledger obligation with random cases from this (editable) checkout and from a
+regular install (``pip install --no-deps --target .../site-packages``, run from a temporary
+working directory) and requires identical verdicts and evidence.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from hypothesis import given
+from hypothesis import seed as hypothesis_seed
+from hypothesis import strategies as st
+from hypothesis.internal.conjecture import providers
+
+from gpc_verify import reproducible as R
+
+REPO = Path(__file__).resolve().parents[1]
+OBLIGATION = "T1.assump-bounded"
+SEED = 2001450387       # the seed under which this obligation once depended on the install mode
+
+
+def _ledger_json(env: dict[str, str], cwd: Path) -> dict:
+    r = subprocess.run([sys.executable, "-m", "gpc_verify", "ledger", "--only", OBLIGATION, "--seed", str(SEED),
+                        "--json"], capture_output=True, text=True, timeout=600, cwd=cwd,
+                       env={**os.environ, "OPENBLAS_NUM_THREADS": "1", **env})
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    for ob in out["obligations"]:
+        ob.pop("seconds")    # wall-clock time, the only field allowed to differ
+    return out
+
+
+def test_controlled_neutralises_local_constants_and_restores() -> None:
+    before = providers._get_local_constants
+    assert not R.is_controlled()
+    with R.controlled():
+        assert R.is_controlled()
+        with R.controlled():              # re-entrant
+            assert R.is_controlled()
+        assert R.is_controlled()
+    assert providers._get_local_constants is before and not R.is_controlled()
+
+
+def test_controlled_draws_ignore_local_constants() -> None:
+    """A constant planted in the local-constant pool is drawn without control, never with it."""
+    planted = 987654.3125
+    saved = providers._local_constants
+    providers._local_constants = providers.Constants(floats=providers.SortedSet([planted], key=providers.float_to_int))
+    providers._sys_modules_len = len(sys.modules)       # no rescan: the pool stays as planted
+    providers.CONSTANTS_CACHE.cache.clear()
+
+    def draws() -> list[float]:
+        out: list[float] = []
+
+        @R.settings_for(400)
+        @hypothesis_seed(1)
+        @given(st.floats(allow_nan=False, allow_infinity=False))
+        def run(x: float) -> None:
+            out.append(x)
+
+        run()
+        return out
+
+    try:
+        assert planted in draws()               # the uncontrolled provider uses the local pool
+        with R.controlled():
+            first = draws()
+            assert planted not in first
+            assert draws() == first             # and the draws are a function of the seed
+    finally:
+        providers._local_constants = saved
+        providers._sys_modules_len = None
+        providers.CONSTANTS_CACHE.cache.clear()
+
+
+def test_settings_do_not_inherit_the_loaded_profile() -> None:
+    s = R.settings_for(7)
+    assert s.database is None and s.max_examples == 7 and s.derandomize is False and s.deadline is None
+
+
+def test_falsify_records_the_methods_that_ran() -> None:
+    from gpc_verify.falsify import falsify
+
+    res = falsify("jx_le_jstar", budget=3, seed=5)
+    by = res.details["evaluations_by_method"]
+    assert "differential_evolution" not in by and by.get("hypothesis.target", 0) >= 1
+    assert res.method.startswith("hypothesis.target") and "differential_evolution" not in res.method
+
+
+@pytest.fixture(scope="module")
+def regular_install(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A regular (non-editable) install of this checkout into a directory named site-packages."""
+    root = tmp_path_factory.mktemp("regular")
+    target = root / "lib" / "site-packages"
+    r = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target), str(REPO)],
+                       capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]
+    assert (target / "gpc_verify" / "proofs" / "theorem1.py").exists()
+    return target
+
+
+def test_ledger_identical_from_editable_and_regular_install(regular_install: Path, tmp_path: Path) -> None:
+    editable = _ledger_json({}, REPO)
+    elsewhere = tmp_path / "cwd"
+    elsewhere.mkdir()
+    regular = _ledger_json({"PYTHONPATH": str(regular_install)}, elsewhere)
+    # the second run really used the regular install
+    probe = subprocess.run([sys.executable, "-c", "import gpc_verify; print(gpc_verify.__file__)"],
+                           capture_output=True, text=True, cwd=elsewhere, env={**os.environ,
+                                                                             "PYTHONPATH": str(regular_install)})
+    assert probe.stdout.strip().startswith(str(regular_install))
+    assert editable["obligations"][0]["id"] == OBLIGATION
+    assert editable == regular
+
+
+def test_ledger_under_pytest_equals_the_cli() -> None:
+    from gpc_verify.ledger import run_ledger
+    from gpc_verify.verdict import jsonable
+
+    inproc = [jsonable(r.to_json()) for r in run_ledger(profile="ci", seed=SEED, only=OBLIGATION)]
+    for ob in inproc:
+        ob.pop("seconds")
+    cli = _ledger_json({}, REPO)["obligations"]
+    assert json.loads(json.dumps(inproc)) == cli
