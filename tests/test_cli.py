@@ -99,3 +99,143 @@ def test_missing_file_is_bad_input(tmp_path: Path) -> None:
     r = subprocess.run([sys.executable, "-m", "gpc_verify", "design", str(tmp_path / "nope.toml")],
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and "cannot read" in r.stderr and "Traceback" not in r.stderr
+
+
+# --------------------------------------------------------------------------------------
+# hardening: every input error is exit 2 naming the field, before any work starts
+# --------------------------------------------------------------------------------------
+
+
+def run_cli(argv: list[str], cwd: Path | None = None, env: dict[str, str] | None = None,
+            timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    import os
+
+    return subprocess.run([sys.executable, "-m", "gpc_verify", *argv], capture_output=True, text=True,
+                          timeout=timeout, cwd=cwd, env={**os.environ, **(env or {})}, check=False)
+
+
+def assert_bad_input(r: subprocess.CompletedProcess[str], *words: str) -> None:
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    assert "Traceback" not in r.stderr
+    for w in words:
+        assert w in r.stderr, r.stderr
+    assert r.stdout == ""
+
+
+def example_with(tmp_path: Path, old: str, new: str, name: str = "s.toml") -> Path:
+    text = EXAMPLES["example1.toml"].read_text()
+    assert old in text
+    p = tmp_path / name
+    p.write_text(text.replace(old, new, 1))
+    return p
+
+
+X0_LINE = "x0 = [[-1, 0, -4, 5], [5, -4, -8, -2], [-7, 3, -4, 7], [-2, 7, -1, -5], [4, 6, -1, -3], [8, 1, 5, -4]]"
+F_SECTION = 'B = [[0.0], [1.5], [0.0], [0.0]]'
+
+
+@pytest.mark.parametrize("old, new, words", [
+    (X0_LINE, "x0 = [[-1, 0, -4, 5], [5, -4, -8, -2], [-7, 3, -4, 7], [-2, 7, -1, -5], [4, 6, -1, -3]]",
+     ("initial.x0", "5 rows", "6 agents")),
+    (X0_LINE, X0_LINE[:-1] + ", [1, 1, 1, 1]]", ("initial.x0", "7 rows")),
+    (F_SECTION, F_SECTION + '\nf = ["0", "9**9**9**9", "0", "0"]\nlipschitz = 1.0', ("agent.f[1]", "exponents")),
+    (F_SECTION, F_SECTION + '\nf = ["0", "5*sin(x1)", "0", "0"]\nlipschitz = 0.001',
+     ("agent.lipschitz", "violated", "x = [")),
+    (F_SECTION, F_SECTION + '\nf = ["0", "1/0", "0", "0"]\nlipschitz = 1.0', ("agent.f[1]", "not finite")),
+    (F_SECTION, F_SECTION + '\nf = ["0", "x1/x1", "0", "0"]\nlipschitz = 1.0', ("agent.f[1]", "not finite")),
+    ("gamma = 5.0", "gamma = 1" + "0" * 200_000, ("spec", "digits")),
+])
+def test_design_and_simulate_refuse_the_same_specs(tmp_path: Path, old: str, new: str, words: tuple[str, ...]) -> None:
+    p = example_with(tmp_path, old, new)
+    for cmd in ("design", "simulate"):
+        assert_bad_input(run_cli([cmd, str(p), "--json"]), *words)
+
+
+def test_non_utf8_and_directory_specs(tmp_path: Path) -> None:
+    binary = tmp_path / "binary.toml"
+    binary.write_bytes(bytes(range(128, 256)) * 4)
+    for cmd in ("design", "simulate"):
+        assert_bad_input(run_cli([cmd, str(binary)]), "spec:", "not UTF-8")
+        assert_bad_input(run_cli([cmd, str(tmp_path)]), "spec:", "is a directory")
+
+
+def test_simulate_csv_onto_an_existing_file(tmp_path: Path) -> None:
+    target = tmp_path / "existing.csv"
+    target.write_text("keep me\n")
+    p = example_with(tmp_path, "horizon = 20.0", "horizon = 1.0")
+    assert_bad_input(run_cli(["simulate", str(p), "--csv", str(target)]), "--csv", "not a directory")
+    assert target.read_text() == "keep me\n"
+
+
+def test_ledger_empty_selection_is_bad_input(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["ledger", "--only", "ZZZ"]) == 2
+    err = capsys.readouterr().err
+    assert "--only" in err and "ZZZ" in err and "T1" in err
+
+
+def test_falsify_without_out_never_writes_into_cwd(tmp_path: Path) -> None:
+    cwd = tmp_path / "cwd"
+    cwd.mkdir()
+    cache = tmp_path / "cache"
+    r = run_cli(["falsify", "jx_le_jstar", "--budget", "1", "--seed", "3"], cwd=cwd,
+                env={"XDG_CACHE_HOME": str(cache), "GPC_VERIFY_OUT": ""})
+    assert r.returncode == 0, r.stderr
+    assert list(cwd.iterdir()) == []
+    assert str(cache / "gpc-verify") in r.stderr        # the directory is stated
+    existing = tmp_path / "taken.toml"
+    existing.write_text("x")
+    assert_bad_input(run_cli(["falsify", "jx_le_jstar", "--budget", "1", "--out", str(existing)]), "--out", "exists")
+    assert existing.read_text() == "x"
+
+
+@pytest.mark.parametrize("old, new, field", [
+    ("horizon = 20.0", "horizon = 1e9", "simulation.horizon"),
+    ("dwell = 0.5", "dwell = 1e-12", "topology.dwell"),
+])
+def test_huge_horizon_or_tiny_dwell_exit_2_fast_and_small(tmp_path: Path, old: str, new: str, field: str) -> None:
+    """Hang guard: the limits are checked before any work (the wall-clock bound is generous)."""
+    import resource
+    import time
+
+    p = example_with(tmp_path, old, new)
+    probe = ("import resource, subprocess, sys\n"
+             "resource.setrlimit(resource.RLIMIT_AS, (2 * 2**30, 2 * 2**30))\n"
+             f"r = subprocess.run([sys.executable, '-m', 'gpc_verify', 'simulate', {str(p)!r}, '--json'],"
+             " capture_output=True, text=True, timeout=60)\n"
+             "sys.stderr.write(r.stderr)\n"
+             "print(r.returncode, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)\n")
+    t0 = time.monotonic()
+    r = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120, check=False)
+    elapsed = time.monotonic() - t0
+    code, maxrss_kb = map(int, r.stdout.split())
+    assert code == 2 and field in r.stderr and "--max-intervals" in r.stderr and "Traceback" not in r.stderr
+    assert elapsed < 10.0
+    assert maxrss_kb < 400 * 1024          # a few hundred MB at most (it is ~100 MB: imports only)
+    del resource
+
+
+def test_limits_are_overridable_and_named(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    p = example_with(tmp_path, "horizon = 20.0", "horizon = 2.0")
+    assert main(["simulate", str(p), "--max-intervals", "3"]) == 2
+    err = capsys.readouterr().err
+    assert "limit 3" in err and "--max-intervals" in err
+    assert main(["simulate", str(p), "--max-memory", "10k"]) == 2
+    err = capsys.readouterr().err
+    assert "--max-memory" in err and "simulation.horizon" in err
+    assert main(["design", str(p), "--max-dim", "3"]) == 2
+    assert "agent.A" in capsys.readouterr().err
+    assert main(["simulate", str(p), "--max-intervals", "4", "--json"]) == 0
+    capsys.readouterr()
+
+
+def test_limit_estimate_matches_the_simulation() -> None:
+    from gpc_verify.limits import estimate
+    from gpc_verify.simulate import simulate_spec
+    from gpc_verify.spec import loads_spec
+
+    spec = loads_spec(EXAMPLES["example1.toml"].read_text().replace("horizon = 20.0", "horizon = 2.3"))
+    est = estimate(spec)
+    _, res = simulate_spec(spec)
+    assert est.intervals == 5 == len(res.V_jumps) + 1
+    assert est.samples >= len(res.t)
+    assert est.state_size == 4 + 6 * 4 + 15 + 3

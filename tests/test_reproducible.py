@@ -30,7 +30,7 @@ SEED = 2001450387       # the seed under which this obligation once depended on 
 
 def _ledger_json(env: dict[str, str], cwd: Path) -> dict:
     r = subprocess.run([sys.executable, "-m", "gpc_verify", "ledger", "--only", OBLIGATION, "--seed", str(SEED),
-                        "--json"], capture_output=True, text=True, timeout=600, cwd=cwd,
+                        "--json"], capture_output=True, text=True, timeout=600, cwd=cwd, check=False,
                        env={**os.environ, "OPENBLAS_NUM_THREADS": "1", **env})
     assert r.returncode == 0, r.stderr
     out = json.loads(r.stdout)
@@ -102,7 +102,7 @@ def regular_install(tmp_path_factory: pytest.TempPathFactory) -> Path:
     root = tmp_path_factory.mktemp("regular")
     target = root / "lib" / "site-packages"
     r = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target), str(REPO)],
-                       capture_output=True, text=True, timeout=600)
+                       capture_output=True, text=True, timeout=600, check=False)
     assert r.returncode == 0, r.stderr[-2000:]
     assert (target / "gpc_verify" / "proofs" / "theorem1.py").exists()
     return target
@@ -115,8 +115,8 @@ def test_ledger_identical_from_editable_and_regular_install(regular_install: Pat
     regular = _ledger_json({"PYTHONPATH": str(regular_install)}, elsewhere)
     # the second run really used the regular install
     probe = subprocess.run([sys.executable, "-c", "import gpc_verify; print(gpc_verify.__file__)"],
-                           capture_output=True, text=True, cwd=elsewhere, env={**os.environ,
-                                                                             "PYTHONPATH": str(regular_install)})
+                           capture_output=True, text=True, cwd=elsewhere, check=False,
+                           env={**os.environ, "PYTHONPATH": str(regular_install)})
     assert probe.stdout.strip().startswith(str(regular_install))
     assert editable["obligations"][0]["id"] == OBLIGATION
     assert editable == regular

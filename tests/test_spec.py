@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import itertools
 import math
 
 import numpy as np
@@ -235,10 +236,11 @@ def test_lipschitz_violation_is_bad_input_with_witness() -> None:
     msg = str(ei.value)
     assert "violated" in msg and "x = [" in msg and "y = [" in msg
     # the witness pair really violates the declared constant
+    import json
     import re
 
-    x = np.array(eval(re.search(r"x = (\[[^\]]*\])", msg).group(1)))  # noqa: S307 - our own message
-    y = np.array(eval(re.search(r"y = (\[[^\]]*\])", msg).group(1)))  # noqa: S307
+    x = np.array(json.loads(re.search(r"x = (\[[^\]]*\])", msg).group(1)))
+    y = np.array(json.loads(re.search(r"y = (\[[^\]]*\])", msg).group(1)))
     ratio = np.linalg.norm(5 * np.sin(x[0]) - 5 * np.sin(y[0])) / np.linalg.norm(x - y)
     assert ratio > 0.001 * 100
 
@@ -296,6 +298,6 @@ def test_intervals_end_exactly_at_a_horizon_not_a_multiple_of_dwell() -> None:
     s = parse_spec(doc_with("simulation.horizon", 5.3))
     ivs = s.topology.intervals(5.3)
     assert len(ivs) == 11 and ivs[-1][1] == 5.3 and ivs[-1][0] == 5.0
-    assert all(a[1] == b[0] for a, b in zip(ivs, ivs[1:]))
+    assert all(a[1] == b[0] for a, b in itertools.pairwise(ivs))
     assert ivs[0][0] == 0.0
     assert [g for *_, g in ivs] == [m % 2 for m in range(11)]
