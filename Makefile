@@ -12,7 +12,7 @@ $(VENV)/.installed: $(SOURCES)
 	$(PY) -m pip install -q '.[test]'
 	touch $@
 
-.PHONY: install report test test-thorough bench
+.PHONY: install report test test-thorough bench mutation
 install: $(VENV)/.installed
 
 report: $(VENV)/.installed   ## the main job: the paper's verification report on the bundled examples
@@ -26,3 +26,6 @@ test-thorough: $(VENV)/.installed
 
 bench: $(VENV)/.installed
 	$(PY) benchmarks/bench_simulate.py
+
+mutation: $(VENV)/.installed   ## seeded sample of planted bugs in the core modules; prints the score
+	$(PY) tools/mutation.py --n $(or $(MUTANTS),40) --seed $(or $(MUTATION_SEED),14)
