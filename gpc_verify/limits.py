@@ -62,7 +62,7 @@ class Limits:
     max_intervals: int = 200_000
     max_memory: int = 1_000_000_000
     max_steps: int = 20_000_000
-    max_agents: int = 2_000
+    max_agents: int = 10_000
     max_dim: int = 64
     max_graphs: int = 1_000
 
