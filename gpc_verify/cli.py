@@ -98,10 +98,14 @@ def cmd_design(args: argparse.Namespace) -> int:
     from .design import design_for_spec
 
     design = design_for_spec(spec)
+    cert_summary = None
+    if args.json or args.certify:
+        cert_summary = _certify(spec, design, Path(args.certify) if args.certify else None)
     if args.json:
         out = design.to_json()
         if spec.lipschitz_check is not None:
             out["lipschitz_check"] = spec.lipschitz_check
+        out["certificate"] = cert_summary
         _emit_json(out)
     else:
         print(f"{spec.title or spec.source}")
@@ -115,11 +119,33 @@ def cmd_design(args: argparse.Namespace) -> int:
             print(f"  [{mark}] {c.name}: value {c.value!r}, tolerance {c.tolerance!r} {c.detail}")
         for n in design.notes:
             print(f"  note: {n}")
+        if cert_summary is not None:
+            print(f"exact certificate: {cert_summary['status']}"
+                  + (f", written to {cert_summary['file']}" if cert_summary["file"] else "")
+                  + (f" ({cert_summary['reason']})" if cert_summary.get("reason") else ""))
     if not design.ok:
         failed = [c.name for c in design.checks if not c.passed]
         print(f"design has failing checks: {', '.join(failed) or 'no certificate'}", file=sys.stderr)
         return 1
+    if args.certify and (cert_summary is None or cert_summary["file"] is None):
+        print(f"no exact certificate written: {(cert_summary or {}).get('reason', 'not proved')}", file=sys.stderr)
+        return 1
     return 0
+
+
+def _certify(spec: Any, design: Any, path: Path | None) -> dict[str, Any]:
+    """The ``certificate`` entry of ``design --json``: ``{status, file, claims, ...}``; writes the
+    certificate to ``path`` (a new file) when it is proved."""
+    from .design_certificate import certify_spec_design, write_certificate
+
+    try:
+        cert, summary = certify_spec_design(spec, design)
+    except GpcError as exc:          # e.g. no variables to certify (an audit without certificate R)
+        return {"status": "inconclusive", "file": None, "claims": [], "reason": str(exc)}
+    summary["file"] = None
+    if path is not None and summary["status"] == "proved":
+        summary["file"] = str(write_certificate(cert, path))
+    return summary
 
 
 # --------------------------------------------------------------------------------------
@@ -310,6 +336,9 @@ def build_parser() -> argparse.ArgumentParser:
     d = sub.add_parser("design", help="design gains for a spec (Theorem 1/2, Corollary 1/2, or audit given gains)")
     d.add_argument("spec")
     d.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    d.add_argument("--certify", metavar="FILE",
+                   help="write an exact rational certificate of the design to FILE (a new file), re-checked by "
+                        "check-certificate; Riccati-equation designs (Theorems 1-2) certify a strict variant")
     _add_limit_flags(d)
     d.set_defaults(fn=cmd_design)
 

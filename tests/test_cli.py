@@ -239,3 +239,86 @@ def test_limit_estimate_matches_the_simulation() -> None:
     assert est.intervals == 5 == len(res.V_jumps) + 1
     assert est.samples >= len(res.t)
     assert est.state_size == 4 + 6 * 4 + 15 + 3
+
+
+# --------------------------------------------------------------------------------------
+# design --certify: an exact certificate of the user's design, re-checked by check-certificate
+# --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("example, kind", [("example1.toml", "theorem1"), ("example2_eps5.toml", "corollary2")])
+def test_design_certify_round_trip(tmp_path: Path, capsys: pytest.CaptureFixture[str], example: str,
+                                   kind: str) -> None:
+    cert = tmp_path / "cert.json"
+    code, obj = run_json(["design", str(EXAMPLES[example]), "--json", "--certify", str(cert)], capsys)
+    assert code == 0
+    c = obj["certificate"]
+    assert c["status"] == "proved" and c["file"] == str(cert) and c["kind"] == kind
+    assert c["claims"] and all(cl["holds"] for cl in c["claims"])
+    if kind == "theorem1":
+        # the Riccati equation has no strict margin: a strict variant is certified, its gain within 1e-8
+        assert "2(1 + delta) Q" in c["variant"]["strict_variant"]
+        assert c["variant"]["gain_distance_relative"] <= 1e-8
+        data = json.loads(cert.read_text())
+        from fractions import Fraction
+
+        R = np.array([[float(Fraction(v)) for v in row] for row in data["variables"]["R"]])
+        B = np.array([[float(Fraction(v)) for v in row] for row in data["inputs"]["B"]])
+        np.testing.assert_allclose(B.T @ R, obj["K_u"], rtol=1e-8, atol=1e-12)
+    assert main(["check-certificate", str(cert)]) == 0
+    assert "valid" in capsys.readouterr().out
+    # the certificate file is never overwritten
+    assert main(["design", str(EXAMPLES[example]), "--certify", str(cert)]) == 2
+    assert "--certify" in capsys.readouterr().err
+
+
+def test_design_json_carries_certificate_without_file(capsys: pytest.CaptureFixture[str]) -> None:
+    code, obj = run_json(["design", str(EXAMPLES["example2_eps10.toml"]), "--json"], capsys)
+    assert code == 0 and obj["certificate"]["status"] == "proved" and obj["certificate"]["file"] is None
+
+
+def _tampered(tmp_path: Path, capsys: pytest.CaptureFixture[str], edit) -> int:
+    cert = tmp_path / "cert.json"
+    assert main(["design", str(EXAMPLES["example1.toml"]), "--certify", str(cert)]) == 0
+    capsys.readouterr()
+    data = json.loads(cert.read_text())
+    edit(data)
+    bad = tmp_path / "tampered.json"
+    bad.write_text(json.dumps(data))
+    return main(["check-certificate", str(bad)])
+
+
+def test_tampered_certificate_is_rejected(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    def flip_holds(d: dict) -> None:
+        d["claims"][-1]["holds"] = False
+
+    def change_R(d: dict) -> None:
+        d["variables"]["R"][0][0] = d["variables"]["R"][0][0] + "1"
+
+    def change_expression(d: dict) -> None:
+        d["claims"][-1]["expression"] = "R A + A^T R + 2 Q"
+
+    for edit, words in ((flip_holds, "holds"), (change_R, ""), (change_expression, "expression")):
+        code = _tampered(tmp_path, capsys, edit)
+        out = capsys.readouterr()
+        assert code in (1, 2), (edit.__name__, out)
+        assert words in out.out + out.err
+        (tmp_path / "cert.json").unlink()
+
+
+def test_oversized_number_in_certificate_names_the_field(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    def huge_string(d: dict) -> None:
+        d["variables"]["R"][1][1] = "1" * 200_000
+
+    code = _tampered(tmp_path, capsys, huge_string)
+    err = capsys.readouterr()
+    assert code == 2 and "variables.R[1][1]" in err.out + err.err and "digits" in err.out + err.err
+    (tmp_path / "cert.json").unlink()
+    code = _tampered(tmp_path, capsys, lambda d: d["inputs"].__setitem__("gamma", 0))
+    capsys.readouterr()
+    cert = tmp_path / "cert.json"
+    data = cert.read_text().replace('"gamma": "5"', '"gamma": ' + "7" * 200_000)
+    (tmp_path / "big.json").write_text(data)
+    assert main(["check-certificate", str(tmp_path / "big.json")]) == 2
+    err = capsys.readouterr()
+    assert "inputs.gamma" in err.out + err.err and "digits" in err.out + err.err
