@@ -3,8 +3,10 @@
 The design of a spec (:func:`gpc_verify.design.design_for_spec`) is certified in exact rational
 arithmetic (:mod:`gpc_verify.certificates`, re-checked by ``gpc-verify check-certificate``):
 
-* Corollary 1 / Corollary 2 designs (LMI solutions with a margin) and audits of given gains:
-  the design's own variables, rounded and projected (:func:`~gpc_verify.certificates.certify_design`).
+* Corollary 1 / Corollary 2 designs (LMI solutions) and audits of given gains: the design's own
+  variables, rounded (Corollaries: from 10 digits on) and projected. A proof for a rounded point
+  whose gain ``K_u`` is more than :data:`GAIN_RTOL` (relative) from the design's does not count:
+  the status is then ``inconclusive`` and the reason says how far the point is.
 * Theorem 1 / Theorem 2 designs solve the Riccati *equation* (the stabilizing solution): the
   inequality of the theorem holds with equality, which no rounding can prove. A **strict
   variant** is certified instead: the stabilizing solution of the same equation with ``2Q``
@@ -34,45 +36,91 @@ def certify_spec_design(spec: Any, design: Any, *, max_digits: int = 40) -> tupl
     ``status`` (``proved`` | ``inconclusive``), ``kind``, ``claims`` (name, relation, holds),
     ``variant`` (what exactly is certified) and ``reason`` when not proved.
     """
-    from .certificates import certify_design, certify_theorem1_strict, certify_theorem2_strict
+    from .certificates import certify_design
 
     A, B, Q = spec.agent.A, spec.agent.B, spec.Q
     mu = float(spec.agent.mu)
     method = design.method
     variant: dict[str, Any]
     if method in ("theorem1", "theorem2"):
-        K0 = np.asarray(design.K_u, float)
-        cert = None
-        for delta in STRICT_DELTAS:
-            if method == "theorem1":
-                cert = certify_theorem1_strict(A, B, Q, design.gamma, delta, max_digits=max_digits)
-            else:
-                cert = certify_theorem2_strict(A, B, Q, design.gamma, mu, delta, max_digits=max_digits)
-            sv = cert.outcome.evidence.details.get("strict_variant", {})
-            Kc = np.asarray(sv.get("K_u_certified", K0), float)
-            rel = float(np.max(np.abs(Kc - K0)) / max(float(np.max(np.abs(K0))), 1e-300))
-            variant = {"strict_variant": f"Riccati equation with 2Q replaced by 2(1 + delta) Q, delta = {delta:g}",
-                       "delta": delta, "gain_distance_relative": rel, "gain_rtol": GAIN_RTOL}
-            if cert.proved and rel <= GAIN_RTOL:
-                break
-        assert cert is not None
-        if cert.proved and variant["gain_distance_relative"] > GAIN_RTOL:
-            cert.notes.append(f"the certified gain is {variant['gain_distance_relative']:.2e} (relative) from the "
-                              f"design's, more than {GAIN_RTOL:g}: it certifies a nearby design only")
+        cert, variant = _strict_riccati(spec, design, max_digits)
+    elif method in ("corollary1", "corollary2"):
+        from .certificates import certify
+
+        inputs: dict[str, Any] = {"A": A, "B": B, "Q": Q, "epsilon": design.epsilon}
+        name = "Rt"
+        if method == "corollary2":
+            inputs["mu"] = spec.agent.mu
+            name = "Pt"
+        # rounding from 10 digits on: the certified point is the design's own, not a coarse neighbour
+        cert = certify(method, inputs, {name: design.Rtilde, "gamma": design.gamma}, min_digits=10,
+                       max_digits=max_digits)
+        variant = {"variables": f"the design's own {name} and gamma, rounded (from 10 digits on) and projected"}
     else:
         cert = certify_design(design, A, B, Q, mu, max_digits=max_digits)
-        variant = {"variables": "the design's own variables (rounded and projected)"}
+        variant = {"variables": "the design's own certificate R (rounded and projected)"}
+    if "gain_distance_relative" not in variant and cert.proved and "K_u" in cert.derived and design.K_u is not None:
+        Kc = np.array([[float(v) for v in row] for row in cert.derived["K_u"]])
+        K0 = np.asarray(design.K_u, float)
+        variant["gain_distance_relative"] = float(np.max(np.abs(Kc - K0)) / max(float(np.max(np.abs(K0))), 1e-300))
+        variant["gain_rtol"] = GAIN_RTOL
     status = "proved" if cert.proved else "inconclusive"
-    if status == "proved" and "gain_distance_relative" in variant and variant["gain_distance_relative"] > GAIN_RTOL:
+    far = status == "proved" and variant.get("gain_distance_relative", 0.0) > GAIN_RTOL
+    if far:
+        # a proof for a point whose gain is not the design's gain does not certify the design
         status = "inconclusive"
     summary: dict[str, Any] = {
         "status": status, "kind": cert.kind,
         "claims": [{"name": c["name"], "relation": c["matrix"], "holds": bool(c["holds"])} for c in cert.claims],
         "variant": variant,
     }
-    if status != "proved":
+    if far:
+        summary["reason"] = (f"the certified point's gain is {variant['gain_distance_relative']:.2e} (relative) from the "
+                             f"design's, more than {GAIN_RTOL:g}: " + "; ".join(cert.notes))
+    elif status != "proved":
         summary["reason"] = cert.reason or cert.outcome.summary
     return cert, summary
+
+
+def _strict_riccati(spec: Any, design: Any, max_digits: int) -> tuple[Any, dict[str, Any]]:
+    """Certificate of the strict variant of a Theorem 1 / Theorem 2 (Riccati equation) design.
+
+    ``X`` solves ``X A + A^T X - X G X + Qc(delta) = 0`` with ``G = gamma B B^T`` (Theorem 1) or
+    ``gamma B B^T - I`` (Theorem 2) and ``Qc(delta) = 2(1 + delta) Q`` (``+ mu^2 I`` for Theorem 2),
+    so the theorem's left-hand side at ``X`` is ``-2 delta Q``; the rounding starts at 12 digits
+    so that the certified gain stays within :data:`GAIN_RTOL` of the design's.
+    """
+    from .certificates import certify
+    from .riccati import solve_stabilizing
+
+    A, B, Q = (np.asarray(M, float) for M in (spec.agent.A, spec.agent.B, spec.Q))
+    gamma, mu = float(design.gamma), float(spec.agent.mu)
+    n = A.shape[0]
+    thm2 = design.method == "theorem2"
+    G = gamma * B @ B.T - (np.eye(n) if thm2 else 0.0)
+    K0 = np.asarray(design.K_u, float)
+    inputs: dict[str, Any] = {"A": spec.agent.A, "B": spec.agent.B, "Q": spec.Q, "gamma": design.gamma}
+    if thm2:
+        inputs["mu"] = spec.agent.mu
+    var = "P" if thm2 else "R"
+    cert, variant = None, {}
+    for delta in STRICT_DELTAS:
+        Qc = 2 * (1 + delta) * Q + (mu**2 * np.eye(n) if thm2 else 0.0)
+        X = solve_stabilizing(A, G, Qc, f"{design.method} strict variant (delta = {delta:g})")
+        cert = certify(design.method, inputs, {var: X}, min_digits=12, max_digits=max_digits)
+        Xc = np.array([[float(v) for v in row] for row in cert.variables[var]]) if cert.variables else X
+        rel = float(np.max(np.abs(B.T @ Xc - K0)) / max(float(np.max(np.abs(K0))), 1e-300))
+        variant = {"strict_variant": f"stabilizing solution of the Riccati equation of {design.method} with 2Q "
+                                     f"replaced by 2(1 + delta) Q, delta = {delta:g}: the theorem's left-hand "
+                                     "side is -2 delta Q < 0 before rounding",
+                   "delta": delta, "gain_distance_relative": rel, "gain_rtol": GAIN_RTOL}
+        if cert.proved and rel <= GAIN_RTOL:
+            break
+    assert cert is not None
+    cert.notes.append(variant["strict_variant"])
+    cert.notes.append(f"the certified gain K_u = B^T {var} is {variant['gain_distance_relative']:.2e} (relative, "
+                      f"max-abs) from the design's gain, the stabilizing solution of the equation itself")
+    return cert, variant
 
 
 def write_certificate(cert: Any, path: Path) -> Path:
