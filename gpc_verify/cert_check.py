@@ -29,19 +29,41 @@ class CertificateFormatError(SpecError):
 
 
 _RATIONAL_RE = re.compile(r"[+-]?[0-9]+(/[0-9]+)?")
+MAX_NUMBER_CHARS = 4000
+"""Longest rational string read (numerator and denominator together); a longer one is refused
+naming its field (Python's int conversion stops at 4300 digits, and no certificate needs as many)."""
+_CLAIM_KEYS = ("name", "matrix", "expression", "source", "holds")
+
+
+class _JsonNumber:
+    """A JSON number kept as its text, so that a huge integer never reaches ``int()``."""
+
+    def __init__(self, text: str) -> None:
+        self.text = text
+
+    def describe(self) -> str:
+        digits = sum(ch.isdigit() for ch in self.text)
+        if len(self.text) > 40:
+            return f"the JSON number with {digits} digits"
+        return f"the JSON number {self.text}"
 _TOP_REQUIRED = ("format", "kind", "inputs", "variables", "claims", "verdict", "precision_digits", "created_by")
 _TOP_OPTIONAL = ("paper", "derived", "reason", "notes")
 
 
 def _strict_rational(x: object, where: str) -> Fraction:
     if isinstance(x, bool) or not isinstance(x, str):
-        if isinstance(x, float):
+        if isinstance(x, _JsonNumber):
+            kind = x.describe() + (" (a float: floats are not exact)" if any(c in x.text for c in ".eE") else "")
+        elif isinstance(x, float):
             kind = f"the JSON number {x!r} (a float: floats are not exact)"
         elif isinstance(x, int) and not isinstance(x, bool):
             kind = f"the JSON number {x!r}"
         else:
             kind = f"a {type(x).__name__}"
         raise CertificateFormatError(where, f"expected a rational string such as \"-27/8\" or \"5\", got {kind}")
+    if len(x) > MAX_NUMBER_CHARS:
+        raise CertificateFormatError(where, f"number with {len(x)} digits exceeds the limit of {MAX_NUMBER_CHARS} "
+                                            "digits")
     if not _RATIONAL_RE.fullmatch(x):
         raise CertificateFormatError(where, f"expected a rational string \"p/q\" or \"p\", got {x!r}")
     num, _, den = x.partition("/")
@@ -82,8 +104,10 @@ def _load(data_or_path: Mapping[str, Any] | str | Path) -> dict[str, Any]:
         text = p.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
         raise CertificateFormatError(str(p), f"cannot read the file: {e}") from None
+    except RecursionError:
+        raise CertificateFormatError(str(p), "not valid JSON: nested too deeply") from None
     try:
-        data = json.loads(text)
+        data = json.loads(text, parse_int=_JsonNumber, parse_float=_JsonNumber, parse_constant=_JsonNumber)
     except json.JSONDecodeError as e:
         raise CertificateFormatError(str(p), f"not valid JSON: {e}") from None
     if not isinstance(data, dict):
@@ -144,6 +168,8 @@ def check_certificate(data_or_path: Mapping[str, Any] | str | Path) -> Outcome:
         if data["verdict"] not in [v.value for v in Verdict]:
             raise CertificateFormatError("verdict", f"unknown verdict {data['verdict']!r}")
         pd_ = data["precision_digits"]
+        if isinstance(pd_, _JsonNumber) and pd_.text.isdigit() and len(pd_.text) <= 6:
+            pd_ = int(pd_.text)
         if pd_ is not None and (isinstance(pd_, bool) or not isinstance(pd_, int)):
             raise CertificateFormatError("precision_digits", f"expected an integer or null, got {pd_!r}")
         if not isinstance(data["created_by"], str):
@@ -152,9 +178,20 @@ def check_certificate(data_or_path: Mapping[str, Any] | str | Path) -> Outcome:
         if not isinstance(claims, list):
             raise CertificateFormatError("claims", "expected a list")
         stated: dict[str, str] = {}
+        stated_fields: dict[str, tuple[int, dict[str, Any]]] = {}
         for i, c in enumerate(claims):
             if not isinstance(c, dict) or not isinstance(c.get("name"), str) or not isinstance(c.get("matrix"), str):
                 raise CertificateFormatError(f"claims[{i}]", "expected an object with string 'name' and 'matrix'")
+            unknown = [k for k in c if k not in _CLAIM_KEYS]
+            if unknown:
+                raise CertificateFormatError(f"claims[{i}].{unknown[0]}",
+                                             f"unexpected entry (a claim has {', '.join(_CLAIM_KEYS)})")
+            if "holds" in c and not isinstance(c["holds"], bool):
+                raise CertificateFormatError(f"claims[{i}].holds", f"expected true or false, got {c['holds']!r}")
+            for k in ("expression", "source"):
+                if k in c and not isinstance(c[k], str):
+                    raise CertificateFormatError(f"claims[{i}].{k}", "expected a string")
+            stated_fields[c["name"]] = (i, c)
             if c["matrix"] not in RELATIONS:
                 raise CertificateFormatError(f"claims[{i}].matrix",
                                              f"unknown relation {c['matrix']!r} (one of {', '.join(RELATIONS)})")
@@ -192,6 +229,12 @@ def check_certificate(data_or_path: Mapping[str, Any] | str | Path) -> Outcome:
         checked.append({"name": c.name, "relation": rel, "holds": ok, "detail": detail})
         if not ok:
             problems.append(f"claim {c.name!r} ({c.expression} is {rel}) fails: {detail}")
+        # every other field the file states about the claim must be what the checker re-derives
+        i, given = stated_fields[c.name]
+        for key, derived_value in (("holds", ok), ("expression", c.expression), ("source", c.source)):
+            if key in given and given[key] != derived_value:
+                problems.append(f"claims[{i}].{key} states {given[key]!r}, but the exact re-derivation gives "
+                                f"{derived_value!r}")
     if "K_u" in derived_m:
         if spec.derived is None:
             problems.append(f"kind {kind} has no derived K_u")
@@ -204,8 +247,14 @@ def check_certificate(data_or_path: Mapping[str, Any] | str | Path) -> Outcome:
                 problems.append("derived K_u does not equal its exact recomputation")
     if data["verdict"] != Verdict.PROVED.value:
         problems.append(f"the certificate does not claim a proof (verdict {data['verdict']!r})")
+    if "paper" in data and data["paper"] != spec.source:
+        problems.append(f"paper states {data['paper']!r}, but kind {kind} is {spec.source!r}")
+    if data.get("reason") not in (None, ""):
+        problems.append(f"reason states {str(data['reason'])[:80]!r}, but a valid certificate has no failure reason")
+    # reported fields are re-derived; precision_digits and notes are the writer's statements only
     details = {"status": "invalid" if problems else "valid", "kind": kind, "paper": spec.source,
-               "claims": checked, "problems": problems, "precision_digits": data["precision_digits"]}
+               "claims": checked, "problems": problems,
+               "stated_not_rederived": {"precision_digits": pd_, "notes": data.get("notes")}}
     ev = Evidence(method=method, cases=len(checked), failures=sum(1 for c in checked if not c["holds"]),
                   tolerance=0.0, details=details)
     if problems:

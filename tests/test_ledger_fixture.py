@@ -18,10 +18,17 @@ FIXTURE = Path(__file__).parent / "fixtures" / "ledger_ci_before_restructure.jso
 PRESENTATION = ("spec_toml", "command", "spec_path")
 """Counterexample fields that say how to show or re-run it (text, paths), not what it is."""
 
+_DRAWS = ("random cases drawn anew: hypothesis no longer mixes in literal constants mined from local source "
+          "files (gpc_verify.reproducible), so the draws for a seed no longer depend on the install mode")
 CHANGED: dict[str, str] = {
     "T1.cert": "split into T1.cert.riccati (inconclusive: zero margin), T1.cert.strict and T1.cert.published: "
                "the bundle said 'proved' although its design row was inconclusive",
     "T2.cert": "split into T2.cert.strict and T2.cert.published (one claim each)",
+    "T1.eq19": _DRAWS, "T1.eq20": _DRAWS, "T2.traj.vdot<=0": _DRAWS, "T2.traj.V-monotone": _DRAWS,
+    "T2.traj.Jx<=Jstar": _DRAWS, "T2.statement": _DRAWS,
+    # holds -> inconclusive: with the seed-only draws a random Theorem 1 run still has its largest weight
+    # growing over the last quarter of its horizon (what a regular install gave before)
+    "T1.assump-bounded": _DRAWS,
 }
 """Obligation id -> why its verdict-relevant fields differ from the fixture on purpose."""
 
