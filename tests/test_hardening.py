@@ -93,3 +93,67 @@ def test_falsifier_given_design_checks(t1) -> None:
     assert [c.passed for c in bad.checks] == [True, False]
     worse = F.case_design(replace(base, R=0.99 * t1.R, K_u=B.T @ (0.99 * t1.R)))   # lhs = 0.01 (2Q + 0.99 gamma R B B^T R) > 0
     assert [c.passed for c in worse.checks] == [False, True]
+
+
+# --------------------------------------------------------------------------------------
+# certificates: the strict variant solves the equation it claims; the reader refuses ragged rows
+# --------------------------------------------------------------------------------------
+
+
+def _fr_to_float(M) -> np.ndarray:
+    from fractions import Fraction
+
+    return np.array([[float(Fraction(v)) if isinstance(v, str) else float(v) for v in row] for row in M])
+
+
+@pytest.mark.parametrize("mode, term", [("scale", lambda d: 2 * (1 + d) * Q), ("shift", lambda d: 2 * Q + d * np.eye(2))])
+def test_strict_certificate_solves_the_equation_it_claims(mode: str, term) -> None:
+    from gpc_verify.certificates import certify_theorem1_strict
+
+    delta = 0.1
+    cert = certify_theorem1_strict(A, B, Q, GAMMA, delta, mode=mode)
+    assert cert.proved
+    R = _fr_to_float(cert.to_json()["variables"]["R"])
+    res = R @ A + A.T @ R - GAMMA * R @ B @ B.T @ R + term(delta)
+    scale = max(np.abs(R @ A).max(), GAMMA * np.abs(R @ B @ B.T @ R).max(), np.abs(Q).max())
+    assert np.abs(res).max() <= 1e-3 * scale      # rounding only; another perturbation is off by ~delta
+    assert cert.outcome.evidence.details["strict_variant"]["mode"] == mode
+
+
+def test_user_strict_certificate_solves_its_equation_and_keeps_the_gain(t1) -> None:
+    from gpc_verify.design_certificate import certify_spec_design
+    from gpc_verify.spec import parse_spec
+
+    spec = parse_spec({"agent": {"A": A.tolist(), "B": B.tolist()}, "cost": {"Q": Q.tolist()},
+                       "design": {"method": "theorem1", "gamma": GAMMA}})
+    cert, summary = certify_spec_design(spec, t1)
+    assert summary["status"] == "proved"
+    delta = summary["variant"]["delta"]
+    R = _fr_to_float(cert.to_json()["variables"]["R"])
+    res = R @ A + A.T @ R - GAMMA * R @ B @ B.T @ R + 2 * (1 + delta) * Q
+    assert np.abs(res).max() <= 0.1 * delta * np.abs(Q).max()
+    assert np.abs(B.T @ R - t1.K_u).max() <= 1e-8 * np.abs(t1.K_u).max()
+
+
+def test_certificate_reader_refuses_ragged_rows(t1) -> None:
+    from gpc_verify.certificates import check_certificate
+    from gpc_verify.design_certificate import certify_spec_design
+    from gpc_verify.spec import parse_spec
+
+    spec = parse_spec({"agent": {"A": A.tolist(), "B": B.tolist()}, "cost": {"Q": Q.tolist()},
+                       "design": {"method": "theorem1", "gamma": GAMMA}})
+    data = certify_spec_design(spec, t1)[0].to_json()
+    assert check_certificate(data).verdict.value == "proved"
+    data["variables"]["R"][1] = data["variables"]["R"][1][:1]
+    out = check_certificate(data)
+    assert out.evidence.details["status"] == "bad_format" and "variables.R" in out.evidence.details["field"]
+
+
+@pytest.mark.parametrize("scale, fails", [(1.0, False), (2.0, True)])
+def test_corollary_bbt_hypothesis_note(scale: float, fails: bool) -> None:
+    from gpc_verify.design import design_corollary1
+
+    d = design_corollary1(A, scale * B, Q, 5.0)
+    noted = any("lambda_max(B B^T) <= 1 fails" in n for n in d.notes)
+    check = next(c for c in d.checks if "lambda_max(B B^T) <= 1" in c.name)
+    assert noted is fails and check.passed is (not fails)
