@@ -75,7 +75,8 @@ def certify_spec_design(spec: Any, design: Any, *, max_digits: int = 40) -> tupl
         "variant": variant,
     }
     if far:
-        summary["reason"] = (f"the certified point's gain is {variant['gain_distance_relative']:.2e} (relative) from the "
+        dist = variant["gain_distance_relative"]
+        summary["reason"] = (f"the certified point's gain is {dist:.2e} (relative) from the "
                              f"design's, more than {GAIN_RTOL:g}: " + "; ".join(cert.notes))
     elif status != "proved":
         summary["reason"] = cert.reason or cert.outcome.summary
@@ -103,7 +104,8 @@ def _strict_riccati(spec: Any, design: Any, max_digits: int) -> tuple[Any, dict[
     if thm2:
         inputs["mu"] = spec.agent.mu
     var = "P" if thm2 else "R"
-    cert, variant = None, {}
+    cert = None
+    variant: dict[str, Any] = {}
     for delta in STRICT_DELTAS:
         Qc = 2 * (1 + delta) * Q + (mu**2 * np.eye(n) if thm2 else 0.0)
         X = solve_stabilizing(A, G, Qc, f"{design.method} strict variant (delta = {delta:g})")
@@ -117,7 +119,7 @@ def _strict_riccati(spec: Any, design: Any, max_digits: int) -> tuple[Any, dict[
         if cert.proved and rel <= GAIN_RTOL:
             break
     assert cert is not None
-    cert.notes.append(variant["strict_variant"])
+    cert.notes.append(str(variant["strict_variant"]))
     cert.notes.append(f"the certified gain K_u = B^T {var} is {variant['gain_distance_relative']:.2e} (relative, "
                       f"max-abs) from the design's gain, the stabilizing solution of the equation itself")
     return cert, variant

@@ -154,7 +154,8 @@ def check_simulation(spec: Any, limits: Limits = DEFAULT, *, samples_per_interva
     check_interval_count(float(spec.horizon), float(spec.topology.dwell), limits)
     est = estimate(spec, samples_per_interval=samples_per_interval, pair_weights=pair_weights)
     if est.memory_bytes > limits.max_memory:
-        raise SpecError("simulation.horizon", f"the recorded trajectory would take about {_fmt_bytes(est.memory_bytes)} "
+        raise SpecError("simulation.horizon", "the recorded trajectory would take about "
+                        f"{_fmt_bytes(est.memory_bytes)} "
                         f"({est.samples} samples x {est.state_size} states over {est.intervals} switching "
                         f"intervals of {N} agents), over the limit {_fmt_bytes(limits.max_memory)} "
                         "(raise it with --max-memory, or shorten the horizon)")

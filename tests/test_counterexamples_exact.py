@@ -83,7 +83,8 @@ def test_stored_exact_certificate_of_the_hypotheses(name: str) -> None:
     # and about the design that the counterexample simulates
     design = design_for_spec(spec)
     var = data["variables"]
-    X = next(np.array([[float(Fraction(v)) for v in row] for row in var[k]]) for k in ("R", "P", "Rt", "Pt") if k in var)
+    key = next(k for k in ("R", "P", "Rt", "Pt") if k in var)
+    X = np.array([[float(Fraction(v)) for v in row] for row in var[key]])
     if data["kind"] in ("corollary1", "corollary2"):
         X = np.linalg.inv(X)
     B = np.asarray(spec.agent.B, float)

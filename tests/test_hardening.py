@@ -91,7 +91,8 @@ def test_falsifier_given_design_checks(t1) -> None:
         F.case_design(replace(base, R=None))
     bad = F.case_design(replace(base, K_u=t1.K_u * (1 + 1e-6)))
     assert [c.passed for c in bad.checks] == [True, False]
-    worse = F.case_design(replace(base, R=0.99 * t1.R, K_u=B.T @ (0.99 * t1.R)))   # lhs = 0.01 (2Q + 0.99 gamma R B B^T R) > 0
+    # at 0.99 R the left-hand side is 0.01 (2Q + 0.99 gamma R B B^T R) > 0
+    worse = F.case_design(replace(base, R=0.99 * t1.R, K_u=B.T @ (0.99 * t1.R)))
     assert [c.passed for c in worse.checks] == [False, True]
 
 
@@ -106,7 +107,8 @@ def _fr_to_float(M) -> np.ndarray:
     return np.array([[float(Fraction(v)) if isinstance(v, str) else float(v) for v in row] for row in M])
 
 
-@pytest.mark.parametrize("mode, term", [("scale", lambda d: 2 * (1 + d) * Q), ("shift", lambda d: 2 * Q + d * np.eye(2))])
+@pytest.mark.parametrize("mode, term", [("scale", lambda d: 2 * (1 + d) * Q),
+                                        ("shift", lambda d: 2 * Q + d * np.eye(2))])
 def test_strict_certificate_solves_the_equation_it_claims(mode: str, term) -> None:
     from gpc_verify.certificates import certify_theorem1_strict
 

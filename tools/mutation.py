@@ -99,7 +99,8 @@ def sites(tree: ast.AST) -> list[tuple[ast.AST, str]]:
             out.append((node, "not"))
         elif isinstance(node, ast.Constant) and isinstance(node.value, bool):
             out.append((node, "bool"))
-        elif isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
+        elif (isinstance(node, ast.Constant) and isinstance(node.value, (int, float))
+              and not isinstance(node.value, bool)):
             out.append((node, "number"))
     return out
 
