@@ -74,11 +74,18 @@ def _add_limit_flags(p: argparse.ArgumentParser) -> None:
     g.add_argument("--max-dim", type=count, metavar="D", help=f"state dimension d (default {DEFAULT.max_dim})")
 
 
+CSV_FILES = ("trajectory.csv", "weights.csv", "lyapunov_jumps.csv")
+"""The files ``simulate --csv DIR`` writes (:meth:`gpc_verify.simulate.SimResult.write_csv`)."""
+
+
 def _check_new_output(path: Path, option: str, *, directory: bool = False) -> None:
     """Refuse an output path that would overwrite a file (or that is not a directory, for ``directory``)."""
     if directory:
         if path.exists() and not path.is_dir():
             raise SpecError(option, f"{path} exists and is not a directory")
+        taken = [n for n in CSV_FILES if (path / n).exists()]
+        if taken:
+            raise SpecError(option, f"{path / taken[0]} exists; choose a new directory (nothing is overwritten)")
         return
     if path.is_dir():
         raise SpecError(option, f"{path} is a directory; give a file name")

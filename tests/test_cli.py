@@ -165,6 +165,11 @@ def test_simulate_csv_onto_an_existing_file(tmp_path: Path) -> None:
     p = example_with(tmp_path, "horizon = 20.0", "horizon = 1.0")
     assert_bad_input(run_cli(["simulate", str(p), "--csv", str(target)]), "--csv", "not a directory")
     assert target.read_text() == "keep me\n"
+    out = tmp_path / "csv"
+    assert run_cli(["simulate", str(p), "--csv", str(out)]).returncode == 0
+    before = (out / "trajectory.csv").read_text()
+    assert_bad_input(run_cli(["simulate", str(p), "--csv", str(out)]), "--csv", "trajectory.csv exists")
+    assert (out / "trajectory.csv").read_text() == before
 
 
 def test_ledger_empty_selection_is_bad_input(capsys: pytest.CaptureFixture[str]) -> None:
