@@ -85,10 +85,19 @@ class Check:
         }
 
 
+def _within_tolerance_only(detail: str, excess: float) -> str:
+    """The detail of a check that passes only thanks to its tolerance (the inequality itself fails)."""
+    note = (f"passes within tolerance only: the inequality itself fails by {excess:.3g} "
+            "(an exact check of this value would fail)")
+    return f"{detail}; {note}" if detail else note
+
+
 def check_le(name: str, value: float, bound: float, tolerance: float, detail: str = "") -> Check:
-    """``value <= bound + tolerance``; a NaN value never passes."""
+    """``value <= bound + tolerance``; a NaN value never passes. A pass with ``value > bound`` says so."""
     v = float(value)
     ok = math.isfinite(v) and v <= bound + tolerance
+    if ok and v > bound:
+        detail = _within_tolerance_only(detail, v - bound)
     return Check(name, v, tolerance, ok, detail)
 
 
@@ -100,8 +109,11 @@ def check_lt(name: str, value: float, bound: float, margin: float, detail: str =
 
 
 def check_ge(name: str, value: float, bound: float, tolerance: float, detail: str = "") -> Check:
+    """``value >= bound - tolerance``; a NaN value never passes. A pass with ``value < bound`` says so."""
     v = float(value)
     ok = math.isfinite(v) and v >= bound - tolerance
+    if ok and v < bound:
+        detail = _within_tolerance_only(detail, bound - v)
     return Check(name, v, tolerance, ok, detail)
 
 

@@ -159,3 +159,14 @@ def test_corollary_bbt_hypothesis_note(scale: float, fails: bool) -> None:
     noted = any("lambda_max(B B^T) <= 1 fails" in n for n in d.notes)
     check = next(c for c in d.checks if "lambda_max(B B^T) <= 1" in c.name)
     assert noted is fails and check.passed is (not fails)
+
+
+def test_a_pass_within_tolerance_says_so() -> None:
+    from gpc_verify.verdict import check_ge, check_le
+
+    c = check_ge("Rt >= I/eps", -1.7e-8, 0.0, 1e-7)
+    assert c.passed and "within tolerance only" in c.detail and "1.7e-08" in c.detail
+    assert "within tolerance" not in check_ge("Rt >= I/eps", 1e-3, 0.0, 1e-7).detail
+    c = check_le("lambda_max(BB^T) <= 1", 1 + 1e-13, 1.0, 1e-12, "hypothesis")
+    assert c.passed and c.detail.startswith("hypothesis; passes within tolerance only")
+    assert not check_le("x", 1.1, 1.0, 1e-12).passed
