@@ -143,7 +143,7 @@ def _certificate_checks(R: np.ndarray, A: np.ndarray, B: np.ndarray, Q: np.ndarr
     checks = [
         inequality_check(lhs, thm, tol, f"non-strict (the theorem's <= 0); tol = {rtol:g} * scale"),
         check_le("B^T R = K_u: max|B^T R - K_u|", float(np.max(np.abs(B.T @ R - K_u))), 0.0,
-                 rtol * max(1.0, float(np.max(np.abs(K_u))))),
+                 rtol * max(1.0, float(np.max(np.abs(K_u)))), error_measure=True),
         positive_check(R, "R"),
         sym,
     ]
@@ -341,7 +341,8 @@ def audit_given(A: ArrayLike, B: ArrayLike, Q: ArrayLike, K_u: ArrayLike, gamma:
         kw_diff = float(np.max(np.abs(K_w_given - K_w_theorem)))
         checks.append(check_le("given K_w = K_u^T K_u: max abs difference (informational)", kw_diff, 0.0,
                                rtol * max(1.0, float(np.max(np.abs(K_w_theorem)))),
-                               "the theorem's K_w = R B B^T R = K_u^T K_u; the design uses K_u^T K_u"))
+                               "the theorem's K_w = R B B^T R = K_u^T K_u; the design uses K_u^T K_u",
+                               error_measure=True))
         notes.append(f"given K_w differs from K_u^T K_u by at most {kw_diff:.3g} (abs)")
     KB = K_u @ B
     if np.max(np.abs(KB - KB.T)) > 1e-9 * max(1.0, float(np.max(np.abs(KB)))) or lmin(KB) <= 0:

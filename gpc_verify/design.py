@@ -56,6 +56,7 @@ from .tolerances import (
     GAMMA_BISECT_RTOL,
     GAMMA_MAX,
     INEQ_RTOL,
+    MARGIN_RTOL,
     POSTERIORI_FRACTION,
     RESIDUAL_RTOL,
 )
@@ -179,7 +180,7 @@ def design_theorem1(A: ArrayLike, B: ArrayLike, Q: ArrayLike, gamma: float) -> D
         positive_check(R, "R"),
         sym,
         *[check_le(f"Riccati solvers agree ({k}): max-abs difference / max(1, max|R|)", v, 0.0,
-                   CARE_AGREE_RTOL) for k, v in diffs.items()],
+                   CARE_AGREE_RTOL, error_measure=True) for k, v in diffs.items()],
     ]
     K_u, K_w = gains(R, B)
     care_method = "slycot" if control.slycot_check() else "scipy"
@@ -333,7 +334,10 @@ def _design_corollary(which: str, A: ArrayLike, B: ArrayLike, Q: ArrayLike, epsi
     cor2 = which == "corollary2"
     Xi = xi_hat(Rt, A, B, Q, g, mu) if cor2 else xi_tilde(Rt, A, B, Q, g)
     n = Xi.shape[0]
-    cons = [Xi << -delta * np.eye(n), Rt >> I / epsilon, g >= delta, g <= gamma_max]
+    # Rt >= I/eps is imposed with the relative margin MARGIN_RTOL: at the optimum this constraint is
+    # active, and a solution on its boundary fails it in exact arithmetic by the solver's accuracy,
+    # so no exact certificate of the design itself would exist.
+    cons = [Xi << -delta * np.eye(n), Rt >> (1 + MARGIN_RTOL) * I / epsilon, g >= delta, g <= gamma_max]
     obj: cp.Minimize | cp.Maximize
     if objective == "min_gamma":
         obj = cp.Minimize(g)

@@ -42,7 +42,7 @@ def symmetrize(R: np.ndarray, name: str) -> tuple[np.ndarray, Check]:
     asym = float(np.max(np.abs(R - R.T))) if R.size else 0.0
     scale = max(1.0, float(np.max(np.abs(R))))
     c = check_le(f"{name} symmetric: max|{name} - {name}^T| / max(1, max|{name}|)", asym / scale, 0.0,
-                 SYM_RTOL, "before symmetrizing")
+                 SYM_RTOL, "before symmetrizing", error_measure=True)
     return (R + R.T) / 2, c
 
 

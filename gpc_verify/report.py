@@ -413,7 +413,7 @@ def empirical_checks(sim: Any, rtol: float = 1e-6) -> list[Check]:
             scale = max(1.0, float(np.max(np.abs(vf[ok]))))
             out.append(check_le("|dV/dt (state) - dV/dt (formula after (13))| <= tol",
                                 float(np.max(np.abs(va[ok] - vf[ok]))), 0.0, rtol * 10 * scale,
-                                detail=f"over {int(ok.sum())} samples"))
+                                detail=f"over {int(ok.sum())} samples", error_measure=True))
     dis = np.asarray(sim.disagreement, dtype=float).ravel()
     if dis.size and dis[0] > 0:
         out.append(check_le("disagreement(T) / disagreement(0) <= 1e-2", float(dis[-1] / dis[0]), 1e-2, 0.0,

@@ -70,7 +70,7 @@ def riccati_checks(lhs: np.ndarray, P: np.ndarray, A: np.ndarray, G: np.ndarray,
     return [
         check_le("Riccati residual: ||lhs||_F / max(1, ||Qc||_F, ||" + name + " A||_F)",
                  float(np.linalg.norm(lhs)) / denom, 0.0, RESIDUAL_RTOL,
-                 "Qc = 2Q + mu^2 I (mu = 0 for Theorem 1)"),
+                 "Qc = 2Q + mu^2 I (mu = 0 for Theorem 1)", error_measure=True),
         hurwitz_check(A - G @ P, f"A - G {name} (stabilizing solution)",
                        "G = gamma B B^T (Theorem 1) or gamma B B^T - I (Theorem 2)"),
     ]

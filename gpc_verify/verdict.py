@@ -92,11 +92,17 @@ def _within_tolerance_only(detail: str, excess: float) -> str:
     return f"{detail}; {note}" if detail else note
 
 
-def check_le(name: str, value: float, bound: float, tolerance: float, detail: str = "") -> Check:
-    """``value <= bound + tolerance``; a NaN value never passes. A pass with ``value > bound`` says so."""
+def check_le(name: str, value: float, bound: float, tolerance: float, detail: str = "", *,
+             error_measure: bool = False) -> Check:
+    """``value <= bound + tolerance``; a NaN value never passes.
+
+    A pass with ``value > bound`` says so in the detail (the inequality itself fails), unless
+    ``error_measure``: the value is then a nonnegative error (an asymmetry, a residual, a
+    difference of two solvers) compared with its tolerance, with no exact inequality behind it.
+    """
     v = float(value)
     ok = math.isfinite(v) and v <= bound + tolerance
-    if ok and v > bound:
+    if ok and v > bound and not error_measure:
         detail = _within_tolerance_only(detail, v - bound)
     return Check(name, v, tolerance, ok, detail)
 
