@@ -29,6 +29,10 @@ CHANGED: dict[str, str] = {
     # holds -> inconclusive: with the seed-only draws a random Theorem 1 run still has its largest weight
     # growing over the last quarter of its horizon (what a regular install gave before)
     "T1.assump-bounded": _DRAWS,
+    **dict.fromkeys(("C1.traj.Jx<=Jstar-cor", "C1.statement", "C2.traj.Jx<=Jstar-cor", "C2.statement"),
+                    "same verdicts; the counterexamples' numbers move by ~1e-6 relative: exact data (B's float "
+                    "artefact 6.1e-17 is 0) and the corollary LMI's margin Rt >= (1 + 1e-6) I/eps, which makes "
+                    "the simulated design exactly certifiable"),
 }
 """Obligation id -> why its verdict-relevant fields differ from the fixture on purpose."""
 
