@@ -301,3 +301,19 @@ def test_intervals_end_exactly_at_a_horizon_not_a_multiple_of_dwell() -> None:
     assert all(a[1] == b[0] for a, b in itertools.pairwise(ivs))
     assert ivs[0][0] == 0.0
     assert [g for *_, g in ivs] == [m % 2 for m in range(11)]
+
+
+def test_expression_length_bound_is_exact() -> None:
+    from gpc_verify.model import _MAX_EXPR_LEN
+
+    ok = "x1" + " " * (_MAX_EXPR_LEN - 2)
+    Nonlinearity.parse([ok, "0"], 1.0, 2)
+    with pytest.raises(SpecError, match=rf"agent\.f\[0\].*longer than {_MAX_EXPR_LEN}"):
+        Nonlinearity.parse([ok + " ", "0"], 1.0, 2)
+
+
+@pytest.mark.parametrize("edge", [[1], [1, 2, 3], ["1", 2], [1.0, 2], [True, 2], "12"])
+def test_each_edge_is_a_pair_of_integers(edge: object) -> None:
+    with pytest.raises(SpecError) as ei:
+        parse_spec(doc_with("topology.graphs", [[[1, 2], edge, [2, 3]], [[1, 3], [2, 3]]]))
+    assert ei.value.field == "topology.graphs[0][1]" and "pair of integer" in str(ei.value)
