@@ -31,15 +31,17 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 
 TARGETS: dict[str, list[str]] = {
-    "gpc_verify/design.py": ["tests/test_design.py"],
+    "gpc_verify/design.py": ["tests/test_design.py", "tests/test_hardening.py"],
     "gpc_verify/simulate.py": ["tests/test_simulate.py"],
-    "gpc_verify/certificates.py": ["tests/test_certificates.py"],
+    "gpc_verify/certificates.py": ["tests/test_certificates.py", "tests/test_hardening.py",
+                                   "tests/test_counterexamples_exact.py"],
     "gpc_verify/model.py": ["tests/test_spec.py"],
     "gpc_verify/spec.py": ["tests/test_spec.py"],
     "gpc_verify/lipschitz.py": ["tests/test_spec.py"],
     "gpc_verify/limits.py": ["tests/test_cli.py"],
-    "gpc_verify/falsify.py": ["tests/test_falsify.py"],
+    "gpc_verify/falsify.py": ["tests/test_falsify.py", "tests/test_hardening.py"],
 }
+"""Module -> the test files run against its mutants (its own tests and the near-miss tests)."""
 
 _CMP_SWAP = {ast.Lt: ast.LtE, ast.LtE: ast.Lt, ast.Gt: ast.GtE, ast.GtE: ast.Gt, ast.Eq: ast.NotEq,
              ast.NotEq: ast.Eq}
@@ -54,8 +56,9 @@ class Mutant:
     kind: str
     before: str
     after: str
-    status: str = ""    # killed | survived | timeout | error
+    status: str = ""    # killed | survived | timeout
     seconds: float = 0.0
+    returncode: int | None = None
 
 
 def _docstring_ids(tree: ast.AST) -> set[int]:
@@ -196,9 +199,10 @@ def run(mutants: list[Mutant], timeout: float) -> None:
                 r = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
                                     *TARGETS[m.module]], cwd=work, env=env, capture_output=True, text=True,
                                    timeout=timeout, check=False)
-                m.status = {0: "survived", 1: "killed"}.get(r.returncode, "error")
-                if m.status == "error" and r.returncode == 2:   # collection/import error caused by the mutant
-                    m.status = "killed"
+                # any failing run kills the mutant: failing tests (1), a collection error (2), a
+                # crash of the run (3, 4) caused by the mutated module
+                m.status = "survived" if r.returncode == 0 else "killed"
+                m.returncode = r.returncode
             except subprocess.TimeoutExpired:
                 m.status = "timeout"
             m.seconds = round(time.monotonic() - t0, 1)
@@ -217,11 +221,10 @@ def main() -> int:
     mutants = sample(args.n, args.seed)
     run(mutants, args.timeout)
     killed = sum(m.status in ("killed", "timeout") for m in mutants)
-    errors = sum(m.status == "error" for m in mutants)
-    scored = len(mutants) - errors
+    scored = len(mutants)
     score = killed / scored if scored else float("nan")
-    print(f"\nmutation score: {killed}/{scored} killed = {100 * score:.0f} % "
-          f"(seed {args.seed}, {len(mutants)} sampled, {errors} errors not scored)")
+    print(f"\nmutation score: {killed}/{scored} killed = {100 * score:.0f} % (seed {args.seed}; equivalent "
+          "mutants are not removed: judge the survivors below)")
     survivors = [m for m in mutants if m.status == "survived"]
     if survivors:
         print("survivors (equivalent, or a gap in the tests):")
