@@ -317,3 +317,22 @@ def test_each_edge_is_a_pair_of_integers(edge: object) -> None:
     with pytest.raises(SpecError) as ei:
         parse_spec(doc_with("topology.graphs", [[[1, 2], edge, [2, 3]], [[1, 3], [2, 3]]]))
     assert ei.value.field == "topology.graphs[0][1]" and "pair of integer" in str(ei.value)
+
+
+@pytest.mark.parametrize("key, value, ok", [("rtol", 1e-8, True), ("rtol", 0.0, False), ("rtol", -1e-8, False),
+                                            ("atol", 1e-10, True), ("atol", 0.0, False), ("atol", -1.0, False),
+                                            ("rtol", "1e-8", False)])
+def test_simulation_tolerances(key: str, value: object, ok: bool) -> None:
+    d = doc_with(f"simulation.{key}", value)
+    if ok:
+        assert getattr(parse_spec(d), key) == value
+    else:
+        with pytest.raises(SpecError, match=rf"simulation\.{key}"):
+            parse_spec(d)
+
+
+def test_zero_lipschitz_constant_is_allowed_for_zero_f() -> None:
+    s = parse_spec(doc_with("agent", {**LIP, "f": ["0", "0*x1"], "lipschitz": 0}))
+    assert s.agent.mu == 0.0 and s.lipschitz_check["status"] == "proved"
+    with pytest.raises(SpecError, match=r"agent\.lipschitz.*>= 0"):
+        parse_spec(doc_with("agent", {**LIP, "f": ["0", "0"], "lipschitz": -0.5}))
