@@ -304,11 +304,9 @@ def test_intervals_end_exactly_at_a_horizon_not_a_multiple_of_dwell() -> None:
 
 
 def test_expression_length_bound_is_exact() -> None:
-    from gpc_verify.model import _MAX_EXPR_LEN
-
-    ok = "x1" + " " * (_MAX_EXPR_LEN - 2)
+    ok = "x1" + " " * 1998                     # the documented limit: 2000 characters per component
     Nonlinearity.parse([ok, "0"], 1.0, 2)
-    with pytest.raises(SpecError, match=rf"agent\.f\[0\].*longer than {_MAX_EXPR_LEN}"):
+    with pytest.raises(SpecError, match=r"agent\.f\[0\].*longer than 2000"):
         Nonlinearity.parse([ok + " ", "0"], 1.0, 2)
 
 
