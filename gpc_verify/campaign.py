@@ -73,7 +73,10 @@ def draw_case(name: str, seed: int, index: int) -> Any:
     def collect(case: Any) -> None:
         seen.append(case)
 
-    collect()
+    from .reproducible import controlled
+
+    with controlled():  # the draws depend on the seed only, not on the install or the cwd
+        collect()
     return seen[-1]
 
 
@@ -198,8 +201,11 @@ def _count(items: Any) -> dict[str, int]:
 
 
 def default_out(claim: str, seed: int) -> Path:
-    """Where counterexample specs go unless ``out`` is given: ``./campaign-<claim>-<seed>``."""
-    return Path.cwd() / f"campaign-{claim}-{seed}"
+    """Where counterexample specs go unless ``out`` is given: ``campaign-<claim>-<seed>`` in
+    :func:`gpc_verify.outputs.default_output_dir` (never the current directory)."""
+    from .outputs import default_output_dir
+
+    return default_output_dir() / f"campaign-{claim}-{seed}"
 
 
 def run_campaign(claim: str, cases: int, *, seed: int = 0, workers: int = 2, scheduler: str | None = None,

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from .errors import DesignError, GpcError, SpecError
+from .outputs import default_output_dir
 
 DEFAULT_SEED = 20261214
 
@@ -249,18 +250,6 @@ def cmd_falsify(args: argparse.Namespace) -> int:
     if out is not None and not args.list:
         _check_new_output(out, "--out")
     return cli_falsify(args.claim, args.list, args.budget, args.seed, out)
-
-
-def default_output_dir() -> Path:
-    """Where commands write files when no path is given: ``$GPC_VERIFY_OUT`` if set, else
-    ``$XDG_CACHE_HOME/gpc-verify`` (``~/.cache/gpc-verify``) -- never the current directory."""
-    import os
-
-    env = os.environ.get("GPC_VERIFY_OUT")
-    if env:
-        return Path(env)
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "gpc-verify"
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
