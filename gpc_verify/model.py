@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import ast
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
 
 import networkx as nx
 import numpy as np
@@ -213,8 +213,8 @@ def _to_sympy(node: ast.AST, xs: Sequence[sp.Symbol]) -> sp.Expr:
         if isinstance(op, ast.Div):
             return a / b
         return a**b
-    if isinstance(node, ast.Call):
-        return _FUNCS[node.func.id][0](_to_sympy(node.args[0], xs))  # type: ignore[union-attr]
+    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
+        return _FUNCS[node.func.id][0](_to_sympy(node.args[0], xs))
     raise AssertionError(f"unreachable: {node!r}")  # parser rejected everything else
 
 
@@ -222,7 +222,7 @@ def _to_numpy(node: ast.AST) -> Callable[[np.ndarray], np.ndarray]:
     """Compile a validated AST into a closure over an (n, d) array (no eval/exec)."""
     if isinstance(node, ast.Expression):
         return _to_numpy(node.body)
-    if isinstance(node, ast.Constant):
+    if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
         c = float(node.value)
         return lambda X: np.full(X.shape[0], c)
     if isinstance(node, ast.Name):
@@ -246,8 +246,8 @@ def _to_numpy(node: ast.AST) -> Callable[[np.ndarray], np.ndarray]:
         if isinstance(op, ast.Div):
             return lambda X: a(X) / b(X)
         return lambda X: a(X) ** b(X)
-    if isinstance(node, ast.Call):
-        fn = _FUNCS[node.func.id][1]  # type: ignore[union-attr]
+    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
+        fn = _FUNCS[node.func.id][1]
         g = _to_numpy(node.args[0])
         return lambda X: fn(g(X))
     raise AssertionError(f"unreachable: {node!r}")
@@ -271,7 +271,7 @@ class Nonlinearity:
     _trees: tuple = field(default=(), repr=False, compare=False)
 
     @classmethod
-    def parse(cls, components: Sequence[str], lipschitz: float, d: int, fieldname: str = "agent.f") -> "Nonlinearity":
+    def parse(cls, components: Sequence[str], lipschitz: float, d: int, fieldname: str = "agent.f") -> Nonlinearity:
         if not isinstance(components, (list, tuple)) or len(components) != d:
             raise SpecError(fieldname, f"must be a list of {d} string expressions (one per state component)")
         trees = tuple(_parse_component(c, d, f"{fieldname}[{i}]") for i, c in enumerate(components))
@@ -404,7 +404,7 @@ class Topology:
 
     @classmethod
     def random_signal(cls, n: int, graphs: Sequence[Sequence[Edge]], dwell: float, horizon: float,
-                      seed: int, note: str = "") -> "Topology":
+                      seed: int, note: str = "") -> Topology:
         """A seeded random signal over ``ceil(horizon / dwell)`` intervals (uniform graph index)."""
         m = max(1, int(math.ceil(horizon / dwell)))
         rng = np.random.default_rng(seed)

@@ -24,6 +24,7 @@ from . import limits as _limits
 from .errors import SpecError
 from .model import Agent, Nonlinearity, Topology, as_matrix, normalize_graph, require_spd
 
+
 def design_methods() -> tuple[str, ...]:
     """The accepted ``design.method`` names: the keys of the one method table,
     :data:`gpc_verify.design.DESIGN_METHODS` (imported on first validation)."""
