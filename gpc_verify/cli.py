@@ -1,4 +1,6 @@
-"""Command line: ``gpc-verify {design,simulate,ledger,falsify,boundary,campaign,reproduce,report,check-certificate}``.
+"""Command line: ``gpc-verify {design,simulate,ledger,falsify,boundary,campaign,reproduce,report,referee,
+explain,check-certificate}``. Help texts live in :mod:`gpc_verify.cli_help`, the tables in
+:mod:`gpc_verify.console`.
 
 Exit status: 0 success; 1 no design exists / a check failed / could not produce output;
 2 bad input (a message naming the field, never a traceback).
@@ -13,8 +15,6 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from .errors import DesignError, GpcError, SpecError
 
 DEFAULT_SEED = 20261214
@@ -24,12 +24,6 @@ def _emit_json(obj: Any) -> None:
     from .verdict import jsonable
 
     sys.stdout.write(json.dumps(jsonable(obj), indent=2, allow_nan=False) + "\n")
-
-
-def _fmt(M: Any) -> str:
-    if M is None:
-        return "n/a"
-    return np.array2string(np.asarray(M, float), precision=6, suppress_small=False, max_line_width=120)
 
 
 # --------------------------------------------------------------------------------------
@@ -47,17 +41,9 @@ def cmd_design(args: argparse.Namespace) -> int:
     if args.json:
         _emit_json(design.to_json())
     else:
-        print(f"{spec.title or spec.source}")
-        print(f"method: {design.method}   gamma: {design.gamma}   epsilon: {design.epsilon}")
-        print("R =\n" + _fmt(design.R))
-        print("K_u =\n" + _fmt(design.K_u))
-        print("K_w =\n" + _fmt(design.K_w))
-        print("checks:")
-        for c in design.checks:
-            mark = "PASS" if c.passed else "FAIL"
-            print(f"  [{mark}] {c.name}: value {c.value!r}, tolerance {c.tolerance!r} {c.detail}")
-        for n in design.notes:
-            print(f"  note: {n}")
+        from .console import console, print_design
+
+        print_design(console(), spec, design)
     if not design.ok:
         failed = [c.name for c in design.checks if not c.passed]
         print(f"design has failing checks: {', '.join(failed) or 'no certificate'}", file=sys.stderr)
@@ -75,6 +61,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
     spec = load_spec(args.spec)
     spec.require_simulation()  # before importing the solvers (fast failure on bad input)
+    from .refutes import decide_refutations
     from .simulate import simulate_spec
 
     design, res = simulate_spec(spec)
@@ -83,21 +70,17 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     if design.method == "given":
         out["certificate_note"] = ("J*_{x(0)} uses the audit's certificate R" if design.R is not None
                                    else "no certificate R exists: J*_{x(0)} and V are not available")
+    refutations = decide_refutations(spec, design, res)
+    if refutations:
+        out["refutes"] = refutations
     if args.csv:
         res.write_csv(Path(args.csv))
     if args.json:
         _emit_json(out)
     else:
-        print(f"{spec.title or spec.source}")
-        for k in ("horizon", "J_x", "J_star", "J_star_x0", "J_star_xt", "J_star_corollary",
-                  "disagreement_final", "max_weight"):
-            print(f"  {k}: {out.get(k)}")
-        lyap = out.get("lyapunov") or {}
-        jumps = lyap.get("jumps") or []
-        ups = [j for j in jumps if j.get("before") is not None and j["after"] > j["before"]]
-        print(f"  V: max increase between switches {lyap.get('max_increase_between_switches')}, "
-              f"{len(ups)} of {len(jumps)} switching instants increase V")
-        print(f"  integrator: {out.get('integrator')}   seed: {out.get('seed')}")
+        from .console import console, print_simulation
+
+        print_simulation(console(), spec, out, refutations)
     return 0
 
 
@@ -107,32 +90,34 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def cmd_ledger(args: argparse.Namespace) -> int:
-    from .ledger import run_ledger, summarize
+    from .ledger import load_obligations, run_ledger, summarize
 
     progress = None
     if sys.stderr.isatty():
         progress = lambda oid: print(f"  checking {oid} ...", file=sys.stderr)  # noqa: E731
-    results = run_ledger(profile=args.profile, seed=args.seed, only=args.only, progress=progress,
-                         workers=args.workers, scheduler=args.scheduler)
+    if args.id:
+        known = {ob.id for ob in load_obligations()}
+        unknown = [i for i in args.id if i not in known]
+        if unknown:
+            raise SpecError("--id", f"unknown obligation {unknown[0]!r} (see gpc-verify ledger)")
+    if args.id:  # each requested obligation alone (an obligation computes what it needs itself)
+        wanted = list(dict.fromkeys(args.id))
+        results = [r for i in wanted for r in run_ledger(profile=args.profile, seed=args.seed, only=i,
+                                                         progress=progress) if r.obligation.id == i]
+    else:
+        results = run_ledger(profile=args.profile, seed=args.seed, only=args.only, progress=progress,
+                             workers=args.workers, scheduler=args.scheduler)
     if args.json:
         _emit_json({"profile": args.profile, "seed": args.seed,
                     "obligations": [r.to_json() for r in results],
                     "summary": summarize(results)})
         return 0
-    current = None
-    for r in results:
-        ob = r.obligation
-        if ob.theorem != current:
-            current = ob.theorem
-            print(f"\n== {current} ==")
-        ev = r.outcome.evidence
-        tol = f", tol {ev.tolerance:g}" if ev.tolerance is not None else ""
-        cases = f", {ev.cases} cases" if ev.cases is not None else ""
-        print(f"  {r.outcome.label().upper():<12} {ob.id:<22} {ob.location}{cases}{tol}")
-        print(f"  {'':<12} {r.outcome.summary}")
-    print("\nsummary:")
-    for k, row in summarize(results).items():
-        print(f"  {k:<11} " + "  ".join(f"{v}: {n}" for v, n in row.items()))
+    from .console import console, print_ledger
+
+    print_ledger(console(), results, summarize(results))
+    if args.id:  # one line per requested obligation: what a reproduction command is checked against
+        for r in results:
+            print(f"{r.obligation.id}: {r.outcome.verdict.value.upper()}")
     return 0
 
 
@@ -140,6 +125,19 @@ def cmd_falsify(args: argparse.Namespace) -> int:
     from .falsify import cli_falsify
 
     return cli_falsify(args.claim, args.list, args.budget, args.seed, Path(args.out) if args.out else None)
+
+
+def cmd_explain(args: argparse.Namespace) -> int:
+    from .explain import cli_explain
+
+    return cli_explain(args.id, Path(args.report) if args.report else None, args.profile, args.seed)
+
+
+def cmd_referee(args: argparse.Namespace) -> int:
+    from .referee import cli_referee
+
+    return cli_referee(Path(args.out) if args.out else None, Path(args.report) if args.report else None,
+                       args.profile, args.seed)
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
@@ -233,66 +231,84 @@ def cmd_boundary(args: argparse.Namespace) -> int:
     return 0
 
 
-def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="gpc-verify", description=__doc__.splitlines()[0])
-    sub = p.add_subparsers(dest="command", required=True)
+def _sub(sub: Any, name: str) -> argparse.ArgumentParser:
+    from .cli_help import COMMANDS
 
-    d = sub.add_parser("design", help="design gains for a spec (Theorem 1/2, Corollary 1/2, or audit given gains)")
-    d.add_argument("spec")
-    d.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    h = COMMANDS[name]
+    return sub.add_parser(name, help=h["help"], description=h["description"], epilog=h["epilog"],
+                          formatter_class=argparse.RawDescriptionHelpFormatter)
+
+
+def _run_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--profile", choices=("ci", "thorough"), default="ci",
+                   help="ci: fast, fixed cases (default); thorough: many more random cases")
+    p.add_argument("--seed", type=int, default=DEFAULT_SEED,
+                   help=f"run seed: every random check draws from it (default {DEFAULT_SEED})")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from .cli_help import PROGRAM, PROGRAM_EPILOG, SPEC_ARG
+
+    p = argparse.ArgumentParser(prog="gpc-verify", description=PROGRAM, epilog=PROGRAM_EPILOG,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    d = _sub(sub, "design")
+    d.add_argument("spec", help=SPEC_ARG)
+    d.add_argument("--json", action="store_true", help="one JSON object on stdout (full precision)")
     d.set_defaults(fn=cmd_design)
 
-    s = sub.add_parser("simulate", help="simulate protocol (2) on the spec's switching topology")
-    s.add_argument("spec")
-    s.add_argument("--json", action="store_true")
-    s.add_argument("--csv", metavar="DIR", help="write the sampled trajectories as CSV files")
+    s = _sub(sub, "simulate")
+    s.add_argument("spec", help=SPEC_ARG)
+    s.add_argument("--json", action="store_true", help="one JSON object on stdout (full precision)")
+    s.add_argument("--csv", metavar="DIR", help="also write the sampled trajectories as CSV files into DIR")
     s.set_defaults(fn=cmd_simulate)
 
-    lg = sub.add_parser("ledger", help="run the proof ledger (every step of every proof)")
-    lg.add_argument("--json", action="store_true")
-    lg.add_argument("--profile", choices=("ci", "thorough"), default="ci")
-    lg.add_argument("--seed", type=int, default=DEFAULT_SEED)
+    lg = _sub(sub, "ledger")
+    lg.add_argument("--json", action="store_true", help="every obligation with its evidence, as JSON")
+    _run_options(lg)
     lg.add_argument("--only", metavar="PREFIX", help="only obligations whose id starts with PREFIX")
     _add_dask_options(lg, None)
+    lg.add_argument("--id", metavar="ID", action="append",
+                    help="only the obligation with exactly this id (repeatable)")
     lg.set_defaults(fn=cmd_ledger)
 
-    f = sub.add_parser("falsify", help="search for counterexamples to a claim")
-    f.add_argument("claim", nargs="?")
-    f.add_argument("--list", action="store_true", help="list the claims")
-    f.add_argument("--budget", type=int, default=200)
-    f.add_argument("--seed", type=int, default=DEFAULT_SEED)
-    f.add_argument("--out", metavar="PATH", help="where to write a counterexample spec")
+    f = _sub(sub, "falsify")
+    f.add_argument("claim", nargs="?", help="the claim to attack (names: --list)")
+    f.add_argument("--list", action="store_true", help="list the claims with where the paper states them")
+    f.add_argument("--budget", type=int, default=200, help="number of evaluations (default 200)")
+    f.add_argument("--seed", type=int, default=DEFAULT_SEED, help=f"search seed (default {DEFAULT_SEED})")
+    f.add_argument("--out", metavar="PATH",
+                   help="where to write a counterexample spec (default counterexample_CLAIM_seedS.toml here)")
     f.set_defaults(fn=cmd_falsify)
 
-    r = sub.add_parser("reproduce", help="reproduce and audit the paper's Section V examples")
-    r.add_argument("--json", action="store_true")
-    r.add_argument("--profile", choices=("ci", "thorough"), default="ci")
-    r.add_argument("--seed", type=int, default=DEFAULT_SEED)
+    r = _sub(sub, "reproduce")
+    r.add_argument("--json", action="store_true", help="the rows, distribution and conclusions as JSON")
+    _run_options(r)
     r.add_argument("--figures", metavar="DIR", default="reports/figures",
                    help="where the SVG and PNG figures are written (default reports/figures)")
     r.set_defaults(fn=cmd_reproduce)
 
-    rp = sub.add_parser("report", help="write the HTML verification report and its JSON twin")
-    rp.add_argument("spec", nargs="*", help="user specs (default: the bundled paper examples)")
-    rp.add_argument("--out", default="reports")
-    rp.add_argument("--profile", choices=("ci", "thorough"), default="ci")
-    rp.add_argument("--seed", type=int, default=DEFAULT_SEED)
+    rp = _sub(sub, "report")
+    rp.add_argument("spec", nargs="*", help="your own spec files, added to the report (optional)")
+    rp.add_argument("--out", default="reports", help="output directory (default reports)")
+    _run_options(rp)
     _add_dask_options(rp, None)
     rp.set_defaults(fn=cmd_report)
 
-    b = sub.add_parser("boundary", help="where consensus holds under the reset rule: threshold of gamma, dwell "
-                                        "or epsilon (radius of the linearized period map = 1)")
-    b.add_argument("spec")
-    b.add_argument("--parameter", required=True, choices=("gamma", "dwell", "epsilon"))
-    b.add_argument("--range", nargs=2, type=float, metavar=("LO", "HI"))
-    b.add_argument("--tolerance", type=float, default=1e-6, help="relative width of the final bracket")
-    b.add_argument("--check", action="store_true",
-                   help="simulate the adaptive system just inside and just outside the threshold")
-    b.add_argument("--json", action="store_true")
-    b.add_argument("--plot", metavar="FILE", help="write radius vs parameter (PNG or SVG)")
-    b.set_defaults(fn=cmd_boundary)
+    bd = _sub(sub, "boundary")
+    bd.add_argument("spec", help=SPEC_ARG)
+    bd.add_argument("--parameter", required=True, choices=("gamma", "dwell", "epsilon"),
+                    help="the parameter whose consensus threshold is searched")
+    bd.add_argument("--range", nargs=2, type=float, metavar=("LO", "HI"), help="search range of the parameter")
+    bd.add_argument("--tolerance", type=float, default=1e-6, help="relative width of the final bracket")
+    bd.add_argument("--check", action="store_true",
+                    help="simulate the adaptive system just inside and just outside the threshold")
+    bd.add_argument("--json", action="store_true", help="one JSON object on stdout (full precision)")
+    bd.add_argument("--plot", metavar="FILE", help="write radius vs parameter (PNG or SVG)")
+    bd.set_defaults(fn=cmd_boundary)
 
-    cp = sub.add_parser("campaign", help="evaluate many random cases of a claim on Dask distributed")
+    cp = _sub(sub, "campaign")
     cp.add_argument("claim", help="a falsifier property (see `falsify --list`)")
     cp.add_argument("--cases", type=int, default=100, help="number of random cases (default 100)")
     _add_dask_options(cp, 2)
@@ -302,8 +318,22 @@ def build_parser() -> argparse.ArgumentParser:
     cp.add_argument("--json", action="store_true")
     cp.set_defaults(fn=cmd_campaign)
 
-    c = sub.add_parser("check-certificate", help="re-check an exact rational certificate (exact arithmetic only)")
-    c.add_argument("file")
+    rf = _sub(sub, "referee")
+    rf.add_argument("--out", metavar="FILE", help="write the Markdown here (default: stdout)")
+    rf.add_argument("--from", dest="report", metavar="REPORT_JSON",
+                    help="build it from an existing report.json instead of a new run")
+    _run_options(rf)
+    rf.set_defaults(fn=cmd_referee)
+
+    ex = _sub(sub, "explain")
+    ex.add_argument("id", help="an obligation id (T1.consensus) or a finding id (F-T1.V-continuity)")
+    ex.add_argument("--from", dest="report", metavar="REPORT_JSON",
+                    help="look the id up in an existing report.json instead of running the ledger")
+    _run_options(ex)
+    ex.set_defaults(fn=cmd_explain)
+
+    c = _sub(sub, "check-certificate")
+    c.add_argument("file", help="certificate file (JSON) written by the suite")
     c.set_defaults(fn=cmd_check_certificate)
     return p
 

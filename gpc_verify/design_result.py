@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from . import solverlog
 from .verdict import Check, jsonable
 
 __all__ = ["Design"]
@@ -50,6 +51,11 @@ class Design:
     notes: list[str] = field(default_factory=list)
     Rtilde: np.ndarray | None = None
     mu: float = 0.0
+
+    def __post_init__(self) -> None:
+        # the SDP routes record each Clarabel solve themselves (gpc_verify.sdp); the Riccati routes here
+        if "clarabel" not in str(self.solver.get("name", "")).lower():
+            solverlog.record(self.solver)
 
     @property
     def ok(self) -> bool:

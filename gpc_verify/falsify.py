@@ -958,10 +958,9 @@ _EXAMPLE1: dict[str, Any] = {}
 def _example1_published() -> tuple[Any, Design]:
     if not _EXAMPLE1:
         from .design import design_for_spec
-        from .spec import bundled_examples, load_spec
+        from .spec import load_spec
 
-        path = next(p for p in bundled_examples() if p.name == "example1_published.toml")
-        spec = load_spec(path)
+        spec = load_spec("example:example1_published")
         _EXAMPLE1["spec"] = spec
         _EXAMPLE1["design"] = design_for_spec(spec)
     return _EXAMPLE1["spec"], _EXAMPLE1["design"]
@@ -1361,9 +1360,10 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
             details["confirmed_details"] = jsonable(ev.details)
             spec = cand.spec_dict()
             spec["title"] = f"Counterexample to claim '{claim}' ({cl.location})"
+            spec["refutes"] = [claim]  # `gpc-verify simulate` decides the claim again on its own run
             spec["notes"] = (f"{cl.description}\nmargin {ev.margin:.6g} < -{cl.tolerance:g} (relative); found by "
                              f"gpc_verify.falsify (seed {seed}, {state['found_by']}). Reproduce: "
-                             f"gpc-verify simulate THIS_FILE --json")
+                             f"gpc-verify simulate THIS_FILE")
             if cand.design_factory is not None:
                 spec["notes"] += ("\nThe design was supplied in code (design_factory); the spec records its "
                                   "gains as method 'given', which `simulate` re-audits.")
@@ -1396,10 +1396,10 @@ def cli_falsify(claim: str | None, list_claims: bool, budget: int, seed: int, ou
     """
     import sys
 
+    from .console import console, print_claims, print_falsify
+
     if list_claims:
-        for c in CLAIMS.values():
-            print(f"{c.name:<24} {c.location}")
-            print(f"{'':<24} {c.description}")
+        print_claims(console(), CLAIMS.values())
         return 0
     if claim is None:
         print("gpc-verify falsify: give a claim (see --list)", file=sys.stderr)
@@ -1412,19 +1412,5 @@ def cli_falsify(claim: str | None, list_claims: bool, budget: int, seed: int, ou
         return 2
     path = out if out is not None else Path(f"counterexample_{claim}_seed{seed}.toml")
     res = falsify(claim, budget=budget, seed=seed, out=path)
-    cl = CLAIMS[claim]
-    print(f"claim: {claim} ({cl.location})")
-    print(f"  {cl.description}")
-    print(f"  evaluations: {res.evaluations}  seed: {seed}  method: {res.method}")
-    bm = res.best_margin
-    print(f"  best margin: {bm:.6g} (tolerance {cl.tolerance:g}; negative beyond it is a counterexample)"
-          if math.isfinite(bm) else "  best margin: none (no case in scope was decided)")
-    if res.refuted and res.path is not None:
-        print(f"  COUNTEREXAMPLE written to {res.path}")
-        print(f"  reproduce: gpc-verify simulate {res.path} --json")
-    elif math.isfinite(bm) and bm < -cl.tolerance:
-        print(f"  negative margin not confirmed as a counterexample: {res.details.get('not_confirmed', '')}"
-              f"{' (consensus not decided: run too short)' if claim == 'consensus' else ''}")
-    else:
-        print("  no counterexample found within the budget")
+    print_falsify(console(), CLAIMS[claim], res, seed)
     return 0

@@ -2,12 +2,19 @@
 
 Each figure function takes a :class:`gpc_verify.simulate.SimResult` and returns a
 :class:`Figure` holding the SVG text (inline-able in the HTML report) and a PNG byte string.
-Captions always name the topology reconstruction (Fig. 1 is not in the paper's source).
+Captions name the paper's figure a plot redraws (Figs. 2-7); the topology reconstruction (Fig. 1
+is not in the paper's source) is stated once by whoever shows a group of figures.
+
+Long runs are thinned before plotting (:func:`thin`: the first and last sample, and the smallest
+and largest value of every bucket), so an SVG stays a few tens of kilobytes while every peak,
+jump and oscillation envelope of the run is still drawn.
 """
 
 from __future__ import annotations
 
 import io
+import itertools
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -15,11 +22,13 @@ from typing import Any
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
 plt.rcParams.update({"svg.fonttype": "none", "font.size": 9, "axes.grid": True, "grid.alpha": 0.3,
-                     "svg.hashsalt": "gpc_verify"})
+                     "svg.hashsalt": "gpc_verify", "font.family": "sans-serif",
+                     # one short font list, repeated on every label of the SVG
+                     "font.sans-serif": ["DejaVu Sans", "Arial"]})
 
 
 @dataclass
@@ -46,11 +55,88 @@ class Figure:
         return d
 
 
+_GROUP_ID = re.compile(r' id="(?:figure|axes|patch|line2d|text|xtick|ytick|legend|matplotlib\.axis|PolyCollection|'
+                       r'LineCollection|LineCollection|xaxis|yaxis|image)_?\d*"')
+_DECIMALS = re.compile(r"(?<![#\w])(-?\d+\.\d)\d+")
+
+MAX_POINTS = 400
+"""Samples per curve after :func:`thin` (about two per horizontal pixel of a report figure)."""
+
+
+SIMPLIFY_TOL = 2.5e-3
+"""Largest distance, as a fraction of the plot's width and height, a simplified curve may move."""
+
+
+def _rdp_keep(x: np.ndarray, y: np.ndarray, tol: float) -> np.ndarray:
+    """Ramer-Douglas-Peucker on normalized coordinates: the points a polyline needs so that no
+    dropped point lies farther than ``tol`` from it."""
+    n = x.size
+    keep = np.zeros(n, dtype=bool)
+    keep[0] = keep[-1] = True
+    stack = [(0, n - 1)]
+    while stack:
+        a, b = stack.pop()
+        if b - a < 2:
+            continue
+        dx, dy = x[b] - x[a], y[b] - y[a]
+        seg = np.hypot(dx, dy)
+        xs, ys = x[a + 1:b] - x[a], y[a + 1:b] - y[a]
+        d = np.abs(dx * ys - dy * xs) / seg if seg > 0 else np.hypot(xs, ys)
+        k = int(np.argmax(d))
+        if d[k] > tol:
+            keep[a + 1 + k] = True
+            stack += [(a, a + 1 + k), (a + 1 + k, b)]
+    return keep
+
+
+def simplify(t: np.ndarray, y: np.ndarray, tol: float = SIMPLIFY_TOL) -> tuple[np.ndarray, np.ndarray]:
+    """Drop the samples a plotted curve does not need (within ``tol`` of the plot's size)."""
+    ok = np.isfinite(y)
+    if t.size < 3 or not ok.all():
+        return t, y
+    span_t, span_y = float(np.ptp(t)), float(np.ptp(y))
+    if span_t <= 0 or span_y <= 0:
+        return t[[0, -1]], y[[0, -1]]
+    keep = _rdp_keep((t - t[0]) / span_t, (y - y.min()) / span_y, tol)
+    return t[keep], y[keep]
+
+
+def thin(t: Any, y: Any, max_points: int = MAX_POINTS) -> tuple[np.ndarray, np.ndarray]:
+    """Min/max decimation of one curve ``y(t)``: per bucket of samples the smallest and the largest
+    value (in time order), plus the first and last sample, so jumps and envelopes survive; then
+    :func:`simplify`."""
+    t = np.asarray(t, dtype=float)
+    y = np.asarray(y, dtype=float).ravel()
+    n = t.size
+    if n <= max_points:
+        return simplify(t, y)
+    edges = np.linspace(0, n, max(1, max_points // 2) + 1).astype(int)
+    keep = {0, n - 1}
+    finite = np.isfinite(y)
+    for a, b in itertools.pairwise(edges):
+        ok = np.nonzero(finite[a:b])[0]
+        if ok.size:
+            seg = y[a:b][ok]
+            keep.add(int(a + ok[int(np.argmin(seg))]))
+            keep.add(int(a + ok[int(np.argmax(seg))]))
+    idx = np.array(sorted(keep))
+    return simplify(t[idx], y[idx])
+
+
 def _finish(fig: Any, fid: str, caption: str) -> Figure:
     buf = io.StringIO()
     fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None})
     svg = buf.getvalue()
     svg = svg[svg.index("<svg"):]  # drop the XML prolog/doctype: inline-able in HTML
+    # a tenth of a point is finer than any screen or printer draws: shorter paths, same picture
+    svg = _DECIMALS.sub(r"\1", svg)
+    svg = re.sub(r">\s+<", "><", svg)  # indentation between elements
+    svg = re.sub(r"<!--.*?-->", "", svg, flags=re.DOTALL)
+    svg = _GROUP_ID.sub("", svg)  # ids nothing refers to (clip paths and markers keep theirs)
+    # the font list once, on the root element (inherited), instead of on every label
+    svg = re.sub(r"font-family: [^;\"]*;? ?", "", svg)
+    svg = svg.replace("<svg ", '<svg font-family="DejaVu Sans, Arial, sans-serif" ', 1)
+    svg = re.sub(r"\s*\n\s*", " ", svg)  # one line per path
     pbuf = io.BytesIO()
     fig.savefig(pbuf, format="png", dpi=110, bbox_inches="tight")
     plt.close(fig)
@@ -60,7 +146,11 @@ def _finish(fig: Any, fid: str, caption: str) -> Figure:
 def fig_switching(sim: Any, fid: str, caption: str) -> Figure:
     """Switching signal sigma(t) (the paper's Figs. 2 and 5), graphs numbered 1..M as in the paper."""
     fig, ax = plt.subplots(figsize=(6.0, 2.2))
-    ax.step(sim.t, np.asarray(sim.sigma) + 1, where="post", lw=1.2)
+    sig = np.asarray(sim.sigma)
+    change = np.r_[True, sig[1:] != sig[:-1]]  # a step plot needs only the switching instants ...
+    change[-1] = True  # ... and the end of the run
+    t_all = np.asarray(sim.t)
+    ax.step(t_all[change], sig[change] + 1, where="post", lw=1.2)
     ax.set_xlabel("t / s")
     ax.set_ylabel(r"$\sigma(t)$")
     ax.set_yticks(sorted(set(int(s) + 1 for s in sim.sigma)))
@@ -70,11 +160,11 @@ def fig_switching(sim: Any, fid: str, caption: str) -> Figure:
 def fig_cost(sim: Any, fid: str, caption: str) -> Figure:
     """J_x(t) against J*(t) (the paper's Figs. 3 and 6); the Corollary form when available."""
     fig, ax = plt.subplots(figsize=(6.0, 2.8))
-    ax.plot(sim.t, sim.J_x, label=r"$J_{x}(t)$", lw=1.4)
+    ax.plot(*thin(sim.t, sim.J_x), label=r"$J_{x}(t)$", lw=1.4)
     if sim.J_star is not None:
-        ax.plot(sim.t, sim.J_star, label=r"$J^*(t)$ (Theorem form)", lw=1.2, ls="--")
+        ax.plot(*thin(sim.t, sim.J_star), label=r"$J^*(t)$ (Theorem form)", lw=1.2, ls="--")
     if getattr(sim, "J_star_corollary", None) is not None:
-        ax.plot(sim.t, sim.J_star_corollary, label=r"$J^*(t)$ (Corollary form)", lw=1.2, ls=":")
+        ax.plot(*thin(sim.t, sim.J_star_corollary), label=r"$J^*_{cor}(t)$ (Corollary form)", lw=1.2, ls=":")
     ax.set_xlabel("t / s")
     ax.set_yscale("symlog", linthresh=1.0)
     ax.legend(loc="lower right", fontsize=8)
@@ -89,8 +179,9 @@ def fig_states(sim: Any, fid: str, caption: str) -> Figure:
     axes = np.atleast_1d(axes)
     for j in range(d):
         for i in range(x.shape[1]):
-            axes[j].plot(sim.t, x[:, i, j], lw=0.9, label=f"agent {i + 1}")
+            axes[j].plot(*thin(sim.t, x[:, i, j], MAX_POINTS // 4), lw=0.9, label=f"agent {i + 1}")
         axes[j].set_ylabel(f"$x_{{i{j + 1}}}(t)$")
+        axes[j].grid(False)  # many panels: the grid lines would outweigh the curves in the SVG
     axes[-1].set_xlabel("t / s")
     axes[0].legend(ncol=min(6, x.shape[1]), fontsize=7, loc="upper right")
     return _finish(fig, fid, caption)
@@ -111,11 +202,77 @@ def fig_histogram(values: dict[str, np.ndarray], marks: dict[str, float], fid: s
     return _finish(fig, fid, caption)
 
 
-def simulation_figures(sim: Any, prefix: str, title: str, reconstruction: str) -> list[Figure]:
-    """The three figures of one run: switching signal, cost, states."""
+def fig_disagreement_weights(sim: Any, fid: str, caption: str) -> Figure:
+    """Disagreement ||x - 1 (x) x_bar|| against time (log scale) above the adaptive weights w_ik:
+    the reset of a newly added edge's weight to 1 shows as a sawtooth."""
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.0, 3.8))
+    t, dis = thin(sim.t, np.asarray(sim.disagreement, dtype=float))
+    a1.semilogy(t, np.maximum(dis, 1e-300), lw=1.2)
+    a1.set_ylabel("disagreement")
+    a1.set_xlabel("t / s")
+    w = getattr(sim, "w_tracked", None)
+    t_all = np.asarray(sim.t, dtype=float)
+    # the sawtooth is drawn over the first switching intervals, where each reset is visible
+    t_zoom = _zoom_end(sim)
+    if w is not None and np.size(w):
+        w = np.asarray(w, dtype=float).reshape(len(t_all), -1)
+        sel = t_all <= t_zoom
+        for k in range(w.shape[1]):
+            a2.plot(*thin(t_all[sel], w[sel, k], MAX_POINTS // 3), lw=0.8)
+    a2.set_ylabel(r"$w_{ik}(t)$")
+    a2.set_xlabel("t / s")
+    if t_zoom < float(t_all[-1]):
+        a2.set_title(f"weights over the first 30 switching intervals (t <= {t_zoom:g} s)", fontsize=8)
+        fig.subplots_adjust(hspace=0.45)
+        a2.set_xlim(0, t_zoom)
+    return _finish(fig, fid, caption)
+
+
+def _zoom_end(sim: Any, intervals: int = 30) -> float:
+    """End time of the first ``intervals`` switching intervals (the whole run when shorter)."""
+    t_all = np.asarray(sim.t, dtype=float)
+    iv = np.asarray(sim.interval)
+    if not iv.size or int(iv.max()) + 1 <= intervals:
+        return float(t_all[-1])
+    return float(t_all[np.searchsorted(iv, intervals)])
+
+
+def fig_lyapunov(sim: Any, fid: str, caption: str) -> Figure:
+    """V(t) of eq. (10) with its upward jumps at switching instants marked (over the first 30
+    switching intervals of a long run, where each jump is visible)."""
+    fig, ax = plt.subplots(figsize=(6.0, 2.6))
+    t_all = np.asarray(sim.t, dtype=float)
+    t_end = _zoom_end(sim)
+    sel = t_all <= t_end
+    if sim.V is not None:
+        ax.plot(*thin(t_all[sel], np.asarray(sim.V, dtype=float)[sel]), lw=1.2, label=r"$V(t)$")
+    ups = [j for j in (sim.V_jumps or []) if j.get("before") is not None and j.get("after") is not None
+           and j["after"] > j["before"] and j["t"] <= t_end]
+    if ups:
+        ax.vlines([j["t"] for j in ups], [j["before"] for j in ups], [j["after"] for j in ups], colors="C3",
+                  lw=1.6, label=f"upward jumps at switches ({len(ups)} shown)")
+    ax.set_xlabel("t / s" + (f" (first 30 switching intervals of {t_all[-1]:g} s)" if t_end < t_all[-1] else ""))
+    ax.legend(fontsize=7, loc="upper right")
+    return _finish(fig, fid, caption)
+
+
+PAPER_FIGURES = {"example1": (2, 3, 4), "example2": (5, 6, 7)}
+"""The paper's figures of each example: switching signal, J_x against J*, state trajectories."""
+
+
+def simulation_figures(sim: Any, prefix: str, title: str, reconstruction: str = "",
+                       paper_figures: tuple[int, int, int] | None = None) -> list[Figure]:
+    """The three figures of one run: switching signal, cost, states.
+
+    ``paper_figures`` are the numbers of the paper's figures they redraw (Figs. 2-4 for Example 1,
+    5-7 for Example 2), named in the captions. The reconstruction of the topology is not repeated
+    in each caption; it is named here only when given (a user's spec).
+    """
     note = f" Topology: {reconstruction}" if reconstruction else ""
+    redraws = [f" Redraws the paper's Fig. {k}." for k in paper_figures] if paper_figures else ["", "", ""]
     return [
-        fig_switching(sim, f"{prefix}-switching", f"{title}: switching signal sigma(t).{note}"),
-        fig_cost(sim, f"{prefix}-cost", f"{title}: guaranteed-performance function J_x(t) against J*(t).{note}"),
-        fig_states(sim, f"{prefix}-states", f"{title}: state trajectories of all agents.{note}"),
+        fig_switching(sim, f"{prefix}-switching", f"{title}: switching signal sigma(t).{redraws[0]}{note}"),
+        fig_cost(sim, f"{prefix}-cost",
+                 f"{title}: guaranteed-performance function J_x(t) against J*(t).{redraws[1]}{note}"),
+        fig_states(sim, f"{prefix}-states", f"{title}: state trajectories of all agents.{redraws[2]}{note}"),
     ]

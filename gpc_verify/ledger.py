@@ -171,12 +171,21 @@ def load_obligations(reg: Registry | None = None) -> list[Obligation]:
 
 def run_obligation(ob: Obligation, ctx: Context) -> ObligationResult:
     """Run one check. An exception inside a check is an ``inconclusive`` verdict, with the
-    traceback as evidence -- never a pass."""
+    traceback as evidence -- never a pass. The solvers that ran inside the check are recorded in
+    the evidence (``solver``: name, version, status) when the check did not record one itself."""
+    from . import solverlog
+
     t0 = time.perf_counter()
     try:
-        out = ob.check(ctx)
+        with solverlog.capture() as solver_runs:
+            out = ob.check(ctx)
         if not isinstance(out, Outcome):
             raise TypeError(f"check returned {type(out).__name__}, not Outcome")
+        # a verdict resting on a solver names it: name, version and status of what ran
+        if out.evidence.solver is None and solver_runs:
+            out.evidence.solver = solverlog.summarize(solver_runs)
+        elif out.evidence.solver is not None and "version" not in out.evidence.solver:
+            out.evidence.solver = {**out.evidence.solver, **(solverlog.describe(out.evidence.solver) or {})}
     except SimulationDiverged as exc:
         out = Outcome(Verdict.INCONCLUSIVE, Evidence(method="simulation stopped", details={"reason": str(exc)}),
                       f"inconclusive: {exc}")

@@ -17,48 +17,59 @@ The HTML is one self-contained file: inline CSS and SVG, math as MathML converte
 from __future__ import annotations
 
 import contextlib
-import datetime as _dt
-import html
-import importlib.metadata
 import json
 import math
 import os
-import platform
 import re
-import subprocess
 import sys
 import tempfile
 import time
 from collections.abc import Callable, Iterator, Sequence
-from functools import lru_cache
 from pathlib import Path
 from typing import Any, Protocol
-from xml.etree import ElementTree as ET
 
 import jinja2
 import jsonschema
 import numpy as np
-from latex2mathml.converter import convert as latex_to_mathml
-from markupsafe import Markup
 
+from . import findings as _findings
 from . import ledger as _ledger
 from . import pipeline
 from .pipeline import SpecRun
+from .htmlfilters import (
+    VERDICT_MARKS,
+    _unique_id,
+    compact,
+    fmt_num,
+    inline_kv,
+    inline_svg,
+    is_flat_mapping,
+    is_matrix,
+    is_records,
+    is_scalar,
+    mathml,
+    matrix_mathml,
+    obligation_anchor,
+    record_columns,
+    solver_label,
+    to_json_text,
+    verdict_class,
+)
+from .provenance import PACKAGES, _now, _solver_row, _version, git_state, provenance  # noqa: F401
 from .registry import registry, schema_enums
 from .verdict import Check, Verdict, check_le, jsonable
 
 SCHEMA_VERSION = 1
 TITLE = "gpc_verify verification report"
 
-PACKAGES = ("numpy", "scipy", "sympy", "cvxpy", "clarabel", "control", "hypothesis", "networkx",
-            "jinja2", "matplotlib", "latex2mathml", "jsonschema", "rich")
 """Distributions whose versions the provenance section records (the first ten are required)."""
 
 VERDICTS = tuple(v.value for v in Verdict)
 REPRO_VERDICTS = ("reproduced", "consistent", "not reproducible", "contradicted")
 LEDGER_FINDING_VERDICTS = ("refuted", "inconclusive")
 REPRO_FINDING_VERDICTS = ("contradicted", "not reproducible")
-SECTION_IDS = ("summary", "findings", "ledger", "reproduction", "specs", "certificates", "provenance")
+SECTION_IDS = ("summary", "findings", "graphs", "referee", "ledger", "reproduction", "specs", "certificates",
+               "provenance")
 """The ``id`` of every top-level section of ``index.html`` (the tests look for each)."""
 
 RECONSTRUCTION_NOTICE = ("Fig. 1 is not in the paper's source; the topologies used are a documented "
@@ -118,7 +129,9 @@ class CallbackProgress:
 
 def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
                         progress: Progress | Callable[[str], None] | None = None, *,
-                        workers: int | None = None, scheduler: str | None = None) -> dict[str, Any]:
+                        workers: int | None = None, scheduler: str | None = None,
+                        out_dir: Path | None = None, ledger_entries: list[dict[str, Any]] | None = None,
+                        reproduction: dict[str, Any] | None = None) -> dict[str, Any]:
     """Run every check the report shows and assemble its data (a plain-JSON ``dict``).
 
     Parameters
@@ -132,6 +145,13 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
     progress : Progress or callable, optional
         Receives the stages and items as they run: a :class:`Progress`, or a plain
         ``callback(message)``.
+    out_dir : Path, optional
+        Where the report will be written: counterexample specs found by random searches are
+        written there (``counterexamples/``) and the reproduction commands name them by path.
+    ledger_entries, reproduction : optional
+        Results of a ledger run (``ObligationResult.to_json()`` of every obligation) and of
+        ``reproduce(...).to_json()`` made with the same profile and seed, reused instead of
+        running them again.
 
     Returns
     -------
@@ -175,14 +195,16 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
     from .design import design_for_spec
     from .spec import bundled_examples
 
-    n_obligations = len(_ledger.load_obligations())
-    prog.stage("ledger", n_obligations)
-    results = _ledger.run_ledger(profile=profile, seed=seed, progress=prog.step, workers=workers,
-                                 scheduler=scheduler)  # obligations on Dask when workers/scheduler is given
-    ledger_entries = [r.to_json() for r in results]
+    if ledger_entries is None:
+        n_obligations = len(_ledger.load_obligations())
+        prog.stage("ledger", n_obligations)
+        results = _ledger.run_ledger(profile=profile, seed=seed, progress=prog.step, workers=workers,
+                                     scheduler=scheduler)  # obligations on Dask when workers/scheduler is given
+        ledger_entries = [r.to_json() for r in results]
 
-    prog.stage("reproduction (Section V)", None)
-    reproduction = jsonable(_reproduce.reproduce(profile=profile, seed=seed).to_json())
+    if reproduction is None:
+        prog.stage("reproduction (Section V)", None)
+        reproduction = jsonable(_reproduce.reproduce(profile=profile, seed=seed).to_json())
 
     certificates: list[dict[str, Any]] = []
     examples = bundled_examples()
@@ -225,16 +247,22 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
 
     prog.stage("assembling report", None)
     run_seconds = round(time.perf_counter() - t0, 3)
-    return assemble_report_data(ledger_entries, reproduction, spec_entries, certificates,
+    data = assemble_report_data(ledger_entries, reproduction, spec_entries, certificates,
                                 profile=profile, seed=seed, run_seconds=run_seconds,
-                                generated=started, spec_paths=[str(p) for p in spec_paths])
+                                generated=started, spec_paths=[str(p) for p in spec_paths], out_dir=out_dir)
+    prog.stage("figures of the findings", None)
+    attach_finding_figures(data)
+    return data
 
 
 def assemble_report_data(ledger_entries: list[dict[str, Any]], reproduction: dict[str, Any],
                          spec_entries: list[dict[str, Any]], certificates: list[dict[str, Any]], *,
                          profile: str, seed: int, run_seconds: float, generated: str | None = None,
-                         spec_paths: list[str] | None = None) -> dict[str, Any]:
-    """Assemble the report dict from already computed parts (summary, findings, provenance).
+                         spec_paths: list[str] | None = None, out_dir: Path | None = None) -> dict[str, Any]:
+    """Assemble the report dict from already computed parts: the headline verdicts, the findings
+    (root causes and severities, :mod:`gpc_verify.findings`), the dependency graphs
+    (:mod:`gpc_verify.proofgraph`), the reproduction commands (:mod:`gpc_verify.commands`), the
+    referee report (:mod:`gpc_verify.referee`), the summary and the provenance.
 
     Parameters
     ----------
@@ -246,8 +274,20 @@ def assemble_report_data(ledger_entries: list[dict[str, Any]], reproduction: dic
         Per user spec (see :func:`collect_report_data`).
     profile, seed, run_seconds, generated, spec_paths
         Recorded in ``meta`` and ``provenance``.
+    out_dir : Path, optional
+        The report's output directory (counterexample specs written there are named by path).
     """
+    from . import proofgraph
+    from .commands import reproduction_commands
+    from .referee import referee_data
+
     generated = generated or _now()
+    reg = registry()
+    labels = reg.labels
+    ledger_entries = [_with_property(e) for e in ledger_entries]
+    commands, spec_files = reproduction_commands(ledger_entries, out_dir, seed, profile)
+    found = _findings.build_findings(ledger_entries, labels, commands)
+    verdicts = _findings.theorem_verdicts(ledger_entries, found, labels)
     counts = _count_verdicts(ledger_entries)
     repro_counts = {v: 0 for v in REPRO_VERDICTS}
     for row in reproduction["rows"]:
@@ -267,17 +307,77 @@ def assemble_report_data(ledger_entries: list[dict[str, Any]], reproduction: dic
         "provenance": provenance(profile=profile, seed=seed, run_seconds=run_seconds, date=generated,
                                  ledger_entries=ledger_entries, spec_entries=spec_entries),
         "summary": {"counts": counts, "obligations": len(ledger_entries), "reproduction": repro_counts},
-        "findings": findings(ledger_entries, reproduction, spec_entries),
+        "verdicts": verdicts,
+        "findings": found,
+        "severity_rule": _findings.SEVERITY_RULE,
+        "graphs": proofgraph.graphs(ledger_entries, labels),
+        "commands": commands,
+        "spec_files": spec_files,
         "ledger": ledger_entries,
         "reproduction": reproduction,
         "specs": spec_entries,
         "certificates": certificates,
     }
+    rep_solvers = reproduction.get("solvers")
+    if isinstance(rep_solvers, dict):
+        data["provenance"]["solvers"].append(_solver_row("Section V reproduction", rep_solvers))
+    data["referee"] = referee_data(data)
     return jsonable(data)
 
 
 COUNT_KEYS = (*VERDICTS, "proved_general", "proved_instances")
 """Summary columns: the four verdicts, and "proved" split by scope (general / on instances)."""
+
+
+def _with_property(entry: dict[str, Any]) -> dict[str, Any]:
+    """A ledger entry with the falsifier property that attacks its claim (from the registry)."""
+    if "property" in entry:
+        return entry
+    try:
+        prop = registry().claim(entry["id"]).property
+    except KeyError:
+        prop = None
+    return {**entry, "property": prop}
+
+
+def attach_finding_figures(data: dict[str, Any]) -> None:
+    """Figures where a picture says it faster, from the stored counterexample of each finding:
+    disagreement against time over the weights' reset sawtooth and V with its jumps (consensus),
+    J_x against J*_cor (the corollaries' cost bound)."""
+    from . import figures as F
+    from .resources import is_locator, resolve_spec_argument
+
+    by_id = {e["id"]: e for e in data["ledger"]}
+    runs: dict[str, Any] = {}
+    for f in data["findings"]:
+        f.setdefault("figures", [])
+        for m in [*f["conclusions"], *f["obligations"]]:
+            ce = (by_id[m]["evidence"].get("counterexample") or {})
+            where = ce.get("spec_path")
+            if not (isinstance(where, str) and is_locator(where) and where.startswith("counterexample:")):
+                continue
+            if where not in runs:  # the pipeline's run, shared with the ledger's in this process
+                r = pipeline.run_file(resolve_spec_argument(where))
+                runs[where] = (r.spec, r.simulation)
+            spec, sim = runs[where]
+            stem = re.sub(r"[^A-Za-z0-9_-]", "-", f["root"])
+            name = where.split(":", 1)[1]
+            if "consensus" in spec.refutes:
+                f["figures"].append(jsonable(F.fig_disagreement_weights(
+                    sim, f"finding-{stem}-disagreement",
+                    f"{where}: disagreement (top, log scale) does not decay; the weights (bottom) are reset "
+                    f"to 1 whenever their edge is added (sawtooth).").to_json()))
+                if sim.V is not None:
+                    f["figures"].append(jsonable(F.fig_lyapunov(
+                        sim, f"finding-{stem}-V", f"{where}: V of eq. (10) jumps up at switching instants "
+                        f"(red), so V(h) <= V(0) in (16)-(18) fails.").to_json()))
+            elif "jx_le_jstar_corollary" in spec.refutes:
+                f["figures"].append(jsonable(F.fig_cost(
+                    sim, f"finding-{stem}-cost", f"{where}: J_x(t) rises above the Corollary's bound "
+                    f"J*_cor(t).").to_json()))
+            if f["figures"]:
+                f["figures_from"] = name
+                break
 
 
 def _count_verdicts(ledger_entries: list[dict[str, Any]]) -> dict[str, dict[str, int]]:
@@ -298,39 +398,6 @@ def summary_counts(results: list[_ledger.ObligationResult]) -> dict[str, dict[st
     return {t: {v: got.get(t, {}).get(v, 0) for v in COUNT_KEYS} for t in (*registry().theorem_keys, "total")}
 
 
-def findings(ledger_entries: list[dict[str, Any]], reproduction: dict[str, Any],
-             spec_entries: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """What a reviewer should read first: every refuted or inconclusive obligation, every
-    contradicted or not reproducible Section V quantity, every user spec whose design failed a
-    check or does not exist. Refutations and contradictions come first."""
-    out: list[dict[str, Any]] = []
-    for e in ledger_entries:
-        if e["verdict"] in LEDGER_FINDING_VERDICTS:
-            out.append({"source": "ledger", "id": e["id"], "verdict": e["verdict"],
-                        "title": f"{registry().labels[e['theorem']]}, {e['location']}",
-                        "summary": e["summary"] or e["statement_text"], "anchor": obligation_anchor(e["id"])})
-    for i, row in enumerate(reproduction["rows"]):
-        if row["verdict"] in REPRO_FINDING_VERDICTS:
-            out.append({"source": "reproduction", "id": f"{row['example']}: {row['quantity']}",
-                        "verdict": row["verdict"], "title": f"Section V, {row['example']}",
-                        "summary": row.get("note") or f"published {row['published']!r}, "
-                                                      f"recomputed {row['recomputed']!r}",
-                        "anchor": f"repro-row-{i}"})
-    for s in spec_entries:
-        if s["design_error"]:
-            out.append({"source": "spec", "id": s["path"], "verdict": "no design", "title": s["name"],
-                        "summary": s["design_error"], "anchor": s["id"]})
-            continue
-        failed = [c["name"] for c in (s["design"] or {}).get("checks", []) if not c["passed"]]
-        failed += [c["name"] for c in s["checks"] if not c["passed"]]
-        if failed:
-            out.append({"source": "spec", "id": s["path"], "verdict": "check failed", "title": s["name"],
-                        "summary": "failed: " + "; ".join(failed), "anchor": s["id"]})
-    severity = {"refuted": 0, "contradicted": 0, "no design": 1, "check failed": 1, "inconclusive": 2,
-                "not reproducible": 2}
-    return sorted(out, key=lambda f: severity.get(f["verdict"], 3))  # stable: ledger order kept
-
-
 def certificate_rows(row_id: str, subject: str, source: str, spec: Any, design: Any,
                      run: SpecRun | None = None) -> list[dict[str, Any]]:
     """Exact certificates of one design or audit: ``certify_design``, and for the Riccati designs
@@ -341,7 +408,11 @@ def certificate_rows(row_id: str, subject: str, source: str, spec: Any, design: 
     Riccati solution) is a row with status ``not attempted`` and the reason. With ``run`` (the
     spec's pipeline) the certificates are the pipeline's, computed once per process.
     """
-    from .certificates import certify_design, certify_theorem1_strict, certify_theorem2_strict
+    from .certificates import (
+        certify_design,
+        certify_theorem1_strict,
+        certify_theorem2_strict,
+    )
     from .errors import DesignError, SpecError
 
     A, B, Q, mu = spec.agent.A, spec.agent.B, spec.Q, spec.agent.mu
@@ -429,76 +500,6 @@ def _last(x: Any) -> float:
 
 
 # --------------------------------------------------------------------------------------
-# provenance
-# --------------------------------------------------------------------------------------
-
-
-def provenance(*, profile: str, seed: int, run_seconds: float, date: str,
-               ledger_entries: list[dict[str, Any]], spec_entries: list[dict[str, Any]]) -> dict[str, Any]:
-    """Package versions, interpreter, platform, git commit, seeds and solver statuses of a run."""
-    commit, dirty = git_state()
-    solvers: list[dict[str, Any]] = []
-    obligation_seeds: dict[str, int] = {}
-    for e in ledger_entries:
-        ev = e["evidence"]
-        if isinstance(ev.get("solver"), dict):
-            solvers.append(_solver_row(e["id"], ev["solver"]))
-        if ev.get("seed") is not None:
-            obligation_seeds[e["id"]] = int(ev["seed"])
-    for s in spec_entries:
-        solver = (s["design"] or {}).get("solver")
-        if isinstance(solver, dict):
-            solvers.append(_solver_row(s["path"], solver))
-    return {
-        "python": platform.python_version(),
-        "implementation": f"{platform.python_implementation()} {sys.version.split()[0]}",
-        "platform": platform.platform(),
-        "machine": platform.machine(),
-        "packages": {name: _version(name) for name in PACKAGES},
-        "git_commit": commit,
-        "git_dirty": dirty,
-        "date": date,
-        "profile": profile,
-        "seeds": {"run": int(seed), "obligations": obligation_seeds},
-        "solvers": solvers,
-        "run_seconds": float(run_seconds),
-    }
-
-
-def _solver_row(source: str, solver: dict[str, Any]) -> dict[str, Any]:
-    name = solver.get("name", solver.get("solver"))
-    status = solver.get("status")
-    return {"source": source, "name": None if name is None else str(name),
-            "status": None if status is None else str(status)}
-
-
-def _version(dist: str) -> str | None:
-    try:
-        return importlib.metadata.version(dist)
-    except importlib.metadata.PackageNotFoundError:
-        return None
-
-
-def git_state(where: Path = _HERE) -> tuple[str, bool | None]:
-    """``(commit, dirty)`` of the checkout holding ``where``, or ``("unknown", None)``."""
-    try:
-        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=where, capture_output=True, text=True,
-                              timeout=10, check=False)
-        if head.returncode != 0 or not head.stdout.strip():
-            return "unknown", None
-        status = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=where,
-                                capture_output=True, text=True, timeout=10, check=False)
-        dirty = bool(status.stdout.strip()) if status.returncode == 0 else None
-        return head.stdout.strip(), dirty
-    except (OSError, subprocess.SubprocessError):
-        return "unknown", None
-
-
-def _now() -> str:
-    return _dt.datetime.now(_dt.timezone.utc).replace(microsecond=0).isoformat()
-
-
-# --------------------------------------------------------------------------------------
 # validation
 # --------------------------------------------------------------------------------------
 
@@ -523,7 +524,8 @@ def validate_report_data(data: dict[str, Any]) -> None:
     jsonschema.ValidationError
         ``data`` violates the schema (a bug in whoever built it).
     ValueError
-        The summary or the findings disagree with the ledger.
+        The summary or the findings disagree with the ledger (every refuted or inconclusive
+        obligation in exactly one finding, findings ordered by severity).
     """
     validator = jsonschema.Draft202012Validator(load_schema(),
                                                 format_checker=jsonschema.Draft202012Validator.FORMAT_CHECKER)
@@ -531,235 +533,20 @@ def validate_report_data(data: dict[str, Any]) -> None:
     counts = _count_verdicts(data["ledger"])
     if counts != data["summary"]["counts"]:
         raise ValueError(f"summary counts {data['summary']['counts']} disagree with the ledger {counts}")
-    want = {e["id"] for e in data["ledger"] if e["verdict"] in LEDGER_FINDING_VERDICTS}
-    have = {f["id"] for f in data["findings"] if f["source"] == "ledger"}
-    if want != have:
-        raise ValueError(f"findings miss refuted/inconclusive obligations {sorted(want - have)} "
-                         f"or list others {sorted(have - want)}")
+    want = [e["id"] for e in data["ledger"] if e["verdict"] in LEDGER_FINDING_VERDICTS]
+    have = [i for f in data["findings"] for i in f["obligations"]]
+    if sorted(want) != sorted(have):
+        missing = sorted(set(want) - set(have))
+        extra = sorted(set(have) - set(want))
+        twice = sorted({i for i in have if have.count(i) > 1})
+        raise ValueError(f"every refuted/inconclusive obligation must be in exactly one finding: missing "
+                         f"{missing}, not flagged {extra}, in several {twice}")
+    rank = [_findings.SEVERITIES.index(f["severity"]) for f in data["findings"]]
+    if rank != sorted(rank):
+        raise ValueError("findings are not ordered by severity")
     ids = [e["id"] for e in data["ledger"]]
     if len(ids) != len(set(ids)):
         raise ValueError("duplicate obligation ids in the ledger")
-
-
-# --------------------------------------------------------------------------------------
-# rendering helpers (template filters)
-# --------------------------------------------------------------------------------------
-
-_MATHML_NS = "http://www.w3.org/1998/Math/MathML"
-_MATHML_TAGS = frozenset("""math mrow mi mn mo ms mtext mspace msub msup msubsup mfrac msqrt mroot mover
-    munder munderover mtable mtr mtd mlabeledtr mstyle mpadded mphantom menclose merror mfenced semantics
-    annotation mmultiscripts mprescripts none""".split())
-_MATHML_ATTRS = frozenset("""display mathvariant stretchy fence separator accent accentunder linethickness
-    columnalign rowalign rowspacing columnspacing columnlines rowlines frame framespacing width height depth
-    lspace rspace minsize maxsize movablelimits largeop symmetric form linebreak notation open close
-    separators displaystyle scriptlevel encoding columnspan rowspan align equalrows equalcolumns voffset
-    bevelled numalign denomalign mathcolor mathbackground mathsize""".split())
-_BARE_AMP = re.compile(r"&(?!#x?[0-9A-Fa-f]+;|[A-Za-z]+;)")
-
-
-def _serialize_mathml(el: ET.Element, out: list[str]) -> None:
-    tag = el.tag.split("}", 1)[-1]
-    if tag not in _MATHML_TAGS:
-        raise ValueError(f"unexpected element <{tag}> in MathML")
-    attrs = ""
-    for k, v in el.attrib.items():
-        k = k.split("}", 1)[-1]
-        if k not in _MATHML_ATTRS:
-            raise ValueError(f"unexpected attribute {k!r} in MathML")
-        attrs += f' {k}="{html.escape(v, quote=True)}"'
-    if tag == "math":
-        attrs = f' xmlns="{_MATHML_NS}"' + attrs
-    out.append(f"<{tag}{attrs}>")
-    if el.text:
-        out.append(html.escape(el.text, quote=False))
-    for child in el:
-        _serialize_mathml(child, out)
-        if child.tail:
-            out.append(html.escape(child.tail, quote=False))
-    out.append(f"</{tag}>")
-
-
-@lru_cache(maxsize=4096)
-def _mathml_cached(latex: str, display: str) -> tuple[str, str | None]:
-    try:
-        raw = latex_to_mathml(latex, display=display)
-        root = ET.fromstring(_BARE_AMP.sub("&amp;", raw))
-        parts: list[str] = []
-        _serialize_mathml(root, parts)
-    except Exception as exc:  # noqa: BLE001 - any converter failure degrades to the LaTeX source
-        return "", f"{type(exc).__name__}: {exc}"
-    leftover = sorted({t.text for t in root.iter() if t.text and t.text.startswith("\\")})
-    return "".join(parts), ("unconverted commands: " + ", ".join(leftover)) if leftover else None
-
-
-def mathml(latex: str | None, display: str = "block") -> Markup:
-    """LaTeX to sanitized MathML markup.
-
-    The converter's output is re-parsed and re-serialized through a whitelist of MathML elements and
-    attributes, with all text escaped; when the LaTeX cannot be converted the escaped source is shown
-    in a ``<code class="latex-fallback">`` instead (the plain-text statement is always shown too).
-    """
-    if not latex or not latex.strip():
-        return Markup("")
-    markup, problem = _mathml_cached(latex, display)
-    if not markup:
-        return Markup(
-            f'<code class="latex-fallback" title="{html.escape(problem or "", quote=True)}">'
-            f"{html.escape(latex)}</code>")
-    if problem:
-        markup += f'<span class="math-note">({html.escape(problem)})</span>'
-    return Markup(markup)
-
-
-_SVG_FORBIDDEN = re.compile(r"<\s*(script|foreignObject|iframe|object|embed)\b|\bon[a-z]+\s*=|javascript:",
-                            re.IGNORECASE)
-_SVG_EXTERNAL = re.compile(r"""(?:\bhref|\bsrc)\s*=\s*["'](?!#|data:)""", re.IGNORECASE)
-_SVG_PROLOG = re.compile(r"^\s*(<\?xml[^>]*\?>\s*)?(<!DOCTYPE[^>]*>\s*)?", re.IGNORECASE | re.DOTALL)
-_SVG_METADATA = re.compile(r"<metadata\b.*?</metadata>", re.IGNORECASE | re.DOTALL)
-
-
-def inline_svg(svg: str) -> Markup:
-    """An SVG document made fit to inline: prolog and metadata dropped; scripts, event handlers and
-    references to anything outside the document refused.
-
-    Raises
-    ------
-    ValueError
-        The SVG contains a script, an event handler or an external reference (a bug upstream).
-    """
-    body = _SVG_METADATA.sub("", _SVG_PROLOG.sub("", svg, count=1))
-    if not body.lstrip().startswith("<svg"):
-        raise ValueError("figure is not an SVG document")
-    if _SVG_FORBIDDEN.search(body):
-        raise ValueError("figure SVG contains a script or an event handler")
-    if _SVG_EXTERNAL.search(body):
-        raise ValueError("figure SVG references an external resource")
-    return Markup(body)
-
-
-def fmt_num(value: Any, digits: int = 6) -> str:
-    """Compact display of a scalar: ``%.{digits}g`` for floats, ``—`` for ``None``."""
-    if value is None:
-        return "—"
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        return f"{value:.{digits}g}"
-    return str(value)
-
-
-def solver_label(solver: dict[str, Any] | None) -> str:
-    """``name (status)`` of a solver record, for the evidence table."""
-    if not solver:
-        return "—"
-    name = solver.get("name", solver.get("solver", "solver"))
-    status = solver.get("status")
-    return f"{name} ({status})" if status is not None else str(name)
-
-
-def is_matrix(value: Any, max_size: int = 12) -> bool:
-    """A small non-empty list of equal-length lists of numbers, or a short list of numbers
-    (at most ``max_size`` rows and columns): shown as a bracketed matrix."""
-    if not isinstance(value, list) or not value or len(value) > max_size:
-        return False
-    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
-        return True
-    return (all(isinstance(r, list) and 0 < len(r) <= max_size for r in value)
-            and len({len(r) for r in value}) == 1
-            and all(isinstance(v, (int, float)) and not isinstance(v, bool) for r in value for v in r))
-
-
-def matrix_mathml(value: Any, digits: int = 4) -> Markup:
-    """A numeric matrix (or row vector) as bracketed MathML."""
-    rows = value if isinstance(value[0], list) else [value]
-    latex = (r"\begin{bmatrix}" + r" \\ ".join(" & ".join(_latex_num(v, digits) for v in r) for r in rows)
-             + r"\end{bmatrix}")
-    return mathml(latex, display="inline")
-
-
-def _latex_num(v: float, digits: int) -> str:
-    s = f"{v:.{digits}g}"
-    if "e" in s:
-        m, e = s.split("e")
-        return rf"{m}\times 10^{{{int(e)}}}"
-    return s
-
-
-_FLAT_LIST = re.compile(r"\[\s*([^\[\]{}]*?)\s*\]", re.DOTALL)
-
-
-def to_json_text(value: Any, limit: int = 4000) -> str:
-    """Pretty JSON with innermost lists on one line, cut at ``limit`` characters (the full value is
-    in ``report.json``)."""
-    text = json.dumps(value, indent=2, ensure_ascii=False)
-    text = _FLAT_LIST.sub(lambda m: "[" + re.sub(r"\s*\n\s*", " ", m.group(1)) + "]", text)
-    if len(text) > limit:
-        text = text[:limit] + "\n… (truncated; the full value is in report.json)"
-    return text
-
-
-def compact(value: Any, limit: int = 160) -> str:
-    """One-line display of a detail value."""
-    if isinstance(value, (str, int, float, bool)) or value is None:
-        text = fmt_num(value) if not isinstance(value, str) else value
-    else:
-        text = json.dumps(value, separators=(",", ":"), ensure_ascii=False)
-    return text if len(text) <= limit else text[: limit - 1] + "…"
-
-
-def is_scalar(value: Any) -> bool:
-    return value is None or isinstance(value, (str, int, float, bool))
-
-
-def is_flat_mapping(value: Any) -> bool:
-    """A small dict of scalars (shown inline as ``k = v · ...``)."""
-    return isinstance(value, dict) and 0 < len(value) <= 8 and all(is_scalar(v) for v in value.values())
-
-
-def is_records(value: Any) -> bool:
-    """A list of dicts (shown as a table with one row per dict and one column per scalar key)."""
-    return isinstance(value, list) and 0 < len(value) <= 500 and all(isinstance(v, dict) for v in value)
-
-
-def record_columns(records: list[dict[str, Any]]) -> list[str]:
-    """Keys whose values are scalars in every record, in first-seen order."""
-    cols: list[str] = []
-    for r in records:
-        for k in r:
-            if k not in cols:
-                cols.append(k)
-    return [k for k in cols if all(is_scalar(r.get(k)) for r in records)]
-
-
-def inline_kv(value: dict[str, Any]) -> str:
-    return " · ".join(f"{k} = {v if isinstance(v, str) else fmt_num(v)}" for k, v in value.items())
-
-
-def obligation_anchor(ob_id: str) -> str:
-    """HTML ``id`` of an obligation's entry (letters, digits, ``-`` and ``_`` only)."""
-    return "ob-" + re.sub(r"[^A-Za-z0-9_-]", "-", ob_id)
-
-
-def _unique_id(base: str, used: set[str]) -> str:
-    base = re.sub(r"[^A-Za-z0-9_-]", "-", base)
-    if not base[:1].isalpha():
-        base = "x" + base
-    cand, i = base, 2
-    while cand in used:
-        cand, i = f"{base}-{i}", i + 1
-    used.add(cand)
-    return cand
-
-
-VERDICT_MARKS = {"proved": "✔", "holds": "✓", "refuted": "✗", "inconclusive": "?",
-                 "reproduced": "✔", "consistent": "≈", "not reproducible": "?", "contradicted": "✗",
-                 "no design": "✗", "check failed": "✗", "not attempted": "?"}
-
-
-def verdict_class(verdict: str) -> str:
-    return "v-" + re.sub(r"[^a-z]+", "-", str(verdict).lower()).strip("-")
 
 
 def _environment() -> jinja2.Environment:
@@ -767,14 +554,27 @@ def _environment() -> jinja2.Environment:
                              autoescape=jinja2.select_autoescape(["html", "j2", "html.j2"], default=True),
                              undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True,
                              keep_trailing_newline=True)
-    env.filters.update(mathml=mathml, svg=inline_svg, num=fmt_num, solver=solver_label, json=to_json_text, compact=compact,
-                       matrix=matrix_mathml, anchor=obligation_anchor, vclass=verdict_class,
-                       inline_kv=inline_kv, columns=record_columns)
-    env.tests.update(matrix=is_matrix, scalar=is_scalar, flat_mapping=is_flat_mapping, records=is_records)
+    from .evidence_view import compact_spec_text, evidence_rows, value_text
+
+    env.filters.update(mathml=mathml, svg=inline_svg, num=fmt_num, solver=solver_label, json=to_json_text,
+                       compact=compact, matrix=matrix_mathml, anchor=obligation_anchor, vclass=verdict_class,
+                       inline_kv=inline_kv, columns=record_columns,
+                       evrows=lambda obj, skip=(): list(evidence_rows(obj, skip)),
+                       sevword=lambda s: _findings.SEVERITY_WORDS.get(s, s), vtext=value_text,
+                       spec_text=compact_spec_text)
+    env.tests.update(matrix=is_matrix, scalar=is_scalar, flat_mapping=is_flat_mapping, records=is_records,
+                     startswith=lambda s, prefix: str(s).startswith(prefix))
     env.globals.update(THEOREMS=registry().theorem_keys, THEOREM_LABELS=registry().labels, VERDICTS=VERDICTS,
                        REPRO_VERDICTS=REPRO_VERDICTS, MARKS=VERDICT_MARKS,
-                       RECONSTRUCTION_NOTICE=RECONSTRUCTION_NOTICE)
+                       RECONSTRUCTION_NOTICE=RECONSTRUCTION_NOTICE, SEVERITIES=_findings.SEVERITIES,
+                       SHAPES=_shapes())
     return env
+
+
+def _shapes() -> dict[str, str]:
+    from .proofgraph import SHAPES
+
+    return SHAPES
 
 
 def render_html(data: dict[str, Any]) -> str:
@@ -821,8 +621,24 @@ def render_report(data: dict[str, Any], out_dir: Path) -> tuple[Path, Path]:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     html_path, json_path = out_dir / "index.html", out_dir / "report.json"
+    render_spec_files(data, out_dir)  # before the pair that names them
     _atomic_write_pair([(json_path, json_text), (html_path, html_text)])
     return html_path, json_path
+
+
+def render_spec_files(data: dict[str, Any], out_dir: Path) -> list[Path]:
+    """Write the counterexample specs the reproduction commands name (``data["spec_files"]``,
+    paths relative to ``out_dir``); refuses any path that would leave ``out_dir``."""
+    written = []
+    root = Path(out_dir).resolve()
+    for f in data.get("spec_files", []):
+        target = (root / f["path"]).resolve()
+        if root not in target.parents:
+            raise ValueError(f"spec file {f['path']!r} would be written outside {out_dir}")
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_text(f["toml"], encoding="utf-8")
+        written.append(target)
+    return written
 
 
 def _atomic_write_pair(files: list[tuple[Path, str]]) -> None:
@@ -901,7 +717,13 @@ def _console_progress(enabled: bool) -> Iterator[Progress]:
     if not enabled:
         yield NullProgress()
         return
-    from rich.progress import BarColumn, MofNCompleteColumn, SpinnerColumn, TextColumn, TimeElapsedColumn
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        SpinnerColumn,
+        TextColumn,
+        TimeElapsedColumn,
+    )
     from rich.progress import Progress as RichBar
 
     with RichBar(SpinnerColumn(), TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
@@ -969,7 +791,7 @@ def main_report(specs: Sequence[Path] | None, out_dir: Path, profile: str = "ci"
     try:
         with _console_progress(sys.stdout.isatty()) as prog:
             data = collect_report_data(list(specs) if specs else None, profile, seed, prog, workers=workers,
-                                       scheduler=scheduler)
+                                       scheduler=scheduler, out_dir=out_dir)
         html_path, json_path = render_report(data, out_dir)
     except SpecError as exc:
         _fail(f"bad spec file: {exc}")
@@ -986,7 +808,9 @@ def main_report(specs: Sequence[Path] | None, out_dir: Path, profile: str = "ci"
         return 1
     total = data["summary"]["counts"]["total"]
     say(f"report written: {html_path} and {json_path.name} "
-        f"({', '.join(f'{total[v]} {v}' for v in VERDICTS)})")
+        f"({', '.join(f'{total[v]} {v}' for v in VERDICTS)}; {len(data['findings'])} findings)")
+    for v in data["verdicts"]:
+        say(f"  {v['line']}")
     return 0
 
 

@@ -20,7 +20,6 @@ and reports distributions and which conclusions hold for every reconstruction tr
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -31,9 +30,11 @@ import numpy as np
 
 from . import pipeline
 from .design import audit_given, design_for_spec, xi_hat
-from .figures import Figure, fig_histogram, simulation_figures
+from .figures import PAPER_FIGURES, Figure, fig_histogram, simulation_figures
 from .model import Topology, is_connected
+from .resources import bundled_path
 from .simulate import simulate
+from .solverlog import capture, describe, summarize
 from .spec import Spec, load_spec
 from .verdict import jsonable
 
@@ -61,12 +62,14 @@ class Row:
     verdict: str
     note: str = ""
     tolerance: float | None = None
+    solver: dict[str, Any] | None = None
+    """Name, version and status of the solver behind the recomputed value, when one ran."""
 
     def to_json(self) -> dict[str, Any]:
         return jsonable({"example": self.example, "quantity": self.quantity, "published": self.published,
                          "recomputed": self.recomputed, "difference": self.difference,
                          "method": self.method, "verdict": self.verdict, "note": self.note,
-                         "tolerance": self.tolerance})
+                         "tolerance": self.tolerance, "solver": self.solver})
 
 
 @dataclass
@@ -80,10 +83,13 @@ class Reproduction:
     seed: int
     seconds: float = 0.0
     figure_paths: list[str] = field(default_factory=list)
+    solvers: dict[str, Any] | None = None
+    """Every solver run of the reproduction, summarized (names, versions, statuses with counts)."""
 
     def to_json(self, include_svg: bool = True) -> dict[str, Any]:
         return jsonable({
             "rows": [r.to_json() for r in self.rows],
+            "solvers": self.solvers,
             "reconstruction": self.reconstruction,
             "distribution": self.distribution,
             "conclusions": self.conclusions,
@@ -159,9 +165,7 @@ def _matches_printed(published: Any, recomputed: Any) -> tuple[bool, float, floa
 
 def _pipeline(name: str) -> pipeline.SpecRun:
     """A bundled example's pipeline (parsed and designed once per process)."""
-    from importlib import resources
-
-    return pipeline.run_file(Path(str(resources.files("gpc_verify") / "examples" / name)))
+    return pipeline.run_file(bundled_path("example", name))
 
 
 def _example(name: str) -> Spec:
@@ -224,6 +228,16 @@ def _summary(sim: Any) -> dict[str, Any]:
 
 
 def reproduce(profile: str = "ci", seed: int = 20261214, figures_dir: Path | None = None,
+              n_reconstructions: int | None = None) -> Reproduction:
+    """Recompute and audit every number of Section V (see :func:`_reproduce`); the solvers that
+    ran are recorded in ``Reproduction.solvers``."""
+    with capture() as runs:
+        rep = _reproduce(profile, seed, figures_dir, n_reconstructions)
+    rep.solvers = summarize(runs)
+    return rep
+
+
+def _reproduce(profile: str = "ci", seed: int = 20261214, figures_dir: Path | None = None,
               n_reconstructions: int | None = None) -> Reproduction:
     """Audit every number and claim of Section V; see the module docstring.
 
@@ -300,10 +314,11 @@ def reproduce(profile: str = "ci", seed: int = 20261214, figures_dir: Path | Non
     }, {"Example 1": pub1["J_star"], "Example 2 eps=5": pub25["J_star"], "Example 2 eps=10": pub210["J_star"]})
     rows.append(_consensus_row(E1, dist))
 
+    # the reconstruction is stated once, in ``reconstruction`` below, not in every caption
     figs = simulation_figures(sims["ex1"], "fig-ex1", "Example 1 (Theorem 1 design, gamma = 5)",
-                              topo.reconstruction_note)
+                              paper_figures=PAPER_FIGURES["example1"])
     figs += simulation_figures(sims["ex25"], "fig-ex2", "Example 2 (Corollary 2 design, eps = 5)",
-                               topo.reconstruction_note)
+                               paper_figures=PAPER_FIGURES["example2"])
     figs += hist
     paths: list[str] = []
     if figures_dir is not None:
@@ -350,7 +365,8 @@ def _gain_rows(example: str, method: str, pub: dict, design: Any, audit: Any, au
             note = (f"no R > 0 with B^T R = K_u (published) satisfies the {audit_what}: best margin "
                     f"{v.margin}, status {v.status!r}")
         rows.append(Row(example, f"{key} ({method})", pub[key], recomputed, diff,
-                        method + "; audit of the published gain: " + audit_what, verdict, note, tol))
+                        method + "; audit of the published gain: " + audit_what, verdict, note, tol,
+                        solver=describe(design.solver)))
     return rows
 
 
@@ -423,7 +439,7 @@ def _gamma_row(example: str, published: float | None, design: Any, audit: Any) -
         verdict = NOT_REPRODUCIBLE
         note = "gamma is not unique and no certificate exists for the published gamma and K_u"
     return Row(example, "gamma (Corollary 2)", published, design.gamma, diff,
-               "Corollary 2 LMI, cvxpy + Clarabel", verdict, note, tol)
+               "Corollary 2 LMI, cvxpy + Clarabel", verdict, note, tol, solver=describe(design.solver))
 
 
 def _growth_rows(pub5: dict, pub10: dict, d5: Any, d10: Any, spec10: Spec) -> list[Row]:
@@ -520,8 +536,8 @@ def _reconstructions(n: int, seed: int, cases: dict[str, _Case], published: dict
         if any(vals.values()):
             slug = ex.lower().replace(" ", "-").replace("=", "")
             hist.append(fig_histogram(vals, {"published J*": pub}, f"fig-dist-{slug}",
-                                      f"{ex}: J* with the published gains over {n} random reconstructions of "
-                                      f"Fig. 1 (seed {seed}); dashed line: the published value.", "J*"))
+                                      f"{ex}: J* with the published gains over {n} random reconstructions "
+                                      f"(seed {seed}); dashed line: the published value.", "J*"))
     return dist, conclusions, hist
 
 

@@ -16,6 +16,7 @@ from typing import Any
 import cvxpy as cp
 import numpy as np
 
+from . import solverlog
 from .verdict import Check, check_le
 
 __all__ = ["OPTIMAL", "SdpResult", "solve_sdp", "status_words"]
@@ -64,6 +65,7 @@ def solve_sdp(objective: cp.Minimize | cp.Maximize, constraints: list[cp.Constra
         status = "solver_error"
         notes.append(f"{label}: Clarabel raised {exc}")
     wall = time.perf_counter() - t0
+    solverlog.record({"name": "cvxpy + CLARABEL", "status": status})
     stats = getattr(prob, "solver_stats", None)
     solve_time = getattr(stats, "solve_time", None) if stats is not None else None
     solve_time = float(solve_time) if solve_time is not None else None

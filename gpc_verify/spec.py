@@ -37,7 +37,7 @@ virtual weight (every pair adapts); ``hold`` (only current edges adapt, a remove
 
 _ALLOWED: dict[str, set[str]] = {
     "": {"title", "agent", "cost", "design", "protocol", "topology", "initial", "simulation", "published",
-         "notes"},
+         "notes", "refutes"},
     "protocol": {"reset"},
     "agent": {"A", "B", "f", "lipschitz"},
     "cost": {"Q"},
@@ -79,6 +79,9 @@ class Spec:
     source: str = "<string>"
     raw: dict[str, Any] = field(default_factory=dict)
     reset: str = "one"
+    refutes: tuple[str, ...] = ()
+    """Falsifier claims (``gpc-verify falsify --list``) this spec is a counterexample to; ``simulate``
+    decides each on its run."""
 
     @property
     def can_simulate(self) -> bool:
@@ -233,8 +236,13 @@ def parse_spec(doc: dict[str, Any], source: str = "<string>") -> Spec:
         raise SpecError("protocol.reset", f"must be one of {list(RESET_RULES)}, got {reset!r}")
 
     published = _table(doc, "published", False) or {}
+    refutes = doc.get("refutes", [])
+    if isinstance(refutes, str):
+        refutes = [refutes]
+    if not isinstance(refutes, list) or not all(isinstance(r, str) and r for r in refutes):
+        raise SpecError("refutes", "must be a claim name or a list of claim names (gpc-verify falsify --list)")
     return Spec(title, agent, Q, design, topology, x0, horizon, rtol, atol, dict(published), source, doc,
-                reset)
+                reset, tuple(refutes))
 
 
 def _parse_topology(topo: dict, x0: np.ndarray | None, horizon: float | None) -> Topology:
@@ -281,8 +289,11 @@ def loads_spec(text: str, source: str = "<string>") -> Spec:
 
 
 def load_spec(path: str | Path) -> Spec:
-    """Read and validate a spec file."""
-    p = Path(path)
+    """Read and validate a spec file: a path, or a bundled file's locator such as
+    ``counterexample:consensus_resets`` (see :mod:`gpc_verify.resources`)."""
+    from .resources import resolve_spec_argument
+
+    p = resolve_spec_argument(path)
     try:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
@@ -317,7 +328,6 @@ def _plain(obj: Any) -> Any:
 
 def bundled_examples() -> list[Path]:
     """The paper's examples shipped as package data (``gpc_verify/examples/*.toml``)."""
-    from importlib import resources
+    from .resources import bundled_files
 
-    root = resources.files("gpc_verify") / "examples"
-    return sorted(Path(str(p)) for p in root.iterdir() if p.name.endswith(".toml"))
+    return bundled_files("example")

@@ -18,25 +18,25 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 from hypothesis import HealthCheck, Phase, Verbosity, given, settings
 from hypothesis import seed as hypothesis_seed
 
-import gpc_verify
 from gpc_verify import falsify as F
 from gpc_verify import pipeline
 from gpc_verify.ledger import Context
+from gpc_verify.resources import KINDS, locator, package_dir
 from gpc_verify.simulate import SimResult, simulate_spec
 from gpc_verify.spec import dump_spec, loads_spec
 from gpc_verify.verdict import Evidence, Outcome, Verdict, jsonable, verdict_from_counts
 
 from ._outcomes import combine
 
-PKG = Path(gpc_verify.__file__).resolve().parent
-COUNTEREXAMPLES = PKG / "counterexamples"
-EXAMPLES = PKG / "examples"
+PKG = package_dir()
+COUNTEREXAMPLES = PKG / KINDS["counterexample"]
+EXAMPLES = PKG / KINDS["example"]
 _TINY = 1e-300
 
 
@@ -59,9 +59,10 @@ def spec_run(ctx: Context, path: Path) -> dict[str, Any]:
 
     def run() -> dict[str, Any]:
         r = pipeline.run_file(path)
-        rel = path.relative_to(PKG.parent) if path.is_relative_to(PKG.parent) else path
-        return {"path": str(rel), "spec": r.spec, "design": r.design, "sim": r.simulation,
-                "case": F.case_from_spec(r.spec), "toml": r.text, "command": f"gpc-verify simulate {rel} --json"}
+        # a bundled file is named by its locator, which works from any directory
+        where = locator(path) or str(path)
+        return {"path": where, "spec": r.spec, "design": r.design, "sim": r.simulation,
+                "case": F.case_from_spec(r.spec), "toml": r.text, "command": f"gpc-verify simulate {where}"}
     return ctx.cached(f"traj.spec.{path}", run)
 
 
@@ -80,7 +81,7 @@ def spec_text_run(toml_text: str) -> dict[str, Any]:
     spec = loads_spec(toml_text)
     design, sim = _simulate_spec(spec)
     return {"path": None, "spec": spec, "design": design, "sim": sim, "case": F.case_from_spec(spec),
-            "toml": toml_text, "command": "gpc-verify simulate <spec_toml written to a file> --json"}
+            "toml": toml_text, "command": None}
 
 
 def cex_record(run: dict[str, Any], **numbers: Any) -> dict[str, Any]:
@@ -149,8 +150,7 @@ def claim_counts(claim: str, runs: Sequence[tuple[F.Case, Any, SimResult]]) -> d
             res["undecided"] += 1
             continue
         res["cases"] += 1
-        if ev.margin < res["worst_margin"]:
-            res["worst_margin"] = ev.margin
+        res["worst_margin"] = min(res["worst_margin"], ev.margin)
         if ev.margin < -cl.tolerance:
             res["failed"] += 1
             if res["worst"] is None or ev.margin < res["worst"]["margin"]:
@@ -167,7 +167,7 @@ def property_part(ctx: Context, name: str, n_ci: int, n_thorough: int, salt: str
     cex = None
     if rep.counterexample is not None:
         cex = {"spec_toml": dump_spec(rep.counterexample),
-               "command": "gpc-verify simulate <spec_toml written to a file> --json",
+               "command": None,
                "found_by": f"gpc_verify.falsify.run_property({name!r}, {n}, seed={seed})",
                "margin": rep.worst_margin, "details": rep.details.get("counterexample_details")}
     ev = Evidence(method=f"falsify.run_property({name!r}, n_cases={n}, seed={seed}): {rep.description}",
@@ -184,7 +184,7 @@ def counts_part(claim: str, rr: dict[str, Any], what: str) -> Outcome:
     c = claim_counts(claim, rr["runs"])
     cex = None
     if c["worst"] is not None:
-        cex = {"spec_toml": c["worst"]["spec_toml"], "command": "gpc-verify simulate <spec_toml written to a file> --json",
+        cex = {"spec_toml": c["worst"]["spec_toml"], "command": None,
                "margin": c["worst"]["margin"], "details": jsonable(c["worst"]["details"])}
     ev = Evidence(method=f"falsifier claim {claim!r} scored on {len(rr['runs'])} simulated random case(s) ({what})",
                   cases=c["cases"], failures=c["failed"], tolerance=c["tolerance"], seed=rr["seed"], counterexample=cex,
@@ -210,7 +210,7 @@ def falsify_part(ctx: Context, claim: str, budget_ci: int, budget_thorough: int,
     cex = None
     if fr.refuted and fr.counterexample_spec is not None:
         cex = {"spec_toml": dump_spec(fr.counterexample_spec),
-               "command": "gpc-verify simulate <spec_toml written to a file> --json", "margin": fr.best_margin}
+               "command": None, "margin": fr.best_margin}
     ev = Evidence(method=f"falsify({claim!r}, budget={budget}, seed={seed}) ({fr.method})", cases=decided,
                   failures=int(fr.refuted), tolerance=fr.tolerance, seed=seed, counterexample=cex,
                   details={"best_margin": fr.best_margin, "evaluations": fr.evaluations,
@@ -504,7 +504,7 @@ def as_runs(ctx: Context, examples: Sequence[str] = (), stored_names: Sequence[s
     for case, design, sim in (rr["runs"] if rr else []):
         out.append({"path": None, "spec": None, "design": design, "sim": sim, "case": case,
                     "toml": dump_spec(case.spec_dict()),
-                    "command": "gpc-verify simulate <spec_toml written to a file> --json"})
+                    "command": None})
     return out
 
 

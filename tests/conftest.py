@@ -70,3 +70,57 @@ def example1() -> PaperExample:
 def example2() -> PaperExample:
     """Example 2 (Lipschitz agents): A, B, Q, mu = 0.0333, epsilon = 5, gamma = 21.1207, printed K_u."""
     return EXAMPLE2
+
+
+SMALL_SPEC = """\
+title = "test system: 3 agents, d = 2"
+[agent]
+A = [[0.0, 1.0], [-1.0, 0.5]]
+B = [[0.0], [1.0]]
+[cost]
+Q = [[0.2, 0.0], [0.0, 0.1]]
+[design]
+method = "theorem1"
+gamma = 2.0
+[topology]
+graphs = [[[1, 2], [2, 3]], [[1, 3], [2, 3]]]
+dwell = 0.5
+reconstruction = "two paths on three nodes, chosen for this test"
+[initial]
+x0 = [[1.0, 0.0], [-1.0, 2.0], [0.5, -1.5]]
+[simulation]
+horizon = 4.0
+"""
+
+UNSTABILIZABLE_SPEC = """\
+title = "test system without a design: (A, B) not stabilizable"
+[agent]
+A = [[1.0, 0.0], [0.0, 1.0]]
+B = [[1.0], [0.0]]
+[cost]
+Q = [[1.0, 0.0], [0.0, 1.0]]
+[design]
+method = "theorem1"
+gamma = 1.0
+"""
+
+
+@pytest.fixture(scope="session")
+def report_run(ci_ledger: list, tmp_path_factory: pytest.TempPathFactory) -> dict:
+    """The report of the shared ci ledger run, with the Section V reproduction and two user specs
+    (one simulated, one without a design), written to a temporary directory once per session."""
+    from gpc_verify import report
+    from gpc_verify.reproduce import reproduce
+    from gpc_verify.verdict import jsonable
+
+    specs = tmp_path_factory.mktemp("report-specs")
+    small, bad = specs / "small.toml", specs / "unstabilizable.toml"
+    small.write_text(SMALL_SPEC)
+    bad.write_text(UNSTABILIZABLE_SPEC)
+    out = tmp_path_factory.mktemp("report") / "out"
+    seed = 20261214  # the ledger's default seed, that of ci_ledger
+    rep = jsonable(reproduce(profile="ci", seed=seed).to_json())
+    data = report.collect_report_data([small, bad], "ci", seed, out_dir=out,
+                                      ledger_entries=[r.to_json() for r in ci_ledger], reproduction=rep)
+    html_path, json_path = report.render_report(data, out)
+    return {"data": data, "out": out, "html": html_path, "json": json_path, "seed": seed}

@@ -183,7 +183,7 @@ def test_cli_falsify(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None
     out = tmp_path / "cex.toml"
     assert F.cli_falsify("v_nonincreasing", False, 4, 0, out) == 0
     text = capsys.readouterr().out
-    assert "best margin" in text and str(out) in text and f"gpc-verify simulate {out} --json" in text
+    assert "best margin" in text and str(out) in text and f"gpc-verify simulate {out}" in text
     assert out.exists()
     assert F.cli_falsify("vdot_identity", False, 3, 0, tmp_path / "none.toml") == 0
     assert "no counterexample" in capsys.readouterr().out

@@ -67,7 +67,12 @@ def test_verdicts_and_evidence(results):
             cex = ev.counterexample
             assert cex is not None, oid
             assert "spec_toml" in cex and "command" in cex, oid
-            assert cex["command"].startswith("gpc-verify simulate"), oid
+            # a stored spec is named by its locator; a spec that exists only as text in the evidence has
+            # no command here (the report writes it next to itself and names it by path)
+            if cex.get("spec_path"):
+                assert cex["command"] == f"gpc-verify simulate {cex['spec_path']}", oid
+            else:
+                assert cex["command"] is None, oid
             loads_spec(cex["spec_toml"])  # the evidence's spec is a valid spec
         r.to_json()
 

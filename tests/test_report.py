@@ -1,277 +1,43 @@
 """The HTML verification report and its JSON twin (``gpc-verify report``).
 
-The report data used here is computed, not invented: ledger results come from the real ledger
-(``run_ledger(only="M.")`` when the model-identity obligations exist) plus a handful of small
-obligations whose outcomes are real computations run through ``ledger.run_obligation`` (a sympy
-identity, a numeric identity, a refuted claim with a found counterexample, a check that crashes);
-the Section V rows compare the suite's own Theorem 1 design of Example 1 with the published gains;
-the user spec is designed and simulated by the real ``design`` / ``simulate`` / ``figures`` modules.
+The report under test is built from the session's real ci ledger run (``ci_ledger`` and
+``report_run`` in ``conftest.py``): the real Section V reproduction, the real findings, graphs and
+reproduction commands, plus two user specs (one designed and simulated, one without a design).
+The severity rule is also applied to small hand-made dependency graphs whose answer is known.
 """
 
 from __future__ import annotations
 
 import copy
+import html
 import html.parser
-import importlib.util
 import json
 import os
 import re
-from functools import lru_cache
+import tomllib
 from pathlib import Path
 from typing import Any
 
 import jsonschema
-import networkx as nx
 import numpy as np
 import pytest
-import sympy as sp
-import tomli_w
 
-from gpc_verify import ledger, report
-from gpc_verify.ledger import Context, Obligation, run_obligation
-from gpc_verify.verdict import Evidence, Kind, Outcome, Verdict, check_le, verdict_from_counts
-
-SMALL_SPEC = """\
-title = "test system: 3 agents, d = 2"
-[agent]
-A = [[0.0, 1.0], [-1.0, 0.5]]
-B = [[0.0], [1.0]]
-[cost]
-Q = [[0.2, 0.0], [0.0, 0.1]]
-[design]
-method = "theorem1"
-gamma = 2.0
-[topology]
-graphs = [[[1, 2], [2, 3]], [[1, 3], [2, 3]]]
-dwell = 0.5
-reconstruction = "two paths on three nodes, chosen for this test"
-[initial]
-x0 = [[1.0, 0.0], [-1.0, 2.0], [0.5, -1.5]]
-[simulation]
-horizon = 4.0
-"""
-
-UNSTABILIZABLE_SPEC = """\
-title = "test system without a design: (A, B) not stabilizable"
-[agent]
-A = [[1.0, 0.0], [0.0, 1.0]]
-B = [[1.0], [0.0]]
-[cost]
-Q = [[1.0, 0.0], [0.0, 1.0]]
-[design]
-method = "theorem1"
-gamma = 1.0
-"""
-
-EXAMPLES = Path(report.__file__).parent / "examples"
-
-
-# --------------------------------------------------------------------------------------
-# small real obligations (not registered: run through the ledger's own runner)
-# --------------------------------------------------------------------------------------
-
-
-def _ob(id: str, latex: str, text: str, kind: Kind, method: str, check: Any) -> Obligation:
-    return Obligation(id=id, theorem="model", location="test obligation", statement_latex=latex,
-                      statement_text=text, kind=kind, method=method, check=check)
-
-
-def _check_square(ctx: Context) -> Outcome:
-    x = sp.symbols("x")
-    diff = sp.expand((1 + x) ** 2 - (1 + 2 * x + x**2))
-    v = Verdict.PROVED if diff == 0 else Verdict.REFUTED
-    return Outcome(v, Evidence(method="sympy expand", details={"difference": str(diff)}),
-                   "(1+x)^2 - (1 + 2x + x^2) expands to " + str(diff))
-
-
-def _check_LN(ctx: Context) -> Outcome:
-    rng = ctx.rng("LN")
-    cases = ctx.n_cases(20, 200)
-    tol = 1e-12
-    worst, failures = 0.0, 0
-    for _ in range(cases):
-        n = int(rng.integers(2, 12))
-        U, _ = np.linalg.qr(rng.standard_normal((n, n)))
-        U[:, 0] = 1 / np.sqrt(n)
-        U, _ = np.linalg.qr(U)
-        Ut = U[:, 1:]
-        err = float(np.max(np.abs(Ut @ Ut.T - (np.eye(n) - np.ones((n, n)) / n))))
-        worst = max(worst, err)
-        failures += err > tol
-    return Outcome(verdict_from_counts(cases, failures),
-                   Evidence(method="numpy, random orthonormal bases", cases=cases, failures=failures,
-                            tolerance=tol, seed=ctx.seed, details={"max error": worst}),
-                   f"max |U~ U~^T - L_N| = {worst:.2e} over {cases} bases")
-
-
-def _check_lambda2(ctx: Context) -> Outcome:
-    """The false claim 'every connected graph on 6 nodes has lambda_2 >= 1', searched on paths/trees."""
-    rng = ctx.rng("lambda2")
-    cases = ctx.n_cases(30, 300)
-    found = None
-    for c in range(cases):
-        g = nx.random_labeled_tree(6, seed=int(rng.integers(2**31)))
-        lam2 = float(np.sort(np.linalg.eigvalsh(nx.laplacian_matrix(g).toarray().astype(float)))[1])
-        if lam2 < 1 - 1e-9:
-            found = (c, sorted(g.edges()), lam2)
-            break
-    if found is None:
-        return Outcome(Verdict.HOLDS, Evidence(method="random trees", cases=cases, tolerance=1e-9), "")
-    c, edges, lam2 = found
-    doc = {"title": "counterexample: connected graph with lambda_2 < 1",
-           "topology": {"graphs": [[[i + 1, k + 1] for i, k in edges]], "dwell": 1.0}}
-    ce = {"edges_1based": [[i + 1, k + 1] for i, k in edges], "lambda_2": lam2,
-          "spec_toml": tomli_w.dumps(doc),
-          "command": ("python -c \"import networkx as nx, numpy as np; g = nx.Graph("
-                      f"{[(i, k) for i, k in edges]}); print(sorted(np.linalg.eigvalsh("
-                      "nx.laplacian_matrix(g).toarray()))[1])\"")}
-    return Outcome(Verdict.REFUTED,
-                   Evidence(method="random trees", cases=c + 1, failures=1, tolerance=1e-9, seed=ctx.seed,
-                            counterexample=ce),
-                   f"tree {edges} has lambda_2 = {lam2:.4f} < 1")
-
-
-def _check_crash(ctx: Context) -> Outcome:
-    return Outcome(Verdict.HOLDS, Evidence(method="never reached", cases=1 // 0))
-
-
-def _check_riccati(ctx: Context) -> Outcome:
-    from gpc_verify.design import design_theorem1, theorem1_lhs
-    from gpc_verify.spec import load_spec
-
-    spec = load_spec(EXAMPLES / "example1.toml")
-    d = design_theorem1(spec.agent.A, spec.agent.B, spec.Q, spec.design.gamma)
-    res = float(np.max(np.abs(theorem1_lhs(d.R, spec.agent.A, spec.agent.B, spec.Q, spec.design.gamma))))
-    tol = 1e-8
-    v = Verdict.HOLDS if res <= tol else Verdict.REFUTED
-    return Outcome(v, Evidence(method="Riccati solve, residual re-checked with numpy", cases=1,
-                               failures=int(v is Verdict.REFUTED), tolerance=tol, solver=d.solver,
-                               details={"residual": res, "R": d.R}),
-                   f"Example 1 Riccati residual {res:.2e}")
-
-
-TEST_OBLIGATIONS = [
-    _ob("X.square", r"(1+x)^2 = 1 + 2x + x^2", "(1+x)^2 = 1 + 2x + x^2", Kind.IDENTITY, "sympy", _check_square),
-    _ob("X.LN", r"\tilde U_{\sigma(t)} \tilde U_{\sigma(t)}^T = I_N - \frac{1}{N}\mathbf{1}_N \mathbf{1}_N^T = L_N",
-        "U~ U~^T = I_N - 11^T/N = L_N", Kind.IDENTITY, "numpy", _check_LN),
-    _ob("X.lambda2", r"\lambda_{2}(L_{G}) \ge 1 \quad \text{for every connected } G",
-        "lambda_2 >= 1 for every connected graph (false)", Kind.INEQUALITY, "search", _check_lambda2),
-    _ob("X.crash", r"\text{a check that divides by zero}", "a check that crashes", Kind.ASSUMPTION, "none",
-        _check_crash),
-    _ob("X.riccati", r"RA + A^T R - \gamma R B B^T R + 2Q = 0", "Riccati equation of Theorem 1, Example 1",
-        Kind.IDENTITY, "riccati", _check_riccati),
-]
-
-
-# --------------------------------------------------------------------------------------
-# report data from real computations
-# --------------------------------------------------------------------------------------
-
-
-def _ledger_results() -> list[ledger.ObligationResult]:
-    results: list[ledger.ObligationResult] = []
-    if importlib.util.find_spec("gpc_verify.proofs.model_identities") is not None:
-        results += ledger.run_ledger(profile="ci", seed=7, only="M.")
-    ctx = Context(profile="ci", seed=7)
-    results += [run_obligation(ob, ctx) for ob in TEST_OBLIGATIONS]
-    return results
-
-
-def _reproduction(sim: Any) -> dict[str, Any]:
-    from gpc_verify import figures
-    from gpc_verify.design import design_for_spec
-    from gpc_verify.spec import load_spec
-
-    spec = load_spec(EXAMPLES / "example1.toml")
-    d = design_for_spec(spec)
-    rows = []
-    for q, ours in (("K_u", d.K_u), ("K_w", d.K_w)):
-        pub = np.asarray(spec.published[q], float)
-        diff = float(np.max(np.abs(np.asarray(ours) - pub)))
-        rows.append({"example": "1", "quantity": q, "published": pub.tolist(), "recomputed": np.asarray(ours).tolist(),
-                     "difference": diff, "method": "Theorem 1 Riccati equation",
-                     "verdict": "reproduced" if diff <= 5.5e-5 else "contradicted",
-                     "note": "agreement to the 4 printed decimals" if diff <= 5.5e-5 else "differs beyond rounding"})
-    x0 = spec.x0
-    n = x0.shape[0]
-    Pi = np.eye(n) - np.ones((n, n)) / n
-    j0 = float(x0.reshape(-1) @ np.kron(Pi, d.R) @ x0.reshape(-1))
-    pub_j = float(spec.published["J_star"])
-    rows.append({"example": "1", "quantity": "J*_x(0) (a lower bound of J*)", "published": pub_j, "recomputed": j0,
-                 "difference": j0 - pub_j, "method": "x(0)^T ((I - 11^T/N) (x) R) x(0)",
-                 "verdict": "consistent" if j0 <= pub_j else "contradicted",
-                 "note": None})
-    rows.append({"example": "1", "quantity": "J* (needs the Fig. 2 switching sequence)", "published": pub_j,
-                 "recomputed": None, "difference": None, "method": "not computable from the source",
-                 "verdict": "not reproducible", "note": "the switching sequence of Fig. 2 is not in the source"})
-    fig = figures.fig_switching(sim, "test-switching", "switching signal of the test system (Fig. 2 analogue)")
-    return {"rows": rows,
-            "reconstruction": spec.topology.reconstruction_note,
-            "distribution": {"runs": 1, "J_x(T)": float(sim.J_x[-1]), "spread": {"min": 0.0, "max": 1.0}},
-            "conclusions": [f"Example 1: K_u reproduced to {rows[0]['difference']:.1e}."],
-            "figures": [fig.to_json()]}
-
-
-@lru_cache(maxsize=1)
-def _report_data_cached(spec_dir: str) -> str:
-    from gpc_verify.design import design_for_spec
-    from gpc_verify.errors import SpecError
-    from gpc_verify.figures import simulation_figures
-    from gpc_verify.simulate import simulate
-    from gpc_verify.spec import load_spec
-
-    results = _ledger_results()
-    entries = [r.to_json() for r in results]
-    d = Path(spec_dir)
-    small, bad = d / "small.toml", d / "unstabilizable.toml"
-    small.write_text(SMALL_SPEC)
-    bad.write_text(UNSTABILIZABLE_SPEC)
-
-    spec = load_spec(small)
-    design = design_for_spec(spec)
-    sim = simulate(spec.agent, spec.Q, design, spec.topology, spec.x0, spec.horizon)
-    spec_entries = [{
-        "id": "spec-small", "path": str(small), "name": spec.title, "design": design.to_json(),
-        "design_error": None, "simulation": sim.to_json(),
-        "figures": [f.to_json() for f in simulation_figures(sim, "spec-small", spec.title,
-                                                            spec.topology.reconstruction_note)],
-        "checks": [c.to_json() for c in report.empirical_checks(sim)],
-    }]
-    bad_spec = load_spec(bad)
-    with pytest.raises(SpecError) as exc:
-        design_for_spec(bad_spec)
-    spec_entries.append({"id": "spec-unstabilizable", "path": str(bad), "name": bad_spec.title, "design": None,
-                         "design_error": str(exc.value), "simulation": None, "figures": [], "checks": []})
-    ex1 = load_spec(EXAMPLES / "example1_published.toml")  # an audit of the published gains
-    certificates = (report.certificate_rows("cert-sv-example1_published", "Section V: " + ex1.title, "section V",
-                                            ex1, design_for_spec(ex1))
-                    + report.certificate_rows("cert-spec-small", spec.title, "spec", spec, design))
-    data = report.assemble_report_data(entries, _reproduction(sim), spec_entries, certificates,
-                                       profile="ci", seed=7, run_seconds=1.25, spec_paths=[str(small), str(bad)])
-    # the summary is ledger.summarize's, with zero rows for the parts that have no obligation here
-    assert data["summary"]["counts"] == report.summary_counts(results)
-    return json.dumps(data)
-
-
-def report_data(tmp_dir: Path) -> dict[str, Any]:
-    """A fresh copy of the report data (computed once per session)."""
-    return json.loads(_report_data_cached(str(tmp_dir)))
-
-
-@pytest.fixture(scope="session")
-def data_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    return tmp_path_factory.mktemp("report-specs")
+from gpc_verify import findings as F
+from gpc_verify import report
+from gpc_verify.evidence_view import compact_toml, evidence_rows, value_text
+from gpc_verify.referee import SECTIONS, referee_markdown
+from gpc_verify.registry import registry
 
 
 @pytest.fixture
-def data(data_dir: Path) -> dict[str, Any]:
-    return report_data(data_dir)
+def data(report_run: dict[str, Any]) -> dict[str, Any]:
+    """A fresh copy of the session's report data."""
+    return copy.deepcopy(report_run["data"])
 
 
 @pytest.fixture
-def rendered(data: dict[str, Any], tmp_path: Path) -> tuple[dict[str, Any], Path, Path]:
-    html_path, json_path = report.render_report(data, tmp_path / "out")
-    return data, html_path, json_path
+def page(report_run: dict[str, Any]) -> str:
+    return report_run["html"].read_text(encoding="utf-8")
 
 
 # --------------------------------------------------------------------------------------
@@ -335,65 +101,214 @@ def external_references(text: str) -> list[str]:
 
 
 # --------------------------------------------------------------------------------------
-# tests
+# toy dependency graphs: the severity rule
 # --------------------------------------------------------------------------------------
 
 
-def test_report_json_is_the_data_and_valid(rendered: tuple[dict[str, Any], Path, Path]) -> None:
-    data, html_path, json_path = rendered
-    assert html_path.name == "index.html" and json_path.name == "report.json"
-    assert html_path.parent == json_path.parent
-    loaded = json.loads(json_path.read_text(encoding="utf-8"))
-    assert loaded == data
-    schema = json.loads(report.SCHEMA_PATH.read_text(encoding="utf-8"))
+def _claim(id: str, verdict: str, role: str = "step", depends_on: tuple[str, ...] = (), theorem: str = "theorem1",
+           origin: str = "paper", repairs: tuple[str, ...] = ()) -> dict[str, Any]:
+    return {"id": id, "theorem": theorem, "verdict": verdict, "role": role, "origin": origin,
+            "depends_on": list(depends_on), "repairs": list(repairs), "location": f"loc of {id}",
+            "statement_text": f"statement of {id}.", "summary": f"summary of {id}", "evidence": {}}
+
+
+LABELS = {"theorem1": "Theorem 1"}
+
+
+def test_refuted_step_whose_conclusion_survives_is_a_proof_gap() -> None:
+    toy = [_claim("lemma", "proved", "lemma"), _claim("step", "refuted", "step", ("lemma",)),
+           _claim("other", "proved", "step", ("lemma",)),
+           _claim("concl", "holds", "conclusion", ("step", "other"))]
+    found = F.build_findings(toy, LABELS)
+    assert [f["obligations"] for f in found] == [["step"]]
+    assert found[0]["severity"] == "proof-gap" and found[0]["conclusions"] == []
+    [v] = F.theorem_verdicts(toy, found, LABELS)
+    assert v["verdict"] == "proof-gap" and "step" not in v["failed"]
+
+
+def test_refuted_step_whose_conclusion_falls_is_conclusion_false() -> None:
+    toy = [_claim("lemma", "proved", "lemma"), _claim("step", "refuted", "step", ("lemma",)),
+           _claim("concl", "refuted", "conclusion", ("step",))]
+    found = F.build_findings(toy, LABELS)
+    assert [(f["root"], f["obligations"], f["severity"]) for f in found] == [
+        ("step", ["step", "concl"], "conclusion-false")]
+    [v] = F.theorem_verdicts(toy, found, LABELS)
+    assert v["verdict"] == "conclusion-false" and v["failed"] == ["concl"]
+
+
+def test_a_claim_that_holds_stops_the_chain_of_explanation() -> None:
+    # the cost bound is re-proved by another argument: the broken step does not explain what lies beyond it
+    toy = [_claim("step", "refuted"), _claim("bound", "holds", "conclusion", ("step",)),
+           _claim("later", "refuted", "conclusion", ("bound",))]
+    found = F.build_findings(toy, LABELS)
+    assert sorted(f["root"] for f in found) == ["later", "step"]
+    assert {f["root"]: f["severity"] for f in found} == {"later": "conclusion-false", "step": "proof-gap"}
+    assert [f["severity"] for f in found] == ["conclusion-false", "proof-gap"]  # ordered by severity
+
+
+def test_remarks_and_slips() -> None:
+    toy = [_claim("base", "proved"), _claim("r1", "refuted", "remark", ("base",)),
+           _claim("r2", "refuted", "remark", ("base",)),
+           _claim("typo", "refuted", "step"), _claim("typo.fixed", "proved", "repair", origin="suite",
+                                                      repairs=("typo",)),
+           _claim("gap", "inconclusive", "step")]
+    found = F.build_findings(toy, LABELS)
+    sev = {f["root"]: f["severity"] for f in found}
+    assert sev == {"r1": "wrong-remark", "typo": "slip", "gap": "proof-gap"}
+    assert next(f for f in found if f["root"] == "r1")["obligations"] == ["r1", "r2"]  # one sentence, one finding
+    assert next(f for f in found if f["root"] == "typo")["repair"]["id"] == "typo.fixed"
+    assert [f["severity"] for f in found] == ["proof-gap", "wrong-remark", "slip"]
+
+
+def test_a_failed_repair_joins_the_claim_it_repairs() -> None:
+    toy = [_claim("step", "refuted"), _claim("step.fix", "refuted", "repair", origin="suite", repairs=("step",))]
+    [f] = F.build_findings(toy, LABELS)
+    assert f["obligations"] == ["step", "step.fix"] and f["repair"] is None
+
+
+# --------------------------------------------------------------------------------------
+# report.json
+# --------------------------------------------------------------------------------------
+
+
+def test_report_json_is_the_data_and_valid(report_run: dict[str, Any]) -> None:
+    loaded = json.loads(report_run["json"].read_text(encoding="utf-8"))
+    assert loaded == report_run["data"]
+    schema = report.load_schema()
     jsonschema.Draft202012Validator.check_schema(schema)
     jsonschema.Draft202012Validator(schema).validate(loaded)
+    report.validate_report_data(loaded)
 
 
-def test_html_has_every_section_and_entry(rendered: tuple[dict[str, Any], Path, Path]) -> None:
-    data, html_path, _ = rendered
-    text = html_path.read_text(encoding="utf-8")
-    doc = parse_html(text)
+def test_findings_ordered_by_severity(data: dict[str, Any]) -> None:
+    ranks = [F.SEVERITIES.index(f["severity"]) for f in data["findings"]]
+    assert ranks == sorted(ranks)
+    for f in data["findings"]:
+        assert {"id", "title", "severity", "obligations", "claim", "counterexample", "reproduce"} <= set(f)
+        assert f["reproduce"] and f["reproduce"].startswith("gpc-verify ")
+    bad = copy.deepcopy(data)
+    bad["findings"].reverse()
+    with pytest.raises(ValueError, match="severity"):
+        report.validate_report_data(bad)
+
+
+def test_every_flagged_obligation_in_exactly_one_finding(data: dict[str, Any]) -> None:
+    flagged = sorted(e["id"] for e in data["ledger"] if e["verdict"] in ("refuted", "inconclusive"))
+    listed = [i for f in data["findings"] for i in f["obligations"]]
+    assert flagged and sorted(listed) == flagged
+    bad = copy.deepcopy(data)
+    bad["findings"][0]["obligations"].append(bad["findings"][-1]["obligations"][0])
+    with pytest.raises(ValueError, match="exactly one finding"):
+        report.validate_report_data(bad)
+
+
+def test_severity_is_the_rule_applied_to_the_registry_graph(data: dict[str, Any]) -> None:
+    by_id = {e["id"]: e for e in data["ledger"]}
+    for f in data["findings"]:
+        flagged = [by_id[i] for i in f["obligations"]]
+        has_conclusion = any(e["role"] == "conclusion" for e in flagged)
+        assert (f["severity"] == "conclusion-false") == has_conclusion, f["id"]
+        assert F.severity(data["ledger"], f["obligations"]) == f["severity"]
+        # the root rests on no flagged claim; every member is explained by it along flagged claims
+        assert not any(d in {i for g in data["findings"] for i in g["obligations"]}
+                       for d in by_id[f["root"]]["depends_on"])
+    assert "conclusion-false" in data["severity_rule"] and "proof-gap" in data["severity_rule"]
+
+
+def test_one_verdict_line_per_theorem_and_corollary(data: dict[str, Any]) -> None:
+    labels = registry().labels
+    want = [t for t in labels if any(e["theorem"] == t and e["role"] == "conclusion" for e in data["ledger"])]
+    assert [v["theorem"] for v in data["verdicts"]] == want and len(want) == 4
+    by_id = {e["id"]: e for e in data["ledger"]}
+    for v in data["verdicts"]:
+        assert v["line"].startswith(labels[v["theorem"]] + " — ")
+        concl = [by_id[c] for c in v["conclusions"]]
+        if any(c["verdict"] in ("refuted", "inconclusive") for c in concl):
+            assert v["verdict"] == "conclusion-false" and v["findings"]
+        else:
+            assert v["verdict"] != "conclusion-false"
+
+
+def test_solver_provenance_wherever_a_solver_ran(data: dict[str, Any]) -> None:
+    with_solver = [e for e in data["ledger"] if e["evidence"]["solver"]]
+    assert with_solver
+    for e in with_solver:
+        assert {"name", "version", "status"} <= set(e["evidence"]["solver"]), e["id"]
+    rows = [r for r in data["reproduction"]["rows"] if r.get("solver")]
+    assert rows and all({"name", "version", "status"} <= set(r["solver"]) for r in rows)
+    assert "clarabel" in data["reproduction"]["solvers"]["version"]
+    prov = data["provenance"]["solvers"]
+    assert any(s["source"] == "Section V reproduction" and s["version"] for s in prov)
+
+
+def test_graphs_one_per_theorem(data: dict[str, Any]) -> None:
+    by_id = {e["id"]: e for e in data["ledger"]}
+    keys = [g["theorem"] for g in data["graphs"]]
+    assert keys == ["theorem1", "corollary1", "theorem2", "corollary2"]
+    for g in data["graphs"]:
+        own = [e["id"] for e in data["ledger"] if e["theorem"] == g["theorem"]]
+        assert set(own) <= set(g["nodes"])
+        for a, b in g["edges"]:
+            assert a in by_id[b]["depends_on"] or a in by_id[b]["repairs"]
+        svg = str(report.inline_svg(g["svg"]))  # no script, no external reference
+        assert svg.count("<a href=\"#ob-") == len(g["nodes"]) and "used by" in svg
+        for i in g["nodes"]:
+            assert f">{html.escape(i)}</text>" in svg
+
+
+# --------------------------------------------------------------------------------------
+# index.html
+# --------------------------------------------------------------------------------------
+
+
+def test_html_has_every_section_and_anchor(data: dict[str, Any], page: str) -> None:
+    doc = parse_html(page)
     for sid in report.SECTION_IDS:
         assert sid in doc.ids, f"section #{sid} missing"
-    for t in ledger.THEOREMS:
-        assert f"ledger-{t}" in doc.ids
     for e in data["ledger"]:
         assert report.obligation_anchor(e["id"]) in doc.ids
-    for i in range(len(data["reproduction"]["rows"])):
-        assert f"repro-row-{i}" in doc.ids
-    for f in data["reproduction"]["figures"] + [f for s in data["specs"] for f in s["figures"]]:
-        assert f"fig-{f['id']}" in doc.ids
-    for s in data["specs"]:
-        assert s["id"] in doc.ids
-    for c in data["certificates"]:
-        assert c["id"] in doc.ids
-    # every finding links to an element of the page
     for f in data["findings"]:
         assert f["anchor"] in doc.ids
-        assert f'href="#{f["anchor"]}"' in text
-    assert report.RECONSTRUCTION_NOTICE in html.unescape(text)
-    assert '<meta name="viewport"' in text and "@media print" in text
-    assert text.count("<svg") >= 1 + len(data["specs"][0]["figures"])
+        for o in f["obligations"]:
+            assert f'href="#{report.obligation_anchor(o)}"' in page
+    for fig in data["reproduction"]["figures"] + [x for s in data["specs"] for x in s["figures"]]:
+        assert f"fig-{fig['id']}" in doc.ids
+    for c in data["certificates"]:
+        assert c["id"] in doc.ids
+    summary = page[page.index('<section id="summary"'):page.index('<section id="findings"')]
+    assert summary.count('class="verdict-line') == len(data["verdicts"])
 
 
-def test_statements_are_mathml(rendered: tuple[dict[str, Any], Path, Path]) -> None:
-    data, html_path, _ = rendered
-    text = html_path.read_text(encoding="utf-8")
-    n_math = len(re.findall(r'<math xmlns="http://www.w3.org/1998/Math/MathML"', text))
+def test_page_size_and_layout_limits(report_run: dict[str, Any], page: str) -> None:
+    assert report_run["html"].stat().st_size <= 600_000
+    assert report_run["json"].stat().st_size <= 2_000_000
+    # evidence is tables and short blocks: no raw JSON object in a table cell
+    for cell in re.findall(r"<td[^>]*>(.*?)</td>", page, re.DOTALL):
+        assert not re.search(r'\{\s*&#34;|\{\s*"', cell), cell[:200]
+    for block in re.findall(r'<pre class="v">(.*?)</pre>', page, re.DOTALL):
+        assert block.count("\n") < 12
+
+
+def test_figures_name_the_papers_figures_and_the_reconstruction_once(data: dict[str, Any], page: str) -> None:
+    captions = " ".join(f["caption"] for f in data["reproduction"]["figures"])
+    for k in range(2, 8):
+        assert f"Fig. {k}." in captions
+    text = html.unescape(page)
+    assert text.count(report.RECONSTRUCTION_NOTICE) == 1
+    assert "reconstruction" not in " ".join(f["caption"] for f in data["reproduction"]["figures"][:6]).lower()
+
+
+def test_statements_are_mathml(data: dict[str, Any], page: str) -> None:
+    n_math = len(re.findall(r'<math xmlns="http://www.w3.org/1998/Math/MathML"', page))
     assert n_math >= len(data["ledger"])
-    assert "<mfrac>" in text and "<mover" in text  # \frac and \tilde of X.LN came through
+    text = html.unescape(page)
     for e in data["ledger"]:
-        assert report.mathml(e["statement_latex"]).startswith("<math") or not e["statement_latex"].strip()
-        assert e["statement_text"] in html.unescape(text)
+        assert e["statement_text"] in text
 
 
-def test_no_external_requests(rendered: tuple[dict[str, Any], Path, Path]) -> None:
-    _, html_path, _ = rendered
-    text = html_path.read_text(encoding="utf-8")
-    assert external_references(text) == []
-    assert not re.search(r"""(?:src|href)\s*=\s*["']?\s*(?:https?:)?//""", text, re.IGNORECASE)
-    assert "<script src" not in text.lower()
+def test_no_external_requests(page: str) -> None:
+    assert external_references(page) == []
+    assert not re.search(r"""(?:src|href)\s*=\s*["']?\s*(?:https?:)?//""", page, re.IGNORECASE)
 
 
 def test_external_reference_detector_is_not_blind() -> None:
@@ -404,57 +319,64 @@ def test_external_reference_detector_is_not_blind() -> None:
     assert external_references('<a href="#summary">x</a>') == []
 
 
-def test_findings_list_every_refuted_and_inconclusive(rendered: tuple[dict[str, Any], Path, Path]) -> None:
-    data, html_path, _ = rendered
-    text = html_path.read_text(encoding="utf-8")
-    flagged = [e for e in data["ledger"] if e["verdict"] in ("refuted", "inconclusive")]
-    assert {"X.lambda2", "X.crash"} <= {e["id"] for e in flagged}
-    ledger_findings = {f["id"] for f in data["findings"] if f["source"] == "ledger"}
-    assert ledger_findings == {e["id"] for e in flagged}
-    section = html.unescape(text[text.index('id="findings"'):text.index('id="ledger"')])
-    for e in flagged:
-        assert f'data-id="{e["id"]}"' in section
-        assert (e["summary"] or e["statement_text"]) in section
-    # findings come before the ledger, refutations before inconclusive ones
-    verdicts = [f["verdict"] for f in data["findings"]]
-    assert verdicts.index("refuted") < verdicts.index("inconclusive")
-    # the Section V row that cannot be reproduced and the spec without design are flagged too
-    sources = {f["source"] for f in data["findings"]}
-    assert {"reproduction", "spec"} <= sources
+def test_referee_section_and_markdown(data: dict[str, Any], page: str, tmp_path: Path) -> None:
+    md = referee_markdown(data)
+    heads = [line[3:] for line in md.splitlines() if line.startswith("## ")]
+    assert heads == list(SECTIONS)
+    major = [f for f in data["findings"] if f["severity"] in ("conclusion-false", "proof-gap")]
+    minor = [f for f in data["findings"] if f["severity"] in ("wrong-remark", "slip")]
+    for f in major + minor:
+        assert f"({f['severity']}, {f['id']})" in md and f"`{f['reproduce']}`" in md
+    assert md.index("## Major issues") < md.index(major[0]["id"]) < md.index("## Minor issues")
+    if any(f["repair"] for f in data["findings"]):
+        assert "**Suggested repair**" in md
+    assert md.count("\n| ") >= len(data["reproduction"]["rows"])
+    ref = page[page.index('<section id="referee"'):page.index('<section id="ledger"')]
+    for h in ("Summary verdict", "Major issues", "Minor issues", "Section V"):
+        assert f"<h3>{h}</h3>" in ref
 
 
-def test_counterexample_spec_and_command_shown(rendered: tuple[dict[str, Any], Path, Path]) -> None:
-    data, html_path, _ = rendered
-    text = html_path.read_text(encoding="utf-8")
-    ce = next(e for e in data["ledger"] if e["id"] == "X.lambda2")["evidence"]["counterexample"]
-    art = text[text.index(f'id="{report.obligation_anchor("X.lambda2")}"'):]
-    art = html.unescape(art[:art.index("</article>")])
-    assert '<pre class="toml">' in art and "[topology]" in art
-    assert '<pre class="cmd">' in art
-    assert "nx.laplacian_matrix" in art
-    assert '"lambda_2"' in art  # the rest of the counterexample as JSON
-    assert ce["spec_toml"] in art and ce["command"] in art
-    crash = text[text.index(f'id="{report.obligation_anchor("X.crash")}"'):]
-    assert "ZeroDivisionError" in crash[:crash.index("</article>")]
+def test_referee_cli_from_a_report(report_run: dict[str, Any], tmp_path: Path,
+                                   capsys: pytest.CaptureFixture[str]) -> None:
+    from gpc_verify.cli import main
+
+    out = tmp_path / "referee.md"
+    assert main(["referee", "--from", str(report_run["json"]), "--out", str(out)]) == 0
+    text = out.read_text()
+    assert text.startswith("# Referee report on ") and all(f"## {s}" in text for s in SECTIONS)
+    assert main(["referee", "--from", str(tmp_path / "missing.json")]) == 1
+    assert "cannot read" in capsys.readouterr().err
 
 
-def test_provenance(rendered: tuple[dict[str, Any], Path, Path]) -> None:
-    data, html_path, _ = rendered
-    p = data["provenance"]
-    for name in ("numpy", "scipy", "sympy", "cvxpy", "clarabel", "control", "hypothesis", "networkx",
-                 "jinja2", "matplotlib"):
-        assert p["packages"][name], name
-    assert p["python"] and p["platform"]
-    assert p["git_commit"] == "unknown" or re.fullmatch(r"[0-9a-f]{40}", p["git_commit"])
-    assert p["seeds"]["run"] == 7 and p["profile"] == "ci"
-    assert any(s["source"] == "X.riccati" and s["name"] for s in p["solvers"])
-    text = html_path.read_text(encoding="utf-8")
-    prov = text[text.index('id="provenance"'):]
-    assert p["packages"]["numpy"] in prov and p["git_commit"] in prov
+def test_spec_files_written_next_to_the_report(data: dict[str, Any], report_run: dict[str, Any]) -> None:
+    for f in data["spec_files"]:
+        path = report_run["out"] / f["path"]
+        assert path.read_text() == f["toml"]
+        doc = tomllib.loads(f["toml"])
+        assert doc["refutes"]
+        assert any(str(path.resolve()) in c["command"] for c in data["commands"][f["obligation"]])
+    bad = copy.deepcopy(data)
+    bad["spec_files"] = [{"path": "../outside.toml", "toml": "x = 1\n", "obligation": "X"}]
+    with pytest.raises(ValueError, match="outside"):
+        report.render_spec_files(bad, report_run["out"])
 
 
-def test_git_state_outside_a_checkout(tmp_path: Path) -> None:
-    assert report.git_state(tmp_path) == ("unknown", None)
+def test_explain_an_obligation_and_a_finding(report_run: dict[str, Any], capsys: pytest.CaptureFixture[str]) -> None:
+    from gpc_verify.cli import main
+
+    f = report_run["data"]["findings"][0]
+    assert main(["explain", f["id"], "--from", str(report_run["json"])]) == 0
+    out = capsys.readouterr().out
+    assert f["id"] in out and f["severity"] in out and f["reproduce"] in out
+    assert main(["explain", f["root"], "--from", str(report_run["json"])]) == 0
+    assert f["root"] in capsys.readouterr().out
+    assert main(["explain", "NO.such-claim", "--from", str(report_run["json"])]) == 2
+    assert "NO.such-claim" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------------------
+# validation and writing
+# --------------------------------------------------------------------------------------
 
 
 def test_schema_violation_raises_and_writes_nothing(data: dict[str, Any], tmp_path: Path) -> None:
@@ -463,12 +385,12 @@ def test_schema_violation_raises_and_writes_nothing(data: dict[str, Any], tmp_pa
     with pytest.raises(jsonschema.ValidationError):
         report.render_report(bad, tmp_path)
     bad = copy.deepcopy(data)
-    bad["reproduction"]["rows"][0]["verdict"] = "close enough"
+    bad["findings"][0]["severity"] = "serious"
     with pytest.raises(jsonschema.ValidationError):
         report.render_report(bad, tmp_path)
     bad = copy.deepcopy(data)
-    bad["findings"] = [f for f in bad["findings"] if f["id"] != "X.crash"]
-    with pytest.raises(ValueError, match="X.crash"):
+    dropped = bad["findings"].pop()
+    with pytest.raises(ValueError, match=re.escape(dropped["obligations"][0])):
         report.render_report(bad, tmp_path)
     assert list(tmp_path.iterdir()) == []
 
@@ -483,7 +405,6 @@ def test_failed_render_leaves_previous_report(data: dict[str, Any], tmp_path: Pa
     with pytest.raises(ValueError, match="script"):
         report.render_report(bad, tmp_path)
     assert html_path.read_bytes() == old_html and json_path.read_bytes() == old_json
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["index.html", "report.json"]
 
 
 def test_failed_replace_rolls_back(data: dict[str, Any], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -505,24 +426,21 @@ def test_failed_replace_rolls_back(data: dict[str, Any], tmp_path: Path, monkeyp
         report.render_report(new, tmp_path)
     monkeypatch.setattr(os, "replace", real_replace)
     assert html_path.read_bytes() == old_html and json_path.read_bytes() == old_json
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["index.html", "report.json"]
 
 
-def test_written_files_have_the_usual_permissions(rendered: tuple[dict[str, Any], Path, Path]) -> None:
-    _, html_path, json_path = rendered
+def test_written_files_have_the_usual_permissions(report_run: dict[str, Any]) -> None:
     umask = os.umask(0o022)
     os.umask(umask)
-    for p in (html_path, json_path):
+    for p in (report_run["html"], report_run["json"]):
         assert p.stat().st_mode & 0o777 == 0o666 & ~umask
 
 
-def test_render_replaces_previous_report(data: dict[str, Any], tmp_path: Path) -> None:
-    report.render_report(data, tmp_path)
-    new = copy.deepcopy(data)
-    new["meta"]["seed"] = 11
-    _, json_path = report.render_report(new, tmp_path)
-    assert json.loads(json_path.read_text())["meta"]["seed"] == 11
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["index.html", "report.json"]
+def test_user_specs_in_the_report(data: dict[str, Any], page: str) -> None:
+    small, bad = data["specs"]
+    assert small["simulation"] is not None and small["figures"] and small["checks"]
+    assert any(c["name"] == "J_x(T) <= J*(T)" and c["passed"] for c in small["checks"])
+    assert bad["design_error"] and "stabiliz" in bad["design_error"]
+    assert bad["design_error"] in html.unescape(page)
 
 
 def test_main_report_unwritable_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -532,9 +450,6 @@ def test_main_report_unwritable_output(tmp_path: Path, capsys: pytest.CaptureFix
     err = capsys.readouterr().err
     assert code == 1
     assert "cannot write the report" in err and "Traceback" not in err
-    code = report.main_report(None, blocker, "ci", 1)  # the output path itself is a regular file
-    assert code == 1
-    assert "Traceback" not in capsys.readouterr().err
     assert blocker.read_text() == "not a directory"
 
 
@@ -548,18 +463,41 @@ def test_main_report_bad_spec_file(tmp_path: Path, capsys: pytest.CaptureFixture
     assert not (tmp_path / "out" / "index.html").exists()
 
 
-def test_main_report_end_to_end(data_dir: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """The full `gpc-verify report` path: ledger, Section V reproduction, a user spec, certificates."""
-    small = data_dir / "small-e2e.toml"
-    small.write_text(SMALL_SPEC)
-    out = tmp_path / "out"
-    assert report.main_report([small], out, "ci", 20261214) == 0
-    assert "report written" in capsys.readouterr().out
-    loaded = json.loads((out / "report.json").read_text())
-    report.validate_report_data(loaded)
-    assert loaded["summary"]["obligations"] == len(ledger.load_obligations())
-    assert loaded["specs"][0]["simulation"] is not None and loaded["certificates"]
-    assert external_references((out / "index.html").read_text()) == []
+# --------------------------------------------------------------------------------------
+# evidence display
+# --------------------------------------------------------------------------------------
+
+
+def test_evidence_rows_cut_long_lists_with_a_count() -> None:
+    rows = dict(evidence_rows({"labels": [f"case {i}" for i in range(100)], "R": [[1.0, 2.5e-7], [3.0, 4.0]],
+                               "nested": {"a": {"b": 1.23456789, "c": [1, 2, 3]}},
+                               "parts": {"p1": {"verdict": "refuted", "summary": "found one", "cases": 3}}}))
+    assert "more)" in rows["labels"] and "case 0" in rows["labels"] and "case 99" not in rows["labels"]
+    assert rows["R"].count("\n") == 1 and "2.5e-07" in rows["R"]
+    assert rows["nested › a › b"] == "1.2346"
+    assert rows["parts › p1"].startswith("refuted: found one (3 cases")
+    many = dict(evidence_rows({f"k{i}": i for i in range(40)}))
+    assert len(many) == 11 and "30 more rows" in many["…"]
+    assert value_text("x" * 1000).endswith("(760 more characters)")
+
+
+def test_compact_toml_round_trips() -> None:
+    doc = {"title": 'a "quoted" title', "refutes": ["consensus"], "notes": "two\nlines",
+           "agent": {"A": [[1.0, -0.5], [1e-300, 2.0]], "B": [[0.1]]}, "topology": {"graphs": [[[1, 2]]], "dwell": 0.2}}
+    text = compact_toml(doc)
+    assert tomllib.loads(text) == doc
+    assert "A = [[1.0, -0.5], [1e-300, 2.0]]" in text
+
+
+def test_thinned_curves_keep_extremes_and_jumps() -> None:
+    from gpc_verify.figures import thin
+
+    t = np.linspace(0, 10, 20001)
+    y = np.sin(7 * t) * np.exp(-t / 5)
+    y[12345] = 5.0  # a spike
+    tt, yy = thin(t, y, 400)
+    assert len(tt) <= 400 and np.isclose(yy.max(), 5.0) and np.isclose(yy.min(), y.min())
+    assert tt[0] == 0 and tt[-1] == 10 and np.all(np.diff(tt) >= 0)
 
 
 # ------------------------------------------------------------------ filters
@@ -598,18 +536,6 @@ def test_number_formatting() -> None:
     assert report.is_matrix([[1.0, 2.0], [3.0, 4.0]]) and report.is_matrix([1, 2])
     assert not report.is_matrix([[1.0], [2.0, 3.0]]) and not report.is_matrix(list(range(40)))
     assert str(report.matrix_mathml([[1.0, 2.5e-7]])).count("<mtd>") == 2
-
-
-def test_empirical_checks_on_a_real_run(data: dict[str, Any]) -> None:
-    checks = data["specs"][0]["checks"]
-    names = [c["name"] for c in checks]
-    assert "J_x(T) <= J*(T)" in names
-    for c in checks:
-        assert c["tolerance"] is not None
-        if c["name"] == "J_x(T) <= J*(T)":
-            assert c["passed"]  # Theorem 1's bound on the test system
-    check = check_le("x", 1.0, 0.5, 0.1)
-    assert not check.passed
 
 
 def test_console_progress_sink() -> None:

@@ -7,7 +7,9 @@ URL with every network request recorded; the test then checks, in the browser it
 * no console error, no uncaught exception, no error in the browser log;
 * no request other than the page itself (no http(s), no other file);
 * every section and every figure is present, every figure's SVG is laid out with a non-zero size;
-* math is rendered as MathML (``display: math``) with a non-zero layout size;
+* at 1400 px width, with every ``<details>`` collapsed, the page is at most 25,000 px tall and the
+  verdict line of every theorem and corollary lies within the first 900 px (the first screen);
+* math is rendered as MathML (``display: math``) with a non-zero layout size once opened;
 * on a phone-sized viewport (390 px) the page does not scroll sideways (wide tables scroll inside
   their own box);
 * a full-page screenshot (PNG) and a print to PDF are produced and are not trivially small.
@@ -31,8 +33,6 @@ from typing import Any
 import pytest
 
 from gpc_verify import report
-
-from .test_report import report_data
 
 pytestmark = pytest.mark.browser
 
@@ -164,16 +164,20 @@ def browser(tmp_path_factory: pytest.TempPathFactory) -> Any:
 
 
 @pytest.fixture(scope="module")
-def page(browser: DevTools, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
-    """Load the report; return the session, the file and what the browser reported while loading."""
-    data = report_data(tmp_path_factory.mktemp("report-specs-browser"))
-    html_path, _ = report.render_report(data, tmp_path_factory.mktemp("report-out"))
+def page(browser: DevTools, report_run: dict[str, Any], tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    """Load the default report (the bundled paper only, no user spec) built from the session's
+    ledger run; return the session, the file and what the browser reported while loading."""
+    base = report_run["data"]
+    out = tmp_path_factory.mktemp("report-browser") / "out"
+    data = report.collect_report_data(None, "ci", report_run["seed"], out_dir=out, ledger_entries=base["ledger"],
+                                      reproduction=base["reproduction"])
+    html_path, _ = report.render_report(data, out)
     target = browser.send("Target.createTarget", {"url": "about:blank"})["targetId"]
     session = browser.send("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
     for domain in ("Page", "Runtime", "Log", "Network"):
         browser.send(f"{domain}.enable", {}, session)
     browser.send("Emulation.setDeviceMetricsOverride",
-                 {"width": 1200, "height": 900, "deviceScaleFactor": 1, "mobile": False}, session)
+                 {"width": 1400, "height": 900, "deviceScaleFactor": 1, "mobile": False}, session)
     url = html_path.resolve().as_uri()
     browser.send("Page.navigate", {"url": url}, session)
     browser.wait_event("Page.loadEventFired", session)
@@ -200,10 +204,30 @@ def test_no_request_but_the_page(browser: DevTools, page: dict[str, Any]) -> Non
     assert failed == [], failed
 
 
+def test_height_and_first_screen(browser: DevTools, page: dict[str, Any]) -> None:
+    s = page["session"]
+    info = browser.evaluate(s, """(() => {
+        const open = [...document.querySelectorAll('details')].filter(d => d.open).length;
+        const lines = [...document.querySelectorAll('#summary li.verdict-line')].map(li => {
+            const r = li.getBoundingClientRect();
+            return {theorem: li.dataset.theorem, top: r.top + scrollY, bottom: r.bottom + scrollY, text: li.innerText};
+        });
+        return {open, height: document.documentElement.scrollHeight, width: innerWidth, lines};
+    })()""")
+    assert info["width"] == 1400 and info["open"] == 0
+    assert info["height"] <= 25_000, info["height"]
+    want = [v["theorem"] for v in page["data"]["verdicts"]]
+    assert [x["theorem"] for x in info["lines"]] == want and len(want) == 4
+    for x, v in zip(info["lines"], page["data"]["verdicts"]):
+        assert 0 < x["top"] and x["bottom"] <= 900, x
+        assert v["label"] in x["text"]
+
+
 def test_sections_figures_and_math_are_laid_out(browser: DevTools, page: dict[str, Any]) -> None:
     s = page["session"]
     data = page["data"]
     info = browser.evaluate(s, """(() => {
+        document.querySelectorAll('details').forEach(d => { d.open = true; });
         const box = el => { const r = el.getBoundingClientRect(); return [r.width, r.height]; };
         const sections = [...document.querySelectorAll('main > section[id]')].map(e => e.id);
         const figures = [...document.querySelectorAll('figure')].map(f => {
@@ -211,17 +235,20 @@ def test_sections_figures_and_math_are_laid_out(browser: DevTools, page: dict[st
             return {id: f.id, svg: svg ? box(svg) : null};
         });
         const maths = [...document.querySelectorAll('.statement math')];
-        return {sections, figures,
+        const out = {sections, figures,
                 nmath: maths.length,
                 mathDisplay: maths.map(m => getComputedStyle(m).display),
                 mathBoxes: maths.map(box),
                 mathNamespace: maths.length ? maths[0].namespaceURI : null,
-                findings: [...document.querySelectorAll('#findings li.finding')].map(li => li.dataset.id),
+                findings: [...document.querySelectorAll('#findings article.finding')].map(a => a.dataset.id),
                 title: document.title};
+        document.querySelectorAll('details').forEach(d => { d.open = false; });
+        return out;
     })()""")
     assert info["sections"] == list(report.SECTION_IDS)
-    want = [f"fig-{f['id']}" for f in data["reproduction"]["figures"]] + \
-           [f"fig-{f['id']}" for sp in data["specs"] for f in sp["figures"]]
+    want = ([f"fig-{f['id']}" for f in data["findings"] for f in f.get("figures", [])]
+            + [f"graph-{g['theorem']}" for g in data["graphs"]]
+            + [f"fig-{f['id']}" for f in data["reproduction"]["figures"]])
     assert [f["id"] for f in info["figures"]] == want
     for f in info["figures"]:
         assert f["svg"] and f["svg"][0] > 100 and f["svg"][1] > 50, f
@@ -229,8 +256,22 @@ def test_sections_figures_and_math_are_laid_out(browser: DevTools, page: dict[st
     assert info["mathNamespace"] == "http://www.w3.org/1998/Math/MathML"
     assert all(d in ("block math", "math", "inline math") for d in info["mathDisplay"]), set(info["mathDisplay"])
     assert all(w > 10 and h > 5 for w, h in info["mathBoxes"]), info["mathBoxes"]
-    flagged = [e["id"] for e in data["ledger"] if e["verdict"] in ("refuted", "inconclusive")]
-    assert set(flagged) <= set(info["findings"])
+    assert info["findings"] == [f["id"] for f in data["findings"]]
+
+
+def test_a_link_to_a_collapsed_entry_opens_it(browser: DevTools, page: dict[str, Any]) -> None:
+    s = page["session"]
+    target = report.obligation_anchor(page["data"]["findings"][0]["root"])
+    opened = browser.evaluate(s, f"""(async () => {{
+        location.hash = '#{target}';
+        await new Promise(r => setTimeout(r, 200));
+        const el = document.getElementById('{target}');
+        const open = el.open;
+        el.open = false;
+        history.replaceState(null, '', location.pathname);
+        return open;
+    }})()""")
+    assert opened is True
 
 
 def test_phone_width_does_not_scroll_sideways(browser: DevTools, page: dict[str, Any]) -> None:
@@ -252,7 +293,7 @@ def test_screenshot_and_print(browser: DevTools, page: dict[str, Any], tmp_path:
     assert height > 2000
     shot = browser.send("Page.captureScreenshot",
                         {"format": "png", "captureBeyondViewport": True,
-                         "clip": {"x": 0, "y": 0, "width": 1200, "height": min(height, 6000), "scale": 1}}, s)
+                         "clip": {"x": 0, "y": 0, "width": 1400, "height": min(height, 6000), "scale": 1}}, s)
     png = base64.b64decode(shot["data"])
     out = tmp_path / "report.png"
     out.write_bytes(png)

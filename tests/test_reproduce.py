@@ -72,4 +72,13 @@ def test_figures_written(rep, tmp_path) -> None:
     for f in rep.figures:
         svg, png = f.write(tmp_path)
         assert svg.read_text().startswith("<svg") and png.read_bytes()[:4] == b"\x89PNG"
-        assert "reconstruction" in f.caption.lower() or f.id.startswith("fig-dist")
+        # captions name the paper's figure they redraw; the reconstruction is stated once, in rep.reconstruction
+        assert "Redraws the paper's Fig." in f.caption or f.id.startswith("fig-dist")
+    assert "Fig. 1 is not in the paper's source" in rep.reconstruction
+    assert [k for k in range(2, 8) if f"Fig. {k}." in " ".join(f.caption for f in rep.figures)] == [2, 3, 4, 5, 6, 7]
+
+
+def test_solver_provenance_of_the_reproduction(rep) -> None:
+    assert rep.solvers and rep.solvers["runs"] > 0 and "clarabel" in rep.solvers["version"]
+    gains = [r for r in rep.rows if r.quantity.startswith(("K_u (", "K_w (", "gamma ("))]
+    assert gains and all(r.solver and {"name", "version", "status"} <= set(r.solver) for r in gains)

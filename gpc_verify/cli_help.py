@@ -1,0 +1,166 @@
+"""Help texts of the command line: per subcommand a description, and an epilog with the exit codes
+and an example that works from any directory on an installed package."""
+
+from __future__ import annotations
+
+EXIT_CODES = """exit codes:
+  0  done (whatever the verdicts: a refutation is a result, not an error)
+  1  no design exists, a check of the design failed, or the output could not be produced
+  2  bad input: the message names the field (e.g. agent.A: must be square, got 2 x 3)"""
+
+PROGRAM = """Verification suite for Xi et al., "Completely Distributed Guaranteed-performance
+Consensualization for High-order Multiagent Systems with Switching Topologies".
+
+Every step of the paper's proofs is an obligation with a verdict: proved (symbolic or exact),
+holds (numerically, on a stated number of cases and tolerance), refuted (a reproducible
+counterexample) or inconclusive. Spec files (TOML) describe a multiagent system; the bundled ones
+are named by locators that work from any directory: example:example1, counterexample:consensus_resets.
+Run `gpc-verify COMMAND --help` for each command."""
+
+PROGRAM_EPILOG = EXIT_CODES + """
+
+examples:
+  gpc-verify report --out reports            the HTML report (reports/index.html) and report.json
+  gpc-verify referee --out referee.md        the referee report (Markdown)
+  gpc-verify simulate counterexample:consensus_resets
+  gpc-verify explain T1.consensus"""
+
+SPEC_ARG = ("spec file (TOML), or a bundled one by locator: example:NAME (example1, example1_published, "
+            "example2_eps5, ...) or counterexample:NAME (consensus_resets, corollary1_jstar, ...)")
+
+COMMANDS: dict[str, dict[str, str]] = {
+    "design": {
+        "help": "design the gains of protocol (2) for a spec (Theorem 1/2, Corollary 1/2) or audit given gains",
+        "description": """Designs K_u = B^T R and K_w = R B B^T R by the method the spec's [design] names:
+theorem1 (Riccati equation of Theorem 1), theorem2 (Theorem 2, Lipschitz agents (22)), corollary1 /
+corollary2 (the LMIs of Corollaries 1-2, solved with cvxpy + Clarabel), or given (audit of printed
+gains: is there an R certifying them?). Every design is re-checked a posteriori with numpy; the
+table shows each check with its tolerance.""",
+        "epilog": EXIT_CODES + """
+
+example:
+  gpc-verify design example:example1           Theorem 1 design of the paper's Example 1
+  gpc-verify design example:example1_published --json""",
+    },
+    "simulate": {
+        "help": "simulate protocol (2) on the spec's switching topology (J_x, J*, V, disagreement)",
+        "description": """Designs the gains, then simulates protocol (2) with the reset rule of Section II
+(a newly added edge's weight restarts at 1) over the spec's horizon. Prints J_x(h) against J*(h)
+(Theorem form and Corollary form), the disagreement ratio, the largest weight and the jumps of V
+(eq. (10)) at switching instants. A stored counterexample names the claims it refutes
+(refutes = [...]); each is decided on this run and printed as REFUTED / NOT REFUTED / UNDECIDED.""",
+        "epilog": EXIT_CODES + """
+
+examples:
+  gpc-verify simulate counterexample:consensus_resets   refutes consensus (Theorem 1) on this run
+  gpc-verify simulate example:example1 --csv out/       trajectories as CSV files
+  gpc-verify simulate my_system.toml --json""",
+    },
+    "ledger": {
+        "help": "run the proof ledger: every step of every proof, with its verdict and evidence",
+        "description": """Runs every obligation of the proof ledger (model identities, Theorem 1, Corollary 1,
+Theorem 2, Corollary 2) and prints one row per obligation: verdict, where it sits in the paper,
+number of cases, tolerance and a one-line summary. Random checks draw from generators seeded by
+--seed; the same seed gives the same verdicts.""",
+        "epilog": EXIT_CODES + """
+
+examples:
+  gpc-verify ledger                          the whole ledger, profile ci (about a minute)
+  gpc-verify ledger --id T1.consensus        one obligation, by its exact id
+  gpc-verify ledger --only T1. --json        every obligation whose id starts with T1.""",
+    },
+    "falsify": {
+        "help": "search for counterexamples to a claim (hypothesis + scipy optimizers)",
+        "description": """Searches for a system, topology and initial state that violate one claim of the paper
+(see --list), with hypothesis-targeted search and scipy's differential evolution. A confirmed
+counterexample is written as a spec file that `gpc-verify simulate` re-reads exactly and decides
+again.""",
+        "epilog": EXIT_CODES + """
+
+examples:
+  gpc-verify falsify --list
+  gpc-verify falsify consensus --budget 200 --seed 1 --out cex.toml
+  gpc-verify simulate cex.toml               re-decide the counterexample found""",
+    },
+    "boundary": {
+        "help": "where consensus holds under the reset rule: threshold of gamma, dwell or epsilon",
+        "description": """Finds the value of one parameter (gamma, dwell or epsilon) at which the spectral radius of the
+linearized period map of the spec's switching signal is 1: on one side consensus holds under the
+paper's reset rule, on the other it fails. With --check, the adaptive system is simulated just
+inside and just outside the threshold.""",
+        "epilog": EXIT_CODES + """
+
+example:
+  gpc-verify boundary counterexample:consensus_resets --parameter gamma --check""",
+    },
+    "campaign": {
+        "help": "evaluate many random cases of a claim on Dask distributed",
+        "description": """Evaluates N random cases of one falsifier property on Dask distributed (an embedded
+LocalCluster of --workers processes, or the cluster at --scheduler). Case i is drawn from the seed
+(S, i), so counts, worst margin and counterexamples do not depend on the number of workers; the worst
+counterexamples are shrunk and written as spec files that `gpc-verify simulate` re-decides.""",
+        "epilog": EXIT_CODES + """
+
+example:
+  gpc-verify campaign consensus --cases 50 --workers 2 --out /tmp/campaign""",
+    },
+    "reproduce": {
+        "help": "reproduce and audit the paper's Section V examples (gains, gamma, J*, Figs. 2-7)",
+        "description": """Recomputes every number of Section V (Examples 1 and 2) and compares it with the printed
+value: reproduced, consistent, not reproducible or contradicted. Fig. 1 (the switching set) is
+not in the paper's source: the bundled topologies are a documented reconstruction, and the
+examples are also run over random reconstructions.""",
+        "epilog": EXIT_CODES + """
+
+example:
+  gpc-verify reproduce --figures /tmp/figs   the table, and the redrawn Figs. 2-7 as SVG/PNG""",
+    },
+    "report": {
+        "help": "write the HTML verification report and report.json (the main job)",
+        "description": """Runs the ledger, the Section V reproduction, the exact certificates and your own spec
+files, and writes OUT/index.html (self-contained: no network) and OUT/report.json. The report
+opens with one verdict line per theorem and corollary, then the findings by severity, each with a
+reproduction command that works from any directory.""",
+        "epilog": EXIT_CODES + """
+
+examples:
+  gpc-verify report --out reports
+  gpc-verify report my_system.toml --out reports""",
+    },
+    "referee": {
+        "help": "write the referee report (Markdown): summary verdict, major and minor issues",
+        "description": """Runs the ledger and the Section V reproduction and writes the report a reviewer would send
+to the editor: a summary verdict per theorem and corollary, major issues (conclusion-false,
+proof-gap) and minor issues (wrong-remark, slip), each with the paper's equation or section,
+the counterexample, a reproduction command and the suggested repair where the suite has one,
+and Section V as a short table. Without --out the Markdown goes to stdout.""",
+        "epilog": EXIT_CODES + """
+
+examples:
+  gpc-verify referee --out referee.md
+  gpc-verify referee --from reports/report.json      reuse a report's run (no new ledger run)""",
+    },
+    "explain": {
+        "help": "explain one obligation (e.g. T1.consensus) or finding (e.g. F-T1.V-continuity)",
+        "description": """Prints one obligation of the ledger with its statement, verdict and evidence, or one
+finding with the claim it refutes, the counterexample and the reproduction command. An obligation
+is re-run on its own; a finding needs the whole ledger (about a minute) unless --from names a
+report.json.""",
+        "epilog": EXIT_CODES.replace("no design exists, a check of the design failed, or the output could not "
+                                     "be produced", "the report.json given cannot be read") + """
+  (an unknown id is bad input: exit 2, with the known ids)
+
+examples:
+  gpc-verify explain T1.V-continuity
+  gpc-verify explain F-T1.V-continuity --from reports/report.json""",
+    },
+    "check-certificate": {
+        "help": "re-check an exact rational certificate (exact arithmetic only)",
+        "description": """Re-checks a certificate file written by the suite (JSON with rational entries) in exact
+arithmetic: every claimed matrix inequality is decided by an exact LDL^T factorization.""",
+        "epilog": EXIT_CODES + """
+
+example:
+  gpc-verify check-certificate certificate.json""",
+    },
+}
