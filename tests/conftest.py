@@ -124,3 +124,17 @@ def report_run(ci_ledger: list, tmp_path_factory: pytest.TempPathFactory) -> dic
                                       ledger_entries=[r.to_json() for r in ci_ledger], reproduction=rep)
     html_path, json_path = report.render_report(data, out)
     return {"data": data, "out": out, "html": html_path, "json": json_path, "seed": seed}
+
+
+@pytest.fixture(scope="session")
+def default_report(report_run: dict, tmp_path_factory: pytest.TempPathFactory) -> dict:
+    """The report as ``gpc-verify report`` writes it by default (the paper only, no user spec),
+    from the same ledger run and reproduction as ``report_run``."""
+    from gpc_verify import report
+
+    base = report_run["data"]
+    out = tmp_path_factory.mktemp("report-default") / "out"
+    data = report.collect_report_data(None, "ci", report_run["seed"], out_dir=out, ledger_entries=base["ledger"],
+                                      reproduction=base["reproduction"])
+    html_path, json_path = report.render_report(data, out)
+    return {"data": data, "out": out, "html": html_path, "json": json_path, "seed": report_run["seed"]}

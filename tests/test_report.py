@@ -279,9 +279,9 @@ def test_html_has_every_section_and_anchor(data: dict[str, Any], page: str) -> N
     assert summary.count('class="verdict-line') == len(data["verdicts"])
 
 
-def test_page_size_and_layout_limits(report_run: dict[str, Any], page: str) -> None:
-    assert report_run["html"].stat().st_size <= 600_000
-    assert report_run["json"].stat().st_size <= 2_000_000
+def test_page_size_and_layout_limits(default_report: dict[str, Any], page: str) -> None:
+    assert default_report["html"].stat().st_size <= 600_000
+    assert default_report["json"].stat().st_size <= 2_000_000
     # evidence is tables and short blocks: no raw JSON object in a table cell
     for cell in re.findall(r"<td[^>]*>(.*?)</td>", page, re.DOTALL):
         assert not re.search(r'\{\s*&#34;|\{\s*"', cell), cell[:200]

@@ -164,14 +164,10 @@ def browser(tmp_path_factory: pytest.TempPathFactory) -> Any:
 
 
 @pytest.fixture(scope="module")
-def page(browser: DevTools, report_run: dict[str, Any], tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+def page(browser: DevTools, default_report: dict[str, Any]) -> dict[str, Any]:
     """Load the default report (the bundled paper only, no user spec) built from the session's
     ledger run; return the session, the file and what the browser reported while loading."""
-    base = report_run["data"]
-    out = tmp_path_factory.mktemp("report-browser") / "out"
-    data = report.collect_report_data(None, "ci", report_run["seed"], out_dir=out, ledger_entries=base["ledger"],
-                                      reproduction=base["reproduction"])
-    html_path, _ = report.render_report(data, out)
+    data, html_path = default_report["data"], default_report["html"]
     target = browser.send("Target.createTarget", {"url": "about:blank"})["targetId"]
     session = browser.send("Target.attachToTarget", {"targetId": target, "flatten": True})["sessionId"]
     for domain in ("Page", "Runtime", "Log", "Network"):
