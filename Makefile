@@ -12,11 +12,14 @@ $(VENV)/.installed: $(SOURCES)
 	$(PY) -m pip install -q '.[test]'
 	touch $@
 
-.PHONY: install report test test-thorough bench
+.PHONY: install report referee test test-thorough bench
 install: $(VENV)/.installed
 
 report: $(VENV)/.installed   ## the main job: the paper's verification report on the bundled examples
 	$(VENV)/bin/gpc-verify report --out reports
+
+referee: report              ## the referee report (Markdown) from the report's run
+	$(VENV)/bin/gpc-verify referee --from reports/report.json --out reports/referee.md
 
 test: $(VENV)/.installed     ## the default test run (hypothesis profile "ci")
 	$(PY) -m pytest -q

@@ -16,7 +16,8 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-VERDICT_STYLE = {"proved": "bold green", "proved on instances": "green", "holds": "blue", "refuted": "bold red", "inconclusive": "yellow",
+VERDICT_STYLE = {"proved": "bold green", "proved on instances": "green", "holds": "blue", "refuted": "bold red",
+                 "inconclusive": "yellow",
                  "not refuted": "green", "undecided": "yellow", "pass": "green", "FAIL": "bold red",
                  "conclusion-false": "bold red", "proof-gap": "red", "wrong-remark": "magenta", "slip": "yellow"}
 
@@ -114,7 +115,8 @@ def print_simulation(out: Console, spec: Any, data: dict[str, Any], refutations:
         ("design", data.get("design_method", "—")), ("horizon", num(data.get("horizon"))),
         ("J_x(h)", num(data.get("J_x"))), ("J*(h) (Theorem form)", num(data.get("J_star"))),
         ("J*_x(0)", num(data.get("J_star_x0"))), ("J*_cor(h) (Corollary form)", num(data.get("J_star_corollary"))),
-        ("disagreement at h: max_i ||x_i - x_bar||", num(data.get("disagreement_final"))), ("largest weight w_ik", num(data.get("max_weight"))),
+        ("disagreement at h: max_i ||x_i - x_bar||", num(data.get("disagreement_final"))),
+        ("largest weight w_ik", num(data.get("max_weight"))),
         ("V: largest increase between switches", num(lyap.get("max_increase_between_switches"))),
         ("V: switching instants that raise V", f"{len(ups)} of {len(jumps)}"),
     ]
@@ -129,14 +131,18 @@ def print_simulation(out: Console, spec: Any, data: dict[str, Any], refutations:
         t = Table(title="claims this spec is a counterexample to, decided on this run", box=box.ROUNDED,
                   title_justify="left")
         t.add_column("claim", style="bold")
+        t.add_column("paper's claim", no_wrap=True)
         t.add_column("where the paper states it", overflow="fold", max_width=40)
         t.add_column("margin", justify="right")
         t.add_column("this run")
         for r in refutations:
-            t.add_row(r["claim"], r["location"], num(r["margin"]), verdict_text(r["verdict"]))
+            t.add_row(r["claim"], (r.get("paper_claims") or ["—"])[0], r["location"], num(r["margin"]),
+                      verdict_text(r["verdict"]))
         out.print(t)
         for r in refutations:
-            out.print(f"{r['claim']}: {r['description']}")
+            claims = r.get("paper_claims") or []
+            refd = f" (the paper's {claims[0]}, ledger id)" if claims else ""
+            out.print(f"{r['claim']}{refd}: {r['description']}")
             out.print(f"  this run: {r['verdict'].upper()} (margin {num(r['margin'])}, "
                       f"tolerance {num(r['tolerance'])})")
 

@@ -49,7 +49,23 @@ def decide_refutations(spec: Any, design: Any, sim: Any) -> list[dict[str, Any]]
             verdict = NOT_REFUTED
         else:
             verdict = UNDECIDED
-        out.append({"claim": name, "description": claim.description, "location": claim.location,
+        out.append({"claim": name, "paper_claims": _paper_claims(name, spec.design.method),
+                    "description": claim.description, "location": claim.location,
                     "verdict": verdict, "margin": ev.margin if math.isfinite(ev.margin) else None,
                     "tolerance": claim.tolerance, "status": ev.status})
     return out
+
+
+_THEOREM_OF_METHOD = {"theorem1": "theorem1", "corollary1": "corollary1", "theorem2": "theorem2",
+                      "corollary2": "corollary2"}
+
+
+def _paper_claims(prop: str, method: str) -> list[str]:
+    """The registry's claims the falsifier property attacks, those of the spec's design method
+    first (a Theorem 1 design refutes Theorem 1's claim)."""
+    from .registry import registry
+
+    reg = registry()
+    attacks = list(reg.properties[prop].attacks) if prop in reg.properties else []
+    mine = [c for c in attacks if reg.claim(c).theorem == _THEOREM_OF_METHOD.get(method)]
+    return mine + [c for c in attacks if c not in mine]

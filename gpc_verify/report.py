@@ -35,7 +35,6 @@ import numpy as np
 from . import findings as _findings
 from . import ledger as _ledger
 from . import pipeline
-from .pipeline import SpecRun
 from .htmlfilters import (
     VERDICT_MARKS,
     _unique_id,
@@ -55,6 +54,7 @@ from .htmlfilters import (
     to_json_text,
     verdict_class,
 )
+from .pipeline import SpecRun
 from .provenance import PACKAGES, _now, _solver_row, _version, git_state, provenance  # noqa: F401
 from .registry import registry, schema_enums
 from .verdict import Check, Verdict, check_le, jsonable
