@@ -91,7 +91,7 @@ inside and just outside the threshold.""",
         "epilog": EXIT_CODES + """
 
 example:
-  gpc-verify boundary counterexample:consensus_resets --parameter gamma --check""",
+  gpc-verify boundary counterexample:consensus_resets --parameter gamma""",
     },
     "campaign": {
         "help": "evaluate many random cases of a claim on Dask distributed",

@@ -14,11 +14,11 @@ from typing import Any
 
 MAX_ITEMS = 8
 """List items shown before the rest is cut with a count."""
-MAX_TEXT = 240
+MAX_TEXT = 200
 """Characters of a string shown before the rest is cut with a count."""
 MAX_DEPTH = 3
 """Levels of nested dictionaries flattened into keys; deeper levels are summarized."""
-MAX_ROWS = 10
+MAX_ROWS = 6
 """Rows shown for one evidence dictionary before the rest is cut with a count."""
 
 

@@ -63,7 +63,7 @@ MAX_POINTS = 400
 """Samples per curve after :func:`thin` (about two per horizontal pixel of a report figure)."""
 
 
-SIMPLIFY_TOL = 2.5e-3
+SIMPLIFY_TOL = 4e-3
 """Largest distance, as a fraction of the plot's width and height, a simplified curve may move."""
 
 
@@ -179,7 +179,7 @@ def fig_states(sim: Any, fid: str, caption: str) -> Figure:
     axes = np.atleast_1d(axes)
     for j in range(d):
         for i in range(x.shape[1]):
-            axes[j].plot(*thin(sim.t, x[:, i, j], MAX_POINTS // 4), lw=0.9, label=f"agent {i + 1}")
+            axes[j].plot(*thin(sim.t, x[:, i, j], MAX_POINTS // 6), lw=0.9, label=f"agent {i + 1}")
         axes[j].set_ylabel(f"$x_{{i{j + 1}}}(t)$")
         axes[j].grid(False)  # many panels: the grid lines would outweigh the curves in the SVG
     axes[-1].set_xlabel("t / s")
@@ -258,6 +258,25 @@ def fig_lyapunov(sim: Any, fid: str, caption: str) -> Figure:
 
 PAPER_FIGURES = {"example1": (2, 3, 4), "example2": (5, 6, 7)}
 """The paper's figures of each example: switching signal, J_x against J*, state trajectories."""
+
+
+def fig_histograms(panels: list[tuple[str, dict[str, np.ndarray], dict[str, float]]], fid: str, caption: str,
+                   xlabel: str) -> Figure:
+    """Several distributions side by side (one panel each: title, values by label, marked values),
+    one figure instead of one per panel."""
+    fig, axes = plt.subplots(1, len(panels), figsize=(3.0 * len(panels), 2.6), squeeze=False)
+    for ax, (title, values, marks) in zip(axes[0], panels):
+        for label, v in values.items():
+            ax.hist(np.asarray(v, float), bins=12, alpha=0.6, label=label)
+        for label, m in marks.items():
+            ax.axvline(m, color="k", ls="--", lw=1, label=label)
+        ax.set_title(title, fontsize=8)
+        ax.set_xlabel(xlabel)
+        ax.grid(False)
+    axes[0][0].set_ylabel("count")
+    axes[0][0].legend(fontsize=6)
+    fig.tight_layout()
+    return _finish(fig, fid, caption)
 
 
 def simulation_figures(sim: Any, prefix: str, title: str, reconstruction: str = "",

@@ -162,8 +162,8 @@ def theorem_graph(entries: Sequence[dict[str, Any]], theorem: str, label: str) -
         conclusion = e.get("role") == "conclusion" and i in own
         dash = ' stroke-dasharray="4 3"' if i in ext else (' stroke-dasharray="1.5 2"'
                                                           if e.get("origin") == "suite" else "")
-        tip = html.escape(f"{i} ({e.get('role', '')}, {e.get('kind', '')}): {v}. {e.get('statement_text', '')}"[:100])
-        out.append(f'<a href="#{anchor(i)}"><title>{tip}</title>')
+        # the tooltip names role and kind; the statement is one click away, in the ledger entry
+        out.append(f'<a href="#{anchor(i)}"><title>{e.get("role", "")}, {e.get("kind", "")}</title>')
         out.append(_shape(e.get("kind", "identity"), x, y, w, _H, f"pg-{v if v in FILL else 'other'}",
                           3.0 if conclusion else 1.3, dash))
         bold = ' font-weight="700"' if conclusion else ""

@@ -31,6 +31,7 @@ from typing import Any, Protocol
 import jinja2
 import jsonschema
 import numpy as np
+from markupsafe import Markup
 
 from . import findings as _findings
 from . import ledger as _ledger
@@ -581,7 +582,16 @@ def render_html(data: dict[str, Any]) -> str:
     """The HTML text of the report (no validation, no writing)."""
     by_theorem = {t: [e for e in data["ledger"] if e["theorem"] == t] for t in registry().theorem_keys}
     return _environment().get_template("report.html.j2").render(d=data, by_theorem=by_theorem,
-                                                                 section_ids=SECTION_IDS)
+                                                                 section_ids=SECTION_IDS, css=_css())
+
+
+def _css() -> Markup:
+    """The style sheet, without comments and indentation (it is inlined in every report)."""
+    text = (TEMPLATE_DIR / "report.css").read_text(encoding="utf-8")
+    text = re.sub(r"/\*.*?\*/", "", text, flags=re.DOTALL)
+    text = re.sub(r"\s*\n\s*", "\n", text)
+    text = re.sub(r"\s*([{};,])\s*", r"\1", text)
+    return Markup(text.strip())
 
 
 # --------------------------------------------------------------------------------------

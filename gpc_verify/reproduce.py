@@ -30,7 +30,7 @@ import numpy as np
 
 from . import pipeline
 from .design import audit_given, design_for_spec, xi_hat
-from .figures import PAPER_FIGURES, Figure, fig_histogram, simulation_figures
+from .figures import PAPER_FIGURES, Figure, fig_histograms, simulation_figures
 from .model import Topology, is_connected
 from .resources import bundled_path
 from .simulate import simulate
@@ -528,16 +528,18 @@ def _reconstructions(n: int, seed: int, cases: dict[str, _Case], published: dict
             f"V increased at {entry['V_increasing_jumps_total']} of {entry['switches_total']} switching instants"
             + (f"; the published J* lies at the {entry['published_percentile']:.0f}th percentile of the "
                f"recomputed {key}" if "published_percentile" in entry else ""))
-    hist = []
+    panels = []
     for ex, pub in published.items():
         vals = {lab: [s[dist['cases'][lab]['bound']] for s in per_case[lab]]
                 for lab in per_case if lab.startswith(ex) and "published" in lab}
         vals = {k: [v for v in vs if v is not None] for k, vs in vals.items()}
         if any(vals.values()):
-            slug = ex.lower().replace(" ", "-").replace("=", "")
-            hist.append(fig_histogram(vals, {"published J*": pub}, f"fig-dist-{slug}",
-                                      f"{ex}: J* with the published gains over {n} random reconstructions "
-                                      f"(seed {seed}); dashed line: the published value.", "J*"))
+            panels.append((ex, {k: np.asarray(v, float) for k, v in vals.items()}, {"published J*": pub}))
+    # one figure with a panel per example (one SVG's axes and fonts instead of three)
+    hist = [fig_histograms(panels, "fig-dist-jstar",
+                           f"J* with the published gains over {n} random reconstructions (seed {seed}), one panel "
+                           f"per example ({', '.join(p[0] for p in panels)}); dashed line: the published value.",
+                           "J*")] if panels else []
     return dist, conclusions, hist
 
 

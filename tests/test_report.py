@@ -24,7 +24,7 @@ import pytest
 
 from gpc_verify import findings as F
 from gpc_verify import report
-from gpc_verify.evidence_view import compact_toml, evidence_rows, value_text
+from gpc_verify.evidence_view import MAX_ROWS, MAX_TEXT, compact_toml, evidence_rows, value_text
 from gpc_verify.referee import SECTIONS, referee_markdown
 from gpc_verify.registry import registry
 
@@ -477,8 +477,8 @@ def test_evidence_rows_cut_long_lists_with_a_count() -> None:
     assert rows["nested › a › b"] == "1.2346"
     assert rows["parts › p1"].startswith("refuted: found one (3 cases")
     many = dict(evidence_rows({f"k{i}": i for i in range(40)}))
-    assert len(many) == 11 and "30 more rows" in many["…"]
-    assert value_text("x" * 1000).endswith("(760 more characters)")
+    assert len(many) == MAX_ROWS + 1 and f"{40 - MAX_ROWS} more rows" in many["…"]
+    assert value_text("x" * 1000).endswith(f"({1000 - MAX_TEXT} more characters)")
 
 
 def test_compact_toml_round_trips() -> None:
