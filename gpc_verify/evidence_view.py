@@ -119,7 +119,8 @@ def _rows(obj: dict[str, Any] | None, skip: Sequence[str], prefix: str, depth: i
         key = f"{prefix}{k}"
         if _is_outcome(v):
             yield (key, _outcome_line(v))
-        elif isinstance(v, dict) and v and depth < MAX_DEPTH and not all(_is_scalar(x) for x in v.values()) or isinstance(v, dict) and v and len(v) > MAX_ITEMS // 2 and depth < MAX_DEPTH:
+        elif isinstance(v, dict) and v and depth < MAX_DEPTH and (
+                not all(_is_scalar(x) for x in v.values()) or len(v) > MAX_ITEMS // 2):
             yield from _rows(v, skip, f"{key} › ", depth + 1)
         elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v) and depth < MAX_DEPTH:
             n = len(v)

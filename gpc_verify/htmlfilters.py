@@ -19,8 +19,20 @@ from latex2mathml.converter import convert as latex_to_mathml
 from markupsafe import Markup
 
 _MATHML_NS = "http://www.w3.org/1998/Math/MathML"
-_MATHML_TAGS = frozenset(["math", "mrow", "mi", "mn", "mo", "ms", "mtext", "mspace", "msub", "msup", "msubsup", "mfrac", "msqrt", "mroot", "mover", "munder", "munderover", "mtable", "mtr", "mtd", "mlabeledtr", "mstyle", "mpadded", "mphantom", "menclose", "merror", "mfenced", "semantics", "annotation", "mmultiscripts", "mprescripts", "none"])
-_MATHML_ATTRS = frozenset(["display", "mathvariant", "stretchy", "fence", "separator", "accent", "accentunder", "linethickness", "columnalign", "rowalign", "rowspacing", "columnspacing", "columnlines", "rowlines", "frame", "framespacing", "width", "height", "depth", "lspace", "rspace", "minsize", "maxsize", "movablelimits", "largeop", "symmetric", "form", "linebreak", "notation", "open", "close", "separators", "displaystyle", "scriptlevel", "encoding", "columnspan", "rowspan", "align", "equalrows", "equalcolumns", "voffset", "bevelled", "numalign", "denomalign", "mathcolor", "mathbackground", "mathsize"])
+_MATHML_TAGS = frozenset([
+    "math", "mrow", "mi", "mn", "mo", "ms", "mtext", "mspace", "msub", "msup", "msubsup", "mfrac", "msqrt",
+    "mroot", "mover", "munder", "munderover", "mtable", "mtr", "mtd", "mlabeledtr", "mstyle", "mpadded",
+    "mphantom", "menclose", "merror", "mfenced", "semantics", "annotation", "mmultiscripts", "mprescripts",
+    "none"
+])
+_MATHML_ATTRS = frozenset([
+    "display", "mathvariant", "stretchy", "fence", "separator", "accent", "accentunder", "linethickness",
+    "columnalign", "rowalign", "rowspacing", "columnspacing", "columnlines", "rowlines", "frame",
+    "framespacing", "width", "height", "depth", "lspace", "rspace", "minsize", "maxsize", "movablelimits",
+    "largeop", "symmetric", "form", "linebreak", "notation", "open", "close", "separators", "displaystyle",
+    "scriptlevel", "encoding", "columnspan", "rowspan", "align", "equalrows", "equalcolumns", "voffset",
+    "bevelled", "numalign", "denomalign", "mathcolor", "mathbackground", "mathsize"
+])
 _BARE_AMP = re.compile(r"&(?!#x?[0-9A-Fa-f]+;|[A-Za-z]+;)")
 
 

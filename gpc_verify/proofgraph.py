@@ -142,7 +142,7 @@ def theorem_graph(entries: Sequence[dict[str, Any]], theorem: str, label: str) -
            + ".pg-other{fill:#eee;stroke:#57606a}.pg-l1{text-anchor:middle;fill:#1b1f24}"
            ".pg-l2{text-anchor:middle;fill:#57606a;font-size:9.5px}.pg-e0{fill:none;stroke:#8c959f;stroke-width:1.1}"
            ".pg-e1{fill:none;stroke:#b3261e;stroke-width:1.1}</style>"]
-    for a, b, pts in routes:
+    for a, _, pts in routes:
         pts = [(x - min_x, y - min_y) for x, y in pts]
         if len(pts) >= 2:  # end at the border of the target node, not its centre
             (_, y0), (x1, y1) = pts[-2], pts[-1]

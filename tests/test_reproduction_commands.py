@@ -24,7 +24,8 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def _printed_commands(page: str) -> list[str]:
-    cmds = [html.unescape(c).strip() for c in re.findall(r'<pre class="cmd"><code>\$ (.*?)</code></pre>', page, re.DOTALL)]
+    found = re.findall(r'<pre class="cmd"><code>\$ (.*?)</code></pre>', page, re.DOTALL)
+    cmds = [html.unescape(c).strip() for c in found]
     return list(dict.fromkeys(cmds))
 
 
