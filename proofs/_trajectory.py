@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable, Sequence
 
 import numpy as np
 from hypothesis import HealthCheck, Phase, Verbosity, given, settings
@@ -150,7 +150,8 @@ def claim_counts(claim: str, runs: Sequence[tuple[F.Case, Any, SimResult]]) -> d
             res["undecided"] += 1
             continue
         res["cases"] += 1
-        res["worst_margin"] = min(res["worst_margin"], ev.margin)
+        if ev.margin < res["worst_margin"]:
+            res["worst_margin"] = ev.margin
         if ev.margin < -cl.tolerance:
             res["failed"] += 1
             if res["worst"] is None or ev.margin < res["worst"]["margin"]:
