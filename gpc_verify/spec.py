@@ -39,7 +39,7 @@ virtual weight (every pair adapts); ``hold`` (only current edges adapt, a remove
 
 _ALLOWED: dict[str, set[str]] = {
     "": {"title", "agent", "cost", "design", "protocol", "topology", "initial", "simulation", "published",
-         "notes"},
+         "notes", "refutes"},
     "protocol": {"reset"},
     "agent": {"A", "B", "f", "lipschitz"},
     "cost": {"Q"},
@@ -83,6 +83,9 @@ class Spec:
     reset: str = "one"
     lipschitz_check: dict[str, Any] | None = None
     """How the declared ``agent.lipschitz`` was checked (:mod:`gpc_verify.lipschitz`), when ``f`` is given."""
+    refutes: tuple[str, ...] = ()
+    """Falsifier claims (``gpc-verify falsify --list``) this spec is a counterexample to; ``simulate``
+    decides each on its run."""
 
     @property
     def can_simulate(self) -> bool:
@@ -251,8 +254,13 @@ def parse_spec(doc: dict[str, Any], source: str = "<string>", *, limits: _limits
         raise SpecError("protocol.reset", f"must be one of {list(RESET_RULES)}, got {reset!r}")
 
     published = _table(doc, "published", False) or {}
+    refutes = doc.get("refutes", [])
+    if isinstance(refutes, str):
+        refutes = [refutes]
+    if not isinstance(refutes, list) or not all(isinstance(r, str) and r for r in refutes):
+        raise SpecError("refutes", "must be a claim name or a list of claim names (gpc-verify falsify --list)")
     return Spec(title, agent, Q, design, topology, x0, horizon, rtol, atol, dict(published), source, doc,
-                reset, lipschitz_check=lip_check)
+                reset, lipschitz_check=lip_check, refutes=tuple(refutes))
 
 
 def _parse_topology(topo: dict, x0: np.ndarray | None, horizon: float | None,
@@ -314,8 +322,12 @@ def loads_spec(text: str, source: str = "<string>", *, limits: _limits.Limits | 
 
 
 def load_spec(path: str | Path, *, limits: _limits.Limits | None = None) -> Spec:
-    """Read and validate a spec file (UTF-8 TOML, at most :data:`gpc_verify.limits.MAX_SPEC_BYTES`)."""
-    p = Path(path)
+    """Read and validate a spec file (UTF-8 TOML, at most :data:`gpc_verify.limits.MAX_SPEC_BYTES`):
+    a path, or a bundled file's locator such as ``counterexample:consensus_resets`` (see
+    :mod:`gpc_verify.resources`)."""
+    from .resources import resolve_spec_argument
+
+    p = resolve_spec_argument(path)
     if p.is_dir():
         raise SpecError("spec", f"{p} is a directory, not a spec file")
     try:
@@ -360,7 +372,6 @@ def _plain(obj: Any) -> Any:
 
 def bundled_examples() -> list[Path]:
     """The paper's examples shipped as package data (``gpc_verify/examples/*.toml``)."""
-    from importlib import resources
+    from .resources import bundled_files
 
-    root = resources.files("gpc_verify") / "examples"
-    return sorted(Path(str(p)) for p in root.iterdir() if p.name.endswith(".toml"))
+    return bundled_files("example")
