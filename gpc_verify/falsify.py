@@ -40,10 +40,10 @@ import math
 import signal as _signal
 import threading
 import warnings
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from collections.abc import Mapping
-from typing import Any, Callable, Iterator, Sequence
+from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
@@ -61,7 +61,8 @@ from .verdict import Check, Verdict, jsonable, verdict_from_counts
 
 __all__ = [
     "Case", "Evaluation", "Claim", "CLAIMS", "PropertyReport", "PROPERTIES", "FalsifyResult",
-    "case_design", "case_from_spec", "run_case", "score", "evaluate", "run_property", "falsify", "cli_falsify", "write_spec",
+    "case_design", "case_from_spec", "run_case", "score", "evaluate", "run_property", "falsify",
+    "cli_falsify", "write_spec",
     "expected_v_jumps", "consensus_monodromy_radius", "CONSENSUS_THRESHOLD", "WEIGHT_CAP", "min_lambda2",
 ]
 
@@ -126,7 +127,7 @@ class Case:
     title: str = ""
     note: str = ""
     reset: str = "one"
-    design_factory: Callable[["Case"], Design] | None = field(default=None, repr=False, compare=False)
+    design_factory: Callable[[Case], Design] | None = field(default=None, repr=False, compare=False)
 
     @property
     def n(self) -> int:
@@ -760,6 +761,7 @@ def switching_cases(draw: st.DrawFn, methods: Sequence[str] = ("theorem1",), hor
     spanning trees (every switch resets every current weight), large gamma."""
     method = draw(st.sampled_from(tuple(methods)))
     n = draw(st.integers(3, 5))
+    graphs: tuple[tuple[Edge, ...], ...]
     if n >= 4 and draw(st.booleans()):
         graphs = draw(gs.edge_disjoint_spanning_trees(n=n))
     else:
@@ -852,7 +854,8 @@ def _space(claim: str) -> st.SearchStrategy[Case]:
     if claim == "v_nonincreasing":
         return switching_cases()
     if claim == "jx_le_jstar":
-        return st.one_of(generic_cases(methods=("theorem1", "theorem1", "theorem2"), horizon=4.0), corollary_cases(horizon=10.0).map(
+        return st.one_of(generic_cases(methods=("theorem1", "theorem1", "theorem2"), horizon=4.0),
+                        corollary_cases(horizon=10.0).map(
             lambda c: replace(c, method="theorem1", gamma=5.0, epsilon=None, objective=None)))
     if claim == "vdot_identity":
         return generic_cases(methods=("theorem1", "corollary1"), horizon=2.0)
@@ -1052,7 +1055,12 @@ def run_property(name: str, n_cases: int, seed: int) -> PropertyReport:
     extra: dict[str, Any] = {"statuses": {}}
 
     def one(case: Case) -> None:
-        ev = p.evaluator(case) if p.evaluator else evaluate(p.claim, case, samples_per_interval=p.samples_per_interval)
+        if p.evaluator:
+            ev = p.evaluator(case)
+        elif p.claim is not None:
+            ev = evaluate(p.claim, case, samples_per_interval=p.samples_per_interval)
+        else:
+            raise ValueError(f"property {name!r} has neither an evaluator nor a claim")
         extra["statuses"][ev.status] = extra["statuses"].get(ev.status, 0) + 1
         if not ev.in_scope:
             counts["skipped"] += 1
@@ -1175,18 +1183,23 @@ def _params(case: Case, claim: str) -> tuple[list[tuple[float, float]], np.ndarr
         j = nx0
         kw: dict[str, Any] = {"x0": x0}
         if case.method in _THM or (case.method == "given" and case.epsilon is None):
-            kw["gamma"] = float(10 ** theta[j]); j += 1
+            kw["gamma"] = float(10 ** theta[j])
+            j += 1
         elif case.method in _COR:
-            kw["epsilon"] = float(10 ** theta[j]); j += 1
+            kw["epsilon"] = float(10 ** theta[j])
+            j += 1
         if multi:
-            dwell = float(theta[j]); j += 1
-            sig = tuple(int(round(v)) for v in theta[j:j + L]); j += L
+            dwell = float(theta[j])
+            j += 1
+            sig = tuple(int(round(v)) for v in theta[j:j + L])
+            j += L
             kw["dwell"] = dwell
             kw["signal"] = sig
             if claim == "v_nonincreasing":  # a few switches suffice; keep runs short
                 kw["horizon"] = dwell * max(4, L + 1)
         if tune_A:
-            kw["A"] = np.array(theta[j:j + d * d], float).reshape(d, d); j += d * d
+            kw["A"] = np.array(theta[j:j + d * d], float).reshape(d, d)
+            j += d * d
         return replace(case, **kw)
 
     return bounds, np.array(x), integ, build
@@ -1195,11 +1208,14 @@ def _params(case: Case, claim: str) -> tuple[list[tuple[float, float]], np.ndarr
 def _round_case(case: Case) -> Case:
     """Readable numbers: x0 to 3 decimals, gamma/epsilon/dwell to 4 significant digits, A to 4 decimals."""
 
-    def sig4(v: float | None) -> float | None:
-        return None if v is None else float(f"{v:.4g}")
+    def sig4(v: float) -> float:
+        return float(f"{v:.4g}")
 
-    return replace(case, x0=np.round(case.x0, 3), gamma=sig4(case.gamma), epsilon=sig4(case.epsilon),
-                   dwell=float(sig4(case.dwell)), horizon=float(sig4(case.horizon)), A=np.round(case.A, 4))
+    def opt_sig4(v: float | None) -> float | None:
+        return None if v is None else sig4(v)
+
+    return replace(case, x0=np.round(case.x0, 3), gamma=opt_sig4(case.gamma), epsilon=opt_sig4(case.epsilon),
+                   dwell=sig4(case.dwell), horizon=sig4(case.horizon), A=np.round(case.A, 4))
 
 
 def write_spec(doc: dict[str, Any], path: Path) -> Path:
@@ -1256,7 +1272,8 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
     strat = space if space is not None else _space(claim)
     if design_factory is not None:
         strat = strat.map(lambda c: replace(c, design_factory=design_factory))
-    state: dict[str, Any] = {"n": 0, "tries": 0, "best": None, "best_margin": math.inf, "best_eval": None, "found_by": None,
+    state: dict[str, Any] = {"n": 0, "tries": 0, "best": None, "best_margin": math.inf,
+                              "best_eval": None, "found_by": None,
                              "statuses": {}, "paper_best": None, "phases": {}}
 
     def run_eval(case: Case, phase: str) -> Evaluation:

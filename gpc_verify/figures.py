@@ -175,8 +175,9 @@ def fig_states(sim: Any, fid: str, caption: str) -> Figure:
     """State trajectories x_ij(t) of all agents, one panel per component (Figs. 4 and 7)."""
     x = np.asarray(sim.x)
     d = x.shape[2]
-    fig, axes = plt.subplots(d, 1, figsize=(6.0, 1.5 * d + 0.4), sharex=True)
-    axes = np.atleast_1d(axes)
+    # squeeze=False: always a (d, 1) array of Axes, also for d == 1
+    fig, grid = plt.subplots(d, 1, figsize=(6.0, 1.5 * d + 0.4), sharex=True, squeeze=False)
+    axes = grid[:, 0]
     for j in range(d):
         for i in range(x.shape[1]):
             axes[j].plot(*thin(sim.t, x[:, i, j], MAX_POINTS // 6), lw=0.9, label=f"agent {i + 1}")

@@ -177,9 +177,9 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
     if progress is None:
         prog = NullProgress()
     elif hasattr(progress, "stage") and hasattr(progress, "step"):
-        prog = progress  # type: ignore[assignment]
+        prog = progress
     else:
-        prog = CallbackProgress(progress)  # type: ignore[arg-type]
+        prog = CallbackProgress(progress)
     t0 = time.perf_counter()
     started = _now()
 
@@ -237,12 +237,17 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
             from .figures import simulation_figures
             from .simulate import simulate
 
-            tols = {k: v for k, v in (("rtol", spec.rtol), ("atol", spec.atol)) if v is not None}
-            sim = simulate(spec.agent, spec.Q, design, spec.topology, spec.x0, spec.horizon, **tols)
+            topology, horizon = spec.topology, spec.horizon
+            if topology is None:
+                raise SpecError("topology", "is required to simulate")
+            if horizon is None:
+                raise SpecError("simulation.horizon", "is required to simulate")
+            tols: dict[str, Any] = {k: v for k, v in (("rtol", spec.rtol), ("atol", spec.atol)) if v is not None}
+            sim = simulate(spec.agent, spec.Q, design, topology, spec.x0, horizon, **tols)
             entry["simulation"] = jsonable(sim.to_json())
             title = spec.title or path.stem
             entry["figures"] = [f.to_json() for f in
-                                simulation_figures(sim, sid, title, spec.topology.reconstruction_note)]
+                                simulation_figures(sim, sid, title, topology.reconstruction_note)]
             entry["checks"] = [c.to_json() for c in empirical_checks(sim)]
         spec_entries.append(entry)
 
@@ -659,8 +664,8 @@ def _atomic_write_pair(files: list[tuple[Path, str]]) -> None:
     mode = 0o666 & ~_umask()  # what open() would have given; mkstemp's files are 0600
     try:
         for path, text in files:
-            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-            temps.append(Path(tmp))
+            fd, tmp_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+            temps.append(Path(tmp_name))
             os.fchmod(fd, mode)
             with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
                 fh.write(text)

@@ -30,12 +30,13 @@ import numpy as np
 
 from . import pipeline
 from .design import audit_given, design_for_spec, xi_hat
+from .errors import SpecError
 from .figures import PAPER_FIGURES, Figure, fig_histograms, simulation_figures
 from .model import Topology, is_connected
 from .resources import bundled_path
 from .simulate import simulate
 from .solverlog import capture, describe, summarize
-from .spec import Spec, load_spec
+from .spec import Spec
 from .verdict import jsonable
 
 REPRODUCED, CONSISTENT, NOT_REPRODUCIBLE, CONTRADICTED = (
@@ -174,7 +175,7 @@ def _example(name: str) -> Spec:
 
 def random_reconstruction(rng: np.random.Generator, n: int = 6, m: int = 4, p: float = 0.4) -> list[tuple]:
     """``m`` random connected graphs on ``n`` nodes (G(n, p) conditioned on connectivity)."""
-    graphs = []
+    graphs: list[tuple] = []
     while len(graphs) < m:
         g = nx.gnp_random_graph(n, p, seed=int(rng.integers(2**31)))
         edges = tuple(sorted((min(a, b), max(a, b)) for a, b in g.edges()))
@@ -333,6 +334,8 @@ def _reproduce(profile: str = "ci", seed: int = 20261214, figures_dir: Path | No
 
 def _audit(spec: Spec) -> Any:
     ds, ag = spec.design, spec.agent
+    if ds.K_u is None:
+        raise SpecError("design.K_u", "is required to audit given gains")
     return audit_given(ag.A, ag.B, spec.Q, ds.K_u, ds.gamma, ag.mu, ds.epsilon, ds.R, spec.x0, K_w=ds.K_w)
 
 
@@ -461,7 +464,8 @@ def _growth_rows(pub5: dict, pub10: dict, d5: Any, d10: Any, spec10: Spec) -> li
     rows.append(Row("Example 2", "'K_u, K_w and J* become larger as eps gets larger' as a property of Corollary 2",
                     "gains grow with eps", {"lambda_max(Xi_hat) at eps=5 solution": lam_xi,
                                             "lambda_min(Pt - I/10)": lam_bound},
-                    None, "the eps = 5 solution (gamma, Pt) checked against the eps = 10 constraints (numpy eigenvalues)",
+                    None,
+                    "the eps = 5 solution (gamma, Pt) checked against the eps = 10 constraints (numpy eigenvalues)",
                     verdict,
                     ("the eps = 5 design satisfies Corollary 2 for eps = 10 too (Pt >= I/5 implies Pt >= I/10), "
                      "so Corollary 2 admits eps = 10 gains equal to the eps = 5 ones: growth is the solver's "
@@ -474,6 +478,8 @@ def _growth_rows(pub5: dict, pub10: dict, d5: Any, d10: Any, spec10: Spec) -> li
 
 def _n_independence_row(spec: Spec, design: Any) -> Row:
     """Theorem 1's design does not depend on N: the design of the same agent with 60 agents."""
+    if spec.x0 is None:
+        raise SpecError("initial.x0", "is required to repeat the agents")
     x0 = np.tile(spec.x0, (10, 1))
     big = replace(spec, x0=x0, topology=None)
     d_big = design_for_spec(big)
@@ -522,19 +528,22 @@ def _reconstructions(n: int, seed: int, cases: dict[str, _Case], published: dict
             entry["published_percentile"] = float(np.mean(vals <= pub) * 100)
         dist["cases"][label] = entry
         conclusions.append(
-            f"{label}: over {n} reconstructions, J_x <= J* {'in every run' if entry['all_Jx_le_Jstar'] else 'NOT in every run'}; "
-            f"consensus (disagreement ratio <= {CONSENSUS_RATIO:g}) {'in every run' if entry['all_consensus'] else 'NOT in every run'}; "
-            f"J_x converged by t = {AUDIT_HORIZON:g} s {'in every run' if entry['all_J_x_converged'] else 'not in every run'}; "
+            f"{label}: over {n} reconstructions, J_x <= J*"
+            f" {'in every run' if entry['all_Jx_le_Jstar'] else 'NOT in every run'}; "
+            f"consensus (disagreement ratio <= {CONSENSUS_RATIO:g})"
+            f" {'in every run' if entry['all_consensus'] else 'NOT in every run'}; "
+            f"J_x converged by t = {AUDIT_HORIZON:g} s"
+            f" {'in every run' if entry['all_J_x_converged'] else 'not in every run'}; "
             f"V increased at {entry['V_increasing_jumps_total']} of {entry['switches_total']} switching instants"
             + (f"; the published J* lies at the {entry['published_percentile']:.0f}th percentile of the "
                f"recomputed {key}" if "published_percentile" in entry else ""))
     panels = []
     for ex, pub in published.items():
-        vals = {lab: [s[dist['cases'][lab]['bound']] for s in per_case[lab]]
-                for lab in per_case if lab.startswith(ex) and "published" in lab}
-        vals = {k: [v for v in vs if v is not None] for k, vs in vals.items()}
-        if any(vals.values()):
-            panels.append((ex, {k: np.asarray(v, float) for k, v in vals.items()}, {"published J*": pub}))
+        bounds = {lab: [s[dist['cases'][lab]['bound']] for s in per_case[lab]]
+                  for lab in per_case if lab.startswith(ex) and "published" in lab}
+        present = {k: [v for v in vs if v is not None] for k, vs in bounds.items()}
+        if any(present.values()):
+            panels.append((ex, {k: np.asarray(v, float) for k, v in present.items()}, {"published J*": pub}))
     # one figure with a panel per example (one SVG's axes and fonts instead of three)
     hist = [fig_histograms(panels, "fig-dist-jstar",
                            f"J* with the published gains over {n} random reconstructions (seed {seed}), one panel "

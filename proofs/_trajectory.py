@@ -17,8 +17,9 @@ No verdict is a literal: every verdict is computed from the runs made here.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, Callable, Sequence
+from typing import Any
 
 import numpy as np
 from hypothesis import Phase, given
@@ -121,7 +122,8 @@ def random_runs(ctx: Context, key: str, strategy: Callable[[], Any], n: int, see
     """Draw and simulate ``n`` cases (cached under ``key``). Returns ``runs`` (case, design, sim)
     and ``skipped`` (out of scope / failed runs, with the falsifier's status)."""
     def make() -> dict[str, Any]:
-        runs, skipped = [], {}
+        runs: list[tuple[F.Case, Any, SimResult]] = []
+        skipped: dict[str, int] = {}
         for case in draw_cases(strategy(), n, seed):
             # no wall-clock limit here: a time-out would make the case set (and the verdict) depend on
             # the machine's load; the ledger must give the same verdicts for the same seed
@@ -141,7 +143,8 @@ def seed_for(ctx: Context, salt: str) -> int:
 def claim_counts(claim: str, runs: Sequence[tuple[F.Case, Any, SimResult]]) -> dict[str, Any]:
     """Score one falsifier claim on already simulated runs: counts, worst margin, worst failing case."""
     cl = F.CLAIMS[claim]
-    res = {"cases": 0, "failed": 0, "undecided": 0, "out_of_scope": 0, "worst_margin": math.inf, "worst": None}
+    res: dict[str, Any] = {"cases": 0, "failed": 0, "undecided": 0, "out_of_scope": 0, "worst_margin": math.inf,
+                           "worst": None}
     for case, design, sim in runs:
         if case.method not in cl.methods or (cl.linear_only and case.f is not None):
             res["out_of_scope"] += 1
@@ -232,7 +235,8 @@ def merge(parts: dict[str, Outcome], method: str, summary_prefix: str = "",
     cex = None
     for name, o in parts.items():
         c = o.evidence.counterexample
-        if o.verdict == Verdict.REFUTED and c is not None and (cex is None or ("spec_toml" in c and "spec_toml" not in cex)):
+        if o.verdict == Verdict.REFUTED and c is not None and (
+                cex is None or ("spec_toml" in c and "spec_toml" not in cex)):
             cex = {"part": name, **c}
             if "spec_toml" in c:
                 break
@@ -255,7 +259,8 @@ def run_claim_part(run: dict[str, Any], claim: str) -> Outcome:
                                                       tolerance=cl.tolerance, details=jsonable(ev.details)),
                        f"{claim} undecided on {run['path']} ({ev.status})")
     return single_run_outcome(not ev.violated, run, cl.tolerance,
-                              f"falsifier claim {claim!r} (margin, tolerance {cl.tolerance:g}) on the re-simulated {run['path']}",
+                              f"falsifier claim {claim!r} (margin, tolerance {cl.tolerance:g}) "
+                              f"on the re-simulated {run['path']}",
                               f"{claim} on {run['path']}: margin {ev.margin:.3g}", {"margin": ev.margin, **ev.details})
 
 
@@ -304,7 +309,8 @@ def eq16_corrected_margin(sim: SimResult) -> dict[str, Any] | None:
     return {"min_gap": float(gap[k]), "relative": float(gap[k]) / scale, "t": float(sim.t[k]),
             "J_xh": float(sim.J_x[k]), "rhs": float(rhs[k]), "V0": float(sim.V[0]), "Vh": float(sim.V[k]),
             "gamma_int": float(sim.J_star_xt[k]), "scale": scale,
-            "V_jumps_up_to_t": float(sum(max(0.0, j["after"] - j["before"]) for j in sim.V_jumps if j["t"] <= sim.t[k]))}
+            "V_jumps_up_to_t": float(sum(max(0.0, j["after"] - j["before"])
+                                   for j in sim.V_jumps if j["t"] <= sim.t[k]))}
 
 
 def weight_reset_record(case: F.Case, sim: SimResult) -> dict[str, Any]:
@@ -416,7 +422,7 @@ def jstar_stored_part(ctx: Context, name: str, which: str) -> Outcome:
 def jstar_part(ctx: Context, run: dict[str, Any], which: str) -> Outcome:
     """``J_x(h) <= J*(h)`` (``which = 'theorem'``) or ``<= J*_cor(h)`` (``'corollary'``) on a re-simulated
     spec run, from the run's arrays (the J accumulators are ODE states)."""
-    sim, design = run["sim"], run["design"]
+    sim = run["sim"]
     Js = sim.J_star if which == "theorem" else sim.J_star_corollary
     tol = F.J_TOL
     diff = (Js - sim.J_x) / np.maximum(np.abs(Js), _TINY)
@@ -446,7 +452,8 @@ def statement_outcome(consensus: Outcome, jbound: Outcome, name: str) -> Outcome
     out.evidence.details["failing_parts"] = failing
     out.evidence.details["holding_parts"] = holding
     if failing:
-        out.summary = f"{name}: fails through {', '.join(failing)}" + (f"; holds: {', '.join(holding)}" if holding else "")
+        out.summary = f"{name}: fails through {', '.join(failing)}" + (
+            f"; holds: {', '.join(holding)}" if holding else "")
     return out
 
 

@@ -158,12 +158,16 @@ def _case_b(horizon: float = 20.0) -> F.Case:
                   np.array([[1.0], [-1.0], [0.5], [-0.5]]), horizon, gamma=5.0)
 
 
-def test_consensus_property_verdict_is_consistent() -> None:
+@pytest.mark.parametrize("name", ["consensus", "jx_le_jstar_corollary"])
+def test_property_verdict_is_consistent(name: str) -> None:
+    """Consensus fails under the reset rule, and the Corollary form of J* rests on
+    R B B^T R <= eps^2 B B^T, which does not follow from R <= eps I: whatever random cases give,
+    the counts must be sound and every counterexample must replay as a violation."""
     n = _n(0.6)
-    r = _report("consensus", n)
+    r = _report(name, n)
     _check_counts(r, n)
     if r.failed:
-        ev = _replay_counterexample(r, "consensus")
+        ev = _replay_counterexample(r, name)
         assert ev.violated
 
 
@@ -191,17 +195,6 @@ def test_monodromy_radius_only_for_disjoint_periodic_switching() -> None:
 
 
 # ------------------------------------------------------------------ Corollary form of J*
-
-
-def test_jx_le_jstar_corollary_property_verdict_is_consistent() -> None:
-    """The Corollary form rests on R B B^T R <= eps^2 B B^T, which does not follow from R <= eps I;
-    whatever random cases give, the counts and counterexamples must be sound."""
-    n = _n(0.6)
-    r = _report("jx_le_jstar_corollary", n)
-    _check_counts(r, n)
-    if r.failed:
-        ev = _replay_counterexample(r, "jx_le_jstar_corollary")
-        assert ev.violated
 
 
 def test_rbbr_le_eps2_bbt_is_false_for_r_le_eps_i() -> None:

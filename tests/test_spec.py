@@ -112,6 +112,16 @@ def test_theorem2_requires_nonlinearity() -> None:
         parse_spec(d)
 
 
+def _assert_f_refused(expr: str, words: str) -> None:
+    """``agent.f[1] = expr`` is refused at parse time with ``words`` in the message naming the field."""
+    d = doc_with("agent", {"A": [[0.0, 1.0], [-1.0, 0.0]], "B": [[0.0], [1.0]],
+                           "f": ["0", expr], "lipschitz": 1.0})
+    with pytest.raises(SpecError) as ei:
+        parse_spec(d)
+    assert ei.value.field == "agent.f[1]"
+    assert words in str(ei.value)
+
+
 @pytest.mark.parametrize(
     "expr, words",
     [
@@ -132,12 +142,7 @@ def test_theorem2_requires_nonlinearity() -> None:
 def test_hostile_or_bad_f_is_refused_without_running(expr: str, words: str, tmp_path) -> None:
     marker = tmp_path / "pwned"
     expr = expr.replace("/tmp/gpc_pwned", str(marker))
-    d = doc_with("agent", {"A": [[0.0, 1.0], [-1.0, 0.0]], "B": [[0.0], [1.0]],
-                           "f": ["0", expr], "lipschitz": 1.0})
-    with pytest.raises(SpecError) as ei:
-        parse_spec(d)
-    assert ei.value.field == "agent.f[1]"
-    assert words in str(ei.value)
+    _assert_f_refused(expr, words)
     assert not marker.exists()
 
 
@@ -200,12 +205,7 @@ def test_random_signal_is_seeded() -> None:
     ],
 )
 def test_parser_bounds_constants_exponents_nesting(expr: str, words: str) -> None:
-    d = doc_with("agent", {"A": [[0.0, 1.0], [-1.0, 0.0]], "B": [[0.0], [1.0]],
-                           "f": ["0", expr], "lipschitz": 1.0})
-    with pytest.raises(SpecError) as ei:
-        parse_spec(d)
-    assert ei.value.field == "agent.f[1]"
-    assert words in str(ei.value)
+    _assert_f_refused(expr, words)
 
 
 def test_parser_bounds_accept_the_ordinary() -> None:
