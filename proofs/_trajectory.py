@@ -202,15 +202,11 @@ def counts_part(claim: str, rr: dict[str, Any], what: str) -> Outcome:
 
 def falsify_part(ctx: Context, claim: str, budget_ci: int, budget_thorough: int, salt: str,
                  space: Any = None) -> Outcome:
-    """A small targeted search with :func:`gpc_verify.falsify.falsify` (budget by profile).
-
-    No wall-clock limit per case: a limit would make the verdict and the case count depend on
-    the machine's load; each case is bounded by the simulator's own limits instead."""
+    """A small targeted search with :func:`gpc_verify.falsify.falsify` (budget by profile)."""
     seed = seed_for(ctx, salt)
     budget = ctx.n_cases(budget_ci, budget_thorough)
     fr = ctx.cached(f"traj.falsify.{claim}.{budget}.{seed}.{salt}",
-                    lambda: F.falsify(claim, budget=budget, seed=seed, space=space, optimizer=budget >= 20,
-                                      time_limit=None))
+                    lambda: F.falsify(claim, budget=budget, seed=seed, space=space, optimizer=budget >= 20))
     decided = int(fr.details.get("statuses", {}).get("ok", 0))
     cex = None
     if fr.refuted and fr.counterexample_spec is not None:
