@@ -70,20 +70,12 @@ class AuditVariant:
         return self.certificate and pm is not None and tol is not None and pm > tol
 
     def to_json(self) -> dict[str, Any]:
-        return jsonable({
-            "name": self.name,
-            "status": self.status,
-            "certificate": self.certificate,
-            "strict": self.strict,
-            "margin": self.margin,
-            "posteriori_margin": self.posteriori_margin,
-            "objective": self.objective,
-            "objective_value": self.objective_value,
-            "gamma": self.gamma,
-            "solve_time": self.solve_time,
-            "R": self.R,
-            "checks": [c.to_json() for c in self.checks],
-        })
+        out: dict[str, Any] = {"name": self.name, "status": self.status, "certificate": self.certificate,
+                               "strict": self.strict}
+        out.update({k: getattr(self, k) for k in ("margin", "posteriori_margin", "objective", "objective_value",
+                                                  "gamma", "solve_time", "R")})
+        out["checks"] = [c.to_json() for c in self.checks]
+        return jsonable(out)
 
 
 @dataclass

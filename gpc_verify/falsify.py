@@ -54,7 +54,7 @@ from hypothesis import strategies as st
 from . import strategies as gs
 from .design import DESIGN_METHODS, Design
 from .errors import DesignError, SpecError
-from .model import Agent, Edge, Nonlinearity, Topology, laplacian
+from .model import Agent, Edge, Nonlinearity, PairDims, Topology, laplacian
 from .registry import registry
 from .simulate import SimResult, SimulationDiverged, SimulationError, simulate
 from .verdict import Check, Verdict, jsonable, verdict_from_counts
@@ -99,7 +99,7 @@ _TINY = 1e-300
 
 
 @dataclass
-class Case:
+class Case(PairDims):
     """One complete scenario: agent, cost, design, switching topology, initial state, horizon.
 
     ``graphs`` are 0-based edge tuples; :meth:`spec_dict` writes them 1-based. ``method``
@@ -132,10 +132,6 @@ class Case:
     @property
     def n(self) -> int:
         return int(self.x0.shape[0])
-
-    @property
-    def d(self) -> int:
-        return int(self.A.shape[0])
 
     @property
     def mu(self) -> float:
@@ -343,12 +339,11 @@ MarginFn = Callable[[Case, Design, SimResult], tuple[float, bool, dict[str, Any]
 
 
 @dataclass(frozen=True)
-class Claim:
-    """A claim of the paper with its robustness margin.
+class _MarginDef:
+    """How a registry property is scored on a run (registered with :func:`falsifiable`).
 
     Attributes
     ----------
-    name, description, location : str
     tolerance : float
         A margin below ``-tolerance`` is a violation.
     methods : tuple of str
@@ -357,18 +352,28 @@ class Claim:
         ``margin(case, design, sim) -> (margin, conclusive, details)``.
     linear_only : bool
         The claim needs the linear agent (1) (e.g. the expression after (13)).
+    needs_pair_weights : bool
+        The margin reads every pair's weight (the simulator's per-pair mode).
+    scope : callable or None
+        Hypotheses of a repaired statement: ``scope(case)`` is None in scope, else the reason it is not.
     """
 
-    name: str
-    description: str
-    location: str
     tolerance: float
     methods: tuple[str, ...]
     margin: MarginFn
     linear_only: bool = False
     needs_pair_weights: bool = False
     scope: Callable[[Case], str | None] | None = None
-    """Hypotheses of a repaired statement: ``scope(case)`` is None in scope, else the reason it is not."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class Claim(_MarginDef):
+    """A claim of the paper with its robustness margin: the registry's statement (``name``,
+    ``description``, ``location``) and the registered :class:`_MarginDef`."""
+
+    name: str
+    description: str
+    location: str
 
 
 def run_case(case: Case, *, samples_per_interval: int = 20, time_limit: float | None = SIM_TIME_LIMIT,
@@ -654,16 +659,6 @@ _TEXT_VALUES = {"consensus_threshold": CONSENSUS_THRESHOLD, "non_decay_ratio": N
 """Values the registry's property texts name as ``${...}`` placeholders."""
 
 
-@dataclass(frozen=True)
-class _MarginDef:
-    tolerance: float
-    methods: tuple[str, ...]
-    margin: MarginFn
-    linear_only: bool = False
-    needs_pair_weights: bool = False
-    scope: Callable[[Case], str | None] | None = None
-
-
 _MARGINS: dict[str, _MarginDef] = {}
 
 
@@ -698,8 +693,8 @@ class _ClaimTable(Mapping[str, Claim]):
         if name not in self._names():
             raise KeyError(name)
         p, m = registry().properties[name], _MARGINS[name]
-        return Claim(name, p.describe(**_TEXT_VALUES), p.location, m.tolerance, m.methods, m.margin,
-                     m.linear_only, m.needs_pair_weights, m.scope)
+        return Claim(m.tolerance, m.methods, m.margin, m.linear_only, m.needs_pair_weights, m.scope,
+                     name=name, description=p.describe(**_TEXT_VALUES), location=p.location)
 
     def __iter__(self) -> Iterator[str]:
         return iter(self._names())

@@ -10,6 +10,7 @@ import ast
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import networkx as nx
 import numpy as np
@@ -301,21 +302,28 @@ class Nonlinearity:
         return all(sp.simplify(e) == 0 for e in self.sympy())
 
 
+class PairDims:
+    """The dimensions of a pair ``(A, B)`` of eq. (1): ``A`` is ``d x d``, ``B`` is ``d x p``."""
+
+    A: np.ndarray
+    B: np.ndarray
+
+    @property
+    def d(self) -> int:
+        return int(self.A.shape[0])
+
+    @property
+    def p(self) -> int:
+        return int(self.B.shape[1])
+
+
 @dataclass(frozen=True)
-class Agent:
+class Agent(PairDims):
     """Agent dynamics, eq. (1) (``f is None``) or eq. (22)."""
 
     A: np.ndarray
     B: np.ndarray
     f: Nonlinearity | None = None
-
-    @property
-    def d(self) -> int:
-        return self.A.shape[0]
-
-    @property
-    def p(self) -> int:
-        return self.B.shape[1]
 
     @property
     def mu(self) -> float:
@@ -352,16 +360,25 @@ def normalize_graph(pairs: object, fieldname: str, n: int | None = None) -> tupl
     return tuple(sorted(edges))
 
 
-def laplacian(n: int, edges: Sequence[Edge], weights: np.ndarray | None = None) -> np.ndarray:
-    """The 0-1 Laplacian ``L_{sigma,0}`` (or weighted ``L_{sigma,w}``) of Section II.A."""
-    L = np.zeros((n, n))
-    w = np.ones(len(edges)) if weights is None else np.asarray(weights, float)
-    for (i, k), wik in zip(edges, w):
+def stamp_laplacian(L: Any, edges: Sequence[Edge], weights: Sequence[Any]) -> Any:
+    """Add the weighted Laplacian of ``edges`` to the zero matrix ``L`` in place and return it.
+
+    Works for any matrix type with item assignment (numpy arrays, sympy matrices), so the float
+    and the exact Laplacians share this one definition of Section II.A's ``L_{sigma,w}``.
+    """
+    for (i, k), wik in zip(edges, weights):
         L[i, k] -= wik
         L[k, i] -= wik
         L[i, i] += wik
         L[k, k] += wik
     return L
+
+
+def laplacian(n: int, edges: Sequence[Edge], weights: np.ndarray | None = None) -> np.ndarray:
+    """The 0-1 Laplacian ``L_{sigma,0}`` (or weighted ``L_{sigma,w}``) of Section II.A."""
+    w = np.ones(len(edges)) if weights is None else np.asarray(weights, float)
+    result: np.ndarray = stamp_laplacian(np.zeros((n, n)), edges, list(w))
+    return result
 
 
 def is_connected(n: int, edges: Sequence[Edge]) -> bool:

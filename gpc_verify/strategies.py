@@ -37,7 +37,7 @@ import numpy as np
 from hypothesis import assume
 from hypothesis import strategies as st
 
-from .model import Agent, Edge, Nonlinearity, Topology, is_connected, is_stabilizable
+from .model import Agent, Edge, Nonlinearity, PairDims, Topology, is_connected, is_stabilizable
 
 __all__ = [
     "GRAPH_KINDS", "SYSTEM_KINDS", "LIPSCHITZ_FUNCTIONS", "SystemSample",
@@ -392,7 +392,7 @@ SYSTEM_KINDS: tuple[str, ...] = (
 
 
 @dataclass(frozen=True)
-class SystemSample:
+class SystemSample(PairDims):
     """A generated agent pair ``(A, B)`` of eq. (1) with its kind.
 
     Attributes
@@ -414,14 +414,6 @@ class SystemSample:
     @property
     def pair(self) -> tuple[np.ndarray, np.ndarray]:
         return self.A, self.B
-
-    @property
-    def d(self) -> int:
-        return self.A.shape[0]
-
-    @property
-    def p(self) -> int:
-        return self.B.shape[1]
 
 
 def controllability_matrix(A: np.ndarray, B: np.ndarray) -> np.ndarray:

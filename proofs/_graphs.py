@@ -18,6 +18,8 @@ import networkx as nx
 import numpy as np
 import sympy as sp
 
+from gpc_verify.model import stamp_laplacian
+
 from ._symbolic import kron, scalar
 
 Edge = tuple[int, int]
@@ -89,13 +91,8 @@ def graph_families(n: int, profile: str = "ci", rational_only: bool = False) -> 
 
 def laplacian_exact(n: int, edges: Sequence[Edge], weights: Sequence[sp.Expr] | None = None) -> sp.Matrix:
     """The 0-1 Laplacian ``L_{sigma,0}`` (or weighted ``L_{sigma,w}``) of Section II.A, exact."""
-    L = sp.zeros(n, n)
     ws = [sp.Integer(1)] * len(edges) if weights is None else list(weights)
-    for (i, k), w in zip(edges, ws):
-        L[i, k] -= w
-        L[k, i] -= w
-        L[i, i] += w
-        L[k, k] += w
+    L: sp.Matrix = stamp_laplacian(sp.zeros(n, n), edges, ws)
     return L
 
 

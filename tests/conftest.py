@@ -19,6 +19,7 @@ bundled spec files (:mod:`tests.paper_examples`).
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, settings
@@ -72,37 +73,11 @@ def example2() -> PaperExample:
     return EXAMPLE2
 
 
-SMALL_SPEC = """\
-title = "test system: 3 agents, d = 2"
-[agent]
-A = [[0.0, 1.0], [-1.0, 0.5]]
-B = [[0.0], [1.0]]
-[cost]
-Q = [[0.2, 0.0], [0.0, 0.1]]
-[design]
-method = "theorem1"
-gamma = 2.0
-[topology]
-graphs = [[[1, 2], [2, 3]], [[1, 3], [2, 3]]]
-dwell = 0.5
-reconstruction = "two paths on three nodes, chosen for this test"
-[initial]
-x0 = [[1.0, 0.0], [-1.0, 2.0], [0.5, -1.5]]
-[simulation]
-horizon = 4.0
-"""
-
-UNSTABILIZABLE_SPEC = """\
-title = "test system without a design: (A, B) not stabilizable"
-[agent]
-A = [[1.0, 0.0], [0.0, 1.0]]
-B = [[1.0], [0.0]]
-[cost]
-Q = [[1.0, 0.0], [0.0, 1.0]]
-[design]
-method = "theorem1"
-gamma = 1.0
-"""
+FIXTURES = Path(__file__).parent / "fixtures"
+SMALL_SPEC = (FIXTURES / "small.toml").read_text()
+"""A simulated user spec: 3 agents, d = 2, two paths switching."""
+UNSTABILIZABLE_SPEC = (FIXTURES / "unstabilizable.toml").read_text()
+"""A user spec without a design: (A, B) not stabilizable."""
 
 
 @pytest.fixture(scope="session")

@@ -36,6 +36,8 @@ from gpc_verify.proofs._outcomes import identity_outcome
 from gpc_verify.proofs._symbolic_n import N_SYM, nc_reduce, nc_symbols, quad_pair
 from gpc_verify.verdict import Kind, Verdict
 
+from .ledger_checks import assert_sound_outcome
+
 MY_MODULES = ("gpc_verify.proofs.model_identities", "gpc_verify.proofs.theorem1",
               "gpc_verify.proofs.corollary1", "gpc_verify.proofs.theorem2",
               "gpc_verify.proofs.corollary2")
@@ -221,15 +223,7 @@ def test_repair_statement_says_it_is_not_the_papers():
 def test_ci_run_verdicts_and_numeric_evidence(ci_results):
     results = ci_results
     for oid, r in results.items():
-        out = r.outcome
-        assert isinstance(out.verdict, Verdict), oid
-        assert "check crashed" not in out.summary, f"{oid}: {out.summary}"
-        ev = out.evidence
-        if out.verdict == Verdict.HOLDS:
-            assert ev.tolerance is not None, f"{oid}: holds without a tolerance"
-            assert ev.cases is not None and ev.cases > 0, f"{oid}: holds without a case count"
-        if out.verdict == Verdict.REFUTED:
-            assert ev.counterexample is not None, f"{oid}: refuted without a counterexample"
+        assert_sound_outcome(oid, r.outcome)
         r.to_json()  # serializable
 
 

@@ -22,6 +22,8 @@ from gpc_verify.simulate import simulate
 from gpc_verify.spec import load_spec, loads_spec
 from gpc_verify.verdict import Verdict
 
+from .ledger_checks import assert_sound_outcome
+
 TRAJ_IDS = (
     "T1.traj.vdot-identity", "T1.traj.vdot<=0", "T1.traj.V-monotone", "T1.eq16.corrected", "T1.eq19", "T1.eq20",
     "T1.assump-bounded", "T1.traj.Jx<=Jstar", "T1.consensus", "T1.statement",
@@ -58,13 +60,9 @@ def test_every_trajectory_obligation_is_registered_with_location_and_method():
 def test_verdicts_and_evidence(results):
     for oid, r in results.items():
         out = r.outcome
-        assert isinstance(out.verdict, Verdict), oid
-        assert "check crashed" not in out.summary, f"{oid}: {out.summary}"
-        ev = out.evidence
-        if out.verdict == Verdict.HOLDS:
-            assert ev.cases and ev.cases > 0 and ev.tolerance is not None, oid
+        assert_sound_outcome(oid, out)
         if out.verdict == Verdict.REFUTED:
-            cex = ev.counterexample
+            cex = out.evidence.counterexample
             assert cex is not None, oid
             assert "spec_toml" in cex and "command" in cex, oid
             # a stored spec is named by its locator; a spec that exists only as text in the evidence has
