@@ -224,15 +224,32 @@ def cmd_ledger(args: argparse.Namespace) -> int:
 
 
 def cmd_falsify(args: argparse.Namespace) -> int:
-    from .falsify import CLAIMS, cli_falsify
+    """``gpc-verify falsify CLAIM [--budget N] [--seed S] [--out PATH]`` and ``--list``.
 
+    Prints the best margin found; a confirmed counterexample is written as a spec file (``--out``,
+    default in :func:`gpc_verify.outputs.default_output_dir`, never over an existing file) with its
+    reproduce command. Exit 0 either way (a counterexample is a finding), 2 for bad input.
+    """
+    from .console import console, print_claims, print_falsify
+    from .falsify import CLAIMS, falsify
+
+    if args.list:
+        print_claims(console(), CLAIMS.values())
+        return 0
+    if args.claim is None:
+        raise SpecError("claim", "give a claim to attack (names: gpc-verify falsify --list)")
+    if args.claim not in CLAIMS:
+        raise SpecError("claim", f"unknown claim {args.claim!r}; known claims: {', '.join(CLAIMS)}")
+    if args.budget < 1:
+        raise SpecError("--budget", f"must be >= 1, got {args.budget}")
     out = Path(args.out) if args.out else None
-    if out is None and args.claim in CLAIMS and not args.list:
+    if out is None:
         out = default_output_dir() / f"counterexample_{args.claim}_seed{args.seed}.toml"
         print(f"counterexample file (if one is found): {out} (choose another with --out)", file=sys.stderr)
-    if out is not None and not args.list:
-        _check_new_output(out, "--out")
-    return cli_falsify(args.claim, args.list, args.budget, args.seed, out)
+    _check_new_output(out, "--out")
+    res = falsify(args.claim, budget=args.budget, seed=args.seed, out=out)
+    print_falsify(console(), CLAIMS[args.claim], res, args.seed)
+    return 0
 
 
 def cmd_explain(args: argparse.Namespace) -> int:

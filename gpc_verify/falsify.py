@@ -62,7 +62,7 @@ from .verdict import Check, Verdict, jsonable, verdict_from_counts
 __all__ = [
     "Case", "Evaluation", "Claim", "CLAIMS", "PropertyReport", "PROPERTIES", "FalsifyResult",
     "case_design", "case_from_spec", "run_case", "score", "evaluate", "run_property", "falsify",
-    "cli_falsify", "write_spec",
+    "write_spec",
     "expected_v_jumps", "consensus_monodromy_radius", "CONSENSUS_THRESHOLD", "WEIGHT_CAP", "min_lambda2",
 ]
 
@@ -1403,38 +1403,3 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
     return FalsifyResult(claim, float(final_margin), evaluations, spec, seed,
                          f"{ran} (best by {state['found_by']})",
                          refuted, cl.tolerance, details, path)
-
-
-# ======================================================================================
-# CLI hook
-# ======================================================================================
-
-
-def cli_falsify(claim: str | None, list_claims: bool, budget: int, seed: int, out: Path | None) -> int:
-    """``gpc-verify falsify CLAIM [--budget N] [--seed S] [--out PATH]`` and ``--list``.
-
-    Prints the best margin found; when it is a confirmed counterexample, writes the spec
-    (to ``out``, default ``counterexample_<claim>_seed<seed>.toml`` in the current directory)
-    and prints its path and the reproduce command. Exit 0 either way (a counterexample is a
-    finding), 2 for an unknown or missing claim.
-    """
-    import sys
-
-    from .console import console, print_claims, print_falsify
-
-    if list_claims:
-        print_claims(console(), CLAIMS.values())
-        return 0
-    if claim is None:
-        print("gpc-verify falsify: give a claim (see --list)", file=sys.stderr)
-        return 2
-    if claim not in CLAIMS:
-        print(f"gpc-verify falsify: unknown claim {claim!r}; known claims: {', '.join(CLAIMS)}", file=sys.stderr)
-        return 2
-    if budget < 1:
-        print("gpc-verify falsify: --budget must be >= 1", file=sys.stderr)
-        return 2
-    path = out if out is not None else Path(f"counterexample_{claim}_seed{seed}.toml")
-    res = falsify(claim, budget=budget, seed=seed, out=path)
-    print_falsify(console(), CLAIMS[claim], res, seed)
-    return 0

@@ -172,20 +172,22 @@ def test_counterexample_spec_round_trip_is_exact(tmp_path: Path) -> None:
 
 
 def test_cli_falsify(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert F.cli_falsify(None, True, 1, 0, None) == 0
+    from gpc_verify.cli import main
+
+    assert main(["falsify", "--list"]) == 0
     listed = capsys.readouterr().out
     for name in REQUIRED:
         assert name in listed
-    assert F.cli_falsify("no_such_claim", False, 5, 0, None) == 2
+    assert main(["falsify", "no_such_claim", "--budget", "5", "--out", str(tmp_path / "x.toml")]) == 2
     assert "unknown claim" in capsys.readouterr().err
-    assert F.cli_falsify(None, False, 5, 0, None) == 2
-    capsys.readouterr()
+    assert main(["falsify"]) == 2
+    assert "claim: give a claim" in capsys.readouterr().err
     out = tmp_path / "cex.toml"
-    assert F.cli_falsify("v_nonincreasing", False, 4, 0, out) == 0
+    assert main(["falsify", "v_nonincreasing", "--budget", "4", "--seed", "0", "--out", str(out)]) == 0
     text = capsys.readouterr().out
     assert "best margin" in text and str(out) in text and f"gpc-verify simulate {out}" in text
     assert out.exists()
-    assert F.cli_falsify("vdot_identity", False, 3, 0, tmp_path / "none.toml") == 0
+    assert main(["falsify", "vdot_identity", "--budget", "3", "--seed", "0", "--out", str(tmp_path / "none.toml")]) == 0
     assert "no counterexample" in capsys.readouterr().out
     assert not (tmp_path / "none.toml").exists()
 
