@@ -259,6 +259,12 @@ def build_findings(entries: Sequence[dict[str, Any]], labels: dict[str, str],
             g = good[0]
             repair = {"id": g["id"], "repairs": list(g.get("repairs", ())), "verdict": g["verdict"],
                       "text": _one_line(g.get("statement_text", ""), 400), "location": g.get("location", "")}
+        # every other surviving suite statement about the same claims: the further repairs and the
+        # boundary of validity of the original (e.g. the consensus threshold under the reset rule)
+        chosen = repair["id"] if repair else None
+        every = {x["id"]: x for m in (root, *members) for x in repairs_of(entries, m) if x["verdict"] in SURVIVES}
+        also = [{"id": x["id"], "verdict": x["verdict"], "text": _one_line(x.get("statement_text", ""), 300)}
+                for i, x in every.items() if i != chosen]
         sev = severity(entries, members)
         out.append({
             "id": finding_id(root),
@@ -277,6 +283,7 @@ def build_findings(entries: Sequence[dict[str, Any]], labels: dict[str, str],
             "theorems": sorted({by_id[m]["theorem"] for m in members},
                                key=lambda t: list(labels).index(t) if t in labels else 99),
             "repair": repair,
+            "also_repairs": also,
             "anchor": f"finding-{re.sub(r'[^A-Za-z0-9_-]', '-', root)}",
         })
     rank = {s: k for k, s in enumerate(SEVERITIES)}

@@ -57,7 +57,7 @@ def referee_data(data: dict[str, Any]) -> dict[str, Any]:
                 "where": f"{f['claim']['label']}, {f['claim']['location']}", "claim": f["claim"]["text"],
                 "counterexample": f["counterexample"], "reproduce": f["reproduce"],
                 "obligations": f["obligations"], "conclusions": f["conclusions"], "repair": f.get("repair"),
-                "anchor": f["anchor"]}
+                "also_repairs": f.get("also_repairs", []), "anchor": f["anchor"]}
 
     rows = [{"example": str(r["example"]), "quantity": r["quantity"], "verdict": r["verdict"],
              "published": _short(r["published"]), "recomputed": _short(r["recomputed"]),
@@ -106,6 +106,9 @@ def referee_markdown(data: dict[str, Any]) -> str:
             if i["repair"]:
                 rp = i["repair"]
                 out.append(f"- **Suggested repair** ({rp['id']}, {rp['verdict']} by the suite): {rp['text']}")
+            for rp in i.get("also_repairs", []):
+                out.append(f"- **Also true, and where the original holds** ({rp['id']}, {rp['verdict']} by the "
+                           f"suite): {rp['text']}")
             out.append("")
     out += ["## Section V", "", "| example | quantity | verdict | published | recomputed | note |",
             "|---|---|---|---|---|---|"]

@@ -302,14 +302,14 @@ def test_reset_added_edges_only_touches_added() -> None:
 
 
 def test_non_finite_state_stops_the_run() -> None:
-    """f that evaluates to inf or nan (``9**9**9**9``, ``x1/x1`` at x1 = 0): the run stops at once
+    """f that evaluates to inf or nan (``exp(exp(exp(x1)))`` at x1 = 2, ``x1/x1`` at x1 = 0): the run stops at once
     with 'non-finite state at t = ...' instead of shrinking its step forever."""
     from gpc_verify.errors import SimulationDiverged
 
     A = np.zeros((1, 1))
     B = np.ones((1, 1))
     top = Topology(2, (((0, 1),),), 1.0, (0,))
-    for expr, x0 in (("9**9**9**9", [[2.0], [3.0]]), ("x1/x1", [[0.0], [1.0]])):
+    for expr, x0 in (("exp(exp(exp(x1)))", [[2.0], [3.0]]), ("x1/x1", [[0.0], [1.0]])):
         f = Nonlinearity.parse([expr], 1.0, 1)
         with np.errstate(all="ignore"), pytest.raises(SimulationDiverged, match=r"^non-finite state at t = 0 "):
             simulate(Agent(A, B, f), [[1.0]], given([[0.0]], [[0.0]]), top, np.array(x0), 5.0)
