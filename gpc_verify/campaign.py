@@ -102,7 +102,10 @@ def evaluate_case(name: str, seed: int, index: int) -> dict[str, Any]:
     """Worker task: draw and evaluate case ``index``; a small picklable record of the outcome."""
     import warnings
 
-    with np.errstate(all="ignore"), warnings.catch_warnings():
+    from .budget import work_budget
+
+    # cut by work done, not by wall clock: the same outcome on every worker, under any load
+    with np.errstate(all="ignore"), warnings.catch_warnings(), work_budget():
         warnings.simplefilter("ignore")
         case = draw_case(name, seed, index)
         ev = _evaluate(name, case)
@@ -120,13 +123,14 @@ def shrink_case(name: str, seed: int, index: int) -> dict[str, Any]:
     """
     import warnings
 
+    from .budget import work_budget
     from .falsify import _round_case
 
     def fails(c: Any) -> tuple[bool, float]:
         ev = _evaluate(name, c)
         return _classify(ev) == "failed", float(ev.margin)
 
-    with np.errstate(all="ignore"), warnings.catch_warnings():
+    with np.errstate(all="ignore"), warnings.catch_warnings(), work_budget():
         warnings.simplefilter("ignore")
         case = draw_case(name, seed, index)
         ok, margin0 = fails(case)

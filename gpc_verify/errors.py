@@ -20,6 +20,11 @@ class DesignError(GpcError):
     """No design exists for the given data (e.g. the Riccati equation has no P > 0)."""
 
 
+class SimulationBudgetExceeded(GpcError):
+    """A simulation needed more right-hand-side evaluations than its work budget allowed
+    (:mod:`gpc_verify.budget`); the run was stopped at the same point on every machine."""
+
+
 class SimulationDiverged(GpcError):
     """A simulated state became non-finite or grew past the stated divergence bound; the run was stopped.
 

@@ -52,8 +52,9 @@ from hypothesis import seed as hypothesis_seed
 from hypothesis import strategies as st
 
 from . import strategies as gs
+from .budget import current_budget
 from .design import DESIGN_METHODS, Design
-from .errors import DesignError, SpecError
+from .errors import DesignError, SimulationBudgetExceeded, SpecError
 from .model import Agent, Edge, Nonlinearity, PairDims, Topology, laplacian
 from .registry import registry
 from .simulate import SimResult, SimulationDiverged, SimulationError, simulate
@@ -390,14 +391,19 @@ def run_case(case: Case, *, samples_per_interval: int = 20, time_limit: float | 
         return Evaluation(math.nan, "out_of_scope", False, {"reason": "design checks failed", "failed": failed})
     if linear_only and case.f is not None:
         return Evaluation(math.nan, "out_of_scope", False, {"reason": "claim is for the linear agent (1)"})
+    max_rhs = current_budget()
+    if max_rhs is not None:  # a deterministic budget replaces the wall clock (see gpc_verify.budget)
+        time_limit = None
     try:
         with _time_limit(time_limit), np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             sim = simulate(case.agent(), case.Q, design, case.topology(), case.x0, case.horizon,
                            samples_per_interval=samples_per_interval, reset=case.reset,
-                           pair_weights=pair_weights)
+                           pair_weights=pair_weights, max_rhs=max_rhs)
     except _Timeout:
         return Evaluation(math.nan, "timeout", False, {"time_limit": time_limit})
+    except SimulationBudgetExceeded as exc:
+        return Evaluation(math.nan, "timeout", False, {"max_rhs": max_rhs, "reason": str(exc)})
     except SimulationDiverged as exc:
         return Evaluation(math.nan, "nonfinite", False, {"reason": str(exc)})
     except (SimulationError, FloatingPointError, ValueError) as exc:

@@ -23,7 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from .errors import SimulationDiverged
+from .budget import work_budget
+from .errors import SimulationBudgetExceeded, SimulationDiverged
 from .registry import Claim, Registry, RegistryError, registry
 from .verdict import Evidence, Kind, Outcome, Scope, Verdict
 
@@ -177,7 +178,8 @@ def run_obligation(ob: Obligation, ctx: Context) -> ObligationResult:
 
     t0 = time.perf_counter()
     try:
-        with solverlog.capture() as solver_runs:
+        # simulated cases are cut by work done, not by wall clock: the verdict does not depend on load
+        with solverlog.capture() as solver_runs, work_budget():
             out = ob.check(ctx)
         if not isinstance(out, Outcome):
             raise TypeError(f"check returned {type(out).__name__}, not Outcome")
@@ -186,7 +188,7 @@ def run_obligation(ob: Obligation, ctx: Context) -> ObligationResult:
             out.evidence.solver = solverlog.summarize(solver_runs)
         elif out.evidence.solver is not None and "version" not in out.evidence.solver:
             out.evidence.solver = {**out.evidence.solver, **(solverlog.describe(out.evidence.solver) or {})}
-    except SimulationDiverged as exc:
+    except (SimulationDiverged, SimulationBudgetExceeded) as exc:
         out = Outcome(Verdict.INCONCLUSIVE, Evidence(method="simulation stopped", details={"reason": str(exc)}),
                       f"inconclusive: {exc}")
     except Exception as exc:  # noqa: BLE001 - a crashed check must be visible, not fatal

@@ -67,7 +67,7 @@ import numpy as np
 import scipy.sparse as sps
 from scipy.integrate import solve_ivp
 
-from .errors import GpcError, SimulationDiverged, SpecError
+from .errors import GpcError, SimulationBudgetExceeded, SimulationDiverged, SpecError
 from .model import Agent, Edge, Topology, laplacian
 from .verdict import jsonable
 
@@ -627,8 +627,10 @@ class _Dynamics:
     ``N sum_i e_i^T K_w e_i``, less the tracked pairs' rates.
     """
 
-    def __init__(self, inp: _Inputs, w: _Weights, divergence_bound: float) -> None:
+    def __init__(self, inp: _Inputs, w: _Weights, divergence_bound: float, max_rhs: int | None = None) -> None:
         self.inp, self.w = inp, w
+        self.max_rhs = max_rhs
+        self.n_rhs = 0
         d, N = inp.d, inp.N
         self.oE, self.oW = d, d + N * d
         self.oA = self.oW + w.M
@@ -667,6 +669,10 @@ class _Dynamics:
         oE, oW, oA, ny, d, bound = self.oE, self.oW, self.oA, self.ny, self.inp.d, self.bound
 
         def rhs(t: float, y: np.ndarray) -> np.ndarray:
+            self.n_rhs += 1
+            if self.max_rhs is not None and self.n_rhs > self.max_rhs:
+                raise SimulationBudgetExceeded(f"the run needs more than {self.max_rhs} right-hand-side "
+                                               f"evaluations (stopped at t = {t:.6g})")
             xdot, Edot, wdot, acc = self.parts(y, G)
             out = np.empty(ny)
             out[:d] = xdot
@@ -923,7 +929,7 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
              rtol: float = 1e-9, atol: float = 1e-11, method: str = "DOP853",
              samples_per_interval: int = 20, pair_weights: bool = False, reset: str = "one",
              max_samples: int = DEFAULT_MAX_SAMPLES,
-             divergence_bound: float = DIVERGENCE_BOUND) -> SimResult:
+             divergence_bound: float = DIVERGENCE_BOUND, max_rhs: int | None = None) -> SimResult:
     """Simulate eq. (1)/(22) under protocol (2) on the switching topology, with ``J_x``, ``J*``, ``V``.
 
     Parameters
@@ -983,7 +989,7 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
     """
     inp = _validate(agent, Q, design, topology, x0, horizon, rtol, atol, method, samples_per_interval, reset)
     w = _weights(inp, topology, pair_weights)
-    dyn = _Dynamics(inp, w, float(divergence_bound))
+    dyn = _Dynamics(inp, w, float(divergence_bound), max_rhs)
     run = _integrate(inp, w, dyn, topology, max_samples)
     return _bookkeeping(inp, w, dyn, run, topology)
 

@@ -123,12 +123,20 @@ def test_ledger_identical_from_editable_and_regular_install(regular_install: Pat
     assert editable == regular
 
 
-def test_ledger_under_pytest_equals_the_cli() -> None:
-    from gpc_verify.ledger import run_ledger
-    from gpc_verify.verdict import jsonable
-
-    inproc = [jsonable(r.to_json()) for r in run_ledger(profile="ci", seed=SEED, only=OBLIGATION)]
+def test_ledger_under_the_test_profile_equals_the_cli() -> None:
+    """The ledger run with the test suite's hypothesis profile loaded (``tests/conftest.py``: ci,
+    derandomized) gives what the CLI gives: the ledger's draws ignore the loaded profile. It runs
+    in a fresh interpreter, so that nothing an earlier test left in this process takes part."""
+    code = ("import json, tests.conftest\n"
+            "from gpc_verify.ledger import run_ledger\n"
+            "from gpc_verify.verdict import jsonable\n"
+            f"out = [jsonable(r.to_json()) for r in run_ledger(profile='ci', seed={SEED}, only={OBLIGATION!r})]\n"
+            "print(json.dumps(out))\n")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600, cwd=REPO,
+                       check=False, env={**os.environ, "OPENBLAS_NUM_THREADS": "1"})
+    assert r.returncode == 0, r.stderr[-2000:]
+    inproc = json.loads(r.stdout)
     for ob in inproc:
         ob.pop("seconds")
     cli = _ledger_json({}, REPO)["obligations"]
-    assert json.loads(json.dumps(inproc)) == cli
+    assert inproc == cli
