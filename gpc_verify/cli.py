@@ -445,7 +445,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_dask_options(cp, 2)
     cp.add_argument("--seed", type=int, default=DEFAULT_SEED, help="campaign seed; case i uses (seed, i)")
     cp.add_argument("--out", metavar="DIR", default=None,
-                    help="directory for the shrunk counterexample specs (default ./campaign-CLAIM-SEED)")
+                    help="directory for the shrunk counterexample specs (default campaign-CLAIM-SEED under "
+                         "$GPC_VERIFY_OUT or ~/.cache/gpc-verify)")
     cp.add_argument("--json", action="store_true")
     cp.set_defaults(fn=cmd_campaign)
 

@@ -18,6 +18,8 @@ from xml.etree import ElementTree as ET
 from latex2mathml.converter import convert as latex_to_mathml
 from markupsafe import Markup
 
+from .evidence_view import short_num
+
 _MATHML_NS = "http://www.w3.org/1998/Math/MathML"
 _MATHML_TAGS = frozenset([
     "math", "mrow", "mi", "mn", "mo", "ms", "mtext", "mspace", "msub", "msup", "msubsup", "mfrac", "msqrt",
@@ -117,16 +119,9 @@ def inline_svg(svg: str) -> Markup:
 
 
 def fmt_num(value: Any, digits: int = 6) -> str:
-    """Compact display of a scalar: ``%.{digits}g`` for floats, ``—`` for ``None``."""
-    if value is None:
-        return "—"
-    if isinstance(value, bool):
-        return "yes" if value else "no"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        return f"{value:.{digits}g}"
-    return str(value)
+    """Compact display of a scalar: ``%.{digits}g`` for floats, ``—`` for ``None`` (the evidence
+    view's :func:`~gpc_verify.evidence_view.short_num` at the report's precision)."""
+    return short_num(value, digits)
 
 
 def solver_label(solver: dict[str, Any] | None) -> str:

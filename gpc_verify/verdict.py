@@ -1,6 +1,6 @@
 """Verdicts, evidence and numeric checks: the vocabulary every obligation and audit uses.
 
-A verdict is one of (see the developers' brief, "What verified means here"):
+A verdict is one of:
 
 * ``proved``       -- symbolic, exact (sympy, or exact rational arithmetic);
 * ``holds``        -- checked numerically on a stated number of cases, none failed,
