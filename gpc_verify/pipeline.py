@@ -55,6 +55,11 @@ class SpecRun:
     @cached_property
     def simulation(self) -> SimResult:
         """The run of protocol (2) exactly as ``gpc-verify simulate`` does it."""
+        return self.simulate()
+
+    def simulate(self, *, pair_weights: bool = False) -> SimResult:
+        """A run of protocol (2) with the spec's tolerances and reset rule (not cached);
+        ``pair_weights=True`` is the simulator's per-pair reference mode."""
         import numpy as np
 
         from .simulate import simulate
@@ -71,7 +76,8 @@ class SpecRun:
         if topology is None or horizon is None:  # require_simulation has said which section is missing
             raise SpecError("topology" if topology is None else "simulation.horizon", "is required to simulate")
         with np.errstate(all="ignore"):
-            return simulate(spec.agent, spec.Q, self.design, topology, spec.x0, horizon, **kw)
+            return simulate(spec.agent, spec.Q, self.design, topology, spec.x0, horizon,
+                            pair_weights=pair_weights, **kw)
 
     @cached_property
     def certificate(self) -> Certificate:

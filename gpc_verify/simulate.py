@@ -1136,13 +1136,4 @@ def simulate_spec(spec: Any, *, pair_weights: bool = False) -> tuple[Any, SimRes
 
     spec.require_simulation()
     run = SpecRun("<spec>", "", spec)
-    if not pair_weights:
-        return run.design, run.simulation
-    kw: dict[str, Any] = {"reset": getattr(spec, "reset", "one")}
-    if spec.rtol is not None:
-        kw["rtol"] = spec.rtol
-    if spec.atol is not None:
-        kw["atol"] = spec.atol
-    with np.errstate(all="ignore"):
-        return run.design, simulate(spec.agent, spec.Q, run.design, spec.topology, spec.x0, spec.horizon,
-                                    pair_weights=True, **kw)
+    return run.design, (run.simulate(pair_weights=True) if pair_weights else run.simulation)
