@@ -433,6 +433,25 @@ def test_vdot_formula_equals_actual_linear(example1_run) -> None:
     assert np.all(res.vdot_actual <= 1e-12 * scale)  # V' <= 0 within intervals (Theorem 1's proof)
 
 
+def test_vdot_formula_branches_agree(example1_run, example1, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The paper's V' after eq. (13) by the eigenbasis of L_sigma,0 (N <= 1000) and by the
+    edge identity sum_i lambda_i xt_i^T K xt_i = sum_edges (e_i - e_k)^T K (e_i - e_k) (N > 1000):
+    the same numbers on the same trajectory, with the edge branch forced on a small N."""
+    from gpc_verify import simulate as S
+
+    res = example1_run
+    agent, des, top = example1
+    E = res.x - res.x.mean(axis=1, keepdims=True)
+    segs = [(int(np.flatnonzero(res.interval == m)[0]), int(np.flatnonzero(res.interval == m)[-1]), g)
+            for m, g in enumerate(res.signal)]
+    eig = S._vdot_formula(agent.A, agent.B, des.R, des.gamma, top.n, E, segs, top)
+    monkeypatch.setattr(S, "_EIGENBASIS_MAX_N", 1)
+    edges = S._vdot_formula(agent.A, agent.B, des.R, des.gamma, top.n, E, segs, top)
+    scale = np.max(np.abs(eig))
+    np.testing.assert_allclose(edges, eig, rtol=0, atol=1e-11 * scale)
+    np.testing.assert_allclose(eig, res.vdot_formula, rtol=0, atol=1e-11 * scale)
+
+
 def test_nonlinear_has_no_vdot_formula() -> None:
     A = np.array([[0.0, 1.0], [-1.0, 0.0]])
     B = np.array([[0.0], [1.0]])

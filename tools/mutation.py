@@ -1,16 +1,24 @@
-"""A small seeded mutation sampler: do the tests kill planted bugs?
+"""A small seeded mutation sampler: does the default test run kill planted bugs?
 
 Each mutant changes one operator or constant in one core module (a comparison ``<`` -> ``<=``,
 ``+`` -> ``-``, ``and`` -> ``or``, a dropped ``not``, ``True`` -> ``False``, a numeric
-constant scaled). A seeded sample of the possible mutants is run, one at a time, against the
-module's own test files in a temporary copy of the checkout; a mutant is *killed* when a
-test fails (or the run exceeds the time limit). The score is killed / run. Survivors are
-listed with their location so they can be judged: some are equivalent (no test can kill
-them), the others are gaps in the tests.
+constant scaled). A seeded sample of the possible mutants is run, one at a time, in a temporary
+copy of the checkout, in two phases:
+
+1. against the module's own test files and the near-miss tests (``TARGETS``; seconds);
+2. a mutant that survives them is run against the whole default test run (``pytest`` with the
+   project's ``addopts``, as ``make test`` runs it), so the score is that of the default run.
+
+A mutant is *killed* when a test fails in either phase (or a phase exceeds its time limit: a
+planted bug that makes the tests hang is caught too). Mutants judged *equivalent* (no
+observable behaviour differs, so no test can kill them) are listed in ``EQUIVALENT`` with the
+reason, and are left out of the score's denominator; a listed mutant that is killed all the same
+is reported, since then the judgement was wrong. The score is killed / (run - equivalent).
 
 Usage::
 
-    python tools/mutation.py [--n 40] [--seed 14] [--timeout 300] [--json bench_out/mutation.json]
+    python tools/mutation.py [--n 40] [--seed 14] [--own-only] [--only MODULE:INDEX]
+                             [--timeout 300] [--full-timeout 1800] [--json bench_out/mutation.json]
 """
 
 from __future__ import annotations
@@ -43,6 +51,11 @@ TARGETS: dict[str, list[str]] = {
 }
 """Module -> the test files run against its mutants (its own tests and the near-miss tests)."""
 
+EQUIVALENT: dict[tuple[str, str, str, str], str] = {
+}
+"""Mutants judged equivalent, by (module, enclosing function, before, after), with the reason:
+no input can tell them from the original, so no test can kill them."""
+
 _CMP_SWAP = {ast.Lt: ast.LtE, ast.LtE: ast.Lt, ast.Gt: ast.GtE, ast.GtE: ast.Gt, ast.Eq: ast.NotEq,
              ast.NotEq: ast.Eq}
 _BIN_SWAP = {ast.Add: ast.Sub, ast.Sub: ast.Add, ast.Mult: ast.Div, ast.Div: ast.Mult}
@@ -56,9 +69,12 @@ class Mutant:
     kind: str
     before: str
     after: str
-    status: str = ""    # killed | survived | timeout
+    function: str = "<module>"   # the enclosing function (qualified), which identifies the site
+    status: str = ""    # killed | survived | timeout | equivalent
+    phase: str = ""     # own (the module's tests) | full (the default test run) | "" (not killed)
     seconds: float = 0.0
     returncode: int | None = None
+    equivalent: str | None = None   # why no test can kill it, if judged so (``EQUIVALENT``)
 
 
 def _docstring_ids(tree: ast.AST) -> set[int]:
@@ -147,6 +163,25 @@ def mutate(source: str, index: int) -> tuple[str, int, str, str, str]:
     return ast.unparse(tree), getattr(node, "lineno", 0), kind, before, after
 
 
+def enclosing_function(source: str, line: int) -> str:
+    """The qualified name of the innermost function or class around ``line`` (``<module>`` if none)."""
+    best: tuple[int, str] = (-1, "<module>")
+
+    def visit(node: ast.AST, prefix: str, depth: int) -> None:
+        nonlocal best
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                name = f"{prefix}{child.name}"
+                if child.lineno <= line <= (child.end_lineno or child.lineno) and depth > best[0]:
+                    best = (depth, name)
+                visit(child, name + ".", depth + 1)
+            else:
+                visit(child, prefix, depth)
+
+    visit(ast.parse(source), "", 0)
+    return best[1]
+
+
 def sample(n: int, seed: int) -> list[Mutant]:
     """A seeded sample of ``n`` mutants, spread over the target modules in proportion to their sites."""
     rng = random.Random(seed)
@@ -155,12 +190,17 @@ def sample(n: int, seed: int) -> list[Mutant]:
         src = (REPO / mod).read_text()
         pool += [(mod, i) for i in range(len(sites(ast.parse(src))))]
     chosen = rng.sample(pool, min(n, len(pool)))
-    out = []
-    for mod, i in chosen:
-        src = (REPO / mod).read_text()
-        _, line, kind, before, after = mutate(src, i)
-        out.append(Mutant(mod, i, line, kind, before, after))
-    return out
+    return [make_mutant(mod, i) for mod, i in chosen]
+
+
+def make_mutant(module: str, index: int) -> Mutant:
+    """The ``index``-th mutant of ``module``, with its equivalence judgement if one is recorded."""
+    src = (REPO / module).read_text()
+    _, line, kind, before, after = mutate(src, index)
+    fn = enclosing_function(src, line)
+    m = Mutant(module, index, line, kind, before, after, function=fn)
+    m.equivalent = EQUIVALENT.get((module, fn, before, after))
+    return m
 
 
 def _copy_checkout(dest: Path) -> None:
@@ -180,12 +220,27 @@ def _copy_checkout(dest: Path) -> None:
             shutil.copy2(f, dest / rel)
 
 
-def run(mutants: list[Mutant], timeout: float) -> None:
+def _pytest(work: Path, env: dict[str, str], args: list[str], timeout: float) -> tuple[str, int | None]:
+    """Run pytest in the copy: ("killed" | "survived" | "timeout", return code)."""
+    try:
+        r = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *args], cwd=work,
+                           env=env, capture_output=True, text=True, timeout=timeout, check=False)
+    except subprocess.TimeoutExpired:
+        return "timeout", None
+    # any failing run kills the mutant: failing tests (1), a collection error (2), a crash of
+    # the run (3, 4) caused by the mutated module
+    return ("survived" if r.returncode == 0 else "killed"), r.returncode
+
+
+def run(mutants: list[Mutant], timeout: float, full_timeout: float | None) -> None:
+    """Run each mutant: its module's tests first, then (unless ``full_timeout`` is None, or the
+    mutant is judged equivalent) the whole default test run for a survivor."""
     with tempfile.TemporaryDirectory(prefix="gpc-mutation-") as tmp:
         work = Path(tmp)
         _copy_checkout(work)
         env = {**os.environ, "PYTHONPATH": str(work), "OPENBLAS_NUM_THREADS": "1",
-               "PYTHONDONTWRITEBYTECODE": "1"}
+               "PYTHONDONTWRITEBYTECODE": "1", "GPC_VERIFY_OUT": str(work / "out")}
+        env.pop("GPC_HYPOTHESIS_PROFILE", None)       # the default run's profile (ci)
         probe = subprocess.run([sys.executable, "-c", "import gpc_verify; print(gpc_verify.__file__)"], cwd=work,
                                env=env, capture_output=True, text=True, check=True).stdout.strip()
         if not probe.startswith(str(work)):
@@ -195,44 +250,70 @@ def run(mutants: list[Mutant], timeout: float) -> None:
             original = path.read_text()
             path.write_text(mutate(original, m.index)[0])
             t0 = time.monotonic()
-            try:
-                r = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
-                                    *TARGETS[m.module]], cwd=work, env=env, capture_output=True, text=True,
-                                   timeout=timeout, check=False)
-                # any failing run kills the mutant: failing tests (1), a collection error (2), a
-                # crash of the run (3, 4) caused by the mutated module
-                m.status = "survived" if r.returncode == 0 else "killed"
-                m.returncode = r.returncode
-            except subprocess.TimeoutExpired:
-                m.status = "timeout"
+            m.status, m.returncode = _pytest(work, env, TARGETS[m.module], timeout)
+            m.phase = "own" if m.status != "survived" else ""
+            if m.status == "survived" and m.equivalent:
+                m.status = "equivalent"
+            elif m.status == "survived" and full_timeout is not None:
+                m.status, m.returncode = _pytest(work, env, [], full_timeout)
+                m.phase = "full" if m.status != "survived" else ""
             m.seconds = round(time.monotonic() - t0, 1)
             path.write_text(original)
-            print(f"[{k:>3}/{len(mutants)}] {m.status:<8} {m.module}:{m.line} {m.kind}: {m.before!r} -> {m.after!r}"
-                  f" ({m.seconds} s)", flush=True)
+            where = f" [{m.phase}]" if m.phase else ""
+            print(f"[{k:>3}/{len(mutants)}] {m.status:<10} {m.module}:{m.line} {m.function}() {m.kind}: "
+                  f"{m.before!r} -> {m.after!r} ({m.seconds} s){where}", flush=True)
+
+
+def score(mutants: list[Mutant]) -> tuple[int, int]:
+    """(killed, scored): a time-out counts as killed; equivalent survivors are not scored."""
+    killed = sum(m.status in ("killed", "timeout") for m in mutants)
+    return killed, sum(m.status != "equivalent" for m in mutants)
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=40, help="mutants sampled (default 40)")
     ap.add_argument("--seed", type=int, default=14)
-    ap.add_argument("--timeout", type=float, default=300, help="seconds per mutant run (a time-out counts as killed)")
+    ap.add_argument("--only", action="append", default=[], metavar="MODULE:INDEX",
+                    help="run these mutants instead of a sample (repeatable), e.g. gpc_verify/simulate.py:100")
+    ap.add_argument("--own-only", action="store_true",
+                    help="run each mutant against its module's tests only (a lower bound on the score)")
+    ap.add_argument("--timeout", type=float, default=300, help="seconds per run of a module's tests")
+    ap.add_argument("--full-timeout", type=float, default=1800, help="seconds per default test run")
     ap.add_argument("--json", type=Path, default=REPO / "bench_out" / "mutation.json")
     args = ap.parse_args()
-    mutants = sample(args.n, args.seed)
-    run(mutants, args.timeout)
-    killed = sum(m.status in ("killed", "timeout") for m in mutants)
-    scored = len(mutants)
-    score = killed / scored if scored else float("nan")
-    print(f"\nmutation score: {killed}/{scored} killed = {100 * score:.0f} % (seed {args.seed}; equivalent "
-          "mutants are not removed: judge the survivors below)")
+    if args.only:
+        mutants = []
+        for spec in args.only:
+            mod, _, idx = spec.rpartition(":")
+            if mod not in TARGETS or not idx.isdigit():
+                ap.error(f"--only {spec!r}: expected MODULE:INDEX with MODULE one of {', '.join(TARGETS)}")
+            mutants.append(make_mutant(mod, int(idx)))
+    else:
+        mutants = sample(args.n, args.seed)
+    run(mutants, args.timeout, None if args.own_only else args.full_timeout)
+    killed, scored = score(mutants)
+    pct = f"{100 * killed / scored:.0f} %" if scored else "n/a"
+    against = "the modules' own tests only" if args.own_only else "the default test run"
+    print(f"\nmutation score: {killed}/{scored} non-equivalent mutants killed = {pct} (seed {args.seed}; "
+          f"{len(mutants) - scored} judged equivalent; against {against})")
+    wrong = [m for m in mutants if m.equivalent and m.status in ("killed", "timeout")]
+    for m in wrong:
+        print(f"  judged equivalent but killed (the judgement is wrong): {m.module}:{m.line} {m.function}()")
     survivors = [m for m in mutants if m.status == "survived"]
     if survivors:
-        print("survivors (equivalent, or a gap in the tests):")
+        print("survivors (gaps in the tests, or equivalent mutants still to be judged):")
         for m in survivors:
-            print(f"  {m.module}:{m.line} {m.kind}: {m.before!r} -> {m.after!r}")
+            print(f"  {m.module}:{m.line} [{m.index}] {m.function}() {m.kind}: {m.before!r} -> {m.after!r}")
+    equivalent = [m for m in mutants if m.status == "equivalent"]
+    if equivalent:
+        print("judged equivalent:")
+        for m in equivalent:
+            print(f"  {m.module}:{m.line} {m.function}() {m.before!r} -> {m.after!r}: {m.equivalent}")
     args.json.parent.mkdir(parents=True, exist_ok=True)
     args.json.write_text(json.dumps({"seed": args.seed, "n": len(mutants), "killed": killed, "scored": scored,
-                                     "score": score, "mutants": [asdict(m) for m in mutants]}, indent=1))
+                                     "score": killed / scored if scored else None, "against": against,
+                                     "mutants": [asdict(m) for m in mutants]}, indent=1))
     return 0
 
 
