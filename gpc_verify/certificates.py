@@ -239,7 +239,9 @@ def _evaluate(claims: Iterable[Claim]) -> list[tuple[Claim, str | None, str]]:
 
 def _numeric_margin(c: Claim) -> tuple[float, float]:
     """(signed margin, scale) from floating-point eigenvalues of the exact matrix: margin > 0
-    means the claim holds strictly with that much room. Diagnostics only, never a verdict."""
+    means the claim holds strictly with that much room; ``scale = max(1, max |M_ij|)`` is what a
+    margin is compared with (a claim is *tight* when ``|margin| <= _TIGHT * scale``).
+    Diagnostics only, never a verdict."""
     M = to_floats(c.matrix)
     scale = max(1.0, float(np.max(np.abs(M)))) if M.size else 1.0
     if c.relation == ZERO:

@@ -248,7 +248,9 @@ def check_declared(f: Nonlinearity, *, n_pairs: int = 3000, n_local: int = 4, se
     pairs = len(r)
     best = float(np.max(r))
     witness = (X[int(np.argmax(r))], Y[int(np.argmax(r))])
-    if best <= mu * (1 + RATIO_RTOL) + RATIO_ATOL:
+    # one acceptance threshold for the sampled pairs, the local searches and the verdict
+    threshold = mu * (1 + RATIO_RTOL) + RATIO_ATOL
+    if best <= threshold:
         # local optimisation from the best sampled pairs
         from scipy.optimize import minimize
 
@@ -266,9 +268,9 @@ def check_declared(f: Nonlinearity, *, n_pairs: int = 3000, n_local: int = 4, se
             pairs += int(res.nfev)
             if -res.fun > best:
                 best, witness = float(-res.fun), (res.x[:d], res.x[d:])
-            if best > mu * (1 + RATIO_RTOL) + RATIO_ATOL:
+            if best > threshold:
                 break
-    if best > mu * (1 + RATIO_RTOL) + RATIO_ATOL:
+    if best > threshold:
         x, y = witness
         exact = _exact_ratio(f, x, y)
         if exact is not None and exact > mu:

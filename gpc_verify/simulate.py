@@ -722,8 +722,9 @@ def _recording_plan(n_iv: int, spi: int, ny: int, max_samples: int) -> tuple[np.
     All ``n_iv (spi + 1)`` samples are stored when they fit in ``max_samples`` samples and in
     ``_MAX_STORED_ENTRIES`` numbers; otherwise each interval keeps ``k`` evenly spaced samples
     including both ends, and if even 2 per interval do not fit, every ``stride``-th interval
-    (and the last) keeps its two ends. Switching jumps, ``gamma_ik`` and the largest increase of
-    ``V`` are computed on all samples regardless (see :class:`_Run`).
+    (and the last) keeps its two ends, so at most ``max_samples + 3`` samples are stored (the
+    last interval's ends, and one for an odd cap). Switching jumps, ``gamma_ik`` and the largest
+    increase of ``V`` are computed on all samples regardless (see :class:`_Run`).
     """
     cap = max(2, min(int(max_samples), int(_MAX_STORED_ENTRIES // max(ny, 1))))
     full = np.arange(spi + 1)

@@ -142,6 +142,39 @@ def test_theorem1_strict_variant_on_example1_is_proved_and_rechecked(tmp_path):
     assert cli_main(["check-certificate", str(path)]) == 0
 
 
+def test_asymmetric_numeric_solution_is_projected_onto_symmetric_matrices():
+    """The projection step of the rounding-projection method includes symmetry: a numeric R that
+    is symmetric only to 1e-10 (as solvers return it) is certified through its exactly symmetric
+    projection, and the written certificate holds a symmetric R that the checker accepts."""
+    R = sl.solve_continuous_are(_arr(A1), _arr(B1), 2 * (1 + 1e-3) * _arr(Q1), np.eye(1) / G1)  # strict
+    skew = np.triu(np.ones((4, 4)), 1)
+    R_asym = R + 1e-10 * (skew - skew.T)
+    cert = C.certify("theorem1", _ex1_inputs(), {"R": R_asym})
+    assert cert.proved, cert.outcome.summary
+    Rc = cert.variables["R"]
+    assert X.is_symmetric(Rc)
+    data = cert.to_json()
+    assert C.check_certificate(data).verdict is Verdict.PROVED
+    assert np.max(np.abs(X.to_floats(Rc) - R)) < 1e-6
+
+
+@pytest.mark.parametrize("rows, relation, margin, scale", [
+    ([[-1, 0], [0, Fraction(-1, 2)]], "negative definite", 0.5, 1.0),
+    ([[Fraction(1, 4), 0], [0, Fraction(1, 2)]], "positive definite", 0.25, 1.0),
+    ([[3, 0], [0, 2]], "positive semidefinite", 2.0, 3.0),
+    ([[0, Fraction(1, 8)], [Fraction(1, 8), 0]], "zero", -0.125, 1.0),
+    ([[-4, 0], [0, 1]], "negative semidefinite", -1.0, 4.0),
+])
+def test_numeric_margin_sign_and_scale(rows, relation, margin, scale):
+    """The diagnostic margin is positive inside the required set and negative outside; the scale
+    it is judged against is max(1, max |M_ij|)."""
+    from gpc_verify.cert_kinds import Claim
+
+    c = Claim("c", "M", relation, "test", X.fmat(rows), on_inputs=False)
+    got = C._numeric_margin(c)
+    assert got == (pytest.approx(margin, abs=1e-15), scale)
+
+
 def test_theorem1_equality_solution_is_not_proved():
     R = sl.solve_continuous_are(_arr(A1), _arr(B1), 2 * _arr(Q1), np.eye(1) / G1)
     cert = C.certify("theorem1", _ex1_inputs(), {"R": R})

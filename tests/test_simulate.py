@@ -347,6 +347,43 @@ def test_recording_is_decimated_with_exact_bookkeeping(example1: tuple[Agent, De
 # --------------------------------------------------------------------------------------
 
 
+@pytest.mark.parametrize("n_iv, spi, max_samples", [
+    (10, 10, 2), (25, 4, 2), (7, 3, 5), (40, 20, 11), (3, 50, 100), (100, 4, 9), (6, 6, 42)])
+def test_recording_plan_stays_within_max_samples(n_iv: int, spi: int, max_samples: int) -> None:
+    """Stored samples exceed ``max_samples`` by at most 3 (the last interval's two ends, always
+    kept, and one for an odd cap), and every stored interval keeps both of its ends."""
+    from gpc_verify.simulate import _recording_plan
+
+    keep, stride, k = _recording_plan(n_iv, spi, ny=3, max_samples=max_samples)
+    kept = [m for m in range(n_iv) if m % stride == 0 or m == n_iv - 1]
+    stored = len(kept) * len(keep)
+    assert keep[0] == 0 and keep[-1] == spi and np.all(np.diff(keep) > 0)
+    if n_iv * (spi + 1) <= max_samples:
+        assert (stride, k, stored) == (1, None, n_iv * (spi + 1))
+    else:
+        assert stored <= max(max_samples, 2) + 3 and k is not None
+
+
+def test_single_input_gain_may_be_a_flat_row() -> None:
+    """design.K_u of a single-input agent (p = 1) given as d numbers is the 1 x d row K_u = B^T R;
+    d numbers for a two-input agent are refused, naming the field."""
+    A = np.array([[0.0, 1.0], [0.0, 0.0]])
+    B = np.array([[0.0], [1.0]])
+    des = design_theorem1(A, B, np.eye(2), 1.0)
+    top = Topology(3, (((0, 1), (1, 2)),), 1.0, (0,))
+    x0 = np.arange(6.0).reshape(3, 2)
+    row = simulate(Agent(A, B), np.eye(2), des, top, x0, 1.0)
+    flat_gain = Design(method="given", gamma=des.gamma, epsilon=None, R=des.R, K_u=des.K_u.ravel(), K_w=des.K_w,
+                       checks=[], solver={})
+    flat = simulate(Agent(A, B), np.eye(2), flat_gain, top, x0, 1.0)
+    np.testing.assert_array_equal(flat.x, row.x)
+    B2 = np.eye(2)
+    with pytest.raises(SpecError, match="design.K_u"):
+        simulate(Agent(A, B2), np.eye(2), Design(method="given", gamma=1.0, epsilon=None, R=None,
+                                                 K_u=np.ones(2), K_w=np.eye(2), checks=[], solver={}),
+                 top, x0, 1.0)
+
+
 def test_J_star_x0_formula(example1_run, example1) -> None:
     """J*_{x(0)} = x(0)^T ((I - 11^T/N) (x) R) x(0) with an explicit Kronecker product (Theorem 1)."""
     _, des, _ = example1

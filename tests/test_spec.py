@@ -97,6 +97,18 @@ def test_validation_rule_names_field(path: str, value: object, field: str, words
     assert words in str(ei.value)
 
 
+@pytest.mark.parametrize("dwell", [0.0, -0.5, 0])
+def test_random_signal_with_a_bad_dwell_names_the_dwell(dwell: float) -> None:
+    """signal = "random" draws ceil(horizon / T_d) graph indices while the spec is read, so the
+    dwell time is refused before it is divided by."""
+    d = doc_with("topology.dwell", dwell)
+    d["topology"]["signal"] = "random"
+    d["topology"]["seed"] = 1
+    with pytest.raises(SpecError) as ei:
+        parse_spec(d)
+    assert ei.value.field == "topology.dwell" and "> 0" in str(ei.value)
+
+
 def test_epsilon_rules() -> None:
     d = doc_with("design", {"method": "corollary1", "epsilon": -1.0})
     with pytest.raises(SpecError, match=r"design\.epsilon.*> 0"):
@@ -256,6 +268,8 @@ def test_lipschitz_attack_refutes_wrong_constants(expr: str, mu: float) -> None:
     ("5*sin(x1)", 5.0, "proved"),
     ("0.5*tanh(x1) + 0.2*sat(3*x2)", 1.1, "proved"),
     ("pi*cos(x1 - x2)/2", 3.1416, "proved"),      # bound (pi/2)(1 + 1)
+    ("sin(x1)/pi", 0.3183098861838, "proved"),      # division by an irrational constant: 1/pi
+    ("x1/4", 0.25, "proved"),                       # the declared constant equals the exact bound
     ("exp(-x1**2)", 0.86, "not refuted"),     # true constant sqrt(2/e) = 0.8578
 ])
 def test_lipschitz_accepted_says_how(expr: str, mu: float, status: str) -> None:
@@ -263,6 +277,17 @@ def test_lipschitz_accepted_says_how(expr: str, mu: float, status: str) -> None:
     assert s.lipschitz_check is not None and s.lipschitz_check["status"] == status
     if status == "not refuted":
         assert s.lipschitz_check["pairs"] > 1000 and s.lipschitz_check["best_ratio"] <= mu
+
+
+@pytest.mark.parametrize("expr, true_mu", [("exp(-x1**2)", math.sqrt(2 / math.e)),
+                                           ("0.3*exp(-(x1 - x2)**2)", 0.3 * math.sqrt(2) * math.sqrt(2 / math.e))])
+def test_lipschitz_attack_is_sharp(expr: str, true_mu: float) -> None:
+    """Outside the symbolic calculus the attack still refutes a declared constant only 2e-5
+    (relative) below the true one; the true one is accepted as not refuted."""
+    with pytest.raises(SpecError, match="agent.lipschitz"):
+        parse_spec(doc_with("agent", {**LIP, "f": ["0", expr], "lipschitz": true_mu * (1 - 2e-5)}))
+    s = parse_spec(doc_with("agent", {**LIP, "f": ["0", expr], "lipschitz": true_mu}))
+    assert s.lipschitz_check["status"] == "not refuted" and s.lipschitz_check["best_ratio"] <= true_mu * (1 + 1e-9)
 
 
 def test_lipschitz_symbolic_bound_is_not_trusted_when_too_small() -> None:
