@@ -31,4 +31,4 @@ bench: $(VENV)/.installed
 	$(PY) benchmarks/bench_simulate.py
 
 mutation: $(VENV)/.installed   ## seeded sample of planted bugs in the core modules; prints the score
-	$(PY) tools/mutation.py --n $(or $(MUTANTS),40) --seed $(or $(MUTATION_SEED),14)
+	$(PY) tools/mutation.py --n $(or $(MUTANTS),40) --seed $(or $(MUTATION_SEED),14) --jobs $(or $(MUTATION_JOBS),1)

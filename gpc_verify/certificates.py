@@ -407,10 +407,14 @@ def certify(kind: str, inputs: Mapping[str, Any], variables: Mapping[str, Any], 
         last_var, last_results, last_k = var, results, k
         if not failing:
             if tight0:
-                notes.append("the numeric solution has no strict margin in " + ", ".join(
-                    f"{t} (numeric margin {margins0[t]:.1e})" for t in tight0) + "; the rounding "
-                    f"to 10^-{k} happened to land strictly inside the feasible set (the proof is exact for "
-                    "the rounded point)")
+                tight = ", ".join(f"{t} (numeric margin {margins0[t]:.1e})" for t in tight0)
+                if k is None:
+                    notes.append(f"the solution as given has almost no margin in {tight}; it holds "
+                                 "exactly all the same (the proof is exact for the point as given)")
+                else:
+                    notes.append(f"the numeric solution has no strict margin in {tight}; the rounding to "
+                                 f"10^-{k} happened to land strictly inside the feasible set (the proof is "
+                                 "exact for the rounded point)")
             return finish(Verdict.PROVED, "", "proved", var, in_results + results, k, attempts,
                           {"numeric_margins": margins0})
         if interior_shift and spec.shift and failing == [spec.shift[1]]:

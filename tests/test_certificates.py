@@ -143,12 +143,12 @@ def test_theorem1_strict_variant_on_example1_is_proved_and_rechecked(tmp_path):
 
 
 def test_asymmetric_numeric_solution_is_projected_onto_symmetric_matrices():
-    """The projection step of the rounding-projection method includes symmetry: a numeric R that
-    is symmetric only to 1e-10 (as solvers return it) is certified through its exactly symmetric
-    projection, and the written certificate holds a symmetric R that the checker accepts."""
+    """The projection step of the rounding-projection method includes symmetry: a numeric R with
+    a skew-symmetric part (as solvers return it; here larger than the rounding unit) is certified
+    through its exactly symmetric projection, and the certificate's R is symmetric and re-checks."""
     R = sl.solve_continuous_are(_arr(A1), _arr(B1), 2 * (1 + 1e-3) * _arr(Q1), np.eye(1) / G1)  # strict
     skew = np.triu(np.ones((4, 4)), 1)
-    R_asym = R + 1e-10 * (skew - skew.T)
+    R_asym = R + 3e-4 * (skew - skew.T)     # larger than the first rounding unit 10^-4
     cert = C.certify("theorem1", _ex1_inputs(), {"R": R_asym})
     assert cert.proved, cert.outcome.summary
     Rc = cert.variables["R"]
@@ -173,6 +173,17 @@ def test_numeric_margin_sign_and_scale(rows, relation, margin, scale):
     c = Claim("c", "M", relation, "test", X.fmat(rows), on_inputs=False)
     got = C._numeric_margin(c)
     assert got == (pytest.approx(margin, abs=1e-15), scale)
+
+
+def test_a_margin_at_the_tightness_threshold_is_reported_as_tight():
+    """|margin| <= 1e-9 max(1, max|M|) is "no strict margin" (here R = 1e-9 exactly, margin 1e-9);
+    an exact point that holds is proved all the same, and the note says it was taken as given."""
+    inputs = {"A": [["-1"]], "B": [["1"]], "Q": [["1/10000000000"]], "gamma": 1}
+    tight = C.certify("theorem1", inputs, {"R": [["1/1000000000"]]})
+    assert tight.proved and tight.precision_digits is None
+    assert any("almost no margin in R positive definite" in n and "as given" in n for n in tight.notes)
+    roomy = C.certify("theorem1", inputs, {"R": [["2/1000000000"]]})
+    assert roomy.proved and not roomy.notes
 
 
 def test_theorem1_equality_solution_is_not_proved():

@@ -359,3 +359,35 @@ def test_zero_lipschitz_constant_is_allowed_for_zero_f() -> None:
     assert s.agent.mu == 0.0 and s.lipschitz_check["status"] == "proved"
     with pytest.raises(SpecError, match=r"agent\.lipschitz.*>= 0"):
         parse_spec(doc_with("agent", {**LIP, "f": ["0", "0"], "lipschitz": -0.5}))
+
+
+# --------------------------------------------------------------------------------------
+# the matrix conditions behind the rules (gpc_verify.model)
+# --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("Q, words", [
+    (np.ones((2, 3)), "square, got 2 x 3"),
+    (np.array([[1.0, 1e-6], [0.0, 1.0]]), "symmetric"),
+    (np.array([[1.0, 0.0], [0.0, -1e-300]]), "positive definite"),
+    (np.array([[1.0, 2.0], [2.0, 1.0]]), "smallest eigenvalue is -1"),
+])
+def test_require_spd_names_the_failing_condition(Q: np.ndarray, words: str) -> None:
+    from gpc_verify.model import require_spd
+
+    with pytest.raises(SpecError) as ei:
+        require_spd(Q, "cost.Q")
+    assert ei.value.field == "cost.Q" and words in str(ei.value)
+    require_spd(np.array([[2.0, 1.0], [1.0, 2.0]]), "cost.Q")        # SPD: no error
+
+
+def test_pbh_test_with_zero_tolerance_is_exact() -> None:
+    """is_stabilizable(A, B, tol=0) is the exact PBH test: an exactly uncontrollable unstable
+    mode (smallest singular value exactly 0) is not stabilizable; a stable one is harmless."""
+    from gpc_verify.model import is_stabilizable
+
+    B = np.array([[0.0], [1.0]])
+    assert not is_stabilizable(np.diag([1.0, -1.0]), B, tol=0.0)       # mode +1 not reached by B
+    assert not is_stabilizable(np.diag([0.0, -1.0]), B, tol=0.0)       # marginal mode counts too
+    assert is_stabilizable(np.diag([-1.0, 1.0]), B, tol=0.0)
+    assert is_stabilizable(np.diag([-1.0, 1.0]), B)

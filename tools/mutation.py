@@ -17,8 +17,11 @@ is reported, since then the judgement was wrong. The score is killed / (run - eq
 
 Usage::
 
-    python tools/mutation.py [--n 40] [--seed 14] [--own-only] [--only MODULE:INDEX]
+    python tools/mutation.py [--n 40] [--seed 14] [--jobs 1] [--own-only] [--only MODULE:INDEX]
                              [--timeout 300] [--full-timeout 1800] [--json bench_out/mutation.json]
+
+A kill is confirmed: the first failing test is run again without the mutant, and if it fails
+there too the mutant is reported as *flaky* and not scored.
 """
 
 from __future__ import annotations
@@ -27,12 +30,15 @@ import argparse
 import ast
 import json
 import os
+import queue
 import random
 import shutil
 import subprocess
 import sys
 import tempfile
+import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -70,10 +76,11 @@ class Mutant:
     before: str
     after: str
     function: str = "<module>"   # the enclosing function (qualified), which identifies the site
-    status: str = ""    # killed | survived | timeout | equivalent
+    status: str = ""    # killed | survived | timeout | equivalent | flaky
     phase: str = ""     # own (the module's tests) | full (the default test run) | "" (not killed)
     seconds: float = 0.0
     returncode: int | None = None
+    killed_by: str | None = None    # the first failing test
     equivalent: str | None = None   # why no test can kill it, if judged so (``EQUIVALENT``)
 
 
@@ -220,54 +227,91 @@ def _copy_checkout(dest: Path) -> None:
             shutil.copy2(f, dest / rel)
 
 
-def _pytest(work: Path, env: dict[str, str], args: list[str], timeout: float) -> tuple[str, int | None]:
-    """Run pytest in the copy: ("killed" | "survived" | "timeout", return code)."""
+def _pytest(work: Path, env: dict[str, str], args: list[str], timeout: float) -> tuple[str, int | None, str | None]:
+    """Run pytest in the copy: ("killed" | "survived" | "timeout", return code, first failing test)."""
     try:
         r = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *args], cwd=work,
                            env=env, capture_output=True, text=True, timeout=timeout, check=False)
     except subprocess.TimeoutExpired:
-        return "timeout", None
+        return "timeout", None, None
+    failed = next((line.split(" ", 1)[1].split(" - ", 1)[0].strip() for line in r.stdout.splitlines()
+                   if line.startswith(("FAILED ", "ERROR "))), None)
     # any failing run kills the mutant: failing tests (1), a collection error (2), a crash of
     # the run (3, 4) caused by the mutated module
-    return ("survived" if r.returncode == 0 else "killed"), r.returncode
+    return ("survived" if r.returncode == 0 else "killed"), r.returncode, failed
 
 
-def run(mutants: list[Mutant], timeout: float, full_timeout: float | None) -> None:
+def _prepare(work: Path) -> dict[str, str]:
+    """Copy the checkout to ``work`` and return the environment that imports the copy."""
+    _copy_checkout(work)
+    env = {**os.environ, "PYTHONPATH": str(work), "OPENBLAS_NUM_THREADS": "1",
+           "PYTHONDONTWRITEBYTECODE": "1", "GPC_VERIFY_OUT": str(work / "out")}
+    env.pop("GPC_HYPOTHESIS_PROFILE", None)       # the default run's profile (ci)
+    probe = subprocess.run([sys.executable, "-c", "import gpc_verify; print(gpc_verify.__file__)"], cwd=work,
+                           env=env, capture_output=True, text=True, check=True).stdout.strip()
+    if not probe.startswith(str(work)):
+        raise SystemExit(f"the copy is not the imported package ({probe}); aborting")
+    return env
+
+
+def _run_one(work: Path, env: dict[str, str], m: Mutant, timeout: float, full_timeout: float | None) -> None:
+    path = work / m.module
+    original = path.read_text()
+    path.write_text(mutate(original, m.index)[0])
+    t0 = time.monotonic()
+    try:
+        m.status, m.returncode, m.killed_by = _pytest(work, env, TARGETS[m.module], timeout)
+        m.phase = "own" if m.status != "survived" else ""
+        if m.status == "survived" and m.equivalent:
+            m.status = "equivalent"
+        elif m.status == "survived" and full_timeout is not None:
+            m.status, m.returncode, m.killed_by = _pytest(work, env, [], full_timeout)
+            m.phase = "full" if m.status != "survived" else ""
+    finally:
+        path.write_text(original)
+    if m.status == "killed" and m.killed_by:
+        # the failing test must pass without the mutant: otherwise it failed for another reason
+        # (a flaky or load-sensitive test), and the mutant is not counted as killed
+        again, _, _ = _pytest(work, env, [m.killed_by], timeout if m.phase == "own" else full_timeout or timeout)
+        if again != "survived":
+            m.status = "flaky"
+    m.seconds = round(time.monotonic() - t0, 1)
+
+
+def run(mutants: list[Mutant], timeout: float, full_timeout: float | None, jobs: int = 1) -> None:
     """Run each mutant: its module's tests first, then (unless ``full_timeout`` is None, or the
-    mutant is judged equivalent) the whole default test run for a survivor."""
+    mutant is judged equivalent) the whole default test run for a survivor. ``jobs`` copies of
+    the checkout run mutants side by side."""
+    done = 0
+    lock = threading.Lock()
     with tempfile.TemporaryDirectory(prefix="gpc-mutation-") as tmp:
-        work = Path(tmp)
-        _copy_checkout(work)
-        env = {**os.environ, "PYTHONPATH": str(work), "OPENBLAS_NUM_THREADS": "1",
-               "PYTHONDONTWRITEBYTECODE": "1", "GPC_VERIFY_OUT": str(work / "out")}
-        env.pop("GPC_HYPOTHESIS_PROFILE", None)       # the default run's profile (ci)
-        probe = subprocess.run([sys.executable, "-c", "import gpc_verify; print(gpc_verify.__file__)"], cwd=work,
-                               env=env, capture_output=True, text=True, check=True).stdout.strip()
-        if not probe.startswith(str(work)):
-            raise SystemExit(f"the copy is not the imported package ({probe}); aborting")
-        for k, m in enumerate(mutants, 1):
-            path = work / m.module
-            original = path.read_text()
-            path.write_text(mutate(original, m.index)[0])
-            t0 = time.monotonic()
-            m.status, m.returncode = _pytest(work, env, TARGETS[m.module], timeout)
-            m.phase = "own" if m.status != "survived" else ""
-            if m.status == "survived" and m.equivalent:
-                m.status = "equivalent"
-            elif m.status == "survived" and full_timeout is not None:
-                m.status, m.returncode = _pytest(work, env, [], full_timeout)
-                m.phase = "full" if m.status != "survived" else ""
-            m.seconds = round(time.monotonic() - t0, 1)
-            path.write_text(original)
-            where = f" [{m.phase}]" if m.phase else ""
-            print(f"[{k:>3}/{len(mutants)}] {m.status:<10} {m.module}:{m.line} {m.function}() {m.kind}: "
-                  f"{m.before!r} -> {m.after!r} ({m.seconds} s){where}", flush=True)
+        copies: queue.Queue[tuple[Path, dict[str, str]]] = queue.Queue()
+        for j in range(max(1, jobs)):
+            work = Path(tmp) / f"copy{j}"
+            copies.put((work, _prepare(work)))
+
+        def task(m: Mutant) -> None:
+            nonlocal done
+            work, env = copies.get()
+            try:
+                _run_one(work, env, m, timeout, full_timeout)
+            finally:
+                copies.put((work, env))
+            with lock:
+                done += 1
+                where = f" [{m.phase}{': ' + m.killed_by if m.killed_by else ''}]" if m.phase else ""
+                print(f"[{done:>3}/{len(mutants)}] {m.status:<10} {m.module}:{m.line} {m.function}() {m.kind}: "
+                      f"{m.before!r} -> {m.after!r} ({m.seconds} s){where}", flush=True)
+
+        with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+            list(pool.map(task, mutants))
 
 
 def score(mutants: list[Mutant]) -> tuple[int, int]:
-    """(killed, scored): a time-out counts as killed; equivalent survivors are not scored."""
+    """(killed, scored): a time-out counts as killed; equivalent survivors and mutants whose only
+    failing test also fails without them (flaky) are not scored."""
     killed = sum(m.status in ("killed", "timeout") for m in mutants)
-    return killed, sum(m.status != "equivalent" for m in mutants)
+    return killed, sum(m.status not in ("equivalent", "flaky") for m in mutants)
 
 
 def main() -> int:
@@ -280,6 +324,7 @@ def main() -> int:
                     help="run each mutant against its module's tests only (a lower bound on the score)")
     ap.add_argument("--timeout", type=float, default=300, help="seconds per run of a module's tests")
     ap.add_argument("--full-timeout", type=float, default=1800, help="seconds per default test run")
+    ap.add_argument("--jobs", type=int, default=1, help="mutants run side by side, each in its own copy (default 1)")
     ap.add_argument("--json", type=Path, default=REPO / "bench_out" / "mutation.json")
     args = ap.parse_args()
     if args.only:
@@ -291,12 +336,15 @@ def main() -> int:
             mutants.append(make_mutant(mod, int(idx)))
     else:
         mutants = sample(args.n, args.seed)
-    run(mutants, args.timeout, None if args.own_only else args.full_timeout)
+    run(mutants, args.timeout, None if args.own_only else args.full_timeout, args.jobs)
     killed, scored = score(mutants)
     pct = f"{100 * killed / scored:.0f} %" if scored else "n/a"
     against = "the modules' own tests only" if args.own_only else "the default test run"
     print(f"\nmutation score: {killed}/{scored} non-equivalent mutants killed = {pct} (seed {args.seed}; "
           f"{len(mutants) - scored} judged equivalent; against {against})")
+    for m in mutants:
+        if m.status == "flaky":
+            print(f"  not counted: {m.killed_by} also fails without the mutant {m.module}:{m.line} (flaky)")
     wrong = [m for m in mutants if m.equivalent and m.status in ("killed", "timeout")]
     for m in wrong:
         print(f"  judged equivalent but killed (the judgement is wrong): {m.module}:{m.line} {m.function}()")
