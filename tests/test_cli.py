@@ -14,6 +14,7 @@ from gpc_verify.cli import main
 from gpc_verify.spec import bundled_examples
 
 EXAMPLES = {p.name: p for p in bundled_examples()}
+REPO = Path(__file__).resolve().parents[1]
 DESIGN_KEYS = {"method", "gamma", "epsilon", "R", "K_u", "K_w", "checks", "solver"}
 SIM_KEYS = {"horizon", "J_x", "J_star", "J_star_x0", "J_star_xt", "J_star_corollary", "disagreement_final",
             "max_weight", "lyapunov", "signal", "seed", "integrator"}
@@ -231,6 +232,29 @@ def test_limits_are_overridable_and_named(tmp_path: Path, capsys: pytest.Capture
     assert "agent.A" in capsys.readouterr().err
     assert main(["simulate", str(p), "--max-intervals", "4", "--json"]) == 0
     capsys.readouterr()
+
+
+@pytest.mark.parametrize("n, text", [(0, "0 B"), (999, "999 B"), (1000, "1 kB"), (999_499, "999 kB"),
+                                     (1_000_000, "1 MB"), (4.5e9, "4.5 GB"), (2e15, "2e+03 TB")])
+def test_byte_counts_in_limit_messages_use_si_units(n: float, text: str) -> None:
+    from gpc_verify.limits import _fmt_bytes
+
+    assert _fmt_bytes(n) == text
+
+
+def test_readme_states_the_default_limits() -> None:
+    """The README's limits are the code's: every ``--max-X`` flag with its default, and the
+    largest switching set."""
+    import re
+
+    from gpc_verify.limits import DEFAULT
+
+    text = " ".join((REPO / "README.md").read_text().split())
+    stated = {"max_" + m.group(1): float(m.group(2))
+              for m in re.finditer(r"`--max-([a-z]+)` \(default ([0-9.e]+)", text)}
+    assert stated == {"max_intervals": DEFAULT.max_intervals, "max_memory": DEFAULT.max_memory,
+                      "max_steps": DEFAULT.max_steps, "max_agents": DEFAULT.max_agents, "max_dim": DEFAULT.max_dim}
+    assert f"at most {DEFAULT.max_graphs} graphs" in text
 
 
 def test_limit_estimate_matches_the_simulation() -> None:

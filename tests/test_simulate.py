@@ -384,6 +384,23 @@ def test_single_input_gain_may_be_a_flat_row() -> None:
                  top, x0, 1.0)
 
 
+def test_asymmetric_K_w_acts_through_its_symmetric_part() -> None:
+    """The adaptation law of eq. (2) uses (x_i - x_k)^T K_w (x_i - x_k), a quadratic form: a
+    skew-symmetric part of K_w changes nothing, and the run says it was dropped."""
+    A = np.array([[0.0, 1.0], [-1.0, 0.0]])
+    B = np.array([[0.0], [1.0]])
+    des = design_theorem1(A, B, np.eye(2), 1.0)
+    top = Topology(3, (((0, 1), (1, 2)),), 1.0, (0,))
+    x0 = np.arange(6.0).reshape(3, 2)
+    sym = simulate(Agent(A, B), np.eye(2), des, top, x0, 1.0)
+    skew = np.array([[0.0, 0.3], [-0.3, 0.0]])
+    asym = simulate(Agent(A, B), np.eye(2), given(des.K_u, des.K_w + skew, des.gamma, des.R), top, x0, 1.0)
+    assert not any("not symmetric" in n for n in sym.notes)
+    assert any("K_w is not symmetric" in n for n in asym.notes)
+    np.testing.assert_allclose(asym.x, sym.x, rtol=0, atol=1e-12)
+    assert asym.J_x == pytest.approx(sym.J_x, rel=1e-12)
+
+
 def test_J_star_x0_formula(example1_run, example1) -> None:
     """J*_{x(0)} = x(0)^T ((I - 11^T/N) (x) R) x(0) with an explicit Kronecker product (Theorem 1)."""
     _, des, _ = example1

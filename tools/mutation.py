@@ -189,11 +189,12 @@ def enclosing_function(source: str, line: int) -> str:
     return best[1]
 
 
-def sample(n: int, seed: int) -> list[Mutant]:
-    """A seeded sample of ``n`` mutants, spread over the target modules in proportion to their sites."""
+def sample(n: int, seed: int, modules: list[str] | None = None) -> list[Mutant]:
+    """A seeded sample of ``n`` mutants, spread over the target modules (or ``modules``) in
+    proportion to their sites."""
     rng = random.Random(seed)
     pool: list[tuple[str, int]] = []
-    for mod in TARGETS:
+    for mod in modules or TARGETS:
         src = (REPO / mod).read_text()
         pool += [(mod, i) for i in range(len(sites(ast.parse(src))))]
     chosen = rng.sample(pool, min(n, len(pool)))
@@ -320,6 +321,8 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=14)
     ap.add_argument("--only", action="append", default=[], metavar="MODULE:INDEX",
                     help="run these mutants instead of a sample (repeatable), e.g. gpc_verify/simulate.py:100")
+    ap.add_argument("--module", action="append", default=[], choices=list(TARGETS),
+                    help="sample from these modules only (repeatable)")
     ap.add_argument("--own-only", action="store_true",
                     help="run each mutant against its module's tests only (a lower bound on the score)")
     ap.add_argument("--timeout", type=float, default=300, help="seconds per run of a module's tests")
@@ -335,7 +338,7 @@ def main() -> int:
                 ap.error(f"--only {spec!r}: expected MODULE:INDEX with MODULE one of {', '.join(TARGETS)}")
             mutants.append(make_mutant(mod, int(idx)))
     else:
-        mutants = sample(args.n, args.seed)
+        mutants = sample(args.n, args.seed, args.module or None)
     run(mutants, args.timeout, None if args.own_only else args.full_timeout, args.jobs)
     killed, scored = score(mutants)
     pct = f"{100 * killed / scored:.0f} %" if scored else "n/a"
