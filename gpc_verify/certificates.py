@@ -243,7 +243,7 @@ def _numeric_margin(c: Claim) -> tuple[float, float]:
     margin is compared with (a claim is *tight* when ``|margin| <= _TIGHT * scale``).
     Diagnostics only, never a verdict."""
     M = to_floats(c.matrix)
-    scale = max(1.0, float(np.max(np.abs(M)))) if M.size else 1.0
+    scale = max(1.0, float(np.max(np.abs(M))))      # claim matrices are never empty
     if c.relation == ZERO:
         return -float(np.max(np.abs(M))), scale
     w = np.linalg.eigvalsh((M + M.T) / 2)

@@ -250,6 +250,7 @@ def check_declared(f: Nonlinearity, *, n_pairs: int = 3000, n_local: int = 4, se
     witness = (X[int(np.argmax(r))], Y[int(np.argmax(r))])
     # one acceptance threshold for the sampled pairs, the local searches and the verdict
     threshold = mu * (1 + RATIO_RTOL) + RATIO_ATOL
+    local_searches = 0
     if best <= threshold:
         # local optimisation from the best sampled pairs
         from scipy.optimize import minimize
@@ -263,6 +264,7 @@ def check_declared(f: Nonlinearity, *, n_pairs: int = 3000, n_local: int = 4, se
             return -v if math.isfinite(v) else 0.0
 
         for j in np.argsort(-r)[:n_local]:
+            local_searches += 1
             res = minimize(neg, np.concatenate([X[j], Y[j]]), method="Nelder-Mead",
                            options={"maxfev": 100 * d, "xatol": 1e-10, "fatol": 1e-12})
             pairs += int(res.nfev)
@@ -281,4 +283,4 @@ def check_declared(f: Nonlinearity, *, n_pairs: int = 3000, n_local: int = 4, se
     status = "not refuted"
     return LipschitzReport(mu, status, bound, best, pairs, seed,
                            {"method": f"{pairs} sampled and locally optimised pairs (seed {seed})",
-                            "tolerance": RATIO_RTOL})
+                            "tolerance": RATIO_RTOL, "local_searches": local_searches})

@@ -134,6 +134,10 @@ def test_theorem1_strict_variant_on_example1_is_proved_and_rechecked(tmp_path):
     K_cert = np.array([[float(v) for v in r] for r in cert.derived["K_u"]])
     assert np.max(np.abs(K_cert - _arr(B1).T @ R0)) == pytest.approx(sv["gain_difference_maxabs"], rel=1e-6)
     assert 0 < sv["gain_difference_maxabs"] < 1e-2
+    assert sv["gain_difference_relative"] == pytest.approx(
+        sv["gain_difference_maxabs"] / np.max(np.abs(_arr(B1).T @ R0)), rel=1e-9)
+    R_cert = np.array([[float(v) for v in r] for r in cert.variables["R"]])
+    assert sv["variable_difference_maxabs"] == pytest.approx(np.max(np.abs(R_cert - R0)), rel=1e-6)
     # the independent exact re-check, from the data and from a file
     assert C.check_certificate(data).verdict is Verdict.PROVED
     path = cert.write(tmp_path / "t1.json")

@@ -57,10 +57,13 @@ TARGETS: dict[str, list[str]] = {
 }
 """Module -> the test files run against its mutants (its own tests and the near-miss tests)."""
 
-EQUIVALENT: dict[tuple[str, str, str, str], str] = {
+EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
+    ("gpc_verify/simulate.py", "_recording_plan",
+     "cap = max(2, min(int(max_samples), int(_MAX_STORED_ENTRIES // max(ny, 1))))", "1", "2"):
+        "max(ny, 1) -> max(ny, 2): the state size ny = d + N d + P + accumulators is at least 4",
 }
-"""Mutants judged equivalent, by (module, enclosing function, before, after), with the reason:
-no input can tell them from the original, so no test can kill them."""
+"""Mutants judged equivalent, by (module, enclosing function, source line, before, after), with
+the reason: no input can tell them from the original, so no test can kill them."""
 
 _CMP_SWAP = {ast.Lt: ast.LtE, ast.LtE: ast.Lt, ast.Gt: ast.GtE, ast.GtE: ast.Gt, ast.Eq: ast.NotEq,
              ast.NotEq: ast.Eq}
@@ -207,7 +210,8 @@ def make_mutant(module: str, index: int) -> Mutant:
     _, line, kind, before, after = mutate(src, index)
     fn = enclosing_function(src, line)
     m = Mutant(module, index, line, kind, before, after, function=fn)
-    m.equivalent = EQUIVALENT.get((module, fn, before, after))
+    text = src.splitlines()[line - 1].strip() if line else ""
+    m.equivalent = EQUIVALENT.get((module, fn, text, before, after))
     return m
 
 
