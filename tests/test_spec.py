@@ -87,6 +87,28 @@ def test_base_is_valid() -> None:
         ("agent.color", "red", "agent.color", "unknown key"),
         ("design.foo", 1, "design.foo", "unknown key"),
         ("extra", 1, "extra", "unknown"),
+        ("title", 3, "title", "string"),
+        ("agent.B", _DELETE, "agent.B", "required"),
+        ("agent.lipschitz", 0.5, "agent.lipschitz", "without agent.f"),
+        ("cost.Q", _DELETE, "cost.Q", "required"),
+        ("cost", [1, 2], "cost", "must be a table"),
+        ("design", _DELETE, "design", "section is required"),
+        ("design.K_w", [[1.0, 0.0], [0.0, 1.0]], "design.K_w", "only allowed with method = 'given'"),
+        ("design.R", [[1.0, 0.0], [0.0, 1.0]], "design.R", "only allowed with method = 'given'"),
+        ("design.objective", 7, "design.objective", "string"),
+        ("design.method", "given", "design.K_u", "required for method 'given'"),
+        ("simulation", {"rtol": 1e-6}, "simulation.horizon", "required in [simulation]"),
+        ("simulation.rtol", 0.0, "simulation.rtol", "> 0"),
+        ("simulation.atol", -1e-9, "simulation.atol", "> 0"),
+        ("initial", {}, "initial.x0", "required in [initial]"),
+        ("protocol", {"reset": "never"}, "protocol.reset", "must be one of"),
+        ("refutes", [""], "refutes", "claim name"),
+        ("refutes", 5, "refutes", "claim name"),
+        ("topology.graphs", [], "topology.graphs", "non-empty list"),
+        ("topology.dwell", _DELETE, "topology.dwell", "required"),
+        ("topology.reconstruction", 1, "topology.reconstruction", "string"),
+        ("topology.signal", [0, True], "topology.signal[1]", "integer graph index"),
+        ("topology.seed", 4, "topology.seed", "only used with signal = 'random'"),
     ],
 )
 def test_validation_rule_names_field(path: str, value: object, field: str, words: str) -> None:
@@ -107,6 +129,24 @@ def test_random_signal_with_a_bad_dwell_names_the_dwell(dwell: float) -> None:
     with pytest.raises(SpecError) as ei:
         parse_spec(d)
     assert ei.value.field == "topology.dwell" and "> 0" in str(ei.value)
+
+
+def test_a_single_refuted_claim_may_be_a_string_and_sections_name_what_simulation_lacks() -> None:
+    s = parse_spec(doc_with("refutes", "jx_le_jstar"))
+    assert s.refutes == ("jx_le_jstar",)
+    d = copy.deepcopy(BASE)
+    del d["simulation"]
+    s = parse_spec(d)
+    assert not s.can_simulate
+    with pytest.raises(SpecError) as ei:
+        s.require_simulation()
+    assert ei.value.field == "simulation.horizon" and "required to simulate" in str(ei.value)
+    del d["initial"]
+    with pytest.raises(SpecError) as ei:
+        parse_spec(d).require_simulation()
+    assert ei.value.field == "initial.x0"
+    with pytest.raises(SpecError, match="must be a TOML document"):
+        parse_spec([1, 2])  # type: ignore[arg-type]
 
 
 def test_epsilon_rules() -> None:

@@ -20,8 +20,8 @@ Usage::
     python tools/mutation.py [--n 40] [--seed 14] [--jobs 1] [--own-only] [--only MODULE:INDEX]
                              [--timeout 300] [--full-timeout 1800] [--json bench_out/mutation.json]
 
-A kill is confirmed: the first failing test is run again without the mutant, and if it fails
-there too the mutant is reported as *flaky* and not scored.
+A kill is confirmed: the first failing test must fail again with the mutant and pass without
+it; otherwise the mutant is reported as *flaky* and not scored.
 """
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ REPO = Path(__file__).resolve().parents[1]
 
 TARGETS: dict[str, list[str]] = {
     "gpc_verify/design.py": ["tests/test_design.py", "tests/test_hardening.py"],
-    "gpc_verify/simulate.py": ["tests/test_simulate.py"],
+    "gpc_verify/simulate.py": ["tests/test_simulate.py", "tests/test_budget.py"],
     "gpc_verify/certificates.py": ["tests/test_certificates.py", "tests/test_hardening.py",
                                    "tests/test_counterexamples_exact.py"],
     "gpc_verify/model.py": ["tests/test_spec.py"],
@@ -59,8 +59,11 @@ TARGETS: dict[str, list[str]] = {
 
 EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
     ("gpc_verify/simulate.py", "_recording_plan",
-     "cap = max(2, min(int(max_samples), int(_MAX_STORED_ENTRIES // max(ny, 1))))", "1", "2"):
-        "max(ny, 1) -> max(ny, 2): the state size ny = d + N d + P + accumulators is at least 4",
+     "cap = max(2, min(int(max_samples), int(_MAX_STORED_ENTRIES // max(ny, 1))))", "max(ny, 1)", "max(ny, 2)"):
+        "the state size ny = d + N d + P + accumulators is at least 7",
+    ("gpc_verify/simulate.py", "_weights.positions",
+     "return np.asarray(pair_position(N, arr[:, 0], arr[:, 1]), np.intp).reshape(-1)", "-1", "-2"):
+        "numpy's reshape takes any negative size as the one inferred dimension",
 }
 """Mutants judged equivalent, by (module, enclosing function, source line, before, after), with
 the reason: no input can tell them from the original, so no test can kill them."""
@@ -146,7 +149,17 @@ def mutate(source: str, index: int) -> tuple[str, int, str, str, str]:
     """Apply the ``index``-th mutation; return (new source, line, kind, before, after)."""
     tree = ast.parse(source)
     node, kind = sites(tree)[index]
-    before = ast.unparse(node)[:80]
+    # a constant is shown in its expression (``arr[:, 1]``, ``-1``), so that two constants on
+    # one line are told apart
+    shown = node
+    if kind in ("number", "bool"):
+        parents = {id(c): p for p in ast.walk(tree) for c in ast.iter_child_nodes(p)}
+        up = parents.get(id(node))
+        while isinstance(up, (ast.Tuple, ast.Slice, ast.keyword)):
+            up = parents.get(id(up))
+        if isinstance(up, ast.expr) and len(ast.unparse(up)) <= 80:
+            shown = up
+    before = ast.unparse(shown)[:80]
     if kind == "compare":
         node.ops = [_CMP_SWAP[type(node.ops[0])]()]  # type: ignore[attr-defined]
     elif kind == "binop":
@@ -168,7 +181,7 @@ def mutate(source: str, index: int) -> tuple[str, int, str, str, str]:
                     setattr(parent, field, [target.operand if v is target else v for v in value])  # type: ignore[attr-defined]
         after = ast.unparse(target.operand)[:80]  # type: ignore[attr-defined]
     else:
-        after = ast.unparse(node)[:80]
+        after = ast.unparse(shown)[:80]
     ast.fix_missing_locations(tree)
     return ast.unparse(tree), getattr(node, "lineno", 0), kind, before, after
 
@@ -262,7 +275,8 @@ def _prepare(work: Path) -> dict[str, str]:
 def _run_one(work: Path, env: dict[str, str], m: Mutant, timeout: float, full_timeout: float | None) -> None:
     path = work / m.module
     original = path.read_text()
-    path.write_text(mutate(original, m.index)[0])
+    mutated = mutate(original, m.index)[0]
+    path.write_text(mutated)
     t0 = time.monotonic()
     try:
         m.status, m.returncode, m.killed_by = _pytest(work, env, TARGETS[m.module], timeout)
@@ -272,14 +286,18 @@ def _run_one(work: Path, env: dict[str, str], m: Mutant, timeout: float, full_ti
         elif m.status == "survived" and full_timeout is not None:
             m.status, m.returncode, m.killed_by = _pytest(work, env, [], full_timeout)
             m.phase = "full" if m.status != "survived" else ""
+        if m.status == "killed" and m.killed_by:
+            # a kill is confirmed: the failing test fails again with the mutant and passes
+            # without it; otherwise it failed for another reason (a flaky or load-sensitive
+            # test) and the mutant is not scored
+            limit = timeout if m.phase == "own" else full_timeout or timeout
+            again, _, _ = _pytest(work, env, [m.killed_by], limit)
+            path.write_text(original)
+            clean, _, _ = _pytest(work, env, [m.killed_by], limit)
+            if again == "survived" or clean != "survived":
+                m.status = "flaky"
     finally:
         path.write_text(original)
-    if m.status == "killed" and m.killed_by:
-        # the failing test must pass without the mutant: otherwise it failed for another reason
-        # (a flaky or load-sensitive test), and the mutant is not counted as killed
-        again, _, _ = _pytest(work, env, [m.killed_by], timeout if m.phase == "own" else full_timeout or timeout)
-        if again != "survived":
-            m.status = "flaky"
     m.seconds = round(time.monotonic() - t0, 1)
 
 
@@ -351,7 +369,7 @@ def main() -> int:
           f"{len(mutants) - scored} judged equivalent; against {against})")
     for m in mutants:
         if m.status == "flaky":
-            print(f"  not counted: {m.killed_by} also fails without the mutant {m.module}:{m.line} (flaky)")
+            print(f"  not scored (flaky): {m.killed_by} did not fail reproducibly with {m.module}:{m.line} alone")
     wrong = [m for m in mutants if m.equivalent and m.status in ("killed", "timeout")]
     for m in wrong:
         print(f"  judged equivalent but killed (the judgement is wrong): {m.module}:{m.line} {m.function}()")
