@@ -109,6 +109,8 @@ def test_base_is_valid() -> None:
         ("topology.reconstruction", 1, "topology.reconstruction", "string"),
         ("topology.signal", [0, True], "topology.signal[1]", "integer graph index"),
         ("topology.seed", 4, "topology.seed", "only used with signal = 'random'"),
+        ("agent", _DELETE, "agent", "section is required"),
+        ("agent", "x", "agent", "must be a table"),
     ],
 )
 def test_validation_rule_names_field(path: str, value: object, field: str, words: str) -> None:
@@ -298,7 +300,7 @@ def test_lipschitz_violation_is_bad_input_with_witness() -> None:
 
 
 @pytest.mark.parametrize("expr, mu", [("x1**2", 10.0), ("sin(x1*x2)", 1.0), ("exp(-x1**2)", 0.5),
-                                      ("abs(x2) - 2*abs(x1)", 1.5)])
+                                      ("abs(x2) - 2*abs(x1)", 1.5), ("x1*x2/2", 10.0)])
 def test_lipschitz_attack_refutes_wrong_constants(expr: str, mu: float) -> None:
     with pytest.raises(SpecError, match="agent.lipschitz"):
         parse_spec(doc_with("agent", {**LIP, "f": ["0", expr], "lipschitz": mu}))
@@ -367,6 +369,28 @@ def test_intervals_end_exactly_at_a_horizon_not_a_multiple_of_dwell() -> None:
     assert all(a[1] == b[0] for a, b in itertools.pairwise(ivs))
     assert ivs[0][0] == 0.0
     assert [g for *_, g in ivs] == [m % 2 for m in range(11)]
+
+
+def test_intervals_keep_a_short_last_interval_and_drop_only_rounding_slivers() -> None:
+    """An interval of 1e-9 at the end is part of [0, horizon]; a remainder below the rounding
+    level 1e-12 max(1, horizon) is float noise of horizon / dwell, not an interval."""
+    top = parse_spec(copy.deepcopy(BASE)).topology
+    ivs = top.intervals(2.0 + 1e-9)
+    assert len(ivs) == 5 and ivs[-1] == (2.0, 2.0 + 1e-9, 0)
+    ivs = top.intervals(2.0 + 1e-13)
+    assert len(ivs) == 4 and ivs[-1][1] == 2.0
+    from gpc_verify.limits import n_intervals
+
+    assert n_intervals(2.0 + 1e-9, 0.5) == 5 and n_intervals(2.0 + 1e-13, 0.5) == 4
+
+
+def test_graph_count_limit_is_inclusive() -> None:
+    from gpc_verify.limits import Limits
+
+    assert parse_spec(copy.deepcopy(BASE), limits=Limits(max_graphs=2)).topology.graphs
+    with pytest.raises(SpecError) as ei:
+        parse_spec(copy.deepcopy(BASE), limits=Limits(max_graphs=1))
+    assert ei.value.field == "topology.graphs" and "2 graphs exceed the limit of 1" in str(ei.value)
 
 
 def test_expression_length_bound_is_exact() -> None:

@@ -64,6 +64,12 @@ EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
     ("gpc_verify/simulate.py", "_weights.positions",
      "return np.asarray(pair_position(N, arr[:, 0], arr[:, 1]), np.intp).reshape(-1)", "-1", "-2"):
         "numpy's reshape takes any negative size as the one inferred dimension",
+    ("gpc_verify/certificates.py", "certify_design", "max_digits: int = 30) -> Certificate:", "30", "31"):
+        "every certify() call here uses the schedule 4, 6, ..., max_digits: 31 adds no attempt",
+    ("gpc_verify/certificates.py", "_same_point",
+     "if isinstance(v, Fraction) or isinstance(w, Fraction):",
+     "isinstance(v, Fraction) or isinstance(w, Fraction)", "isinstance(v, Fraction) and isinstance(w, Fraction)"):
+        "both points come from the same rounding of the same variables: a name is a Fraction in both or in neither",
 }
 """Mutants judged equivalent, by (module, enclosing function, source line, before, after), with
 the reason: no input can tell them from the original, so no test can kill them."""
@@ -203,6 +209,21 @@ def enclosing_function(source: str, line: int) -> str:
 
     visit(ast.parse(source), "", 0)
     return best[1]
+
+
+def find(module: str, function: str, text: str, before: str, after: str) -> list[Mutant]:
+    """The mutants of ``module`` on source lines equal to ``text`` inside ``function`` that
+    change ``before`` into ``after`` (how an ``EQUIVALENT`` key is looked up)."""
+    src = (REPO / module).read_text()
+    lines = src.splitlines()
+    out = []
+    for i, (node, _) in enumerate(sites(ast.parse(src))):
+        line = getattr(node, "lineno", 0)
+        if line and lines[line - 1].strip() == text:
+            m = make_mutant(module, i)
+            if (m.function, m.before, m.after) == (function, before, after):
+                out.append(m)
+    return out
 
 
 def sample(n: int, seed: int, modules: list[str] | None = None) -> list[Mutant]:
