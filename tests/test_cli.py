@@ -194,6 +194,7 @@ def test_falsify_without_out_never_writes_into_cwd(tmp_path: Path) -> None:
     assert existing.read_text() == "x"
 
 
+@pytest.mark.wallclock
 @pytest.mark.parametrize("old, new, field", [
     ("horizon = 20.0", "horizon = 1e9", "simulation.horizon"),
     ("dwell = 0.5", "dwell = 1e-12", "topology.dwell"),

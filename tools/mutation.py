@@ -7,7 +7,10 @@ copy of the checkout, in two phases:
 
 1. against the module's own test files and the near-miss tests (``TARGETS``; seconds);
 2. a mutant that survives them is run against the whole default test run (``pytest`` with the
-   project's ``addopts``, as ``make test`` runs it), so the score is that of the default run.
+   project's selection, as ``make test`` runs it), so the score is that of the default run. The
+   few tests marked ``wallclock`` (hang guards with a wall-clock bound) are left out of both
+   phases: with several copies side by side they fail from load alone, and a mutant that makes a
+   run hang is caught by the phase's time-out.
 
 A mutant is *killed* when a test fails in either phase (or a phase exceeds its time limit: a
 planted bug that makes the tests hang is caught too). Mutants judged *equivalent* (no
@@ -269,7 +272,10 @@ def _copy_checkout(dest: Path) -> None:
 def _pytest(work: Path, env: dict[str, str], args: list[str], timeout: float) -> tuple[str, int | None, str | None]:
     """Run pytest in the copy: ("killed" | "survived" | "timeout", return code, first failing test)."""
     try:
-        r = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *args], cwd=work,
+        # the default selection, less the wall-clock hang guards: several copies side by side
+        # slow every test down, and a hang is caught by this run's own time-out
+        r = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
+                            "-m", "not thorough and not wallclock", *args], cwd=work,
                            env=env, capture_output=True, text=True, timeout=timeout, check=False)
     except subprocess.TimeoutExpired:
         return "timeout", None, None
