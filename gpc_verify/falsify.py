@@ -51,6 +51,7 @@ from hypothesis import Phase, given, settings, target
 from hypothesis import seed as hypothesis_seed
 from hypothesis import strategies as st
 
+from . import solverlog
 from . import strategies as gs
 from .budget import current_budget
 from .design import DESIGN_METHODS, Design
@@ -199,7 +200,9 @@ def case_from_spec(spec: Any) -> Case:
                 reset=getattr(spec, "reset", "one"))
 
 
-_DESIGN_CACHE: dict[tuple, Design] = {}
+# designs with the solver runs that made them, replayed on every reuse (gpc_verify.solverlog), so
+# that a ledger obligation names the same solver runs whatever was designed before it in the process
+_DESIGN_CACHE: dict[tuple, tuple[Design, solverlog.Trace]] = {}
 _DESIGN_CACHE_MAX = 512
 
 
@@ -227,20 +230,19 @@ def case_design(case: Case) -> Design:
     fc = None if case.f is None else case.f.components
     key = _key(m, case.A, case.B, case.Q, case.gamma, case.epsilon, case.objective, fc, case.mu,
                case.K_u if case.K_u is not None else None, case.R if case.R is not None else None)
-    if key in _DESIGN_CACHE:
-        return _DESIGN_CACHE[key]
-    if m == "given":
-        des = _given_design(case)
-    else:
+
+    def solve() -> Design:
+        if m == "given":
+            return _given_design(case)
         entry = DESIGN_METHODS.get(m)
         if entry is None or entry.solve is None:
             raise SpecError("design.method", f"unknown method {m!r}")
-        des = entry.solve(case.A, case.B, case.Q, gamma=case.gamma, epsilon=case.epsilon, mu=case.mu,
-                          objective=case.objective)
-    if len(_DESIGN_CACHE) >= _DESIGN_CACHE_MAX:
+        return entry.solve(case.A, case.B, case.Q, gamma=case.gamma, epsilon=case.epsilon, mu=case.mu,
+                           objective=case.objective)
+
+    if key not in _DESIGN_CACHE and len(_DESIGN_CACHE) >= _DESIGN_CACHE_MAX:
         _DESIGN_CACHE.clear()
-    _DESIGN_CACHE[key] = des
-    return des
+    return solverlog.cached(_DESIGN_CACHE, key, solve)
 
 
 def _given_design(case: Case) -> Design:
@@ -957,18 +959,19 @@ def _eval_v_jumps(case: Case) -> Evaluation:
     return Evaluation(margin, "ok", True, det, V_BOOKKEEPING_TOL)
 
 
-_EXAMPLE1: dict[str, Any] = {}
+_EXAMPLE1: dict[str, tuple[tuple[Any, Design], solverlog.Trace]] = {}
 
 
 def _example1_published() -> tuple[Any, Design]:
-    if not _EXAMPLE1:
+    """Example 1 with the published gains and its audited design (computed once per process; the
+    audit's solver runs are replayed on every use, :mod:`gpc_verify.solverlog`)."""
+    def make() -> tuple[Any, Design]:
         from .design import design_for_spec
         from .spec import load_spec
 
         spec = load_spec("example:example1_published")
-        _EXAMPLE1["spec"] = spec
-        _EXAMPLE1["design"] = design_for_spec(spec)
-    return _EXAMPLE1["spec"], _EXAMPLE1["design"]
+        return spec, design_for_spec(spec)
+    return solverlog.cached(_EXAMPLE1, "example1_published", make)
 
 
 @st.composite
@@ -983,7 +986,7 @@ def published_gain_cases(draw: st.DrawFn, horizon: float = 20.0) -> Case:
     c = Case(spec.agent.A, spec.agent.B, spec.Q, "given", tuple(graphs), dwell, sig, spec.x0, horizon,
              gamma=design.gamma, K_u=design.K_u, R=design.R,
              title="Example 1, published gains (audit certificate R), random switching set")
-    return replace(c, design_factory=lambda _c: design)
+    return replace(c, design_factory=lambda _c: _example1_published()[1])
 
 
 def _eval_published(case: Case) -> Evaluation:

@@ -18,11 +18,12 @@ import importlib
 import time
 import traceback
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
+from . import solverlog
 from .budget import work_budget
 from .errors import SimulationBudgetExceeded, SimulationDiverged
 from .registry import Claim, Registry, RegistryError, registry
@@ -48,6 +49,7 @@ class Context:
     profile: str = "ci"
     seed: int = 20261214
     cache: dict[str, Any] = field(default_factory=dict)
+    _traces: dict[str, solverlog.Trace] = field(default_factory=dict, repr=False)
 
     def rng(self, salt: int | str = 0) -> np.random.Generator:
         """A generator seeded from the run seed and a per-check salt (reproducible)."""
@@ -59,9 +61,17 @@ class Context:
         return thorough if self.profile == "thorough" else ci
 
     def cached(self, key: str, fn: Callable[[], Any]) -> Any:
-        if key not in self.cache:
-            self.cache[key] = fn()
-        return self.cache[key]
+        """``fn()`` computed once per run under ``key``. A check that reuses a value an earlier
+        check computed also names the solver runs behind it (:func:`gpc_verify.solverlog.replay`),
+        so its evidence does not depend on the order the checks ran in."""
+        if key in self.cache:
+            trace = self._traces.get(key)
+            if trace is not None:
+                solverlog.replay(trace)
+            return self.cache[key]
+        value, self._traces[key] = solverlog.remember(fn)
+        self.cache[key] = value
+        return value
 
 
 @dataclass
@@ -174,8 +184,6 @@ def run_obligation(ob: Obligation, ctx: Context) -> ObligationResult:
     """Run one check. An exception inside a check is an ``inconclusive`` verdict, with the
     traceback as evidence -- never a pass. The solvers that ran inside the check are recorded in
     the evidence (``solver``: name, version, status) when the check did not record one itself."""
-    from . import solverlog
-
     t0 = time.perf_counter()
     try:
         # simulated cases are cut by work done, not by wall clock: the verdict does not depend on load
@@ -183,11 +191,13 @@ def run_obligation(ob: Obligation, ctx: Context) -> ObligationResult:
             out = ob.check(ctx)
         if not isinstance(out, Outcome):
             raise TypeError(f"check returned {type(out).__name__}, not Outcome")
-        # a verdict resting on a solver names it: name, version and status of what ran
+        # a verdict resting on a solver names it: name, version and status of what ran. The outcome
+        # may be shared with other checks of the run (decides_once), so it is copied, not edited.
         if out.evidence.solver is None and solver_runs:
-            out.evidence.solver = solverlog.summarize(solver_runs)
+            out = replace(out, evidence=replace(out.evidence, solver=solverlog.summarize(solver_runs)))
         elif out.evidence.solver is not None and "version" not in out.evidence.solver:
-            out.evidence.solver = {**out.evidence.solver, **(solverlog.describe(out.evidence.solver) or {})}
+            solver = {**out.evidence.solver, **(solverlog.describe(out.evidence.solver) or {})}
+            out = replace(out, evidence=replace(out.evidence, solver=solver))
     except (SimulationDiverged, SimulationBudgetExceeded) as exc:
         out = Outcome(Verdict.INCONCLUSIVE, Evidence(method="simulation stopped", details={"reason": str(exc)}),
                       f"inconclusive: {exc}")

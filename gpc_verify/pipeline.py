@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import hashlib
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from . import solverlog
 from .errors import SpecError
 from .spec import Spec, load_spec, loads_spec
 
@@ -44,18 +45,25 @@ class SpecRun:
     text: str
     spec: Spec
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
+    _parts: dict[str, tuple[Any, solverlog.Trace]] = field(default_factory=dict, repr=False)
 
-    @cached_property
+    def _part(self, name: str, compute: Callable[[], Any]) -> Any:
+        """A part computed on first use; its solver runs are replayed on every use, so that a
+        ledger obligation or a reproduction reading a cached run names the same solvers as when it
+        computes the run itself (:mod:`gpc_verify.solverlog`)."""
+        return solverlog.cached(self._parts, name, compute)
+
+    @property
     def design(self) -> Design:
         """The spec's design (Theorem 1/2, Corollary 1/2 or the audit of given gains)."""
         from .design import design_for_spec
 
-        return design_for_spec(self.spec)
+        return self._part("design", lambda: design_for_spec(self.spec))
 
-    @cached_property
+    @property
     def simulation(self) -> SimResult:
         """The run of protocol (2) exactly as ``gpc-verify simulate`` does it."""
-        return self.simulate()
+        return self._part("simulation", self.simulate)
 
     def simulate(self, *, pair_weights: bool = False) -> SimResult:
         """A run of protocol (2) with the spec's tolerances and reset rule (not cached);
@@ -79,27 +87,29 @@ class SpecRun:
             return simulate(spec.agent, spec.Q, self.design, topology, spec.x0, horizon,
                             pair_weights=pair_weights, **kw)
 
-    @cached_property
+    @property
     def certificate(self) -> Certificate:
         """The exact rational certificate of the design's matrix inequality."""
         from .certificates import certify_design
 
         s = self.spec
-        return certify_design(self.design, s.agent.A, s.agent.B, s.Q, s.agent.mu)
+        return self._part("certificate", lambda: certify_design(self.design, s.agent.A, s.agent.B, s.Q, s.agent.mu))
 
-    @cached_property
+    @property
     def strict_certificate(self) -> Certificate | None:
         """For a Riccati design of Theorem 1 or 2, whose inequality is tight by construction: the
         certificate of the strict variant (``certify_theorem1_strict`` / ``certify_theorem2_strict``);
         ``None`` for the other methods."""
         from .certificates import certify_theorem1_strict, certify_theorem2_strict
 
-        s, d = self.spec, self.design
-        if d.method == "theorem1":
-            return certify_theorem1_strict(s.agent.A, s.agent.B, s.Q, d.gamma)
-        if d.method == "theorem2":
-            return certify_theorem2_strict(s.agent.A, s.agent.B, s.Q, d.gamma, s.agent.mu)
-        return None
+        def make() -> Certificate | None:
+            s, d = self.spec, self.design
+            if d.method == "theorem1":
+                return certify_theorem1_strict(s.agent.A, s.agent.B, s.Q, d.gamma)
+            if d.method == "theorem2":
+                return certify_theorem2_strict(s.agent.A, s.agent.B, s.Q, d.gamma, s.agent.mu)
+            return None
+        return self._part("strict_certificate", make)
 
 
 _RUNS: dict[tuple[str, str], SpecRun] = {}
