@@ -140,3 +140,18 @@ def test_ledger_under_the_test_profile_equals_the_cli() -> None:
         ob.pop("seconds")
     cli = _ledger_json({}, REPO)["obligations"]
     assert inproc == cli
+
+
+def test_ledger_in_this_process_equals_the_cli() -> None:
+    """The in-process twin of the test above: in this process (the suite's profile loaded, designs
+    and spec runs cached by earlier tests or by the first run here) the obligation gives what the
+    CLI gives, solver provenance included."""
+    from gpc_verify.ledger import run_ledger
+    from gpc_verify.verdict import jsonable
+
+    cli = _ledger_json({}, REPO)["obligations"]
+    for _ in range(2):  # the second run finds every design and spec run it needs cached
+        inproc = [jsonable(r.to_json()) for r in run_ledger(profile="ci", seed=SEED, only=OBLIGATION)]
+        for ob in inproc:
+            ob.pop("seconds")
+        assert inproc == cli

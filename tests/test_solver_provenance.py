@@ -1,0 +1,82 @@
+"""Solver provenance does not depend on what ran before in the process.
+
+A ledger obligation names the solver runs behind its verdict (``evidence.solver``, from
+:mod:`gpc_verify.solverlog`). The designs and spec runs it uses are cached for the whole process
+(``falsify._DESIGN_CACHE``, :mod:`gpc_verify.pipeline`) and for the ledger run (``Context.cached``).
+A reused value must name the same solver runs as a freshly computed one, counted once per capture,
+so that an obligation run after other work reports what the CLI reports for it alone.
+"""
+
+from __future__ import annotations
+
+import shutil
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from gpc_verify import falsify as F
+from gpc_verify import pipeline, solverlog
+from gpc_verify.ledger import Context
+from gpc_verify.resources import KINDS, package_dir
+from gpc_verify.spec import loads_spec
+
+from .conftest import SMALL_SPEC
+
+EXAMPLE1 = package_dir() / KINDS["example"] / "example1.toml"
+
+
+def _case(q_scale: float) -> F.Case:
+    """The small test spec as a falsifier case, its Q scaled so that its design is its own."""
+    case = F.case_from_spec(loads_spec(SMALL_SPEC))
+    return replace(case, Q=case.Q * q_scale)
+
+
+def _names(runs: list[dict]) -> list[tuple[str, str]]:
+    return [(r["name"], r["status"]) for r in runs]
+
+
+def test_a_cached_design_names_its_solver_run_in_every_capture() -> None:
+    case = _case(1.25)
+    with solverlog.capture() as first:
+        d1 = F.case_design(case)
+    with solverlog.capture() as second:
+        d2 = F.case_design(case)
+        F.case_design(case)          # a second use in the same capture is not a second solve
+    assert d2 is d1                  # the design really came from the cache
+    assert len(first) == 1 and "care" in first[0]["name"]
+    assert _names(second) == _names(first)
+
+
+def test_a_cached_spec_run_names_the_solver_runs_of_a_fresh_one(tmp_path: Path) -> None:
+    pipeline.run_file(EXAMPLE1).simulation           # cached in this process, as after a ledger run
+    copy = tmp_path / "example1.toml"
+    shutil.copyfile(EXAMPLE1, copy)                  # another path: a run of its own, computed here
+    with solverlog.capture() as fresh:
+        run = pipeline.run_file(copy)
+        run.design, run.simulation
+    with solverlog.capture() as reused:
+        run = pipeline.run_file(EXAMPLE1)
+        run.design, run.simulation
+    assert fresh and _names(reused) == _names(fresh)
+    assert np.array_equal(pipeline.run_file(copy).design.K_u, run.design.K_u)
+
+
+def test_a_value_shared_by_the_checks_of_a_run_names_its_solver_runs_in_each() -> None:
+    ctx = Context(profile="ci", seed=1)
+    inner, outer = _case(1.5), _case(1.75)
+
+    def both() -> tuple:
+        return F.case_design(inner), F.case_design(outer)
+
+    with solverlog.capture() as first:
+        ctx.cached("pair", both)
+    with solverlog.capture() as second:   # a later check reusing the value
+        ctx.cached("pair", both)
+        F.case_design(inner)              # already counted through the shared value
+    with solverlog.capture() as third:    # the nested design alone, then the value that contains it
+        F.case_design(outer)
+        ctx.cached("pair", both)
+    assert len(first) == 2
+    assert _names(second) == _names(first) and _names(third) == _names(first)
+
