@@ -49,17 +49,17 @@ def test_a_cached_design_names_its_solver_run_in_every_capture() -> None:
 
 
 def test_a_cached_spec_run_names_the_solver_runs_of_a_fresh_one(tmp_path: Path) -> None:
-    pipeline.run_file(EXAMPLE1).simulation           # cached in this process, as after a ledger run
+    assert pipeline.run_file(EXAMPLE1).simulation.t.size  # cached in this process, as after a ledger run
     copy = tmp_path / "example1.toml"
     shutil.copyfile(EXAMPLE1, copy)                  # another path: a run of its own, computed here
     with solverlog.capture() as fresh:
         run = pipeline.run_file(copy)
-        run.design, run.simulation
+        fresh_sim = run.simulation
     with solverlog.capture() as reused:
         run = pipeline.run_file(EXAMPLE1)
-        run.design, run.simulation
+        reused_sim = run.simulation
     assert fresh and _names(reused) == _names(fresh)
-    assert np.array_equal(pipeline.run_file(copy).design.K_u, run.design.K_u)
+    assert np.array_equal(fresh_sim.x, reused_sim.x)
 
 
 def test_a_value_shared_by_the_checks_of_a_run_names_its_solver_runs_in_each() -> None:
