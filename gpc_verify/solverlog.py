@@ -28,7 +28,6 @@ from typing import Any, TypeVar
 T = TypeVar("T")
 
 
-
 class _Sink:
     """One open capture: the solver records in order, the cached computation each came from
     (``None`` for a solve outside any), and the cached computations already counted here."""
