@@ -80,3 +80,25 @@ def test_a_value_shared_by_the_checks_of_a_run_names_its_solver_runs_in_each() -
     assert len(first) == 2
     assert _names(second) == _names(first) and _names(third) == _names(first)
 
+
+
+def test_an_obligation_reads_the_same_after_the_checks_it_shares_values_with() -> None:
+    """``T1.statement`` reuses the outcome of ``T1.consensus`` (and its runs) within one ledger run:
+    its evidence must be what it is when it runs first, so running ``T1.consensus`` before it may
+    neither leave that outcome edited nor hide the solver runs behind it."""
+    from gpc_verify.ledger import load_obligations, run_obligation
+
+    obs = {o.id: o for o in load_obligations()}
+    seed = 2001450387
+
+    def result(ctx: Context, oid: str) -> dict:
+        out = run_obligation(obs[oid], ctx).to_json()
+        out.pop("seconds")
+        return out
+
+    alone = result(Context(profile="ci", seed=seed), "T1.statement")
+    ctx = Context(profile="ci", seed=seed)
+    consensus = result(ctx, "T1.consensus")
+    after = result(ctx, "T1.statement")
+    assert after == alone
+    assert (consensus["evidence"]["solver"] or {}).get("runs", 0) > 0   # it ran after T1.statement's designs
