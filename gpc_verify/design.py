@@ -368,7 +368,7 @@ def _design_corollary(which: str, A: ArrayLike, B: ArrayLike, Q: ArrayLike, epsi
         raise DesignError(f"no design for epsilon = {epsilon:g}: no solution found for the {which} LMI "
                           f"{xi_name} <= -{delta:.3g} I, {rt_name} >= I/epsilon, {delta:.3g} <= gamma <= "
                           f"{gamma_max:g} ({status_words(sdp.status)})")
-    Rtv, _ = symmetrize(sdp.values["Rt"], rt_name)
+    Rtv, rt_sym = symmetrize(sdp.values["Rt"], rt_name)
     gamma = float(sdp.values["gamma"])
     R, sym = symmetrize(np.linalg.inv(Rtv), "R")
     lam_bb = lmax(B @ B.T)
@@ -388,6 +388,7 @@ def _design_corollary(which: str, A: ArrayLike, B: ArrayLike, Q: ArrayLike, epsi
                  f"tolerance = image of the {rt_name} tolerance tau under inversion, "
                  f"epsilon^2 tau / (1 - epsilon tau)"),
         *gain_checks(R, A, B, gamma, "R"),
+        rt_sym,
         sym,
     ]
     notes = list(sdp.notes)
@@ -493,23 +494,23 @@ def _need(spec: Spec, name: str) -> Any:
     return val
 
 
-def _solve_theorem1(A: ArrayLike, B: ArrayLike, Q: ArrayLike, *, gamma: float | None, epsilon: float | None = None,
-                    mu: float = 0.0, objective: str = DEFAULT_OBJECTIVE) -> Design:
+def _solve_theorem1(A: ArrayLike, B: ArrayLike, Q: ArrayLike, *, gamma: float | None, epsilon: float | None,
+                    mu: float, objective: str | None) -> Design:
     return design_theorem1(A, B, Q, _required(gamma, "gamma"))
 
 
-def _solve_theorem2(A: ArrayLike, B: ArrayLike, Q: ArrayLike, *, gamma: float | None, epsilon: float | None = None,
-                    mu: float = 0.0, objective: str = DEFAULT_OBJECTIVE) -> Design:
+def _solve_theorem2(A: ArrayLike, B: ArrayLike, Q: ArrayLike, *, gamma: float | None, epsilon: float | None,
+                    mu: float, objective: str | None) -> Design:
     return design_theorem2(A, B, Q, _required(gamma, "gamma"), mu)
 
 
-def _solve_corollary1(A: ArrayLike, B: ArrayLike, Q: ArrayLike, *, gamma: float | None = None,
-                      epsilon: float | None, mu: float = 0.0, objective: str = DEFAULT_OBJECTIVE) -> Design:
+def _solve_corollary1(A: ArrayLike, B: ArrayLike, Q: ArrayLike, *, gamma: float | None, epsilon: float | None,
+                      mu: float, objective: str | None) -> Design:
     return design_corollary1(A, B, Q, _required(epsilon, "epsilon"), objective)
 
 
-def _solve_corollary2(A: ArrayLike, B: ArrayLike, Q: ArrayLike, *, gamma: float | None = None,
-                      epsilon: float | None, mu: float = 0.0, objective: str = DEFAULT_OBJECTIVE) -> Design:
+def _solve_corollary2(A: ArrayLike, B: ArrayLike, Q: ArrayLike, *, gamma: float | None, epsilon: float | None,
+                      mu: float, objective: str | None) -> Design:
     return design_corollary2(A, B, Q, _required(epsilon, "epsilon"), mu, objective)
 
 

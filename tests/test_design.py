@@ -477,3 +477,54 @@ def test_design_methods_table_drives_the_dispatch() -> None:
         design_for_spec(replace(s, design=replace(s.design, gamma=None)))
     with pytest.raises(SpecError, match=r"design\.method: unknown method 'theorem3' \(one of theorem1, theorem2"):
         design_for_spec(replace(s, design=replace(s.design, method="theorem3")))
+
+
+# --------------------------------------------------------------------------------------
+# near misses: what each objective optimizes, and evidence that re-derives
+# --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("cor2", [False, True])
+def test_each_corollary_objective_optimizes_what_it_names(example2: PaperExample, cor2: bool) -> None:
+    """All objectives solve the same LMI (same feasible set); each one is best at its own
+    objective: min_gamma the smallest gamma, min/max_trace_Rtilde the extreme trace(Rt),
+    min_trace_Rinv the smallest trace(Rt^-1) = trace(R)."""
+    A, B, Q, s = paper(example2)
+    mu = s.agent.mu if cor2 else 0.0
+    eps = 5.0
+    out = {}
+    for obj in OBJECTIVES:
+        D = (design_corollary2(A, B, Q, eps, mu, objective=obj, gamma_max=50.0) if cor2
+             else design_corollary1(A - np.eye(A.shape[0]), B, Q, eps, obj, gamma_max=50.0))
+        assert D.ok, (obj, [c.name for c in D.failed()])
+        assert np.array_equal(D.Rtilde, D.Rtilde.T)
+        out[obj] = D
+    rel = 1e-6
+
+    def best(key, values: dict, sign: float = 1.0) -> None:
+        v = {o: sign * float(f(out[o])) for o, f in values.items()}
+        assert v[key] <= min(v.values()) + rel * max(1.0, abs(v[key])), (key, v)
+
+    best("min_gamma", {o: (lambda D: D.gamma) for o in OBJECTIVES})
+    best("min_trace_Rtilde", {o: (lambda D: np.trace(D.Rtilde)) for o in OBJECTIVES})
+    best("max_trace_Rtilde", {o: (lambda D: np.trace(D.Rtilde)) for o in OBJECTIVES}, -1.0)
+    best("min_trace_Rinv", {o: (lambda D: np.trace(D.R)) for o in OBJECTIVES})
+
+
+def test_theorem1_for_a_lipschitz_agent_says_it_covers_the_linear_part_only() -> None:
+    from gpc_verify.spec import loads_spec
+
+    text = EXAMPLES["example2_eps5"].read_text()
+    spec = loads_spec(text.replace('method = "corollary2"\nepsilon = 5.0', 'method = "theorem1"\ngamma = 2.0'))
+    assert 0 < spec.agent.mu < 1 and spec.design.method == "theorem1"
+    D = design_for_spec(spec)
+    assert any("Theorem 1 covers only the linear agent" in n for n in D.notes)
+    linear = loads_spec(EXAMPLES["example1"].read_text())
+    assert not any("Lipschitz" in n for n in design_for_spec(linear).notes)
+
+
+def test_theorem2_lmi_check_value_is_lambda_max_of_xi_hat_at_the_solution() -> None:
+    for A, B, Q, gamma, mu, _ in _theorem2_cases(2):
+        L = design_theorem2(A, B, Q, gamma, mu, route="lmi")
+        c = next(c for c in L.checks if c.name.startswith("Xi^(Pt) < 0 (gamma fixed)"))
+        assert c.value == pytest.approx(lmax(xi_hat(L.Rtilde, A, B, Q, gamma, mu)), rel=1e-9, abs=1e-12)

@@ -456,3 +456,16 @@ def test_pbh_test_with_zero_tolerance_is_exact() -> None:
     assert not is_stabilizable(np.diag([0.0, -1.0]), B, tol=0.0)       # marginal mode counts too
     assert is_stabilizable(np.diag([-1.0, 1.0]), B, tol=0.0)
     assert is_stabilizable(np.diag([-1.0, 1.0]), B)
+
+
+def test_a_scalar_agent_is_a_one_by_one_system_and_an_empty_matrix_is_refused() -> None:
+    d = copy.deepcopy(BASE)
+    d["agent"] = {"A": [[0.5]], "B": [[1.0]]}
+    d["cost"] = {"Q": [[2.0]]}
+    d["initial"] = {"x0": [[1.0], [0.0], [-1.0]]}
+    s = parse_spec(d)
+    assert s.agent.d == 1 and s.agent.p == 1 and s.Q.shape == (1, 1)
+    d["agent"]["A"] = [[]]
+    with pytest.raises(SpecError) as ei:
+        parse_spec(d)
+    assert ei.value.field == "agent.A" and "non-empty" in str(ei.value)
