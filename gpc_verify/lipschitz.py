@@ -245,7 +245,7 @@ def check_declared(f: Nonlinearity, *, n_pairs: int = 3000, n_local: int = 4, se
     _require_finite(X, FX)
     _require_finite(Y, FY)
     r = np.where(np.isfinite(r), r, -np.inf)
-    pairs = len(r)
+    pairs = sampled = len(r)
     best = float(np.max(r))
     witness = (X[int(np.argmax(r))], Y[int(np.argmax(r))])
     # one acceptance threshold for the sampled pairs, the local searches and the verdict
@@ -283,4 +283,4 @@ def check_declared(f: Nonlinearity, *, n_pairs: int = 3000, n_local: int = 4, se
     status = "not refuted"
     return LipschitzReport(mu, status, bound, best, pairs, seed,
                            {"method": f"{pairs} sampled and locally optimised pairs (seed {seed})",
-                            "tolerance": RATIO_RTOL, "local_searches": local_searches})
+                            "tolerance": RATIO_RTOL, "sampled_pairs": sampled, "local_searches": local_searches})

@@ -119,6 +119,7 @@ def test_exact_projection_onto_gain_constraint():
 def test_theorem1_strict_variant_on_example1_is_proved_and_rechecked(tmp_path):
     cert = C.certify_theorem1_strict(A1, B1, Q1, G1, delta=1e-3)
     assert cert.outcome.verdict is Verdict.PROVED, cert.outcome.summary
+    assert cert.outcome.evidence.details["exact"] is True and cert.outcome.evidence.tolerance == 0.0
     assert "proved (exact certificate)" in cert.outcome.summary
     data = cert.to_json()
     assert data["format"] == "gpc_verify-certificate/1" and data["kind"] == "theorem1"

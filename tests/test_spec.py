@@ -331,6 +331,8 @@ def test_lipschitz_attack_is_sharp(expr: str, true_mu: float) -> None:
     s = parse_spec(doc_with("agent", {**LIP, "f": ["0", expr], "lipschitz": true_mu}))
     assert s.lipschitz_check["status"] == "not refuted" and s.lipschitz_check["best_ratio"] <= true_mu * (1 + 1e-9)
     assert s.lipschitz_check["local_searches"] == 4        # no violation found: every local search ran
+    assert s.lipschitz_check["sampled_pairs"] == 3000      # the default n_pairs, special points included
+    assert s.lipschitz_check["pairs"] > 3000
 
 
 def test_lipschitz_symbolic_bound_is_not_trusted_when_too_small() -> None:

@@ -67,6 +67,9 @@ EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
     ("gpc_verify/simulate.py", "_weights.positions",
      "return np.asarray(pair_position(N, arr[:, 0], arr[:, 1]), np.intp).reshape(-1)", "-1", "-2"):
         "numpy's reshape takes any negative size as the one inferred dimension",
+    ("gpc_verify/lipschitz.py", "_abs_upper", "if not val.is_finite or not val.is_real:",
+     "not val.is_finite or not val.is_real", "not val.is_finite and (not val.is_real)"):
+        "val is |constant| evaluated: a finite one is real, and oo, zoo and nan are neither finite nor real",
     ("gpc_verify/certificates.py", "certify_design", "max_digits: int = 30) -> Certificate:", "30", "31"):
         "every certify() call here uses the schedule 4, 6, ..., max_digits: 31 adds no attempt",
     ("gpc_verify/certificates.py", "_same_point",
@@ -269,18 +272,37 @@ def _copy_checkout(dest: Path) -> None:
             shutil.copy2(f, dest / rel)
 
 
+_PLUGIN = """
+import os
+
+
+def pytest_runtest_logreport(report):
+    path = os.environ["GPC_MUTATION_FAILED"]
+    if report.failed and not os.path.exists(path):
+        with open(path, "w") as fh:
+            fh.write(report.nodeid)
+
+
+def pytest_collectreport(report):
+    pytest_runtest_logreport(report)
+"""
+"""A pytest plugin, written into each copy, that records the node id of the first failing test
+(node ids may hold any character, so the summary line is not parsed)."""
+
+
 def _pytest(work: Path, env: dict[str, str], args: list[str], timeout: float) -> tuple[str, int | None, str | None]:
     """Run pytest in the copy: ("killed" | "survived" | "timeout", return code, first failing test)."""
+    failed_file = Path(env["GPC_MUTATION_FAILED"])
+    failed_file.unlink(missing_ok=True)
     try:
         # the default selection, less the wall-clock hang guards: several copies side by side
         # slow every test down, and a hang is caught by this run's own time-out
         r = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
-                            "-m", "not thorough and not wallclock", *args], cwd=work,
+                            "-p", "gpc_mutation_plugin", "-m", "not thorough and not wallclock", *args], cwd=work,
                            env=env, capture_output=True, text=True, timeout=timeout, check=False)
     except subprocess.TimeoutExpired:
         return "timeout", None, None
-    failed = next((line.split(" ", 1)[1].split(" - ", 1)[0].strip() for line in r.stdout.splitlines()
-                   if line.startswith(("FAILED ", "ERROR "))), None)
+    failed = failed_file.read_text() if failed_file.exists() else None
     # any failing run kills the mutant: failing tests (1), a collection error (2), a crash of
     # the run (3, 4) caused by the mutated module
     return ("survived" if r.returncode == 0 else "killed"), r.returncode, failed
@@ -289,8 +311,10 @@ def _pytest(work: Path, env: dict[str, str], args: list[str], timeout: float) ->
 def _prepare(work: Path) -> dict[str, str]:
     """Copy the checkout to ``work`` and return the environment that imports the copy."""
     _copy_checkout(work)
+    (work / "gpc_mutation_plugin.py").write_text(_PLUGIN)
     env = {**os.environ, "PYTHONPATH": str(work), "OPENBLAS_NUM_THREADS": "1",
-           "PYTHONDONTWRITEBYTECODE": "1", "GPC_VERIFY_OUT": str(work / "out")}
+           "PYTHONDONTWRITEBYTECODE": "1", "GPC_VERIFY_OUT": str(work / "out"),
+           "GPC_MUTATION_FAILED": str(work / "first_failure.txt")}
     env.pop("GPC_HYPOTHESIS_PROFILE", None)       # the default run's profile (ci)
     probe = subprocess.run([sys.executable, "-c", "import gpc_verify; print(gpc_verify.__file__)"], cwd=work,
                            env=env, capture_output=True, text=True, check=True).stdout.strip()
