@@ -471,3 +471,16 @@ def test_a_scalar_agent_is_a_one_by_one_system_and_an_empty_matrix_is_refused() 
     with pytest.raises(SpecError) as ei:
         parse_spec(d)
     assert ei.value.field == "agent.A" and "non-empty" in str(ei.value)
+
+
+def test_constant_bound_is_exact_and_parses_compare_by_value() -> None:
+    """Literals up to the documented |c| <= 1e6 are accepted, one more is refused, naming the
+    component; two parses of the same text are equal (equality is by the expressions, not by
+    the parse trees)."""
+    Nonlinearity.parse(["1000000*sin(x1)", "-1000000.0*x2"], 2e6, 2)
+    with pytest.raises(SpecError) as ei:
+        Nonlinearity.parse(["0", "1000001*sin(x1)"], 2e6, 2)
+    assert ei.value.field == "agent.f[1]"
+    a = Nonlinearity.parse(["0", "0.5*sin(x1)"], 0.5, 2)
+    assert a == Nonlinearity.parse(["0", "0.5*sin(x1)"], 0.5, 2)
+    assert a != Nonlinearity.parse(["0", "0.25*sin(x1)"], 0.5, 2)
