@@ -56,9 +56,20 @@ TARGETS: dict[str, list[str]] = {
     "gpc_verify/spec.py": ["tests/test_spec.py"],
     "gpc_verify/lipschitz.py": ["tests/test_spec.py"],
     "gpc_verify/limits.py": ["tests/test_cli.py"],
-    "gpc_verify/falsify.py": ["tests/test_falsify.py", "tests/test_hardening.py"],
+    "gpc_verify/falsify.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
 }
 """Module -> the test files run against its mutants (its own tests and the near-miss tests)."""
+
+_FALS = "gpc_verify/falsify.py"
+_DECIDED_AND = "ev.status in ('ok', 'too_short') and math.isfinite(ev.margin)"
+_DECIDED_OR = "ev.status in ('ok', 'too_short') or math.isfinite(ev.margin)"
+_FINITE_IFF_DECIDED = ("every Evaluation that evaluate() returns has a finite margin exactly when its status is "
+                       "'ok' or 'too_short' (run_case, the scopes and score give nan otherwise)")
+_UNUSED_DEFAULT = "a default never used: every construction of the dataclass passes this field"
+_OPTIMIZER_NEEDS_3 = ("with 0 or 1 simulation left the optimizer block does nothing: it runs only when "
+                      "remaining >= dim + 1 >= 3 (x0 alone has N d >= 2 entries)")
+_INCONCLUSIVE_IS_NEGATIVE = ("the run is inconclusive only when margin < 0 (margin >= 0 is conclusive), so "
+                             "the comparison adds nothing to 'not conclusive'")
 
 EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
     ("gpc_verify/simulate.py", "_recording_plan",
@@ -76,6 +87,52 @@ EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
      "if isinstance(v, Fraction) or isinstance(w, Fraction):",
      "isinstance(v, Fraction) or isinstance(w, Fraction)", "isinstance(v, Fraction) and isinstance(w, Fraction)"):
         "both points come from the same rounding of the same variables: a name is a Fraction in both or in neither",
+    # falsify.py
+    (_FALS, "falsify.run_eval", 'if ev.status in ("ok", "too_short") and math.isfinite(ev.margin):',
+     _DECIDED_AND, _DECIDED_OR): _FINITE_IFF_DECIDED,
+    (_FALS, "falsify.search", 'if ev.status in ("ok", "too_short") and math.isfinite(ev.margin):',
+     _DECIDED_AND, _DECIDED_OR): _FINITE_IFF_DECIDED,
+    (_FALS, "falsify.objective", 'if ev.status in ("ok", "too_short") and math.isfinite(ev.margin):',
+     _DECIDED_AND, _DECIDED_OR): _FINITE_IFF_DECIDED,
+    (_FALS, "_params", "L = min(max(2, len(case.signal)), 6) if multi else 0",
+     "min(max(2, len(case.signal)), 6) if multi else 0", "min(max(2, len(case.signal)), 6) if multi else 1"):
+        "L is read only when there are several graphs",
+    (_FALS, "_params", "sig = list(case.signal) + [case.signal[-1]] * max(0, L - len(case.signal))",
+     "max(0, L - len(case.signal))", "max(1, L - len(case.signal))"):
+        "the extra padding entry lies past the first L entries, which are the only ones used (sig[:L])",
+    (_FALS, "_MarginDef", "linear_only: bool = False", "False", "True"): _UNUSED_DEFAULT,
+    (_FALS, "_MarginDef", "needs_pair_weights: bool = False", "False", "True"): _UNUSED_DEFAULT,
+    (_FALS, "PropertyReport", "inconclusive: int = 0", "0", "1"): _UNUSED_DEFAULT,
+    (_FALS, "PropertyReport", "skipped: int = 0", "0", "1"): _UNUSED_DEFAULT,
+    (_FALS, "PropertyReport", "seed: int = 0", "0", "1"): _UNUSED_DEFAULT,
+    (_FALS, "PropertyReport", "tolerance: float = 0.0", "0.0", "0.001"): _UNUSED_DEFAULT,
+    (_FALS, "FalsifyResult", "refuted: bool = False", "False", "True"): _UNUSED_DEFAULT,
+    (_FALS, "FalsifyResult", "tolerance: float = 0.0", "0.0", "0.001"): _UNUSED_DEFAULT,
+    (_FALS, "falsify", "if optimizer and remaining > 0 and base is not None:", "remaining > 0", "remaining >= 0"):
+        _OPTIMIZER_NEEDS_3,
+    (_FALS, "falsify", "if optimizer and remaining > 0 and base is not None:", "remaining > 0", "remaining > 1"):
+        _OPTIMIZER_NEEDS_3,
+    (_FALS, "score", 'status = "too_short" if (too_short and not conclusive) else "ok"',
+     "too_short and (not conclusive)", "too_short or not conclusive"):
+        "only the consensus margin sets too_short (margin < 0 and not conclusive) and it is inconclusive only "
+        "when margin < 0; every other margin is conclusive whenever finite: too_short == not conclusive",
+    (_FALS, "_m_consensus", '"too_short": bool(margin < 0 and not conclusive), "max_weight": sim.max_weight,',
+     "margin < 0", "margin <= 0"): _INCONCLUSIVE_IS_NEGATIVE,
+    (_FALS, "_m_consensus", '"too_short": bool(margin < 0 and not conclusive), "max_weight": sim.max_weight,',
+     "margin < 0", "margin < 1"): _INCONCLUSIVE_IS_NEGATIVE,
+    (_FALS, "_eval_published", 'if ev.status != "ok" or not ev.conclusive:',
+     "ev.status != 'ok' or not ev.conclusive", "ev.status != 'ok' and (not ev.conclusive)"):
+        "score() of jx_le_jstar and of consensus has status 'ok' exactly when it is conclusive ('too_short' "
+        "and 'nonfinite' are inconclusive), so 'or' and 'and' agree",
+    (_FALS, "consensus_monodromy_radius", "U = sla.null_space(np.ones((1, N)))", "np.ones((1, N))",
+     "np.ones((2, N))"):
+        "two rows of ones have the same null space; the radius does not depend on its orthonormal basis",
+    (_FALS, "consensus_cases", "Q = q * np.eye(A.shape[0])", "A.shape[0]", "A.shape[1]"): "A is square",
+    (_FALS, "consensus_cases", "x0 = draw(gs.initial_states(n, A.shape[0], bound=2.0))", "A.shape[0]",
+     "A.shape[1]"): "A is square",
+    (_FALS, "generic_cases", "f = draw(gs.lipschitz_nonlinearities(s.d, max_coef=0.5)) if lip else None",
+     "gs.lipschitz_nonlinearities(s.d, max_coef=0.5)", "gs.lipschitz_nonlinearities(s.d, max_coef=0.75)"):
+        "the coefficient grid of lipschitz_nonlinearities has no value with 0.5 < |c| <= 0.75",
 }
 """Mutants judged equivalent, by (module, enclosing function, source line, before, after), with
 the reason: no input can tell them from the original, so no test can kill them."""
