@@ -26,7 +26,7 @@ def M() -> ModuleType:
 SOURCE = '''"""doc"""
 def f(x, y):
     """doc"""
-    if x < 1 and not y:
+    if x < 1 and not y:  # a comment that must survive
         return x + 2.5
     return -1
 '''
@@ -42,7 +42,11 @@ def test_each_mutant_changes_one_thing(M: ModuleType) -> None:
     seen = set()
     for i in range(n):
         new, line, kind, before, after = M.mutate(SOURCE, i)
-        assert new != ast.unparse(ast.parse(SOURCE)) and before != after and line in (4, 5, 6)
+        assert before != after and line in (4, 5, 6)
+        old_lines, new_lines = SOURCE.splitlines(), new.splitlines()
+        # only the mutated line changes: comments, docstrings and layout stay as they are
+        assert [k + 1 for k, (a, b) in enumerate(zip(old_lines, new_lines)) if a != b] == [line]
+        assert len(old_lines) == len(new_lines)
         ast.parse(new)                           # still valid Python
         seen.add((kind, before, after))
     assert ("compare", "x < 1", "x <= 1") in seen
@@ -51,6 +55,16 @@ def test_each_mutant_changes_one_thing(M: ModuleType) -> None:
     assert ("number", "x + 2.5", "x + 3.75") in seen     # a constant is shown in its expression
     assert ("number", "-1", "-2") in seen
     assert M.enclosing_function(SOURCE, 5) == "f" and M.enclosing_function(SOURCE, 1) == "<module>"
+
+
+def test_a_negated_condition_keeps_its_precedence(M: ModuleType) -> None:
+    src = "def g(a, b, c):\n    return not (a or b) and c\n"
+    i = next(i for i, (_, k) in enumerate(M.sites(ast.parse(src))) if k == "not")
+    new = M.mutate(src, i)[0]
+    assert new.splitlines()[1] == "    return (a or b) and c"
+    body = ast.parse(new).body[0].body[0].value  # type: ignore[attr-defined]
+    assert isinstance(body, ast.BoolOp) and isinstance(body.op, ast.And)
+    assert isinstance(body.values[0], ast.BoolOp) and isinstance(body.values[0].op, ast.Or)
 
 
 def test_sample_is_seeded_and_spread_over_the_targets(M: ModuleType) -> None:

@@ -214,8 +214,24 @@ def _mutate_number(v: float) -> int | float:
     return v * 1.5 if v != 0 else 1e-3
 
 
+def _splice(source: str, node: ast.AST, text: str) -> str:
+    """``source`` with the span of ``node`` replaced by ``text``; nothing else changes (the
+    columns of ``ast`` are UTF-8 byte offsets, so the splice works on bytes)."""
+    raw = source.encode()
+    starts = [0]
+    for line in raw.splitlines(keepends=True):
+        starts.append(starts[-1] + len(line))
+    a = starts[node.lineno - 1] + node.col_offset  # type: ignore[attr-defined]
+    b = starts[node.end_lineno - 1] + node.end_col_offset  # type: ignore[attr-defined]
+    return (raw[:a] + text.encode() + raw[b:]).decode()
+
+
 def mutate(source: str, index: int) -> tuple[str, int, str, str, str]:
-    """Apply the ``index``-th mutation; return (new source, line, kind, before, after)."""
+    """Apply the ``index``-th mutation; return (new source, line, kind, before, after).
+
+    The new source is the old one with the mutated node's span replaced (the rest of the file,
+    comments and layout included, is untouched); the replacement is parenthesized, so operator
+    precedence around it cannot change."""
     tree = ast.parse(source)
     node, kind = sites(tree)[index]
     # a constant is shown in its expression (``arr[:, 1]``, ``-1``), so that two constants on
@@ -229,6 +245,12 @@ def mutate(source: str, index: int) -> tuple[str, int, str, str, str]:
         if isinstance(up, ast.expr) and len(ast.unparse(up)) <= 80:
             shown = up
     before = ast.unparse(shown)[:80]
+    line = getattr(node, "lineno", 0)
+    if kind == "not":
+        operand = node.operand  # type: ignore[attr-defined]
+        segment = ast.get_source_segment(source, operand) or ast.unparse(operand)
+        new = _splice(source, node, f"({segment})")
+        return new, line, kind, before, ast.unparse(operand)[:80]
     if kind == "compare":
         node.ops = [_CMP_SWAP[type(node.ops[0])]()]  # type: ignore[attr-defined]
     elif kind == "binop":
@@ -239,20 +261,9 @@ def mutate(source: str, index: int) -> tuple[str, int, str, str, str]:
         node.value = not node.value  # type: ignore[attr-defined]
     elif kind == "number":
         node.value = _mutate_number(node.value)  # type: ignore[attr-defined]
-    if kind == "not":
-        tree = ast.parse(source)
-        target = sites(tree)[index][0]
-        for parent in ast.walk(tree):
-            for field, value in ast.iter_fields(parent):
-                if value is target:
-                    setattr(parent, field, target.operand)  # type: ignore[attr-defined]
-                elif isinstance(value, list) and any(v is target for v in value):
-                    setattr(parent, field, [target.operand if v is target else v for v in value])  # type: ignore[attr-defined]
-        after = ast.unparse(target.operand)[:80]  # type: ignore[attr-defined]
-    else:
-        after = ast.unparse(shown)[:80]
-    ast.fix_missing_locations(tree)
-    return ast.unparse(tree), getattr(node, "lineno", 0), kind, before, after
+    after = ast.unparse(shown)[:80]
+    text = repr(node.value) if kind in ("number", "bool") else f"({ast.unparse(node)})"  # type: ignore[attr-defined]
+    return _splice(source, node, text), line, kind, before, after
 
 
 def enclosing_function(source: str, line: int) -> str:
@@ -355,7 +366,8 @@ def _pytest(work: Path, env: dict[str, str], args: list[str], timeout: float) ->
         # the default selection, less the wall-clock hang guards: several copies side by side
         # slow every test down, and a hang is caught by this run's own time-out
         r = subprocess.run([sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider",
-                            "-p", "gpc_mutation_plugin", "-m", "not thorough and not wallclock", *args], cwd=work,
+                            "-p", "gpc_mutation_plugin", "-m", "not thorough and not wallclock",
+                            "--ignore", "tests/test_mutation_tool.py", *args], cwd=work,
                            env=env, capture_output=True, text=True, timeout=timeout, check=False)
     except subprocess.TimeoutExpired:
         return "timeout", None, None
