@@ -532,3 +532,14 @@ def test_exact_variables_are_checked_as_given():
     cert = C.certify("theorem1", inputs, {"R": [[1, 0], [0, 1]]})
     assert cert.proved and cert.precision_digits is None
     assert C.check_certificate(cert.to_json()).verdict is Verdict.PROVED
+
+
+@pytest.mark.parametrize("kw, field", [({"delta": 0}, "delta"), ({"delta": -1e-3}, "delta"),
+                                       ({"mode": "tilt"}, "mode"), ({"gamma": 0}, "gamma")])
+def test_strict_variant_refuses_a_non_strict_perturbation(kw, field):
+    """delta = 0 is the Riccati equation itself, whose solution has no margin: refused, named."""
+    args = {"gamma": G1, **kw}
+    gamma = args.pop("gamma")
+    with pytest.raises(SpecError) as ei:
+        C.certify_theorem1_strict(A1, B1, Q1, gamma, **args)
+    assert ei.value.field == field
