@@ -23,8 +23,9 @@ Usage::
     python tools/mutation.py [--n 40] [--seed 14] [--jobs 1] [--own-only] [--only MODULE:INDEX]
                              [--timeout 300] [--full-timeout 1800] [--json bench_out/mutation.json]
 
-A kill is confirmed: the first failing test must fail again with the mutant and pass without
-it; otherwise the mutant is reported as *flaky* and not scored.
+Before any mutant, the default test run must pass on the unmutated copy (the copy imports the
+package alone, as an install does). A kill is confirmed: the first failing test must fail again
+with the mutant and pass without it; otherwise the mutant is reported as *flaky* and not scored.
 """
 
 from __future__ import annotations
@@ -381,7 +382,13 @@ def _prepare(work: Path) -> dict[str, str]:
     """Copy the checkout to ``work`` and return the environment that imports the copy."""
     _copy_checkout(work)
     (work / "gpc_mutation_plugin.py").write_text(_PLUGIN)
-    env = {**os.environ, "PYTHONPATH": str(work), "OPENBLAS_NUM_THREADS": "1",
+    # the import path holds the package only (as an install does): with the copy's root on it,
+    # the top-level "proofs" folder would be importable, which a packaging test rules out
+    site = work / "_site"
+    site.mkdir()
+    (site / "gpc_verify").symlink_to(work / "gpc_verify", target_is_directory=True)
+    (site / "gpc_mutation_plugin.py").symlink_to(work / "gpc_mutation_plugin.py")
+    env = {**os.environ, "PYTHONPATH": str(site), "OPENBLAS_NUM_THREADS": "1",
            "PYTHONDONTWRITEBYTECODE": "1", "GPC_VERIFY_OUT": str(work / "out"),
            "GPC_MUTATION_FAILED": str(work / "first_failure.txt")}
     env.pop("GPC_HYPOTHESIS_PROFILE", None)       # the default run's profile (ci)
@@ -446,6 +453,17 @@ def run(mutants: list[Mutant], timeout: float, full_timeout: float | None, jobs:
                 print(f"[{done:>3}/{len(mutants)}] {m.status:<10} {m.module}:{m.line} {m.function}() {m.kind}: "
                       f"{m.before!r} -> {m.after!r} ({m.seconds} s){where}", flush=True)
 
+        if full_timeout is not None:
+            # the default run must pass on the unmutated copy, or phase 2 would count the
+            # copy's own failures as kills
+            work, env = copies.get()
+            t0 = time.monotonic()
+            status, _, failed = _pytest(work, env, [], full_timeout)
+            copies.put((work, env))
+            print(f"[baseline] default test run on the unmutated copy: {status} ({time.monotonic() - t0:.0f} s)",
+                  flush=True)
+            if status != "survived":
+                raise SystemExit(f"the default test run fails without any mutant ({failed or status}); aborting")
         with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
             list(pool.map(task, mutants))
 
