@@ -187,6 +187,9 @@ def test_a_margin_at_the_tightness_threshold_is_reported_as_tight():
     tight = C.certify("theorem1", inputs, {"R": [["1/1000000000"]]})
     assert tight.proved and tight.precision_digits is None
     assert any("almost no margin in R positive definite" in n and "as given" in n for n in tight.notes)
+    margins = tight.outcome.evidence.details["numeric_margins"]
+    assert margins["R positive definite"] == pytest.approx(1e-9, rel=1e-12)
+    assert margins["Theorem 1 Riccati inequality"] == pytest.approx(1.8e-9 + 1e-18, rel=1e-9)
     roomy = C.certify("theorem1", inputs, {"R": [["2/1000000000"]]})
     assert roomy.proved and not roomy.notes
 

@@ -401,6 +401,21 @@ def test_asymmetric_K_w_acts_through_its_symmetric_part() -> None:
     assert asym.J_x == pytest.approx(sym.J_x, rel=1e-12)
 
 
+def test_largest_increase_of_V_is_measured_with_one_step_per_interval() -> None:
+    """With samples_per_interval = 1 each interval has its two ends only; the largest increase of
+    V between switches is still measured (from those two samples)."""
+    A = np.array([[0.0, 1.0], [-1.0, 0.0]])
+    B = np.array([[0.0], [1.0]])
+    des = design_theorem1(A, B, np.eye(2), 1.0)
+    top = Topology(3, (((0, 1), (1, 2)), ((0, 2), (1, 2))), 0.5, (0, 1))
+    res = simulate(Agent(A, B), np.eye(2), des, top, np.arange(6.0).reshape(3, 2), 2.0, samples_per_interval=1)
+    assert len(res.t) == 2 * 4
+    assert res.max_increase_between_switches is not None
+    ends = [(int(np.flatnonzero(res.interval == m)[0]), int(np.flatnonzero(res.interval == m)[-1])) for m in range(4)]
+    assert res.max_increase_between_switches == pytest.approx(max(res.V[b] - res.V[a] for a, b in ends),
+                                                              rel=1e-9, abs=1e-12)
+
+
 def test_J_star_x0_formula(example1_run, example1) -> None:
     """J*_{x(0)} = x(0)^T ((I - 11^T/N) (x) R) x(0) with an explicit Kronecker product (Theorem 1)."""
     _, des, _ = example1
@@ -577,6 +592,13 @@ def test_to_json_and_csv(example1_run, tmp_path) -> None:
     assert len(rows) == len(res.t) + 1
     head = rows[0].split(",")
     assert head[:3] == ["t", "sigma", "x1_1"] and "J_x" in head and "V" in head
+    # every row has a value under every heading, and the values are the run's
+    assert all(len(r.split(",")) == len(head) for r in rows[1:])
+    last = dict(zip(head, rows[-1].split(",")))
+    assert float(last["t"]) == res.t[-1] and int(last["sigma"]) == res.sigma[-1]
+    assert float(last["x1_1"]) == pytest.approx(res.x[-1, 0, 0], rel=1e-12)
+    assert float(last["J_x"]) == pytest.approx(res.J_x[-1], rel=1e-12)
+    assert float(last["V"]) == pytest.approx(res.V[-1], rel=1e-12)
 
 
 def test_pair_index_lexicographic() -> None:
