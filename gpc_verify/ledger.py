@@ -48,8 +48,7 @@ class Context:
 
     profile: str = "ci"
     seed: int = 20261214
-    cache: dict[str, Any] = field(default_factory=dict)
-    _traces: dict[str, solverlog.Trace] = field(default_factory=dict, repr=False)
+    cache: dict[str, tuple[Any, solverlog.Trace]] = field(default_factory=dict)
 
     def rng(self, salt: int | str = 0) -> np.random.Generator:
         """A generator seeded from the run seed and a per-check salt (reproducible)."""
@@ -64,14 +63,7 @@ class Context:
         """``fn()`` computed once per run under ``key``. A check that reuses a value an earlier
         check computed also names the solver runs behind it (:func:`gpc_verify.solverlog.replay`),
         so its evidence does not depend on the order the checks ran in."""
-        if key in self.cache:
-            trace = self._traces.get(key)
-            if trace is not None:
-                solverlog.replay(trace)
-            return self.cache[key]
-        value, self._traces[key] = solverlog.remember(fn)
-        self.cache[key] = value
-        return value
+        return solverlog.cached(self.cache, key, fn)
 
 
 @dataclass

@@ -501,14 +501,14 @@ def test_each_corollary_objective_optimizes_what_it_names(example2: PaperExample
         out[obj] = D
     rel = 1e-6
 
-    def best(key, values: dict, sign: float = 1.0) -> None:
-        v = {o: sign * float(f(out[o])) for o, f in values.items()}
+    def best(key, f, sign: float = 1.0) -> None:
+        v = {o: sign * float(f(D)) for o, D in out.items()}
         assert v[key] <= min(v.values()) + rel * max(1.0, abs(v[key])), (key, v)
 
-    best("min_gamma", {o: (lambda D: D.gamma) for o in OBJECTIVES})
-    best("min_trace_Rtilde", {o: (lambda D: np.trace(D.Rtilde)) for o in OBJECTIVES})
-    best("max_trace_Rtilde", {o: (lambda D: np.trace(D.Rtilde)) for o in OBJECTIVES}, -1.0)
-    best("min_trace_Rinv", {o: (lambda D: np.trace(D.R)) for o in OBJECTIVES})
+    best("min_gamma", lambda D: D.gamma)
+    best("min_trace_Rtilde", lambda D: np.trace(D.Rtilde))
+    best("max_trace_Rtilde", lambda D: np.trace(D.Rtilde), -1.0)
+    best("min_trace_Rinv", lambda D: np.trace(D.R))
 
 
 def test_theorem1_for_a_lipschitz_agent_says_it_covers_the_linear_part_only() -> None:
