@@ -96,7 +96,8 @@ MAX_EXPONENT = 8
 """Exponents of ``**`` must be integer literals with ``|n| <= MAX_EXPONENT``: ``9**9**9**9`` or
 ``x1**x2`` would make evaluation unbounded (or a tower of huge integers in sympy)."""
 MAX_DEPTH = 32
-"""Deepest nesting of operations in one component (the compilers below recurse on the tree)."""
+"""Most levels of one component's expression tree, counted by :func:`_tree_depth` (the compilers below
+recurse on the tree)."""
 MAX_NODES = 400
 """Most syntax-tree nodes in one component."""
 
@@ -113,10 +114,11 @@ def _exponent_value(node: ast.AST) -> float | None:
     return None
 
 
-def _tree_depth(tree: ast.AST) -> int:
-    """Depth of the expression tree, computed without recursion (deep input cannot overflow the stack)."""
+def _tree_depth(tree: ast.Expression) -> int:
+    """Levels of the expression ``tree.body``: a number or a variable is one level, ``-x1`` and
+    ``sin(x1)`` are two. Computed without recursion, so deep input cannot overflow the stack."""
     deepest = 0
-    stack = [(tree, 1)]
+    stack: list[tuple[ast.AST, int]] = [(tree.body, 1)]
     while stack:
         node, depth = stack.pop()
         deepest = max(deepest, depth)
@@ -282,10 +284,8 @@ class Nonlinearity:
     def d(self) -> int:
         return len(self.components)
 
-    def sympy(self, xs: Sequence[sp.Symbol] | None = None) -> list[sp.Expr]:
-        """The components as sympy expressions of ``xs`` (default symbols ``x1..xd``)."""
-        if xs is None:
-            xs = sp.symbols(f"x1:{self.d + 1}", real=True)
+    def sympy(self, xs: Sequence[sp.Symbol]) -> list[sp.Expr]:
+        """The components as sympy expressions of the symbols ``xs`` (standing for ``x1..xd``)."""
         return [_to_sympy(t, xs) for t in self._trees]
 
     def numpy(self) -> Callable[[np.ndarray], np.ndarray]:
@@ -297,9 +297,6 @@ class Nonlinearity:
             return np.stack([f(X) for f in fs], axis=1)
 
         return F
-
-    def is_zero(self) -> bool:
-        return all(sp.simplify(e) == 0 for e in self.sympy())
 
 
 class PairDims:

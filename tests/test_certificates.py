@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import copy
 import json
+import re
 from fractions import Fraction
 from types import SimpleNamespace
 
@@ -209,6 +210,45 @@ def test_theorem1_equality_solution_is_not_proved():
     cd = C.certify_design(design, A1, B1, Q1)
     assert cd.outcome.verdict is Verdict.INCONCLUSIVE
     assert "no strict margin" in cd.reason and "the design solves the Riccati equation" in cd.reason
+
+
+def test_equality_solution_points_to_its_own_strict_variant():
+    """A Riccati equation solution passed to certify() without a context names the strict variant
+    of its own theorem: Theorem 1 -> certify_theorem1_strict, Theorem 2 -> certify_theorem2_strict."""
+    R = sl.solve_continuous_are(_arr(A1), _arr(B1), 2 * _arr(Q1), np.eye(1) / G1)
+    c1 = C.certify("theorem1", _ex1_inputs(), {"R": R})
+    P = solve_stabilizing(_arr(A2), 21.1207 * _arr(B2) @ _arr(B2).T - np.eye(4), 2 * _arr(Q2) + MU2**2 * np.eye(4),
+                          "test")
+    c2 = C.certify("theorem2", {"A": A2, "B": B2, "Q": Q2, "gamma": 21.1207, "mu": MU2}, {"P": P})
+    for cert, own, other in ((c1, "certify_theorem1_strict", "certify_theorem2_strict"),
+                             (c2, "certify_theorem2_strict", "certify_theorem1_strict")):
+        assert cert.outcome.evidence.details["reason_code"] == "no_strict_margin"
+        assert own in cert.reason and other not in cert.reason
+        assert "makes the inequality an equality" in cert.reason
+
+
+def test_strict_variants_share_the_default_delta_the_report_states():
+    """Both strict variants, called with their defaults, perturb 2Q by the same delta = 1e-3 that
+    the report's row label "strict variant (2(1 + 1e-3) Q)" states."""
+    from gpc_verify.report import certificate_rows
+
+    R = sl.solve_continuous_are(_arr(A1), _arr(B1), 2 * _arr(Q1), np.eye(1) / G1)
+    P = solve_stabilizing(_arr(A2), 21.1207 * _arr(B2) @ _arr(B2).T - np.eye(4), 2 * _arr(Q2) + MU2**2 * np.eye(4),
+                          "test")
+    designs = ((EXAMPLE1.spec, SimpleNamespace(method="theorem1", gamma=G1, epsilon=None, R=R, K_u=_arr(B1).T @ R,
+                                               Rtilde=None, mu=0.0)),
+               (EXAMPLE2.spec, SimpleNamespace(method="theorem2", gamma=21.1207, epsilon=None, R=P,
+                                               K_u=_arr(B2).T @ P, Rtilde=None, mu=MU2)))
+    for spec, design in designs:
+        rows = certificate_rows("r", "s", "src", spec, design)
+        strict = [r for r in rows if r["variant"].startswith("strict variant")]
+        assert len(strict) == 1 and strict[0]["status"] == "proved", design.method
+        label = re.search(r"2\(1 \+ ([0-9.e+-]+)\) Q", strict[0]["variant"])
+        assert label is not None
+        notes = " ".join(strict[0]["certificate"]["notes"])
+        recorded = re.search(r"\(delta = ([0-9/]+), mode 'scale'\)", notes)
+        assert recorded is not None, notes
+        assert Fraction(recorded.group(1)) == Fraction(label.group(1)) == Fraction(1, 1000), design.method
 
 
 def test_theorem1_strict_shift_mode_and_equivalence_with_scipy():

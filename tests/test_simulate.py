@@ -384,6 +384,32 @@ def test_single_input_gain_may_be_a_flat_row() -> None:
                  top, x0, 1.0)
 
 
+def test_pair_tracking_limits_are_inclusive(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``pair_weights=True`` tracks up to the pair limit and refuses one graph size more, naming the
+    field; an indefinite K_w switches to tracking every pair up to its own limit and beyond it says
+    that V uses the final weights. Limits are lowered so that the boundary is a few agents."""
+    import gpc_verify.simulate as S
+
+    monkeypatch.setattr(S, "_PAIRS_MAX", 15)       # N = 6 has 15 pairs, N = 7 has 21
+    monkeypatch.setattr(S, "_AUTO_PAIRS_MAX", 15)
+
+    def run(N: int, K_w: float, pair_weights: bool):
+        top = Topology(N, (tuple((i, i + 1) for i in range(N - 1)),), 1.0, (0,))
+        des = given(np.ones((1, 1)), np.full((1, 1), K_w), gamma=1.0, R=np.ones((1, 1)))
+        return simulate(Agent(np.zeros((1, 1)), np.ones((1, 1))), np.eye(1), des, top,
+                        np.arange(float(N)).reshape(N, 1), 0.5, pair_weights=pair_weights)
+
+    assert run(6, 1.0, True).w.shape[1] == 15
+    with pytest.raises(SpecError) as ei:
+        run(7, 1.0, True)
+    assert ei.value.field == "simulation.pair_weights" and "21 pairs exceed the limit 15" in str(ei.value)
+    tracked, untracked = run(6, -1.0, False), run(7, -1.0, False)
+    assert any("all pair weights are tracked" in n for n in tracked.notes)
+    assert tracked.w.shape[1] == 15
+    assert any("final values as their supremum" in n for n in untracked.notes)
+    assert not any("all pair weights are tracked" in n for n in untracked.notes)
+
+
 def test_asymmetric_K_w_acts_through_its_symmetric_part() -> None:
     """The adaptation law of eq. (2) uses (x_i - x_k)^T K_w (x_i - x_k), a quadratic form: a
     skew-symmetric part of K_w changes nothing, and the run says it was dropped."""

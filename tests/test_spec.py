@@ -267,6 +267,19 @@ def test_parser_bounds_accept_the_ordinary() -> None:
     assert f.numpy()(np.array([[2.0, 0.0]]))[0, 0] == 4.0
 
 
+def test_nesting_bound_counts_the_levels_of_the_expression() -> None:
+    """A variable is one level and each operation around it one more, so MAX_DEPTH levels are
+    accepted and one more is refused, whatever the operation."""
+    from gpc_verify.model import MAX_DEPTH
+
+    for wrap in (lambda e: f"-{e}", lambda e: f"sin({e})", lambda e: f"({e} + 1)"):
+        expr = "x1"
+        for _ in range(MAX_DEPTH - 1):
+            expr = wrap(expr)
+        Nonlinearity.parse([expr], 1.0, 1)  # MAX_DEPTH levels
+        _assert_f_refused(wrap(expr), f"limit {MAX_DEPTH} levels")
+
+
 def test_size_node_bound() -> None:
     from gpc_verify.model import MAX_NODES
 
