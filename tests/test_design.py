@@ -203,6 +203,24 @@ def test_theorem2_no_design_raises() -> None:
     assert "imaginary axis" in msg and "LMI" in msg
 
 
+def test_theorem2_stabilizing_solution_that_fails_the_checks() -> None:
+    """d = 1, a = 1, b = 1, gamma = 0.5, q = 0.5: the stabilizing solution of the indefinite
+    Riccati equation is p = -(2 + sqrt 2) < 0. ``auto`` rejects it and falls back to the LMI,
+    which is infeasible, so no design; ``riccati`` returns it with its failed checks shown;
+    the solver record says whether the Riccati route was tried."""
+    with pytest.raises(DesignError) as exc:
+        design_theorem2([[1.0]], [[1.0]], [[0.5]], 0.5, 0.0)
+    msg = str(exc.value)
+    assert "Riccati solution fails: P > 0" in msg and "infeasible" in msg
+    forced = design_theorem2([[1.0]], [[1.0]], [[0.5]], 0.5, 0.0, route="riccati")
+    assert forced.R[0, 0] == pytest.approx(-(2 + math.sqrt(2)), rel=1e-12)
+    assert not forced.ok and forced.solver["route"] == "riccati"
+    assert {c.name.split(":")[0] for c in forced.failed()} == {"P > 0", "A - gamma B B^T P Hurwitz"}
+    assert forced.solver["hamiltonian"]["tried"] is True
+    assert design_theorem2([[1.0]], [[1.0]], [[0.5]], 5.0, 0.0, route="lmi").solver["riccati_attempt"] == {
+        "tried": False}
+
+
 def test_theorem2_example2(example2: PaperExample) -> None:
     A, B, Q, s = paper(example2)
     D = design_theorem2(A, B, Q, 21.1207, s.agent.mu)
