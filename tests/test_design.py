@@ -527,6 +527,11 @@ def test_each_corollary_objective_optimizes_what_it_names(example2: PaperExample
     best("min_trace_Rtilde", lambda D: np.trace(D.Rtilde))
     best("max_trace_Rtilde", lambda D: np.trace(D.Rtilde), -1.0)
     best("min_trace_Rinv", lambda D: np.trace(D.R))
+    # a trace objective that ends at gamma_max says its result is that bound's; min_gamma never does
+    at_bound = {o for o, D in out.items() if D.gamma >= 50.0 * (1 - 1e-3)}
+    noted = {o for o, D in out.items() if any("drove gamma to its bound" in n for n in D.notes)}
+    assert "min_gamma" not in at_bound and len(at_bound) >= 2, {o: D.gamma for o, D in out.items()}
+    assert noted == at_bound
 
 
 def test_theorem1_for_a_lipschitz_agent_says_it_covers_the_linear_part_only() -> None:

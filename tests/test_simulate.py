@@ -410,6 +410,21 @@ def test_pair_tracking_limits_are_inclusive(monkeypatch: pytest.MonkeyPatch) -> 
     assert not any("all pair weights are tracked" in n for n in untracked.notes)
 
 
+def test_K_w_definiteness_is_decided_at_round_off_scale() -> None:
+    """An eigenvalue of K_w of -1e-11 (relative) makes it indefinite, so every pair weight is
+    tracked for V; -1e-16 is round-off of a semidefinite K_w and changes nothing."""
+    top = Topology(3, (((0, 1), (1, 2)),), 1.0, (0,))
+    x0 = np.arange(6.0).reshape(3, 2)
+
+    def notes(eig: float) -> list[str]:
+        des = given(np.eye(2), np.diag([1.0, eig]), gamma=1.0, R=np.eye(2))
+        return simulate(Agent(np.zeros((2, 2)), np.eye(2)), np.eye(2), des, top, x0, 0.5).notes
+
+    assert any("K_w is indefinite" in n for n in notes(-1e-11))
+    assert not any("K_w is indefinite" in n for n in notes(-1e-16))
+    assert not any("K_w is indefinite" in n for n in notes(0.0))
+
+
 def test_asymmetric_K_w_acts_through_its_symmetric_part() -> None:
     """The adaptation law of eq. (2) uses (x_i - x_k)^T K_w (x_i - x_k), a quadratic form: a
     skew-symmetric part of K_w changes nothing, and the run says it was dropped."""

@@ -101,6 +101,9 @@ EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
     (_FALS, "_params", "sig = list(case.signal) + [case.signal[-1]] * max(0, L - len(case.signal))",
      "max(0, L - len(case.signal))", "max(1, L - len(case.signal))"):
         "the extra padding entry lies past the first L entries, which are the only ones used (sig[:L])",
+    (_FALS, "_params", "sig = list(case.signal) + [case.signal[-1]] * max(0, L - len(case.signal))",
+     "L - len(case.signal)", "L + len(case.signal)"):
+        "longer padding lies past the first L entries, which are the only ones used (sig[:L])",
     (_FALS, "_MarginDef", "linear_only: bool = False", "False", "True"): _UNUSED_DEFAULT,
     (_FALS, "_MarginDef", "needs_pair_weights: bool = False", "False", "True"): _UNUSED_DEFAULT,
     (_FALS, "PropertyReport", "inconclusive: int = 0", "0", "1"): _UNUSED_DEFAULT,
