@@ -412,17 +412,23 @@ def test_pair_tracking_limits_are_inclusive(monkeypatch: pytest.MonkeyPatch) -> 
 
 def test_K_w_definiteness_is_decided_at_round_off_scale() -> None:
     """An eigenvalue of K_w of -1e-11 (relative) makes it indefinite, so every pair weight is
-    tracked for V; -1e-16 is round-off of a semidefinite K_w and changes nothing."""
+    tracked for V; -1e-16 is round-off of a semidefinite K_w and changes nothing. The threshold
+    is absolute (1e-14) for a K_w with entries below 1 and relative above."""
     top = Topology(3, (((0, 1), (1, 2)),), 1.0, (0,))
     x0 = np.arange(6.0).reshape(3, 2)
 
-    def notes(eig: float) -> list[str]:
-        des = given(np.eye(2), np.diag([1.0, eig]), gamma=1.0, R=np.eye(2))
+    def notes(eig: float, scale: float = 1.0) -> list[str]:
+        des = given(np.eye(2), np.diag([scale, eig]), gamma=1.0, R=np.eye(2))
         return simulate(Agent(np.zeros((2, 2)), np.eye(2)), np.eye(2), des, top, x0, 0.5).notes
 
     assert any("K_w is indefinite" in n for n in notes(-1e-11))
     assert not any("K_w is indefinite" in n for n in notes(-1e-16))
     assert not any("K_w is indefinite" in n for n in notes(0.0))
+    # the threshold is 1e-14 max(1, max|K_w|): both sides of it, below and above unit scale
+    for scale in (0.01, 1.0, 100.0):
+        floor = 1e-14 * max(1.0, scale)
+        assert any("K_w is indefinite" in n for n in notes(-1.2 * floor, scale)), scale
+        assert not any("K_w is indefinite" in n for n in notes(-0.8 * floor, scale)), scale
 
 
 def test_asymmetric_K_w_acts_through_its_symmetric_part() -> None:

@@ -69,6 +69,8 @@ _FINITE_IFF_DECIDED = ("every Evaluation that evaluate() returns has a finite ma
 _UNUSED_DEFAULT = "a default never used: every construction of the dataclass passes this field"
 _OPTIMIZER_NEEDS_3 = ("with 0 or 1 simulation left the optimizer block does nothing: it runs only when "
                       "remaining >= dim + 1 >= 3 (x0 alone has N d >= 2 entries)")
+_ONLY_CALLS_LEFT = ("the compilers run only on trees the parser validated, where the one node type left at this "
+                    "test is a call of a whitelisted function by name: both tests are true for it")
 _INCONCLUSIVE_IS_NEGATIVE = ("the run is inconclusive only when margin < 0 (margin >= 0 is conclusive), so "
                              "the comparison adds nothing to 'not conclusive'")
 
@@ -105,6 +107,12 @@ EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
      "L - len(case.signal)", "L + len(case.signal)"):
         "longer padding lies past the first L entries, which are the only ones used (sig[:L])",
     (_FALS, "_MarginDef", "linear_only: bool = False", "False", "True"): _UNUSED_DEFAULT,
+    ("gpc_verify/model.py", "_to_numpy", "if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):",
+     "isinstance(node, ast.Call) and isinstance(node.func, ast.Name)",
+     "isinstance(node, ast.Call) or isinstance(node.func, ast.Name)"): _ONLY_CALLS_LEFT,
+    ("gpc_verify/model.py", "_to_sympy", "if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):",
+     "isinstance(node, ast.Call) and isinstance(node.func, ast.Name)",
+     "isinstance(node, ast.Call) or isinstance(node.func, ast.Name)"): _ONLY_CALLS_LEFT,
     (_FALS, "_MarginDef", "needs_pair_weights: bool = False", "False", "True"): _UNUSED_DEFAULT,
     (_FALS, "PropertyReport", "inconclusive: int = 0", "0", "1"): _UNUSED_DEFAULT,
     (_FALS, "PropertyReport", "skipped: int = 0", "0", "1"): _UNUSED_DEFAULT,
