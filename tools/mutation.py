@@ -71,6 +71,9 @@ _OPTIMIZER_NEEDS_3 = ("with 0 or 1 simulation left the optimizer block does noth
                       "remaining >= dim + 1 >= 3 (x0 alone has N d >= 2 entries)")
 _ONLY_CALLS_LEFT = ("the compilers run only on trees the parser validated, where the one node type left at this "
                     "test is a call of a whitelisted function by name: both tests are true for it")
+_REAL_WHERE_FINITE = ("a constant of the whitelisted language is real wherever it is finite (no roots, logarithms "
+                      "or non-integer powers), and sympy's oo, -oo, zoo and nan are neither finite nor real: the "
+                      "two tests are true or false together")
 _INCONCLUSIVE_IS_NEGATIVE = ("the run is inconclusive only when margin < 0 (margin >= 0 is conclusive), so "
                              "the comparison adds nothing to 'not conclusive'")
 
@@ -82,8 +85,7 @@ EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
      "return np.asarray(pair_position(N, arr[:, 0], arr[:, 1]), np.intp).reshape(-1)", "-1", "-2"):
         "numpy's reshape takes any negative size as the one inferred dimension",
     ("gpc_verify/lipschitz.py", "_abs_upper", "if not val.is_finite or not val.is_real:",
-     "not val.is_finite or not val.is_real", "not val.is_finite and (not val.is_real)"):
-        "val is |constant| evaluated: a finite one is real, and oo, zoo and nan are neither finite nor real",
+     "not val.is_finite or not val.is_real", "not val.is_finite and (not val.is_real)"): _REAL_WHERE_FINITE,
     ("gpc_verify/certificates.py", "certify_design", "max_digits: int = 30) -> Certificate:", "30", "31"):
         "every certify() call here uses the schedule 4, 6, ..., max_digits: 31 adds no attempt",
     ("gpc_verify/certificates.py", "_same_point",
@@ -107,6 +109,8 @@ EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
      "L - len(case.signal)", "L + len(case.signal)"):
         "longer padding lies past the first L entries, which are the only ones used (sig[:L])",
     (_FALS, "_MarginDef", "linear_only: bool = False", "False", "True"): _UNUSED_DEFAULT,
+    ("gpc_verify/lipschitz.py", "_abs_lower", "if not val.is_finite or not val.is_real:",
+     "not val.is_finite or not val.is_real", "not val.is_finite and (not val.is_real)"): _REAL_WHERE_FINITE,
     ("gpc_verify/model.py", "_to_numpy", "if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):",
      "isinstance(node, ast.Call) and isinstance(node.func, ast.Name)",
      "isinstance(node, ast.Call) or isinstance(node.func, ast.Name)"): _ONLY_CALLS_LEFT,
