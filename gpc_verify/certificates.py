@@ -95,6 +95,7 @@ from .projection import (
     round_matrix,
 )
 from .riccati import solve_stabilizing
+from .validate import check_system
 from .verdict import Evidence, Outcome, Verdict
 
 __all__ = [
@@ -493,7 +494,9 @@ def _strict_common(which: str, A: object, B: object, Q: object, gamma: object, m
     g = to_fraction(gamma, "gamma")
     if g <= 0:
         raise SpecError("gamma", "must be > 0")
-    Af, Bf, Qf, gf, df = to_floats(Am), to_floats(Bm), to_floats(Qm), float(g), float(d)
+    # the shapes and Q = Q^T > 0 are checked before any solve, so that bad input names its field
+    Af, Bf, Qf = check_system(to_floats(Am), to_floats(Bm), to_floats(Qm), names=("A", "B", "Q"))
+    gf, df = float(g), float(d)
     n = Af.shape[0]
     inputs: dict[str, Any] = {"A": Am, "B": Bm, "Q": Qm, "gamma": g}
     if which == "theorem1":

@@ -586,3 +586,22 @@ def test_strict_variant_refuses_a_non_strict_perturbation(kw, field):
     with pytest.raises(SpecError) as ei:
         C.certify_theorem1_strict(A1, B1, Q1, gamma, **args)
     assert ei.value.field == field
+
+
+@pytest.mark.parametrize("A, B, Q, field, words", [
+    ([[0, 1, 0], [0, 0, 1]], [[0], [1]], [[1, 0], [0, 1]], "A", "square"),
+    ([[0, 1], [0, 0]], [[0], [1], [1]], [[1, 0], [0, 1]], "B", "rows"),
+    ([[0, 1], [0, 0]], [[0], [1]], [[1, 0], [0, 1], [0, 0]], "Q", "3 x 2"),
+    ([[0, 1], [0, 0]], [[0], [1]], [[1, 2], [0, 1]], "Q", "symmetric"),
+    ([[0, 1], [0, 0]], [[0], [1]], [[1, 0], [0, -1]], "Q", "positive definite"),
+])
+@pytest.mark.parametrize("theorem", [1, 2])
+def test_strict_variants_name_the_bad_input(A, B, Q, field, words, theorem):
+    """The strict variants check A (d x d), B (d rows) and Q = Q^T > 0 before they solve the
+    Riccati equation, so bad input is a SpecError naming the field, not a numpy error."""
+    with pytest.raises(SpecError) as ei:
+        if theorem == 1:
+            C.certify_theorem1_strict(A, B, Q, 1.0)
+        else:
+            C.certify_theorem2_strict(A, B, Q, 1.0, 0.1)
+    assert ei.value.field == field and words in str(ei.value), str(ei.value)
