@@ -300,9 +300,9 @@ def design_theorem2(A: ArrayLike, B: ArrayLike, Q: ArrayLike, gamma: float, mu: 
         raise DesignError(f"no design for this gamma = {gamma:g}: {why}; and no solution found for the LMI "
                           f"Xi^(Pt) <= -{delta:.3g} I with gamma fixed (Corollary 2 form, epsilon dropped) "
                           f"({status_words(sdp.status)})")
-    Pt, _ = symmetrize(sdp.values["Pt"], "Pt")
+    Pt, pt_sym = symmetrize(sdp.values["Pt"], "Pt")
     P, sym = symmetrize(np.linalg.inv(Pt), "P")
-    checks = [*sdp.checks, *_theorem2_from_P(P, A, B, Q, gamma, mu), sym]
+    checks = [*sdp.checks, *_theorem2_from_P(P, A, B, Q, gamma, mu), pt_sym, sym]
     K_u, K_w = gains(P, B)
     solver = {**sdp.info(), "route": "lmi", "margin": delta,
               "objective": "minimize trace(Pt^{-1}) = trace(P)", "riccati_attempt": riccati_info}

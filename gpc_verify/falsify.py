@@ -492,14 +492,12 @@ def expected_v_jumps(case: Case, design: Design, sim: SimResult) -> list[dict[st
         return []
     out = []
     ivs = case.topology().intervals(case.horizon)
-    bounds = []
-    for m in range(len(ivs)):
-        pos = np.flatnonzero(sim.interval == m)
-        bounds.append((int(pos[0]), int(pos[-1])))
+    # the last sample of each interval: the state just before the next switch
+    last = [int(np.flatnonzero(sim.interval == m)[-1]) for m in range(len(ivs))]
     g = float(design.gamma)
     for m in range(1, len(ivs)):
         gp, gn = set(case.graphs[ivs[m - 1][2]]), set(case.graphs[ivs[m][2]])
-        j = bounds[m - 1][1]
+        j = last[m - 1]
         removed = float(np.sum((sim.edge_weights(sorted(gp - gn))[j] - 1.0) ** 2))
         added = float(np.sum(sim.edge_weights(sorted(gn - gp))[j] - 1.0))
         out.append({"t": float(ivs[m][0]), "delta": float(-removed + 2.0 * g / case.n * added),

@@ -185,6 +185,8 @@ def test_theorem2_lmi_route_agrees_with_riccati() -> None:
         L = design_theorem2(A, B, Q, gamma, mu, route="lmi")
         assert L.solver["route"] == "lmi" and L.solver["status"] == "optimal"
         assert L.ok, [c.name for c in L.failed()]
+        # the solver's Pt was symmetric before it was symmetrized, and the design says so
+        assert [c.passed for c in L.checks if c.name.startswith("Pt symmetric")] == [True]
         P = L.R
         assert lmin(P) > 0
         tol = 1e-8 * max(1.0, np.linalg.norm(P @ A, 2), np.linalg.norm(P, 2) ** 2 * (gamma * lmax(B @ B.T) + 1))
