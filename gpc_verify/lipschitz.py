@@ -171,7 +171,8 @@ def _ratios(F: Any, X: np.ndarray, Y: np.ndarray) -> tuple[np.ndarray, np.ndarra
 
 
 def _special_points(d: int) -> np.ndarray:
-    """The origin, +-unit vectors and (for small d) all points with entries in {-1, 0, 1}."""
+    """All points with entries in {-1, 0, 1} for d <= 5 (3^5 = 243 points), else the origin and the
+    +-unit vectors (2 d + 1 points)."""
     if d <= 5:
         grids = np.meshgrid(*([np.array([-1.0, 0.0, 1.0])] * d), indexing="ij")
         return np.stack([g.ravel() for g in grids], axis=1)

@@ -646,6 +646,12 @@ def test_to_json_and_csv(example1_run, tmp_path) -> None:
     assert float(last["x1_1"]) == pytest.approx(res.x[-1, 0, 0], rel=1e-12)
     assert float(last["J_x"]) == pytest.approx(res.J_x[-1], rel=1e-12)
     assert float(last["V"]) == pytest.approx(res.V[-1], rel=1e-12)
+    # an existing directory is written into (the CLI refuses existing paths before this), and
+    # missing parents are created
+    for where in (tmp_path / "out", tmp_path / "new" / "deeper"):
+        again = res.write_csv(where)
+        assert [p.name for p in again] == [p.name for p in paths]
+        assert (where / "trajectory.csv").read_text().splitlines() == rows
 
 
 def test_pair_index_lexicographic() -> None:

@@ -267,6 +267,19 @@ def test_parser_bounds_accept_the_ordinary() -> None:
     assert f.numpy()(np.array([[2.0, 0.0]]))[0, 0] == 4.0
 
 
+def test_lipschitz_attack_special_points() -> None:
+    """The attack's fixed points: the whole {-1, 0, 1}^d grid up to d = 5, then the origin and
+    the +-unit vectors."""
+    from gpc_verify.lipschitz import _special_points
+
+    for d in (1, 5):
+        P = _special_points(d)
+        assert P.shape == (3**d, d) and len({tuple(r) for r in P}) == 3**d and set(P.ravel()) == {-1.0, 0.0, 1.0}
+    P6 = _special_points(6)
+    assert P6.shape == (13, 6)
+    assert {tuple(r) for r in P6} == {(0.0,) * 6} | {tuple(s * np.eye(6)[i]) for i in range(6) for s in (1, -1)}
+
+
 def test_nesting_bound_counts_the_levels_of_the_expression() -> None:
     """A variable is one level and each operation around it one more, so MAX_DEPTH levels are
     accepted and one more is refused, whatever the operation."""

@@ -74,6 +74,9 @@ _ONLY_CALLS_LEFT = ("the compilers run only on trees the parser validated, where
 _REAL_WHERE_FINITE = ("a constant of the whitelisted language is real wherever it is finite (no roots, logarithms "
                       "or non-integer powers), and sympy's oo, -oo, zoo and nan are neither finite nor real: the "
                       "two tests are true or false together")
+_EPIGRAPH_X = ("X is the epigraph variable of trace(Rt^-1): it enters only through trace(X) and the PSD "
+               "constraint of [[X, I], [I, Rt]], and its value is never read; a skew part of X changes neither "
+               "the trace nor (whether the PSD constraint symmetrizes or forbids it) the feasible Rt")
 _INCONCLUSIVE_IS_NEGATIVE = ("the run is inconclusive only when margin < 0 (margin >= 0 is conclusive), so "
                              "the comparison adds nothing to 'not conclusive'")
 
@@ -111,6 +114,12 @@ EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
     (_FALS, "_MarginDef", "linear_only: bool = False", "False", "True"): _UNUSED_DEFAULT,
     ("gpc_verify/lipschitz.py", "_abs_lower", "if not val.is_finite or not val.is_real:",
      "not val.is_finite or not val.is_real", "not val.is_finite and (not val.is_real)"): _REAL_WHERE_FINITE,
+    ("gpc_verify/certificates.py", "_strict_common", "n = Af.shape[0]", "Af.shape[0]", "Af.shape[1]"):
+        "check_system has just required A to be square",
+    ("gpc_verify/design.py", "_theorem2_lmi", "X = cp.Variable((d, d), symmetric=True)",
+     "cp.Variable((d, d), symmetric=True)", "cp.Variable((d, d), symmetric=False)"): _EPIGRAPH_X,
+    ("gpc_verify/design.py", "_design_corollary", "X = cp.Variable((d, d), symmetric=True)",
+     "cp.Variable((d, d), symmetric=True)", "cp.Variable((d, d), symmetric=False)"): _EPIGRAPH_X,
     ("gpc_verify/model.py", "_to_numpy", "if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):",
      "isinstance(node, ast.Call) and isinstance(node.func, ast.Name)",
      "isinstance(node, ast.Call) or isinstance(node.func, ast.Name)"): _ONLY_CALLS_LEFT,
