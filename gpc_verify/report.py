@@ -424,14 +424,13 @@ def certificate_rows(row_id: str, subject: str, source: str, spec: Any, design: 
     A, B, Q, mu = spec.agent.A, spec.agent.B, spec.Q, spec.agent.mu
     attempts: list[tuple[str, Callable[[], Any]]] = [
         ("design", (lambda: run.certificate) if run is not None else lambda: certify_design(design, A, B, Q, mu))]
+    strict = "strict variant (2(1 + 1e-3) Q)"  # the default delta of both strict variants
     if run is not None and design.method in ("theorem1", "theorem2"):
-        attempts.append(("strict variant (2(1 + 1e-3) Q)", lambda: run.strict_certificate))
+        attempts.append((strict, lambda: run.strict_certificate))
     elif design.method == "theorem1":
-        attempts.append(("strict variant (2(1 + 1e-3) Q)",
-                         lambda: certify_theorem1_strict(A, B, Q, design.gamma)))
+        attempts.append((strict, lambda: certify_theorem1_strict(A, B, Q, design.gamma)))
     elif design.method == "theorem2":
-        attempts.append(("strict variant (2(1 + 1e-3) Q)",
-                         lambda: certify_theorem2_strict(A, B, Q, design.gamma, mu)))
+        attempts.append((strict, lambda: certify_theorem2_strict(A, B, Q, design.gamma, mu)))
     rows = []
     for i, (variant, attempt) in enumerate(attempts):
         try:

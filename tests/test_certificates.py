@@ -27,7 +27,7 @@ from .paper_examples import EXAMPLE1, EXAMPLE2
 
 # The paper's examples (Section V), from the bundled spec files
 A1, B1, Q1, G1, K_U_PAPER = EXAMPLE1.A, EXAMPLE1.B, EXAMPLE1.Q, EXAMPLE1.gamma, EXAMPLE1.K_u_published
-A2, B2, Q2, MU2 = EXAMPLE2.A, EXAMPLE2.B, EXAMPLE2.Q, EXAMPLE2.mu
+A2, B2, Q2, MU2, G2 = EXAMPLE2.A, EXAMPLE2.B, EXAMPLE2.Q, EXAMPLE2.mu, EXAMPLE2.gamma
 
 
 def _arr(M):
@@ -36,6 +36,17 @@ def _arr(M):
 
 def _ex1_inputs():
     return {"A": A1, "B": B1, "Q": Q1, "gamma": G1}
+
+
+def _ex1_equation_R() -> np.ndarray:
+    """Example 1's stabilizing solution of Theorem 1's Riccati *equation* (no strict margin)."""
+    return sl.solve_continuous_are(_arr(A1), _arr(B1), 2 * _arr(Q1), np.eye(1) / G1)
+
+
+def _ex2_equation_P() -> np.ndarray:
+    """Example 2's stabilizing solution of Theorem 2's Riccati *equation* at its gamma."""
+    return solve_stabilizing(_arr(A2), G2 * _arr(B2) @ _arr(B2).T - np.eye(4), 2 * _arr(Q2) + MU2**2 * np.eye(4),
+                             "test")
 
 
 # ------------------------------------------------------------------------------------ exact basics
@@ -132,7 +143,7 @@ def test_theorem1_strict_variant_on_example1_is_proved_and_rechecked(tmp_path):
     assert names["R positive definite"] == "positive definite"
     # the certified gain is within the stated distance of the design's
     sv = cert.outcome.evidence.details["strict_variant"]
-    R0 = sl.solve_continuous_are(_arr(A1), _arr(B1), 2 * _arr(Q1), np.eye(1) / G1)
+    R0 = _ex1_equation_R()
     K_cert = np.array([[float(v) for v in r] for r in cert.derived["K_u"]])
     assert np.max(np.abs(K_cert - _arr(B1).T @ R0)) == pytest.approx(sv["gain_difference_maxabs"], rel=1e-6)
     assert 0 < sv["gain_difference_maxabs"] < 1e-2
@@ -196,7 +207,7 @@ def test_a_margin_at_the_tightness_threshold_is_reported_as_tight():
 
 
 def test_theorem1_equality_solution_is_not_proved():
-    R = sl.solve_continuous_are(_arr(A1), _arr(B1), 2 * _arr(Q1), np.eye(1) / G1)
+    R = _ex1_equation_R()
     cert = C.certify("theorem1", _ex1_inputs(), {"R": R})
     assert cert.outcome.verdict is Verdict.INCONCLUSIVE
     assert "no strict margin" in cert.outcome.summary
@@ -215,11 +226,10 @@ def test_theorem1_equality_solution_is_not_proved():
 def test_equality_solution_points_to_its_own_strict_variant():
     """A Riccati equation solution passed to certify() without a context names the strict variant
     of its own theorem: Theorem 1 -> certify_theorem1_strict, Theorem 2 -> certify_theorem2_strict."""
-    R = sl.solve_continuous_are(_arr(A1), _arr(B1), 2 * _arr(Q1), np.eye(1) / G1)
+    R = _ex1_equation_R()
     c1 = C.certify("theorem1", _ex1_inputs(), {"R": R})
-    P = solve_stabilizing(_arr(A2), 21.1207 * _arr(B2) @ _arr(B2).T - np.eye(4), 2 * _arr(Q2) + MU2**2 * np.eye(4),
-                          "test")
-    c2 = C.certify("theorem2", {"A": A2, "B": B2, "Q": Q2, "gamma": 21.1207, "mu": MU2}, {"P": P})
+    P = _ex2_equation_P()
+    c2 = C.certify("theorem2", {"A": A2, "B": B2, "Q": Q2, "gamma": G2, "mu": MU2}, {"P": P})
     for cert, own, other in ((c1, "certify_theorem1_strict", "certify_theorem2_strict"),
                              (c2, "certify_theorem2_strict", "certify_theorem1_strict")):
         assert cert.outcome.evidence.details["reason_code"] == "no_strict_margin"
@@ -232,12 +242,11 @@ def test_strict_variants_share_the_default_delta_the_report_states():
     the report's row label "strict variant (2(1 + 1e-3) Q)" states."""
     from gpc_verify.report import certificate_rows
 
-    R = sl.solve_continuous_are(_arr(A1), _arr(B1), 2 * _arr(Q1), np.eye(1) / G1)
-    P = solve_stabilizing(_arr(A2), 21.1207 * _arr(B2) @ _arr(B2).T - np.eye(4), 2 * _arr(Q2) + MU2**2 * np.eye(4),
-                          "test")
+    R = _ex1_equation_R()
+    P = _ex2_equation_P()
     designs = ((EXAMPLE1.spec, SimpleNamespace(method="theorem1", gamma=G1, epsilon=None, R=R, K_u=_arr(B1).T @ R,
                                                Rtilde=None, mu=0.0)),
-               (EXAMPLE2.spec, SimpleNamespace(method="theorem2", gamma=21.1207, epsilon=None, R=P,
+               (EXAMPLE2.spec, SimpleNamespace(method="theorem2", gamma=G2, epsilon=None, R=P,
                                                K_u=_arr(B2).T @ P, Rtilde=None, mu=MU2)))
     for spec, design in designs:
         rows = certificate_rows("r", "s", "src", spec, design)
@@ -263,13 +272,12 @@ def test_theorem1_strict_shift_mode_and_equivalence_with_scipy():
 
 
 def test_theorem2_strict_variant_on_example2_is_proved():
-    cert = C.certify_theorem2_strict(A2, B2, Q2, 21.1207, MU2, delta=1e-3)
+    cert = C.certify_theorem2_strict(A2, B2, Q2, G2, MU2, delta=1e-3)
     assert cert.proved, cert.outcome.summary
     assert C.check_certificate(cert.to_json()).verdict is Verdict.PROVED
     # the equality solution (design) is not
-    P0 = solve_stabilizing(_arr(A2), 21.1207 * _arr(B2) @ _arr(B2).T - np.eye(4),
-                           2 * _arr(Q2) + MU2**2 * np.eye(4), "test")
-    design = SimpleNamespace(method="theorem2", gamma=21.1207, epsilon=None, R=P0, K_u=None, Rtilde=None, mu=MU2)
+    P0 = _ex2_equation_P()
+    design = SimpleNamespace(method="theorem2", gamma=G2, epsilon=None, R=P0, K_u=None, Rtilde=None, mu=MU2)
     cd = C.certify_design(design, A2, B2, Q2)
     assert cd.outcome.verdict is Verdict.INCONCLUSIVE and "no strict margin" in cd.reason
 
@@ -382,7 +390,7 @@ def test_audit_of_the_papers_printed_gain_is_proved_exactly(tmp_path):
 
 
 def test_audit_theorem2_block_form_is_proved():
-    gamma, mu = 21.1207, MU2
+    gamma, mu = G2, MU2
     P = solve_stabilizing(_arr(A2), gamma * _arr(B2) @ _arr(B2).T - np.eye(4),
                           2 * 1.01 * _arr(Q2) + mu**2 * np.eye(4), "test")
     K_u = np.round(_arr(B2).T @ P, 6)  # given gain: 6 decimals

@@ -74,9 +74,11 @@ _ONLY_CALLS_LEFT = ("the compilers run only on trees the parser validated, where
 _REAL_WHERE_FINITE = ("a constant of the whitelisted language is real wherever it is finite (no roots, logarithms "
                       "or non-integer powers), and sympy's oo, -oo, zoo and nan are neither finite nor real: the "
                       "two tests are true or false together")
-_EPIGRAPH_X = ("X is the epigraph variable of trace(Rt^-1): it enters only through trace(X) and the PSD "
-               "constraint of [[X, I], [I, Rt]], and its value is never read; a skew part of X changes neither "
-               "the trace nor (whether the PSD constraint symmetrizes or forbids it) the feasible Rt")
+_EPIGRAPH_X = ("X is the epigraph variable of the trace of the inverse of Rt (Pt in Theorem 2's LMI): it enters "
+               "only through trace(X) and the PSD constraint of [[X, I], [I, Rt]], and its value is never read; a "
+               "skew part of X changes neither the trace nor (whether the PSD constraint symmetrizes or forbids "
+               "it) the feasible Rt")
+_PADDING_UNREAD = "padding beyond the first L entries is never read: only sig[:L] is used"
 _INCONCLUSIVE_IS_NEGATIVE = ("the run is inconclusive only when margin < 0 (margin >= 0 is conclusive), so "
                              "the comparison adds nothing to 'not conclusive'")
 
@@ -107,10 +109,10 @@ EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
         "L is read only when there are several graphs",
     (_FALS, "_params", "sig = list(case.signal) + [case.signal[-1]] * max(0, L - len(case.signal))",
      "max(0, L - len(case.signal))", "max(1, L - len(case.signal))"):
-        "the extra padding entry lies past the first L entries, which are the only ones used (sig[:L])",
+        _PADDING_UNREAD,
     (_FALS, "_params", "sig = list(case.signal) + [case.signal[-1]] * max(0, L - len(case.signal))",
      "L - len(case.signal)", "L + len(case.signal)"):
-        "longer padding lies past the first L entries, which are the only ones used (sig[:L])",
+        _PADDING_UNREAD,
     (_FALS, "_MarginDef", "linear_only: bool = False", "False", "True"): _UNUSED_DEFAULT,
     ("gpc_verify/lipschitz.py", "_abs_lower", "if not val.is_finite or not val.is_real:",
      "not val.is_finite or not val.is_real", "not val.is_finite and (not val.is_real)"): _REAL_WHERE_FINITE,
