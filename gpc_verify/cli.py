@@ -262,7 +262,7 @@ def cmd_referee(args: argparse.Namespace) -> int:
     from .referee import cli_referee
 
     return cli_referee(Path(args.out) if args.out else None, Path(args.report) if args.report else None,
-                       args.profile, args.seed)
+                       args.profile, args.seed, args.format)
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
@@ -451,9 +451,12 @@ def build_parser() -> argparse.ArgumentParser:
     cp.set_defaults(fn=cmd_campaign)
 
     rf = _sub(sub, "referee")
-    rf.add_argument("--out", metavar="FILE", help="write the Markdown here (default: stdout)")
+    rf.add_argument("--out", metavar="FILE", help="write the report here (default: stdout)")
     rf.add_argument("--from", dest="report", metavar="REPORT_JSON",
-                    help="build it from an existing report.json instead of a new run")
+                    help="build it from this report.json (default: reports/report.json when it was made by this "
+                         "version with the same profile and seed, else a new ledger run)")
+    rf.add_argument("--format", choices=("md", "tex"), default="md",
+                    help="md: Markdown (default); tex: a LaTeX document that compiles on its own")
     _run_options(rf)
     rf.set_defaults(fn=cmd_referee)
 
