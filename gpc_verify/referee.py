@@ -227,8 +227,40 @@ def sentences(text: str) -> list[str]:
     return out
 
 
+_MATH_WORDS = {"sup", "inf", "lim", "int", "max", "min", "exp", "sqrt", "det", "log", "rank", "lambda_max",
+               "lambda_min", "eps", "gamma", "mu", "sum"}
+
+
 def _cap(s: str) -> str:
-    return s[:1].upper() + s[1:] if s else s
+    """Capitalize a sentence unless it opens with a formula (``x_c(t) ...``, ``sup w ...``, ``w bounded``)."""
+    first = re.split(r"[\s(,:;]", s, maxsplit=1)[0] if s else ""
+    if not first.isalpha() or not first.islower() or len(first) < 3 or first in _MATH_WORDS:
+        return s
+    return s[:1].upper() + s[1:]
+
+
+def _lower(s: str) -> str:
+    """Lower-case the first letter of a sentence opening with a plain word (not a name or a formula)."""
+    first = re.split(r"[\s(,:;]", s, maxsplit=1)[0] if s else ""
+    if first[:1].isupper() and first[1:].islower() and first.isalpha() and first not in (
+            "Theorem", "Corollary", "Remark", "Section", "Definition", "Lemma", "Example", "Fig"):
+        return s[:1].lower() + s[1:]
+    return s
+
+
+def clauses(text: str) -> list[str]:
+    """Split a sentence at ``; `` outside parentheses (the first clause makes a title)."""
+    out, depth, start = [], 0, 0
+    for k, ch in enumerate(text):
+        if ch in "([{":
+            depth += 1
+        elif ch in ")]}":
+            depth = max(depth - 1, 0)
+        elif ch == ";" and depth == 0 and text[k + 1:k + 2] == " ":
+            out.append(text[start:k].strip())
+            start = k + 2
+    out.append(text[start:].strip())
+    return [c for c in out if c]
 
 
 def _end(s: str) -> str:
@@ -292,8 +324,8 @@ def num(x: Any, digits: int = 4) -> str:
     if isinstance(x, float):
         if x != x or x in (float("inf"), float("-inf")):
             return str(x)
-        if x == int(x) and abs(x) < 1e15:
-            return str(int(x))
+        if x == int(x) and abs(x) < 1e15 or 1e4 <= abs(x) < 1e15:
+            return str(int(round(x)))
         s = f"{x:.{digits}g}"
         if "e" in s:
             mant, exp = s.split("e")
@@ -411,7 +443,10 @@ def _ce_numbers(ce: dict[str, Any]) -> list[str]:
         if isinstance(v, dict):
             out.append(f"{k}: " + "; ".join(f"{kk} = {value(vv)}" for kk, vv in v.items() if vv is not None))
             continue
-        out.append(f"{k} = {value(v)}")
+        if isinstance(v, str) and re.search(r"[A-Za-z]{3,} [A-Za-z]{3,}", v):
+            out.append(f"{k}: {v}")
+        else:
+            out.append(f"{k} = {value(v)}")
     return out
 
 
@@ -470,11 +505,11 @@ def _where(entry: dict[str, Any], labels: dict[str, str]) -> str:
     return f"{label}, {loc}"
 
 
-def _join(words: Sequence[str]) -> str:
+def _join(words: Sequence[str], sep: str = ", ") -> str:
     words = list(dict.fromkeys(words))
     if len(words) <= 1:
         return "".join(words)
-    return ", ".join(words[:-1]) + " and " + words[-1]
+    return sep.join(words[:-1]) + " and " + words[-1]
 
 
 def _issue(f: dict[str, Any], by: dict[str, dict[str, Any]], labels: dict[str, str], ids: Ids,
@@ -483,7 +518,9 @@ def _issue(f: dict[str, Any], by: dict[str, dict[str, Any]], labels: dict[str, s
     paper = [by[m] for m in f["obligations"] if m in by and by[m].get("origin", "paper") == "paper"]
     flagged = [e for e in paper if e["verdict"] in FLAGGED]
     undecided = not any(e["verdict"] == "refuted" for e in flagged)
-    first, *rest = sentences(plain(root.get("statement_text", ""), ids)) or [root["id"]]
+    first, *rest = sentences(plain(root.get("statement_text", ""), ids)) or [place(root)]
+    head, *tail = clauses(first)
+    rest = ([_cap("; ".join(tail))] if tail else []) + rest
     quote = quote_of(root, quotes)
     ce_ids = list(dict.fromkeys([root["id"], f.get("counterexample_of") or root["id"]]))
     why = [_end(s) for s in rest]
@@ -502,24 +539,24 @@ def _issue(f: dict[str, Any], by: dict[str, dict[str, Any]], labels: dict[str, s
             s = _end(plain(impact, ids))
             if s not in why:
                 why.append(s)
-        lines = _ce_numbers(ce) if isinstance(ce, dict) else []
         system = spec_summary(ce["spec_toml"]) if isinstance(ce, dict) and ce.get("spec_toml") else None
+        lines = _ce_numbers({k: v for k, v in ce.items() if not (system and k == "design")}) \
+            if isinstance(ce, dict) else []
         if not lines and not system:
             continue
         what = place(e) if e is not root else place(root)
         if ce.get("spec_path"):
-            what += f" (the stored counterexample {ce['spec_path']})"
+            what += f" (the stored counterexample {str(ce['spec_path']).removeprefix('counterexample:')})"
         numbers.append({"of": what, "verdict": e["verdict"], "system": system,
-                        "values": [ids.scrub(x) for x in lines],
-                        "summary": plain(e.get("summary") or "", ids) if e is not root else ""})
+                        "values": [ids.scrub(x) for x in lines]})
     conclusions = [by[c] for c in f.get("conclusions", []) if c in by]
     falls = _join([labels.get(c["theorem"], c["theorem"]) for c in conclusions])
-    also = _join([place(e) for e in flagged if e is not root and e.get("role") != "conclusion"])
+    also = _join([place(e) for e in flagged if e is not root and e.get("role") != "conclusion"], "; ")
     repairs = _repairs(f, by, ids)
-    loc_ref = _where(root, labels)
+    loc_ref = _where({**root, "location": place(root)}, labels)
     return {
         "id": f["id"], "severity": f["severity"], "anchor": f["anchor"],
-        "title": _end(first), "where": loc_ref, "theorem": labels.get(root["theorem"], root["theorem"]),
+        "title": _end(head), "where": loc_ref, "theorem": labels.get(root["theorem"], root["theorem"]),
         "quote": quote, "claim": quote if quote else _end(first),
         "why": " ".join(why), "formula": root.get("statement_latex") or "",
         "undecided": undecided, "numbers": numbers,
@@ -621,20 +658,20 @@ def _summary(data: dict[str, Any], major: list[dict[str, Any]], minor: list[dict
              f"arithmetic) and {counts['holds']} hold numerically"
              + (f"; among the conclusions, {keep} survive{'s' if len(surviving) == 1 else ''}, by a different "
                 "argument where the paper's fails." if keep else "."))
-    false = [i for i in major if i["severity"] == "conclusion-false"]
+    false = [(k, i) for k, i in enumerate(major, 1) if i["severity"] == "conclusion-false"]
     if false:
-        parts = [f"{i['falls'] or i['theorem']} fail{'s' if ' and ' not in (i['falls'] or ' ') else ''} because "
-                 f"{_lower(i['title']).rstrip('.')} ({i['where']})" for i in false]
+        parts = [f"the conclusions of {i['falls'] or i['theorem']} fall with the step in "
+                 f"{_the(i['where'])} (major issue {k})" for k, i in false]
         fails = "Not true as stated: " + "; ".join(parts) + "."
     else:
         fails = "No conclusion of a theorem or corollary is refuted."
     gaps = [i for i in major if i["severity"] != "conclusion-false"]
     other = []
     if gaps:
-        other.append(f"{len(gaps)} further step{'s' if len(gaps) > 1 else ''} of the proofs "
+        other.append(f"{_count(len(gaps))} further step{'s' if len(gaps) > 1 else ''} of the proofs "
                      f"{'are' if len(gaps) > 1 else 'is'} not justified ({'; '.join(i['where'] for i in gaps)})")
     if minor:
-        other.append(f"{len(minor)} remark{'s' if len(minor) > 1 else ''} {'are' if len(minor) > 1 else 'is'} "
+        other.append(f"{_count(len(minor))} remark{'s' if len(minor) > 1 else ''} {'are' if len(minor) > 1 else 'is'} "
                      f"wrong as stated ({'; '.join(i['where'] for i in minor)})")
     rest = ("In addition, " + ", and ".join(other) + ".") if other else "There are no further issues."
     if false:
@@ -649,8 +686,13 @@ def _summary(data: dict[str, Any], major: list[dict[str, Any]], minor: list[dict
     return [_end(claims), holds, fails, rest, rec]
 
 
-def _lower(s: str) -> str:
-    return s[:1].lower() + s[1:] if s[:2] != s[:2].upper() else s
+def _the(where: str) -> str:
+    return where if where[:1].isupper() else "the " + where
+
+
+def _count(n: int) -> str:
+    words = ("no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
+    return words[n] if 0 <= n < len(words) else str(n)
 
 
 def _conclusion_name(e: dict[str, Any]) -> str:
@@ -747,8 +789,6 @@ def _issue_blocks(k: int, i: dict[str, Any]) -> list[Block]:
         if n["system"]:
             body.append(f"system {n['system']}")
         body += n["values"]
-        if n["summary"]:
-            body.append(n["summary"])
         items.append([T(head + "; ".join(body) + ".")])
     if items:
         out.append(Block("p", [B(ce_label)]))
@@ -775,7 +815,7 @@ def _cell(s: str) -> list[Span]:
 def referee_blocks(r: dict[str, Any]) -> list[Block]:
     """The report as a list of blocks (headings, paragraphs, quotes, lists, tables)."""
     out = [Block("h1", [T(f"Referee report on {r['paper']}")])]
-    out += [Block("h2", [T(SECTIONS[0])]), Block("p", [T(" ".join(r["summary"]))])]
+    out += [Block("h2", [T(SECTIONS[0])]), Block("p", spans_of(r["summary"][0]) + [T(" " + " ".join(r["summary"][1:]))])]
     for title, issues in ((SECTIONS[1], r["major"]), (SECTIONS[2], r["minor"])):
         out.append(Block("h2", [T(title)]))
         if not issues:
@@ -817,7 +857,12 @@ def referee_blocks(r: dict[str, Any]) -> list[Block]:
 
 
 def _md_text(s: str) -> str:
-    return re.sub(r"([\\*~`|<>\[\]])", r"\\\1", s)
+    """Prose for Markdown: escape only what would start emphasis, strike-through, code, math or a tag
+    (``J*`` and ``x~_i`` stay as typed; ``2*t`` and ``~x`` are escaped)."""
+    s = s.replace("\\", "\\\\").replace("`", "\\`").replace("$", "\\$")
+    s = re.sub(r"(?:(?<=^)|(?<=[\s(\[{]))([*~_])(?=[A-Za-z0-9])", r"\\\1", s)
+    s = re.sub(r"(?<=[A-Za-z0-9])\*(?=[A-Za-z0-9])", r"\\*", s)
+    return re.sub(r"<(?=[A-Za-z/!?])", r"\\<", s)
 
 
 def _md_spans(spans: Iterable[Span], cell: bool = False) -> str:
