@@ -21,7 +21,7 @@ PROGRAM_EPILOG = EXIT_CODES + """
 
 examples:
   gpc-verify report --out reports            the HTML report (reports/index.html) and report.json
-  gpc-verify referee --out referee.md        the referee report (Markdown)
+  gpc-verify referee --out referee.md        the referee report (Markdown; --format tex for LaTeX)
   gpc-verify simulate counterexample:consensus_resets
   gpc-verify explain T1.consensus"""
 
@@ -128,17 +128,25 @@ examples:
   gpc-verify report my_system.toml --out reports""",
     },
     "referee": {
-        "help": "write the referee report (Markdown): summary verdict, major and minor issues",
-        "description": """Runs the ledger and the Section V reproduction and writes the report a reviewer would send
-to the editor: a summary verdict per theorem and corollary, major issues (conclusion-false,
-proof-gap) and minor issues (wrong-remark, slip), each with the paper's equation or section,
-the counterexample, a reproduction command and the suggested repair where the suite has one,
-and Section V as a short table. Without --out the Markdown goes to stdout.""",
+        "help": "write the referee report (Markdown or LaTeX): summary, major and minor issues, Section V",
+        "description": """Writes the report a referee sends to the editor: a summary in five sentences (what the paper
+claims, what holds, what does not), the major issues (a conclusion is false, or a step of a proof
+fails) and the minor ones (a wrong remark, a slip), each with the claim in the paper's words and its
+equation or remark number, why it fails, the counterexample in numbers, what is true instead (the
+suite's proved or checked repairs, as the referee's suggestion) and the command that reproduces it;
+then Section V (published against recomputed numbers) and an appendix mapping the suite's
+identifiers to the paper's equations and to the commands.
+
+The results come from --from REPORT_JSON, else from reports/report.json when it was made by this
+version (and commit) with the same --profile and --seed; only when neither exists does the ledger
+run again (several minutes; stderr says so and shows the progress). --format tex writes a complete
+LaTeX document (article class, amsmath) that compiles on its own. Without --out the report goes to
+stdout.""",
         "epilog": EXIT_CODES + """
 
 examples:
-  gpc-verify referee --out referee.md
-  gpc-verify referee --from reports/report.json      reuse a report's run (no new ledger run)""",
+  gpc-verify referee --out referee.md                reuses reports/report.json when it matches
+  gpc-verify referee --from reports/report.json --format tex --out referee.tex""",
     },
     "explain": {
         "help": "explain one obligation (e.g. T1.consensus) or finding (e.g. F-T1.V-continuity)",

@@ -437,7 +437,8 @@ def _ce_numbers(ce: dict[str, Any]) -> list[str]:
         if k in _SKIP_KEYS or v is None:
             continue
         if k == "design" and isinstance(v, dict):
-            bits = [f"{kk} = {value(vv)}" for kk, vv in v.items() if kk in ("gamma", "epsilon", "mu") and vv is not None]
+            bits = [f"{kk} = {value(vv)}" for kk, vv in v.items()
+                    if kk in ("gamma", "epsilon", "mu") and vv is not None]
             out.append(f"design: {v.get('method', '?')}" + (f" ({', '.join(bits)})" if bits else ""))
             continue
         if isinstance(v, dict):
@@ -815,7 +816,8 @@ def _cell(s: str) -> list[Span]:
 def referee_blocks(r: dict[str, Any]) -> list[Block]:
     """The report as a list of blocks (headings, paragraphs, quotes, lists, tables)."""
     out = [Block("h1", [T(f"Referee report on {r['paper']}")])]
-    out += [Block("h2", [T(SECTIONS[0])]), Block("p", spans_of(r["summary"][0]) + [T(" " + " ".join(r["summary"][1:]))])]
+    out += [Block("h2", [T(SECTIONS[0])]),
+            Block("p", spans_of(r["summary"][0]) + [T(" " + " ".join(r["summary"][1:]))])]
     for title, issues in ((SECTIONS[1], r["major"]), (SECTIONS[2], r["minor"])):
         out.append(Block("h2", [T(title)]))
         if not issues:
@@ -911,7 +913,7 @@ _TEX_ESC = {"\\": r"\textbackslash{}", "&": r"\&", "%": r"\%", "$": r"\$", "#": 
             "}": r"\}", "~": r"\textasciitilde{}", "^": r"\textasciicircum{}", "<": r"\textless{}",
             ">": r"\textgreater{}", "|": r"\textbar{}"}
 _UNICODE = {"—": "---", "–": "--", "…": "...", "’": "'", "‘": "`", "“": "``", "”": "''", "≤": "<=", "≥": ">=",
-            "×": "x", "→": "->", "≠": "!=", "≈": "~", "−": "-", "·": "*", "≥": ">=", "∞": "oo", "λ": "lambda",
+            "×": "x", "→": "->", "≠": "!=", "≈": "~", "−": "-", "·": "*", "∞": "oo", "λ": "lambda",
             "γ": "gamma", "ε": "eps", "μ": "mu", "σ": "sigma", "ζ": "zeta", " ": " "}
 TEX_PREAMBLE = r"""\documentclass[11pt]{article}
 \usepackage[T1]{fontenc}
