@@ -558,7 +558,7 @@ def _issue(f: dict[str, Any], by: dict[str, dict[str, Any]], labels: dict[str, s
     return {
         "id": f["id"], "severity": f["severity"], "anchor": f["anchor"],
         "title": _end(head), "where": loc_ref, "theorem": labels.get(root["theorem"], root["theorem"]),
-        "quote": quote, "claim": quote if quote else _end(first),
+        "quote": quote, "claim": plain(root.get("statement_text", ""), ids),
         "why": " ".join(why), "formula": root.get("statement_latex") or "",
         "undecided": undecided, "numbers": numbers,
         "counterexample": "; ".join(x for n in numbers for x in ([n["system"]] if n["system"] else []) + n["values"]),
