@@ -22,6 +22,7 @@ location, to the sentence of the paper); a claim without a quote is cited by its
 
 from __future__ import annotations
 
+import contextlib
 import json
 import re
 import sys
@@ -58,6 +59,15 @@ def current_version() -> tuple[str, str]:
     return _version("gpc-verify") or "unknown", git_state()[0]
 
 
+def schema_version() -> Any:
+    """The report schema version this suite writes (the ``const`` of ``schemas/report.schema.json``;
+    read from the schema, so that checking a report.json does not import the report's machinery)."""
+    from importlib import resources
+
+    schema = json.loads((resources.files("gpc_verify") / "schemas" / "report.schema.json").read_text(encoding="utf-8"))
+    return schema["properties"]["schema_version"]["const"]
+
+
 def reuse_problem(data: dict[str, Any], profile: str, seed: int,
                   version: tuple[str, str] | None = None) -> str | None:
     """Why ``data`` (a ``report.json``) cannot stand for a run of this suite with ``profile`` and
@@ -67,13 +77,12 @@ def reuse_problem(data: dict[str, Any], profile: str, seed: int,
     the same git commit: the verdicts are the code's), with the same ledger profile and seed, and
     has the current report schema.
     """
-    from .report import SCHEMA_VERSION
-
     meta = data.get("meta") if isinstance(data, dict) else None
     if not isinstance(meta, dict):
         return "it has no meta section"
-    if data.get("schema_version") != SCHEMA_VERSION:
-        return f"its schema version is {data.get('schema_version')!r}, this suite writes {SCHEMA_VERSION!r}"
+    schema = schema_version()
+    if data.get("schema_version") != schema:
+        return f"its schema version is {data.get('schema_version')!r}, this suite writes {schema!r}"
     tool, commit = version or current_version()
     if meta.get("tool_version") != tool:
         return f"it was made by gpc_verify {meta.get('tool_version')}, this is {tool}"
@@ -1022,6 +1031,28 @@ def referee_latex(data: dict[str, Any]) -> str:
     return render_latex(referee_blocks(r), r)
 
 
+def write_whole(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` whole or not at all (a temporary file in the same folder, then
+    :func:`os.replace`)."""
+    import os
+    import tempfile
+
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        umask = os.umask(0o022)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
 def cli_referee(out: Path | None, report_json: Path | None, profile: str, seed: int, fmt: str = "md") -> int:
     """``gpc-verify referee [--out FILE] [--from REPORT_JSON] [--format md|tex]``.
 
@@ -1052,10 +1083,8 @@ def cli_referee(out: Path | None, report_json: Path | None, profile: str, seed: 
     if out is None:
         sys.stdout.write(text)
         return 0
-    from .report import _atomic_write_pair
-
     try:
-        _atomic_write_pair([(Path(out), text)])
+        write_whole(Path(out), text)
     except OSError as exc:
         print(f"gpc-verify referee: error: cannot write {out}: {exc.strerror or exc}", file=sys.stderr)
         return 1
