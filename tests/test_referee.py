@@ -367,3 +367,38 @@ def test_referee_from_a_file_that_is_not_a_report(tmp_path: Path, capsys: pytest
     bad.write_text('{"a": 1}', encoding="utf-8")
     assert main(["referee", "--from", str(bad)]) == 1
     assert "not a report.json" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------------------
+# the paper's words
+# --------------------------------------------------------------------------------------
+
+
+def test_quotes_name_claims_of_the_registry_and_balance_their_math() -> None:
+    from gpc_verify.registry import registry
+
+    q = R.load_quotes()
+    ids = {c.id for c in registry().claims}
+    assert q["quote"] and set(q["quote"]) <= ids
+    for text in [q["claims"], *q["quote"].values(), *q["location"].values()]:
+        assert len(re.findall(r"(?<!\\)\$", text)) % 2 == 0, text
+        assert "…" not in text
+
+
+def test_a_claim_without_quote_is_cited_by_its_statement() -> None:
+    q = R.load_quotes()
+    entry = {"id": "X.new", "location": "a place no quote names", "statement_text": "A new claim."}
+    assert R.quote_of(entry, q) is None
+    by_place = {"id": "X.new", "location": "Remark 2 ('completely distributed')"}
+    assert R.quote_of(by_place, q) == q["location"]["Remark 2"]
+
+
+def test_a_new_run_off_a_terminal_prints_progress_lines() -> None:
+    out = io.StringIO()
+    lines = R._Lines(out)
+    lines.stage("ledger", 2)
+    lines.step("T1.eq16")
+    lines.step("T1.eq19")
+    lines.stage("reproduction (Section V)")
+    assert out.getvalue().splitlines() == ["referee: ledger (2 items)", "referee: ledger 1/2: T1.eq16",
+                                           "referee: ledger 2/2: T1.eq19", "referee: reproduction (Section V)"]
