@@ -321,6 +321,7 @@ def plain(text: str, ids: Ids) -> str:
     """A statement of the registry as prose: no prefix in capitals, no identifier, whole."""
     text = _PREFIX.sub("", re.sub(r"\s+", " ", text or "").strip())
     text = _CAPS_RUN.sub(lambda m: m.group(0).lower(), text)
+    text = re.sub(r"'(-?[\d./]+)'", r"\1", text)  # exact numbers printed as strings: ['1', '1/2'] -> [1, 1/2]
     return _cap(ids.scrub(text).strip())
 
 
@@ -535,7 +536,9 @@ def _issue(f: dict[str, Any], by: dict[str, dict[str, Any]], labels: dict[str, s
     ce_ids = list(dict.fromkeys([root["id"], f.get("counterexample_of") or root["id"]]))
     why = [_end(s) for s in rest]
     summary = plain(root.get("summary") or "", ids)
-    if summary and summary.lower() not in " ".join(why).lower():
+    said = " ".join([head, *why])
+    new_numbers = set(re.findall(r"\d+(?:[./]\d+)?", summary)) - set(re.findall(r"\d+(?:[./]\d+)?", said))
+    if summary and summary.lower() not in said.lower() and (new_numbers or not re.search(r"\d", summary)):
         why.append(_end(summary))
     numbers: list[dict[str, Any]] = []
     for cid in ce_ids:
