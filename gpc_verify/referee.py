@@ -611,7 +611,7 @@ def _repairs(f: dict[str, Any], by: dict[str, dict[str, Any]], ids: Ids) -> list
     return out[:MAX_REPAIRS] + [dict(r, hidden=True) for r in out[MAX_REPAIRS:]]
 
 
-def _ratio_note(pub: Any, rec: Any) -> str | None:
+def _ratio_note(pub: Any, rec: Any, gain: bool = False) -> str | None:
     """For two numeric arrays of one shape that differ: how far apart, computed from the data."""
     import numpy as np
 
@@ -630,15 +630,18 @@ def _ratio_note(pub: Any, rec: Any) -> str | None:
     mask = np.abs(b) > 1e-12 * max(nb, 1.0)
     el = a[mask] / b[mask]
     rng = f" (entry by entry {num(float(el.min()), 3)} to {num(float(el.max()), 3)})" if el.size else ""
-    return (f"the published value is {num(r, 3)} times the suite's in norm{rng}: it is not the suite's "
-            f"design but another solution of the design condition")
+    what = "a different R (another solution of the design condition)" if gain else \
+        "another solution of the design condition"
+    return f"the published value is {num(r, 3)} times the suite's in norm{rng}: it comes from {what}"
 
 
 def _section_v(rows: Sequence[dict[str, Any]], ids: Ids) -> list[dict[str, Any]]:
     out = []
     for r in rows:
         note = ids.scrub(re.sub(r"\s+", " ", str(r.get("note") or "")).strip())
-        extra = _ratio_note(r.get("published"), r.get("recomputed")) if r.get("verdict") != "reproduced" else None
+        gain = str(r.get("quantity", "")).startswith("K_")  # a gain K_u = B^T R, K_w = R B B^T R of a design
+        extra = _ratio_note(r.get("published"), r.get("recomputed"), gain) if r.get("verdict") != "reproduced" \
+            else None
         if extra:
             note = _cap(extra) + (f". {_cap(note)}" if note else "")
         out.append({"example": str(r["example"]), "quantity": ids.scrub(str(r["quantity"])), "verdict": r["verdict"],
