@@ -295,7 +295,7 @@ class Ids:
             else:
                 self.refs[e["id"]] = "the suite's own check"
         for f in findings:
-            self.refs[f["id"]] = "the issue on " + place({"location": f["claim"]["location"]})
+            self.refs[f["id"]] = "the issue on " + place({"location": (f.get("claim") or {}).get("location", "")})
         alts = "|".join(re.escape(i) for i in sorted(self.refs, key=len, reverse=True))
         self._any = re.compile(rf"(?<![\w.-])(?:{alts})(?![\w])") if alts else None
         self._paren = re.compile(rf"\s*\((?:see |cf\. )?(?:{alts})(?:(?:, | and |; )(?:{alts}))*\)") if alts else None
@@ -568,7 +568,7 @@ def _issue(f: dict[str, Any], by: dict[str, dict[str, Any]], labels: dict[str, s
     repairs = _repairs(f, by, ids)
     loc_ref = _where({**root, "location": place(root)}, labels)
     return {
-        "id": f["id"], "severity": f["severity"], "anchor": f["anchor"],
+        "id": f["id"], "severity": f["severity"], "anchor": f.get("anchor", ""),
         "title": _end(head), "where": loc_ref, "theorem": labels.get(root["theorem"], root["theorem"]),
         "quote": quote, "claim": plain(root.get("statement_text", ""), ids),
         "why": " ".join(why), "formula": root.get("statement_latex") or "",
@@ -781,7 +781,8 @@ def referee_data(data: dict[str, Any]) -> dict[str, Any]:
 
 
 def _issue_blocks(k: int, i: dict[str, Any]) -> list[Block]:
-    out = [Block("h3", [T(f"{k}. {i['title']}")])]
+    verdict = "Undecided" if i["undecided"] else "Refuted"
+    out = [Block("h3", [T(f"{k}. {verdict}: {_lower(i['title'])}")])]
     out.append(Block("p", [B("The claim."), T(f" {_cap(i['where'])}" + (": the paper states" if i["quote"] else
                                                                            ": the manuscript asserts that"))]))
     out.append(Block("quote", spans_of(i["quote"]) if i["quote"] else [T(_lower(i["title"]))]))
