@@ -524,7 +524,8 @@ def _join(words: Sequence[str], sep: str = ", ") -> str:
 
 
 def _issue(f: dict[str, Any], by: dict[str, dict[str, Any]], labels: dict[str, str], ids: Ids,
-           quotes: dict[str, Any]) -> dict[str, Any]:
+           quotes: dict[str, Any], commands: dict[str, list[dict[str, str]]]) -> dict[str, Any]:
+    """One issue of the report from one finding (see :func:`referee_data` for the fields)."""
     root = by[f["root"]]
     paper = [by[m] for m in f["obligations"] if m in by and by[m].get("origin", "paper") == "paper"]
     flagged = [e for e in paper if e["verdict"] in FLAGGED]
@@ -567,6 +568,10 @@ def _issue(f: dict[str, Any], by: dict[str, dict[str, Any]], labels: dict[str, s
     also = _join([place(e) for e in flagged if e is not root and e.get("role") != "conclusion"], "; ")
     repairs = _repairs(f, by, ids)
     loc_ref = _where({**root, "location": place(root)}, labels)
+    command, expect = f.get("reproduce"), f.get("reproduce_expect")
+    if not command:  # the ledger re-decides any flagged claim on its own
+        first_cmd = next((c for m in [root["id"], *f["obligations"]] for c in commands.get(m, [])), None)
+        command, expect = (first_cmd["command"], first_cmd.get("expect")) if first_cmd else (None, None)
     return {
         "id": f["id"], "severity": f["severity"], "anchor": f.get("anchor", ""),
         "title": _end(head), "where": loc_ref, "theorem": labels.get(root["theorem"], root["theorem"]),
@@ -575,7 +580,7 @@ def _issue(f: dict[str, Any], by: dict[str, dict[str, Any]], labels: dict[str, s
         "undecided": undecided, "numbers": numbers,
         "counterexample": "; ".join(x for n in numbers for x in ([n["system"]] if n["system"] else []) + n["values"]),
         "falls": falls, "also": also, "repairs": repairs, "repair": repairs[0] if repairs else None,
-        "reproduce": f.get("reproduce"), "expect": f.get("reproduce_expect"),
+        "reproduce": command, "expect": expect,
         "obligations": [e["id"] for e in paper], "conclusions": [c["id"] for c in conclusions],
     }
 
@@ -740,10 +745,10 @@ def referee_data(data: dict[str, Any]) -> dict[str, Any]:
         quotes = {"claims": "", "quote": {}, "location": {}}
     findings = [f for f in data["findings"] if _is_papers(f, by)]
     ids = Ids(ledger, data["findings"])
-    major = [_issue(f, by, labels, ids, quotes) for f in findings if f["severity"] in MAJOR]
-    minor = [_issue(f, by, labels, ids, quotes) for f in findings if f["severity"] in MINOR]
-    summary = _summary(data, major, minor, by, quotes, labels)
     commands = data.get("commands") or {}
+    major = [_issue(f, by, labels, ids, quotes, commands) for f in findings if f["severity"] in MAJOR]
+    minor = [_issue(f, by, labels, ids, quotes, commands) for f in findings if f["severity"] in MINOR]
+    summary = _summary(data, major, minor, by, quotes, labels)
     appendix = []
     for group, issues in (("major", major), ("minor", minor)):
         for k, i in enumerate(issues, 1):
@@ -901,6 +906,7 @@ def _md_spans(spans: Iterable[Span], cell: bool = False) -> str:
 
 
 def render_markdown(blocks: Sequence[Block]) -> str:
+    """The blocks as Markdown (GitHub flavour: ``$...$`` math, pipe tables)."""
     lines: list[str] = []
     for b in blocks:
         if b.kind in ("h1", "h2", "h3"):
@@ -976,11 +982,11 @@ def _tex_matrix(v: Any, digits: int) -> str | None:
 
 
 def render_latex(blocks: Sequence[Block], r: dict[str, Any]) -> str:
+    """The blocks as a complete LaTeX document (:data:`TEX_PREAMBLE`); tables become description
+    lists and Section V's matrices ``bmatrix`` environments."""
     title = _tex_text(f"Referee report on {r['paper']}")
     lines = [TEX_PREAMBLE, r"\title{" + title + "}", r"\date{" + _tex_text(str(r["made"]["generated"])) + "}",
              r"\author{}", r"\begin{document}", r"\maketitle", ""]
-    rows_v = {id(row): row for row in r["section_v"]}
-    del rows_v
     for b in blocks:
         if b.kind == "h1":
             continue
