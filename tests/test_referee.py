@@ -402,3 +402,58 @@ def test_a_new_run_off_a_terminal_prints_progress_lines() -> None:
     lines.stage("reproduction (Section V)")
     assert out.getvalue().splitlines() == ["referee: ledger (2 items)", "referee: ledger 1/2: T1.eq16",
                                            "referee: ledger 2/2: T1.eq19", "referee: reproduction (Section V)"]
+
+
+# --------------------------------------------------------------------------------------
+# generic over the findings: a toy paper
+# --------------------------------------------------------------------------------------
+
+
+def _toy_claim(id: str, verdict: str, role: str = "step", depends_on: tuple[str, ...] = (),
+               origin: str = "paper", repairs: tuple[str, ...] = (), location: str = "",
+               counterexample: dict[str, Any] | None = None) -> dict[str, Any]:
+    return {"id": id, "theorem": "theorem1", "verdict": verdict, "role": role, "origin": origin,
+            "depends_on": list(depends_on), "repairs": list(repairs), "location": location or f"eq. ({len(id)})",
+            "statement_text": f"The statement of the claim at {location or 'its place'}; it has two clauses. "
+                              "A second sentence (with a parenthesis. Inside) ends here.",
+            "statement_latex": r"\frac{a}{b} \le 1", "summary": "the computed summary with 3 cases",
+            "kind": "inequality", "method": "toy", "evidence": {"counterexample": counterexample, "details": {}}}
+
+
+def _toy_report() -> dict[str, Any]:
+    from gpc_verify import findings as F
+    from gpc_verify.commands import reproduction_commands
+
+    ledger = [
+        _toy_claim("T9.lemma", "proved", "lemma"),
+        _toy_claim("T9.step", "refuted", "step", ("T9.lemma",), location="proof of Theorem 1, eq. (7)",
+                   counterexample={"gamma": 0.123456789, "R": [[1.0, 0.5], [0.5, 2.0]], "note": "a long prose value"}),
+        _toy_claim("T9.concl", "refuted", "conclusion", ("T9.step",), location="Theorem 1 (conclusion)"),
+        _toy_claim("T9.fix", "proved", "repair", ("T9.lemma",), origin="suite", repairs=("T9.step",),
+                   location="eq. (7), corrected (the suite's statement)"),
+        _toy_claim("T9.own", "inconclusive", "step", origin="suite", location="the suite's own check"),
+        _toy_claim("T9.remark", "refuted", "remark", ("T9.lemma",), location="Remark 1"),
+    ]
+    labels = {"theorem1": "Theorem 1"}
+    commands, _ = reproduction_commands(ledger, None, 1, "ci")
+    found = F.build_findings(ledger, labels, commands)
+    counts = {v: sum(e["verdict"] == v for e in ledger) for v in ("proved", "holds", "refuted", "inconclusive")}
+    return {"meta": {"paper": "A toy paper", "profile": "ci", "seed": 1, "generated": "now", "tool_version": "0"},
+            "provenance": {"git_commit": "unknown"}, "ledger": ledger, "findings": found,
+            "verdicts": F.theorem_verdicts(ledger, found, labels), "commands": commands,
+            "summary": {"counts": {"total": counts}}, "severity_rule": F.SEVERITY_RULE,
+            "reproduction": {"rows": [{"example": "Example 1", "quantity": "K_u", "verdict": "consistent",
+                                       "published": [[1.0, 2.0]], "recomputed": [[0.5, 1.0]], "note": ""}]}}
+
+
+def test_any_findings_list_gives_a_clean_report() -> None:
+    data = _toy_report()
+    assert any(f["root"] == "T9.own" for f in data["findings"])  # a finding of the suite's own check
+    md_text = R.referee_markdown(data)
+    assert lint(md_text, data) == []
+    r = R.referee_data(data)
+    assert [i["obligations"] for i in r["major"]] == [["T9.step", "T9.concl"]]
+    assert [i["obligations"] for i in r["minor"]] == [["T9.remark"]]
+    assert r["major"][0]["repairs"][0]["id"] == "T9.fix" and "0.1235" in md_text and "[1, 0.5; 0.5, 2]" in md_text
+    assert "2 times the suite's" in md_text and "a different R" in md_text
+    assert latex_problems(R.referee_latex(data)) == []
