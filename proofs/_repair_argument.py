@@ -7,19 +7,24 @@ steps on small graphs, :func:`repair_numeric` corroborates the bound on random i
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 import sympy as sp
 
 from gpc_verify.model import laplacian
-from gpc_verify.verdict import Outcome
+from gpc_verify.verdict import Outcome, conjoin
 
+from . import _general as GP
+from . import _index as IX
 from ._graphs import K3, P3, S4, graph_families, random_network, spec_basis
+from ._kron import Algebra, KronIdentity, Vec, Witness, deriv, dot, op, prove, quad, vec
 from ._numeric import construct_A, rand_spd
-from ._outcomes import IdentityCase, identity_outcome, numeric_outcome
+from ._outcomes import IdentityCase, general_outcome, identity_outcome, numeric_outcome, rescope_general
 from ._setups import make_setup
 from ._symbolic import kron, scalar, sym_symmetric
+from ._symbolic_n import _I, _K, _P, _Q, B_FORM, N_SYM
 
 
 def repair_parts(ctx: Any, nonlinear: bool) -> dict[str, Outcome]:
@@ -142,15 +147,6 @@ def repair_numeric(ctx: Any, nonlinear: bool, salt: str) -> Outcome:
 # rule (``S S = -(RA + A^T R - gamma RBB^TR + 2Q)``, ``D D = Lambda - lambda_2 I``): a quadratic form
 # that the algebra writes as ``||(...) x||^2`` is non-negative because such a root exists.
 
-from dataclasses import dataclass, field  # noqa: E402
-
-from gpc_verify.verdict import conjoin  # noqa: E402
-
-from . import _general as GP  # noqa: E402
-from . import _index as IX  # noqa: E402
-from ._kron import Algebra, KronIdentity, Vec, Witness, deriv, dot, op, prove, quad, vec  # noqa: E402
-from ._outcomes import general_outcome, rescope_general  # noqa: E402
-from ._symbolic_n import _I, _K, _P, _Q, B_FORM, N_SYM  # noqa: E402
 
 ALPHA = sp.Symbol("alpha", positive=True)
 LAMBDA_B = sp.Symbol("lambda_B", positive=True)
@@ -385,7 +381,8 @@ def hold_general(adapt_all: bool = False, alpha_coef: sp.Expr = 2) -> Outcome:
     steps = [
         SignStep("V_alpha' + 2x^T(L_N (x) Q)x <= 0",
                  (-sM - (alpha_coef * al * lam - g) * sK - 2 * al * sL).subs(g, 2 * al * lam - c), "<= 0",
-                 {"s_S, s_K, s_D": sq, "c": "gamma = 2 alpha lambda_2 - c, c >= 0 (alpha >= gamma / (2 min lambda_2))"}),
+                 {"s_S, s_K, s_D": sq,
+                  "c": "gamma = 2 alpha lambda_2 - c, c >= 0 (alpha >= gamma / (2 min lambda_2))"}),
         SignStep("weights bounded: (w_ik(t) - alpha)^2 <= V_alpha(0)", (V0 - n0).subs(V0, Wt + n0 + rest + IQ + Ineg),
                  ">= 0",
                  {"V_alpha(t) = W + (w_ik - alpha)^2 + rest": "definition", "V_alpha(t) = V_alpha(0) - IQ - Ineg": FTC,
@@ -395,7 +392,8 @@ def hold_general(adapt_all: bool = False, alpha_coef: sp.Expr = 2) -> Outcome:
                  {"W = r_min ||x~||^2 + x~^T(I (x) (R - r_min I))x~": "identity above, R >= r_min I"}),
         SignStep("int_0^t ||x~||^2 <= V_alpha(0) / (2 q_min) (integrable)",
                  (V0 - 2 * qmin * I2).subs(ftc).subs(IQ, 2 * qmin * I2 + IQgap), ">= 0",
-                 {"IQ = int 2x~^T(I (x) Q)x~ = 2 q_min int ||x~||^2 + int 2x~^T(I (x) (Q - q_min I))x~": "Q >= q_min I"}),
+                 {"IQ = int 2x~^T(I (x) Q)x~ = 2 q_min int ||x~||^2 + int 2x~^T(I (x) (Q - q_min I))x~":
+                  "Q >= q_min I"}),
         SignStep("J_x(t) <= J*_x(0) + (N(N-1)/2)(alpha - 1)^2",
                  (J0 + Pn * (al - 1) ** 2 - IQ).subs(J0, V0 - Pn * (al - 1) ** 2).subs(ftc), ">= 0",
                  {"V_alpha(0) = J*_x(0) + (N(N-1)/2)(1 - alpha)^2": "pair count above, W(0) = J*_x(0) (M.eq17)",
@@ -410,7 +408,8 @@ def hold_general(adapt_all: bool = False, alpha_coef: sp.Expr = 2) -> Outcome:
     nx, ndot, a_n, l_n, b_n, gap = _nonneg("||x~||", "||x~'||", "||A||", "||L_w||", "||BB^TR||",
                                            "||x~|| (||A|| + ||L_w|| ||BB^TR||) - ||x~'||")
     unif = sign_steps([SignStep("|g'| <= 2||x~|| ||x~'|| <= 2||x~||^2 (||A|| + ||L_w|| ||BB^TR||)",
-                                (2 * nx**2 * (a_n + l_n * b_n) - 2 * nx * ndot).subs(ndot, nx * (a_n + l_n * b_n) - gap),
+                                (2 * nx**2 * (a_n + l_n * b_n) - 2 * nx * ndot)
+                                .subs(ndot, nx * (a_n + l_n * b_n) - gap),
                                 ">= 0",
                                 {"gap >= 0": "x~' = (I (x) A - L_w (x) BB^TR)x~ (identity above), triangle inequality, "
                                              "||L_w (x) M|| = ||L_w|| ||M||",
@@ -475,7 +474,8 @@ def corollary_jstar_general(nonlinear: bool, lam_b_factor: bool = True) -> Outco
                        "eps n0 - J*_x(0) = zeta(0)^T(I (x) (eps I - R))zeta(0) >= 0": "identity below, R <= eps I"}),
              SignStep("bound (a) >= bound (b): gamma (eps^2 lambda_B I2 - IK) >= 0",
                       (g * eps**2 * lb * I2 - g * IK).subs(IK, lb * eps**2 * I2 - r3), ">= 0",
-                      {"lambda_B eps^2 I2 - IK = int sum x~_i^T(lambda_B eps^2 I - RBB^TR)x~_i": "matrix inequality below"})]
+                      {"lambda_B eps^2 I2 - IK = int sum x~_i^T(lambda_B eps^2 I - RBB^TR)x~_i":
+                       "matrix inequality below"})]
     signs = sign_steps(steps, "J_x(h) <= (b) <= (a), n0 = sum ||x~_i(0)||^2, IK = int_0^h sum ||B^T R x~_i||^2, "
                               "I2 = int_0^h sum ||x~_i||^2")
     return conjoin({f"{'T2' if nonlinear else 'T1'}.repair in general": GP.repair_general(nonlinear),
@@ -504,8 +504,9 @@ def keep_bounded_general() -> Outcome:
     Ud = deriv(alg, W, {"x": GP._xdot()}) - 2 * g * quad(alg, x, op("L_N", "K_w"))
     lhs = Ud + 2 * quad(alg, x, op("L_N", "Q")) + g * quad(alg, x, op("L_N", "K_w"))
     rhs = -_sq(alg, op("Ut^T", "S") @ x) - 2 * quad(alg, x, op("L_w", "K_w"))
-    kron = prove(alg, [KronIdentity("U' + 2x^T(L_N (x) Q)x + gamma x^T(L_N (x) K)x = -||S-term||^2 - 2x^T(L_w (x) K)x",
-                                    lhs, rhs)], GP.KRON_METHOD, "W' along (3); the translation term by (21)", GP.witness())
+    kron = prove(alg, [KronIdentity("U' + 2x^T(L_N (x) Q)x + gamma x^T(L_N (x) K)x = -||S-term||^2 "
+                                    "- 2x^T(L_w (x) K)x", lhs, rhs)],
+                 GP.KRON_METHOD, "W' along (3); the translation term by (21)", GP.witness())
     sS, E, Ut_, Ineg, gap, IQgap = _nonneg("s_S", "x^T(L_w (x) K)x", "U(t) - W(t) (IF gamma_ik >= sup w_ik)",
                                            "-int_0^t (U' + 2xQx + gamma xKx)", "int gamma x^T(L_N (x) K)x",
                                            "int 2x~^T(I (x) (Q - q_min I))x~")
@@ -531,7 +532,7 @@ def keep_bounded_general() -> Outcome:
 
 KEEP_MISSING = ("a bound on the weights under 'keep': sup_t w_ik(t) < oo for every pair (i, k), i.e. "
                 "int_0^oo ||B^T R (x_i - x_k)||^2 dt < oo. The helper U = V - V2 = W + (gamma/N) sum_{i != k} "
-                "(gamma_ik - w_ik) is non-increasing and continuous, but it is bounded below (a Lyapunov function) only "
-                "when gamma_ik >= sup_t w_ik(t), which is the boundedness to be shown (the paper's (19)-(20)); "
+                "(gamma_ik - w_ik) is non-increasing and continuous, but it is bounded below (a Lyapunov function) "
+                "only when gamma_ik >= sup_t w_ik(t), which is the boundedness to be shown (the paper's (19)-(20)); "
                 "V_alpha = W + sum (w - alpha)^2 does not help: under 'keep' every virtual pair adapts and its "
                 "derivative gets + 2 sum_{non-edges} (w_ik - alpha) q_ik, not dominated by the edge terms")

@@ -32,15 +32,17 @@ from gpc_verify.boundary import (
     check_sides,
     threshold_table,
 )
+from gpc_verify.budget import work_budget
 from gpc_verify.ledger import Context, decides
 from gpc_verify.simulate import simulate
 from gpc_verify.spec import dump_spec, load_spec, parse_spec
 from gpc_verify.verdict import Evidence, Outcome, Verdict, jsonable
 
+from . import _repair_argument as RA
 from . import _trajectory as TR
 from ._exact import is_psd_exact
-from ._graphs import K3, P3, S4, edges_cycle, edges_path, exact_basis, laplacian_exact
 from ._graphs import L_N as L_N_exact
+from ._graphs import P3, S4, edges_path, exact_basis, laplacian_exact
 from ._numeric import rand_spd, riccati_R, stabilizable_pair, sym_eigmin
 from ._outcomes import IdentityCase, combine, identity_outcome, merge_outcomes, numeric_outcome
 from ._setups import make_setup
@@ -50,6 +52,17 @@ CONSENSUS_STORED = ("consensus_resets", "corollary1_consensus", "theorem2_consen
 JSTAR_STORED = ("corollary1_jstar", "corollary2_jstar")
 JUMP_TOL = 1e-9
 """Relative tolerance (of V(0)) of a continuity check of U at simulated switching instants."""
+CROSS_CHECK_MAX_RHS = 40_000
+"""Right-hand-side evaluations allowed per simulated case of a repair's falsifier cross-check (a
+deterministic budget, :mod:`gpc_verify.budget`): every decided case of these searches needs under
+30 000; a stiff case beyond it is cut and counted as a time-out instead of costing a minute."""
+SMALL_GAMMA_HORIZON = 10.0
+"""Horizon (s) of the stored counterexamples re-run under R1.small-gamma and of its falsifier cases:
+the repair's consensus is exponential (the stored runs are below 1e-11 of their initial disagreement
+by then)."""
+HOLD_HORIZON = 60.0
+"""Horizon cap (s) of the stored counterexamples re-run under reset 'hold' (each reaches the consensus
+margin before it)."""
 
 _SMALL_GAMMA_ARGUMENT = (
     "W' + 2x^T(L_N (x) Q)x = x^T(L_N (x) M)x + (gamma - 2 lam)x^T(L_N (x) K)x - 2x^T((L_0 - lam L_N) (x) "
@@ -193,42 +206,72 @@ def _with_reset(reset: str) -> Callable[[dict[str, Any]], dict[str, Any]]:
 # ======================================================================================
 
 
-def _small_gamma(reset: str) -> Callable[[dict[str, Any]], dict[str, Any] | None]:
-    """The document with gamma = 2 min lambda_2 (inside the repair's hypothesis) and the given reset
-    rule; None for LMI designs (their gamma is an output)."""
+def _small_gamma(reset: str, horizon: float | None = None) -> Callable[[dict[str, Any]], dict[str, Any] | None]:
+    """The document with gamma = 2 min lambda_2 (inside the repair's hypothesis), the given reset
+    rule and (optionally) a horizon cap; None for LMI designs (their gamma is an output)."""
     def mutate(doc: dict[str, Any]) -> dict[str, Any] | None:
         if doc["design"]["method"] not in ("theorem1", "theorem2"):
             return None
         lam = F.min_lambda2(F.case_from_spec(parse_spec(doc)))
         doc["design"]["gamma"] = float(2.0 * lam)
         doc["protocol"] = {"reset": reset}
-        return doc
+        return _cap_horizon(doc, horizon)
     return mutate
+
+
+def _cap_horizon(doc: dict[str, Any], horizon: float | None) -> dict[str, Any]:
+    if horizon is not None:
+        doc["simulation"]["horizon"] = min(float(doc["simulation"]["horizon"]), horizon)
+    return doc
+
+
+def _falsify_cross_check(ctx: Context, claim: str, budget_ci: int, budget_thorough: int, salt: str,
+                         space: Any = None) -> Outcome:
+    """A repair's falsifier search as a cross-check, each simulated case cut at
+    :data:`CROSS_CHECK_MAX_RHS` right-hand-side evaluations (``space`` replaces the claim's search space)."""
+    with work_budget(CROSS_CHECK_MAX_RHS):
+        out = TR.falsify_part(ctx, claim, budget_ci, budget_thorough, salt, space=space)
+    out.evidence.details["max_rhs_per_case"] = CROSS_CHECK_MAX_RHS
+    return out
+
+
+def _small_gamma_space(horizon: float) -> Any:
+    """The falsifier's space of the small-gamma claims (disjoint spanning trees switched periodically,
+    gamma = u * 2 min lambda_2 with u <= 1, reset 'one' or 'keep') over a shorter horizon: inside the
+    hypothesis consensus is exponential, and the cases decide well before 20 s."""
+    import hypothesis.strategies as st
+
+    def inside(t: tuple[Any, float, str]) -> Any:
+        c, u, rule = t
+        return replace(c, gamma=float(u * 2.0 * F.min_lambda2(c)), reset=rule,
+                       title="consensus, gamma <= 2 min lambda_2")
+    return st.tuples(F.consensus_cases(horizon=horizon), st.sampled_from((1.0, 0.99, 0.9, 0.5, 0.2)),
+                     st.sampled_from(("one", "keep"))).map(inside)
 
 
 @decides("R1.small-gamma")
 def check_small_gamma(ctx: Context) -> Outcome:
     def run() -> Outcome:
-        specs = [(P3[0], 3, list(P3[2]), 1), (P3[0], 3, list(P3[2]), 2), (K3[0], 3, list(K3[2]), 1),
-                 ("path P_4", 4, edges_path(4), 1)]
-        ident = identity_outcome([_small_gamma_identity(n, e, d, nm) for nm, n, e, d in specs],
-                                 "sympy exact (symbolic A, B, R, Q, gamma, lambda, edge weights)",
-                                 "graphs P_3 (d = 1, 2), K_3, P_4")
-        lemma = _lambda2_lemma([(P3[0], 3, list(P3[2])), (K3[0], 3, list(K3[2])), (S4[0], 4, list(S4[2])),
-                                ("path P_4", 4, edges_path(4)), ("cycle C_4", 4, edges_cycle(4)),
-                                ("edge-disjoint P_4 {13,14,24}", 4, [(0, 2), (0, 3), (1, 3)])])
+        general = RA.small_gamma_general()
+        ident = identity_outcome([_small_gamma_identity(3, list(P3[2]), 1, P3[0])],
+                                 "sympy exact (symbolic A, B, R, Q, gamma, lambda, edge weights)", "graph P_3, d = 1")
+        lemma = _lambda2_lemma([(P3[0], 3, list(P3[2])), ("edge-disjoint P_4 {13,14,24}", 4, [(0, 2), (0, 3), (1, 3)])])
         stored = _consensus_stored_outcome(
-            [_stored_consensus_under(ctx, nm, _small_gamma(rr), f"gamma = 2 min lambda_2, reset {rr}")
+            [_stored_consensus_under(ctx, nm, _small_gamma(rr, SMALL_GAMMA_HORIZON),
+                                     f"gamma = 2 min lambda_2, reset {rr}, horizon <= {SMALL_GAMMA_HORIZON:g} s")
              for nm in CONSENSUS_STORED for rr in ("one", "keep")], "with gamma = 2 min lambda_2")
-        fz_c = TR.falsify_part(ctx, "consensus_small_gamma", 10, 100, "R1.small-gamma.consensus")
-        fz_j = TR.falsify_part(ctx, "jx_le_jx0_small_gamma", 10, 100, "R1.small-gamma.J")
-        parts = {"W' identity (sympy)": ident, "L_0 >= lambda_2 L_N (exact)": lemma,
+        fz_c = _falsify_cross_check(ctx, "consensus_small_gamma", 10, 100, "R1.small-gamma.consensus",
+                                    _small_gamma_space(SMALL_GAMMA_HORIZON))
+        fz_j = _falsify_cross_check(ctx, "jx_le_jx0_small_gamma", 10, 100, "R1.small-gamma.J",
+                                    _small_gamma_space(SMALL_GAMMA_HORIZON))
+        parts = {"general proof (Kronecker algebra, index calculus, sign steps)": general,
+                 "W' identity on an instance (sympy)": ident, "L_0 >= lambda_2 L_N on instances (exact)": lemma,
                  "stored counterexamples re-run under the repair": stored,
                  "falsify consensus_small_gamma": fz_c, "falsify jx_le_jx0_small_gamma": fz_j}
-        return merge_outcomes(parts, "sympy identity + exact lemma (the proof); stored counterexamples and "
-                                     "falsifier (corroboration)",
-                              corroboration=("stored counterexamples re-run under the repair",
-                                             "falsify consensus_small_gamma", "falsify jx_le_jx0_small_gamma"),
+        return merge_outcomes(parts, "general proof (symbolic N, graph, weights, d, p); an exact instance, the "
+                                     "lambda_2 lemma on instances, stored counterexamples and falsifier as "
+                                     "cross-checks",
+                              corroboration=tuple(k for k in parts if not k.startswith("general proof")),
                               extra={"argument": _SMALL_GAMMA_ARGUMENT,
                                      "not the paper's statement": True,
                                      "distributed?": "no: the condition uses min lambda_2 of the switching set"})
@@ -275,22 +318,25 @@ def _hold_identity(n: int, edges: list[tuple[int, int]], d: int, name: str,
 @decides("R.consensus-hold")
 def check_consensus_hold(ctx: Context) -> Outcome:
     def run() -> Outcome:
-        specs = [(P3[0], 3, list(P3[2]), 1), (P3[0], 3, list(P3[2]), 2), ("star S_4", 4, list(S4[2]), 1)]
-        ident = identity_outcome([_hold_identity(n, e, d, nm) for nm, n, e, d in specs],
+        general = RA.hold_general()
+        ident = identity_outcome([_hold_identity(3, list(P3[2]), 1, P3[0])],
                                  "sympy exact (symbolic A, B, R, Q, gamma, lambda, alpha, all pair weights)",
-                                 "P_3 (d = 1, 2), S_4: graphs with non-edge pairs")
-        lemma = _lambda2_lemma([(P3[0], 3, list(P3[2])), (S4[0], 4, list(S4[2])), ("path P_4", 4, edges_path(4)),
-                                ("edge-disjoint P_4 {13,14,24}", 4, [(0, 2), (0, 3), (1, 3)])])
-        stored = _consensus_stored_outcome([_stored_consensus_under(ctx, nm, _with_reset("hold"), "reset hold")
+                                 "P_3, d = 1: a graph with a non-edge pair")
+        lemma = _lambda2_lemma([(S4[0], 4, list(S4[2])), ("path P_4", 4, edges_path(4))])
+
+        def hold(doc: dict[str, Any]) -> dict[str, Any]:
+            return _cap_horizon(_with_reset("hold")(doc), HOLD_HORIZON)
+        stored = _consensus_stored_outcome([_stored_consensus_under(ctx, nm, hold,
+                                                                    f"reset hold, horizon <= {HOLD_HORIZON:g} s")
                                             for nm in CONSENSUS_STORED], "under reset = 'hold'")
-        fz = TR.falsify_part(ctx, "consensus_hold", 10, 100, "R.consensus-hold")
-        return merge_outcomes({"V_alpha' identity (sympy)": ident, "L_0 >= lambda_2 L_N (exact)": lemma,
-                               "stored counterexamples re-run under reset hold": stored,
-                               "falsify consensus_hold": fz},
-                              "sympy identity + exact lemma (the proof); stored counterexamples and falsifier "
-                              "(corroboration)",
-                              corroboration=("stored counterexamples re-run under reset hold",
-                                             "falsify consensus_hold"),
+        fz = _falsify_cross_check(ctx, "consensus_hold", 10, 100, "R.consensus-hold")
+        parts = {"general proof (Kronecker algebra, index calculus, sign steps, Barbalat)": general,
+                 "V_alpha' identity on an instance (sympy)": ident, "L_0 >= lambda_2 L_N on instances (exact)": lemma,
+                 "stored counterexamples re-run under reset hold": stored, "falsify consensus_hold": fz}
+        return merge_outcomes(parts, "general proof (symbolic N, graph, weights, d, p); an exact instance, the "
+                                     "lambda_2 lemma on instances, stored counterexamples and falsifier as "
+                                     "cross-checks",
+                              corroboration=tuple(k for k in parts if not k.startswith("general proof")),
                               extra={"argument": _HOLD_ARGUMENT,
                                      "not the paper's statement": True,
                                      "distributed?": "yes: the protocol and the design do not use the graphs"})
@@ -307,12 +353,16 @@ def check_consensus_keep(ctx: Context) -> Outcome:
     def run() -> Outcome:
         stored = _consensus_stored_outcome([_stored_consensus_under(ctx, nm, _with_reset("keep"), "reset keep")
                                             for nm in CONSENSUS_STORED], "under reset = 'keep'")
-        fz = TR.falsify_part(ctx, "consensus_keep", 10, 100, "R.consensus-keep")
-        return TR.merge({"stored counterexamples re-run under reset keep": stored, "falsify consensus_keep": fz},
-                        "simulation: stored counterexamples with reset = 'keep' + targeted falsifier search (no proof: "
-                        "the edge term of (10) jumps under 'keep', see R.V-keep)", "consensus under keep: ",
-                        extra={"not the paper's statement": True,
-                               "limitation": "checked on finite horizons only; no Lyapunov proof for this variant"})
+        fz = _falsify_cross_check(ctx, "consensus_keep", 10, 100, "R.consensus-keep")
+        cond = "general proof IF the weights are bounded (the missing step: not proved)"
+        return merge_outcomes({"stored counterexamples re-run under reset keep": stored, "falsify consensus_keep": fz,
+                               cond: RA.keep_bounded_general()},
+                              "simulation: stored counterexamples with reset = 'keep' + targeted falsifier search; "
+                              "a general proof that needs bounded weights (optional: its premise is not proved)",
+                              "consensus under keep: ", optional=(cond,),
+                              extra={"not the paper's statement": True, "missing": RA.KEEP_MISSING,
+                                     "limitation": "checked on finite horizons only; proved in general only under "
+                                                   "the unproved premise of bounded weights"})
     return _once(ctx, "R.consensus-keep", run)
 
 
@@ -550,7 +600,8 @@ def _jstar_form_a(ctx: Context, name: str) -> dict[str, Any]:
 
 def _jstar_repair(ctx: Context, key: str, stored: str) -> Outcome:
     def run() -> Outcome:
-        lemma = ctx.cached("repairs.rbbr.lemma", lambda: _rbbr_lemma_exact(ctx.rng("R-C.rbbr"), ctx.n_cases(8, 40)))
+        general = RA.corollary_jstar_general(nonlinear=key == "R-C2.Jstar")
+        lemma = ctx.cached("repairs.rbbr.lemma", lambda: _rbbr_lemma_exact(ctx.rng("R-C.rbbr"), ctx.n_cases(4, 40)))
         row = _jstar_form_a(ctx, stored)
         bad = row["margin_a"] < -F.J_TOL or row["margin_b"] < -F.J_TOL
         st_out = Outcome(Verdict.REFUTED if bad else Verdict.HOLDS,
@@ -561,15 +612,17 @@ def _jstar_repair(ctx: Context, key: str, stored: str) -> Outcome:
                                   details=jsonable({k: v for k, v in row.items() if k not in ("toml",)})),
                          f"{stored}: J_x = {row['J_x_final']:.4g} <= repaired (b) {row['repaired_b_final']:.4g} <= (a) "
                          f"{row['repaired_a_final']:.4g} (paper's J*_cor {row['paper_J_star_cor_final']:.4g})")
-        fz = TR.falsify_part(ctx, "jx_le_jstar_corollary_repaired", 60, 200, "R-C.Jstar")
-        return merge_outcomes({"R B B^T R <= lambda_max(BB^T) eps^2 I (exact)": lemma,
-                               "stored counterexample re-run under the repair": st_out,
-                               "falsify jx_le_jstar_corollary_repaired": fz},
-                              "proof: T1.repair / T2.repair (J_x <= x~(0)^T R x~(0) + gamma int ||B^T R x~||^2 for "
-                              "every switching signal) + R <= eps I (C1.eps-inverse) + the exact matrix inequality; "
-                              "simulation and falsifier corroborate",
-                              corroboration=("stored counterexample re-run under the repair",
-                                             "falsify jx_le_jstar_corollary_repaired"),
+        fz = _falsify_cross_check(ctx, "jx_le_jstar_corollary_repaired", 60, 200, "R-C.Jstar")
+        parts = {"general proof (Kronecker algebra, index calculus, sign steps)": general,
+                 "R B B^T R <= lambda_max(BB^T) eps^2 I on exact instances": lemma,
+                 "stored counterexample re-run under the repair": st_out,
+                 "falsify jx_le_jstar_corollary_repaired": fz}
+        return merge_outcomes(parts,
+                              "general proof: T1.repair / T2.repair (J_x <= x~(0)^T R x~(0) + gamma int ||B^T R x~||^2 "
+                              "for every switching signal) + R <= eps I (C1.eps-inverse) + lambda_max(BB^T) eps^2 I - "
+                              "RBB^TR as a sum of squares (any d, p); exact instances, simulation and falsifier as "
+                              "cross-checks",
+                              corroboration=tuple(k for k in parts if not k.startswith("general proof")),
                               extra={"not the paper's statement": True})
     return _once(ctx, key, run)
 
