@@ -1,8 +1,16 @@
-"""The suite's alternative argument for Theorems 1 and 2 (``T1.repair`` / ``T2.repair``).
+"""The suite's alternative argument for Theorems 1 and 2 (``T1.repair`` / ``T2.repair``) and the
+general proofs of the suite's repairs.
 
 With ``W = zeta^T (I (x) R) zeta`` (Theorem 2: ``P``) the derivative is bounded by the
 hypothesis terms without the weight terms of (10); :func:`repair_parts` proves the exact
 steps on small graphs, :func:`repair_numeric` corroborates the bound on random instances.
+
+:func:`small_gamma_general` (R1.small-gamma), :func:`hold_general` (R.consensus-hold),
+:func:`corollary_jstar_general` (R-C1.Jstar, R-C2.Jstar) and :func:`keep_bounded_general` (what
+R.consensus-keep lacks) prove every step of those arguments for symbolic N, graph, weights, d and
+p: identities in the Kronecker word algebra and the index calculus, sign steps decided by sympy
+(:func:`sign_steps`), and the standard lemmas they rest on (fundamental theorem of calculus on the
+switching intervals, Barbalat's lemma) named with their premises.
 """
 
 from __future__ import annotations

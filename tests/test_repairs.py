@@ -25,6 +25,7 @@ from gpc_verify import falsify as F
 from gpc_verify.cli import main
 from gpc_verify.errors import SpecError
 from gpc_verify.ledger import Context
+from gpc_verify.proofs import _repair_argument as RA
 from gpc_verify.proofs import repairs as RP
 from gpc_verify.proofs._exact import is_psd_exact, is_zero
 from gpc_verify.proofs._graphs import L_N, laplacian_exact
@@ -180,6 +181,48 @@ def test_v_alpha_is_non_increasing_on_a_simulated_hold_run():
         assert np.all(sim.w[rows][:, held] == sim.w[rows[0], held])
 
 
+def test_small_gamma_and_hold_are_proved_in_general_and_planted_errors_are_refuted():
+    sg = RA.small_gamma_general()
+    assert sg.verdict == Verdict.PROVED and sg.scope.value == "general"
+    # 4 lambda_2 instead of 2 lambda_2 in front of ||(U~^T (x) B^T R) x||^2: the Kronecker prover refutes it
+    bad = RA.small_gamma_general(lam_coef=4)
+    assert bad.verdict == Verdict.REFUTED and bad.evidence.counterexample["part"].startswith("W' identity")
+    hold = RA.hold_general()
+    assert hold.verdict == Verdict.PROVED and hold.scope.value == "general"
+    assert any("Barbalat" in c for c in hold.evidence.details["cited"])
+    # when every pair adapts ('one'/'keep') the weight term's derivative is not 2x^T((L_w - alpha L_0) (x) K)x:
+    # refuted on a concrete graph with a non-edge pair
+    every = RA.hold_general(adapt_all=True)
+    assert every.verdict == Verdict.REFUTED
+    assert every.evidence.counterexample["part"].startswith("weight term") and every.evidence.counterexample["N"] >= 3
+    assert RA.hold_general(alpha_coef=4).verdict == Verdict.REFUTED
+
+
+def test_corollary_bound_is_proved_in_general_and_needs_lambda_max():
+    for nonlinear in (False, True):
+        out = RA.corollary_jstar_general(nonlinear)
+        assert out.verdict == Verdict.PROVED and out.scope.value == "general"
+    # without the factor lambda_max(BB^T) the matrix inequality is not a sum of squares: a witness refutes it
+    bad = RA.rbbr_general("R", lam_b_factor=False)
+    assert bad.verdict == Verdict.REFUTED and bad.evidence.counterexample["residual value"] != "0"
+
+
+def test_keep_is_proved_only_under_bounded_weights_and_says_so():
+    out = RA.keep_bounded_general()
+    assert out.verdict == Verdict.PROVED
+    steps = out.evidence.details["parts"]["signs of the steps (conditional)"]["details"]["steps"]
+    assert any("NOT PROVED" in why for s in steps for why in s["premises"].values())
+    assert "bounded" in RA.KEEP_MISSING and "sup_t w_ik(t)" in RA.KEEP_MISSING
+
+
+def test_sign_steps_refute_a_wrong_sign_and_leave_an_undecidable_one_open():
+    a, b = sp.symbols("a b", nonnegative=True)
+    assert RA.sign_steps([RA.SignStep("ok", -a - 2 * b, "<= 0")], "t").verdict == Verdict.PROVED
+    wrong = RA.sign_steps([RA.SignStep("wrong", a + 1, "<= 0")], "t")
+    assert wrong.verdict == Verdict.REFUTED and wrong.evidence.counterexample["step"] == "wrong"
+    assert RA.sign_steps([RA.SignStep("open", a - b, ">= 0")], "t").verdict == Verdict.INCONCLUSIVE
+
+
 def test_lambda2_lemma_detects_a_too_large_translation():
     ok = RP._lambda2_lemma([("path P_3", 3, [(0, 1), (1, 2)])])
     assert ok.verdict == Verdict.PROVED
@@ -250,6 +293,14 @@ def test_every_repair_verdict_in_the_ci_ledger(ci_ledger):
               "R1.eq16": "proved", "R-C1.Jstar": "proved", "R-C2.Jstar": "proved", "R1.gamma-feasible": "proved",
               "R-C1.eps-feasible": "proved", "R1.boundary": "holds"}
     assert {k: got[k].outcome.verdict.value for k in expect} == expect
+    # the repairs whose argument the general provers cover are proved in general, not on instances
+    for cid in ("R1.small-gamma", "R.consensus-hold", "R-C1.Jstar", "R-C2.Jstar"):
+        assert got[cid].outcome.scope.value == "general", cid
+        assert got[cid].to_json()["scope"] == "general"
+    keep = got["R.consensus-keep"].outcome
+    assert keep.scope.value == "instances" and "bounded" in keep.evidence.details["missing"]
+    cond = [p for name, p in keep.evidence.details["parts"].items() if name.startswith("general proof IF")]
+    assert cond and cond[0]["role"] == "optional" and cond[0]["verdict"] == "proved"
     for cid in ("R1.small-gamma", "R.consensus-hold", "R.consensus-keep", "R-C1.Jstar"):
         parts = got[cid].outcome.evidence.details["parts"]
         fz = [p for name, p in parts.items() if name.startswith("falsify")]
