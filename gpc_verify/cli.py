@@ -356,6 +356,28 @@ def cmd_boundary(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_check(args: argparse.Namespace) -> int:
+    """``gpc-verify check SPEC [--json] [--no-simulate]``: one verdict per guarantee of the user's
+    system (:mod:`gpc_verify.check`); exit 0 when all are guaranteed, 1 otherwise, 2 on bad input."""
+    from .limits import check_design, check_simulation
+    from .spec import load_spec
+
+    lim = _limits(args)
+    spec = load_spec(args.spec, limits=lim)
+    check_design(spec, lim)
+    if spec.can_simulate and not args.no_simulate:
+        check_simulation(spec, lim)
+    from .check import check_run
+    from .pipeline import SpecRun
+
+    res = check_run(SpecRun(str(spec.source), "", spec), simulate=not args.no_simulate)
+    if args.json:
+        _emit_json(res.to_json())
+    else:
+        print(res.text())
+    return res.exit_code
+
+
 def _sub(sub: Any, name: str) -> argparse.ArgumentParser:
     from .cli_help import COMMANDS
 
@@ -463,6 +485,15 @@ def build_parser() -> argparse.ArgumentParser:
                     help="look the id up in an existing report.json instead of running the ledger")
     _run_options(ex)
     ex.set_defaults(fn=cmd_explain)
+
+    ck = _sub(sub, "check")
+    ck.add_argument("spec", help=SPEC_ARG)
+    ck.add_argument("--json", action="store_true",
+                    help='one JSON object: {"spec", "design", "guarantees": [...], "boundary"}')
+    ck.add_argument("--no-simulate", action="store_true",
+                    help="decide from the exact certificate, the proved statements and the period map only")
+    _add_limit_flags(ck)
+    ck.set_defaults(fn=cmd_check)
 
     c = _sub(sub, "check-certificate")
     c.add_argument("file", help="certificate file (JSON) written by the suite")

@@ -154,6 +154,29 @@ examples:
   gpc-verify explain T1.V-continuity
   gpc-verify explain F-T1.V-continuity --from reports/report.json""",
     },
+    "check": {
+        "help": "what the suite guarantees for your system: hypotheses, consensus under the reset rule, J_x <= J*",
+        "description": """One verdict per guarantee for the spec's own design, graphs, reset rule and x0:
+  hypotheses  the theorem's matrix condition for the designed gains, by an exact certificate (for
+              Riccati-equation designs, of the strict variant 2Q -> 2(1 + delta) Q)
+  consensus   under the spec's [protocol] reset: guaranteed only when a statement the suite proves
+              covers it (R.consensus-hold for reset 'hold'; R1.small-gamma when gamma <= 2 min
+              lambda_2 of the spec's graphs); not-guaranteed when only the paper's refuted
+              conclusion would cover it (with the boundary and the margin); violated when the
+              linearized period map or the simulation shows failure
+  cost_bound  J_x(h) <= J*(h) by the suite's proved argument (T1.repair / T2.repair), with J*_x(0)
+              for the spec's x0; for the corollaries the paper's J*_cor and the corrected bound
+Each not-guaranteed or violated verdict carries the smallest spec change (a diff) that makes it
+guaranteed. Usable as a CI gate: exit 0 only when every guarantee holds.""",
+        "epilog": """exit codes:
+  0  every guarantee is guaranteed
+  1  a guarantee is violated or not-guaranteed, or no design exists
+  2  bad input: the message names the field
+
+examples:
+  gpc-verify check counterexample:consensus_resets      consensus violated, with the fix
+  gpc-verify check my_system.toml --json""",
+    },
     "check-certificate": {
         "help": "re-check an exact rational certificate (exact arithmetic only)",
         "description": """Re-checks a certificate file written by the suite (JSON with rational entries) in exact

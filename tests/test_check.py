@@ -1,0 +1,160 @@
+"""``gpc-verify check``: what the suite guarantees for a user's own system (gpc_verify.check)."""
+
+from __future__ import annotations
+
+import json
+import tomllib
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from gpc_verify.check import GUARANTEED, NOT_GUARANTEED, VIOLATED, check_spec
+from gpc_verify.cli import main
+from gpc_verify.resources import bundled_path
+from gpc_verify.spec import dump_spec, parse_spec
+
+SMALL_GAMMA = """
+title = "double integrators on a path and a cycle"
+[agent]
+A = [[0.0, 1.0], [0.0, 0.0]]
+B = [[0.0], [1.0]]
+[cost]
+Q = [[1.0, 0.0], [0.0, 1.0]]
+[design]
+method = "theorem1"
+gamma = 1.0
+[topology]
+graphs = [[[1, 2], [2, 3], [3, 4]], [[1, 2], [2, 3], [3, 4], [4, 1]]]
+dwell = 0.5
+signal = [0, 1]
+[initial]
+x0 = [[1.0, 0.0], [-1.0, 0.5], [0.5, 0.0], [-0.5, -0.5]]
+[simulation]
+horizon = 10.0
+"""
+"""2 min lambda_2 of the path P_4 is 2 (2 - sqrt 2) = 1.17 >= gamma = 1: inside R1.small-gamma."""
+
+
+def _resets_doc(**changes: Any) -> dict[str, Any]:
+    """The stored counterexample consensus_resets (gamma = 5, edge-disjoint trees, dwell 0.2) as a document."""
+    doc = tomllib.loads(bundled_path("counterexample", "consensus_resets").read_text())
+    doc.pop("refutes", None)
+    for key, value in changes.items():
+        section, name = key.split("__")
+        doc.setdefault(section, {})[name] = value
+    return doc
+
+
+def _status(res: Any) -> dict[str, str]:
+    return {g.property: g.status for g in res.guarantees}
+
+
+def test_stored_consensus_counterexample_is_violated_with_the_hold_fix() -> None:
+    spec = parse_spec(_resets_doc(), "consensus_resets.toml")
+    res = check_spec(spec, simulate=False)
+    st = _status(res)
+    assert st["hypotheses"] == GUARANTEED
+    assert st["consensus"] == VIOLATED
+    cons = res.guarantee("consensus")
+    assert cons.evidence["period map"]["criterion"] is True
+    assert cons.evidence["period map"]["radius"] > 1
+    assert 'reset = "hold"' in cons.fix["diff"]
+    # the alternative fix is gamma below 2 min lambda_2 of the spec's own graphs (two paths: 2 (2 - sqrt 2))
+    alt = cons.fix["alternatives"][0]
+    assert "R1.small-gamma" in alt["basis"]
+    new_gamma = float(alt["diff"].split("+gamma = ")[1])
+    assert 1.1 < new_gamma <= 2 * (2 - 2 ** 0.5)
+    assert res.exit_code == 1
+    assert res.boundary is not None and res.boundary["side"] == "below" and res.boundary["threshold"] < 5.0
+
+
+@pytest.mark.parametrize("name", ["theorem2_consensus", "corollary1_consensus", "corollary2_consensus"])
+def test_other_stored_consensus_counterexamples_are_violated(name: str) -> None:
+    from gpc_verify.spec import load_spec
+
+    res = check_spec(load_spec(f"counterexample:{name}"), simulate=False)
+    assert _status(res)["consensus"] == VIOLATED
+    assert res.exit_code == 1
+
+
+def test_the_fix_applied_to_the_counterexample_makes_consensus_guaranteed() -> None:
+    res = check_spec(parse_spec(_resets_doc(protocol__reset="hold"), "hold.toml"), simulate=False)
+    cons = res.guarantee("consensus")
+    assert cons.status == GUARANTEED
+    assert "R.consensus-hold" in cons.basis
+    assert res.exit_code == 0
+    # the small-gamma fix, applied: guaranteed by the other repair, under the paper's own reset rule
+    gamma = float(check_spec(parse_spec(_resets_doc()), simulate=False).guarantee("consensus")
+                  .fix["alternatives"][0]["diff"].split("+gamma = ")[1])
+    res2 = check_spec(parse_spec(_resets_doc(design__gamma=gamma)), simulate=False)
+    assert res2.guarantee("consensus").status == GUARANTEED
+    assert "R1.small-gamma" in res2.guarantee("consensus").basis
+
+
+def test_small_gamma_design_is_guaranteed_and_its_hold_variant_too() -> None:
+    doc = tomllib.loads(SMALL_GAMMA)
+    res = check_spec(parse_spec(doc, "small_gamma.toml"))
+    st = _status(res)
+    assert st == {"hypotheses": GUARANTEED, "consensus": GUARANTEED, "cost_bound": GUARANTEED}
+    cons = res.guarantee("consensus")
+    assert "R1.small-gamma" in cons.basis
+    assert cons.margin["small-gamma condition 2 min lambda_2 - gamma"] > 0.1
+    assert cons.evidence["simulation"]["reached"] is True
+    cost = res.guarantee("cost_bound")
+    assert "T1.repair" in cost.basis and cost.margin["min over the run of (J* - J_x) / J*"] > 0
+    assert res.exit_code == 0
+    doc["protocol"] = {"reset": "hold"}
+    res_h = check_spec(parse_spec(doc, "small_gamma_hold.toml"))
+    assert res_h.guarantee("consensus").status == GUARANTEED
+    assert "R.consensus-hold" in res_h.guarantee("consensus").basis
+
+
+def test_stable_but_unproved_is_not_guaranteed_with_its_boundary_margin() -> None:
+    # gamma = 3 is below this system's threshold (about 4.4): the linearization is stable, but the only
+    # statement that would cover it is the paper's refuted Theorem 1 conclusion
+    res = check_spec(parse_spec(_resets_doc(design__gamma=3.0)), simulate=False)
+    cons = res.guarantee("consensus")
+    assert cons.status == NOT_GUARANTEED
+    assert "T1.consensus" in cons.basis
+    assert cons.margin["radius now"] < 1
+    assert 3.0 < cons.margin["gamma*"] < 5.0
+    assert cons.margin["relative margin to the boundary"] > 0
+    assert 'reset = "hold"' in cons.fix["diff"]
+    assert res.exit_code == 1
+
+
+def test_keep_rule_above_the_small_gamma_condition_is_not_guaranteed() -> None:
+    res = check_spec(parse_spec(_resets_doc(protocol__reset="keep")), simulate=False)
+    cons = res.guarantee("consensus")
+    assert cons.status == NOT_GUARANTEED
+    assert "R.consensus-keep" in cons.basis and "not proved" in cons.basis
+
+
+def test_corollary_cost_bounds_side_by_side() -> None:
+    from gpc_verify.spec import load_spec
+
+    res = check_spec(load_spec("counterexample:corollary1_jstar"))
+    st = _status(res)
+    assert st["cost_bound"] == GUARANTEED
+    assert st["cost_bound_corollary"] == VIOLATED
+    run = res.guarantee("cost_bound").evidence["corollary bounds"]["on this run"]
+    assert run["corrected bound holds on the run"] is True
+    assert run["paper bound holds on the run"] is False
+
+
+def test_cli_check_exit_codes_and_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    p = tmp_path / "small_gamma.toml"
+    p.write_text(SMALL_GAMMA)
+    assert main(["check", str(p), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert set(data) >= {"spec", "design", "guarantees", "boundary"}
+    assert [g["property"] for g in data["guarantees"]] == ["hypotheses", "consensus", "cost_bound"]
+    for g in data["guarantees"]:
+        assert set(g) >= {"property", "status", "basis", "evidence", "margin", "fix"}
+    q = tmp_path / "resets.toml"
+    q.write_text(dump_spec(_resets_doc()))
+    assert main(["check", str(q), "--no-simulate"]) == 1
+    out = capsys.readouterr().out
+    assert "consensus   VIOLATED" in out and 'reset = "hold"' in out
+    assert main(["check", str(tmp_path / "missing.toml")]) == 2
