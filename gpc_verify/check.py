@@ -43,8 +43,8 @@ if TYPE_CHECKING:
     from .pipeline import SpecRun
     from .spec import Spec
 
-__all__ = ["GUARANTEED", "NOT_GUARANTEED", "VIOLATED", "CheckResult", "Guarantee", "check_run", "check_spec",
-           "summary_line"]
+__all__ = ["GUARANTEED", "NOT_GUARANTEED", "VIOLATED", "CheckResult", "Guarantee", "brief", "check_run",
+           "check_spec", "run_verdicts", "summary_line"]
 
 GUARANTEED, NOT_GUARANTEED, VIOLATED = "guaranteed", "not-guaranteed", "violated"
 STATUSES = (GUARANTEED, NOT_GUARANTEED, VIOLATED)
@@ -196,8 +196,8 @@ def check_spec(spec: Spec, *, simulate: bool = True, boundary_tolerance: float =
     return check_run(SpecRun(str(spec.source), "", spec), simulate=simulate, boundary_tolerance=boundary_tolerance)
 
 
-def check_run(run: SpecRun, *, simulate: bool = True, boundary_tolerance: float = BOUNDARY_TOLERANCE
-              ) -> CheckResult:
+def check_run(run: SpecRun, *, simulate: bool = True, boundary_tolerance: float = BOUNDARY_TOLERANCE,
+              design: Any = None, sim: Any = None) -> CheckResult:
     """Decide ``hypotheses``, ``consensus`` and ``cost_bound`` for the spec of ``run``.
 
     Parameters
@@ -210,6 +210,9 @@ def check_run(run: SpecRun, *, simulate: bool = True, boundary_tolerance: float 
         it only the period map, the exact certificate and the proved statements decide.
     boundary_tolerance : float
         Relative width of the boundary's bracket (:func:`gpc_verify.boundary.boundary`).
+    design, sim : optional
+        The design and simulation of this spec when the caller already has them (``simulate``
+        passes its own run, so that its verdicts are those of the run it prints).
 
     Raises
     ------
@@ -219,10 +222,12 @@ def check_run(run: SpecRun, *, simulate: bool = True, boundary_tolerance: float 
         No design exists for the spec.
     """
     spec = run.spec
-    design = run.design
+    design = run.design if design is None else design
     hyp, cert_summary = _hypotheses(spec, design)
-    sim, sim_error = None, None
-    if simulate and spec.can_simulate:
+    sim_error = None
+    if sim is not None:
+        simulate = True
+    elif simulate and spec.can_simulate:
         try:
             sim = run.simulation
         except SimulationDiverged as exc:
@@ -630,3 +635,54 @@ def _corollary_paper_bound(spec: Any, design: Any, hyp: Guarantee, sim: Any) -> 
     return Guarantee("cost_bound_corollary", NOT_GUARANTEED,
                      f"only the paper's refuted {paper} gives J*_cor, and R B B^T R <= eps^2 B B^T does not hold "
                      "for this design", evidence, margin or None, fix, "the paper's J*_cor is not guaranteed")
+
+
+def run_verdicts(res: CheckResult) -> dict[str, Any]:
+    """The verdicts of the simulated run behind ``res`` (what ``gpc-verify simulate`` states):
+    ``consensus_reached`` (disagreement at the horizon <= the falsifier's threshold times the initial
+    one; ``None`` when the run cannot decide it) and ``jx_le_jstar`` (``J_x(h) <= J*(h)`` at every
+    sample, relative tolerance ``J_TOL``; ``None`` without J*)."""
+    from .falsify import J_TOL
+
+    cons = res.guarantee("consensus").evidence.get("simulation") or {}
+    cost = res.guarantee("cost_bound").margin or {}
+    m = cost.get("min over the run of (J* - J_x) / J*")
+    out: dict[str, Any] = {
+        "consensus_reached": (cons.get("reached") if cons.get("decided") else None),
+        "disagreement_ratio_final": cons.get("disagreement_ratio_final"),
+        "consensus_threshold": cons.get("threshold"),
+        "jx_le_jstar": None if m is None else bool(m >= -J_TOL),
+        "jx_le_jstar_margin": m, "tolerance": J_TOL,
+    }
+    if "cost_bound_corollary" in [g.property for g in res.guarantees]:
+        cm = (res.guarantee("cost_bound_corollary").margin or {}).get("min over the run of (J*_cor - J_x) / J*_cor")
+        out["jx_le_jstar_corollary"] = None if cm is None else bool(cm >= -J_TOL)
+    return out
+
+
+def run_verdicts_text(v: dict[str, Any]) -> list[str]:
+    """``this run: ...`` lines for the text output of ``simulate``."""
+    lines = []
+    c = v.get("consensus_reached")
+    ratio = v.get("disagreement_ratio_final")
+    if c is None:
+        lines.append("this run: consensus not decided on the horizon")
+    else:
+        lines.append(f"this run: consensus {'reached' if c else 'NOT reached'} (disagreement at h / initial = "
+                     f"{ratio:.3g}, threshold {v.get('consensus_threshold'):g})")
+    j = v.get("jx_le_jstar")
+    if j is not None:
+        lines.append(f"this run: J_x <= J* {'holds' if j else 'FAILS'} at every sample (worst relative margin "
+                     f"{v['jx_le_jstar_margin']:.3g}, tolerance {v['tolerance']:g})")
+    jc = v.get("jx_le_jstar_corollary")
+    if jc is not None:
+        lines.append(f"this run: the paper's J_x <= J*_cor {'holds' if jc else 'FAILS'}")
+    return lines
+
+
+def brief(res: CheckResult) -> dict[str, Any]:
+    """The guarantee summary carried by ``design --json`` and ``simulate --json``:
+    ``{"summary", "statuses", "all_guaranteed", "command"}``."""
+    return {"summary": res.summary(), "statuses": {g.property: g.status for g in res.guarantees},
+            "all_guaranteed": res.all_guaranteed,
+            "command": "gpc-verify check SPEC (details, evidence and fixes)"}

@@ -103,20 +103,24 @@ def cmd_design(args: argparse.Namespace) -> int:
     cert_summary = None
     if args.json or args.certify:
         cert_summary = _certify(spec, design, Path(args.certify) if args.certify else None)
+    guarantees = _guarantees(spec, design)
     if args.json:
         out = design.to_json()
         if spec.lipschitz_check is not None:
             out["lipschitz_check"] = spec.lipschitz_check
         out["certificate"] = cert_summary
+        out["guarantees"] = guarantees
         _emit_json(out)
     else:
         from .console import console, print_design
 
         print_design(console(), spec, design)
         if cert_summary is not None:
-            print(f"exact certificate: {cert_summary['status']}"
+            print(f"exact certificate of the theorem's hypotheses: {cert_summary['status']}"
                   + (f", written to {cert_summary['file']}" if cert_summary["file"] else "")
                   + (f" ({cert_summary['reason']})" if cert_summary.get("reason") else ""))
+        if guarantees is not None:
+            print(f"guarantees: {guarantees['summary']}")
     if not design.ok:
         failed = [c.name for c in design.checks if not c.passed]
         print(f"design has failing checks: {', '.join(failed) or 'no certificate'}", file=sys.stderr)
@@ -162,6 +166,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
     design, res = simulate_spec(spec)
     out = res.to_json()
+    checked = _check_result(spec, design, res)
     out["design_method"] = design.method
     if design.method == "given":
         out["certificate_note"] = ("J*_{x(0)} uses the audit's certificate R" if design.R is not None
@@ -169,6 +174,13 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     refutations = decide_refutations(spec, design, res)
     if refutations:
         out["refutes"] = refutations
+    verdict_lines: list[str] = []
+    if checked is not None:
+        from .check import brief, run_verdicts, run_verdicts_text
+
+        out["verdicts"] = run_verdicts(checked)
+        out["guarantees"] = brief(checked)
+        verdict_lines = run_verdicts_text(out["verdicts"]) + [f"guarantees: {out['guarantees']['summary']}"]
     if args.csv:
         res.write_csv(Path(args.csv))
     if args.json:
@@ -177,7 +189,30 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         from .console import console, print_simulation
 
         print_simulation(console(), spec, out, refutations)
+        for line in verdict_lines:
+            print(line)
     return 0
+
+
+def _check_result(spec: Any, design: Any, sim: Any = None) -> Any:
+    """The :mod:`gpc_verify.check` verdicts of a spec (with the caller's design and run), or None when
+    they cannot be computed for it (the design or simulation output is still printed)."""
+    from .check import check_run
+    from .pipeline import SpecRun
+
+    try:
+        return check_run(SpecRun(str(spec.source), "", spec), simulate=False if sim is None else True,
+                         design=design, sim=sim)
+    except GpcError:
+        return None
+
+
+def _guarantees(spec: Any, design: Any) -> dict[str, Any] | None:
+    """The guarantee summary of ``design`` (:func:`gpc_verify.check.brief`), without simulating."""
+    from .check import brief
+
+    res = _check_result(spec, design)
+    return None if res is None else brief(res)
 
 
 # --------------------------------------------------------------------------------------

@@ -158,3 +158,30 @@ def test_cli_check_exit_codes_and_json(tmp_path: Path, capsys: pytest.CaptureFix
     out = capsys.readouterr().out
     assert "consensus   VIOLATED" in out and 'reset = "hold"' in out
     assert main(["check", str(tmp_path / "missing.toml")]) == 2
+
+
+def test_design_and_simulate_carry_the_guarantee_summary(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    q = tmp_path / "resets.toml"
+    q.write_text(dump_spec(_resets_doc()))
+    cert = tmp_path / "resets.cert.json"
+    assert main(["design", str(q), "--certify", str(cert)]) == 0
+    text = capsys.readouterr().out
+    # the certificate is proved, but it is never printed alone: the consensus verdict follows it
+    assert "exact certificate of the theorem's hypotheses: proved" in text
+    line = next(ln for ln in text.splitlines() if ln.startswith("guarantees:"))
+    assert "consensus (reset 'one') VIOLATED" in line
+    assert main(["design", str(q), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["guarantees"]["statuses"]["consensus"] == VIOLATED
+    assert data["guarantees"]["all_guaranteed"] is False
+
+    p = tmp_path / "small_gamma.toml"
+    p.write_text(SMALL_GAMMA)
+    assert main(["simulate", str(p), "--json"]) == 0
+    sim = json.loads(capsys.readouterr().out)
+    assert sim["verdicts"]["consensus_reached"] is True
+    assert sim["verdicts"]["jx_le_jstar"] is True
+    assert sim["guarantees"]["all_guaranteed"] is True
+    assert main(["simulate", str(p)]) == 0
+    out = capsys.readouterr().out
+    assert "this run: consensus reached" in out and "this run: J_x <= J* holds" in out
