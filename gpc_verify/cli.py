@@ -541,12 +541,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.fn(args))
+    except DesignError as exc:  # before SpecError: NoDesignError is both, and "no design exists" is exit 1
+        print(f"no design: {exc}", file=sys.stderr)
+        return 1
     except SpecError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    except DesignError as exc:
-        print(f"no design: {exc}", file=sys.stderr)
-        return 1
     except GpcError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

@@ -44,7 +44,7 @@ from numpy.typing import ArrayLike
 from .audit import Audit, AuditVariant, audit_given
 from .conditions import audit_lhs, theorem1_lhs, theorem2_lhs, xi_hat, xi_tilde
 from .design_result import Design
-from .errors import DesignError, SpecError
+from .errors import DesignError, NoDesignError, SpecError
 from .model import is_stabilizable
 from .numeric import gain_checks, gains, inequality_check, lmax, lmi_margin, lmin, positive_check, scale_of, symmetrize
 from .riccati import riccati_checks, stabilizing_solution
@@ -111,7 +111,7 @@ def _require_stabilizable(A: np.ndarray, B: np.ndarray) -> None:
     if not is_stabilizable(A, B):
         unstable = [complex(s) for s in np.linalg.eigvals(A) if s.real >= -1e-9]
         shown = ", ".join(f"{s.real:.4g}{s.imag:+.4g}j" for s in unstable)
-        raise SpecError("agent.B", f"(A, B) is not stabilizable: some eigenvalue of A in the closed "
+        raise NoDesignError("agent.B", f"(A, B) is not stabilizable: some eigenvalue of A in the closed "
                         f"right half-plane ({shown}) is uncontrollable (PBH test); no R > 0 can "
                         f"satisfy the Riccati inequality")
 

@@ -20,6 +20,12 @@ class DesignError(GpcError):
     """No design exists for the given data (e.g. the Riccati equation has no P > 0)."""
 
 
+class NoDesignError(DesignError, SpecError):
+    """No design exists, and the field that rules it out is known (``(A, B)`` not stabilizable:
+    ``agent.B``). A :class:`DesignError` (the command line's exit status 1, "no design exists"), and
+    a :class:`SpecError` with ``field`` for callers that report it as a problem of the input."""
+
+
 class SimulationBudgetExceeded(GpcError):
     """A simulation needed more right-hand-side evaluations than its work budget allowed
     (:mod:`gpc_verify.budget`); the run was stopped at the same point on every machine."""

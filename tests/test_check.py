@@ -185,3 +185,16 @@ def test_design_and_simulate_carry_the_guarantee_summary(tmp_path: Path, capsys:
     assert main(["simulate", str(p)]) == 0
     out = capsys.readouterr().out
     assert "this run: consensus reached" in out and "this run: J_x <= J* holds" in out
+
+
+def test_no_design_exists_is_exit_1_and_names_the_field(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "unstabilizable.toml"
+    bad.write_text((Path(__file__).parent / "fixtures" / "unstabilizable.toml").read_text())
+    for command in (["design", str(bad)], ["design", str(bad), "--json"], ["check", str(bad)]):
+        assert main(command) == 1
+        err = capsys.readouterr().err
+        assert "no design" in err and "agent.B" in err and "not stabilizable" in err
+    # bad input stays exit 2
+    bad.write_text(bad.read_text().replace("A = [[1.0, 0.0], [0.0, 1.0]]", "A = [[1.0, 0.0]]"))
+    assert main(["design", str(bad)]) == 2
+    assert "agent.A" in capsys.readouterr().err
