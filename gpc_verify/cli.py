@@ -93,10 +93,14 @@ def cmd_design(args: argparse.Namespace) -> int:
     from .spec import load_spec
 
     lim = _limits(args)
-    spec = load_spec(args.spec, limits=lim)  # validate before importing the solvers (fast failure on bad input)
+    spec = load_spec(args.spec, limits=lim, overrides=_overrides(args))  # validate before importing the solvers
     check_design(spec, lim)
     if getattr(args, "certify", None):
         _check_new_output(Path(args.certify), "--certify")
+    if getattr(args, "export", None):
+        from .export import check_export_path
+
+        check_export_path(Path(args.export))
     from .design import design_for_spec
 
     design = design_for_spec(spec)
@@ -125,6 +129,10 @@ def cmd_design(args: argparse.Namespace) -> int:
         failed = [c.name for c in design.checks if not c.passed]
         print(f"design has failing checks: {', '.join(failed) or 'no certificate'}", file=sys.stderr)
         return 1
+    if getattr(args, "export", None):
+        from .export import export_design
+
+        print(f"gains written to {export_design(design, Path(args.export))}", file=sys.stderr)
     if args.certify and (cert_summary is None or cert_summary["file"] is None):
         print(f"no exact certificate written: {(cert_summary or {}).get('reason', 'not proved')}", file=sys.stderr)
         return 1
@@ -156,7 +164,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from .spec import load_spec
 
     lim = _limits(args)
-    spec = load_spec(args.spec, limits=lim)
+    spec = load_spec(args.spec, limits=lim, overrides=_overrides(args))
     spec.require_simulation()  # before importing the solvers (fast failure on bad input)
     check_simulation(spec, lim)
     if args.csv:
@@ -391,6 +399,17 @@ def cmd_boundary(args: argparse.Namespace) -> int:
     return 0
 
 
+def _overrides(args: argparse.Namespace) -> list[str]:
+    """The ``--set SECTION.KEY=VALUE`` changes of this run (applied to the spec before validation)."""
+    return list(getattr(args, "set", None) or [])
+
+
+def _add_set_flag(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
+                   help="change one value of the spec for this run (repeatable), e.g. --set design.gamma=3 "
+                        "--set protocol.reset=hold; validated like the file")
+
+
 def cmd_check(args: argparse.Namespace) -> int:
     """``gpc-verify check SPEC [--json] [--no-simulate]``: one verdict per guarantee of the user's
     system (:mod:`gpc_verify.check`); exit 0 when all are guaranteed, 1 otherwise, 2 on bad input."""
@@ -398,7 +417,7 @@ def cmd_check(args: argparse.Namespace) -> int:
     from .spec import load_spec
 
     lim = _limits(args)
-    spec = load_spec(args.spec, limits=lim)
+    spec = load_spec(args.spec, limits=lim, overrides=_overrides(args))
     check_design(spec, lim)
     if spec.can_simulate and not args.no_simulate:
         check_simulation(spec, lim)
@@ -433,6 +452,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = argparse.ArgumentParser(prog="gpc-verify", description=PROGRAM, epilog=PROGRAM_EPILOG,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    from . import __version__
+
+    p.add_argument("--version", action="version", version=f"gpc-verify {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     d = _sub(sub, "design")
@@ -441,6 +463,9 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--certify", metavar="FILE",
                    help="write an exact rational certificate of the design to FILE (a new file), re-checked by "
                         "check-certificate; Riccati-equation designs (Theorems 1-2) certify a strict variant")
+    d.add_argument("--export", metavar="FILE",
+                   help="write K_u, K_w, R, gamma, epsilon (MATLAB names) to FILE (a new file): .mat, .npz or .json")
+    _add_set_flag(d)
     _add_limit_flags(d)
     d.set_defaults(fn=cmd_design)
 
@@ -448,6 +473,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("spec", help=SPEC_ARG)
     s.add_argument("--json", action="store_true", help="one JSON object on stdout (full precision)")
     s.add_argument("--csv", metavar="DIR", help="also write the sampled trajectories as CSV files into DIR")
+    _add_set_flag(s)
     _add_limit_flags(s)
     s.set_defaults(fn=cmd_simulate)
 
@@ -527,6 +553,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help='one JSON object: {"spec", "design", "guarantees": [...], "boundary"}')
     ck.add_argument("--no-simulate", action="store_true",
                     help="decide from the exact certificate, the proved statements and the period map only")
+    _add_set_flag(ck)
     _add_limit_flags(ck)
     ck.set_defaults(fn=cmd_check)
 

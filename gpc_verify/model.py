@@ -335,8 +335,54 @@ class Agent(PairDims):
 Edge = tuple[int, int]
 
 
+GRAPH_SHORTHANDS = ("ring", "star", "path", "complete")
+"""Named graphs a spec may give instead of an edge list: ``ring:N`` (cycle 1-2-...-N-1), ``star:N``
+(node 1 joined to every other), ``path:N`` (1-2-...-N), ``complete:N`` (every pair)."""
+MAX_SHORTHAND_EDGES = 200_000
+"""Largest number of edges a shorthand may expand to (``complete:N`` has N(N-1)/2)."""
+
+
+def graph_shorthand(text: str, fieldname: str, max_nodes: int | None = None) -> list[list[int]]:
+    """The 1-based edge list of a graph shorthand ``ring:N``, ``star:N``, ``path:N`` or ``complete:N``.
+
+    Raises
+    ------
+    SpecError
+        naming ``fieldname``: unknown name, N not an integer, N too small for the graph (ring needs
+        N >= 3, the others N >= 2), more than ``max_nodes`` nodes or :data:`MAX_SHORTHAND_EDGES` edges.
+    """
+    kind, sep, count = text.strip().partition(":")
+    kind = kind.strip().lower()
+    if not sep or kind not in GRAPH_SHORTHANDS:
+        raise SpecError(fieldname, f"unknown graph {text!r}: give a list of node pairs [i, k] or one of "
+                                   f"{', '.join(k + ':N' for k in GRAPH_SHORTHANDS)}")
+    try:
+        n = int(count.strip())
+    except ValueError:
+        raise SpecError(fieldname, f"{kind}:N needs an integer number of nodes N, got {count.strip()!r}") from None
+    least = 3 if kind == "ring" else 2
+    if n < least:
+        raise SpecError(fieldname, f"{kind}:N needs N >= {least}, got {n}")
+    if max_nodes is not None and n > max_nodes:
+        raise SpecError(fieldname, f"{kind}:{n} has {n} agents, more than the limit of {max_nodes} "
+                                   "(raise it with --max-agents)")
+    n_edges = n * (n - 1) // 2 if kind == "complete" else (n if kind == "ring" else n - 1)
+    if n_edges > MAX_SHORTHAND_EDGES:
+        raise SpecError(fieldname, f"{kind}:{n} has {n_edges} edges, more than {MAX_SHORTHAND_EDGES}")
+    if kind == "ring":
+        return [[i, i + 1] for i in range(1, n)] + [[n, 1]]
+    if kind == "star":
+        return [[1, k] for k in range(2, n + 1)]
+    if kind == "path":
+        return [[i, i + 1] for i in range(1, n)]
+    return [[i, k] for i in range(1, n + 1) for k in range(i + 1, n + 1)]
+
+
 def normalize_graph(pairs: object, fieldname: str, n: int | None = None) -> tuple[Edge, ...]:
-    """Validate a 1-based list of node pairs; return sorted 0-based edges ``(i, k)``, ``i < k``."""
+    """Validate a 1-based list of node pairs (or a shorthand such as ``ring:8``, :func:`graph_shorthand`);
+    return sorted 0-based edges ``(i, k)``, ``i < k``."""
+    if isinstance(pairs, str):
+        pairs = graph_shorthand(pairs, fieldname, n)
     if not isinstance(pairs, (list, tuple)) or not pairs:
         raise SpecError(fieldname, "must be a non-empty list of node pairs [i, k]")
     edges: set[Edge] = set()

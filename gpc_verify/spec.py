@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -22,7 +23,7 @@ import numpy as np
 
 from . import limits as _limits
 from .errors import SpecError
-from .model import Agent, Nonlinearity, Topology, as_matrix, normalize_graph, require_spd
+from .model import Agent, Nonlinearity, Topology, as_matrix, graph_shorthand, normalize_graph, require_spd
 
 
 def design_methods() -> tuple[str, ...]:
@@ -267,10 +268,13 @@ def _parse_topology(topo: dict, x0: np.ndarray | None, horizon: float | None,
                     limits: _limits.Limits = _limits.DEFAULT) -> Topology:
     graphs_raw = topo.get("graphs")
     if not isinstance(graphs_raw, list) or not graphs_raw:
-        raise SpecError("topology.graphs", "must be a non-empty list of graphs (each a list of [i, k] pairs)")
+        raise SpecError("topology.graphs", "must be a non-empty list of graphs (each a list of [i, k] pairs or "
+                        "a shorthand ring:N, star:N, path:N, complete:N)")
     if len(graphs_raw) > limits.max_graphs:
         raise SpecError("topology.graphs", f"{len(graphs_raw)} graphs exceed the limit of {limits.max_graphs}")
-    graphs = [normalize_graph(g, f"topology.graphs[{j}]") for j, g in enumerate(graphs_raw)]
+    graphs = [normalize_graph(graph_shorthand(g, f"topology.graphs[{j}]", limits.max_agents)
+                              if isinstance(g, str) else g, f"topology.graphs[{j}]")
+              for j, g in enumerate(graphs_raw)]
     # The agents are the nodes of the switching set: 1..N with N the largest node named in any
     # graph. An x0 with another number of rows is an x0 problem (a graph that misses some of the
     # N agents is a connectivity problem of that graph, reported by Topology).
@@ -307,8 +311,49 @@ def _parse_topology(topo: dict, x0: np.ndarray | None, horizon: float | None,
     return Topology(n_nodes, tuple(graphs), dwell, tuple(signal), reconstruction_note=note)
 
 
-def loads_spec(text: str, source: str = "<string>", *, limits: _limits.Limits | None = None) -> Spec:
-    """Parse TOML text into a :class:`Spec`."""
+def parse_override(text: str) -> tuple[str, Any]:
+    """``SECTION.KEY=VALUE`` (or ``KEY=VALUE`` for a top-level key) of ``--set``; the value is read as
+    a TOML value (``3``, ``[0, 1]``, ``"ring:8"``), or as a string when it is not one (``hold``).
+
+    Raises
+    ------
+    SpecError
+        ``--set``: no ``=``, an empty key or more than one dot.
+    """
+    key, sep, value = text.partition("=")
+    key = key.strip()
+    if not sep or not key or key.count(".") > 1 or any(not part for part in key.split(".")):
+        raise SpecError("--set", f"expected SECTION.KEY=VALUE (e.g. design.gamma=3), got {text!r}")
+    try:
+        parsed = tomllib.loads(f"v = {value.strip()}")["v"]
+    except (tomllib.TOMLDecodeError, ValueError, RecursionError):
+        parsed = value.strip()
+    return key, parsed
+
+
+def apply_overrides(doc: dict[str, Any], overrides: Sequence[str]) -> dict[str, Any]:
+    """A copy of ``doc`` with each ``SECTION.KEY=VALUE`` of ``overrides`` set (:func:`parse_override`);
+    the result is validated as any spec document (an unknown key is named there)."""
+    out = {k: (dict(v) if isinstance(v, dict) else v) for k, v in doc.items()}
+    for text in overrides:
+        key, value = parse_override(text)
+        if "." in key:
+            section, name = key.split(".")
+            sec = out.get(section)
+            if sec is None:
+                sec = out[section] = {}
+            if not isinstance(sec, dict):
+                raise SpecError("--set", f"{section} is not a table of the spec")
+            sec[name] = value
+        else:
+            out[key] = value
+    return out
+
+
+def loads_spec(text: str, source: str = "<string>", *, limits: _limits.Limits | None = None,
+               overrides: Sequence[str] = ()) -> Spec:
+    """Parse TOML text into a :class:`Spec`; ``overrides`` are ``--set SECTION.KEY=VALUE`` changes
+    applied to the document before validation (:func:`apply_overrides`)."""
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -318,10 +363,12 @@ def loads_spec(text: str, source: str = "<string>", *, limits: _limits.Limits | 
         raise SpecError("spec", f"not a usable TOML document: {str(exc).splitlines()[0][:200]}") from None
     except RecursionError:
         raise SpecError("spec", "not a usable TOML document: nested too deeply") from None
+    if overrides:
+        doc = apply_overrides(doc, overrides)
     return parse_spec(doc, source, limits=limits)
 
 
-def load_spec(path: str | Path, *, limits: _limits.Limits | None = None) -> Spec:
+def load_spec(path: str | Path, *, limits: _limits.Limits | None = None, overrides: Sequence[str] = ()) -> Spec:
     """Read and validate a spec file (UTF-8 TOML, at most :data:`gpc_verify.limits.MAX_SPEC_BYTES`):
     a path, or a bundled file's locator such as ``counterexample:consensus_resets`` (see
     :mod:`gpc_verify.resources`)."""
@@ -342,7 +389,7 @@ def load_spec(path: str | Path, *, limits: _limits.Limits | None = None) -> Spec
     except UnicodeDecodeError as exc:
         raise SpecError("spec", f"{p} is not UTF-8 text (byte {exc.start}: {data[exc.start:exc.start + 1]!r}); "
                         "a spec is a TOML file") from None
-    return loads_spec(text, str(p), limits=limits)
+    return loads_spec(text, str(p), limits=limits, overrides=overrides)
 
 
 def dump_spec(doc: dict[str, Any] | Spec) -> str:

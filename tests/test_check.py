@@ -198,3 +198,83 @@ def test_no_design_exists_is_exit_1_and_names_the_field(tmp_path: Path, capsys: 
     bad.write_text(bad.read_text().replace("A = [[1.0, 0.0], [0.0, 1.0]]", "A = [[1.0, 0.0]]"))
     assert main(["design", str(bad)]) == 2
     assert "agent.A" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------------------
+# design --export, graph shorthand, --set, --version
+# --------------------------------------------------------------------------------------
+
+
+def test_mat_export_read_back_equals_the_design_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import numpy as np
+    from scipy.io import loadmat
+
+    p = tmp_path / "small_gamma.toml"
+    p.write_text(SMALL_GAMMA)
+    assert main(["design", str(p), "--json"]) == 0
+    design = json.loads(capsys.readouterr().out)
+    mat = tmp_path / "gains.mat"
+    assert main(["design", str(p), "--export", str(mat)]) == 0
+    got = loadmat(str(mat))
+    for name in ("K_u", "K_w", "R"):
+        np.testing.assert_array_equal(got[name], np.array(design[name]))
+    assert float(got["gamma"].squeeze()) == design["gamma"]
+    assert str(got["method"].squeeze()) == "theorem1"
+    assert "epsilon" not in got  # a Theorem 1 design has no epsilon
+    # the same values as .npz and .json
+    npz, js = tmp_path / "gains.npz", tmp_path / "gains.json"
+    assert main(["design", str(p), "--export", str(npz)]) == 0
+    assert main(["design", str(p), "--export", str(js)]) == 0
+    with np.load(npz) as z:
+        np.testing.assert_array_equal(z["K_u"], np.array(design["K_u"]))
+    assert json.loads(js.read_text())["K_w"] == design["K_w"]
+    # never over an existing file, never an unknown format: exit 2 naming the option, nothing written
+    capsys.readouterr()
+    assert main(["design", str(p), "--export", str(mat)]) == 2
+    assert "--export" in capsys.readouterr().err
+    assert main(["design", str(p), "--export", str(tmp_path / "gains.csv")]) == 2
+    assert not (tmp_path / "gains.csv").exists()
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["gains.json", "gains.mat", "gains.npz", "small_gamma.toml"]
+
+
+def test_graph_shorthand_equals_the_edge_lists() -> None:
+    from gpc_verify.errors import SpecError
+    from gpc_verify.model import graph_shorthand
+
+    assert graph_shorthand("ring:4", "g") == [[1, 2], [2, 3], [3, 4], [4, 1]]
+    assert graph_shorthand("star:4", "g") == [[1, 2], [1, 3], [1, 4]]
+    assert graph_shorthand("path:3", "g") == [[1, 2], [2, 3]]
+    assert graph_shorthand("complete:3", "g") == [[1, 2], [1, 3], [2, 3]]
+    doc = tomllib.loads(SMALL_GAMMA)
+    explicit = parse_spec(doc)
+    doc["topology"]["graphs"] = ["path:4", "ring:4"]
+    short = parse_spec(doc)
+    assert short.topology.graphs == explicit.topology.graphs
+    for bad, msg in (("ring:2", "N >= 3"), ("wheel:5", "unknown graph"), ("star:x", "integer"),
+                     ("complete:1000", "edges")):
+        doc["topology"]["graphs"] = ["path:4", bad]
+        with pytest.raises(SpecError, match=msg) as exc:
+            parse_spec(doc)
+        assert exc.value.field == "topology.graphs[1]"
+
+
+def test_set_overrides_and_version(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    q = tmp_path / "resets.toml"
+    q.write_text(dump_spec(_resets_doc()))
+    # the counterexample's consensus is violated; with the fix given on the command line it is guaranteed
+    assert main(["check", str(q), "--no-simulate", "--set", "protocol.reset=hold"]) == 0
+    capsys.readouterr()
+    assert main(["design", str(q), "--json", "--set", "design.gamma=3"]) == 0
+    assert json.loads(capsys.readouterr().out)["gamma"] == 3.0
+    assert main(["design", str(q), "--set", "design.gamma"]) == 2
+    assert "--set" in capsys.readouterr().err
+    assert main(["design", str(q), "--set", "design.gama=3"]) == 2
+    assert "design.gama" in capsys.readouterr().err
+    assert main(["check", str(q), "--no-simulate", "--set", "protocol.reset=sometimes"]) == 2
+    assert "protocol.reset" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0
+    import gpc_verify
+
+    assert capsys.readouterr().out.strip() == f"gpc-verify {gpc_verify.__version__}"
