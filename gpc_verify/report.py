@@ -170,7 +170,7 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
     OSError
         A spec file cannot be read.
     """
-    from .errors import DesignError, SpecError
+    from .errors import SpecError
     from .spec import load_spec
 
     prog: Progress
@@ -193,7 +193,6 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
 
     # imported on use, after the specs are read: rendering a report does not need them
     from . import reproduce as _reproduce
-    from .design import design_for_spec
     from .spec import bundled_examples
 
     if ledger_entries is None:
@@ -223,32 +222,8 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
     for path, spec in loaded:
         prog.step(path.name)
         sid = _unique_id(f"spec-{path.stem}", used_ids)
-        entry: dict[str, Any] = {"id": sid, "path": str(path), "name": spec.title or path.stem, "design": None,
-                                 "design_error": None, "simulation": None, "figures": [], "checks": []}
-        try:
-            design = design_for_spec(spec)
-        except (DesignError, SpecError) as exc:  # no design for this system: a result, not a failure
-            entry["design_error"] = str(exc)
-            spec_entries.append(entry)
-            continue
-        entry["design"] = jsonable(design.to_json())
-        certificates += certificate_rows(f"cert-{sid}", f"{entry['name']} ({path.name})", "spec", spec, design)
-        if spec.can_simulate:
-            from .figures import simulation_figures
-            from .simulate import simulate
-
-            topology, horizon = spec.topology, spec.horizon
-            if topology is None:
-                raise SpecError("topology", "is required to simulate")
-            if horizon is None:
-                raise SpecError("simulation.horizon", "is required to simulate")
-            tols: dict[str, Any] = {k: v for k, v in (("rtol", spec.rtol), ("atol", spec.atol)) if v is not None}
-            sim = simulate(spec.agent, spec.Q, design, topology, spec.x0, horizon, **tols)
-            entry["simulation"] = jsonable(sim.to_json())
-            title = spec.title or path.stem
-            entry["figures"] = [f.to_json() for f in
-                                simulation_figures(sim, sid, title, topology.reconstruction_note)]
-            entry["checks"] = [c.to_json() for c in empirical_checks(sim)]
+        entry, rows = spec_entry(pipeline.SpecRun(str(path), "", spec), sid, path)
+        certificates += rows
         spec_entries.append(entry)
 
     prog.stage("assembling report", None)
@@ -259,6 +234,49 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
     prog.stage("figures of the findings", None)
     attach_finding_figures(data)
     return data
+
+
+def spec_entry(run: pipeline.SpecRun, sid: str, path: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """The "Your systems" entry of one user spec and its certificate rows, through the one pipeline
+    (:class:`gpc_verify.pipeline.SpecRun`): the same design and the same run, reset rule and
+    tolerances included, as ``gpc-verify design`` / ``simulate`` / ``check`` of that file.
+
+    ``entry["guarantees"]`` is the summary of :func:`gpc_verify.check.check_run` on that run.
+    """
+    from .errors import DesignError, SpecError
+
+    spec = run.spec
+    entry: dict[str, Any] = {"id": sid, "path": str(path), "name": spec.title or path.stem, "design": None,
+                             "design_error": None, "simulation": None, "figures": [], "checks": [],
+                             "guarantees": None}
+    try:
+        design = run.design
+    except (DesignError, SpecError) as exc:  # no design for this system: a result, not a failure
+        entry["design_error"] = str(exc)
+        return entry, []
+    entry["design"] = jsonable(design.to_json())
+    rows = certificate_rows(f"cert-{sid}", f"{entry['name']} ({path.name})", "spec", spec, design)
+    sim = None
+    if spec.can_simulate:
+        from .figures import simulation_figures
+
+        sim = run.simulation
+        entry["simulation"] = jsonable(sim.to_json())
+        title = spec.title or path.stem
+        note = spec.topology.reconstruction_note if spec.topology is not None else ""
+        entry["figures"] = [f.to_json() for f in simulation_figures(sim, sid, title, note)]
+        entry["checks"] = [c.to_json() for c in empirical_checks(sim)]
+    from .check import brief, check_run
+    from .errors import GpcError
+
+    try:
+        res = check_run(run, simulate=sim is not None, design=design, sim=sim)
+    except GpcError:  # the guarantees cannot be decided for this spec: the entry says nothing about them
+        return entry, rows
+    entry["guarantees"] = jsonable({**brief(res), "guarantees": [
+        {"property": g.property, "status": g.status, "basis": g.basis, "headline": g.headline,
+         "fix": (g.fix or {}).get("diff")} for g in res.guarantees]})
+    return entry, rows
 
 
 def assemble_report_data(ledger_entries: list[dict[str, Any]], reproduction: dict[str, Any],

@@ -7,6 +7,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+import jsonschema
 import pytest
 
 from gpc_verify.check import GUARANTEED, NOT_GUARANTEED, VIOLATED, check_spec
@@ -278,3 +279,36 @@ def test_set_overrides_and_version(tmp_path: Path, capsys: pytest.CaptureFixture
     import gpc_verify
 
     assert capsys.readouterr().out.strip() == f"gpc-verify {gpc_verify.__version__}"
+
+
+# --------------------------------------------------------------------------------------
+# the report's "Your systems" goes through the same pipeline as simulate and check
+# --------------------------------------------------------------------------------------
+
+
+_SCHEMA = json.loads((Path(__file__).parents[1] / "gpc_verify" / "schemas" / "report.schema.json").read_text())
+SPEC_ENTRY_SCHEMA = {"$defs": _SCHEMA["$defs"], "$ref": "#/$defs/specEntry"}
+
+
+def test_report_spec_entry_agrees_with_simulate_for_every_reset_rule(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from gpc_verify.pipeline import SpecRun
+    from gpc_verify.report import spec_entry
+    from gpc_verify.spec import load_spec
+
+    finals = {}
+    for reset in ("one", "keep", "hold"):
+        p = tmp_path / f"resets_{reset}.toml"
+        p.write_text(dump_spec(_resets_doc(protocol__reset=reset, simulation__horizon=20.0)))
+        assert main(["simulate", str(p), "--json"]) == 0
+        cli = json.loads(capsys.readouterr().out)
+        entry, _ = spec_entry(SpecRun(str(p), "", load_spec(p)), f"spec-{reset}", p)
+        rep = entry["simulation"]
+        for key in ("J_x", "J_star", "disagreement_final", "max_weight"):
+            assert rep[key] == cli[key], (reset, key)
+        assert entry["guarantees"]["statuses"] == cli["guarantees"]["statuses"]
+        jsonschema.validate(json.loads(json.dumps(entry)), SPEC_ENTRY_SCHEMA)
+        finals[reset] = rep["disagreement_final"]
+    # the three rules give three different runs: a caller that dropped the rule would not match
+    assert len({round(v, 12) for v in finals.values()}) == 3
+    assert finals["one"] > 100 * min(finals["keep"], finals["hold"])
