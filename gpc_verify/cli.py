@@ -273,6 +273,12 @@ def cmd_falsify(args: argparse.Namespace) -> int:
     default in :func:`gpc_verify.outputs.default_output_dir`, never over an existing file) with its
     reproduce command. Exit 0 either way (a counterexample is a finding), 2 for bad input.
     """
+    if getattr(args, "spec", None):
+        return cmd_falsify_spec(args)
+    if getattr(args, "claim_opt", None):  # --claim NAME without --spec: the positional CLAIM
+        if args.claim is not None and args.claim != args.claim_opt:
+            raise SpecError("--claim", f"two claims given: {args.claim!r} and {args.claim_opt!r}")
+        args.claim = args.claim_opt
     from .console import console, print_claims, print_falsify
     from .falsify import CLAIMS, falsify
 
@@ -292,6 +298,36 @@ def cmd_falsify(args: argparse.Namespace) -> int:
     _check_new_output(out, "--out")
     res = falsify(args.claim, budget=args.budget, seed=args.seed, out=out)
     print_falsify(console(), CLAIMS[args.claim], res, args.seed)
+    return 0
+
+
+def cmd_falsify_spec(args: argparse.Namespace) -> int:
+    """``gpc-verify falsify --spec SPEC [--claim CLAIM]``: attack the user's own system, its agent,
+    design and graphs fixed, over switching signals (dwell >= the spec's) and initial states
+    (:mod:`gpc_verify.attack`). Exit 0 either way (a counterexample is a finding), 2 for bad input."""
+    from .spec import load_spec
+
+    if args.claim is not None and args.claim_opt is not None and args.claim != args.claim_opt:
+        raise SpecError("--claim", f"two claims given: {args.claim!r} and {args.claim_opt!r}")
+    claim = args.claim_opt or args.claim or "consensus"
+    if args.budget < 1:
+        raise SpecError("--budget", f"must be >= 1, got {args.budget}")
+    spec = load_spec(args.spec, overrides=_overrides(args))
+    out = Path(args.out) if args.out else None
+    if out is None:
+        out = default_output_dir() / f"counterexample_{Path(str(spec.source)).stem}_{claim}_seed{args.seed}.toml"
+        print(f"counterexample file (if one is found): {out} (choose another with --out)", file=sys.stderr)
+    _check_new_output(out, "--out")
+    from .attack import falsify_spec
+    from .console import console, print_falsify
+    from .falsify import CLAIMS
+
+    res = falsify_spec(spec, claim, budget=args.budget, seed=args.seed, out=out)
+    search = res.details.get("search", {})
+    print(f"system: {spec.title or spec.source}; kept: {search.get('fixed')}; searched: {search.get('searched')}")
+    print_falsify(console(), CLAIMS[claim], res, args.seed)
+    if res.path is not None:
+        print(f"re-decide: gpc-verify check {res.path}   |   gpc-verify simulate {res.path}")
     return 0
 
 
@@ -494,6 +530,12 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--out", metavar="PATH",
                    help="where to write a counterexample spec (a new file; default "
                         "$GPC_VERIFY_OUT or ~/.cache/gpc-verify/counterexample_<claim>_seed<seed>.toml)")
+    f.add_argument("--spec", metavar="SPEC",
+                   help="attack your own system: keep its agent, design and graphs, search the switching signal "
+                        "(dwell >= the spec's) and x0")
+    f.add_argument("--claim", dest="claim_opt", metavar="CLAIM",
+                   help="with --spec: the claim to attack (default consensus)")
+    _add_set_flag(f)
     f.set_defaults(fn=cmd_falsify)
 
     r = _sub(sub, "reproduce")

@@ -312,3 +312,38 @@ def test_report_spec_entry_agrees_with_simulate_for_every_reset_rule(
     # the three rules give three different runs: a caller that dropped the rule would not match
     assert len({round(v, 12) for v in finals.values()}) == 3
     assert finals["one"] > 100 * min(finals["keep"], finals["hold"])
+
+
+# --------------------------------------------------------------------------------------
+# falsify --spec: attack the user's own system
+# --------------------------------------------------------------------------------------
+
+
+def test_falsify_spec_finds_the_consensus_counterexample_with_signal_and_x0_withheld(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from gpc_verify.spec import load_spec
+
+    doc = _resets_doc()
+    for key in ("initial", "simulation", "notes"):
+        doc.pop(key)
+    doc["topology"].pop("signal")
+    p = tmp_path / "withheld.toml"
+    p.write_text(dump_spec(doc))
+    out = tmp_path / "found.toml"
+    assert main(["falsify", "--spec", str(p), "--claim", "consensus", "--budget", "12", "--seed", "20261214",
+                 "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "re-decide: gpc-verify check" in text
+    found = load_spec(out)
+    # the agent, design and graphs are the spec's; the dwell time is at least the spec's
+    assert found.topology.graphs == load_spec(p).topology.graphs
+    assert found.design.method == "theorem1" and found.design.gamma == 5.0
+    assert found.topology.dwell >= 0.2
+    res = check_spec(found, simulate=False)
+    assert res.guarantee("consensus").status == VIOLATED
+    assert main(["check", str(out), "--no-simulate"]) == 1
+    # bad input names the option
+    capsys.readouterr()
+    assert main(["falsify", "--spec", str(p), "--claim", "jx_le_jstar_corollary", "--out",
+                 str(tmp_path / "x.toml")]) == 2
+    assert "--claim" in capsys.readouterr().err
