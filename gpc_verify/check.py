@@ -498,9 +498,9 @@ def _consensus_fix(spec: Any, design: Any, family: bool, lam2: float | None, hyp
         else:
             diff = '+[protocol]\n+reset = "hold"'
         out = {"diff": diff, "basis": "R.consensus-hold (keeps the gains; any gamma)"}
-    if design.method == "theorem1" and lam2 is not None and design.gamma is not None:
-        g_new = math.floor(2 * lam2 * 1e6) / 1e6
-        alt = {"diff": f"[design]\n-gamma = {float(design.gamma):g}\n+gamma = {g_new:.6g}",
+    g_new = 0.0 if lam2 is None else math.floor(2 * lam2 * 1e6) / 1e6
+    if design.method == "theorem1" and lam2 is not None and g_new > 0 and design.gamma is not None:
+        alt = {"diff": f"[design]\n-gamma = {float(design.gamma):g}\n+gamma = {g_new}",
                "basis": f"R1.small-gamma (gamma <= 2 min lambda_2 = {2 * lam2:.6g} of the spec's graphs; keeps "
                         f"reset {reset!r}; changes the gains)"}
         if out:
@@ -512,7 +512,7 @@ def _consensus_fix(spec: Any, design: Any, family: bool, lam2: float | None, hyp
 
 def _cost(spec: Any, design: Any, hyp: Guarantee, sim: Any, cons: Guarantee) -> Guarantee:
     method = design.method
-    repair = COST_REPAIR.get(method, "T1.repair")
+    repair = "T2.repair" if spec.agent.f is not None else COST_REPAIR.get(method, "T1.repair")
     statement = (f"{repair}: J_x(h) <= J*(h) = J*_x(0) + gamma int_0^h x^T(L_N (x) R B B^T R)x dt for every h >= 0 "
                  "and every switching signal (the suite's argument with W = x^T(L_N (x) R)x, continuous at "
                  "switching instants; it replaces the paper's (16))")

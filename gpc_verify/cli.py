@@ -211,7 +211,7 @@ def _check_result(spec: Any, design: Any, sim: Any = None) -> Any:
     try:
         return check_run(SpecRun(str(spec.source), "", spec), simulate=False if sim is None else True,
                          design=design, sim=sim)
-    except GpcError:
+    except (GpcError, ValueError):  # numpy's LinAlgError is a ValueError
         return None
 
 

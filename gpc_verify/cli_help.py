@@ -74,13 +74,16 @@ examples:
         "description": """Searches for a system, topology and initial state that violate one claim of the paper
 (see --list), with hypothesis-targeted search and scipy's differential evolution. A confirmed
 counterexample is written as a spec file that `gpc-verify simulate` re-reads exactly and decides
-again.""",
+again. With --spec SPEC the attack is on your own system: its agent, design and graphs stay fixed,
+the switching signal (any order, dwell time >= the spec's) and the initial state are searched.""",
         "epilog": EXIT_CODES + """
 
 examples:
   gpc-verify falsify --list
   gpc-verify falsify consensus --budget 200 --seed 1 --out cex.toml
-  gpc-verify simulate cex.toml               re-decide the counterexample found""",
+  gpc-verify simulate cex.toml               re-decide the counterexample found
+  gpc-verify falsify --spec my_system.toml --claim consensus --out my_cex.toml
+  gpc-verify check my_cex.toml               re-decide it against what the suite guarantees""",
     },
     "boundary": {
         "help": "where consensus holds under the reset rule: threshold of gamma, dwell or epsilon",
