@@ -54,6 +54,9 @@ BOUNDARY_TOLERANCE = 1e-4
 BOUNDARY_GRID = 15
 RADIUS_TOL = 1e-9
 """A period-map radius above ``1 + RADIUS_TOL`` is evidence that consensus is unstable."""
+MAX_PERIOD_MAP_DIM = 400
+"""The period map is computed only when ``N d`` is at most this (its matrix exponentials are
+``N d x N d``); above it the boundary is left to ``gpc-verify boundary``."""
 GAIN_MATCH_RTOL = 1e-8
 """``K_u = B^T R`` for given gains: relative max-abs distance accepted."""
 
@@ -331,10 +334,17 @@ def _min_lambda2(spec: Any) -> float | None:
     return float(min(np.linalg.eigvalsh(laplacian(topo.n, g))[1] for g in topo.graphs))
 
 
+def _too_big(spec: Any) -> bool:
+    return spec.topology is not None and spec.topology.n * int(spec.agent.A.shape[0]) > MAX_PERIOD_MAP_DIM
+
+
 def _boundary(spec: Any, design: Any, tol: float) -> tuple[Any, str | None]:
     """The boundary of consensus under the reset rule 'one' for the design's parameter, or a reason."""
     if getattr(spec, "reset", "one") != "one":
         return None, f"no boundary: the period-map criterion is for reset 'one', the spec has {spec.reset!r}"
+    if _too_big(spec):
+        return None, (f"no boundary: N d = {spec.topology.n * spec.agent.A.shape[0]} > {MAX_PERIOD_MAP_DIM} "
+                      "(run gpc-verify boundary SPEC --parameter ...)")
     if not spec.can_simulate:
         return None, "no boundary: the spec has no [topology] / [initial] / [simulation]"
     if design.method == "given":
@@ -364,7 +374,7 @@ def _boundary_json(b: Any, note: str | None) -> dict[str, Any]:
 def _period_map(spec: Any, design: Any, bres: Any) -> dict[str, Any] | None:
     """The linearized period map at consensus: radius and whether it is a criterion here (reset 'one',
     periodic signal, every edge reset once per period)."""
-    if getattr(spec, "reset", "one") != "one" or not spec.can_simulate:
+    if getattr(spec, "reset", "one") != "one" or not spec.can_simulate or _too_big(spec):
         return None
     from .boundary import period_radius, persistent_edges
     from .falsify import case_from_spec

@@ -347,3 +347,15 @@ def test_falsify_spec_finds_the_consensus_counterexample_with_signal_and_x0_with
     assert main(["falsify", "--spec", str(p), "--claim", "jx_le_jstar_corollary", "--out",
                  str(tmp_path / "x.toml")]) == 2
     assert "--claim" in capsys.readouterr().err
+
+
+def test_large_systems_skip_the_period_map_and_say_so() -> None:
+    doc = tomllib.loads(SMALL_GAMMA)
+    doc["topology"]["graphs"] = ["ring:201", "star:201"]
+    doc["design"]["gamma"] = 5.0
+    del doc["initial"], doc["simulation"]
+    res = check_spec(parse_spec(doc), simulate=False)
+    cons = res.guarantee("consensus")
+    assert cons.status == NOT_GUARANTEED
+    assert res.boundary is None and "gpc-verify boundary" in cons.evidence["boundary"]
+    assert "period map" not in cons.evidence
