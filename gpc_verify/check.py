@@ -476,6 +476,8 @@ def _consensus(spec: Any, design: Any, hyp: Guarantee, sim: Any, sim_error: str 
         if gamma is not None and lam2 is not None:
             reasons.append(f"R1.small-gamma needs gamma <= 2 min lambda_2 = {2 * lam2:.6g}, the design has "
                            f"gamma = {gamma:.6g}")
+        elif lam2 is None:
+            reasons.append("R1.small-gamma needs the graphs (the spec has no [topology])")
         reasons.append("R.consensus-hold needs reset = 'hold'")
     if reset == "keep":
         reasons.append("R.consensus-keep (reset 'keep') is checked by the suite, not proved")
