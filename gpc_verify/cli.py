@@ -461,6 +461,8 @@ def cmd_check(args: argparse.Namespace) -> int:
     from .pipeline import SpecRun
 
     res = check_run(SpecRun(str(spec.source), "", spec), simulate=not args.no_simulate)
+    if _overrides(args):
+        res.notes.append("checked with --set " + " --set ".join(_overrides(args)) + " applied to the spec file")
     if args.json:
         _emit_json(res.to_json())
     else:
