@@ -169,6 +169,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     check_simulation(spec, lim)
     if args.csv:
         _check_new_output(Path(args.csv), "--csv", directory=True)
+    if getattr(args, "plot", None):
+        _check_plot_dir(Path(args.plot))
     from .refutes import decide_refutations
     from .simulate import simulate_spec
 
@@ -191,6 +193,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         verdict_lines = run_verdicts_text(out["verdicts"]) + [f"guarantees: {out['guarantees']['summary']}"]
     if args.csv:
         res.write_csv(Path(args.csv))
+    if getattr(args, "plot", None):
+        from .figures import run_figures, write_figures
+
+        written = write_figures(run_figures(res, spec.title or Path(str(spec.source)).stem), Path(args.plot))
+        print(f"figures written: {', '.join(str(p) for p in written)}", file=sys.stderr)
     if args.json:
         _emit_json(out)
     else:
@@ -200,6 +207,19 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         for line in verdict_lines:
             print(line)
     return 0
+
+
+PLOT_FIGURES = ("disagreement_weights", "lyapunov", "cost")
+"""The figures ``simulate --plot DIR`` writes, each as SVG and PNG (:func:`gpc_verify.figures.run_figures`)."""
+
+
+def _check_plot_dir(path: Path) -> None:
+    """Refuse a ``--plot`` directory that is a file or already holds one of the figure files."""
+    if path.exists() and not path.is_dir():
+        raise SpecError("--plot", f"{path} exists and is not a directory")
+    taken = [f"{n}.{e}" for n in PLOT_FIGURES for e in ("svg", "png") if (path / f"{n}.{e}").exists()]
+    if taken:
+        raise SpecError("--plot", f"{path / taken[0]} exists; choose a new directory (nothing is overwritten)")
 
 
 def _check_result(spec: Any, design: Any, sim: Any = None) -> Any:
@@ -511,6 +531,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("spec", help=SPEC_ARG)
     s.add_argument("--json", action="store_true", help="one JSON object on stdout (full precision)")
     s.add_argument("--csv", metavar="DIR", help="also write the sampled trajectories as CSV files into DIR")
+    s.add_argument("--plot", metavar="DIR",
+                   help="also write the disagreement and weights, V and J figures (SVG and PNG) into DIR")
     _add_set_flag(s)
     _add_limit_flags(s)
     s.set_defaults(fn=cmd_simulate)

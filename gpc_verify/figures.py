@@ -296,3 +296,49 @@ def simulation_figures(sim: Any, prefix: str, title: str, reconstruction: str = 
                  f"{title}: guaranteed-performance function J_x(t) against J*(t).{redraws[1]}{note}"),
         fig_states(sim, f"{prefix}-states", f"{title}: state trajectories of all agents.{redraws[2]}{note}"),
     ]
+
+
+def run_figures(sim: Any, title: str) -> list[Figure]:
+    """The figures ``gpc-verify simulate --plot DIR`` writes: disagreement and weights, V of (10)
+    with its jumps at switching instants (when the design has R), and J_x against J*."""
+    figs = [fig_disagreement_weights(sim, "disagreement_weights",
+                                     f"{title}: disagreement ||x - 1 (x) x_bar|| and adaptive weights w_ik")]
+    if sim.V is not None:
+        figs.append(fig_lyapunov(sim, "lyapunov", f"{title}: V(t) of (10) and its jumps at switching instants"))
+    figs.append(fig_cost(sim, "cost", f"{title}: J_x(t) against J*(t)"))
+    return figs
+
+
+def figure_files(figs: list[Figure]) -> list[str]:
+    """The file names :func:`write_figures` writes for ``figs``."""
+    return [f"{f.id}.{ext}" for f in figs for ext in ("svg", "png")]
+
+
+def write_figures(figs: list[Figure], directory: Path) -> list[Path]:
+    """Write each figure as SVG and PNG into ``directory`` (created when absent), whole or not at all:
+    the files are written into a temporary directory beside it and then moved in; an existing file of
+    the same name is never overwritten (``FileExistsError``)."""
+    import os
+    import shutil
+    import tempfile
+
+    directory = Path(directory)
+    names = figure_files(figs)
+    taken = [n for n in names if (directory / n).exists()]
+    if taken:
+        raise FileExistsError(str(directory / taken[0]))
+    parent = directory.parent
+    parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{directory.name}-", dir=parent))
+    try:
+        for f in figs:
+            f.write(tmp)
+        if not directory.exists():
+            os.replace(tmp, directory)
+        else:
+            for n in names:
+                os.replace(tmp / n, directory / n)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+    return [directory / n for n in names]

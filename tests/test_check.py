@@ -359,3 +359,20 @@ def test_large_systems_skip_the_period_map_and_say_so() -> None:
     assert cons.status == NOT_GUARANTEED
     assert res.boundary is None and "gpc-verify boundary" in cons.evidence["boundary"]
     assert "period map" not in cons.evidence
+
+
+def test_simulate_plot_writes_the_run_figures_once(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    p = tmp_path / "small_gamma.toml"
+    p.write_text(SMALL_GAMMA)
+    figs = tmp_path / "figs"
+    assert main(["simulate", str(p), "--plot", str(figs)]) == 0
+    names = sorted(x.name for x in figs.iterdir())
+    assert names == sorted(f"{n}.{e}" for n in ("cost", "disagreement_weights", "lyapunov") for e in ("png", "svg"))
+    assert (figs / "cost.svg").read_text().lstrip().startswith(("<?xml", "<svg"))
+    assert (figs / "cost.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    before = {n: (figs / n).read_bytes() for n in names}
+    capsys.readouterr()
+    assert main(["simulate", str(p), "--plot", str(figs)]) == 2  # never overwritten
+    assert "--plot" in capsys.readouterr().err
+    assert {n: (figs / n).read_bytes() for n in names} == before
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["figs", "small_gamma.toml"]  # no temporary left
