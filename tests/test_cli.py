@@ -87,13 +87,15 @@ def test_bad_input_exit_2_no_traceback(tmp_path: Path, old: str, new: str, field
         assert r.stdout == ""
 
 
-def test_not_stabilizable_is_bad_input(tmp_path: Path) -> None:
+def test_not_stabilizable_is_no_design(tmp_path: Path) -> None:
+    """No design exists: exit 1 (the README's exit codes), the message naming agent.B."""
     p = tmp_path / "ns.toml"
     p.write_text('[agent]\nA = [[1.0, 0.0], [0.0, -1.0]]\nB = [[0.0], [1.0]]\n[cost]\nQ = [[1.0, 0.0], [0.0, 1.0]]\n'
                  '[design]\nmethod = "theorem1"\ngamma = 1.0\n')
     r = subprocess.run([sys.executable, "-m", "gpc_verify", "design", str(p)], capture_output=True, text=True,
                        timeout=120)
-    assert r.returncode == 2 and "stabilizable" in r.stderr and "Traceback" not in r.stderr
+    assert r.returncode == 1 and "stabilizable" in r.stderr and "Traceback" not in r.stderr
+    assert "no design" in r.stderr and "agent.B" in r.stderr
 
 
 def test_missing_file_is_bad_input(tmp_path: Path) -> None:
