@@ -20,7 +20,7 @@ from hypothesis import strategies as st
 
 from .errors import SpecError
 
-__all__ = ["DEFAULT_HORIZON", "MAX_SIGNAL", "base_case", "falsify_spec", "spec_space"]
+__all__ = ["DEFAULT_HORIZON", "MAX_SIGNAL", "base_case", "check_claim", "falsify_spec", "spec_space"]
 
 DEFAULT_HORIZON = 20.0
 """Horizon of the searched runs when the spec has no ``[simulation] horizon`` (that of the
@@ -77,6 +77,23 @@ def spec_space(spec: Any) -> st.SearchStrategy[Any]:
     return cases()
 
 
+def check_claim(spec: Any, claim: str, option: str = "--claim") -> None:
+    """Refuse a falsifier claim that is not made for the spec's system (its design method, or the
+    linear agents (1) when the spec has ``f``); names without a falsifier claim pass."""
+    from .falsify import CLAIMS
+
+    if spec.topology is None:
+        raise SpecError("topology", "is required: the search keeps the spec's graphs and searches the signal")
+    cl = CLAIMS.get(claim)
+    if cl is None:
+        return
+    if spec.design.method not in cl.methods:
+        raise SpecError(option, f"claim {claim!r} is made for the design methods {list(cl.methods)}, the spec's "
+                                f"is {spec.design.method!r}")
+    if cl.linear_only and spec.agent.f is not None:
+        raise SpecError(option, f"claim {claim!r} is for the linear agents (1); the spec has f")
+
+
 def falsify_spec(spec: Any, claim: str, budget: int = 200, seed: int = 0, out: Path | None = None) -> Any:
     """Search the spec's switching signals and initial states for a counterexample to ``claim``.
 
@@ -104,12 +121,7 @@ def falsify_spec(spec: Any, claim: str, budget: int = 200, seed: int = 0, out: P
 
     if claim not in CLAIMS:
         raise SpecError("--claim", f"unknown claim {claim!r}; known claims: {', '.join(CLAIMS)}")
-    cl = CLAIMS[claim]
-    if spec.design.method not in cl.methods:
-        raise SpecError("--claim", f"claim {claim!r} is made for the design methods {list(cl.methods)}, the spec's "
-                                   f"is {spec.design.method!r}")
-    if cl.linear_only and spec.agent.f is not None:
-        raise SpecError("--claim", f"claim {claim!r} is for the linear agents (1); the spec has f")
+    check_claim(spec, claim)
     res = falsify(claim, budget=budget, seed=seed, out=out, space=spec_space(spec), optimizer=False)
     res.details["search"] = {
         "fixed": "agent, cost, design and graphs of the spec" + (f", reset rule {spec.reset!r}"

@@ -54,11 +54,30 @@ def _property(name: str) -> Any:
     return PROPERTIES[name]
 
 
-def draw_case(name: str, seed: int, index: int) -> Any:
+_SPEC_CACHE: dict[str, Any] = {}
+
+
+def _spec_of(spec_text: str) -> Any:
+    """The validated spec of a campaign on a user's system (parsed once per worker process; the
+    declared Lipschitz constant was checked when the command read the file)."""
+    spec = _SPEC_CACHE.get(spec_text)
+    if spec is None:
+        import tomllib
+
+        from .spec import parse_spec
+
+        spec = _SPEC_CACHE[spec_text] = parse_spec(tomllib.loads(spec_text), "<campaign spec>",
+                                                   check_lipschitz=False)
+    return spec
+
+
+def draw_case(name: str, seed: int, index: int, spec_text: str | None = None) -> Any:
     """Case ``index`` of property ``name`` under campaign seed ``seed`` (a :class:`~gpc_verify.falsify.Case`).
 
     Hypothesis' first example of a run is its simplest one, the same for every seed; the case is
-    the second example of a generation-only run seeded with :func:`case_seed`.
+    the second example of a generation-only run seeded with :func:`case_seed`. With ``spec_text``
+    (a spec file's TOML) the case is one of that system: its agent, design and graphs, a drawn
+    switching signal (dwell >= the spec's) and x0 (:func:`gpc_verify.attack.spec_space`).
     """
     from hypothesis import HealthCheck, Phase, Verbosity, given, settings
     from hypothesis import seed as hypothesis_seed
@@ -66,10 +85,17 @@ def draw_case(name: str, seed: int, index: int) -> Any:
     p = _property(name)
     seen: list[Any] = []
 
+    if spec_text is not None:
+        from .attack import spec_space
+
+        space = spec_space(_spec_of(spec_text))
+    else:
+        space = p.space()
+
     @settings(max_examples=2, database=None, deadline=None, derandomize=False, phases=(Phase.generate,),
               suppress_health_check=list(HealthCheck), print_blob=False, verbosity=Verbosity.quiet)
     @hypothesis_seed(case_seed(seed, index))
-    @given(p.space())
+    @given(space)
     def collect(case: Any) -> None:
         seen.append(case)
 
@@ -98,7 +124,7 @@ def _classify(ev: Any) -> str:
     return "failed" if ev.margin < -ev.tolerance else "passed"
 
 
-def evaluate_case(name: str, seed: int, index: int) -> dict[str, Any]:
+def evaluate_case(name: str, seed: int, index: int, spec_text: str | None = None) -> dict[str, Any]:
     """Worker task: draw and evaluate case ``index``; a small picklable record of the outcome."""
     import warnings
 
@@ -107,14 +133,14 @@ def evaluate_case(name: str, seed: int, index: int) -> dict[str, Any]:
     # cut by work done, not by wall clock: the same outcome on every worker, under any load
     with np.errstate(all="ignore"), warnings.catch_warnings(), work_budget():
         warnings.simplefilter("ignore")
-        case = draw_case(name, seed, index)
+        case = draw_case(name, seed, index, spec_text)
         ev = _evaluate(name, case)
     return {"index": index, "case_seed": case_seed(seed, index), "outcome": _classify(ev),
             "status": ev.status, "margin": float(ev.margin) if math.isfinite(ev.margin) else None,
             "tolerance": float(ev.tolerance), "n": int(case.n), "method": case.method}
 
 
-def shrink_case(name: str, seed: int, index: int) -> dict[str, Any]:
+def shrink_case(name: str, seed: int, index: int, spec_text: str | None = None) -> dict[str, Any]:
     """Worker task: shrink failing case ``index``; its spec document and margins before/after.
 
     Steps, each kept only while the case still fails: readable numbers
@@ -132,7 +158,7 @@ def shrink_case(name: str, seed: int, index: int) -> dict[str, Any]:
 
     with np.errstate(all="ignore"), warnings.catch_warnings(), work_budget():
         warnings.simplefilter("ignore")
-        case = draw_case(name, seed, index)
+        case = draw_case(name, seed, index, spec_text)
         ok, margin0 = fails(case)
         margin = margin0
         steps: list[str] = []
@@ -214,7 +240,7 @@ def default_out(claim: str, seed: int) -> Path:
 
 def run_campaign(claim: str, cases: int, *, seed: int = 0, workers: int = 2, scheduler: str | None = None,
                  out: Path | None = None, max_counterexamples: int = MAX_COUNTEREXAMPLES,
-                 progress: bool | None = None, client: Any = None) -> CampaignResult:
+                 progress: bool | None = None, client: Any = None, spec_text: str | None = None) -> CampaignResult:
     """Evaluate ``cases`` random cases of property ``claim`` on Dask; shrink and write counterexamples.
 
     Parameters
@@ -231,6 +257,9 @@ def run_campaign(claim: str, cases: int, *, seed: int = 0, workers: int = 2, sch
     out : Path, optional
         Directory of the counterexample specs (default :func:`default_out`); created only when
         there is a counterexample.
+    spec_text : str, optional
+        A user's spec (TOML): the cases keep its agent, design and graphs and draw the switching
+        signal (dwell >= the spec's) and x0 (:func:`gpc_verify.attack.spec_space`).
 
     Raises
     ------
@@ -252,12 +281,12 @@ def run_campaign(claim: str, cases: int, *, seed: int = 0, workers: int = 2, sch
 
     def body(cl: Any) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
         t_eval = time.perf_counter()
-        recs = map_tasks(evaluate_case, [(claim, seed, i) for i in range(cases)], client=cl,
+        recs = map_tasks(evaluate_case, [(claim, seed, i, spec_text) for i in range(cases)], client=cl,
                          label=f"campaign {claim}", progress=progress)
         phases["evaluate"] = time.perf_counter() - t_eval
         t_shrink = time.perf_counter()
         failing = sorted((r for r in recs if r["outcome"] == "failed"), key=lambda r: (r["margin"], r["index"]))
-        shr = map_tasks(shrink_case, [(claim, seed, r["index"]) for r in failing[:max_counterexamples]],
+        shr = map_tasks(shrink_case, [(claim, seed, r["index"], spec_text) for r in failing[:max_counterexamples]],
                         client=cl, label="shrinking", progress=progress) if failing else []
         phases["shrink"] = time.perf_counter() - t_shrink
         return recs, shr
@@ -289,10 +318,10 @@ def run_campaign(claim: str, cases: int, *, seed: int = 0, workers: int = 2, sch
 
 
 def cli_campaign(claim: str, cases: int, workers: int, scheduler: str | None, seed: int, out: str | None,
-                 as_json: bool, emit: Callable[[Any], None]) -> int:
+                 as_json: bool, emit: Callable[[Any], None], spec_text: str | None = None) -> int:
     """``gpc-verify campaign``: exit 0 when the campaign ran (whatever the verdict), 2 on bad input."""
     res = run_campaign(claim, cases, seed=seed, workers=workers, scheduler=scheduler,
-                       out=Path(out) if out else None)
+                       out=Path(out) if out else None, spec_text=spec_text)
     if as_json:
         emit(res.to_json())
         return 0

@@ -386,8 +386,23 @@ def cmd_report(args: argparse.Namespace) -> int:
 def cmd_campaign(args: argparse.Namespace) -> int:
     from .campaign import cli_campaign
 
+    spec_text = _campaign_spec(args)
     return cli_campaign(args.claim, args.cases, args.workers, args.scheduler, args.seed, args.out, args.json,
-                        _emit_json)
+                        _emit_json, spec_text=spec_text)
+
+
+def _campaign_spec(args: argparse.Namespace) -> str | None:
+    """``campaign CLAIM --spec SPEC``: the validated spec (with ``--set``) as TOML text for the workers."""
+    if not getattr(args, "spec", None):
+        return None
+    from .attack import check_claim
+    from .campaign import _property
+    from .spec import dump_spec, load_spec
+
+    _property(args.claim)  # an unknown claim names the field before the spec is read
+    spec = load_spec(args.spec, overrides=_overrides(args))
+    check_claim(spec, args.claim, "claim")
+    return dump_spec(spec)
 
 
 def _add_dask_options(sp: argparse.ArgumentParser, default_workers: int | None) -> None:
@@ -597,6 +612,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="directory for the shrunk counterexample specs (default campaign-CLAIM-SEED under "
                          "$GPC_VERIFY_OUT or ~/.cache/gpc-verify)")
     cp.add_argument("--json", action="store_true")
+    cp.add_argument("--spec", metavar="SPEC",
+                    help="the cases are your system's: its agent, design and graphs, a drawn switching signal "
+                         "(dwell >= the spec's) and x0")
+    _add_set_flag(cp)
     cp.set_defaults(fn=cmd_campaign)
 
     rf = _sub(sub, "referee")

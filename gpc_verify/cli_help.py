@@ -101,7 +101,9 @@ example:
         "description": """Evaluates N random cases of one falsifier property on Dask distributed (an embedded
 LocalCluster of --workers processes, or the cluster at --scheduler). Case i is drawn from the seed
 (S, i), so counts, worst margin and counterexamples do not depend on the number of workers; the worst
-counterexamples are shrunk and written as spec files that `gpc-verify simulate` re-decides.""",
+counterexamples are shrunk and written as spec files that `gpc-verify simulate` re-decides. With
+--spec SPEC the cases are your system's: its agent, design and graphs, a drawn switching signal
+(dwell >= the spec's) and x0.""",
         "epilog": EXIT_CODES + """
 
 example:

@@ -376,3 +376,27 @@ def test_simulate_plot_writes_the_run_figures_once(tmp_path: Path, capsys: pytes
     assert "--plot" in capsys.readouterr().err
     assert {n: (figs / n).read_bytes() for n in names} == before
     assert sorted(x.name for x in tmp_path.iterdir()) == ["figs", "small_gamma.toml"]  # no temporary left
+
+
+def test_campaign_on_the_users_system_refutes_consensus_as_falsify_does(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from gpc_verify.spec import load_spec
+
+    doc = _resets_doc()
+    for key in ("initial", "simulation", "notes"):
+        doc.pop(key)
+    doc["topology"].pop("signal")
+    p = tmp_path / "withheld.toml"
+    p.write_text(dump_spec(doc))
+    out = tmp_path / "campaign"
+    assert main(["campaign", "consensus", "--spec", str(p), "--cases", "4", "--workers", "1", "--seed", "3",
+                 "--out", str(out), "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["failed"] >= 1 and data["verdict"] == "refuted"
+    files = [Path(c["file"]) for c in data["counterexamples"]]
+    assert files and all(f.parent == out for f in files)
+    found = load_spec(files[0])
+    assert found.topology.graphs == load_spec(p).topology.graphs and found.design.gamma == 5.0
+    assert found.topology.dwell >= 0.2
+    assert check_spec(found, simulate=False).guarantee("consensus").status == VIOLATED
+    assert main(["campaign", "jx_le_jstar_corollary", "--spec", str(p), "--cases", "2"]) == 2
