@@ -93,34 +93,46 @@ def cmd_design(args: argparse.Namespace) -> int:
     from .spec import load_spec
 
     lim = _limits(args)
-    spec = load_spec(args.spec, limits=lim)  # validate before importing the solvers (fast failure on bad input)
+    spec = load_spec(args.spec, limits=lim, overrides=_overrides(args))  # validate before importing the solvers
     check_design(spec, lim)
     if getattr(args, "certify", None):
         _check_new_output(Path(args.certify), "--certify")
+    if getattr(args, "export", None):
+        from .export import check_export_path
+
+        check_export_path(Path(args.export))
     from .design import design_for_spec
 
     design = design_for_spec(spec)
     cert_summary = None
     if args.json or args.certify:
         cert_summary = _certify(spec, design, Path(args.certify) if args.certify else None)
+    guarantees = _guarantees(spec, design)
     if args.json:
         out = design.to_json()
         if spec.lipschitz_check is not None:
             out["lipschitz_check"] = spec.lipschitz_check
         out["certificate"] = cert_summary
+        out["guarantees"] = guarantees
         _emit_json(out)
     else:
         from .console import console, print_design
 
         print_design(console(), spec, design)
         if cert_summary is not None:
-            print(f"exact certificate: {cert_summary['status']}"
+            print(f"exact certificate of the theorem's hypotheses: {cert_summary['status']}"
                   + (f", written to {cert_summary['file']}" if cert_summary["file"] else "")
                   + (f" ({cert_summary['reason']})" if cert_summary.get("reason") else ""))
+        if guarantees is not None:
+            print(f"guarantees: {guarantees['summary']}")
     if not design.ok:
         failed = [c.name for c in design.checks if not c.passed]
         print(f"design has failing checks: {', '.join(failed) or 'no certificate'}", file=sys.stderr)
         return 1
+    if getattr(args, "export", None):
+        from .export import export_design
+
+        print(f"gains written to {export_design(design, Path(args.export))}", file=sys.stderr)
     if args.certify and (cert_summary is None or cert_summary["file"] is None):
         print(f"no exact certificate written: {(cert_summary or {}).get('reason', 'not proved')}", file=sys.stderr)
         return 1
@@ -152,16 +164,19 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from .spec import load_spec
 
     lim = _limits(args)
-    spec = load_spec(args.spec, limits=lim)
+    spec = load_spec(args.spec, limits=lim, overrides=_overrides(args))
     spec.require_simulation()  # before importing the solvers (fast failure on bad input)
     check_simulation(spec, lim)
     if args.csv:
         _check_new_output(Path(args.csv), "--csv", directory=True)
+    if getattr(args, "plot", None):
+        _check_plot_dir(Path(args.plot))
     from .refutes import decide_refutations
     from .simulate import simulate_spec
 
     design, res = simulate_spec(spec)
     out = res.to_json()
+    checked = _check_result(spec, design, res)
     out["design_method"] = design.method
     if design.method == "given":
         out["certificate_note"] = ("J*_{x(0)} uses the audit's certificate R" if design.R is not None
@@ -169,15 +184,63 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     refutations = decide_refutations(spec, design, res)
     if refutations:
         out["refutes"] = refutations
+    verdict_lines: list[str] = []
+    if checked is not None:
+        from .check import brief, run_verdicts, run_verdicts_text
+
+        out["verdicts"] = run_verdicts(checked)
+        out["guarantees"] = brief(checked)
+        verdict_lines = run_verdicts_text(out["verdicts"]) + [f"guarantees: {out['guarantees']['summary']}"]
     if args.csv:
         res.write_csv(Path(args.csv))
+    if getattr(args, "plot", None):
+        from .figures import run_figures, write_figures
+
+        written = write_figures(run_figures(res, spec.title or Path(str(spec.source)).stem), Path(args.plot))
+        print(f"figures written: {', '.join(str(p) for p in written)}", file=sys.stderr)
     if args.json:
         _emit_json(out)
     else:
         from .console import console, print_simulation
 
         print_simulation(console(), spec, out, refutations)
+        for line in verdict_lines:
+            print(line)
     return 0
+
+
+PLOT_FIGURES = ("disagreement_weights", "lyapunov", "cost")
+"""The figures ``simulate --plot DIR`` writes, each as SVG and PNG (:func:`gpc_verify.figures.run_figures`)."""
+
+
+def _check_plot_dir(path: Path) -> None:
+    """Refuse a ``--plot`` directory that is a file or already holds one of the figure files."""
+    if path.exists() and not path.is_dir():
+        raise SpecError("--plot", f"{path} exists and is not a directory")
+    taken = [f"{n}.{e}" for n in PLOT_FIGURES for e in ("svg", "png") if (path / f"{n}.{e}").exists()]
+    if taken:
+        raise SpecError("--plot", f"{path / taken[0]} exists; choose a new directory (nothing is overwritten)")
+
+
+def _check_result(spec: Any, design: Any, sim: Any = None) -> Any:
+    """The :mod:`gpc_verify.check` verdicts of a spec (with the caller's design and run), or None when
+    they cannot be computed for it (the design or simulation output is still printed)."""
+    from .check import check_run
+    from .pipeline import SpecRun
+
+    try:
+        return check_run(SpecRun(str(spec.source), "", spec), simulate=False if sim is None else True,
+                         design=design, sim=sim)
+    except (GpcError, ValueError):  # numpy's LinAlgError is a ValueError
+        return None
+
+
+def _guarantees(spec: Any, design: Any) -> dict[str, Any] | None:
+    """The guarantee summary of ``design`` (:func:`gpc_verify.check.brief`), without simulating."""
+    from .check import brief
+
+    res = _check_result(spec, design)
+    return None if res is None else brief(res)
 
 
 # --------------------------------------------------------------------------------------
@@ -230,6 +293,12 @@ def cmd_falsify(args: argparse.Namespace) -> int:
     default in :func:`gpc_verify.outputs.default_output_dir`, never over an existing file) with its
     reproduce command. Exit 0 either way (a counterexample is a finding), 2 for bad input.
     """
+    if getattr(args, "spec", None):
+        return cmd_falsify_spec(args)
+    if getattr(args, "claim_opt", None):  # --claim NAME without --spec: the positional CLAIM
+        if args.claim is not None and args.claim != args.claim_opt:
+            raise SpecError("--claim", f"two claims given: {args.claim!r} and {args.claim_opt!r}")
+        args.claim = args.claim_opt
     from .console import console, print_claims, print_falsify
     from .falsify import CLAIMS, falsify
 
@@ -249,6 +318,36 @@ def cmd_falsify(args: argparse.Namespace) -> int:
     _check_new_output(out, "--out")
     res = falsify(args.claim, budget=args.budget, seed=args.seed, out=out)
     print_falsify(console(), CLAIMS[args.claim], res, args.seed)
+    return 0
+
+
+def cmd_falsify_spec(args: argparse.Namespace) -> int:
+    """``gpc-verify falsify --spec SPEC [--claim CLAIM]``: attack the user's own system, its agent,
+    design and graphs fixed, over switching signals (dwell >= the spec's) and initial states
+    (:mod:`gpc_verify.attack`). Exit 0 either way (a counterexample is a finding), 2 for bad input."""
+    from .spec import load_spec
+
+    if args.claim is not None and args.claim_opt is not None and args.claim != args.claim_opt:
+        raise SpecError("--claim", f"two claims given: {args.claim!r} and {args.claim_opt!r}")
+    claim = args.claim_opt or args.claim or "consensus"
+    if args.budget < 1:
+        raise SpecError("--budget", f"must be >= 1, got {args.budget}")
+    spec = load_spec(args.spec, overrides=_overrides(args))
+    out = Path(args.out) if args.out else None
+    if out is None:
+        out = default_output_dir() / f"counterexample_{Path(str(spec.source)).stem}_{claim}_seed{args.seed}.toml"
+        print(f"counterexample file (if one is found): {out} (choose another with --out)", file=sys.stderr)
+    _check_new_output(out, "--out")
+    from .attack import falsify_spec
+    from .console import console, print_falsify
+    from .falsify import CLAIMS
+
+    res = falsify_spec(spec, claim, budget=args.budget, seed=args.seed, out=out)
+    search = res.details.get("search", {})
+    print(f"system: {spec.title or spec.source}; kept: {search.get('fixed')}; searched: {search.get('searched')}")
+    print_falsify(console(), CLAIMS[claim], res, args.seed)
+    if res.path is not None:
+        print(f"re-decide: gpc-verify check {res.path}   |   gpc-verify simulate {res.path}")
     return 0
 
 
@@ -287,8 +386,23 @@ def cmd_report(args: argparse.Namespace) -> int:
 def cmd_campaign(args: argparse.Namespace) -> int:
     from .campaign import cli_campaign
 
+    spec_text = _campaign_spec(args)
     return cli_campaign(args.claim, args.cases, args.workers, args.scheduler, args.seed, args.out, args.json,
-                        _emit_json)
+                        _emit_json, spec_text=spec_text)
+
+
+def _campaign_spec(args: argparse.Namespace) -> str | None:
+    """``campaign CLAIM --spec SPEC``: the validated spec (with ``--set``) as TOML text for the workers."""
+    if not getattr(args, "spec", None):
+        return None
+    from .attack import check_claim
+    from .campaign import _property
+    from .spec import dump_spec, load_spec
+
+    _property(args.claim)  # an unknown claim names the field before the spec is read
+    spec = load_spec(args.spec, overrides=_overrides(args))
+    check_claim(spec, args.claim, "claim")
+    return dump_spec(spec)
 
 
 def _add_dask_options(sp: argparse.ArgumentParser, default_workers: int | None) -> None:
@@ -356,6 +470,41 @@ def cmd_boundary(args: argparse.Namespace) -> int:
     return 0
 
 
+def _overrides(args: argparse.Namespace) -> list[str]:
+    """The ``--set SECTION.KEY=VALUE`` changes of this run (applied to the spec before validation)."""
+    return list(getattr(args, "set", None) or [])
+
+
+def _add_set_flag(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--set", action="append", metavar="SECTION.KEY=VALUE",
+                   help="change one value of the spec for this run (repeatable), e.g. --set design.gamma=3 "
+                        "--set protocol.reset=hold; validated like the file")
+
+
+def cmd_check(args: argparse.Namespace) -> int:
+    """``gpc-verify check SPEC [--json] [--no-simulate]``: one verdict per guarantee of the user's
+    system (:mod:`gpc_verify.check`); exit 0 when all are guaranteed, 1 otherwise, 2 on bad input."""
+    from .limits import check_design, check_simulation
+    from .spec import load_spec
+
+    lim = _limits(args)
+    spec = load_spec(args.spec, limits=lim, overrides=_overrides(args))
+    check_design(spec, lim)
+    if spec.can_simulate and not args.no_simulate:
+        check_simulation(spec, lim)
+    from .check import check_run
+    from .pipeline import SpecRun
+
+    res = check_run(SpecRun(str(spec.source), "", spec), simulate=not args.no_simulate)
+    if _overrides(args):
+        res.notes.append("checked with --set " + " --set ".join(_overrides(args)) + " applied to the spec file")
+    if args.json:
+        _emit_json(res.to_json())
+    else:
+        print(res.text())
+    return res.exit_code
+
+
 def _sub(sub: Any, name: str) -> argparse.ArgumentParser:
     from .cli_help import COMMANDS
 
@@ -376,6 +525,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = argparse.ArgumentParser(prog="gpc-verify", description=PROGRAM, epilog=PROGRAM_EPILOG,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    from . import __version__
+
+    p.add_argument("--version", action="version", version=f"gpc-verify {__version__}")
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     d = _sub(sub, "design")
@@ -384,6 +536,9 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--certify", metavar="FILE",
                    help="write an exact rational certificate of the design to FILE (a new file), re-checked by "
                         "check-certificate; Riccati-equation designs (Theorems 1-2) certify a strict variant")
+    d.add_argument("--export", metavar="FILE",
+                   help="write K_u, K_w, R, gamma, epsilon (MATLAB names) to FILE (a new file): .mat, .npz or .json")
+    _add_set_flag(d)
     _add_limit_flags(d)
     d.set_defaults(fn=cmd_design)
 
@@ -391,6 +546,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("spec", help=SPEC_ARG)
     s.add_argument("--json", action="store_true", help="one JSON object on stdout (full precision)")
     s.add_argument("--csv", metavar="DIR", help="also write the sampled trajectories as CSV files into DIR")
+    s.add_argument("--plot", metavar="DIR",
+                   help="also write the disagreement and weights, V and J figures (SVG and PNG) into DIR")
+    _add_set_flag(s)
     _add_limit_flags(s)
     s.set_defaults(fn=cmd_simulate)
 
@@ -411,6 +569,12 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--out", metavar="PATH",
                    help="where to write a counterexample spec (a new file; default "
                         "$GPC_VERIFY_OUT or ~/.cache/gpc-verify/counterexample_<claim>_seed<seed>.toml)")
+    f.add_argument("--spec", metavar="SPEC",
+                   help="attack your own system: keep its agent, design and graphs, search the switching signal "
+                        "(dwell >= the spec's) and x0")
+    f.add_argument("--claim", dest="claim_opt", metavar="CLAIM",
+                   help="with --spec: the claim to attack (default consensus)")
+    _add_set_flag(f)
     f.set_defaults(fn=cmd_falsify)
 
     r = _sub(sub, "reproduce")
@@ -448,6 +612,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="directory for the shrunk counterexample specs (default campaign-CLAIM-SEED under "
                          "$GPC_VERIFY_OUT or ~/.cache/gpc-verify)")
     cp.add_argument("--json", action="store_true")
+    cp.add_argument("--spec", metavar="SPEC",
+                    help="the cases are your system's: its agent, design and graphs, a drawn switching signal "
+                         "(dwell >= the spec's) and x0")
+    _add_set_flag(cp)
     cp.set_defaults(fn=cmd_campaign)
 
     rf = _sub(sub, "referee")
@@ -467,6 +635,16 @@ def build_parser() -> argparse.ArgumentParser:
     _run_options(ex)
     ex.set_defaults(fn=cmd_explain)
 
+    ck = _sub(sub, "check")
+    ck.add_argument("spec", help=SPEC_ARG)
+    ck.add_argument("--json", action="store_true",
+                    help='one JSON object: {"spec", "design", "guarantees": [...], "boundary"}')
+    ck.add_argument("--no-simulate", action="store_true",
+                    help="decide from the exact certificate, the proved statements and the period map only")
+    _add_set_flag(ck)
+    _add_limit_flags(ck)
+    ck.set_defaults(fn=cmd_check)
+
     c = _sub(sub, "check-certificate")
     c.add_argument("file", help="certificate file (JSON) written by the suite")
     c.set_defaults(fn=cmd_check_certificate)
@@ -478,12 +656,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.fn(args))
+    except DesignError as exc:  # before SpecError: NoDesignError is both, and "no design exists" is exit 1
+        print(f"no design: {exc}", file=sys.stderr)
+        return 1
     except SpecError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    except DesignError as exc:
-        print(f"no design: {exc}", file=sys.stderr)
-        return 1
     except GpcError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

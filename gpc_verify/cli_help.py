@@ -74,13 +74,16 @@ examples:
         "description": """Searches for a system, topology and initial state that violate one claim of the paper
 (see --list), with hypothesis-targeted search and scipy's differential evolution. A confirmed
 counterexample is written as a spec file that `gpc-verify simulate` re-reads exactly and decides
-again.""",
+again. With --spec SPEC the attack is on your own system: its agent, design and graphs stay fixed,
+the switching signal (any order, dwell time >= the spec's) and the initial state are searched.""",
         "epilog": EXIT_CODES + """
 
 examples:
   gpc-verify falsify --list
   gpc-verify falsify consensus --budget 200 --seed 1 --out cex.toml
-  gpc-verify simulate cex.toml               re-decide the counterexample found""",
+  gpc-verify simulate cex.toml               re-decide the counterexample found
+  gpc-verify falsify --spec my_system.toml --claim consensus --out my_cex.toml
+  gpc-verify check my_cex.toml               re-decide it against what the suite guarantees""",
     },
     "boundary": {
         "help": "where consensus holds under the reset rule: threshold of gamma, dwell or epsilon",
@@ -98,7 +101,9 @@ example:
         "description": """Evaluates N random cases of one falsifier property on Dask distributed (an embedded
 LocalCluster of --workers processes, or the cluster at --scheduler). Case i is drawn from the seed
 (S, i), so counts, worst margin and counterexamples do not depend on the number of workers; the worst
-counterexamples are shrunk and written as spec files that `gpc-verify simulate` re-decides.""",
+counterexamples are shrunk and written as spec files that `gpc-verify simulate` re-decides. With
+--spec SPEC the cases are your system's: its agent, design and graphs, a drawn switching signal
+(dwell >= the spec's) and x0.""",
         "epilog": EXIT_CODES + """
 
 example:
@@ -161,6 +166,29 @@ report.json.""",
 examples:
   gpc-verify explain T1.V-continuity
   gpc-verify explain F-T1.V-continuity --from reports/report.json""",
+    },
+    "check": {
+        "help": "what the suite guarantees for your system: hypotheses, consensus under the reset rule, J_x <= J*",
+        "description": """One verdict per guarantee for the spec's own design, graphs, reset rule and x0:
+  hypotheses  the theorem's matrix condition for the designed gains, by an exact certificate (for
+              Riccati-equation designs, of the strict variant 2Q -> 2(1 + delta) Q)
+  consensus   under the spec's [protocol] reset: guaranteed only when a statement the suite proves
+              covers it (R.consensus-hold for reset 'hold'; R1.small-gamma when gamma <= 2 min
+              lambda_2 of the spec's graphs); not-guaranteed when only the paper's refuted
+              conclusion would cover it (with the boundary and the margin); violated when the
+              linearized period map or the simulation shows failure
+  cost_bound  J_x(h) <= J*(h) by the suite's proved argument (T1.repair / T2.repair), with J*_x(0)
+              for the spec's x0; for the corollaries the paper's J*_cor and the corrected bound
+Each not-guaranteed or violated verdict carries the smallest spec change (a diff) that makes it
+guaranteed. Usable as a CI gate: exit 0 only when every guarantee holds.""",
+        "epilog": """exit codes:
+  0  every guarantee is guaranteed
+  1  a guarantee is violated or not-guaranteed, or no design exists
+  2  bad input: the message names the field
+
+examples:
+  gpc-verify check counterexample:consensus_resets      consensus violated, with the fix
+  gpc-verify check my_system.toml --json""",
     },
     "check-certificate": {
         "help": "re-check an exact rational certificate (exact arithmetic only)",
