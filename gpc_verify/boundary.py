@@ -2,20 +2,46 @@
 
 Criterion (periodic switching signals)
 --------------------------------------
-Under protocol (2) with the reset rule of Section II (``w = 1`` for a newly added edge), a
-consensus state ``e = 0`` is an equilibrium of the disagreement dynamics, and near it the weights
-stay ``1 + O(|e|^2)`` on every edge that is reset at least once per period (``w' `` is quadratic in
-``e``). The linearization at consensus of the period map on the disagreement subspace is therefore
+Under protocol (2) with the reset rule of Section II (``w = 1`` for a newly added edge), the
+consensus manifold ``e = 0`` is invariant, and near it the weights stay ``1 + O(|e|^2)`` on every
+edge that is reset at least once per period (``w'`` is quadratic in ``e``). On the manifold every
+agent follows the synchronous trajectory ``s' = A s + f(s)`` (eq. (22); ``f = 0`` for linear
+agents (1)). The criterion is the one of the master stability function (Pecora and Carroll): the
+growth of the disagreement subspace of the variational equation along that trajectory,
 
-    M = prod_m  P^T expm((I_N (x) A_c - L_m (x) B K_u) T_m) P,
+    xi' = (I_{N-1} (x) (A + Df(s(t))) - U^T L_sigma(t) U (x) B K_u) xi,
 
-with ``P`` an orthonormal basis of ``1_N^perp (x) R^d``, ``L_m`` the Laplacian of the ``m``-th
-graph of the period (weight 1 on reset edges, ``persistent_weight`` on edges present in every
-graph of the period, which are never reset and keep the value reached in the transient), and
-``A_c = A + Df(xbar_inf)`` for Lipschitz agents (22) (``Df`` at the settled consensus trajectory
-``xbar' = A xbar + f(xbar)``; exactly ``A`` for linear agents (1)). Its spectral radius ``rho < 1``
-makes consensus locally exponentially stable; ``rho > 1`` makes it unstable (only a null set of
-initial states can reach it).
+with ``U`` an orthonormal basis of ``1_N^perp`` and ``L_m`` the Laplacian of the ``m``-th graph
+of the period (weight 1 on reset edges, ``persistent_weight`` on edges present in every graph of
+the period, which are never reset and keep the value reached in the transient). Which linear part
+governs consensus depends on the trajectory the system actually follows, so the linearization
+(``BoundaryResult.linearization``) is one of
+
+* ``"constant"`` -- linear agents (1): ``A_c = A`` and the criterion is exact, the spectral radius
+  of the period map ``M = prod_m P^T expm((I_N (x) A - L_m (x) B K_u) T_m) P`` (``P = U (x) I_d``);
+* ``"limit"`` -- Lipschitz agents whose ``Df`` has a limit ``J_inf`` along the synchronous
+  trajectory (it settles at an equilibrium, or it leaves every compact set while ``Df`` converges,
+  e.g. ``Df -> 0`` for a bounded ``f`` such as ``tanh``): the period map of ``A_c = A + J_inf``.
+  The variational system is then asymptotically periodic, so its Floquet multiplier is the one of
+  the limit and the transient does not decide local stability;
+* ``"along-trajectory"`` -- ``Df`` has no limit (e.g. a periodic orbit on the consensus manifold):
+  the geometric-mean growth per period of the variational flow along the computed trajectory
+  (``||Phi||_2^(1/K)`` over ``K`` periods, renormalized), a finite-horizon estimate of
+  ``exp(lambda_T T_period)`` with ``lambda_T`` the transverse Lyapunov exponent; a diagnostic.
+
+The synchronous trajectory is taken from the *simulated* run of the networked system (protocol
+(2), reset rule 'one', the spec's ``x0`` and parameter value, :func:`gpc_verify.simulate.simulate`):
+its mean ``xbar(t)`` at the horizon is continued by ``s' = A s + f(s)``, and ``Df`` is read along
+the run's mean and the continuation. The point ``mean(x0)`` itself is not used: when it is an
+unstable equilibrium of the agent (``0`` for an odd ``f``), the disagreement and the nonlinearity
+push the realized mean away from it and the linearization at ``mean(x0)`` is not the one the
+system follows. To see whether the answer depends on ``x0`` (several attractors on the consensus
+manifold), the agent's trajectory is also followed from the means of ``x0 + r u`` for
+``u = +-e_j`` (``r`` the spread of ``x0``); a sample whose linearization gives another radius at
+the spec's value makes the result ``x0_dependent``, with every sample and its own threshold listed.
+
+A radius ``rho < 1`` makes consensus locally exponentially stable; ``rho > 1`` makes it unstable
+(only a null set of initial states can reach it).
 
 Non-periodic signals (``signal = "random"``): there is no period map. What is computed instead is
 the geometric-mean growth factor per switching interval of the same linearization along the
@@ -35,6 +61,22 @@ is a bracket; the bracket nearest (in log scale) to the spec's value is bisected
 until ``hi / lo - 1 <= tolerance``. The reported threshold is the bracket's geometric midpoint,
 ``radius_tolerance`` the largest ``|rho - 1|`` at the final bracket's ends, and ``side`` says
 where consensus holds (``rho < 1``): ``below`` or ``above`` the threshold.
+
+Side checks (:func:`check_sides`)
+---------------------------------
+The nonlinear adaptive system (protocol (2), reset rule, :func:`gpc_verify.simulate.simulate`)
+is simulated at ``threshold * (1 -/+ CHECK_OFFSET)`` (2 %) from the spec's mean plus
+``CHECK_SCALE`` times its disagreement (the criterion is local). The trend is read on a window
+that starts once the run's mean follows the linearization (``|Df(xbar(t)) - J_inf| <=
+SETTLE_CHECK_TOL`` from then on; at ``t = 0`` for ``"constant"`` and ``"along-trajectory"``) and
+lasts the number of periods in which the predicted factor ``rho^n`` reaches ``1e2`` (``1e-2``).
+On the window the envelope ``D_k`` (largest disagreement in period ``k``) is fitted by
+``log D_k = a + k log rho_sim``. Decay is established when ``D_last / D_first <= 1 / TREND_FACTOR``,
+the last quarter's largest envelope is below the third quarter's and ``rho_sim < 1``; growth when
+``D_last / D_first >= TREND_FACTOR``, the last quarter's envelope is above the third quarter's and
+``rho_sim > 1``. A side agrees when the inside run decays and the outside run grows; a run that
+establishes neither (window too short, the horizon capped, the mean never follows the
+linearization) is ``undecided`` and does not agree.
 """
 
 from __future__ import annotations
@@ -50,18 +92,21 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.integrate import solve_ivp
 
-from .errors import DesignError, SpecError
+from .errors import DesignError, SimulationBudgetExceeded, SimulationDiverged, SpecError
 
 if TYPE_CHECKING:
     from .falsify import Case
 
 __all__ = [
+    "LINEARIZATIONS",
     "PARAMETERS",
     "TABLE_DWELLS",
     "TABLE_TOPOLOGIES",
     "BoundaryResult",
+    "Linearization",
     "boundary",
     "check_sides",
+    "consensus_linearization",
     "period_radius",
     "persistent_edges",
     "plot_boundary",
@@ -70,20 +115,54 @@ __all__ = [
 ]
 
 PARAMETERS = ("gamma", "dwell", "epsilon")
+LINEARIZATIONS = ("constant", "along-trajectory", "limit")
 DEFAULT_TOLERANCE = 1e-6
 """Relative width of the final bracket of the threshold (``hi / lo - 1``)."""
 DEFAULT_GRID = 25
-CHECK_OFFSET = 0.1
+CHECK_OFFSET = 0.02
 """The side checks simulate at ``threshold * (1 -/+ CHECK_OFFSET)``."""
 CHECK_SCALE = 1e-3
 """The side checks start from the spec's mean plus ``CHECK_SCALE`` times its disagreement (local criterion)."""
-_MAX_CHECK_INTERVALS = 4000
+TREND_FACTOR = 10.0
+"""Growth (decay) of the disagreement envelope over the window that establishes the trend."""
+WINDOW_FACTOR = 100.0
+"""The window lasts the periods in which the predicted factor ``rho^n`` reaches ``WINDOW_FACTOR`` (its inverse)."""
+SETTLE_TOL = 1e-8
+"""``Df`` has settled on the synchronous trajectory when it moves by at most this (relative to ``max(1, |A|)``)."""
+SETTLE_CHECK_TOL = 1e-6
+"""A side check's window starts when ``|Df(xbar(t)) - J_inf|`` stays below this (relative to ``max(1, |A|)``)."""
+ESCAPE = 1e12
+"""A synchronous trajectory with ``max |s| >= ESCAPE`` has left every compact set of interest."""
+_MAX_CHECK_INTERVALS = 20000
+_MAX_MEAN_EXPONENT = 600.0
+"""A side check's horizon keeps ``(max Re lambda(A) + mu) h`` below this, so that the mean stays finite."""
+_ALONG_SUBSTEPS = 16
+
+
+@dataclass
+class Linearization:
+    """The linear part that governs consensus along the synchronous trajectory (module docstring).
+
+    ``kind`` is one of :data:`LINEARIZATIONS`. ``A_c`` is the constant matrix of ``"constant"`` and
+    ``"limit"``; for ``"along-trajectory"`` ``trajectory`` is ``s(tau)`` on ``[0, duration]``
+    (``tau = 0`` at the end of the simulated run, whose switching position is ``phase``).
+    ``details`` says where the trajectory came from (JSON-able).
+    """
+
+    kind: str
+    A_c: np.ndarray | None
+    description: str
+    details: dict[str, Any] = field(default_factory=dict)
+    trajectory: Callable[[np.ndarray], np.ndarray] | None = None
+    duration: float = 0.0
+    phase: int = 0
+    J_inf: np.ndarray | None = None
 
 
 @dataclass
 class BoundaryResult:
     """Outcome of :func:`boundary`. ``to_json`` gives the CLI contract
-    ``{parameter, threshold, tolerance, radius_at_threshold, side, samples, ...}``."""
+    ``{parameter, threshold, tolerance, radius_at_threshold, side, samples, linearization, ...}``."""
 
     parameter: str
     threshold: float | None
@@ -99,6 +178,10 @@ class BoundaryResult:
     range: tuple[float, float] = (math.nan, math.nan)
     checks: dict[str, Any] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    linearization: str = "constant"
+    synchronous: dict[str, Any] = field(default_factory=dict)
+    x0_dependent: bool = False
+    x0_samples: list[dict[str, Any]] = field(default_factory=list)
 
     def to_json(self) -> dict[str, Any]:
         from .verdict import jsonable
@@ -109,47 +192,180 @@ class BoundaryResult:
             "samples": [[float(v), float(r)] for v, r in self.samples],
             "radius_tolerance": self.radius_tolerance, "value_in_spec": self.value_in_spec,
             "radius_in_spec": self.radius_in_spec, "crossings": [list(c) for c in self.crossings],
-            "range": list(self.range), "criterion": self.criterion, "checks": self.checks, "notes": self.notes,
+            "range": list(self.range), "criterion": self.criterion, "linearization": self.linearization,
+            "synchronous_trajectory": self.synchronous, "x0_dependent": self.x0_dependent,
+            "x0_samples": self.x0_samples, "checks": self.checks, "notes": self.notes,
         })
 
 
 # --------------------------------------------------------------------------------------
-# the linearization
+# the synchronous trajectory and the linearization along it
 # --------------------------------------------------------------------------------------
 
 
 def _jacobian(fn: Callable[[np.ndarray], np.ndarray], x: np.ndarray) -> np.ndarray:
     """Central-difference Jacobian of ``f`` (row-vectorized ``(N, d) -> (N, d)``) at ``x``."""
-    d = x.size
-    h = 1e-6 * max(1.0, float(np.max(np.abs(x))))
-    X = np.vstack([x + h * np.eye(d)[j] for j in range(d)] + [x - h * np.eye(d)[j] for j in range(d)])
-    FX = fn(X)
-    return ((FX[:d] - FX[d:]) / (2 * h)).T
+    return _jacobians(fn, np.asarray(x, float)[None, :])[0]
 
 
-def consensus_matrix(case: Any) -> tuple[np.ndarray, str]:
-    """``A_c``: ``A`` for linear agents, ``A + Df(xbar_inf)`` for Lipschitz agents (22).
+def _jacobians(fn: Callable[[np.ndarray], np.ndarray], X: np.ndarray) -> np.ndarray:
+    """Central-difference Jacobians of ``f`` at the rows of ``X`` (``(n, d) -> (n, d, d)``), one batch."""
+    X = np.asarray(X, float)
+    n, d = X.shape
+    h = 1e-6 * np.maximum(1.0, np.max(np.abs(X), axis=1))          # (n,)
+    E = np.eye(d)
+    pts = np.concatenate([X[:, None, :] + h[:, None, None] * E[None], X[:, None, :] - h[:, None, None] * E[None]],
+                         axis=1)                                      # (n, 2d, d)
+    FX = np.asarray(fn(pts.reshape(-1, d)), float).reshape(n, 2 * d, d)
+    # J[k, i, j] = d f_i / d x_j at X[k]
+    return np.transpose((FX[:, :d, :] - FX[:, d:, :]) / (2 * h[:, None, None]), (0, 2, 1))
 
-    ``xbar`` solves ``xbar' = A xbar + f(xbar)`` from the mean of ``x(0)`` over the case's
-    horizon; the Jacobian must have settled (``|Df(xbar(h)) - Df(xbar(h/2))| <= 1e-8``), else the
-    linearization along the consensus trajectory is not periodic and a :class:`SpecError` names
-    ``agent.f``.
+
+def _agent_flow(A: np.ndarray, fn: Callable[[np.ndarray], np.ndarray], s0: np.ndarray, T: float) -> Any:
+    """``s' = A s + f(s)`` from ``s0`` over ``[0, T]`` (dense output), stopped when ``max |s|`` reaches ESCAPE."""
+    def esc(t: float, y: np.ndarray) -> float:
+        return float(np.max(np.abs(y))) - ESCAPE
+    esc.terminal = True  # type: ignore[attr-defined]
+    sol = solve_ivp(lambda t, y: A @ y + fn(y[None, :])[0], (0.0, float(T)), np.asarray(s0, float),
+                    rtol=1e-10, atol=1e-12, method="DOP853", dense_output=True, events=esc)
+    if sol.status < 0 or not np.all(np.isfinite(sol.y)):
+        raise SpecError("agent.f", "the synchronous trajectory s' = A s + f(s) could not be integrated")
+    return sol
+
+
+def _classify(A: np.ndarray, fn: Callable[[np.ndarray], np.ndarray], s0: np.ndarray, T: float,
+              history: np.ndarray | None = None) -> dict[str, Any]:
+    """Follow ``s' = A s + f(s)`` from ``s0`` for ``T`` and decide whether ``Df`` has a limit on it.
+
+    ``history`` (rows: earlier points of the same trajectory, e.g. the simulated run's mean) is
+    prepended to the samples. Returns ``{kind, J_inf, trajectory, sol, escaped, s_end, ...}``.
+    """
+    scale = max(1.0, float(np.max(np.abs(A))))
+    s0 = np.asarray(s0, float)
+    if float(np.max(np.abs(s0))) >= ESCAPE:
+        sol, pts, t_end = None, s0[None, :], 0.0
+    else:
+        sol = _agent_flow(A, fn, s0, T)
+        t_end = float(sol.t[-1])
+        pts = sol.sol(np.linspace(0.0, t_end, 201)).T if t_end > 0 else s0[None, :]
+    allpts = pts if history is None or len(history) == 0 else np.vstack([history, pts])
+    Js = _jacobians(fn, allpts)
+    tail = Js[len(Js) // 2:]
+    J_end = Js[-1]
+    spread = float(np.max(np.abs(tail - J_end))) if len(tail) else 0.0
+    s_end = allpts[-1]
+    escaped = float(np.max(np.abs(s_end))) >= 0.999 * ESCAPE
+    rate = float(np.max(np.abs(A @ s_end + fn(s_end[None, :])[0])))
+    settled = spread <= SETTLE_TOL * scale
+    if settled:
+        where = ("leaves every compact set" if escaped else
+                 "settles at an equilibrium" if rate <= 1e-8 * max(1.0, float(np.max(np.abs(s_end)))) else
+                 "Df constant on its tail")
+    else:
+        where = "Df does not settle"
+    return {"kind": "limit" if settled else "along-trajectory", "J_inf": J_end if settled else None,
+            "trajectory": where, "sol": sol, "duration": t_end, "escaped": escaped,
+            "s_end": s_end, "Df_spread_on_tail": spread}
+
+
+def _simulated_mean(case: Any) -> tuple[np.ndarray, float, dict[str, Any]]:
+    """Mean ``xbar(t)`` of the simulated networked run (protocol (2), reset 'one', the case's x0 and
+    parameters): its samples, the final time and a description. Halves the horizon when the run
+    diverges (the mean of an unstable agent can overflow)."""
+    from .falsify import case_design
+    from .simulate import SimulationError, simulate
+
+    des = case_design(case)
+    if not des.ok:
+        raise DesignError("no valid design at the spec's parameter value: the synchronous trajectory of the "
+                          "simulated run is not available")
+    horizon = float(case.horizon)
+    last: Exception | None = None
+    for _ in range(6):
+        try:
+            sim = simulate(case.agent(), case.Q, des, case.topology(), case.x0, horizon, samples_per_interval=4,
+                           pair_weights=False, reset="one")
+        except (SimulationError, SimulationDiverged, SimulationBudgetExceeded) as exc:
+            last = exc
+            horizon /= 2.0
+            continue
+        xb = np.asarray(sim.xbar, float)
+        T = float(sim.t[-1])
+        sel = sim.t >= 0.5 * T
+        return xb[sel], T, {"simulated_horizon": T, "mean_at_horizon": xb[-1].tolist(),
+                            "disagreement_at_horizon": float(sim.disagreement[-1])}
+    raise SpecError("agent.f", f"the networked run could not be simulated to read its synchronous trajectory: {last}")
+
+
+def consensus_linearization(case: Any, *, x0_samples: bool = True) -> tuple[Linearization, list[Linearization]]:
+    """The linearization that governs consensus (module docstring) and those of the ``x0`` samples.
+
+    Linear agents: ``("constant", A)``. Lipschitz agents (22): the mean of the simulated networked
+    run at the horizon, continued by ``s' = A s + f(s)``; ``"limit"`` when ``Df`` settles along it
+    (``A_c = A + J_inf``), else ``"along-trajectory"``. The samples (``x0_samples``) follow the agent
+    from the means of ``x0 + r u``, ``u = +-e_j``, ``r = max_i |x_i(0) - mean|`` (at least 1).
+
+    Raises
+    ------
+    SpecError
+        ``agent.f``: the synchronous trajectory cannot be integrated or simulated.
     """
     A = np.asarray(case.A, float)
     if case.f is None:
-        return A, "A (linear agents (1))"
+        return Linearization("constant", A, "A (linear agents (1)): the period map of the linear part, exact"), []
     fn = case.f.numpy()
-    xb0 = np.asarray(case.x0, float).mean(axis=0)
-    sol = solve_ivp(lambda t, y: A @ y + fn(y[None, :])[0], (0.0, float(case.horizon)), xb0,
-                    t_eval=[case.horizon / 2, case.horizon], rtol=1e-10, atol=1e-12, method="DOP853")
-    if sol.status < 0 or not np.all(np.isfinite(sol.y)):
-        raise SpecError("agent.f", "the consensus trajectory xbar' = A xbar + f(xbar) could not be integrated")
-    J1 = _jacobian(fn, sol.y[:, 0])
-    J2 = _jacobian(fn, sol.y[:, 1])
-    if np.max(np.abs(J2 - J1)) > 1e-8 * max(1.0, float(np.max(np.abs(A)))):
-        raise SpecError("agent.f", "the Jacobian of f along the consensus trajectory does not settle on the "
-                                   "horizon: the linearization at consensus is not periodic")
-    return A + J2, "A + Df(xbar_inf) (Lipschitz agents (22); Df settled on the consensus trajectory)"
+    period = float(case.dwell) * len(case.signal)
+    T_ext = max(float(case.horizon), 50.0 * period)
+    hist, t_sim, src = _simulated_mean(case)
+    main = _classify(A, fn, hist[-1], T_ext, history=hist)
+    phase = int(math.floor(t_sim / float(case.dwell) + 1e-9)) % len(case.signal)
+    lin = _make_linearization(A, main, phase, {"source": "mean of the simulated networked run (protocol (2), reset "
+                                                          "'one', the spec's x0), continued by s' = A s + f(s)",
+                                               **src})
+    samples: list[Linearization] = []
+    if x0_samples:
+        x0 = np.asarray(case.x0, float)
+        m = x0.mean(axis=0)
+        r = max(1.0, float(np.max(np.abs(x0 - m))))
+        for j in range(case.d):
+            for sgn in (1.0, -1.0):
+                s0 = m + sgn * r * np.eye(case.d)[j]
+                info = _classify(A, fn, s0, T_ext)
+                samples.append(_make_linearization(A, info, 0, {"source": "agent trajectory from a shifted mean",
+                                                                "start": s0.tolist(),
+                                                                "shift": (sgn * r * np.eye(case.d)[j]).tolist()}))
+    return lin, samples
+
+
+def _make_linearization(A: np.ndarray, info: dict[str, Any], phase: int, src: dict[str, Any]) -> Linearization:
+    details = {**src, "trajectory": info["trajectory"], "end_point": np.asarray(info["s_end"]).tolist(),
+               "Df_spread_on_tail": info["Df_spread_on_tail"], "continued_for": info["duration"]}
+    if info["kind"] == "limit":
+        J = np.asarray(info["J_inf"])
+        details["Df_limit"] = J.tolist()
+        return Linearization("limit", A + J, f"A + lim Df(s(t)) (Lipschitz agents (22); the synchronous trajectory "
+                                             f"{info['trajectory']}, Df -> {np.round(J, 10).tolist()})",
+                             details, J_inf=J)
+    sol = info["sol"]
+    assert sol is not None
+    return Linearization("along-trajectory", None,
+                         "A + Df(s(t)) along the synchronous trajectory (Lipschitz agents (22); Df has no limit "
+                         f"on it): geometric-mean growth per period over {info['duration']:g} s", details,
+                         trajectory=lambda t: sol.sol(t), duration=float(info["duration"]), phase=phase)
+
+
+def consensus_matrix(case: Any) -> tuple[np.ndarray, str]:
+    """``A_c`` of a constant or limit linearization (:func:`consensus_linearization`).
+
+    Raises
+    ------
+    SpecError
+        ``agent.f``: ``Df`` has no limit along the synchronous trajectory (no constant ``A_c``).
+    """
+    lin, _ = consensus_linearization(case, x0_samples=False)
+    if lin.A_c is None:
+        raise SpecError("agent.f", "Df has no limit along the synchronous trajectory: no constant linearization")
+    return lin.A_c, lin.description
 
 
 def persistent_edges(case: Any) -> list[tuple[int, int]]:
@@ -176,14 +392,20 @@ def _interval_laplacians(case: Any, persistent_weight: float) -> list[np.ndarray
 
 
 def period_radius(case: Any, design: Any, *, persistent_weight: float = 1.0, random_signal: bool = False,
-                  A_c: np.ndarray | None = None) -> float:
+                  A_c: np.ndarray | None = None, linearization: Linearization | None = None) -> float:
     """Spectral radius of the period map's linearization at consensus (see module docstring).
 
-    For ``random_signal`` the geometric-mean growth per interval ``||Phi||_2^(1/K)`` over the
-    case's realized signal is returned instead.
+    ``A_c`` (default: :func:`consensus_matrix`) is the constant linear part; an
+    ``"along-trajectory"`` ``linearization`` gives the geometric-mean growth per period along its
+    trajectory instead. For ``random_signal`` the geometric-mean growth per interval
+    ``||Phi||_2^(1/K)`` over the case's realized signal is returned.
     """
+    if linearization is not None and linearization.kind == "along-trajectory":
+        return _along_radius(case, design, linearization, persistent_weight)
     N, d = case.n, case.d
-    Ac = consensus_matrix(case)[0] if A_c is None else A_c
+    if A_c is None:
+        A_c = linearization.A_c if linearization is not None else consensus_matrix(case)[0]
+    Ac = np.asarray(A_c, float)
     BK = np.asarray(case.B, float) @ np.asarray(design.K_u, float)
     U = sla.null_space(np.ones((1, N)))
     P = np.kron(U, np.eye(d))
@@ -207,17 +429,42 @@ def period_radius(case: Any, design: Any, *, persistent_weight: float = 1.0, ran
     return float(np.max(np.abs(np.linalg.eigvals(M))))
 
 
-def radius_function(spec: Any, parameter: str, *, persistent_weight: float = 1.0
-                    ) -> tuple[Callable[[float], float], float, Any, str]:
-    """``(rho(value), value_in_spec, case, criterion)`` for a validated spec.
+def _along_radius(case: Any, design: Any, lin: Linearization, persistent_weight: float) -> float:
+    """Geometric-mean growth per period of ``xi' = (I (x) (A + Df(s(t))) - U^T L U (x) BK) xi`` along
+    ``lin.trajectory`` (midpoint ``Df`` on ``_ALONG_SUBSTEPS`` sub-steps per interval, renormalized)."""
+    assert lin.trajectory is not None and case.f is not None
+    N, d = case.n, case.d
+    A = np.asarray(case.A, float)
+    BK = np.asarray(case.B, float) @ np.asarray(design.K_u, float)
+    U = sla.null_space(np.ones((1, N)))
+    Ls = [U.T @ L @ U for L in _interval_laplacians(case, persistent_weight)]
+    dwell = float(case.dwell)
+    n_sig = len(case.signal)
+    n_iv = int(lin.duration // dwell)
+    n_iv -= n_iv % n_sig
+    if n_iv < n_sig:
+        return math.nan
+    h = dwell / _ALONG_SUBSTEPS
+    tm = (np.arange(n_iv * _ALONG_SUBSTEPS) + 0.5) * h
+    S = np.asarray(lin.trajectory(tm), float).T
+    J = A[None] + _jacobians(case.f.numpy(), S)
+    I = np.eye(N - 1)
+    M = np.eye((N - 1) * d)
+    log_norm = 0.0
+    for k in range(n_iv):
+        pos = (lin.phase + k) % n_sig
+        LBK = np.kron(Ls[pos], BK)
+        for j in range(_ALONG_SUBSTEPS):
+            M = sla.expm((np.kron(I, J[k * _ALONG_SUBSTEPS + j]) - LBK) * h) @ M
+        nrm = float(np.linalg.norm(M, 2))
+        if nrm > 0:
+            log_norm += math.log(nrm)
+            M = M / nrm
+    return float(math.exp(log_norm / (n_iv // n_sig)))
 
-    Raises
-    ------
-    SpecError
-        naming the field: unknown parameter, a parameter the spec's design method does not have,
-        ``protocol.reset = "keep"``, or a spec that cannot be simulated.
-    """
-    from .falsify import case_design, case_from_spec
+
+def _validated_case(spec: Any, parameter: str) -> Any:
+    from .falsify import case_from_spec
 
     if parameter not in PARAMETERS:
         raise SpecError("--parameter", f"must be one of {list(PARAMETERS)}, got {parameter!r}")
@@ -236,15 +483,12 @@ def radius_function(spec: Any, parameter: str, *, persistent_weight: float = 1.0
                                           f"{case.method!r}")
     if len(case.graphs) < 1 or len(case.signal) < 1:
         raise SpecError("topology.signal", "must visit at least one graph")
-    random_signal = bool(getattr(spec.topology, "random", False))
-    A_c, how = consensus_matrix(case)
-    value = {"gamma": case.gamma, "dwell": case.dwell, "epsilon": case.epsilon}[parameter]
-    assert value is not None
-    kind = ("geometric-mean growth per switching interval of the linearization at consensus along the realized "
-            "(non-periodic) signal, ||Phi(h,0)||^(1/K)" if random_signal else
-            "spectral radius of the linearization at consensus of the period map on the disagreement subspace")
-    criterion = (f"{kind}; reset rule 'one' (weight 1 on reset edges, {persistent_weight:g} on edges never "
-                 f"reset); A_c = {how}")
+    return case
+
+
+def _rho_for(case: Any, parameter: str, lin: Linearization, persistent_weight: float,
+             random_signal: bool) -> Callable[[float], float]:
+    from .falsify import case_design
 
     def rho(v: float) -> float:
         c = _with_parameter(case, parameter, float(v))
@@ -254,9 +498,42 @@ def radius_function(spec: Any, parameter: str, *, persistent_weight: float = 1.0
             return math.nan
         if not des.ok:
             return math.nan
-        return period_radius(c, des, persistent_weight=persistent_weight, random_signal=random_signal, A_c=A_c)
+        return period_radius(c, des, persistent_weight=persistent_weight, random_signal=random_signal,
+                             linearization=lin)
+    return rho
 
-    return rho, float(value), case, criterion
+
+def radius_function(spec: Any, parameter: str, *, persistent_weight: float = 1.0,
+                    linearization: Linearization | None = None
+                    ) -> tuple[Callable[[float], float], float, Any, str]:
+    """``(rho(value), value_in_spec, case, criterion)`` for a validated spec.
+
+    ``linearization`` (default: :func:`consensus_linearization` of the spec's case) fixes the
+    linear part along the synchronous trajectory.
+
+    Raises
+    ------
+    SpecError
+        naming the field: unknown parameter, a parameter the spec's design method does not have,
+        ``protocol.reset = "keep"``, or a spec that cannot be simulated.
+    """
+    case = _validated_case(spec, parameter)
+    random_signal = bool(getattr(spec.topology, "random", False))
+    lin = consensus_linearization(case, x0_samples=False)[0] if linearization is None else linearization
+    value = {"gamma": case.gamma, "dwell": case.dwell, "epsilon": case.epsilon}[parameter]
+    assert value is not None
+    kind = ("geometric-mean growth per switching interval of the linearization at consensus along the realized "
+            "(non-periodic) signal, ||Phi(h,0)||^(1/K)" if random_signal else
+            "spectral radius of the linearization at consensus of the period map on the disagreement subspace"
+            if lin.kind != "along-trajectory" else
+            "geometric-mean growth per period of the variational flow on the disagreement subspace along the "
+            "synchronous trajectory (finite-horizon transverse Lyapunov estimate)")
+    criterion = (f"{kind}; reset rule 'one' (weight 1 on reset edges, {persistent_weight:g} on edges never "
+                 f"reset); linearization {lin.kind!r}: {lin.description}")
+    if random_signal and lin.kind == "along-trajectory":
+        raise SpecError("topology.signal", "a random signal needs a constant or limit linearization (Df has no "
+                                           "limit along the synchronous trajectory)")
+    return _rho_for(case, parameter, lin, persistent_weight, random_signal), float(value), case, criterion
 
 
 # --------------------------------------------------------------------------------------
@@ -275,10 +552,63 @@ def _with_parameter(case: Case, parameter: str, value: float) -> Case:
     raise SpecError("--parameter", f"must be gamma, dwell or epsilon, got {parameter!r}")
 
 
+@dataclass
+class _Search:
+    samples: list[tuple[float, float]]
+    brackets: list[tuple[tuple[float, float], tuple[float, float]]]
+    threshold: float | None = None
+    radius_at_threshold: float | None = None
+    radius_tolerance: float | None = None
+    side: str | None = None
+    notes: list[str] = field(default_factory=list)
+
+
+def _search(rho: Callable[[float], float], value: float, lo: float, hi: float, tolerance: float,
+            n_grid: int) -> _Search:
+    """Grid scan of ``rho - 1`` over ``[lo, hi]`` and log-bisection of the bracket nearest ``value``."""
+    grid = sorted(set(np.geomspace(lo, hi, max(3, int(n_grid))).tolist() + ([value] if lo <= value <= hi else [])))
+    samples = [(float(v), rho(v)) for v in grid]
+    good = [(v, r) for v, r in samples if math.isfinite(r)]
+    out = _Search(samples, [(a, b) for a, b in itertools.pairwise(good)
+                            if (a[1] - 1.0) * (b[1] - 1.0) < 0 or a[1] == 1.0])
+    if len(good) < len(samples):
+        out.notes.append(f"{len(samples) - len(good)} grid values have no valid design (radius nan, skipped)")
+    if not out.brackets:
+        where = ("everywhere" if good and all(r < 1 for _, r in good) else
+                 "nowhere" if good and all(r > 1 for _, r in good) else "undecided")
+        out.notes.append(f"no crossing of radius 1 in [{lo:g}, {hi:g}]: the criterion holds {where} on the grid")
+        return out
+    lv = math.log(value)
+    a, b = min(out.brackets, key=lambda ab: min(abs(math.log(ab[0][0]) - lv), abs(math.log(ab[1][0]) - lv)))
+    (x0, r0), (x1, r1) = a, b
+    for _ in range(200):
+        if x1 / x0 - 1.0 <= tolerance:
+            break
+        xm = math.sqrt(x0 * x1)
+        rm = rho(xm)
+        if not math.isfinite(rm):
+            out.notes.append(f"bisection stopped: no valid design at {xm:g}")
+            break
+        if (rm - 1.0) * (r0 - 1.0) <= 0:
+            x1, r1 = xm, rm
+        else:
+            x0, r0 = xm, rm
+    out.threshold = math.sqrt(x0 * x1)
+    out.radius_at_threshold = rho(out.threshold)
+    out.radius_tolerance = max(abs(r0 - 1.0), abs(r1 - 1.0))
+    out.side = "below" if r0 < 1.0 else "above"
+    if len(out.brackets) > 1:
+        out.notes.append(f"{len(out.brackets)} crossings on the grid; the one nearest the spec's value is reported")
+    return out
+
+
 def boundary(spec: Any, parameter: str, lo: float | None = None, hi: float | None = None, *,
              tolerance: float = DEFAULT_TOLERANCE, n_grid: int = DEFAULT_GRID, persistent_weight: float = 1.0,
              check: bool = False, check_offset: float = CHECK_OFFSET) -> BoundaryResult:
     """The threshold of ``parameter`` where the consensus criterion crosses 1 (Theorems 1-2 fail beyond it).
+
+    The linear part is the one along the synchronous trajectory the simulated run follows
+    (:func:`consensus_linearization`; ``BoundaryResult.linearization`` names it).
 
     Parameters
     ----------
@@ -294,7 +624,7 @@ def boundary(spec: Any, parameter: str, lo: float | None = None, hi: float | Non
         Log-spaced samples of the initial scan (the spec's value is added).
     check : bool
         Also simulate the nonlinear adaptive system just inside and just outside the threshold
-        (:func:`check_sides`).
+        (:func:`check_sides`, at ``threshold * (1 -/+ check_offset)``).
 
     Raises
     ------
@@ -302,103 +632,185 @@ def boundary(spec: Any, parameter: str, lo: float | None = None, hi: float | Non
         Bad parameter or range (field named: ``--parameter``, ``--range``, ``design.*``,
         ``protocol.reset``, ``agent.f``).
     """
-    rho, value, case, criterion = radius_function(spec, parameter, persistent_weight=persistent_weight)
+    case = _validated_case(spec, parameter)
+    value = {"gamma": case.gamma, "dwell": case.dwell, "epsilon": case.epsilon}[parameter]
+    assert value is not None
     lo = value / 100.0 if lo is None else float(lo)
     hi = value * 100.0 if hi is None else float(hi)
     if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi):
         raise SpecError("--range", f"must be 0 < LO < HI, got {lo!r} {hi!r}")
     if not (0 < tolerance < 1):
         raise SpecError("--tolerance", f"must be in (0, 1), got {tolerance!r}")
-    grid = sorted(set(np.geomspace(lo, hi, max(3, int(n_grid))).tolist() + ([value] if lo <= value <= hi else [])))
-    samples = [(float(v), rho(v)) for v in grid]
-    good = [(v, r) for v, r in samples if math.isfinite(r)]
+    lin, x0_lins = consensus_linearization(case)
+    rho, value, case, criterion = radius_function(spec, parameter, persistent_weight=persistent_weight,
+                                                  linearization=lin)
+    random_signal = bool(getattr(spec.topology, "random", False))
+    found = _search(rho, value, lo, hi, tolerance, n_grid)
     r_spec = rho(value)
-    notes: list[str] = []
-    if len(good) < len(samples):
-        notes.append(f"{len(samples) - len(good)} grid values have no valid design (radius nan, skipped)")
-    brackets = [(a, b) for a, b in itertools.pairwise(good) if (a[1] - 1.0) * (b[1] - 1.0) < 0 or a[1] == 1.0]
+    notes = list(found.notes)
     persistent = persistent_edges(case)
     if persistent:
         notes.append(f"edges {[(i + 1, k + 1) for i, k in persistent]} are in every graph of the period and are "
                      f"never reset: the radius uses their weight = {persistent_weight:g}, but at a consensus "
                      f"point they keep the value reached in the transient, so the radius is not a criterion "
                      f"for these edges' weights")
-    res = BoundaryResult(parameter, None, tolerance, None, None, samples, value, r_spec, criterion=criterion,
-                         range=(lo, hi), notes=notes)
-    if not brackets:
-        where = ("everywhere" if good and all(r < 1 for _, r in good) else
-                 "nowhere" if good and all(r > 1 for _, r in good) else "undecided")
-        res.notes.append(f"no crossing of radius 1 in [{lo:g}, {hi:g}]: the criterion holds {where} on the grid")
-        return res
-    lv = math.log(value)
-    a, b = min(brackets, key=lambda ab: min(abs(math.log(ab[0][0]) - lv), abs(math.log(ab[1][0]) - lv)))
-    (x0, r0), (x1, r1) = a, b
-    for _ in range(200):
-        if x1 / x0 - 1.0 <= tolerance:
-            break
-        xm = math.sqrt(x0 * x1)
-        rm = rho(xm)
-        if not math.isfinite(rm):
-            res.notes.append(f"bisection stopped: no valid design at {xm:g}")
-            break
-        if (rm - 1.0) * (r0 - 1.0) <= 0:
-            x1, r1 = xm, rm
-        else:
-            x0, r0 = xm, rm
-    thr = math.sqrt(x0 * x1)
-    res.threshold = thr
-    res.radius_at_threshold = rho(thr)
-    res.radius_tolerance = max(abs(r0 - 1.0), abs(r1 - 1.0))
-    res.side = "below" if r0 < 1.0 else "above"
-    res.crossings = [(float(p[0][0]), float(p[1][0])) for p in brackets]
-    if len(brackets) > 1:
-        res.notes.append(f"{len(brackets)} crossings on the grid; the one nearest the spec's value is reported")
-    if check:
-        res.checks = check_sides(spec, parameter, thr, res.side, offset=check_offset)
+    if lin.kind == "limit" and lin.details.get("trajectory") == "leaves every compact set":
+        notes.append("the synchronous trajectory of the simulated run leaves every compact set and Df has a limit "
+                     "along it: the limit linearization A + lim Df is used (not A + Df(mean(x0)))")
+    if lin.kind == "along-trajectory":
+        notes.append("Df has no limit along the synchronous trajectory: the radius is a finite-horizon estimate "
+                     "of the transverse growth per period (a diagnostic, not a proof)")
+    res = BoundaryResult(parameter, found.threshold, tolerance, found.radius_at_threshold, found.side,
+                         found.samples, value, r_spec, radius_tolerance=found.radius_tolerance,
+                         crossings=[(float(p[0][0]), float(p[1][0])) for p in found.brackets],
+                         criterion=criterion, range=(lo, hi), notes=notes, linearization=lin.kind,
+                         synchronous={"linearization": lin.kind, "description": lin.description, **lin.details})
+    for other in x0_lins:
+        rho_k = _rho_for(case, parameter, other, persistent_weight, random_signal)
+        r_k = rho_k(value)
+        rel = 1e-3 if "along-trajectory" in (lin.kind, other.kind) else 1e-6
+        same = math.isfinite(r_k) and math.isfinite(r_spec) and abs(r_k - r_spec) <= rel * max(abs(r_spec), 1e-300)
+        entry: dict[str, Any] = {"start": other.details.get("start"), "linearization": other.kind,
+                                 "trajectory": other.details.get("trajectory"),
+                                 "Df_limit": other.details.get("Df_limit"), "radius_in_spec": r_k,
+                                 "same_as_run": bool(same)}
+        if not same:
+            alt = _search(rho_k, value, lo, hi, tolerance, n_grid)
+            entry.update(threshold=alt.threshold, side=alt.side, radius_at_threshold=alt.radius_at_threshold)
+        res.x0_samples.append(entry)
+    if any(not e["same_as_run"] for e in res.x0_samples):
+        res.x0_dependent = True
+        res.notes.append("x0-dependent: the agent's trajectories from shifted means reach synchronous trajectories "
+                         "with another linearization (several attractors on the consensus manifold); the threshold "
+                         "reported is the one of the simulated run's trajectory, the others are in x0_samples")
+    if check and found.threshold is not None and found.side is not None:
+        res.checks = check_sides(spec, parameter, found.threshold, found.side, offset=check_offset,
+                                 linearization=lin)
     return res
 
 
+def _trend(t: np.ndarray, dis: np.ndarray, t_start: float, period: float) -> dict[str, Any]:
+    """Envelope of the disagreement per period on ``[t_start, t_end]`` and its trend (module docstring)."""
+    T = float(t[-1])
+    n = int((T - t_start) // period + 1e-9)
+    env = []
+    for k in range(n):
+        sel = (t >= t_start + k * period) & (t <= t_start + (k + 1) * period)
+        if np.any(sel):
+            env.append(float(np.max(dis[sel])))
+    out: dict[str, Any] = {"window": [t_start, T], "periods": len(env)}
+    if len(env) < 8 or min(env) <= 0:
+        out.update(trend="undecided", window_factor=None, rho_sim=None, reason="fewer than 8 periods in the window")
+        return out
+    D = np.log(np.asarray(env))
+    slope = float(np.polyfit(np.arange(len(D)), D, 1)[0])
+    q = len(env) // 4
+    q3, q4 = max(env[-2 * q:-q]), max(env[-q:])
+    G = env[-1] / env[0]
+    if G <= 1.0 / TREND_FACTOR and q4 < q3 and slope < 0:
+        trend = "decay"
+    elif G >= TREND_FACTOR and q4 > q3 and slope > 0:
+        trend = "growth"
+    else:
+        trend = "undecided"
+    out.update(trend=trend, window_factor=G, rho_sim=math.exp(slope), envelope_first=env[0], envelope_last=env[-1],
+               envelope_q3=q3, envelope_q4=q4)
+    return out
+
+
+def _settle_time(case: Any, lin: Linearization, t: np.ndarray, xbar: np.ndarray) -> float | None:
+    """First time after which ``Df(xbar(t))`` stays within SETTLE_CHECK_TOL of ``J_inf`` (limit linearization)."""
+    if lin.kind != "limit" or lin.J_inf is None or case.f is None:
+        return 0.0
+    scale = max(1.0, float(np.max(np.abs(np.asarray(case.A, float)))))
+    Js = _jacobians(case.f.numpy(), xbar)
+    off = np.max(np.abs(Js - lin.J_inf[None]), axis=(1, 2)) > SETTLE_CHECK_TOL * scale
+    if not off.any():
+        return float(t[0])
+    last = int(np.nonzero(off)[0][-1])
+    return None if last + 1 >= len(t) else float(t[last + 1])
+
+
+CHECK_CRITERION = (
+    f"disagreement envelope per period on a window that starts once the mean follows the linearization "
+    f"(|Df(xbar) - J_inf| <= {SETTLE_CHECK_TOL:g} x max(1, |A|)) and lasts until the predicted factor rho^n "
+    f"reaches {WINDOW_FACTOR:g}; decay: last/first <= 1/{TREND_FACTOR:g}, last quarter below the third, fitted "
+    f"factor < 1; growth: last/first >= {TREND_FACTOR:g}, last quarter above the third, fitted factor > 1")
+
+
 def check_sides(spec: Any, parameter: str, threshold: float, side: str, *, offset: float = CHECK_OFFSET,
-                scale: float = CHECK_SCALE) -> dict[str, Any]:
+                scale: float = CHECK_SCALE, linearization: Linearization | None = None) -> dict[str, Any]:
     """Simulate the nonlinear adaptive system (protocol (2), reset rule) just inside and just outside.
 
     Values ``threshold * (1 -/+ offset)``; the initial state is the spec's mean plus ``scale``
-    times its disagreement (the criterion is local). The horizon is long enough for the predicted
-    factor ``rho^n`` to reach ``1e-2`` inside and ``1e2`` outside (capped at 4000 intervals).
-    Inside must converge (final disagreement <= 1e-2 x initial); outside must fail (final
-    disagreement > 1e-2 x initial and a non-decaying envelope, as in ``falsify``'s consensus claim).
+    times its disagreement (the criterion is local). The trend is decided on a window (module
+    docstring, :data:`CHECK_CRITERION`): the inside run must decay, the outside run must grow.
+    The horizon is the window's start plus the periods in which the predicted factor reaches
+    ``WINDOW_FACTOR`` (capped at ``_MAX_CHECK_INTERVALS`` intervals, and so that the mean of an
+    unstable agent stays finite); a capped or too-short window leaves the side ``undecided``.
     """
     from . import falsify as F
-    from .simulate import simulate
+    from .simulate import SimulationError, simulate
 
-    rho, _, case, _ = radius_function(spec, parameter)
+    case = _validated_case(spec, parameter)
+    lin = consensus_linearization(case, x0_samples=False)[0] if linearization is None else linearization
+    rho = _rho_for(case, parameter, lin, 1.0, bool(getattr(spec.topology, "random", False)))
     below, above = threshold * (1 - offset), threshold * (1 + offset)
     inside, outside = (below, above) if side == "below" else (above, below)
     xbar = case.x0.mean(axis=0)
     x0 = xbar + scale * (case.x0 - xbar)
-    out: dict[str, Any] = {"offset": offset, "initial_scale": scale}
+    A = np.asarray(case.A, float)
+    rate = max(0.0, float(np.max(np.linalg.eigvals(A).real))) + case.mu
+    out: dict[str, Any] = {"offset": offset, "initial_scale": scale, "linearization": lin.kind,
+                           "criterion": CHECK_CRITERION}
     for label, v in (("inside", inside), ("outside", outside)):
         c = replace(case, **{parameter: float(v)}, x0=x0)
         r = rho(v)
         des = F.case_design(c)
         period = float(c.dwell) * len(c.signal)
         lr = abs(math.log(r)) if math.isfinite(r) and r > 0 and r != 1 else 1e-3
-        n_per = math.ceil(math.log(100.0) / lr) + 2
-        horizon = min(n_per * period, _MAX_CHECK_INTERVALS * float(c.dwell))
-        sim = simulate(c.agent(), c.Q, des, c.topology(), c.x0, horizon, samples_per_interval=4,
-                       pair_weights=False, reset="one")
-        d0 = max(float(sim.disagreement[0]), 1e-300)
-        ratio = float(sim.disagreement[-1]) / d0
-        T = float(sim.t[-1])
-        w2 = sim.disagreement[sim.t >= 0.75 * T]
-        w1 = sim.disagreement[(sim.t >= 0.5 * T) & (sim.t < 0.75 * T)]
-        trend = float(np.max(w2) / max(float(np.max(w1)), 1e-300))
-        converged = ratio <= F.CONSENSUS_THRESHOLD
-        failed = (not converged) and trend >= F.NON_DECAY_RATIO
-        agrees = converged if label == "inside" else failed
-        out[label] = {"value": float(v), "radius": r, "horizon": horizon, "disagreement_ratio_final": ratio,
-                      "envelope_trend": trend, "converged": converged, "failed": failed, "agrees": agrees}
+        n_win = math.ceil(math.log(WINDOW_FACTOR) / lr) + 2
+        cap = _MAX_CHECK_INTERVALS * float(c.dwell)
+        if rate > 0:
+            cap = min(cap, _MAX_MEAN_EXPONENT / rate)
+        # the mean of a limit linearization needs a transient to follow it: guessed, then extended
+        t_pre = min(float(case.horizon), 0.25 * n_win * period) if lin.kind == "limit" else 0.0
+        horizon = min(t_pre + n_win * period, cap)
+        entry: dict[str, Any] = {"value": float(v), "radius": r, "predicted_periods": n_win}
+        t_s: float | None = None
+        sim = None
+        for _attempt in range(2):
+            try:
+                sim = simulate(c.agent(), c.Q, des, c.topology(), c.x0, horizon, samples_per_interval=4,
+                               pair_weights=False, reset="one")
+            except (SimulationError, SimulationDiverged, SimulationBudgetExceeded) as exc:
+                entry["error"] = str(exc)
+                sim = None
+                break
+            t_s = _settle_time(c, lin, sim.t, sim.xbar)
+            if t_s is None or float(sim.t[-1]) - t_s >= n_win * period or horizon >= cap:
+                break
+            horizon = min(t_s + (n_win + 1) * period, cap)
+        entry["horizon"] = horizon
+        entry["horizon_capped"] = bool(horizon >= cap)
+        if sim is None:
+            entry.update(trend="undecided", disagreement_ratio_final=math.nan, envelope_trend=math.nan)
+        else:
+            d0 = max(float(sim.disagreement[0]), 1e-300)
+            entry["disagreement_ratio_final"] = float(sim.disagreement[-1]) / d0
+            entry["mean_follows_linearization"] = t_s is not None
+            if t_s is None:
+                entry.update(trend="undecided", reason="the run's mean never follows the limit linearization")
+            else:
+                entry.update(_trend(np.asarray(sim.t), np.asarray(sim.disagreement), t_s, period))
+            q3, q4 = entry.get("envelope_q3"), entry.get("envelope_q4")
+            entry["envelope_trend"] = float(q4 / q3) if q3 and q4 else math.nan
+        entry["converged"] = entry["trend"] == "decay"
+        entry["failed"] = entry["trend"] == "growth"
+        entry["agrees"] = entry["converged"] if label == "inside" else entry["failed"]
+        out[label] = entry
     out["agree"] = bool(out["inside"]["agrees"] and out["outside"]["agrees"])
+    out["contradicts"] = bool(out["inside"]["failed"] or out["outside"]["converged"])
     return out
 
 

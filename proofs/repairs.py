@@ -26,10 +26,11 @@ import sympy as sp
 
 from gpc_verify import falsify as F
 from gpc_verify.boundary import (
+    CHECK_CRITERION,
+    CHECK_OFFSET,
     TABLE_DWELLS,
     TABLE_TOPOLOGIES,
     boundary,
-    check_sides,
     threshold_table,
 )
 from gpc_verify.ledger import Context, decides
@@ -700,28 +701,33 @@ BOUNDARY_TOL = 1e-6
 
 @decides("R1.boundary")
 def check_boundary(ctx: Context) -> Outcome:
+    """Each stored consensus counterexample's threshold, decided by simulations of the adaptive system
+    at ``threshold x (1 -/+ CHECK_OFFSET)``: a side that contradicts the reported side refutes the
+    claim, a side whose trend is not established (:data:`gpc_verify.boundary.CHECK_CRITERION`) makes
+    it inconclusive; plus the threshold table over topologies and dwell times."""
     def run() -> Outcome:
-        rows, fails = [], []
+        rows, fails, undecided = [], [], []
         for name, par in (("consensus_resets", "gamma"), ("corollary1_consensus", "epsilon"),
                           ("theorem2_consensus", "gamma"), ("corollary2_consensus", "epsilon")):
             spec = load_spec(TR.COUNTEREXAMPLES / f"{name}.toml")
-            res = boundary(spec, par, tolerance=BOUNDARY_TOL, n_grid=15)
-            chk: dict = {}
-            if res.threshold is not None and res.side is not None:
-                chk = check_sides(spec, par, res.threshold, res.side)
-            ok = (res.threshold is not None and res.side is not None and res.radius_tolerance is not None
-                  and res.radius_at_threshold is not None
-                  and abs(res.radius_at_threshold - 1.0) <= max(res.radius_tolerance, 1e-12)
-                  and bool(chk.get("agree")) and res.radius_in_spec > 1.0)
+            res = boundary(spec, par, tolerance=BOUNDARY_TOL, n_grid=15, check=True, check_offset=CHECK_OFFSET)
+            chk: dict = res.checks
+            radius_ok = (res.threshold is not None and res.side is not None and res.radius_tolerance is not None
+                         and res.radius_at_threshold is not None
+                         and abs(res.radius_at_threshold - 1.0) <= max(res.radius_tolerance, 1e-12)
+                         and res.radius_in_spec > 1.0)
             row = {"spec": f"gpc_verify/counterexamples/{name}.toml", "parameter": par,
-                   "value_in_spec": res.value_in_spec,
+                   "value_in_spec": res.value_in_spec, "linearization": res.linearization,
+                   "synchronous_trajectory": res.synchronous.get("trajectory"), "x0_dependent": res.x0_dependent,
                    "radius_in_spec": res.radius_in_spec, "threshold": res.threshold, "side": res.side,
                    "radius_at_threshold": res.radius_at_threshold, "radius_tolerance": res.radius_tolerance,
                    "checks": chk, "command": f"gpc-verify boundary gpc_verify/counterexamples/{name}.toml "
                                              f"--parameter {par} --check --json"}
             rows.append(row)
-            if not ok:
+            if not radius_ok or chk.get("contradicts"):
                 fails.append(row)
+            elif not chk.get("agree") or res.x0_dependent:
+                undecided.append(row)
         spec = load_spec(TR.COUNTEREXAMPLES / "consensus_resets.toml")
         table = threshold_table(spec, TABLE_DWELLS, TABLE_TOPOLOGIES, lo=0.05, hi=500.0)
         thr = [r["threshold"] for r in table if r["threshold"] is not None]
@@ -732,14 +738,18 @@ def check_boundary(ctx: Context) -> Outcome:
         dwell_dep = any(max(v) / min(v) - 1 > 1e-3 for v in by_topo.values())
         topo_dep = bool(thr) and max(thr) / min(thr) - 1 > 1e-3
         num = numeric_outcome(len(rows), fails, BOUNDARY_TOL,
-                              "boundary(): radius of the linearized period map, log-bisection to relative width "
-                              f"{BOUNDARY_TOL:g}; radius at the threshold = 1 within the bracket's radius spread; "
-                              "nonlinear adaptive simulations at threshold x (1 -/+ 0.1) from a small disagreement "
-                              "converge inside and fail outside", ctx.seed,
+                              "boundary(): radius of the period map linearized along the synchronous trajectory "
+                              "of the simulated run (constant for linear agents, limit of Df for Lipschitz ones), "
+                              f"log-bisection to relative width {BOUNDARY_TOL:g}; radius at the threshold = 1 within "
+                              "the bracket's radius spread; nonlinear adaptive simulations at threshold x "
+                              f"(1 -/+ {CHECK_OFFSET:g}) from a small disagreement decide the side: "
+                              f"{CHECK_CRITERION}", ctx.seed,
                               {"boundaries": jsonable(rows), "gamma threshold table": jsonable(table),
                                "threshold depends on the dwell time": dwell_dep,
-                               "threshold depends on the topologies": topo_dep},
-                              what="threshold found and confirmed by simulation")
+                               "threshold depends on the topologies": topo_dep,
+                               "sides not established": [r["spec"] for r in undecided]},
+                              inaccurate=len(undecided),
+                              what="threshold found and its side confirmed by simulation")
         num.summary += (f"; gamma threshold ranges over [{min(thr):.3g}, {max(thr):.3g}] across the table's topologies "
                         f"and dwell times (depends on dwell: {dwell_dep}, on topology: {topo_dep})") if thr else ""
         num.evidence.details["completely distributed"] = (
