@@ -242,17 +242,21 @@ def _classify(A: np.ndarray, fn: Callable[[np.ndarray], np.ndarray], s0: np.ndar
     """
     scale = max(1.0, float(np.max(np.abs(A))))
     s0 = np.asarray(s0, float)
-    if float(np.max(np.abs(s0))) >= ESCAPE:
-        sol, pts, t_end = None, s0[None, :], 0.0
-    else:
-        sol = _agent_flow(A, fn, s0, T)
-        t_end = float(sol.t[-1])
-        pts = sol.sol(np.linspace(0.0, t_end, 201)).T if t_end > 0 else s0[None, :]
-    allpts = pts if history is None or len(history) == 0 else np.vstack([history, pts])
-    Js = _jacobians(fn, allpts)
-    tail = Js[len(Js) // 2:]
-    J_end = Js[-1]
-    spread = float(np.max(np.abs(tail - J_end))) if len(tail) else 0.0
+    for grow in (1.0, 4.0, 16.0):
+        # a slow approach to the limit gets a longer continuation before Df is declared unsettled
+        if float(np.max(np.abs(s0))) >= ESCAPE:
+            sol, pts, t_end = None, s0[None, :], 0.0
+        else:
+            sol = _agent_flow(A, fn, s0, grow * T)
+            t_end = float(sol.t[-1])
+            pts = sol.sol(np.linspace(0.0, t_end, 201)).T if t_end > 0 else s0[None, :]
+        allpts = pts if history is None or len(history) == 0 else np.vstack([history, pts])
+        Js = _jacobians(fn, allpts)
+        tail = Js[len(Js) // 2:]
+        J_end = Js[-1]
+        spread = float(np.max(np.abs(tail - J_end))) if len(tail) else 0.0
+        if spread <= SETTLE_TOL * scale or sol is None or t_end < grow * T:
+            break
     s_end = allpts[-1]
     escaped = float(np.max(np.abs(s_end))) >= 0.999 * ESCAPE
     rate = float(np.max(np.abs(A @ s_end + fn(s_end[None, :])[0])))

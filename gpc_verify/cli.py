@@ -341,6 +341,8 @@ def cmd_boundary(args: argparse.Namespace) -> int:
         print(f"{spec.title or spec.source}")
         print(f"  parameter: {res.parameter}  (spec value {res.value_in_spec:g}, radius {res.radius_in_spec:.6g})")
         print(f"  criterion: {res.criterion}")
+        print(f"  linearization: {res.linearization}" + ("  (x0-dependent: see --json x0_samples)"
+                                                         if res.x0_dependent else ""))
         if res.threshold is None:
             print("  no threshold in the range")
         else:

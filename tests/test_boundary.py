@@ -37,7 +37,7 @@ STORED = [("consensus_resets", "gamma", "below"), ("corollary1_consensus", "epsi
 
 
 @pytest.mark.parametrize("name,parameter,side", STORED)
-def test_threshold_radius_is_one_and_simulations_agree_with_the_side(name, parameter, side):
+def test_threshold_radius_is_one_at_the_threshold(name, parameter, side):
     spec = load_spec(CEX / f"{name}.toml")
     res = boundary(spec, parameter, tolerance=1e-6, n_grid=12)
     # the stored spec is a counterexample: its radius is > 1
@@ -49,10 +49,117 @@ def test_threshold_radius_is_one_and_simulations_agree_with_the_side(name, param
     lo, hi = res.threshold * (1 - 1e-5), res.threshold * (1 + 1e-5)
     rho = radius_function(spec, parameter)[0]
     assert (rho(lo) - 1.0) * (rho(hi) - 1.0) < 0
-    chk = check_sides(spec, parameter, res.threshold, res.side)
-    assert chk["inside"]["converged"], chk["inside"]
-    assert chk["outside"]["failed"], chk["outside"]
+    assert res.linearization == ("constant" if spec.agent.f is None else "limit")
+
+
+def _assert_sides_agree(chk: dict, side_offset: float = 0.02) -> None:
+    assert chk["offset"] == side_offset
+    for label, trend in (("inside", "decay"), ("outside", "growth")):
+        run = chk[label]
+        assert run["trend"] == trend, run
+        assert not run["horizon_capped"], run
+        # the window is long enough that the trend is established beyond the decision factor
+        assert run["periods"] >= run["predicted_periods"] - 2, run
+    assert chk["inside"]["converged"] and chk["outside"]["failed"]
     assert chk["inside"]["radius"] < 1.0 < chk["outside"]["radius"]
+    assert chk["agree"] and not chk["contradicts"]
+
+
+def test_theorem2_gamma_boundary_agrees_with_simulations_at_2_percent():
+    # Lipschitz agents, mean(x0) = 0 is an unstable equilibrium of x' = x + 0.05 tanh(x): the simulated
+    # run's mean leaves every compact set, Df -> 0, and the linear part is A, not A + Df(0)
+    spec = load_spec(CEX / "theorem2_consensus.toml")
+    res = boundary(spec, "gamma", tolerance=1e-6, n_grid=12, check=True)
+    assert res.linearization == "limit" and res.synchronous["trajectory"] == "leaves every compact set"
+    assert res.synchronous["Df_limit"] == [[0.0]]
+    assert not res.x0_dependent
+    # the linearization at the point mean(x0) gives another threshold: the one the old criterion reported
+    case = F.case_from_spec(spec)
+    at_mean = boundary_with_constant(spec, np.asarray(case.A) + 0.05)
+    assert at_mean < res.threshold * 0.98
+    assert res.side == "below"
+    _assert_sides_agree(res.checks)
+    # the measured growth per period on the window is the predicted radius's
+    for label in ("inside", "outside"):
+        run = res.checks[label]
+        assert abs(math.log(run["rho_sim"]) - math.log(run["radius"])) < 0.2 * abs(math.log(run["radius"]))
+
+
+def boundary_with_constant(spec, A_c) -> float:
+    """The gamma threshold of the period map with a fixed linear part ``A_c`` (bisection on rho)."""
+    case = F.case_from_spec(spec)
+
+    def rho(g):
+        c = replace(case, gamma=g)
+        return period_radius(c, F.case_design(c), A_c=A_c)
+
+    lo, hi = 3.0, 8.0
+    assert rho(lo) < 1.0 < rho(hi)
+    for _ in range(40):
+        mid = math.sqrt(lo * hi)
+        lo, hi = (mid, hi) if rho(mid) < 1.0 else (lo, mid)
+    return math.sqrt(lo * hi)
+
+
+def test_side_checks_contradict_the_linearization_at_mean_x0():
+    # the threshold of A + Df(mean(x0)) is contradicted at +2 %: the adaptive system still converges there
+    spec = load_spec(CEX / "theorem2_consensus.toml")
+    case = F.case_from_spec(spec)
+    wrong = boundary_with_constant(spec, np.asarray(case.A) + 0.05)
+    chk = check_sides(spec, "gamma", wrong, "below")
+    assert chk["outside"]["trend"] == "decay" and chk["outside"]["converged"], chk["outside"]
+    assert chk["contradicts"] and not chk["agree"]
+
+
+@pytest.mark.thorough
+@pytest.mark.parametrize("name,parameter", [("corollary2_consensus", "epsilon"), ("consensus_resets", "gamma"),
+                                            ("corollary1_consensus", "epsilon")])
+def test_stored_boundaries_agree_with_simulations_at_2_percent(name, parameter):
+    spec = load_spec(CEX / f"{name}.toml")
+    res = boundary(spec, parameter, tolerance=1e-6, n_grid=12, check=True)
+    _assert_sides_agree(res.checks)
+    assert res.linearization == ("constant" if spec.agent.f is None else "limit")
+
+
+def _shifted(name: str, replacements: dict[str, str]):
+    text = (CEX / f"{name}.toml").read_text()
+    for old, new in replacements.items():
+        assert old in text
+        text = text.replace(old, new)
+    return loads_spec(text)
+
+
+def test_mean_that_is_not_an_equilibrium_follows_the_simulated_trajectory():
+    # mean(x0) = 0.7 is not an equilibrium of x' = x + 0.05 tanh(x); the run's mean escapes to +inf
+    spec = _shifted("theorem2_consensus", {"x0 = [[1.0], [-1.0], [0.5], [-0.5]]":
+                                           "x0 = [[1.7], [-0.3], [1.2], [0.2]]"})
+    res = boundary(spec, "gamma", tolerance=1e-6, n_grid=12)
+    assert res.linearization == "limit" and res.synchronous["trajectory"] == "leaves every compact set"
+    assert res.synchronous["mean_at_horizon"][0] > 1e6
+    ref = boundary(load_spec(CEX / "theorem2_consensus.toml"), "gamma", tolerance=1e-6, n_grid=12)
+    assert res.threshold == pytest.approx(ref.threshold, rel=1e-5)
+
+
+def test_several_attractors_make_the_boundary_x0_dependent():
+    # x' = x - 1.5 tanh(x): 0 is stable (Df = -1.5), beyond +-1.37 the trajectory escapes (Df -> 0).
+    # mean(x0) = 0.25 is not an equilibrium; the simulated run's mean settles at 0, where consensus holds
+    # for every gamma of the range, while a shifted mean escapes and has a threshold
+    spec = _shifted("theorem2_consensus", {'f = ["0.05*tanh(x1)"]': 'f = ["-1.5*tanh(x1)"]',
+                                           "lipschitz = 0.05": "lipschitz = 1.5",
+                                           "x0 = [[1.0], [-1.0], [0.5], [-0.5]]":
+                                           "x0 = [[1.75], [-1.25], [0.75], [-0.25]]"})
+    res = boundary(spec, "gamma", 1.0, 100.0, tolerance=1e-4, n_grid=10)
+    assert res.linearization == "limit" and res.synchronous["trajectory"] == "settles at an equilibrium"
+    assert res.synchronous["Df_limit"][0][0] == pytest.approx(-1.5, rel=1e-6)
+    assert res.radius_in_spec < 1.0 and res.threshold is None
+    assert res.x0_dependent and any("x0-dependent" in n for n in res.notes)
+    escaped = [s for s in res.x0_samples if not s["same_as_run"]]
+    assert escaped and all(s["trajectory"] == "leaves every compact set" for s in escaped)
+    # the escaping trajectory's linear part is A: consensus only below a gamma threshold in the range
+    assert all(s["Df_limit"] == [[0.0]] and s["threshold"] is not None and s["side"] == "below" for s in escaped)
+    assert all(s["radius_in_spec"] > res.radius_in_spec for s in escaped)
+    out = res.to_json()
+    assert out["x0_dependent"] is True and len(out["x0_samples"]) == 2
 
 
 def test_period_radius_matches_an_independent_product_of_exponentials():
@@ -150,6 +257,7 @@ def test_cli_boundary_json_and_plot(tmp_path, capsys):
     for key in ("parameter", "threshold", "tolerance", "radius_at_threshold", "side", "samples"):
         assert key in out
     assert out["parameter"] == "gamma" and out["side"] == "below"
+    assert out["linearization"] == "constant" and out["x0_dependent"] is False
     assert 1 <= out["threshold"] <= 20 and abs(out["radius_at_threshold"] - 1) < 1e-4
     assert all(len(s) == 2 for s in out["samples"])
     assert png.exists() and png.read_bytes()[:4] == b"\x89PNG"
@@ -162,3 +270,17 @@ def test_cli_boundary_bad_input_exits_2(tmp_path, capsys):
     assert "protocol.reset" in capsys.readouterr().err
     assert main(["boundary", str(CEX / "consensus_resets.toml"), "--parameter", "gamma", "--range", "0", "1"]) == 2
     assert "--range" in capsys.readouterr().err
+
+
+def test_cli_boundary_json_names_the_limit_linearization(capsys):
+    rc = main(["boundary", "counterexample:theorem2_consensus", "--parameter", "gamma", "--range", "3", "8",
+               "--tolerance", "1e-4", "--json"])
+    assert rc == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["linearization"] == "limit"
+    assert out["synchronous_trajectory"]["trajectory"] == "leaves every compact set"
+    assert "'limit'" in out["criterion"]
+    rc = main(["boundary", "counterexample:theorem2_consensus", "--parameter", "gamma", "--range", "3", "8",
+               "--tolerance", "1e-4"])
+    assert rc == 0
+    assert "linearization: limit" in capsys.readouterr().out
