@@ -136,7 +136,11 @@ ESCAPE = 1e12
 _MAX_CHECK_INTERVALS = 20000
 _MAX_MEAN_EXPONENT = 600.0
 """A side check's horizon keeps ``(max Re lambda(A) + mu) h`` below this, so that the mean stays finite."""
-_ALONG_SUBSTEPS = 16
+_ALONG_SUBSTEPS = 8
+_MEAN_RUN_RHS_PER_INTERVAL = 1000
+"""Work budget (right-hand-side evaluations per switching interval, about 20 times a smooth run's) of the run
+whose mean gives the synchronous trajectory; past it the horizon is halved (a mean that grows like ``e^t``
+through an oscillating ``f`` needs ever smaller steps)."""
 
 
 @dataclass
@@ -265,10 +269,13 @@ def _classify(A: np.ndarray, fn: Callable[[np.ndarray], np.ndarray], s0: np.ndar
         where = ("leaves every compact set" if escaped else
                  "settles at an equilibrium" if rate <= 1e-8 * max(1.0, float(np.max(np.abs(s_end)))) else
                  "Df constant on its tail")
+    elif escaped:
+        where = "leaves every compact set while Df has no limit"
     else:
         where = "Df does not settle"
-    return {"kind": "limit" if settled else "along-trajectory", "J_inf": J_end if settled else None,
-            "trajectory": where, "sol": sol, "duration": t_end, "escaped": escaped,
+    kind = "limit" if settled else "undetermined" if escaped or sol is None else "along-trajectory"
+    return {"kind": kind, "J_inf": J_end if settled else None,
+            "trajectory": where, "sol": sol, "duration": min(t_end, float(T)), "escaped": escaped,
             "s_end": s_end, "Df_spread_on_tail": spread}
 
 
@@ -288,7 +295,8 @@ def _simulated_mean(case: Any) -> tuple[np.ndarray, float, dict[str, Any]]:
     for _ in range(6):
         try:
             sim = simulate(case.agent(), case.Q, des, case.topology(), case.x0, horizon, samples_per_interval=4,
-                           pair_weights=False, reset="one")
+                           pair_weights=False, reset="one",
+                           max_rhs=max(20_000, int(_MEAN_RUN_RHS_PER_INTERVAL * horizon / float(case.dwell))))
         except (SimulationError, SimulationDiverged, SimulationBudgetExceeded) as exc:
             last = exc
             horizon /= 2.0
@@ -326,6 +334,9 @@ def consensus_linearization(case: Any, *, x0_samples: bool = True) -> tuple[Line
     lin = _make_linearization(A, main, phase, {"source": "mean of the simulated networked run (protocol (2), reset "
                                                           "'one', the spec's x0), continued by s' = A s + f(s)",
                                                **src})
+    if lin.kind == "undetermined":
+        raise SpecError("agent.f", f"{lin.description} (mean of the simulated run at t = {t_sim:g}: "
+                                   f"{np.asarray(main['s_end']).tolist()}); the consensus boundary is not decided")
     samples: list[Linearization] = []
     if x0_samples:
         x0 = np.asarray(case.x0, float)
@@ -350,6 +361,9 @@ def _make_linearization(A: np.ndarray, info: dict[str, Any], phase: int, src: di
         return Linearization("limit", A + J, f"A + lim Df(s(t)) (Lipschitz agents (22); the synchronous trajectory "
                                              f"{info['trajectory']}, Df -> {np.round(J, 10).tolist()})",
                              details, J_inf=J)
+    if info["kind"] == "undetermined":
+        return Linearization("undetermined", None, "the synchronous trajectory leaves every compact set and Df has "
+                                                   "no limit along it: no linearization is computed", details)
     sol = info["sol"]
     assert sol is not None
     return Linearization("along-trajectory", None,
@@ -670,6 +684,11 @@ def boundary(spec: Any, parameter: str, lo: float | None = None, hi: float | Non
                          criterion=criterion, range=(lo, hi), notes=notes, linearization=lin.kind,
                          synchronous={"linearization": lin.kind, "description": lin.description, **lin.details})
     for other in x0_lins:
+        if other.kind == "undetermined":
+            res.x0_samples.append({"start": other.details.get("start"), "linearization": other.kind,
+                                   "trajectory": other.details.get("trajectory"), "radius_in_spec": None,
+                                   "same_as_run": None})
+            continue
         rho_k = _rho_for(case, parameter, other, persistent_weight, random_signal)
         r_k = rho_k(value)
         rel = 1e-3 if "along-trajectory" in (lin.kind, other.kind) else 1e-6
@@ -682,7 +701,7 @@ def boundary(spec: Any, parameter: str, lo: float | None = None, hi: float | Non
             alt = _search(rho_k, value, lo, hi, tolerance, n_grid)
             entry.update(threshold=alt.threshold, side=alt.side, radius_at_threshold=alt.radius_at_threshold)
         res.x0_samples.append(entry)
-    if any(not e["same_as_run"] for e in res.x0_samples):
+    if any(e["same_as_run"] is False for e in res.x0_samples):
         res.x0_dependent = True
         res.notes.append("x0-dependent: the agent's trajectories from shifted means reach synchronous trajectories "
                          "with another linearization (several attractors on the consensus manifold); the threshold "

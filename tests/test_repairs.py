@@ -256,6 +256,16 @@ def test_every_repair_verdict_in_the_ci_ledger(ci_ledger):
         assert fz and all(p["failures"] == 0 and p["verdict"] == "holds" for p in fz)
     bd = got["R1.boundary"].outcome.evidence.details
     assert bd["threshold depends on the dwell time"] and bd["threshold depends on the topologies"]
+    # every stored threshold is decided by simulations at 2 % either side: decay inside, growth outside,
+    # and the Lipschitz agents' linear part is the limit along the trajectory their run follows
+    lins = {row["spec"].rsplit("/", 1)[-1]: row["linearization"] for row in bd["boundaries"]}
+    assert lins == {"consensus_resets.toml": "constant", "corollary1_consensus.toml": "constant",
+                    "theorem2_consensus.toml": "limit", "corollary2_consensus.toml": "limit"}
+    for row in bd["boundaries"]:
+        chk = row["checks"]
+        assert chk["offset"] <= 0.02 and chk["agree"] and not chk["contradicts"]
+        assert chk["inside"]["trend"] == "decay" and chk["outside"]["trend"] == "growth"
+    assert bd["sides not established"] == [] and bd["inaccurate"] == 0
     # the candidate "V continuous under keep" is refuted with a witness; U = V - V2 is the continuous one
     v = got["R.V-keep"].outcome
     assert v.evidence.counterexample is not None and v.evidence.details["runs with an upward jump"] > 0
