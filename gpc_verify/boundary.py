@@ -26,8 +26,9 @@ governs consensus depends on the trajectory the system actually follows, so the 
   the limit and the transient does not decide local stability;
 * ``"along-trajectory"`` -- ``Df`` has no limit (e.g. a periodic orbit on the consensus manifold):
   the geometric-mean growth per period of the variational flow along the computed trajectory
-  (``||Phi||_2^(1/K)`` over ``K`` periods, renormalized), a finite-horizon estimate of
-  ``exp(lambda_T T_period)`` with ``lambda_T`` the transverse Lyapunov exponent; a diagnostic.
+  (``||Phi||_2^(1/K)`` over the ``K`` periods of the second half of the continuation, renormalized), a
+  finite-horizon estimate of ``exp(lambda_T T_period)`` with ``lambda_T`` the transverse Lyapunov exponent;
+  a diagnostic (two such estimates within ``ALONG_AGREEMENT`` count as one attractor).
 
 The synchronous trajectory is taken from the *simulated* run of the networked system (protocol
 (2), reset rule 'one', the spec's ``x0`` and parameter value, :func:`gpc_verify.simulate.simulate`):
@@ -137,8 +138,12 @@ _MAX_CHECK_INTERVALS = 20000
 _MAX_MEAN_EXPONENT = 600.0
 """A side check's horizon keeps ``(max Re lambda(A) + mu) h`` below this, so that the mean stays finite."""
 _ALONG_SUBSTEPS = 8
-_MEAN_RUN_RHS_PER_INTERVAL = 1000
-"""Work budget (right-hand-side evaluations per switching interval, about 20 times a smooth run's) of the run
+ALONG_AGREEMENT = 0.02
+"""Two finite-horizon (along-trajectory) radii within this relative distance count as the same attractor."""
+_AGENT_FLOW_RHS = 200_000
+"""Work budget (right-hand-side evaluations) of one continuation ``s' = A s + f(s)``."""
+_MEAN_RUN_RHS_PER_INTERVAL = 200
+"""Work budget (right-hand-side evaluations per switching interval, about 4 times a smooth run's) of the run
 whose mean gives the synchronous trajectory; past it the horizon is halved (a mean that grows like ``e^t``
 through an oscillating ``f`` needs ever smaller steps)."""
 
@@ -230,7 +235,17 @@ def _agent_flow(A: np.ndarray, fn: Callable[[np.ndarray], np.ndarray], s0: np.nd
     def esc(t: float, y: np.ndarray) -> float:
         return float(np.max(np.abs(y))) - ESCAPE
     esc.terminal = True  # type: ignore[attr-defined]
-    sol = solve_ivp(lambda t, y: A @ y + fn(y[None, :])[0], (0.0, float(T)), np.asarray(s0, float),
+    calls = [0]
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        calls[0] += 1
+        if calls[0] > _AGENT_FLOW_RHS:
+            raise SpecError("agent.f", f"the synchronous trajectory s' = A s + f(s) needs more than "
+                                       f"{_AGENT_FLOW_RHS} steps to follow for {T:g} s (stopped at t = {t:.6g}, "
+                                       f"|s| = {float(np.max(np.abs(y))):.3g}): f oscillates too fast along it")
+        return A @ y + fn(y[None, :])[0]
+
+    sol = solve_ivp(rhs, (0.0, float(T)), np.asarray(s0, float),
                     rtol=1e-10, atol=1e-12, method="DOP853", dense_output=True, events=esc)
     if sol.status < 0 or not np.all(np.isfinite(sol.y)):
         raise SpecError("agent.f", "the synchronous trajectory s' = A s + f(s) could not be integrated")
@@ -336,7 +351,8 @@ def consensus_linearization(case: Any, *, x0_samples: bool = True) -> tuple[Line
                                                **src})
     if lin.kind == "undetermined":
         raise SpecError("agent.f", f"{lin.description} (mean of the simulated run at t = {t_sim:g}: "
-                                   f"{np.asarray(main['s_end']).tolist()}); the consensus boundary is not decided")
+                                   f"{src['mean_at_horizon']}, continued to {np.asarray(main['s_end']).tolist()}); "
+                                   f"the consensus boundary is not decided")
     samples: list[Linearization] = []
     if x0_samples:
         x0 = np.asarray(case.x0, float)
@@ -458,19 +474,21 @@ def _along_radius(case: Any, design: Any, lin: Linearization, persistent_weight:
     Ls = [U.T @ L @ U for L in _interval_laplacians(case, persistent_weight)]
     dwell = float(case.dwell)
     n_sig = len(case.signal)
-    n_iv = int(lin.duration // dwell)
+    # the first half of the continuation is its transient towards the attractor; the second half is used
+    k0 = int((0.5 * lin.duration) // dwell)
+    n_iv = int(lin.duration // dwell) - k0
     n_iv -= n_iv % n_sig
     if n_iv < n_sig:
         return math.nan
     h = dwell / _ALONG_SUBSTEPS
-    tm = (np.arange(n_iv * _ALONG_SUBSTEPS) + 0.5) * h
+    tm = k0 * dwell + (np.arange(n_iv * _ALONG_SUBSTEPS) + 0.5) * h
     S = np.asarray(lin.trajectory(tm), float).T
     J = A[None] + _jacobians(case.f.numpy(), S)
     I = np.eye(N - 1)
     M = np.eye((N - 1) * d)
     log_norm = 0.0
     for k in range(n_iv):
-        pos = (lin.phase + k) % n_sig
+        pos = (lin.phase + k0 + k) % n_sig
         LBK = np.kron(Ls[pos], BK)
         for j in range(_ALONG_SUBSTEPS):
             M = sla.expm((np.kron(I, J[k * _ALONG_SUBSTEPS + j]) - LBK) * h) @ M
@@ -691,7 +709,7 @@ def boundary(spec: Any, parameter: str, lo: float | None = None, hi: float | Non
             continue
         rho_k = _rho_for(case, parameter, other, persistent_weight, random_signal)
         r_k = rho_k(value)
-        rel = 1e-3 if "along-trajectory" in (lin.kind, other.kind) else 1e-6
+        rel = ALONG_AGREEMENT if "along-trajectory" in (lin.kind, other.kind) else 1e-6
         same = math.isfinite(r_k) and math.isfinite(r_spec) and abs(r_k - r_spec) <= rel * max(abs(r_spec), 1e-300)
         entry: dict[str, Any] = {"start": other.details.get("start"), "linearization": other.kind,
                                  "trajectory": other.details.get("trajectory"),

@@ -16,12 +16,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 import scipy.linalg as sla
+from scipy.integrate import solve_ivp
 
 import gpc_verify
 from gpc_verify import falsify as F
 from gpc_verify.boundary import (
     boundary,
     check_sides,
+    consensus_linearization,
     period_radius,
     persistent_edges,
     radius_function,
@@ -284,3 +286,57 @@ def test_cli_boundary_json_names_the_limit_linearization(capsys):
                "--tolerance", "1e-4"])
     assert rc == 0
     assert "linearization: limit" in capsys.readouterr().out
+
+
+def test_limit_cycle_gives_the_along_trajectory_growth_of_the_variational_flow():
+    # x'' = -x + (0.4 tanh(x') - 0.2 x') has a limit cycle: Df(s(t)) is periodic and has no limit
+    spec = load_spec(Path(__file__).parent / "fixtures" / "limit_cycle_agent.toml")
+    case = F.case_from_spec(spec)
+    lin, _ = consensus_linearization(case, x0_samples=False)
+    assert lin.kind == "along-trajectory" and lin.details["trajectory"] == "Df does not settle"
+    des = F.case_design(case)
+    got = period_radius(case, des, linearization=lin)
+    # independent: the variational equation integrated by solve_ivp with the analytic Df on the same window
+    N, d = case.n, case.d
+    U = sla.null_space(np.ones((1, N)))
+    BK = np.asarray(case.B) @ np.asarray(des.K_u)
+    dwell, n_sig = case.dwell, len(case.signal)
+    k0 = int((0.5 * lin.duration) // dwell)
+    n_iv = int(lin.duration // dwell) - k0
+    n_iv -= n_iv % n_sig
+    log_norm, Phi = 0.0, np.eye((N - 1) * d)
+    for k in range(n_iv):
+        g = case.signal[(lin.phase + k0 + k) % n_sig]
+        L = np.zeros((N, N))
+        for i, j in case.graphs[g]:
+            L[i, i] += 1
+            L[j, j] += 1
+            L[i, j] -= 1
+            L[j, i] -= 1
+        LBK = np.kron(U.T @ L @ U, BK)
+
+        def rhs(t, y, LBK=LBK):
+            x2 = float(lin.trajectory(np.array([t]))[1, 0])
+            J = np.array(case.A, float) + np.array([[0.0, 0.0], [0.0, 0.4 / np.cosh(x2) ** 2 - 0.2]])
+            M = np.kron(np.eye(N - 1), J) - LBK
+            return (M @ y.reshape(M.shape)).ravel()
+
+        t0 = (k0 + k) * dwell
+        sol = solve_ivp(rhs, (t0, t0 + dwell), Phi.ravel(), rtol=1e-10, atol=1e-12)
+        Phi = sol.y[:, -1].reshape(Phi.shape)
+        nrm = np.linalg.norm(Phi, 2)
+        log_norm += math.log(nrm)
+        Phi = Phi / nrm
+    ref = math.exp(log_norm / (n_iv // n_sig))
+    assert got == pytest.approx(ref, rel=1e-3)
+    assert 0.0 < got < 1.0
+
+
+def test_escaping_trajectory_without_a_limit_of_df_is_refused(tmp_path, capsys):
+    # x' = x + 0.05 sin(x): the mean escapes and Df = 0.05 cos(s(t)) oscillates ever faster (no limit)
+    path = tmp_path / "sin.toml"
+    path.write_text((CEX / "theorem2_consensus.toml").read_text().replace("0.05*tanh(x1)", "0.05*sin(x1)"))
+    assert main(["boundary", str(path), "--parameter", "gamma", "--range", "3", "8"]) == 2
+    err = capsys.readouterr().err
+    assert "agent.f" in err and ("no limit" in err or "oscillates too fast" in err), err
+    assert "Traceback" not in err
