@@ -351,8 +351,11 @@ def cmd_boundary(args: argparse.Namespace) -> int:
         if res.checks:
             for side in ("inside", "outside"):
                 c = res.checks[side]
-                print(f"  simulation {side} ({res.parameter} = {c['value']:.6g}): disagreement ratio "
-                      f"{c['disagreement_ratio_final']:.3g} at h = {c['horizon']:g}, agrees: {c['agrees']}")
+                factor = c.get("window_factor")
+                span = (f" x{factor:.3g} over {c['periods']} periods from t = {c['window'][0]:.4g}"
+                        if factor is not None else "")
+                print(f"  simulation {side} ({res.parameter} = {c['value']:.6g}, h = {c['horizon']:g}): "
+                      f"{c['trend']} of the disagreement envelope{span}, agrees: {c['agrees']}")
         for n in res.notes:
             print(f"  note: {n}")
     return 0

@@ -85,9 +85,11 @@ examples:
     "boundary": {
         "help": "where consensus holds under the reset rule: threshold of gamma, dwell or epsilon",
         "description": """Finds the value of one parameter (gamma, dwell or epsilon) at which the spectral radius of the
-linearized period map of the spec's switching signal is 1: on one side consensus holds under the
-paper's reset rule, on the other it fails. With --check, the adaptive system is simulated just
-inside and just outside the threshold.""",
+period map of the spec's switching signal, linearized along the synchronous trajectory the simulated
+run follows, is 1: on one side consensus holds under the paper's reset rule, on the other it fails.
+The output names the linearization (constant: linear agents; limit: Df has a limit along the
+trajectory; along-trajectory: it has none). With --check, the adaptive system is simulated at 2 %
+inside and outside the threshold, each side decided by the trend of its disagreement.""",
         "epilog": EXIT_CODES + """
 
 example:
