@@ -40,6 +40,11 @@ system follows. To see whether the answer depends on ``x0`` (several attractors 
 manifold), the agent's trajectory is also followed from the means of ``x0 + r u`` for
 ``u = +-e_j`` (``r`` the spread of ``x0``); a sample whose linearization gives another radius at
 the spec's value makes the result ``x0_dependent``, with every sample and its own threshold listed.
+The trajectory is computed once, at the spec's value of the parameter, and its linearization is
+used for every value searched; the side checks confirm at the threshold that the runs' means follow
+it (``mean_follows_linearization``). A trajectory that leaves every compact set while ``Df`` has
+no limit (``f = sin``: ``Df = cos(s(t))`` oscillates ever faster), or that cannot be followed within
+the work budget, is refused with an error naming ``agent.f``: no linearization decides it.
 
 A radius ``rho < 1`` makes consensus locally exponentially stable; ``rho > 1`` makes it unstable
 (only a null set of initial states can reach it).
@@ -76,8 +81,9 @@ On the window the envelope ``D_k`` (largest disagreement in period ``k``) is fit
 the last quarter's largest envelope is below the third quarter's and ``rho_sim < 1``; growth when
 ``D_last / D_first >= TREND_FACTOR``, the last quarter's envelope is above the third quarter's and
 ``rho_sim > 1``. A side agrees when the inside run decays and the outside run grows; a run that
-establishes neither (window too short, the horizon capped, the mean never follows the
-linearization) is ``undecided`` and does not agree.
+establishes the opposite trend ``contradicts`` the reported side (the ledger's ``R1.boundary`` is
+then refuted); a run that establishes neither (window too short, the horizon capped, the mean never
+follows the linearization) is ``undecided``, does not agree, and leaves ``R1.boundary`` inconclusive.
 """
 
 from __future__ import annotations
