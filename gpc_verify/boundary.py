@@ -826,7 +826,7 @@ def check_sides(spec: Any, parameter: str, threshold: float, side: str, *, offse
         entry: dict[str, Any] = {"value": float(v), "radius": r, "predicted_periods": n_win}
         t_s: float | None = None
         sim = None
-        for _attempt in range(2):
+        for _attempt in range(3):
             try:
                 sim = simulate(c.agent(), c.Q, des, c.topology(), c.x0, horizon, samples_per_interval=4,
                                pair_weights=False, reset="one")
@@ -835,9 +835,10 @@ def check_sides(spec: Any, parameter: str, threshold: float, side: str, *, offse
                 sim = None
                 break
             t_s = _settle_time(c, lin, sim.t, sim.xbar)
-            if t_s is None or float(sim.t[-1]) - t_s >= n_win * period or horizon >= cap:
+            if horizon >= cap or (t_s is not None and float(sim.t[-1]) - t_s >= n_win * period):
                 break
-            horizon = min(t_s + (n_win + 1) * period, cap)
+            # the mean has not followed the linearization yet, or the window after it is too short
+            horizon = min(2.0 * horizon if t_s is None else t_s + (n_win + 1) * period, cap)
         entry["horizon"] = horizon
         entry["horizon_capped"] = bool(horizon >= cap)
         if sim is None:
