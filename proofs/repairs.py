@@ -707,6 +707,7 @@ def check_boundary(ctx: Context) -> Outcome:
     it inconclusive; plus the threshold table over topologies and dwell times."""
     def run() -> Outcome:
         rows, fails, undecided = [], [], []
+        linearizations: list[tuple[str, str]] = []
         for name, par in (("consensus_resets", "gamma"), ("corollary1_consensus", "epsilon"),
                           ("theorem2_consensus", "gamma"), ("corollary2_consensus", "epsilon")):
             spec = load_spec(TR.COUNTEREXAMPLES / f"{name}.toml")
@@ -724,6 +725,7 @@ def check_boundary(ctx: Context) -> Outcome:
                    "checks": chk, "command": f"gpc-verify boundary gpc_verify/counterexamples/{name}.toml "
                                              f"--parameter {par} --check --json"}
             rows.append(row)
+            linearizations.append((name, res.linearization))
             if not radius_ok or chk.get("contradicts"):
                 fails.append(row)
             elif not chk.get("agree") or res.x0_dependent:
@@ -750,6 +752,8 @@ def check_boundary(ctx: Context) -> Outcome:
                                "sides not established": [r["spec"] for r in undecided]},
                               inaccurate=len(undecided),
                               what="threshold found and its side confirmed by simulation")
+        num.summary += "; side checks at -/+ {:g} %; linearizations: {}".format(
+            100 * CHECK_OFFSET, ", ".join(f"{name} {lin}" for name, lin in linearizations))
         num.summary += (f"; gamma threshold ranges over [{min(thr):.3g}, {max(thr):.3g}] across the table's topologies "
                         f"and dwell times (depends on dwell: {dwell_dep}, on topology: {topo_dep})") if thr else ""
         num.evidence.details["completely distributed"] = (
