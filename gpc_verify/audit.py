@@ -13,7 +13,6 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-import cvxpy as cp
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -160,6 +159,8 @@ def _audit_search(name: str, form: str, A: np.ndarray, B: np.ndarray, Q: np.ndar
     Clarabel then drifts and reports ``optimal_inaccurate``; a hard bound ``R <= r I`` made it fail
     instead. Reported margins and J*_x(0) are those of the returned R, so they are achieved.
     """
+    import cvxpy as cp
+
     d = A.shape[0]
     R = cp.Variable((d, d), symmetric=True)
     M = audit_lhs(form, A, Q, K_u, R, gamma, mu)

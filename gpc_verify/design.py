@@ -35,8 +35,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-import control
-import cvxpy as cp
 import numpy as np
 import scipy.linalg as sla
 from numpy.typing import ArrayLike
@@ -47,7 +45,7 @@ from .design_result import Design
 from .errors import DesignError, SpecError
 from .model import is_stabilizable
 from .numeric import gain_checks, gains, inequality_check, lmax, lmi_margin, lmin, positive_check, scale_of, symmetrize
-from .riccati import riccati_checks, stabilizing_solution
+from .riccati import python_control_mateqn, riccati_checks, stabilizing_solution
 from .sdp import SdpResult, solve_sdp, status_words
 from .tolerances import (
     AUDIT_RTOL,
@@ -64,6 +62,8 @@ from .validate import check_positive, check_system
 from .verdict import Check, check_ge, check_gt, check_le, check_lt
 
 if TYPE_CHECKING:
+    import cvxpy as cp
+
     from .spec import Spec
 
 __all__ = [
@@ -157,6 +157,7 @@ def design_theorem1(A: ArrayLike, B: ArrayLike, Q: ArrayLike, gamma: float) -> D
     _require_stabilizable(A, B)
     p = B.shape[1]
     G, Qc = gamma * B @ B.T, 2.0 * Q
+    control = python_control_mateqn()
     try:
         X_ctrl, _, _ = control.care(A, B, Qc, np.eye(p) / gamma)
         X_scipy = sla.solve_continuous_are(A, B, Qc, np.eye(p) / gamma)
@@ -217,6 +218,8 @@ def _theorem2_lmi(A: np.ndarray, B: np.ndarray, Q: np.ndarray, gamma: float, mu:
     Objective: minimize ``trace(P) = trace(Pt^{-1})`` (the weight of J*_x(0)) through
     ``[[X, I], [I, Pt]] >= 0``, minimize ``trace(X)``.
     """
+    import cvxpy as cp
+
     d = A.shape[0]
     delta = lmi_margin(A, B, Q)
     Pt = cp.Variable((d, d), symmetric=True)
@@ -326,6 +329,8 @@ def _design_corollary(which: str, A: ArrayLike, B: ArrayLike, Q: ArrayLike, epsi
     if objective not in OBJECTIVES:
         raise SpecError("design.objective", f"unknown objective {objective!r} (allowed: {sorted(OBJECTIVES)})")
     _require_stabilizable(A, B)
+    import cvxpy as cp
+
     d = A.shape[0]
     I = np.eye(d)
     delta = lmi_margin(A, B, Q)

@@ -26,8 +26,6 @@ import math
 from dataclasses import dataclass, replace
 from typing import Any
 
-import numpy as np
-
 from .errors import SpecError
 
 SAMPLES_PER_INTERVAL = 20
@@ -127,6 +125,8 @@ def estimate(spec: Any, *, samples_per_interval: int = SAMPLES_PER_INTERVAL, pai
     # the sampled state, and its derived copies x (N d), w (P) and the scalar series (~8)
     per_sample = ny + N * d + P + 8
     memory = 8 * samples * per_sample
+    import numpy as np
+
     A = np.asarray(spec.agent.A, float)
     rho = float(np.linalg.norm(A, 2)) + float(spec.agent.mu)
     steps_rate = math.ceil(float(spec.horizon) * rho / 0.5) if rho > 0 else 0

@@ -10,13 +10,14 @@ import ast
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import networkx as nx
 import numpy as np
-import sympy as sp
 
 from .errors import SpecError
+
+if TYPE_CHECKING:
+    import sympy as sp
 
 # --------------------------------------------------------------------------------------
 # matrices
@@ -77,17 +78,24 @@ def is_stabilizable(A: np.ndarray, B: np.ndarray, tol: float = 1e-9) -> bool:
 # Lipschitz nonlinearity f(x) of eq. (22): a whitelisted expression language
 # --------------------------------------------------------------------------------------
 
-_FUNCS: dict[str, tuple[Callable, Callable]] = {
-    # name: (sympy function, numpy function)
-    "sin": (sp.sin, np.sin),
-    "cos": (sp.cos, np.cos),
-    "tanh": (sp.tanh, np.tanh),
-    "atan": (sp.atan, np.arctan),
-    "exp": (sp.exp, np.exp),
-    "abs": (sp.Abs, np.abs),
-    "sat": (lambda z: sp.Max(-1, sp.Min(1, z)), lambda z: np.clip(z, -1.0, 1.0)),
+def _sympy_sat(z: Any) -> Any:
+    import sympy as sp
+
+    return sp.Max(-1, sp.Min(1, z))
+
+
+_FUNCS: dict[str, tuple[str | Callable, Callable]] = {
+    # name: (sympy function or its name in sympy, numpy function); sympy is imported only when an
+    # expression is converted (it costs about a second of start-up)
+    "sin": ("sin", np.sin),
+    "cos": ("cos", np.cos),
+    "tanh": ("tanh", np.tanh),
+    "atan": ("atan", np.arctan),
+    "exp": ("exp", np.exp),
+    "abs": ("Abs", np.abs),
+    "sat": (_sympy_sat, lambda z: np.clip(z, -1.0, 1.0)),
 }
-_CONSTS = {"pi": (sp.pi, math.pi)}
+_CONSTS = {"pi": ("pi", math.pi)}
 _MAX_EXPR_LEN = 2000
 MAX_CONSTANT = 1e6
 """Largest magnitude of a numeric literal in ``f`` (bounded at parse time, so that evaluating ``f``
@@ -193,13 +201,15 @@ def _parse_component(text: str, d: int, fieldname: str) -> ast.AST:
 
 
 def _to_sympy(node: ast.AST, xs: Sequence[sp.Symbol]) -> sp.Expr:
+    import sympy as sp
+
     if isinstance(node, ast.Expression):
         return _to_sympy(node.body, xs)
     if isinstance(node, ast.Constant):
         return sp.nsimplify(repr(node.value)) if isinstance(node.value, float) else sp.Integer(node.value)
     if isinstance(node, ast.Name):
         if node.id in _CONSTS:
-            return _CONSTS[node.id][0]
+            return getattr(sp, str(_CONSTS[node.id][0]))
         return xs[int(node.id[1:]) - 1]
     if isinstance(node, ast.UnaryOp):
         v = _to_sympy(node.operand, xs)
@@ -217,7 +227,8 @@ def _to_sympy(node: ast.AST, xs: Sequence[sp.Symbol]) -> sp.Expr:
             return a / b
         return a**b
     if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
-        return _FUNCS[node.func.id][0](_to_sympy(node.args[0], xs))
+        fn = _FUNCS[node.func.id][0]
+        return (getattr(sp, fn) if isinstance(fn, str) else fn)(_to_sympy(node.args[0], xs))
     raise AssertionError(f"unreachable: {node!r}")  # parser rejected everything else
 
 
@@ -379,10 +390,31 @@ def laplacian(n: int, edges: Sequence[Edge], weights: np.ndarray | None = None) 
 
 
 def is_connected(n: int, edges: Sequence[Edge]) -> bool:
-    g = nx.Graph()
-    g.add_nodes_from(range(n))
-    g.add_edges_from(edges)
-    return nx.is_connected(g)
+    """Whether the undirected graph on nodes ``0..n-1`` with ``edges`` is connected (a
+    breadth-first search). The graph with no node, and an edge naming a node outside ``0..n-1``,
+    give False."""
+    if n <= 0:
+        return False
+    neighbours: list[list[int]] = [[] for _ in range(n)]
+    for i, k in edges:
+        if not (0 <= i < n and 0 <= k < n):
+            return False
+        neighbours[i].append(k)
+        neighbours[k].append(i)
+    seen = [False] * n
+    seen[0] = True
+    frontier = [0]
+    count = 1
+    while frontier:
+        nxt = []
+        for i in frontier:
+            for k in neighbours[i]:
+                if not seen[k]:
+                    seen[k] = True
+                    count += 1
+                    nxt.append(k)
+        frontier = nxt
+    return count == n
 
 
 @dataclass(frozen=True)

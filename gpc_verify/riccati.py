@@ -16,7 +16,12 @@ symmetrizing; tolerances in :mod:`gpc_verify.tolerances`.
 
 from __future__ import annotations
 
+import importlib
+import importlib.util
 import math
+import sys
+import threading
+import types
 from typing import Any
 
 import numpy as np
@@ -27,7 +32,47 @@ from .numeric import hurwitz_check, positive_check, scale_of, symmetrize
 from .tolerances import HAMILTONIAN_RTOL, RESIDUAL_RTOL, X1_COND_MAX
 from .verdict import Check, check_le
 
-__all__ = ["accept_checks", "riccati_checks", "riccati_residual", "solve_stabilizing", "stabilizing_solution"]
+__all__ = ["accept_checks", "python_control_mateqn", "riccati_checks", "riccati_residual", "solve_stabilizing",
+           "stabilizing_solution"]
+
+_MATEQN_PACKAGE = "gpc_verify._python_control"
+_MATEQN_LOCK = threading.Lock()
+
+
+def python_control_mateqn() -> types.ModuleType:
+    """python-control's matrix-equation module ``control.mateqn`` (``care``, ``ControlArgument``,
+    ``slycot_check``), loaded without running the package's ``__init__``.
+
+    ``import control`` imports every python-control module, matplotlib and ``scipy.signal``
+    (about 2 s on a small machine); ``control.mateqn`` itself needs only numpy, ``scipy.linalg``
+    and ``control.exception``. When ``control`` is already imported its own ``control.mateqn`` is
+    returned; otherwise the two files are loaded from python-control's installed package directory
+    as submodules of the private package ``gpc_verify._python_control`` -- the same source code,
+    so ``care`` computes exactly what ``control.care`` computes. If that directory cannot be
+    found (an unusual installation), this falls back to ``import control``.
+    """
+    full = sys.modules.get("control.mateqn")
+    if full is not None:
+        return full
+    with _MATEQN_LOCK:
+        loaded = sys.modules.get(_MATEQN_PACKAGE + ".mateqn")
+        if loaded is not None:
+            return loaded
+        spec = importlib.util.find_spec("control")
+        locations = list(spec.submodule_search_locations or []) if spec is not None else []
+        if locations:
+            pkg = types.ModuleType(_MATEQN_PACKAGE, "python-control's mateqn and exception modules only")
+            pkg.__path__ = locations
+            pkg.__package__ = _MATEQN_PACKAGE
+            sys.modules[_MATEQN_PACKAGE] = pkg
+            try:
+                return importlib.import_module(_MATEQN_PACKAGE + ".mateqn")
+            except ImportError:
+                for name in [m for m in sys.modules if m == _MATEQN_PACKAGE or m.startswith(_MATEQN_PACKAGE + ".")]:
+                    del sys.modules[name]
+    import control.mateqn
+
+    return control.mateqn
 
 
 def stabilizing_solution(A: np.ndarray, G: np.ndarray, Qc: np.ndarray) -> tuple[np.ndarray | None, dict[str, Any]]:

@@ -11,13 +11,15 @@ import time
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import cvxpy as cp
 import numpy as np
 
 from . import solverlog
 from .verdict import Check, check_le
+
+if TYPE_CHECKING:
+    import cvxpy as cp
 
 __all__ = ["OPTIMAL", "SdpResult", "solve_sdp", "status_words"]
 
@@ -38,6 +40,8 @@ class SdpResult:
     notes: list[str]
 
     def info(self) -> dict[str, Any]:
+        import cvxpy as cp
+
         return {"name": "cvxpy + CLARABEL", "cvxpy": cp.__version__, "status": self.status,
                 "objective_value": self.objective_value, "solve_time": self.solve_time,
                 "wall_time": self.wall_time}
@@ -52,6 +56,8 @@ def solve_sdp(objective: cp.Minimize | cp.Maximize, constraints: list[cp.Constra
     report shows what an inaccurate point would have satisfied; the status check itself fails
     for anything but ``"optimal"`` (``optimal_inaccurate`` is never a pass).
     """
+    import cvxpy as cp
+
     prob = cp.Problem(objective, constraints)
     notes: list[str] = []
     t0 = time.perf_counter()
@@ -83,6 +89,8 @@ def solve_sdp(objective: cp.Minimize | cp.Maximize, constraints: list[cp.Constra
 
 
 def status_words(status: str) -> str:
+    import cvxpy as cp
+
     if status == cp.INFEASIBLE:
         return "Clarabel status 'infeasible': certified infeasible"
     return f"Clarabel status {status!r}: inconclusive, not a certificate of infeasibility"
