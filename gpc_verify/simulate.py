@@ -637,51 +637,80 @@ class _Dynamics:
         self.n_acc = 4 if w.mode == "aggregate" else 3
         self.ny = self.oA + self.n_acc
         self.bound = divergence_bound
+        # work arrays reused by every evaluation (the returned derivative is always a new array)
+        self._Ei = np.empty((w.M, d))
+        self._Ek = np.empty((w.M, d))
+        self._DK = np.empty((w.M, d))
+        self._ones = np.ones(d)
+        # the accumulators are traces against the Gram matrix E^T E: (Q, M_xt, B B^T, K_w)
+        self._acc_mats = np.stack([inp.Qs, inp.M_xt, inp.B @ inp.B.T, inp.Kws]).reshape(4, d * d)
+        self._edge_buf: dict[int, np.ndarray] = {}
 
-    def parts(self, y: np.ndarray, G: _Graph) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Derivatives of (xbar, E, tracked w, accumulators) (eq. (1)/(22) under protocol (2))."""
+    def parts(self, y: np.ndarray, G: _Graph,
+              out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Derivatives of (xbar, E, tracked w, accumulators) (eq. (1)/(22) under protocol (2)).
+
+        Written into ``out`` (a new array of the state's size when None) and returned as views of
+        it. Cost ``O(M d + N d^2)`` for ``M`` tracked weights: the differences of the tracked pairs
+        are gathered into work arrays (no temporary per pair), the Laplacian product is one sparse
+        product over the current graph's edges, and the four accumulators are traces against the
+        ``d x d`` Gram matrix ``E^T E``.
+        """
         inp, d, N = self.inp, self.inp.d, self.inp.N
+        if out is None:
+            out = np.empty(self.ny)
+        xdot = out[:d]
+        Edot = out[self.oE:self.oW].reshape(N, d)
+        wdot = out[self.oW:self.oA]
+        acc = out[self.oA:]
         xbar = y[:d]
         E = y[self.oE:self.oW].reshape(N, d)
         W = y[self.oW:self.oA]
-        D = E[self.w.I_tr] - E[self.w.K_tr]          # e_i - e_k = x_i - x_k for tracked pairs i < k
-        wdot = ((D @ inp.Kws) * D).sum(axis=1)       # w_ik' = (x_k - x_i)^T K_w (x_k - x_i), eq. (2)
+        D = self._Ei
+        np.take(E, self.w.I_tr, axis=0, out=D)
+        np.subtract(D, np.take(E, self.w.K_tr, axis=0, out=self._Ek), out=D)  # e_i - e_k = x_i - x_k, i < k
+        np.matmul(D, inp.Kws, out=self._DK)
+        np.multiply(self._DK, D, out=self._DK)
+        np.matmul(self._DK, self._ones, out=wdot)    # w_ik' = (x_k - x_i)^T K_w (x_k - x_i), eq. (2)
         if G.mask is not None:
-            wdot = wdot * G.mask                     # reset "hold": absent edges do not adapt
-        LE = G.inc_T @ (W[G.pos][:, None] * D[G.pos])  # L_{sigma,w} E
-        Edot = E @ inp.AT - LE @ inp.BKT             # e_i' = A e_i + B u_i, u_i = -K_u (L_w E)_i
+            wdot *= G.mask                           # reset "hold": absent edges do not adapt
+        Dg = self._edge_buf.get(len(G.pos))
+        if Dg is None:
+            Dg = self._edge_buf[len(G.pos)] = np.empty((len(G.pos), d))
+        np.take(D, G.pos, axis=0, out=Dg)
+        Dg *= np.take(W, G.pos)[:, None]
+        LE = G.inc_T @ Dg                            # L_{sigma,w} E
+        np.matmul(E, inp.AT, out=Edot)
+        Edot -= LE @ inp.BKT                         # e_i' = A e_i + B u_i, u_i = -K_u (L_w E)_i
         if inp.F is not None:
             FX = inp.F(xbar[None, :] + E)
             mF = FX.mean(axis=0)
             Edot += FX - mF
-            xdot = inp.A @ xbar + mF
+            xdot[:] = inp.A @ xbar + mF
         else:
-            xdot = inp.A @ xbar
-        EB = E @ inp.B
-        acc = [((E @ inp.Qs) * E).sum(), ((E @ inp.M_xt) * E).sum(), (EB * EB).sum()]
+            xdot[:] = inp.A @ xbar
+        gram = (E.T @ E).reshape(d * d)
+        np.matmul(self._acc_mats[:self.n_acc], gram, out=acc)   # sum_i e_i^T M e_i = trace(M E^T E)
         if self.n_acc == 4:
             # untracked pairs are never edges: under "hold" they do not adapt at all
-            acc.append(0.0 if G.mask is not None else N * ((E @ inp.Kws) * E).sum() - wdot.sum())
-        return xdot, Edot, wdot, np.array(acc)
+            acc[3] = 0.0 if G.mask is not None else N * acc[3] - wdot.sum()
+        return xdot, Edot, wdot, acc
 
     def rhs(self, G: _Graph) -> Callable[[float, np.ndarray], np.ndarray]:
         """``y' = rhs(t, y)`` on one graph; stops on a non-finite or divergent state."""
-        oE, oW, oA, ny, d, bound = self.oE, self.oW, self.oA, self.ny, self.inp.d, self.bound
+        oE, oA, ny, bound = self.oE, self.oA, self.ny, self.bound
 
         def rhs(t: float, y: np.ndarray) -> np.ndarray:
             self.n_rhs += 1
             if self.max_rhs is not None and self.n_rhs > self.max_rhs:
                 raise SimulationBudgetExceeded(f"the run needs more than {self.max_rhs} right-hand-side "
                                                f"evaluations (stopped at t = {t:.6g})")
-            xdot, Edot, wdot, acc = self.parts(y, G)
             out = np.empty(ny)
-            out[:d] = xdot
-            out[oE:oW] = Edot.ravel()
-            out[oW:oA] = wdot
-            out[oA:] = acc
+            self.parts(y, G, out)
             if not np.isfinite(out).all():
                 raise _Stop(t, "non-finite state")
-            size = float(np.max(np.abs(y[oE:oA])))
+            body = y[oE:oA]
+            size = max(float(body.max()), -float(body.min())) if body.size else 0.0
             if size > bound:
                 raise _Stop(t, f"state past the divergence bound {bound:.0e} (max |e_i|, |w_ik| = {size:.3e})")
             return out
