@@ -98,6 +98,9 @@ _DENSE_INCIDENCE_MAX_N = 32
 """Up to this many agents the incidence matrix is held dense (scipy.sparse call overhead dominates)."""
 
 
+_VDOT_CHUNK_ENTRIES = 4_000_000
+"""``V'`` at the stored samples is computed for this many state entries at a time (about 32 MB)."""
+
 _MAX_STORED_ENTRIES = 5e7
 """At most this many stored numbers (400 MB) in the recorded trajectory; beyond, it is decimated."""
 
@@ -420,6 +423,7 @@ class _Inputs:
     gamma: float | None
     eps: float | None
     AT: np.ndarray               # A^T (row-vector form of e_i' = A e_i)
+    K_u: np.ndarray              # the feedback gain of protocol (2), p x d
     BKT: np.ndarray              # (B K_u)^T
     F: Callable[[np.ndarray], np.ndarray] | None
     rtol: float
@@ -499,7 +503,7 @@ def _validate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, ho
     BK = B @ K_u
     F = agent.f.numpy() if agent.f is not None else None
     return _Inputs(A=A, B=B, N=N, d=d, horizon=hz, X0=X0, Qs=Qs, Kws=Kws, Rs=Rs, M_xt=M_xt, gamma=gamma,
-                   eps=eps, AT=A.T.copy(), BKT=BK.T.copy(), F=F, rtol=rtol_f, atol=atol_f, method=method,
+                   eps=eps, AT=A.T.copy(), K_u=K_u, BKT=BK.T.copy(), F=F, rtol=rtol_f, atol=atol_f, method=method,
                    spi=int(samples_per_interval), kw_psd=kw_psd, reset=reset, notes=notes)
 
 
@@ -517,6 +521,8 @@ class _Graph:
     inc_T: Any               # (N, m) transpose of the oriented incidence (sparse; dense when tiny)
     edge_set: frozenset[Edge]
     mask: np.ndarray | None = None   # reset "hold": 1 on the graph's edges, 0 elsewhere (only edges adapt)
+    I: np.ndarray = field(default_factory=lambda: np.zeros(0, np.intp))   # (m,) first node of each edge
+    K: np.ndarray = field(default_factory=lambda: np.zeros(0, np.intp))   # (m,) second node, I < K
 
 
 @dataclass
@@ -537,6 +543,12 @@ class _Weights:
         return len(self.tracked)
 
 
+def _edge_arrays(N: int, g: Sequence[Edge]) -> tuple[np.ndarray, np.ndarray]:
+    """The edges of one graph as index arrays ``(I, K)`` with ``I < K``, in the graph's order."""
+    arr = np.asarray(g, dtype=np.intp).reshape(-1, 2)
+    return np.minimum(arr[:, 0], arr[:, 1]), np.maximum(arr[:, 0], arr[:, 1])
+
+
 def _weights(inp: _Inputs, topology: Topology, pair_weights: bool) -> _Weights:
     """Choose the tracked weights and precompute each graph's incidence (eq. (3): ``L_w = Inc^T W Inc``)."""
     N = inp.N
@@ -554,9 +566,9 @@ def _weights(inp: _Inputs, topology: Topology, pair_weights: bool) -> _Weights:
     if mode == "pairs" and N * (N - 1) // 2 > _PAIRS_MAX:
         raise SpecError("simulation.pair_weights", f"{N * (N - 1) // 2} pairs exceed the limit {_PAIRS_MAX} "
                         f"for tracking every pair; the default (pair_weights=False) gives the same V")
+    graph_arrays = [_edge_arrays(N, g) for g in topology.graphs]
     if mode == "pairs":
         I_tr, K_tr = pair_arrays(N)
-        tracked: list[Edge] = [(int(a), int(b)) for a, b in zip(I_tr, K_tr)]
 
         def positions(edges: Sequence[Edge]) -> np.ndarray:
             if not edges:
@@ -564,28 +576,30 @@ def _weights(inp: _Inputs, topology: Topology, pair_weights: bool) -> _Weights:
             arr = np.asarray(edges, dtype=np.intp)
             return np.asarray(pair_position(N, arr[:, 0], arr[:, 1]), np.intp).reshape(-1)
     else:
-        union = sorted({(min(i, k), max(i, k)) for g in topology.graphs for i, k in g})
-        tracked = union
-        I_tr = np.array([e[0] for e in union], np.intp)
-        K_tr = np.array([e[1] for e in union], np.intp)
-        where = {e: j for j, e in enumerate(union)}
+        # the union of the edges, as codes i N + k (i < k) sorted: the lexicographic order of the pairs
+        codes = np.unique(np.concatenate([I * N + K for I, K in graph_arrays]))
+        I_tr, K_tr = (codes // N).astype(np.intp), (codes % N).astype(np.intp)
 
         def positions(edges: Sequence[Edge]) -> np.ndarray:
-            return np.array([where[e] for e in edges], np.intp)
+            if not edges:
+                return np.zeros(0, np.intp)
+            arr = np.asarray(edges, dtype=np.intp).reshape(-1, 2)
+            return np.searchsorted(codes, arr[:, 0] * N + arr[:, 1]).astype(np.intp)
+    tracked: list[Edge] = list(zip(I_tr.tolist(), K_tr.tolist()))
 
     graphs: list[_Graph] = []
-    for g in topology.graphs:
-        edges = tuple((min(int(i), int(k)), max(int(i), int(k))) for i, k in g)   # pairs i < k
-        arr = np.asarray(edges, np.intp).reshape(-1, 2)
-        inc_T = _incidence(N, arr[:, 0], arr[:, 1]).T.tocsr()
+    for I_g, K_g in graph_arrays:
+        edges = tuple(zip(I_g.tolist(), K_g.tolist()))   # pairs i < k
+        inc_T = _incidence(N, I_g, K_g).T.tocsr()
         if N <= _DENSE_INCIDENCE_MAX_N:
             inc_T = inc_T.toarray()   # same matrix; numpy beats scipy.sparse call overhead when tiny
-        pos_g = positions(edges)
+        pos_g = (np.asarray(pair_position(N, I_g, K_g), np.intp).reshape(-1) if mode == "pairs"
+                 else np.searchsorted(codes, I_g * N + K_g).astype(np.intp))
         mask = None
         if inp.reset == "hold":
             mask = np.zeros(len(tracked))
             mask[pos_g] = 1.0
-        graphs.append(_Graph(edges, pos_g, inc_T, frozenset(edges), mask))
+        graphs.append(_Graph(edges, pos_g, inc_T, frozenset(edges), mask, I_g, K_g))
     return _Weights(mode, tracked, I_tr, K_tr, graphs, positions, N * (N - 1) // 2 - len(tracked))
 
 
@@ -618,6 +632,22 @@ class _Stop(Exception):
         self.what = what
 
 
+def _factor_kw(Kws: np.ndarray, K_u: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+    """``(F, s, shared)`` with ``K_w = F^T diag(s) F`` for the adaptation law of protocol (2).
+
+    When ``K_w = K_u^T K_u`` to round-off (every design of the suite: ``K_u = B^T R``,
+    ``K_w = R B B^T R`` in Theorems 1-2 and Corollaries 1-2), ``F = K_u`` and ``s = 1`` (``shared``: the same ``p``
+    numbers per agent give the weights' rates and the feedback); otherwise ``F`` holds the
+    eigenvectors of ``K_w`` and ``s`` its eigenvalues (all ``d`` of them, so nothing is dropped).
+    """
+    KtK = K_u.T @ K_u
+    scale = max(float(np.max(np.abs(Kws))), float(np.max(np.abs(KtK))), np.finfo(float).tiny)
+    if float(np.max(np.abs(Kws - KtK))) <= 8.0 * np.finfo(float).eps * scale:
+        return np.ascontiguousarray(K_u, dtype=float), np.ones(K_u.shape[0]), True
+    s, V = np.linalg.eigh(Kws)
+    return np.ascontiguousarray(V.T), s, False
+
+
 class _Dynamics:
     """Right-hand side of the centred closed loop (module docstring) with the accumulators.
 
@@ -637,24 +667,29 @@ class _Dynamics:
         self.n_acc = 4 if w.mode == "aggregate" else 3
         self.ny = self.oA + self.n_acc
         self.bound = divergence_bound
+        self.Fw, self.sw, self.shared = _factor_kw(inp.Kws, inp.K_u)
+        r = self.Fw.shape[0]
         # work arrays reused by every evaluation (the returned derivative is always a new array)
-        self._Ei = np.empty((w.M, d))
-        self._Ek = np.empty((w.M, d))
-        self._DK = np.empty((w.M, d))
-        self._ones = np.ones(d)
+        self._DZ = np.empty((r, w.M))
+        self._DZk = np.empty((r, w.M))
+        self._BT = inp.B.T.copy()
         # the accumulators are traces against the Gram matrix E^T E: (Q, M_xt, B B^T, K_w)
         self._acc_mats = np.stack([inp.Qs, inp.M_xt, inp.B @ inp.B.T, inp.Kws]).reshape(4, d * d)
-        self._edge_buf: dict[int, np.ndarray] = {}
 
     def parts(self, y: np.ndarray, G: _Graph,
               out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Derivatives of (xbar, E, tracked w, accumulators) (eq. (1)/(22) under protocol (2)).
 
         Written into ``out`` (a new array of the state's size when None) and returned as views of
-        it. Cost ``O(M d + N d^2)`` for ``M`` tracked weights: the differences of the tracked pairs
-        are gathered into work arrays (no temporary per pair), the Laplacian product is one sparse
-        product over the current graph's edges, and the four accumulators are traces against the
-        ``d x d`` Gram matrix ``E^T E``.
+        it. Cost ``O(N d^2 + M r + m p)`` for ``M`` tracked weights, ``m`` edges of the current
+        graph, ``K_w = F^T diag(s) F`` with ``F`` of ``r`` rows (``F = K_u``, ``r = p``, for
+        Theorem-1 gains ``K_w = K_u^T K_u``) and ``p`` inputs:
+
+        * ``w_ik' = (e_i - e_k)^T K_w (e_i - e_k) = sum_j s_j ((F e_i)_j - (F e_k)_j)^2``, from
+          the ``r`` numbers ``F e_i`` per agent gathered over the tracked pairs;
+        * ``B u_i = -B K_u (L_{sigma,w} E)_i = -B (L_{sigma,w} Y)_i`` with ``Y = E K_u^T``
+          (``p`` numbers per agent): one sparse product with the incidence of the current graph;
+        * the four accumulators are traces against the ``d x d`` Gram matrix ``E^T E``.
         """
         inp, d, N = self.inp, self.inp.d, self.inp.N
         if out is None:
@@ -666,22 +701,30 @@ class _Dynamics:
         xbar = y[:d]
         E = y[self.oE:self.oW].reshape(N, d)
         W = y[self.oW:self.oA]
-        D = self._Ei
-        np.take(E, self.w.I_tr, axis=0, out=D)
-        np.subtract(D, np.take(E, self.w.K_tr, axis=0, out=self._Ek), out=D)  # e_i - e_k = x_i - x_k, i < k
-        np.matmul(D, inp.Kws, out=self._DK)
-        np.multiply(self._DK, D, out=self._DK)
-        np.matmul(self._DK, self._ones, out=wdot)    # w_ik' = (x_k - x_i)^T K_w (x_k - x_i), eq. (2)
+        ET = E.T
+        ZT = self.Fw @ ET                            # (r, N): F e_i for every agent
+        DZ = self._DZ
+        np.take(ZT, self.w.I_tr, axis=1, out=DZ)
+        np.subtract(DZ, np.take(ZT, self.w.K_tr, axis=1, out=self._DZk), out=DZ)   # F (e_i - e_k), i < k
+        if DZ.shape[0] == 1:
+            np.multiply(DZ[0], DZ[0], out=wdot)      # w_ik' = (x_k - x_i)^T K_w (x_k - x_i), eq. (2)
+            if self.sw[0] != 1.0:
+                wdot *= self.sw[0]
+        else:
+            np.multiply(DZ, DZ, out=self._DZk)
+            np.matmul(self.sw, self._DZk, out=wdot)
         if G.mask is not None:
             wdot *= G.mask                           # reset "hold": absent edges do not adapt
-        Dg = self._edge_buf.get(len(G.pos))
-        if Dg is None:
-            Dg = self._edge_buf[len(G.pos)] = np.empty((len(G.pos), d))
-        np.take(D, G.pos, axis=0, out=Dg)
-        Dg *= np.take(W, G.pos)[:, None]
-        LE = G.inc_T @ Dg                            # L_{sigma,w} E
+        if self.shared:
+            DY = np.take(DZ, G.pos, axis=1)          # K_u (e_i - e_k) on the graph's edges
+        else:
+            YT = inp.K_u @ ET
+            DY = np.take(YT, G.I, axis=1)
+            DY -= np.take(YT, G.K, axis=1)
+        DY *= np.take(W, G.pos)
+        LY = G.inc_T @ (DY[0] if DY.shape[0] == 1 else DY.T)   # L_{sigma,w} E K_u^T
         np.matmul(E, inp.AT, out=Edot)
-        Edot -= LE @ inp.BKT                         # e_i' = A e_i + B u_i, u_i = -K_u (L_w E)_i
+        Edot -= LY.reshape(N, -1) @ self._BT         # e_i' = A e_i + B u_i, u_i = -K_u (L_w E)_i
         if inp.F is not None:
             FX = inp.F(xbar[None, :] + E)
             mF = FX.mean(axis=0)
@@ -689,12 +732,47 @@ class _Dynamics:
             xdot[:] = inp.A @ xbar + mF
         else:
             xdot[:] = inp.A @ xbar
-        gram = (E.T @ E).reshape(d * d)
+        gram = (ET @ E).reshape(d * d)
         np.matmul(self._acc_mats[:self.n_acc], gram, out=acc)   # sum_i e_i^T M e_i = trace(M E^T E)
         if self.n_acc == 4:
             # untracked pairs are never edges: under "hold" they do not adapt at all
             acc[3] = 0.0 if G.mask is not None else N * acc[3] - wdot.sum()
         return xdot, Edot, wdot, acc
+
+    def segment_rates(self, Ys: np.ndarray, G: _Graph) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """At the samples ``Ys`` (S, ny) of one interval on graph ``G``: ``E'`` (S, N, d), the rates
+        ``w'`` of the graph's edges (S, m) and ``sum over all pairs of w'`` (S,), as :meth:`parts`
+        computes them, vectorized over the samples (for ``V'`` of eq. (11)).
+
+        The sum over all unordered pairs is ``N sum_i e_i^T K_w e_i - s^T K_w s`` with
+        ``s = sum_i e_i`` (an identity; ``s = 0`` up to round-off, and the aggregate mode drops it
+        as the integrated accumulator does); under ``reset = "hold"`` only the edges adapt.
+        """
+        inp, d, N = self.inp, self.inp.d, self.inp.N
+        S = Ys.shape[0]
+        xbar = Ys[:, :d]
+        E = Ys[:, self.oE:self.oW].reshape(S, N, d)
+        W = Ys[:, self.oW:self.oA]
+        Z = E @ self.Fw.T                            # (S, N, r)
+        DZ = Z[:, G.I] - Z[:, G.K]
+        wdot_g = (DZ * DZ) @ self.sw                 # (S, m)
+        Y = Z if self.shared else E @ inp.K_u.T      # (S, N, p)
+        DY = (Y[:, G.I] - Y[:, G.K]) * W[:, G.pos][:, :, None]
+        m, p = DY.shape[1], DY.shape[2]
+        LY = (G.inc_T @ DY.transpose(1, 0, 2).reshape(m, S * p)).reshape(N, S, p).transpose(1, 0, 2)
+        Edot = E @ inp.AT - LY @ self._BT
+        if inp.F is not None:
+            FX = inp.F((xbar[:, None, :] + E).reshape(S * N, d)).reshape(S, N, d)
+            Edot += FX - FX.mean(axis=1, keepdims=True)
+        if inp.reset == "hold":
+            sum_pairs = wdot_g.sum(axis=1)
+        else:
+            sum_pairs = N * _qsum(E, inp.Kws, axes=(1, 2))
+            if self.w.mode == "pairs":
+                s_ = E.sum(axis=1)
+                sum_pairs = sum_pairs - ((s_ @ inp.Kws) * s_).sum(axis=1)
+        return Edot, wdot_g, sum_pairs
+
 
     def rhs(self, G: _Graph) -> Callable[[float, np.ndarray], np.ndarray]:
         """``y' = rhs(t, y)`` on one graph; stops on a non-finite or divergent state."""
@@ -797,7 +875,10 @@ def _integrate(inp: _Inputs, w: _Weights, dyn: _Dynamics, topology: Topology, ma
     y[oW:oA] = 1.0
     y[oA:] = 0.0
     max_mean_removed = 0.0
-    ts, Ys, sig, ivx = [], [], [], []
+    ts, sig, ivx = [], [], []
+    stored = [m for m in range(len(ivs)) if m % stride == 0 or m == len(ivs) - 1]
+    Ystore = np.empty((len(stored) * len(keep), dyn.ny))   # the stored samples, written in place
+    row = 0
     w_sup = np.ones(w.M)
     v_first: list[float] = []
     v_last: list[float] = []
@@ -841,13 +922,16 @@ def _integrate(inp: _Inputs, w: _Weights, dyn: _Dynamics, topology: Topology, ma
             v_inc.append(float(np.max(np.diff(vp))) if len(vp) > 1 else None)
         if m % stride == 0 or m == len(ivs) - 1:
             sel = keep if len(sol.t) == spi + 1 else np.arange(len(sol.t))
+            if row + len(sel) > len(Ystore):   # only if the integrator returned another grid
+                Ystore = np.concatenate([Ystore, np.empty((row + len(sel) - len(Ystore), dyn.ny))])
+            Ystore[row:row + len(sel)] = Yf[sel]
+            row += len(sel)
             ts.append(sol.t[sel])
-            Ys.append(Yf[sel])
             sig.append(np.full(len(sel), g))
             ivx.append(np.full(len(sel), m))
         y = sol.y[:, -1].copy()
         prev = g
-    return _Run(t=np.concatenate(ts), Y=np.concatenate(Ys), sigma=np.concatenate(sig).astype(int),
+    return _Run(t=np.concatenate(ts), Y=Ystore[:row], sigma=np.concatenate(sig).astype(int),
                 interval=np.concatenate(ivx).astype(int), ivs=ivs, nfev=nfev, max_mean_removed=max_mean_removed,
                 w_sup=w_sup, v_first=v_first, v_last=v_last, v_max_increase=v_inc,
                 computed_samples=len(ivs) * (spi + 1), stored_interior=k_stored, interval_stride=stride)
@@ -877,7 +961,7 @@ def _bookkeeping(inp: _Inputs, w: _Weights, dyn: _Dynamics, run: _Run, topology:
     J_cor = None
     if eps is not None and gamma is not None:
         J_cor = eps * float(np.sum(E[0] ** 2)) + gamma * eps**2 * accs[:, 2]
-    disagreement = np.max(np.abs(E), axis=(1, 2))
+    disagreement = np.maximum(E.max(axis=(1, 2)), -E.min(axis=(1, 2)))   # max_i ||e_i||_inf
 
     # stored intervals: (first sample, last sample, graph)
     segs = []
@@ -912,15 +996,16 @@ def _bookkeeping(inp: _Inputs, w: _Weights, dyn: _Dynamics, run: _Run, topology:
             notes.append("K_w is indefinite: weights may decrease, gamma_ik is the max over samples only.")
         # derivative of V along the trajectory, eq. (11), from the state
         vdot_actual = np.empty(T)
+        chunk = max(1, int(_VDOT_CHUNK_ENTRIES // max(1, N * d + w.M)))
         for a, b, g in segs:
             G = w.graphs[g]
-            for j in range(a, b + 1):
-                _, Edot, wdot, _ = dyn.parts(Y[j], G)
-                sum_pairs = (float(np.sum(wdot)) if (w.mode == "pairs" or inp.reset == "hold")
-                             else N * _qsum(E[j], inp.Kws))
-                vdot_actual[j] = (2.0 * float(np.sum((E[j] @ Rs) * Edot))
-                                  + 2.0 * float(np.dot(Wt[j, G.pos] - 1.0, wdot[G.pos]))
-                                  - (2.0 * gamma / N) * sum_pairs)
+            for j0 in range(a, b + 1, chunk):
+                j1 = min(b + 1, j0 + chunk)
+                Edot, wdot_g, sum_pairs = dyn.segment_rates(Y[j0:j1], G)
+                cross = np.matmul(E[j0:j1].transpose(0, 2, 1), Edot)      # E^T E' per sample
+                vdot_actual[j0:j1] = (2.0 * (cross * Rs).sum(axis=(1, 2))
+                                      + 2.0 * ((Wt[j0:j1][:, G.pos] - 1.0) * wdot_g).sum(axis=1)
+                                      - (2.0 * gamma / N) * sum_pairs)
         if inp.F is None:
             vdot_formula = _vdot_formula(inp.A, inp.B, Rs, gamma, N, E, segs, topology)
     else:
@@ -1027,8 +1112,14 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
 def _qsum(X: np.ndarray, M: np.ndarray, axes: tuple[int, ...] | None = None) -> Any:
     """Sum of the quadratic forms ``x^T M x`` over the rows ``x`` (last axis) of ``X``.
 
-    ``axes=None`` sums everything (a float); otherwise sums over the given axes.
+    ``axes=None`` sums everything (a float); otherwise sums over the given axes. A sum over the
+    last two axes (rows and components) is taken as ``trace(M^T X^T X)`` through the ``d x d``
+    Gram matrix of the rows (no temporary of the size of ``X``).
     """
+    if X.ndim == 2 and axes is None:
+        return float(np.sum((X.T @ X) * M))
+    if X.ndim == 3 and axes == (1, 2):
+        return (np.matmul(X.transpose(0, 2, 1), X) * M).sum(axis=(1, 2))
     v = (X @ M) * X
     return float(v.sum()) if axes is None else v.sum(axis=axes)
 
