@@ -90,8 +90,9 @@ no reset, every pair adapting (``"keep"``); no reset, only current edges adaptin
 holds its weight until it is added again (``"hold"``)."""
 
 _METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
-_EIGENBASIS_MAX_N = 1000
-"""Above this many agents ``vdot_formula`` uses the trace identity instead of a dense ``eigh``."""
+_EIGENBASIS_MAX_N = 300
+"""Above this many agents ``vdot_formula`` uses the trace identity instead of a dense ``eigh`` (whose
+``O(N^3)`` cost, and the ``O(N^2 d)`` change of basis per sample, would dominate the run)."""
 
 
 _DENSE_INCIDENCE_MAX_N = 32
@@ -1130,7 +1131,7 @@ def _vdot_formula(A: np.ndarray, B: np.ndarray, R: np.ndarray, gamma: float, N: 
 
     ``xt = (U_sigma^T (x) I_d) x`` with ``U_sigma`` an orthonormal eigenbasis of ``L_{sigma,0}``
     (``U^T 1 = 0`` for ``i >= 2``, so it is applied to ``e`` to avoid cancellation against an
-    unstable mean). For ``N > 1000`` the basis-free identity
+    unstable mean). For ``N > _EIGENBASIS_MAX_N`` the basis-free identity
     ``sum_{i>=2} lambda_i xt_i^T K xt_i = sum_edges (e_i - e_k)^T K (e_i - e_k)`` replaces ``eigh``.
     ``segs`` lists the stored intervals as (first sample, last sample, graph index).
     """

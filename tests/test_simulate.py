@@ -551,7 +551,7 @@ def test_vdot_formula_equals_actual_linear(example1_run) -> None:
 
 def test_vdot_formula_branches_agree(example1_run, example1, monkeypatch: pytest.MonkeyPatch) -> None:
     """The paper's V' after eq. (13) by the eigenbasis of L_sigma,0 (N <= 1000) and by the
-    edge identity sum_i lambda_i xt_i^T K xt_i = sum_edges (e_i - e_k)^T K (e_i - e_k) (N > 1000):
+    edge identity sum_i lambda_i xt_i^T K xt_i = sum_edges (e_i - e_k)^T K (e_i - e_k) (larger N):
     the same numbers on the same trajectory, with the edge branch forced on a small N."""
     from gpc_verify import simulate as S
 
