@@ -35,14 +35,19 @@ unchanged); the largest mean removed is reported in ``integrator["reprojection"]
 
 Scale
 -----
-The right-hand side is vectorized over edges (gather of differences, scatter through a sparse
-incidence matrix): no Python loop over agents or edges. By default only the weights on the union
-of the edges of the switching set are ODE states. A pair outside that union is never an edge, so
+The right-hand side is vectorized over edges: no Python loop over agents or edges. With
+``K_w = F^T diag(s) F`` (``F = K_u`` for the suite's designs, where ``K_w = K_u^T K_u``) a weight's
+rate needs only the ``r`` numbers ``F e_i`` of its two agents, and the feedback ``B K_u (L_w E)_i``
+is ``B (L_w Y)_i`` with ``Y = E K_u^T``, one sparse product with the current graph's incidence
+matrix; the integrals of quadratic forms come from the ``d x d`` Gram matrix ``E^T E``. One
+evaluation costs ``O(N d^2 + |E_union| r + |E_sigma| p)`` with work arrays reused between
+evaluations. By default only the weights on the union of the edges of the switching set are ODE
+states. A pair outside that union is never an edge, so
 it is never reset and, with ``K_w >= 0``, its weight is nondecreasing: it enters ``V`` (eq. (10))
 only through ``sum_p (gamma_p - w_p(t)) = sum_p (w_p(T) - w_p(t))``, and that sum follows from
 one more accumulator, ``int (N sum_i e_i^T K_w e_i - sum_{tracked} w')`` (over unordered pairs,
 ``sum (x_i - x_k)^T K_w (x_i - x_k) = N sum_i e_i^T K_w e_i``). So ``V``, its jumps, ``J_x`` and
-``J*`` are exact at ``O(|E_union| d + N d^2)`` per evaluation. ``pair_weights=True`` tracks all
+``J*`` are exact at the cost above. ``pair_weights=True`` tracks all
 ``N(N-1)/2`` pair weights and is kept as the reference (tests compare the two).
 
 Steps
@@ -425,7 +430,6 @@ class _Inputs:
     eps: float | None
     AT: np.ndarray               # A^T (row-vector form of e_i' = A e_i)
     K_u: np.ndarray              # the feedback gain of protocol (2), p x d
-    BKT: np.ndarray              # (B K_u)^T
     F: Callable[[np.ndarray], np.ndarray] | None
     rtol: float
     atol: float
@@ -501,10 +505,9 @@ def _validate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, ho
         M_xt = Kws
         notes.append("design.R is None: J*_x(0) and V are unavailable; J*_x(t) uses K_w.")
     kw_psd = not bool(np.any(np.linalg.eigvalsh(Kws) < -1e-14 * max(1.0, float(np.max(np.abs(Kws))))))
-    BK = B @ K_u
     F = agent.f.numpy() if agent.f is not None else None
     return _Inputs(A=A, B=B, N=N, d=d, horizon=hz, X0=X0, Qs=Qs, Kws=Kws, Rs=Rs, M_xt=M_xt, gamma=gamma,
-                   eps=eps, AT=A.T.copy(), K_u=K_u, BKT=BK.T.copy(), F=F, rtol=rtol_f, atol=atol_f, method=method,
+                   eps=eps, AT=A.T.copy(), K_u=K_u, F=F, rtol=rtol_f, atol=atol_f, method=method,
                    spi=int(samples_per_interval), kw_psd=kw_psd, reset=reset, notes=notes)
 
 
@@ -636,9 +639,9 @@ class _Stop(Exception):
 def _factor_kw(Kws: np.ndarray, K_u: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
     """``(F, s, shared)`` with ``K_w = F^T diag(s) F`` for the adaptation law of protocol (2).
 
-    When ``K_w = K_u^T K_u`` to round-off (every design of the suite: ``K_u = B^T R``,
-    ``K_w = R B B^T R`` in Theorems 1-2 and Corollaries 1-2), ``F = K_u`` and ``s = 1`` (``shared``: the same ``p``
-    numbers per agent give the weights' rates and the feedback); otherwise ``F`` holds the
+    When ``K_w = K_u^T K_u`` to round-off (``8 eps`` relative; every design of the suite has
+    ``K_u = B^T R``, ``K_w = R B B^T R``), ``F = K_u`` and ``s = 1``: ``shared``, the same ``p``
+    numbers per agent give the weights' rates and the feedback. Otherwise ``F`` holds the
     eigenvectors of ``K_w`` and ``s`` its eigenvalues (all ``d`` of them, so nothing is dropped).
     """
     KtK = K_u.T @ K_u

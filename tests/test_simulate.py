@@ -164,6 +164,45 @@ def test_agrees_with_dense_kron_reference(nonlinear: bool) -> None:
     np.testing.assert_allclose(res.J_x, ref.J_x, rtol=1e-8, atol=1e-10)
 
 
+@pytest.mark.parametrize("case", ["two_inputs", "K_w_full_rank", "K_w_indefinite"])
+def test_factored_rates_agree_with_dense_kron_reference(case: str) -> None:
+    """The right-hand side factors K_w = F^T diag(s) F: F = K_u when K_w = K_u^T K_u (here with
+    p = 2 inputs), the eigenvectors of K_w otherwise (a full-rank and an indefinite K_w). Each
+    against the dense np.kron implementation of eq. (3) in both weight modes; V' from the state
+    against central differences of V, and (Theorem 1 gains) against the paper's V' after eq. (13)."""
+    rng = np.random.default_rng(11)
+    A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, -2.0, -1.5]])
+    B = np.array([[0.0, 1.0], [0.0, 0.0], [1.0, 0.5]]) if case == "two_inputs" else np.array([[0.0], [0.0], [1.0]])
+    des = design_theorem1(A, B, np.eye(3), 2.0)
+    if case == "K_w_full_rank":
+        des = given(des.K_u, des.K_w + 0.2 * np.eye(3), des.gamma, des.R)
+    elif case == "K_w_indefinite":
+        des = given(des.K_u, des.K_w - 0.05 * np.eye(3), des.gamma, des.R)
+    graphs = (((0, 1), (1, 2), (2, 3), (3, 4)), ((0, 2), (2, 4), (1, 4), (1, 3)), ((0, 4), (1, 2), (2, 3), (3, 4)))
+    top = Topology.random_signal(5, graphs, 0.4, 2.4, seed=4)
+    x0 = rng.normal(size=(5, 3))
+    agent = Agent(A, B)
+    ref = simulate_dense_reference(agent, np.eye(3), des, top, x0, 2.4, rtol=1e-11, atol=1e-13)
+    for pair_weights in (True, False):
+        res = simulate(agent, np.eye(3), des, top, x0, 2.4, rtol=1e-11, atol=1e-13, pair_weights=pair_weights)
+        np.testing.assert_allclose(res.x, ref.x, rtol=1e-8, atol=1e-9)
+        np.testing.assert_allclose(res.J_x, ref.J_x, rtol=1e-8, atol=1e-10)
+        if res.w is not None:
+            np.testing.assert_allclose(res.w, ref.w, rtol=1e-8, atol=1e-9)
+        assert res.vdot_actual is not None and res.vdot_formula is not None and res.V is not None
+        if case == "two_inputs":   # Theorem 1 gains: V' after eq. (13) equals dV/dt from the state
+            scale = np.max(np.abs(res.vdot_actual))
+            np.testing.assert_allclose(res.vdot_formula, res.vdot_actual, rtol=0, atol=1e-9 * scale)
+        fine = simulate(agent, np.eye(3), des, top, x0, 0.8, rtol=1e-12, atol=1e-14, samples_per_interval=200,
+                        pair_weights=pair_weights)
+        assert fine.V is not None and fine.vdot_actual is not None
+        for m in range(len(fine.signal)):
+            idx = np.flatnonzero(fine.interval == m)
+            fd = (fine.V[idx][2:] - fine.V[idx][:-2]) / (fine.t[idx][2:] - fine.t[idx][:-2])
+            scale = np.max(np.abs(fine.vdot_actual[idx]))
+            np.testing.assert_allclose(fine.vdot_actual[idx][1:-1], fd, rtol=0, atol=2e-5 * scale)
+
+
 def test_tolerance_convergence(example1: tuple[Agent, Design, Topology]) -> None:
     """J_x, J* and the final state converge as the tolerance shrinks."""
     agent, des, top = example1
