@@ -70,8 +70,9 @@ def test_example1_commands_load_no_heavy_library(command: str) -> None:
 
 
 def test_python_control_care_is_the_packages_own() -> None:
-    """The module loaded without python-control's ``__init__`` is the package's ``mateqn.py`` and
-    its ``care`` returns exactly what ``control.care`` returns."""
+    """The module loaded without python-control's ``__init__`` is the package's ``mateqn.py``, its
+    ``care`` returns exactly what ``control.care`` returns, and once ``control`` is imported its own
+    ``control.mateqn`` is used."""
     code = """
 import json, numpy as np
 from gpc_verify.riccati import python_control_mateqn
@@ -82,7 +83,8 @@ import control
 X_full = control.care(A, B, Q, np.eye(1) / 3.0)[0]
 print(json.dumps({"file": light.__file__, "full_file": control.mateqn.__file__,
                   "same": bool(np.array_equal(X_light, X_full)),
-                  "slycot": light.slycot_check() == control.slycot_check()}))
+                  "slycot": light.slycot_check() == control.slycot_check(),
+                  "reused": python_control_mateqn() is control.mateqn}))
 """
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300,
@@ -90,17 +92,4 @@ print(json.dumps({"file": light.__file__, "full_file": control.mateqn.__file__,
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout.strip().splitlines()[-1])
     assert out["file"] == out["full_file"]
-    assert out["same"] and out["slycot"]
-
-
-def test_python_control_mateqn_reuses_an_imported_control() -> None:
-    code = """
-import json, control
-from gpc_verify.riccati import python_control_mateqn
-print(json.dumps({"same": python_control_mateqn() is control.mateqn}))
-"""
-    env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300,
-                          check=False)
-    assert proc.returncode == 0, proc.stderr
-    assert json.loads(proc.stdout.strip().splitlines()[-1])["same"]
+    assert out["same"] and out["slycot"] and out["reused"]
