@@ -916,7 +916,13 @@ def _integrate(inp: _Inputs, w: _Weights, dyn: _Dynamics, topology: Topology, ma
         if sol.status < 0:
             raise SimulationError(f"solve_ivp ({inp.method}) failed on interval {m} [{t0}, {t1}]: {sol.message}")
         nfev += int(sol.nfev)
-        Yf = sol.y.T.copy()
+        store = m % stride == 0 or m == len(ivs) - 1
+        sel = keep if len(sol.t) == spi + 1 else np.arange(len(sol.t))
+        if store and len(sel) == len(sol.t) and row + len(sel) <= len(Ystore):
+            Yf = Ystore[row:row + len(sel)]     # every sample is stored: written in place once
+            Yf[...] = sol.y.T
+        else:
+            Yf = sol.y.T.copy()
         Yf[0] = y                       # the sample at t0 is the initial state exactly
         np.maximum(w_sup, Yf[:, oW:oA].max(axis=0), out=w_sup)
         if inp.wants_V:
@@ -924,11 +930,11 @@ def _integrate(inp: _Inputs, w: _Weights, dyn: _Dynamics, topology: Topology, ma
             v_first.append(float(vp[0]))
             v_last.append(float(vp[-1]))
             v_inc.append(float(np.max(np.diff(vp))) if len(vp) > 1 else None)
-        if m % stride == 0 or m == len(ivs) - 1:
-            sel = keep if len(sol.t) == spi + 1 else np.arange(len(sol.t))
-            if row + len(sel) > len(Ystore):   # only if the integrator returned another grid
-                Ystore = np.concatenate([Ystore, np.empty((row + len(sel) - len(Ystore), dyn.ny))])
-            Ystore[row:row + len(sel)] = Yf[sel]
+        if store:
+            if Yf.base is not Ystore:
+                if row + len(sel) > len(Ystore):   # only if the integrator returned another grid
+                    Ystore = np.concatenate([Ystore[:row], np.empty((row + len(sel) - row, dyn.ny))])
+                Ystore[row:row + len(sel)] = Yf[sel]
             row += len(sel)
             ts.append(sol.t[sel])
             sig.append(np.full(len(sel), g))
@@ -985,7 +991,7 @@ def _bookkeeping(inp: _Inputs, w: _Weights, dyn: _Dynamics, run: _Run, topology:
         V2 = np.empty(T)
         for a, b, g in segs:
             V2[a:b + 1] = np.sum((Wt[a:b + 1][:, w.graphs[g].pos] - 1.0) ** 2, axis=1)
-        V3 = (2.0 * gamma / N) * np.sum(gamma_ik[None, :] - Wt, axis=1)
+        V3 = (2.0 * gamma / N) * (float(np.sum(gamma_ik)) - Wt.sum(axis=1))
         if dyn.n_acc == 4:
             V3 = V3 + (2.0 * gamma / N) * (untracked_final - accs[:, 3])
         V_terms = np.column_stack([V1, V2, V3])
@@ -1139,7 +1145,8 @@ def _vdot_formula(A: np.ndarray, B: np.ndarray, R: np.ndarray, gamma: float, N: 
     ``segs`` lists the stored intervals as (first sample, last sample, graph index).
     """
     S = R @ A + A.T @ R
-    K = R @ B @ B.T @ R
+    G = B.T @ R                                  # K = R B B^T R = G^T G
+    K = G.T @ G
     out = np.empty(E.shape[0])
     cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
     for a, b, g in segs:
@@ -1155,8 +1162,9 @@ def _vdot_formula(A: np.ndarray, B: np.ndarray, R: np.ndarray, gamma: float, N: 
             out[a:b + 1] = q1 - 2.0 * (q2 @ (lam + gamma))
         else:
             arr = np.asarray(topology.graphs[g], np.intp)
-            Dm = Em[:, arr[:, 0]] - Em[:, arr[:, 1]]
-            out[a:b + 1] = _qsum(Em, S - 2.0 * gamma * K, axes=(1, 2)) - 2.0 * _qsum(Dm, K, axes=(1, 2))
+            Zm = Em @ G.T                        # d^T K d = ||G d||^2 on the edges
+            Dm = Zm[:, arr[:, 0]] - Zm[:, arr[:, 1]]
+            out[a:b + 1] = _qsum(Em, S - 2.0 * gamma * K, axes=(1, 2)) - 2.0 * (Dm * Dm).sum(axis=(1, 2))
     return out
 
 
