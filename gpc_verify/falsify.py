@@ -36,6 +36,8 @@ result.
 from __future__ import annotations
 
 import contextlib
+import functools
+import importlib
 import math
 import signal as _signal
 import threading
@@ -43,16 +45,12 @@ import warnings
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import scipy.linalg as sla
-from hypothesis import Phase, given, settings, target
-from hypothesis import seed as hypothesis_seed
-from hypothesis import strategies as st
 
 from . import solverlog
-from . import strategies as gs
 from .budget import current_budget
 from .design import DESIGN_METHODS, Design
 from .errors import DesignError, SimulationBudgetExceeded, SpecError
@@ -60,6 +58,43 @@ from .model import Agent, Edge, Nonlinearity, PairDims, Topology, laplacian
 from .registry import registry
 from .simulate import SimResult, SimulationDiverged, SimulationError, simulate
 from .verdict import Check, Verdict, jsonable, verdict_from_counts
+
+
+class _LazyModule:
+    """A module imported on first attribute access: hypothesis (and the suite's strategies, which
+    use it) are imported by the searches and the draws, not by ``import gpc_verify.falsify`` (the
+    margins, claims and cases are also used by ``simulate`` and the ledger without a search)."""
+
+    def __init__(self, name: str) -> None:
+        self._name = name
+
+    def __getattr__(self, attr: str) -> Any:
+        return getattr(importlib.import_module(self._name), attr)
+
+
+if TYPE_CHECKING:
+    from hypothesis import Phase, settings
+    from hypothesis import strategies as st
+
+    from . import strategies as gs
+else:
+    st = _LazyModule("hypothesis.strategies")
+    gs = _LazyModule("gpc_verify.strategies")
+
+
+def _composite(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """``hypothesis.strategies.composite``, applied when the strategy is first asked for."""
+    built: list[Callable[..., Any]] = []
+
+    @functools.wraps(fn)
+    def strategy(*args: Any, **kwargs: Any) -> Any:
+        if not built:
+            from hypothesis import strategies as hst
+
+            built.append(hst.composite(fn))
+        return built[0](*args, **kwargs)
+
+    return strategy
 
 __all__ = [
     "Case", "Evaluation", "Claim", "CLAIMS", "PropertyReport", "PROPERTIES", "FalsifyResult",
@@ -734,7 +769,7 @@ CLAIMS: Mapping[str, Claim] = _ClaimTable()
 _SIM_KINDS = ("controllable", "uncontrollable_stable", "unstable", "marginal", "multi_input")
 
 
-@st.composite
+@_composite
 def generic_cases(draw: st.DrawFn, methods: Sequence[str] = ("theorem1",), min_n: int = 2, max_n: int = 4,
                   max_d: int = 2, min_graphs: int = 1, max_graphs: int = 3, horizon: float = 3.0,
                   kinds: Sequence[str] = _SIM_KINDS, fast: bool | None = None,
@@ -756,7 +791,7 @@ def generic_cases(draw: st.DrawFn, methods: Sequence[str] = ("theorem1",), min_n
                 gamma=gamma, epsilon=eps, objective=obj, f=f, title=f"{method} {s.kind}")
 
 
-@st.composite
+@_composite
 def switching_cases(draw: st.DrawFn, methods: Sequence[str] = ("theorem1",), horizon_intervals: int = 6) -> Case:
     """Cases aimed at V across switching instants: two or three graphs, often edge-disjoint
     spanning trees (every switch resets every current weight), large gamma."""
@@ -781,7 +816,7 @@ def switching_cases(draw: st.DrawFn, methods: Sequence[str] = ("theorem1",), hor
                 gamma=gamma, title="switching: V across resets")
 
 
-@st.composite
+@_composite
 def consensus_cases(draw: st.DrawFn, horizon: float = 20.0) -> Case:
     """Cases aimed at consensus failure: edge-disjoint spanning trees switched periodically
     (every switch resets every weight to 1), fast switching, unstable A, large gamma, small Q."""
@@ -803,7 +838,7 @@ def consensus_cases(draw: st.DrawFn, horizon: float = 20.0) -> Case:
                 title="consensus under resets (edge-disjoint spanning trees)")
 
 
-@st.composite
+@_composite
 def corollary_cases(draw: st.DrawFn, horizon: float = 40.0) -> Case:
     """Cases aimed at ``J_x <= J*_cor``: the bound replaces ``||B^T R xt||^2`` by
     ``eps^2 ||B^T xt||^2``, which fails when the disagreement lives along directions nearly
@@ -921,11 +956,13 @@ class PropertyDef:
     tolerance: float = 0.0
 
 
-def _hyp_settings(n: int, phases: Sequence[Phase] = (Phase.generate,)) -> settings:
+def _hyp_settings(n: int, phases: Sequence[Phase] | None = None) -> settings:
     # no database, hypothesis' default profile; runs are wrapped in reproducible.controlled()
+    from hypothesis import Phase
+
     from .reproducible import settings_for
 
-    return settings_for(n, phases)
+    return settings_for(n, (Phase.generate,) if phases is None else phases)
 
 
 def _eval_v_jumps(case: Case) -> Evaluation:
@@ -972,7 +1009,7 @@ def _example1_published() -> tuple[Any, Design]:
     return solverlog.cached(_EXAMPLE1, "example1_published", make)
 
 
-@st.composite
+@_composite
 def published_gain_cases(draw: st.DrawFn, horizon: float = 20.0) -> Case:
     """Example 1's system and initial states with random connected switching sets on six
     agents (Section V: "randomly switch ... with switching interval 0.5 s")."""
@@ -1085,6 +1122,9 @@ def run_property(name: str, n_cases: int, seed: int) -> PropertyReport:
             mj = ev.details.get("max_expected_jump")
             if mj is not None:
                 extra["max_expected_jump"] = max(extra.get("max_expected_jump", -math.inf), mj)
+
+    from hypothesis import given
+    from hypothesis import seed as hypothesis_seed
 
     @_hyp_settings(n_cases)
     @hypothesis_seed(seed)
@@ -1297,6 +1337,9 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
         return ev
 
     n_h = budget if not optimizer else max(1, int(math.ceil(0.6 * budget)))
+
+    from hypothesis import Phase, given, target
+    from hypothesis import seed as hypothesis_seed
 
     @_hyp_settings(3 * n_h, phases=(Phase.generate, Phase.target))
     @hypothesis_seed(seed)

@@ -3,7 +3,8 @@
 ``import gpc_verify`` and ``gpc-verify --help`` load no numerical library at all;
 ``gpc-verify simulate`` and ``design`` of Example 1 (a Theorem 1 design) load numpy and scipy
 but none of python-control's package, cvxpy, sympy, matplotlib, dask, jinja2, networkx,
-hypothesis, latex2mathml or jsonschema: each of those is imported by the code that uses it.
+hypothesis, latex2mathml or jsonschema: each of those is imported by the code that uses it (the
+falsifier's margins, which ``simulate`` uses, import hypothesis only for a search or a draw).
 Theorem 1's Riccati equation is still solved by python-control's ``care``, loaded from
 ``control/mateqn.py`` alone (:func:`gpc_verify.riccati.python_control_mateqn`). The start-up
 times themselves are measured by ``benchmarks/bench_startup.py``.
@@ -67,6 +68,14 @@ def test_example1_commands_load_no_heavy_library(command: str) -> None:
     assert _roots(modules, NUMERIC) == ["numpy", "scipy"]
     # the Riccati equation of Theorem 1 was solved by python-control's care, loaded from its module
     assert "gpc_verify._python_control.mateqn" in modules
+
+
+def test_falsifier_margins_load_no_hypothesis() -> None:
+    """The falsifier's claims, cases and margins (used by ``simulate`` to decide a stored
+    counterexample's claims) import hypothesis only when a search or a draw runs."""
+    _, modules = _loaded("import json, sys, gpc_verify.falsify as F; F.CLAIMS; "
+                         'print(json.dumps({"rc": 0, "modules": sorted(sys.modules)}))')
+    assert _roots(modules, ("hypothesis",)) == []
 
 
 def test_python_control_care_is_the_packages_own() -> None:
