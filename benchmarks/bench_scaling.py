@@ -104,7 +104,7 @@ def row(label: str, n: int, extra: float, agent: object, Q: np.ndarray, des: obj
     M = res.w_tracked.shape[1]
     ny = 4 + 4 * n + M + 4
     print(f"{label:<10}{n:>8}{edges:>11.0f}{M:>9}{ny:>9}{res.n_rhs:>7}{wall:>9.2f}{cpu:>9.2f}"
-          f"{1e3 * per_rhs:>10.3f}{1e9 * per_rhs / (4 * n + M):>11.2f}{1e9 * cpu / (res.n_rhs * ny):>11.2f}",
+          f"{1e3 * per_rhs:>10.3f}{1e9 * per_rhs / (4 * n + M):>12.2f}{1e9 * cpu / (res.n_rhs * ny):>12.2f}",
           flush=True)
 
 
@@ -120,9 +120,9 @@ def main() -> None:
     agent, Q = spec.agent, spec.Q
     des = design_theorem1(agent.A, agent.B, Q, 5.0)
     hdr = (f"{'table':<10}{'N':>8}{'edges/gr':>11}{'M':>9}{'ny':>9}{'evals':>7}{'wall [s]':>9}{'cpu [s]':>9}"
-           f"{'rhs [ms]':>10}{'rhs/(Nd+M)':>11}{'cpu/(ev ny)':>11}")
+           f"{'rhs [ms]':>10}{'rhs/(Nd+M)':>12}{'cpu/ev/ny':>12}")
     print(hdr)
-    print(f"{'':<10}{'':>8}{'':>11}{'':>9}{'':>9}{'':>7}{'':>9}{'':>9}{'':>10}{'[ns]':>11}{'[ns]':>11}")
+    print(f"{'':<10}{'':>8}{'':>11}{'':>9}{'':>9}{'':>7}{'':>9}{'':>9}{'':>10}{'[ns]':>12}{'[ns]':>12}")
     print("-" * len(hdr))
     row("warm-up", 100, 0.1, agent, Q, des)
     for n in (1000, 3000, 10_000, 30_000, 100_000):
