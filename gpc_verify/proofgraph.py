@@ -6,11 +6,17 @@ users on the node. Claims of other theorems that the argument uses are drawn wit
 outline; the conclusions of the theorem have a heavy outline, the suite's own statements
 (repairs) a dotted one. Layout: the Sugiyama layered layout of ``grandalf`` (pure Python), applied
 to each connected component; no network, no script, every node links to its ledger entry.
+
+A theorem whose graph would be wider than :data:`MAX_WIDTH` (so that a browser would shrink its
+11 px labels below 9 px at the report's page width) is drawn as one graph per part of its
+argument (:data:`PARTS`: the proof, the remarks, the suite's repairs, the Section V certificates);
+a claim of another part that a part uses is drawn dashed, as a claim of another theorem is.
 """
 
 from __future__ import annotations
 
 import html
+import itertools
 import re
 from collections.abc import Sequence
 from typing import Any
@@ -21,11 +27,25 @@ SHAPES = {"identity": "rectangle", "inequality": "rounded rectangle", "implicati
           "limit": "ellipse", "assumption": "diamond"}
 """Shape of a node by the claim's kind (the legend prints these)."""
 
+_SHAPE_WIDTH = {"limit": 1.3, "assumption": 1.6}
+"""How much wider than its labels a node of this kind is drawn, so that the labels stay inside an
+ellipse or a diamond."""
 _CHAR = 6.6  # width of one character of the 11 px monospace label
 _H = 36.0
 _GAP_X, _GAP_Y = 14.0, 40.0
-MAX_WIDTH = 1100.0
-"""Width at which the connected components of a graph wrap onto a new row."""
+LABEL_PX = 11.0
+"""Font size of a node's name; its second line (verdict, users) is 10 px."""
+MAX_WIDTH = 1080.0
+"""Widest graph drawn at its natural size: the report's text column is about 1100 px wide, so a
+graph up to this width shows its labels at 10-11 px. Connected components wrap onto a new row at
+this width, and a theorem whose graph is wider is split by :data:`PARTS`."""
+
+PARTS = (("proof", "the proof", ("conclusion", "hypothesis", "step", "lemma", "assumption")),
+         ("remarks", "the remarks", ("remark",)),
+         ("repairs", "the suite's repairs", ("repair",)),
+         ("reproduction", "the Section V certificates", ("reproduction",)))
+"""Parts of a theorem's argument, ``(key, label, roles)``; a claim of origin ``suite`` belongs to
+the repairs whatever its role."""
 
 
 class _VertexView:
@@ -70,6 +90,7 @@ def _layout(ids: list[str], edges: list[tuple[str, str]], widths: dict[str, floa
         roots = [v for v in comp.sV if len(v.e_in()) == 0]
         sug.init_all(roots=roots or None, optimize=True)
         sug.draw(3)
+        _compact(sug, [e for _, _, e in es if e.v[0] in comp.sV])
         x_min = min(v.view.xy[0] - v.view.w / 2 for v in comp.sV)
         y_min = min(v.view.xy[1] - v.view.h / 2 for v in comp.sV)
         width = max(v.view.xy[0] + v.view.w / 2 for v in comp.sV) - x_min
@@ -88,6 +109,85 @@ def _layout(ids: list[str], edges: list[tuple[str, str]], widths: dict[str, floa
     return pos, routes
 
 
+def _isotonic(values: list[float]) -> list[float]:
+    """The non-decreasing sequence closest to ``values`` in least squares (pool adjacent
+    violators)."""
+    blocks: list[list[float]] = []  # [mean, count]
+    for v in values:
+        blocks.append([v, 1.0])
+        while len(blocks) > 1 and blocks[-2][0] > blocks[-1][0]:
+            m2, c2 = blocks.pop()
+            m1, c1 = blocks.pop()
+            blocks.append([(m1 * c1 + m2 * c2) / (c1 + c2), c1 + c2])
+    out: list[float] = []
+    for m, c in blocks:
+        out += [m] * int(c)
+    return out
+
+
+_PULL = 0.6
+"""Weight of the pull of every vertex towards the drawing's centre (a neighbour weighs 1)."""
+
+
+def _compact(sug: Any, edges: list[Any], sweeps: int = 12) -> None:
+    """Horizontal placement of a grandalf layout, keeping its layers and the order within each
+    layer: sweeps down and up the layers move every vertex (dummies of long edges included) to the
+    weighted mean of its neighbours in the layer just passed, then place the layer as close to
+    those wishes as the minimum gaps allow (a least-squares fit, by isotonic regression). Gives a
+    narrower drawing than the averaged Brandes-Koepf placement, which spreads long edges apart.
+    Edge routes are redrawn through the moved dummies."""
+    layers = [sorted(layer, key=lambda v: v.view.xy[0]) for layer in sug.layers]
+    rank = {v: r for r, layer in enumerate(layers) for v in layer}
+    up: dict[Any, list[tuple[Any, float]]] = {v: [] for v in rank}
+    down: dict[Any, list[tuple[Any, float]]] = {v: [] for v in rank}
+    chains = {}
+    for e in edges:
+        a, b = e.v
+        if e in sug.ctrls:
+            ctrl = sug.ctrls[e]
+            chain = [ctrl[r] for r in sorted(ctrl)]
+        else:
+            chain = sorted((a, b), key=lambda v: rank[v])
+        chains[e] = chain
+        for k, (u, w) in enumerate(itertools.pairwise(chain)):
+            inner = 0 < k < len(chain) - 2  # between two dummies: keep long edges straight
+            weight = 4.0 if inner else 1.0
+            down[u].append((w, weight))
+            up[w].append((u, weight))
+    x = {v: float(v.view.xy[0]) for v in rank}
+
+    def place(layer: list[Any], wish: dict[Any, float]) -> None:
+        offsets = [0.0]
+        for u, w in itertools.pairwise(layer):
+            offsets.append(offsets[-1] + (u.view.w + w.view.w) / 2 + _GAP_X)
+        fitted = _isotonic([wish[v] - o for v, o in zip(layer, offsets)])
+        for v, f, o in zip(layer, fitted, offsets):
+            x[v] = f + o
+
+    order = list(range(len(layers)))
+    for sweep in range(sweeps):
+        down_pass = sweep % 2 == 0
+        for r in (order[1:] if down_pass else order[-2::-1]):
+            near = up if down_pass else down
+            centre = sum(x.values()) / len(x)
+            wish = {}
+            for v in layers[r]:  # a weak pull to the centre keeps the drawing narrow
+                nb = near[v]
+                total = sum(wt for _, wt in nb) + _PULL
+                wish[v] = (sum(x[u] * wt for u, wt in nb) + _PULL * centre) / total
+            place(layers[r], wish)
+        if sweep == 0:  # the first layer follows the second once
+            place(layers[0], {v: (sum(x[u] * wt for u, wt in down[v]) / sum(wt for _, wt in down[v])
+                                  if down[v] else x[v]) for v in layers[0]})
+    for v in rank:
+        v.view.xy = (x[v], v.view.xy[1])
+    for e, chain in chains.items():
+        pts = [v.view.xy for v in chain]
+        if chain[0] is not e.v[0]:
+            pts.reverse()
+        e.view.setpath(pts)
+
+
 def _shape(kind: str, x: float, y: float, w: float, h: float, cls: str, width: float, dash: str) -> str:
     common = f'class="{cls}" stroke-width="{width}"{dash}'
     l, t, r, b = x - w / 2, y - h / 2, x + w / 2, y + h / 2
@@ -100,20 +200,34 @@ def _shape(kind: str, x: float, y: float, w: float, h: float, cls: str, width: f
     if kind == "limit":
         return f'<ellipse cx="{x:.1f}" cy="{y:.1f}" rx="{w / 2:.1f}" ry="{h / 2:.1f}" {common}/>'
     if kind == "assumption":
-        pts = [(x, t - 4), (r, y), (x, b + 4), (l, y)]
+        pts = [(x, t - 8), (r, y), (x, b + 8), (l, y)]
         return '<polygon points="' + " ".join(f"{px:.1f},{py:.1f}" for px, py in pts) + f'" {common}/>'
     return f'<rect x="{l:.1f}" y="{t:.1f}" width="{w:.1f}" height="{h:.1f}" {common}/>'
 
 
-def theorem_graph(entries: Sequence[dict[str, Any]], theorem: str, label: str) -> dict[str, Any]:
-    """The dependency graph of one theorem as ``{"theorem", "label", "svg", "nodes", "edges"}``.
+def part_of(entry: dict[str, Any]) -> str:
+    """The key of the part of :data:`PARTS` a claim belongs to (by its origin and role)."""
+    if entry.get("origin") == "suite":
+        return "repairs"
+    role = entry.get("role")
+    return next((key for key, _, roles in PARTS if role in roles), "proof")
 
-    Nodes are the theorem's claims and the claims of other theorems its claims use directly
-    (drawn dashed); an edge ``a -> b`` means "``a`` is used by ``b``". The ``used by N`` count on a
-    node counts every claim of the whole paper that uses it directly.
+
+def theorem_graph(entries: Sequence[dict[str, Any]], theorem: str, label: str,
+                  parts: Sequence[str] | None = None) -> dict[str, Any]:
+    """The dependency graph of one theorem, or of some parts of it, as ``{"id", "theorem",
+    "parts", "part_label", "label", "svg", "nodes", "own", "edges", "width", "height", "file"}``.
+
+    Nodes are the theorem's claims (those of ``parts`` only, when given: keys of :data:`PARTS`)
+    and the claims they use directly that are drawn elsewhere (dashed: another theorem's, or
+    another part's); an edge ``a -> b`` means "``a`` is used by ``b``". The ``used by N`` count on
+    a node counts every claim of the whole paper that uses it directly. ``id`` is the figure's
+    HTML id (``graph-THEOREM`` or ``graph-THEOREM-PART...``); ``file`` the name of its standalone
+    SVG file.
     """
     by_id = {e["id"]: e for e in entries}
-    own = [e["id"] for e in entries if e["theorem"] == theorem]
+    own = [e["id"] for e in entries if e["theorem"] == theorem and (parts is None or part_of(e) in parts)]
+    gid = "-".join(["graph", theorem, *(parts or ())])
     ext = []
     for i in own:
         for d in by_id[i].get("depends_on", ()):
@@ -123,7 +237,10 @@ def theorem_graph(entries: Sequence[dict[str, Any]], theorem: str, label: str) -
     edges = [(d, i) for i in own for d in by_id[i].get("depends_on", ()) if d in by_id]
     edges += [(r, i) for i in own for r in by_id[i].get("repairs", ()) if r in own]
     used = {i: sum(1 for e in entries if i in e.get("depends_on", ())) for i in ids}
-    widths = {i: max(84.0, _CHAR * max(len(i), 10) + 18) for i in ids}
+    second = {i: f"{by_id[i]['verdict']} · used by {used[i]}" for i in ids}
+    # wide enough for the name (11 px) and the second line (10 px, 6.0 px per character)
+    widths = {i: max(84.0, _CHAR * max(len(i), 10) + 18, 6.0 * len(second[i]) + 14)
+              * _SHAPE_WIDTH.get(by_id[i].get("kind", ""), 1.0) for i in ids}
     pos, routes = _layout(ids, edges, widths)
     pad = 12.0
     route_pts = [pt for _, _, pts in routes for pt in pts]
@@ -134,13 +251,13 @@ def theorem_graph(entries: Sequence[dict[str, Any]], theorem: str, label: str) -
     W, H = max_x - min_x, max_y - min_y
     out = [(f'<svg xmlns="http://www.w3.org/2000/svg" class="proofgraph" viewBox="0 0 {W:.0f} {H:.0f}" '
             f'width="{W:.0f}" height="{H:.0f}" role="img" aria-label="dependency graph of {html.escape(label)}" '
-            f'font-family="ui-monospace, DejaVu Sans Mono, monospace" font-size="11">'),
-           '<defs><marker id="arr-' + theorem + '" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="7" '
+            f'font-family="ui-monospace, DejaVu Sans Mono, monospace" font-size="{LABEL_PX:g}">'),
+           f'<defs><marker id="arr-{gid}" viewBox="0 0 10 10" refX="9" refY="5" markerWidth="7" '
            'markerHeight="7" orient="auto-start-reverse"><path d="M0,0 L10,5 L0,10 z" fill="#57606a"/></marker></defs>',
            # one style sheet inside the SVG (it stays self-contained) instead of attributes on every node
            "<style>" + "".join(f".pg-{v}{{fill:{FILL[v]};stroke:{STROKE[v]}}}" for v in FILL)
            + ".pg-other{fill:#eee;stroke:#57606a}.pg-l1{text-anchor:middle;fill:#1b1f24}"
-           ".pg-l2{text-anchor:middle;fill:#57606a;font-size:9.5px}.pg-e0{fill:none;stroke:#8c959f;stroke-width:1.1}"
+           ".pg-l2{text-anchor:middle;fill:#57606a;font-size:10px}.pg-e0{fill:none;stroke:#8c959f;stroke-width:1.1}"
            ".pg-e1{fill:none;stroke:#b3261e;stroke-width:1.1}</style>"]
     for a, _, pts in routes:
         pts = [(x - min_x, y - min_y) for x, y in pts]
@@ -153,7 +270,7 @@ def theorem_graph(entries: Sequence[dict[str, Any]], theorem: str, label: str) -
                 pts[0] = (sx, sy + _H / 2)
         d = "M" + " L".join(f"{x:.1f},{y:.1f}" for x, y in pts)
         red = by_id[a]["verdict"] in ("refuted", "inconclusive")
-        out.append(f'<path d="{d}" class="pg-e{int(red)}" marker-end="url(#arr-{theorem})"/>')
+        out.append(f'<path d="{d}" class="pg-e{int(red)}" marker-end="url(#arr-{gid})"/>')
     for i in ids:
         e = by_id[i]
         x, y = pos[i][0] - min_x, pos[i][1] - min_y
@@ -168,18 +285,48 @@ def theorem_graph(entries: Sequence[dict[str, Any]], theorem: str, label: str) -
                           3.0 if conclusion else 1.3, dash))
         bold = ' font-weight="700"' if conclusion else ""
         out.append(f'<text x="{x:.1f}" y="{y - 3:.1f}" class="pg-l1"{bold}>{html.escape(i)}</text>')
-        out.append(f'<text x="{x:.1f}" y="{y + 11:.1f}" class="pg-l2">{html.escape(v)} · used by {used[i]}</text></a>')
+        out.append(f'<text x="{x:.1f}" y="{y + 11:.1f}" class="pg-l2">{html.escape(second[i])}</text></a>')
     out.append("</svg>")
-    return {"theorem": theorem, "label": label, "svg": "".join(out), "nodes": ids,
-            "edges": [[a, b] for a, b in edges], "width": round(W), "height": round(H)}
+    names = [pl for k, pl, _ in PARTS if parts and k in parts]
+    part_label = (", ".join(names[:-1]) + " and " + names[-1] if len(names) > 1 else names[0]) if names else None
+    return {"id": gid, "theorem": theorem, "parts": list(parts or ()), "part_label": part_label, "label": label,
+            "svg": "".join(out), "nodes": ids, "own": own, "edges": [[a, b] for a, b in edges],
+            "width": round(W), "height": round(H), "file": f"{gid}.svg"}
 
 
-def graphs(entries: Sequence[dict[str, Any]], labels: dict[str, str]) -> list[dict[str, Any]]:
+def graphs(entries: Sequence[dict[str, Any]], labels: dict[str, str],
+           max_width: float = MAX_WIDTH) -> list[dict[str, Any]]:
     """The dependency graph of every theorem and corollary that has claims (``model`` excluded:
-    its identities appear, dashed, in the graphs that use them)."""
+    its identities appear, dashed, in the graphs that use them): one per theorem when it is at
+    most ``max_width`` wide, else one per part of :data:`PARTS` that has claims, consecutive parts
+    drawn together while their graph stays within ``max_width``."""
     out = []
     for key, label in labels.items():
-        if key == "model" or not any(e["theorem"] == key for e in entries):
+        mine = [e for e in entries if e["theorem"] == key]
+        if key == "model" or not mine:
             continue
-        out.append(theorem_graph(entries, key, label))
+        whole = theorem_graph(entries, key, label)
+        if whole["width"] <= max_width:
+            out.append(whole)
+            continue
+        present = {part_of(e) for e in mine}
+        groups: list[dict[str, Any]] = []
+        for part in (k for k, _, _ in PARTS if k in present):
+            if groups:
+                merged = theorem_graph(entries, key, label, [*groups[-1]["parts"], part])
+                if merged["width"] <= max_width:
+                    groups[-1] = merged
+                    continue
+            groups.append(theorem_graph(entries, key, label, [part]))
+        out += groups
     return out
+
+
+def standalone_svg(graph: dict[str, Any], page: str = "index.html") -> str:
+    """The graph as an SVG file of its own (an XML prolog, a title, every node linking to its
+    ledger entry in ``page``), to open and zoom beside the report."""
+    title = graph["label"] + (f", {graph['part_label']}" if graph.get("part_label") else "")
+    svg = graph["svg"].replace('<a href="#', f'<a href="{html.escape(page)}#')
+    head, rest = svg.split(">", 1)
+    return ('<?xml version="1.0" encoding="UTF-8"?>\n' + head + ">"
+            + f"<title>Dependency graph of {html.escape(title)}</title>" + rest + "\n")

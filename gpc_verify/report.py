@@ -582,11 +582,29 @@ def _shapes() -> dict[str, str]:
     return SHAPES
 
 
+def figure_numbers(data: dict[str, Any]) -> dict[str, int]:
+    """The number of every figure of the page, by its HTML id, in the order the page shows them:
+    the findings' figures, the proof graphs, the Section V figures, the user specs' figures."""
+    ids = [f"fig-{x['id']}" for f in data["findings"] for x in f.get("figures", [])]
+    ids += [graph_id(g) for g in data["graphs"]]
+    ids += [f"fig-{x['id']}" for x in data["reproduction"].get("figures", [])]
+    ids += [f"fig-{x['id']}" for s in data["specs"] for x in s.get("figures", [])]
+    return {fid: n for n, fid in enumerate(ids, start=1)}
+
+
+def graph_id(graph: dict[str, Any]) -> str:
+    """The HTML id of a proof graph's figure (reports written before graphs were split by part
+    have one graph per theorem and no ``id``)."""
+    return str(graph.get("id") or f"graph-{graph['theorem']}")
+
+
 def render_html(data: dict[str, Any]) -> str:
     """The HTML text of the report (no validation, no writing)."""
     by_theorem = {t: [e for e in data["ledger"] if e["theorem"] == t] for t in registry().theorem_keys}
+    graph_of = {i: graph_id(g) for g in data["graphs"] for i in g.get("own", g["nodes"])}
     return _environment().get_template("report.html.j2").render(d=data, by_theorem=by_theorem,
-                                                                 section_ids=SECTION_IDS, css=_css())
+                                                                 section_ids=SECTION_IDS, css=_css(),
+                                                                 fig_no=figure_numbers(data), graph_of=graph_of)
 
 
 def _css() -> Markup:
@@ -636,6 +654,7 @@ def render_report(data: dict[str, Any], out_dir: Path) -> tuple[Path, Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
     html_path, json_path = out_dir / "index.html", out_dir / "report.json"
     render_spec_files(data, out_dir)  # before the pair that names them
+    render_graph_files(data, out_dir)
     _atomic_write_pair([(json_path, json_text), (html_path, html_text)])
     return html_path, json_path
 
@@ -652,6 +671,26 @@ def render_spec_files(data: dict[str, Any], out_dir: Path) -> list[Path]:
         target.parent.mkdir(parents=True, exist_ok=True)
         target.write_text(f["toml"], encoding="utf-8")
         written.append(target)
+    return written
+
+
+_GRAPH_FILE = re.compile(r"[A-Za-z0-9_-]+\.svg")
+
+
+def render_graph_files(data: dict[str, Any], out_dir: Path) -> list[Path]:
+    """Write every proof graph as a standalone SVG file beside ``index.html`` (its ``file``, a
+    plain file name), each written whole or not at all; the report links to them."""
+    from .proofgraph import standalone_svg
+
+    written = []
+    for g in data.get("graphs", []):
+        name = g.get("file")
+        if not name:
+            continue
+        if not _GRAPH_FILE.fullmatch(name):
+            raise ValueError(f"graph file name {name!r} is not a plain .svg file name")
+        _atomic_write_pair([(Path(out_dir) / name, standalone_svg(g))])
+        written.append(Path(out_dir) / name)
     return written
 
 
