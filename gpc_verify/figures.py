@@ -24,11 +24,47 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib import ticker
+
+MIN_FONT_PT = 8.0
+"""Smallest text of any figure, in points at the figure's natural size: a figure is at most
+7 inches wide, so it prints at its natural size on A4 or Letter and its text at >= 8 pt."""
 
 plt.rcParams.update({"svg.fonttype": "none", "font.size": 9, "axes.grid": True, "grid.alpha": 0.3,
                      "svg.hashsalt": "gpc_verify", "font.family": "sans-serif",
+                     "legend.fontsize": MIN_FONT_PT, "axes.titlesize": 9,
                      # one short font list, repeated on every label of the SVG
                      "font.sans-serif": ["DejaVu Sans", "Arial"]})
+
+
+def _plain(v: float, _pos: Any = None) -> str:
+    """A tick label in plain decimals (``0.05``, ``1.4``, ``2000``); powers of ten only for very
+    small or very large magnitudes."""
+    if v == 0:
+        return "0"
+    if 1e-3 <= abs(v) < 1e6:
+        return str(np.format_float_positional(v, precision=4, unique=True, fractional=False, trim="-"))
+    exp = int(np.floor(np.log10(abs(v))))
+    mant = v / 10.0 ** exp
+    return (f"$10^{{{exp}}}$" if abs(mant - 1) < 1e-9 else f"${mant:.3g}\\times 10^{{{exp}}}$")
+
+
+def readable_log_axis(ax: Any, axis: str = "y") -> None:
+    """Ticks of a log-scaled axis that show magnitudes in plain decimals: within a decade or two,
+    a handful of evenly spaced ticks (1.1, 1.2, 1.3 ...); over more decades, the decades with
+    1-2-5 steps between them when there is room (0.1, 1, 10, 100 ...)."""
+    which = ax.yaxis if axis == "y" else ax.xaxis
+    lo, hi = ax.get_ylim() if axis == "y" else ax.get_xlim()
+    lo, hi = max(min(lo, hi), 1e-300), max(lo, hi)
+    decades = np.log10(hi / lo) if hi > lo else 0.0
+    if decades < 1.3:
+        which.set_major_locator(ticker.MaxNLocator(5))
+    elif decades < 3.5:
+        which.set_major_locator(ticker.LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+    else:
+        which.set_major_locator(ticker.LogLocator(base=10, subs=(1.0,)))
+    which.set_major_formatter(ticker.FuncFormatter(_plain))
+    which.set_minor_formatter(ticker.NullFormatter())
 
 
 @dataclass
@@ -39,6 +75,8 @@ class Figure:
     caption: str
     svg: str
     png: bytes
+    wide: bool = False
+    """Drawn wider than the other figures (several panels): the report gives it a row of its own."""
 
     def write(self, directory: Path) -> tuple[Path, Path]:
         directory.mkdir(parents=True, exist_ok=True)
@@ -50,6 +88,8 @@ class Figure:
 
     def to_json(self, include_svg: bool = True) -> dict[str, Any]:
         d: dict[str, Any] = {"id": self.id, "caption": self.caption}
+        if self.wide:
+            d["wide"] = True
         if include_svg:
             d["svg"] = self.svg
         return d
@@ -123,7 +163,7 @@ def thin(t: Any, y: Any, max_points: int = MAX_POINTS) -> tuple[np.ndarray, np.n
     return simplify(t[idx], y[idx])
 
 
-def _finish(fig: Any, fid: str, caption: str) -> Figure:
+def _finish(fig: Any, fid: str, caption: str, wide: bool = False) -> Figure:
     buf = io.StringIO()
     fig.savefig(buf, format="svg", bbox_inches="tight", metadata={"Date": None})
     svg = buf.getvalue()
@@ -140,7 +180,7 @@ def _finish(fig: Any, fid: str, caption: str) -> Figure:
     pbuf = io.BytesIO()
     fig.savefig(pbuf, format="png", dpi=110, bbox_inches="tight")
     plt.close(fig)
-    return Figure(fid, caption, svg, pbuf.getvalue())
+    return Figure(fid, caption, svg, pbuf.getvalue(), wide)
 
 
 def fig_switching(sim: Any, fid: str, caption: str) -> Figure:
@@ -158,16 +198,56 @@ def fig_switching(sim: Any, fid: str, caption: str) -> Figure:
 
 
 def fig_cost(sim: Any, fid: str, caption: str) -> Figure:
-    """J_x(t) against J*(t) (the paper's Figs. 3 and 6); the Corollary form when available."""
-    fig, ax = plt.subplots(figsize=(6.0, 2.8))
-    ax.plot(*thin(sim.t, sim.J_x), label=r"$J_{x}(t)$", lw=1.4)
+    """J_x(t) against J*(t) (the paper's Figs. 3 and 6); the Corollary form when available.
+
+    Linear axis when the curves end within a factor 30 of each other, else a log axis with
+    plain-decimal ticks; where J_x rises above a bound, the largest excess is marked with an arrow
+    and its size printed (``J_x - J*_cor = 0.881 at t = 40 s``)."""
+    fig, ax = plt.subplots(figsize=(6.0, 2.9), layout="constrained")
+    t = np.asarray(sim.t, dtype=float)
+    jx = np.asarray(sim.J_x, dtype=float)
+    series = [(jx, r"$J_{x}(t)$", "-", 1.4, None)]
     if sim.J_star is not None:
-        ax.plot(*thin(sim.t, sim.J_star), label=r"$J^*(t)$ (Theorem form)", lw=1.2, ls="--")
+        series.append((np.asarray(sim.J_star, dtype=float), r"$J^*(t)$ (Theorem form)", "--", 1.2, "$J^*$"))
     if getattr(sim, "J_star_corollary", None) is not None:
-        ax.plot(*thin(sim.t, sim.J_star_corollary), label=r"$J^*_{cor}(t)$ (Corollary form)", lw=1.2, ls=":")
+        series.append((np.asarray(sim.J_star_corollary, dtype=float), r"$J^*_{cor}(t)$ (Corollary form)", ":",
+                       1.4, "$J^*_{cor}$"))
+    finals = [float(y[-1]) for y, *_ in series if np.isfinite(y[-1]) and y[-1] > 0]
+    top = max((float(np.nanmax(y)) for y, *_ in series), default=1.0)
+    log = bool(finals) and top / min(finals) > 30
+    for y, label, ls, lw, _ in series:
+        tt, yy = thin(t, y)
+        if log:
+            keep = yy > 0
+            tt, yy = tt[keep], yy[keep]
+        ax.plot(tt, yy, label=label, lw=lw, ls=ls)
+    if log:
+        ax.set_yscale("log")
+        readable_log_axis(ax)
+    else:
+        ax.set_ylim(bottom=0)
+        ax.yaxis.set_major_locator(ticker.MaxNLocator(6))
+        ax.yaxis.set_major_formatter(ticker.FuncFormatter(_plain))
+    worst = None  # (excess, sample, bound, name): the largest excess of J_x over any bound
+    for y, _, _, _, name in series[1:]:
+        excess = jx - y
+        k = int(np.nanargmax(excess))
+        if excess[k] > 1e-9 * max(1.0, abs(float(y[k]))) and (worst is None or excess[k] > worst[0]):
+            worst = (float(excess[k]), k, y, name)
+    if worst is not None:
+        _, k, y, name = worst
+        excess = jx - y
+        tk = float(t[k])
+        ax.annotate("", xy=(tk, jx[k]), xytext=(tk, y[k]),
+                    arrowprops={"arrowstyle": "<->", "color": "C3", "lw": 1.3, "shrinkA": 0, "shrinkB": 0})
+        right = tk > 0.6 * float(t[-1])
+        ax.annotate(f"$J_x$ − {name} = {_plain(float(excess[k]))} at t = {tk:g} s\n"
+                    f"($J_x$ = {_plain(float(jx[k]))}, {name} = {_plain(float(y[k]))})",
+                    xy=(tk, float(np.sqrt(jx[k] * y[k])) if log else (jx[k] + y[k]) / 2),
+                    xytext=(-8 if right else 8, 0), textcoords="offset points", ha="right" if right else "left",
+                    va="center", fontsize=MIN_FONT_PT, color="C3")
     ax.set_xlabel("t / s")
-    ax.set_yscale("symlog", linthresh=1.0)
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="best")
     return _finish(fig, fid, caption)
 
 
@@ -176,7 +256,7 @@ def fig_states(sim: Any, fid: str, caption: str) -> Figure:
     x = np.asarray(sim.x)
     d = x.shape[2]
     # squeeze=False: always a (d, 1) array of Axes, also for d == 1
-    fig, grid = plt.subplots(d, 1, figsize=(6.0, 1.5 * d + 0.4), sharex=True, squeeze=False)
+    fig, grid = plt.subplots(d, 1, figsize=(6.0, 1.5 * d + 0.6), sharex=True, squeeze=False, layout="constrained")
     axes = grid[:, 0]
     for j in range(d):
         for i in range(x.shape[1]):
@@ -184,7 +264,9 @@ def fig_states(sim: Any, fid: str, caption: str) -> Figure:
         axes[j].set_ylabel(f"$x_{{i{j + 1}}}(t)$")
         axes[j].grid(False)  # many panels: the grid lines would outweigh the curves in the SVG
     axes[-1].set_xlabel("t / s")
-    axes[0].legend(ncol=min(6, x.shape[1]), fontsize=7, loc="upper right")
+    # above the panels, outside them: a legend inside would cover the curves
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, ncol=min(6, x.shape[1]), loc="outside upper center")
     return _finish(fig, fid, caption)
 
 
@@ -196,19 +278,20 @@ def fig_histogram(values: dict[str, np.ndarray], marks: dict[str, float], fid: s
         ax.hist(np.asarray(v, float), bins=20, alpha=0.6, label=label)
     for label, m in marks.items():
         ax.axvline(m, color="k", ls="--", lw=1)
-        ax.annotate(label, (m, ax.get_ylim()[1] * 0.9), rotation=90, fontsize=7, ha="right")
+        ax.annotate(label, (m, ax.get_ylim()[1] * 0.9), rotation=90, fontsize=MIN_FONT_PT, ha="right")
     ax.set_xlabel(xlabel)
     ax.set_ylabel("count")
-    ax.legend(fontsize=7)
+    ax.legend()
     return _finish(fig, fid, caption)
 
 
 def fig_disagreement_weights(sim: Any, fid: str, caption: str) -> Figure:
     """Disagreement ||x - 1 (x) x_bar|| against time (log scale) above the adaptive weights w_ik:
     the reset of a newly added edge's weight to 1 shows as a sawtooth."""
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.0, 3.8))
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.0, 4.2), layout="constrained")
     t, dis = thin(sim.t, np.asarray(sim.disagreement, dtype=float))
     a1.semilogy(t, np.maximum(dis, 1e-300), lw=1.2)
+    readable_log_axis(a1)
     a1.set_ylabel("disagreement")
     a1.set_xlabel("t / s")
     w = getattr(sim, "w_tracked", None)
@@ -223,8 +306,7 @@ def fig_disagreement_weights(sim: Any, fid: str, caption: str) -> Figure:
     a2.set_ylabel(r"$w_{ik}(t)$")
     a2.set_xlabel("t / s")
     if t_zoom < float(t_all[-1]):
-        a2.set_title(f"weights over the first 30 switching intervals (t <= {t_zoom:g} s)", fontsize=8)
-        fig.subplots_adjust(hspace=0.45)
+        a2.set_title(f"weights over the first 30 switching intervals (t <= {t_zoom:g} s)")
         a2.set_xlim(0, t_zoom)
     return _finish(fig, fid, caption)
 
@@ -241,7 +323,7 @@ def _zoom_end(sim: Any, intervals: int = 30) -> float:
 def fig_lyapunov(sim: Any, fid: str, caption: str) -> Figure:
     """V(t) of eq. (10) with its upward jumps at switching instants marked (over the first 30
     switching intervals of a long run, where each jump is visible)."""
-    fig, ax = plt.subplots(figsize=(6.0, 2.6))
+    fig, ax = plt.subplots(figsize=(6.0, 2.9), layout="constrained")
     t_all = np.asarray(sim.t, dtype=float)
     t_end = _zoom_end(sim)
     sel = t_all <= t_end
@@ -253,7 +335,7 @@ def fig_lyapunov(sim: Any, fid: str, caption: str) -> Figure:
         ax.vlines([j["t"] for j in ups], [j["before"] for j in ups], [j["after"] for j in ups], colors="C3",
                   lw=1.6, label=f"upward jumps at switches ({len(ups)} shown)")
     ax.set_xlabel("t / s" + (f" (first 30 switching intervals of {t_all[-1]:g} s)" if t_end < t_all[-1] else ""))
-    ax.legend(fontsize=7, loc="upper right")
+    fig.legend(loc="outside upper center", ncol=2)
     return _finish(fig, fid, caption)
 
 
@@ -264,20 +346,30 @@ PAPER_FIGURES = {"example1": (2, 3, 4), "example2": (5, 6, 7)}
 def fig_histograms(panels: list[tuple[str, dict[str, np.ndarray], dict[str, float]]], fid: str, caption: str,
                    xlabel: str) -> Figure:
     """Several distributions side by side (one panel each: title, values by label, marked values),
-    one figure instead of one per panel."""
-    fig, axes = plt.subplots(1, len(panels), figsize=(3.0 * len(panels), 2.6), squeeze=False)
+    one figure instead of one per panel, 7 inches wide whatever the number of panels (text at
+    its natural size, >= 8 pt); one legend for all panels (a label that repeats the panel's title
+    drops it)."""
+    n = max(1, len(panels))
+    fig, axes = plt.subplots(1, n, figsize=(7.0, 2.9), squeeze=False, layout="constrained")
+    handles: dict[str, Any] = {}
     for ax, (title, values, marks) in zip(axes[0], panels):
-        for label, v in values.items():
-            ax.hist(np.asarray(v, float), bins=12, alpha=0.6, label=label)
+        for k, (label, v) in enumerate(values.items()):
+            short = label[len(title):].lstrip(" ,") if label.startswith(title) else label
+            _, _, bars = ax.hist(np.asarray(v, float), bins=12, alpha=0.6, color=f"C{k}")
+            handles.setdefault(short or label, bars[0] if len(bars) else None)
         for label, m in marks.items():
-            ax.axvline(m, color="k", ls="--", lw=1, label=label)
-        ax.set_title(title, fontsize=8)
+            line = ax.axvline(m, color="k", ls="--", lw=1)
+            handles.setdefault(label, line)
+        ax.set_title(title)
         ax.set_xlabel(xlabel)
+        ax.xaxis.set_major_locator(ticker.MaxNLocator(3 if n > 2 else 5))
+        ax.xaxis.set_major_formatter(ticker.FuncFormatter(_plain))
+        ax.yaxis.set_major_locator(ticker.MaxNLocator(integer=True))
         ax.grid(False)
     axes[0][0].set_ylabel("count")
-    axes[0][0].legend(fontsize=6)
-    fig.tight_layout()
-    return _finish(fig, fid, caption)
+    shown = {k: h for k, h in handles.items() if h is not None}
+    fig.legend(list(shown.values()), list(shown.keys()), loc="outside lower center", ncol=min(4, len(shown)))
+    return _finish(fig, fid, caption, wide=n > 1)
 
 
 def simulation_figures(sim: Any, prefix: str, title: str, reconstruction: str = "",
