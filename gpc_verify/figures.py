@@ -58,13 +58,13 @@ def readable_log_axis(ax: Any, axis: str = "y") -> None:
     lo, hi = max(min(lo, hi), 1e-300), max(lo, hi)
     decades = np.log10(hi / lo) if hi > lo else 0.0
     if decades < 1.3:
-        which.set_major_locator(ticker.MaxNLocator(5))
+        which.set_major_locator(ticker.MaxNLocator(5, steps=[1, 2, 2.5, 5, 10]))
     elif decades < 3.5:
         which.set_major_locator(ticker.LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
     else:
         which.set_major_locator(ticker.LogLocator(base=10, subs=(1.0,)))
     which.set_major_formatter(ticker.FuncFormatter(_plain))
-    which.set_minor_formatter(ticker.NullFormatter())
+    which.set_minor_locator(ticker.NullLocator())
 
 
 @dataclass
@@ -208,10 +208,10 @@ def fig_cost(sim: Any, fid: str, caption: str) -> Figure:
     jx = np.asarray(sim.J_x, dtype=float)
     series = [(jx, r"$J_{x}(t)$", "-", 1.4, None)]
     if sim.J_star is not None:
-        series.append((np.asarray(sim.J_star, dtype=float), r"$J^*(t)$ (Theorem form)", "--", 1.2, "$J^*$"))
+        series.append((np.asarray(sim.J_star, dtype=float), r"$J^*(t)$ (Theorem form)", "--", 1.2, "J*"))
     if getattr(sim, "J_star_corollary", None) is not None:
         series.append((np.asarray(sim.J_star_corollary, dtype=float), r"$J^*_{cor}(t)$ (Corollary form)", ":",
-                       1.4, "$J^*_{cor}$"))
+                       1.4, "J*_cor"))
     finals = [float(y[-1]) for y, *_ in series if np.isfinite(y[-1]) and y[-1] > 0]
     top = max((float(np.nanmax(y)) for y, *_ in series), default=1.0)
     log = bool(finals) and top / min(finals) > 30
@@ -241,8 +241,9 @@ def fig_cost(sim: Any, fid: str, caption: str) -> Figure:
         ax.annotate("", xy=(tk, jx[k]), xytext=(tk, y[k]),
                     arrowprops={"arrowstyle": "<->", "color": "C3", "lw": 1.3, "shrinkA": 0, "shrinkB": 0})
         right = tk > 0.6 * float(t[-1])
-        ax.annotate(f"$J_x$ − {name} = {_plain(float(excess[k]))} at t = {tk:g} s\n"
-                    f"($J_x$ = {_plain(float(jx[k]))}, {name} = {_plain(float(y[k]))})",
+        # plain text: mathtext would draw every glyph as an element of its own
+        ax.annotate(f"J_x − {name} = {_plain(float(excess[k]))} at t = {tk:g} s\n"
+                    f"(J_x = {_plain(float(jx[k]))}, {name} = {_plain(float(y[k]))})",
                     xy=(tk, float(np.sqrt(jx[k] * y[k])) if log else (jx[k] + y[k]) / 2),
                     xytext=(-8 if right else 8, 0), textcoords="offset points", ha="right" if right else "left",
                     va="center", fontsize=MIN_FONT_PT, color="C3")

@@ -192,17 +192,17 @@ def _shape(kind: str, x: float, y: float, w: float, h: float, cls: str, width: f
     common = f'class="{cls}" stroke-width="{width}"{dash}'
     l, t, r, b = x - w / 2, y - h / 2, x + w / 2, y + h / 2
     if kind == "inequality":
-        return f'<rect x="{l:.1f}" y="{t:.1f}" width="{w:.1f}" height="{h:.1f}" rx="12" {common}/>'
+        return f'<rect x="{l:.0f}" y="{t:.0f}" width="{w:.0f}" height="{h:.0f}" rx="12" {common}/>'
     if kind == "implication":
         k = 10
         pts = [(l + k, t), (r - k, t), (r, y), (r - k, b), (l + k, b), (l, y)]
-        return '<polygon points="' + " ".join(f"{px:.1f},{py:.1f}" for px, py in pts) + f'" {common}/>'
+        return '<polygon points="' + " ".join(f"{px:.0f},{py:.0f}" for px, py in pts) + f'" {common}/>'
     if kind == "limit":
-        return f'<ellipse cx="{x:.1f}" cy="{y:.1f}" rx="{w / 2:.1f}" ry="{h / 2:.1f}" {common}/>'
+        return f'<ellipse cx="{x:.0f}" cy="{y:.0f}" rx="{w / 2:.0f}" ry="{h / 2:.0f}" {common}/>'
     if kind == "assumption":
         pts = [(x, t - 8), (r, y), (x, b + 8), (l, y)]
-        return '<polygon points="' + " ".join(f"{px:.1f},{py:.1f}" for px, py in pts) + f'" {common}/>'
-    return f'<rect x="{l:.1f}" y="{t:.1f}" width="{w:.1f}" height="{h:.1f}" {common}/>'
+        return '<polygon points="' + " ".join(f"{px:.0f},{py:.0f}" for px, py in pts) + f'" {common}/>'
+    return f'<rect x="{l:.0f}" y="{t:.0f}" width="{w:.0f}" height="{h:.0f}" {common}/>'
 
 
 def part_of(entry: dict[str, Any]) -> str:
@@ -268,7 +268,7 @@ def theorem_graph(entries: Sequence[dict[str, Any]], theorem: str, label: str,
             (sx, sy) = pts[0]
             if len(pts) > 1 and pts[1][1] > sy:
                 pts[0] = (sx, sy + _H / 2)
-        d = "M" + " L".join(f"{x:.1f},{y:.1f}" for x, y in pts)
+        d = "M" + " L".join(f"{x:.0f},{y:.0f}" for x, y in pts)
         red = by_id[a]["verdict"] in ("refuted", "inconclusive")
         out.append(f'<path d="{d}" class="pg-e{int(red)}" marker-end="url(#arr-{gid})"/>')
     for i in ids:
@@ -284,8 +284,8 @@ def theorem_graph(entries: Sequence[dict[str, Any]], theorem: str, label: str,
         out.append(_shape(e.get("kind", "identity"), x, y, w, _H, f"pg-{v if v in FILL else 'other'}",
                           3.0 if conclusion else 1.3, dash))
         bold = ' font-weight="700"' if conclusion else ""
-        out.append(f'<text x="{x:.1f}" y="{y - 3:.1f}" class="pg-l1"{bold}>{html.escape(i)}</text>')
-        out.append(f'<text x="{x:.1f}" y="{y + 11:.1f}" class="pg-l2">{html.escape(second[i])}</text></a>')
+        out.append(f'<text x="{x:.0f}" y="{y - 3:.0f}" class="pg-l1"{bold}>{html.escape(i)}</text>')
+        out.append(f'<text x="{x:.0f}" y="{y + 11:.0f}" class="pg-l2">{html.escape(second[i])}</text></a>')
     out.append("</svg>")
     names = [pl for k, pl, _ in PARTS if parts and k in parts]
     part_label = (", ".join(names[:-1]) + " and " + names[-1] if len(names) > 1 else names[0]) if names else None

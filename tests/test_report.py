@@ -241,19 +241,62 @@ def test_solver_provenance_wherever_a_solver_ran(data: dict[str, Any]) -> None:
     assert any(s["source"] == "Section V reproduction" and s["version"] for s in prov)
 
 
-def test_graphs_one_per_theorem(data: dict[str, Any]) -> None:
+def test_graphs_cover_every_theorem_readably(data: dict[str, Any], report_run: dict[str, Any]) -> None:
+    """One graph per theorem, or one per part of its argument when a single graph would be wider
+    than the report's text column (Theorem 1's is): every claim of a theorem is drawn in exactly
+    one of its graphs, and no graph is wider than ``MAX_WIDTH`` (so labels keep 10-11 px)."""
+    from xml.etree import ElementTree
+
+    from gpc_verify import proofgraph
+
     by_id = {e["id"]: e for e in data["ledger"]}
-    keys = [g["theorem"] for g in data["graphs"]]
+    keys = list(dict.fromkeys(g["theorem"] for g in data["graphs"]))
     assert keys == ["theorem1", "corollary1", "theorem2", "corollary2"]
+    assert len({g["id"] for g in data["graphs"]}) == len(data["graphs"])
+    whole_t1 = proofgraph.theorem_graph(data["ledger"], "theorem1", "Theorem 1")
+    assert whole_t1["width"] > proofgraph.MAX_WIDTH  # the case the split exists for
+    assert len([g for g in data["graphs"] if g["theorem"] == "theorem1"]) >= 2
+    for key in keys:
+        own = [e["id"] for e in data["ledger"] if e["theorem"] == key]
+        drawn = [i for g in data["graphs"] if g["theorem"] == key for i in g["own"]]
+        assert sorted(drawn) == sorted(own)
     for g in data["graphs"]:
-        own = [e["id"] for e in data["ledger"] if e["theorem"] == g["theorem"]]
-        assert set(own) <= set(g["nodes"])
+        assert g["width"] <= proofgraph.MAX_WIDTH, (g["id"], g["width"])
+        assert set(g["own"]) <= set(g["nodes"])
         for a, b in g["edges"]:
             assert a in by_id[b]["depends_on"] or a in by_id[b]["repairs"]
         svg = str(report.inline_svg(g["svg"]))  # no script, no external reference
         assert svg.count("<a href=\"#ob-") == len(g["nodes"]) and "used by" in svg
         for i in g["nodes"]:
             assert f">{html.escape(i)}</text>" in svg
+        # the standalone file beside index.html: well-formed XML whose nodes link into the report
+        path = report_run["out"] / g["file"]
+        text = path.read_text(encoding="utf-8")
+        root = ElementTree.fromstring(text)
+        assert root.tag == "{http://www.w3.org/2000/svg}svg"
+        assert text.count('<a href="index.html#ob-') == len(g["nodes"]) and 'href="#' not in text
+        assert f'href="{g["file"]}"' in (report_run["html"]).read_text(encoding="utf-8")
+
+
+def test_figures_are_numbered_in_page_order(data: dict[str, Any], page: str) -> None:
+    """Captions start "Figure N." in the order the page shows the figures, and the page refers to
+    figures by number, never by their internal ids."""
+    numbers = report.figure_numbers(data)
+    order = re.findall(r'<figure[^>]*\bid="([^"]+)"', page)
+    assert [numbers[i] for i in order] == list(range(1, len(order) + 1))
+    captions = re.findall(r"<figcaption><b>(.*?)</b>", page)
+    assert captions == [f"Figure {k}." for k in range(1, len(order) + 1)]
+    for fig in [x for f in data["findings"] for x in f.get("figures", [])]:
+        assert f"<b>{fig['id']}" not in page
+
+
+def test_provenance_names_version_and_commit(data: dict[str, Any]) -> None:
+    prov = data["provenance"]
+    assert prov["install"] in ("editable", "installed", "source tree")
+    if prov["install"] != "source tree":
+        assert prov["package_version"] == data["meta"]["tool_version"] != "unknown"
+    assert (prov["git_commit"] == "unknown") == (prov["git_dirty"] is None)
+    assert prov["git_source"]
 
 
 # --------------------------------------------------------------------------------------
