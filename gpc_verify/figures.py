@@ -206,7 +206,7 @@ def fig_cost(sim: Any, fid: str, caption: str) -> Figure:
     fig, ax = plt.subplots(figsize=(6.0, 2.9), layout="constrained")
     t = np.asarray(sim.t, dtype=float)
     jx = np.asarray(sim.J_x, dtype=float)
-    series = [(jx, r"$J_{x}(t)$", "-", 1.4, None)]
+    series: list[tuple[np.ndarray, str, str, float, str | None]] = [(jx, r"$J_{x}(t)$", "-", 1.4, None)]
     if sim.J_star is not None:
         series.append((np.asarray(sim.J_star, dtype=float), r"$J^*(t)$ (Theorem form)", "--", 1.2, "J*"))
     if getattr(sim, "J_star_corollary", None) is not None:
