@@ -257,7 +257,7 @@ def fig_states(sim: Any, fid: str, caption: str) -> Figure:
     x = np.asarray(sim.x)
     d = x.shape[2]
     # squeeze=False: always a (d, 1) array of Axes, also for d == 1
-    fig, grid = plt.subplots(d, 1, figsize=(6.0, 1.5 * d + 0.6), sharex=True, squeeze=False, layout="constrained")
+    fig, grid = plt.subplots(d, 1, figsize=(6.0, 1.25 * d + 0.6), sharex=True, squeeze=False, layout="constrained")
     axes = grid[:, 0]
     for j in range(d):
         for i in range(x.shape[1]):

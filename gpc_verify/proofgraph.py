@@ -32,7 +32,7 @@ _SHAPE_WIDTH = {"limit": 1.3, "assumption": 1.6}
 ellipse or a diamond."""
 _CHAR = 6.6  # width of one character of the 11 px monospace label
 _H = 36.0
-_GAP_X, _GAP_Y = 14.0, 40.0
+_GAP_X, _GAP_Y = 14.0, 32.0
 LABEL_PX = 11.0
 """Font size of a node's name; its second line (verdict, users) is 10 px."""
 MAX_WIDTH = 1080.0

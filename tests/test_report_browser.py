@@ -11,7 +11,11 @@ URL with every network request recorded; the test then checks, in the browser it
   verdict line of every theorem and corollary lies within the first 900 px (the first screen);
 * math is rendered as MathML (``display: math``) with a non-zero layout size once opened;
 * on a phone-sized viewport (390 px) the page does not scroll sideways (wide tables scroll inside
-  their own box);
+  their own box); at 1400 px, with every entry open, nothing is cut: no box scrolls sideways;
+* every proof-graph label renders at >= 9 px at the page width, each graph fitting its box;
+* printed (Chromium's print to PDF, Letter and A4) the page has at most 40 pages, its
+  ``<details>`` stay collapsed, nothing extends past the right margin and no matrix of the
+  Section V table is cut by its cell;
 * a full-page screenshot (PNG) and a print to PDF are produced and are not trivially small.
 
 Where Chromium is not installed the tests are skipped (``.ci/run`` installs the Debian packages
@@ -23,6 +27,7 @@ from __future__ import annotations
 import base64
 import json
 import os
+import re
 import select
 import shutil
 import subprocess
@@ -243,7 +248,7 @@ def test_sections_figures_and_math_are_laid_out(browser: DevTools, page: dict[st
     })()""")
     assert info["sections"] == list(report.SECTION_IDS)
     want = ([f"fig-{f['id']}" for f in data["findings"] for f in f.get("figures", [])]
-            + [f"graph-{g['theorem']}" for g in data["graphs"]]
+            + [report.graph_id(g) for g in data["graphs"]]
             + [f"fig-{f['id']}" for f in data["reproduction"]["figures"]])
     assert [f["id"] for f in info["figures"]] == want
     for f in info["figures"]:
@@ -279,8 +284,7 @@ def test_phone_width_does_not_scroll_sideways(browser: DevTools, page: dict[str,
         widths = browser.evaluate(s, "[document.documentElement.scrollWidth, window.innerWidth]")
         assert widths[0] <= widths[1] + 1, widths
     finally:
-        browser.send("Emulation.setDeviceMetricsOverride",
-                     {"width": 1200, "height": 900, "deviceScaleFactor": 1, "mobile": False}, s)
+        _desktop(browser, s)
 
 
 def test_screenshot_and_print(browser: DevTools, page: dict[str, Any], tmp_path: Path) -> None:
@@ -301,3 +305,98 @@ def test_screenshot_and_print(browser: DevTools, page: dict[str, Any], tmp_path:
     assert pdf[:5] == b"%PDF-" and len(pdf) > 20_000
     if keep:
         Path(keep).with_suffix(".pdf").write_bytes(pdf)
+
+
+MIN_LABEL_PX = 9.0
+"""Smallest rendered size of a proof-graph label at the report's page width (1400 px window)."""
+
+MAX_PAGES = 40
+
+
+def _desktop(browser: DevTools, session: str) -> None:
+    """Back to the window the page was loaded in: 1400 x 900 px."""
+    browser.send("Emulation.setDeviceMetricsOverride",
+                 {"width": 1400, "height": 900, "deviceScaleFactor": 1, "mobile": False}, session)
+    browser.drain(0.3)
+
+
+def test_proof_graph_labels_readable_at_page_width(browser: DevTools, page: dict[str, Any]) -> None:
+    s = page["session"]
+    _desktop(browser, s)
+    info = browser.evaluate(s, """(() => [...document.querySelectorAll('figure.graph')].map(f => {
+        const svg = f.querySelector('svg'), box = f.querySelector('.graph-box');
+        const sizes = [...svg.querySelectorAll('text')].map(t =>
+            parseFloat(getComputedStyle(t).fontSize) * t.getScreenCTM().a);
+        return {id: f.id, n: sizes.length, min: Math.min(...sizes),
+                svg: svg.getBoundingClientRect().width, box: box.clientWidth, scroll: box.scrollWidth};
+    }))()""")
+    assert [g["id"] for g in info] == [report.graph_id(g) for g in page["data"]["graphs"]]
+    for g in info:
+        assert g["n"] >= 2 and g["min"] >= MIN_LABEL_PX, g
+        assert g["svg"] <= g["box"] + 1 and g["scroll"] <= g["box"] + 1, g  # fits: no sideways scrolling
+
+
+def test_nothing_is_cut_at_1400_px(browser: DevTools, page: dict[str, Any]) -> None:
+    s = page["session"]
+    _desktop(browser, s)
+    cut = browser.evaluate(s, """(() => {
+        document.querySelectorAll('details').forEach(d => { d.open = true; });
+        const out = [];
+        for (const e of document.querySelectorAll('main *')) {
+            const ov = getComputedStyle(e).overflowX;
+            if (ov !== 'visible' && e.clientWidth > 0 && e.scrollWidth > e.clientWidth + 1)
+                out.push([(e.closest('[id]') || {}).id, e.tagName, e.className, e.scrollWidth, e.clientWidth]);
+        }
+        const wide = [document.documentElement.scrollWidth, innerWidth];
+        document.querySelectorAll('details').forEach(d => { d.open = false; });
+        return {out, wide};
+    })()""")
+    assert cut["wide"][0] <= cut["wide"][1], cut["wide"]
+    assert cut["out"] == [], cut["out"]
+
+
+def _pages(pdf: bytes) -> int:
+    """Number of pages of a PDF: its page objects (``/Type /Page``, not ``/Pages``)."""
+    return len(re.findall(rb"/Type\s*/Page(?![A-Za-z])", pdf))
+
+
+@pytest.mark.parametrize("paper", [{}, {"paperWidth": 8.27, "paperHeight": 11.69}], ids=["letter", "a4"])
+def test_print_fits_in_40_pages_with_details_collapsed(browser: DevTools, page: dict[str, Any],
+                                                       paper: dict[str, float]) -> None:
+    s = page["session"]
+    pdf = base64.b64decode(browser.send("Page.printToPDF", {"printBackground": False, **paper}, s)["data"])
+    assert pdf[:5] == b"%PDF-"
+    n = _pages(pdf)
+    assert 5 <= n <= MAX_PAGES, n
+    assert browser.evaluate(s, "document.querySelectorAll('details[open]').length") == 0
+
+
+def test_print_layout_cuts_nothing(browser: DevTools, page: dict[str, Any]) -> None:
+    """The print style sheet at the width of a printed Letter page's text (8.5 in less 22 mm):
+    nothing visible reaches past the right margin, no matrix of the Section V table is wider
+    than its cell (the published K_w prints as 0.0704 0.2799 ..., not cut to 0.0 0.2)."""
+    s = page["session"]
+    width = round((8.5 * 25.4 - 22) / 25.4 * 96)
+    browser.send("Emulation.setDeviceMetricsOverride",
+                 {"width": width, "height": 1000, "deviceScaleFactor": 1, "mobile": False}, s)
+    browser.send("Emulation.setEmulatedMedia", {"media": "print"}, s)
+    try:
+        browser.drain(0.5)
+        info = browser.evaluate(s, """(() => {
+            const W = document.documentElement.clientWidth;
+            const hidden = e => { const d = e.closest('details'); return d && !d.open && !e.closest('summary'); };
+            const past = [...document.querySelectorAll('main *')].filter(e => !hidden(e)).filter(e => {
+                const r = e.getBoundingClientRect(); return r.width > 0 && r.right > W + 1; })
+                .map(e => [(e.closest('[id]') || {}).id, e.tagName, Math.round(e.getBoundingClientRect().right)]);
+            const cut = [...document.querySelectorAll('table.repro td math')].filter(m => {
+                const r = m.getBoundingClientRect(), c = m.closest('td').getBoundingClientRect();
+                return r.right > c.right + 1 || r.left < c.left - 1; }).map(m => m.closest('tbody').id);
+            const maths = document.querySelectorAll('table.repro td math').length;
+            return {W, past: past.slice(0, 20), cut, maths};
+        })()""")
+    finally:
+        browser.send("Emulation.setEmulatedMedia", {"media": ""}, s)
+        _desktop(browser, s)
+    assert info["W"] == width and info["maths"] > 0
+    assert info["past"] == [], info["past"]
+    assert info["cut"] == [], info["cut"]
