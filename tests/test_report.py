@@ -82,6 +82,11 @@ URL_ATTRS = {"src", "href", "xlink:href", "action", "formaction", "poster", "dat
              "manifest", "ping", "cite", "longdesc", "codebase", "archive", "icon"}
 
 
+SIBLING_FILE = re.compile(r"[A-Za-z0-9_-]+\.svg")
+"""A link to a file beside index.html (a proof graph's standalone SVG): followed on a click,
+never fetched by the page."""
+
+
 def external_references(text: str) -> list[str]:
     """Every attribute or CSS reference that would make the browser fetch something."""
     doc = parse_html(text)
@@ -91,7 +96,8 @@ def external_references(text: str) -> list[str]:
                              and attrs.get("src")):
             bad.append(f"<{tag} {attrs}>")
         for k, v in attrs.items():
-            if k in URL_ATTRS and v and not v.startswith("#") and not v.startswith("data:"):
+            if (k in URL_ATTRS and v and not v.startswith("#") and not v.startswith("data:")
+                    and not (tag == "a" and k == "href" and SIBLING_FILE.fullmatch(v))):
                 bad.append(f"<{tag} {k}={v!r}>")
             if k == "style" and v and "url(" in v:
                 bad.append(f"<{tag} style={v!r}>")
@@ -360,6 +366,9 @@ def test_external_reference_detector_is_not_blind() -> None:
     assert external_references("<style>@import 'x.css';</style>")
     assert external_references('<svg><image xlink:href="http://x/y.png"/></svg>')
     assert external_references('<a href="#summary">x</a>') == []
+    assert external_references('<a href="graph-theorem1-proof.svg">x</a>') == []
+    assert external_references('<a href="../graph.svg">x</a>')
+    assert external_references('<image href="graph.svg"/>')
 
 
 def test_referee_section_and_markdown(data: dict[str, Any], page: str, tmp_path: Path) -> None:
