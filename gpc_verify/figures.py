@@ -169,7 +169,8 @@ def _finish(fig: Any, fid: str, caption: str, wide: bool = False) -> Figure:
     svg = buf.getvalue()
     svg = svg[svg.index("<svg"):]  # drop the XML prolog/doctype: inline-able in HTML
     # a tenth of a point is finer than any screen or printer draws: shorter paths, same picture
-    svg = _DECIMALS.sub(r"\1", svg)
+    # (inside tags only: the text of tick labels and annotations keeps its digits)
+    svg = re.sub(r"<[^>]*>", lambda m: _DECIMALS.sub(r"\1", m.group(0)), svg)
     svg = re.sub(r">\s+<", "><", svg)  # indentation between elements
     svg = re.sub(r"<!--.*?-->", "", svg, flags=re.DOTALL)
     svg = _GROUP_ID.sub("", svg)  # ids nothing refers to (clip paths and markers keep theirs)

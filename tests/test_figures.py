@@ -20,7 +20,7 @@ def _cost_run(bound_final: float) -> SimpleNamespace:
     counterexamples of Corollaries 1-2 behave)."""
     t = np.linspace(0.0, 40.0, 81)
     rise = 1 - np.exp(-t / 2)
-    return SimpleNamespace(t=t, J_x=2.0 * rise, J_star=0.05 + 2.15 * rise, J_star_corollary=bound_final * rise)
+    return SimpleNamespace(t=t, J_x=1.9737 * rise, J_star=0.05 + 2.1532 * rise, J_star_corollary=bound_final * rise)
 
 
 def _text_sizes(svg: str) -> list[float]:
@@ -41,10 +41,12 @@ def _width_pt(svg: str) -> float:
 
 
 def test_a_violated_bound_is_marked_with_its_size() -> None:
-    run = _cost_run(1.1)
+    run = _cost_run(1.0825)
     fig = F.fig_cost(run, "cost", "caption")
     excess = float(np.max(run.J_x - run.J_star_corollary))
-    assert "J_x − J*_cor = " + F._plain(excess) in fig.svg
+    label = F._plain(excess)
+    assert len(label) >= 5  # four significant digits, as drawn
+    assert "J_x − J*_cor = " + label in fig.svg
     assert "J_x − J* =" not in fig.svg  # J* (Theorem form) is not exceeded
 
 
