@@ -622,7 +622,8 @@ def _css() -> Markup:
 
 
 def render_report(data: dict[str, Any], out_dir: Path) -> tuple[Path, Path]:
-    """Validate ``data``, render it, and write ``out_dir/index.html`` and ``out_dir/report.json``.
+    """Validate ``data``, render it, and write ``out_dir/index.html`` and ``out_dir/report.json``
+    (with the counterexample specs and the proof graphs' standalone SVG files they name).
 
     Both files are rendered completely in memory first, written to temporary files in ``out_dir``,
     fsynced and moved into place with :func:`os.replace`; if anything fails, the previous pair of
