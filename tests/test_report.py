@@ -82,6 +82,11 @@ URL_ATTRS = {"src", "href", "xlink:href", "action", "formaction", "poster", "dat
              "manifest", "ping", "cite", "longdesc", "codebase", "archive", "icon"}
 
 
+SIBLING_FILE = re.compile(r"[A-Za-z0-9_-]+\.svg")
+"""A link to a file beside index.html (a proof graph's standalone SVG): followed on a click,
+never fetched by the page."""
+
+
 def external_references(text: str) -> list[str]:
     """Every attribute or CSS reference that would make the browser fetch something."""
     doc = parse_html(text)
@@ -91,7 +96,8 @@ def external_references(text: str) -> list[str]:
                              and attrs.get("src")):
             bad.append(f"<{tag} {attrs}>")
         for k, v in attrs.items():
-            if k in URL_ATTRS and v and not v.startswith("#") and not v.startswith("data:"):
+            if (k in URL_ATTRS and v and not v.startswith("#") and not v.startswith("data:")
+                    and not (tag == "a" and k == "href" and SIBLING_FILE.fullmatch(v))):
                 bad.append(f"<{tag} {k}={v!r}>")
             if k == "style" and v and "url(" in v:
                 bad.append(f"<{tag} style={v!r}>")
@@ -241,19 +247,62 @@ def test_solver_provenance_wherever_a_solver_ran(data: dict[str, Any]) -> None:
     assert any(s["source"] == "Section V reproduction" and s["version"] for s in prov)
 
 
-def test_graphs_one_per_theorem(data: dict[str, Any]) -> None:
+def test_graphs_cover_every_theorem_readably(data: dict[str, Any], report_run: dict[str, Any]) -> None:
+    """One graph per theorem, or one per part of its argument when a single graph would be wider
+    than the report's text column (Theorem 1's is): every claim of a theorem is drawn in exactly
+    one of its graphs, and no graph is wider than ``MAX_WIDTH`` (so labels keep 10-11 px)."""
+    from xml.etree import ElementTree
+
+    from gpc_verify import proofgraph
+
     by_id = {e["id"]: e for e in data["ledger"]}
-    keys = [g["theorem"] for g in data["graphs"]]
+    keys = list(dict.fromkeys(g["theorem"] for g in data["graphs"]))
     assert keys == ["theorem1", "corollary1", "theorem2", "corollary2"]
+    assert len({g["id"] for g in data["graphs"]}) == len(data["graphs"])
+    whole_t1 = proofgraph.theorem_graph(data["ledger"], "theorem1", "Theorem 1")
+    assert whole_t1["width"] > proofgraph.MAX_WIDTH  # the case the split exists for
+    assert len([g for g in data["graphs"] if g["theorem"] == "theorem1"]) >= 2
+    for key in keys:
+        own = [e["id"] for e in data["ledger"] if e["theorem"] == key]
+        drawn = [i for g in data["graphs"] if g["theorem"] == key for i in g["own"]]
+        assert sorted(drawn) == sorted(own)
     for g in data["graphs"]:
-        own = [e["id"] for e in data["ledger"] if e["theorem"] == g["theorem"]]
-        assert set(own) <= set(g["nodes"])
+        assert g["width"] <= proofgraph.MAX_WIDTH, (g["id"], g["width"])
+        assert set(g["own"]) <= set(g["nodes"])
         for a, b in g["edges"]:
             assert a in by_id[b]["depends_on"] or a in by_id[b]["repairs"]
         svg = str(report.inline_svg(g["svg"]))  # no script, no external reference
         assert svg.count("<a href=\"#ob-") == len(g["nodes"]) and "used by" in svg
         for i in g["nodes"]:
             assert f">{html.escape(i)}</text>" in svg
+        # the standalone file beside index.html: well-formed XML whose nodes link into the report
+        path = report_run["out"] / g["file"]
+        text = path.read_text(encoding="utf-8")
+        root = ElementTree.fromstring(text)
+        assert root.tag == "{http://www.w3.org/2000/svg}svg"
+        assert text.count('<a href="index.html#ob-') == len(g["nodes"]) and 'href="#' not in text
+        assert f'href="{g["file"]}"' in (report_run["html"]).read_text(encoding="utf-8")
+
+
+def test_figures_are_numbered_in_page_order(data: dict[str, Any], page: str) -> None:
+    """Captions start "Figure N." in the order the page shows the figures, and the page refers to
+    figures by number, never by their internal ids."""
+    numbers = report.figure_numbers(data)
+    order = re.findall(r'<figure[^>]*\bid="([^"]+)"', page)
+    assert [numbers[i] for i in order] == list(range(1, len(order) + 1))
+    captions = re.findall(r"<figcaption><b>(.*?)</b>", page)
+    assert captions == [f"Figure {k}." for k in range(1, len(order) + 1)]
+    for fig in [x for f in data["findings"] for x in f.get("figures", [])]:
+        assert f"<b>{fig['id']}" not in page
+
+
+def test_provenance_names_version_and_commit(data: dict[str, Any]) -> None:
+    prov = data["provenance"]
+    assert prov["install"] in ("editable", "installed", "source tree")
+    if prov["install"] != "source tree":
+        assert prov["package_version"] == data["meta"]["tool_version"] != "unknown"
+    assert (prov["git_commit"] == "unknown") == (prov["git_dirty"] is None)
+    assert prov["git_source"]
 
 
 # --------------------------------------------------------------------------------------
@@ -317,6 +366,9 @@ def test_external_reference_detector_is_not_blind() -> None:
     assert external_references("<style>@import 'x.css';</style>")
     assert external_references('<svg><image xlink:href="http://x/y.png"/></svg>')
     assert external_references('<a href="#summary">x</a>') == []
+    assert external_references('<a href="graph-theorem1-proof.svg">x</a>') == []
+    assert external_references('<a href="../graph.svg">x</a>')
+    assert external_references('<image href="graph.svg"/>')
 
 
 def test_referee_section_and_markdown(data: dict[str, Any], page: str, tmp_path: Path) -> None:
