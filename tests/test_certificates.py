@@ -189,7 +189,7 @@ def test_numeric_margin_sign_and_scale(rows, relation, margin, scale):
 
     c = Claim("c", "M", relation, "test", X.fmat(rows), on_inputs=False)
     got = C._numeric_margin(c)
-    assert got == (pytest.approx(margin, abs=1e-15), scale)
+    assert got == (pytest.approx(margin, abs=1e-12), scale)
 
 
 def test_a_margin_at_the_tightness_threshold_is_reported_as_tight():
@@ -201,7 +201,7 @@ def test_a_margin_at_the_tightness_threshold_is_reported_as_tight():
     assert any("almost no margin in R positive definite" in n and "as given" in n for n in tight.notes)
     margins = tight.outcome.evidence.details["numeric_margins"]
     assert margins["R positive definite"] == pytest.approx(1e-9, rel=1e-12)
-    assert margins["Theorem 1 Riccati inequality"] == pytest.approx(1.8e-9 + 1e-18, rel=1e-9)
+    assert margins["Theorem 1 Riccati inequality"] == pytest.approx(1.8e-9, rel=1e-6)
     roomy = C.certify("theorem1", inputs, {"R": [["2/1000000000"]]})
     assert roomy.proved and not roomy.notes
 

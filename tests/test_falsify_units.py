@@ -1097,13 +1097,27 @@ def test_claim_table_flags() -> None:
     assert replace(c, design_factory=_small_r) == c        # the factory is not part of the case's identity
 
 
-def test_property_runs_at_eight_samples_per_interval() -> None:
-    """A claim property without its own setting evaluates at 8 samples per interval."""
-    r = F.run_property("vdot_identity", 1, seed=0)
-    case = _draws(F.PROPERTIES["vdot_identity"].space(), 1, seed=0)[0]
-    ev = F.evaluate("vdot_identity", case, samples_per_interval=8)
-    assert ev.decided and r.worst_margin == ev.margin and r.cases == 1
-    assert ev.margin != F.evaluate("vdot_identity", case, samples_per_interval=9).margin
+def test_property_runs_at_eight_samples_per_interval(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A claim property without its own setting evaluates at 8 samples per interval.
+
+    The case is built so that the sample grid matters far above round-off: a rotation
+    (eigenvalues +-3i) whose dV/dt oscillates inside the one dwell interval, so the largest
+    |dV/dt| (the margin's scale) falls between grid points and the margins at 8 and 9 samples
+    differ in the third significant digit. (A margin that is itself round-off, such as the
+    error of the dV/dt identity, differs between grids only by chance: its last bits follow
+    the BLAS kernel the CPU selects.)
+    """
+    case = _case(A=np.array([[0.0, 3.0], [-3.0, 0.0]]), B=np.array([[0.0], [1.0]]), Q=np.eye(2),
+                 x0=np.array([[1.0, 0.0], [-1.0, 0.0]]))
+    prop = F.PROPERTIES["vdot_nonpositive"]
+    assert prop.evaluator is None and prop.samples_per_interval == 8
+    monkeypatch.setitem(F.PROPERTIES, "vdot_nonpositive", replace(prop, space=lambda: st.just(case)))
+    r = F.run_property("vdot_nonpositive", 1, seed=0)
+    m8 = F.evaluate("vdot_nonpositive", case, samples_per_interval=8).margin
+    m9 = F.evaluate("vdot_nonpositive", case, samples_per_interval=9).margin
+    assert r.cases == 1 and r.passed == 1
+    assert abs(m8 - m9) > 1e-3 * abs(m8)                       # the grids differ by much more than round-off
+    assert abs(r.worst_margin - m8) < 1e-9 * abs(m8 - m9)
 
 
 def test_switching_cases_complete_a_single_graph(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -1162,4 +1176,4 @@ def test_v_nonincreasing_property_runs_at_four_samples_per_interval() -> None:
     between = ev.details["max_increase_between_switches"]
     assert r.details["worst_details"]["max_increase_between_switches"] == between
     other = F.evaluate("v_nonincreasing", case, samples_per_interval=5).details["max_increase_between_switches"]
-    assert other != between                                            # (the grid matters for this number)
+    assert abs(other - between) > 1e-3 * abs(between)                  # the grid matters, far above round-off

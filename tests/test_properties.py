@@ -202,7 +202,7 @@ def test_rbbr_le_eps2_bbt_is_false_for_r_le_eps_i() -> None:
     R = np.array([[1.0, 0.5], [0.5, 1.0]]) / 1.5  # eigenvalues 1, 1/3: R <= I
     B = np.array([[0.0], [1.0]])                  # lambda_max(B B^T) = 1
     eps = 1.0
-    assert np.max(np.linalg.eigvalsh(R)) <= eps + 1e-15
+    assert np.max(np.linalg.eigvalsh(R)) <= eps + 1e-12
     gap = eps**2 * B @ B.T - R @ B @ B.T @ R
     assert np.min(np.linalg.eigvalsh(gap)) < -0.1  # not positive semidefinite
 

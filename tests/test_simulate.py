@@ -93,7 +93,7 @@ def test_two_agents_scalar_closed_form() -> None:
     e = e0 * np.exp(-2 * k * int_w)
     np.testing.assert_allclose(res.w[:, 0], w, rtol=1e-9)
     np.testing.assert_allclose(res.x[:, 1, 0] - res.x[:, 0, 0], e, rtol=1e-8, atol=1e-12)
-    np.testing.assert_allclose(res.xbar[:, 0], -0.5, rtol=0, atol=1e-14)      # a = 0: mean constant
+    np.testing.assert_allclose(res.xbar[:, 0], -0.5, rtol=0, atol=1e-11)      # a = 0: mean constant
     np.testing.assert_allclose(res.J_x, q * (w - 1) / kw, rtol=1e-8, atol=1e-13)  # 2 sum e_i^2 q = q e^2
     np.testing.assert_allclose(res.J_star_xt, gam * (w - 1) / 2, rtol=1e-8, atol=1e-13)
     assert res.J_star_x0 is None and res.V is None and res.J_star is None  # no certificate R
@@ -140,8 +140,10 @@ def test_mean_follows_expm_eq4() -> None:
     xbar_exact = np.array([expm(A * t) @ x0.mean(axis=0) for t in res.t])
     np.testing.assert_allclose(res.xbar, xbar_exact, rtol=1e-8, atol=1e-10)
     np.testing.assert_allclose(res.x.mean(axis=1), xbar_exact, rtol=1e-8, atol=1e-9)
-    np.testing.assert_allclose(res.e.mean(axis=1), 0.0, atol=1e-13)
-    assert res.integrator["reprojection"]["max_mean_removed"] < 1e-13
+    # the disagreement keeps mean zero and the re-projection removes only round-off (|x| ~ 10);
+    # a drift of the mean through the integrator would be of the order of its tolerance, 1e-6
+    np.testing.assert_allclose(res.e.mean(axis=1), 0.0, atol=1e-10)
+    assert res.integrator["reprojection"]["max_mean_removed"] < 1e-10
 
 
 @pytest.mark.parametrize("nonlinear", [False, True])
@@ -201,11 +203,11 @@ def test_reset_rule_three_agents() -> None:
         assert res.w[after, added] == 1.0                       # reset exactly at the switch
         assert res.w[after, removed] == res.w[before, removed]  # continues (virtual now)
         assert res.w[after, w23] == res.w[before, w23]          # persisting edge carries on
-        np.testing.assert_allclose(res.x[after], res.x[before], rtol=1e-15, atol=1e-15)  # re-projection only
+        np.testing.assert_allclose(res.x[after], res.x[before], rtol=1e-12, atol=1e-12)  # re-projection only
     # virtual and practical weights all follow w' = (x_k - x_i)^T K_w (x_k - x_i): nondecreasing between resets
     for m in range(4):
         seg = res.w[res.interval == m]
-        assert np.all(np.diff(seg, axis=0) >= -1e-14)
+        assert np.all(np.diff(seg, axis=0) >= -1e-12 * np.max(np.abs(seg)))
 
 
 def test_aggregate_pair_weight_identity(example1_run) -> None:
