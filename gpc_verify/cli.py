@@ -471,11 +471,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    from .outputs import guarded_main, safe_streams
+
+    safe_streams()
     parser = build_parser()
     args = parser.parse_args(argv)
+    return guarded_main(lambda: _dispatch(args))
+
+
+def _dispatch(args: argparse.Namespace) -> int:
+    from .registry import RegistryError
+
     try:
         return int(args.fn(args))
-    except SpecError as exc:
+    except (SpecError, RegistryError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except DesignError as exc:

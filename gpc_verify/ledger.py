@@ -26,7 +26,7 @@ import numpy as np
 from . import solverlog
 from .budget import work_budget
 from .errors import SimulationBudgetExceeded, SimulationDiverged
-from .registry import Claim, Registry, RegistryError, registry
+from .registry import Claim, Registry, RegistryError, check_modules, registry, trusted_sys_path
 from .verdict import Evidence, Kind, Outcome, Scope, Verdict
 
 
@@ -158,15 +158,19 @@ def load_obligations(reg: Registry | None = None) -> list[Obligation]:
         A claim has no decider, or a decider module decides a claim the registry does not know.
     """
     reg = reg or registry()
-    for mod in reg.paper.modules:
-        importlib.import_module(mod)
+    check_modules(f"{reg.path}: paper", reg.paper.modules)   # a Registry built in code is checked too
+    with trusted_sys_path():
+        for mod in reg.paper.modules:
+            importlib.import_module(mod)
     known = set(reg.ids)
     orphans = sorted(cid for cid, mod in _DECIDER_MODULES.items() if mod in reg.paper.modules and cid not in known)
     if orphans:
-        raise RegistryError(f"{reg.path}: deciders for claims that are not in the registry: {orphans}")
+        raise RegistryError(f"{reg.path}: deciders for claims that are not in the registry: {orphans[:10]}")
     missing = [c.id for c in reg.claims if c.id not in _DECIDERS]
     if missing:
-        raise RegistryError(f"{reg.path}: claims without a decider (@decides) in {list(reg.paper.modules)}: {missing}")
+        more = f" and {len(missing) - 10} more" if len(missing) > 10 else ""
+        raise RegistryError(f"{reg.path}: claims without a decider (@decides) in {list(reg.paper.modules)}: "
+                            f"{missing[:10]}{more}")
     order = {k: i for i, k in enumerate(reg.theorem_keys)}
     obs = [Obligation.from_claim(c, _DECIDERS[c.id], i) for i, c in enumerate(reg.claims)]
     return sorted(obs, key=lambda o: (order[o.theorem], o.order))

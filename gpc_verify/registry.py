@@ -18,8 +18,10 @@ The file in use is the bundled ``xi`` paper, or the one named by the environment
 from __future__ import annotations
 
 import os
+import re
 import string
 import tomllib
+from collections import Counter
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -27,6 +29,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from .errors import GpcError
 from .verdict import Kind
 
 ROLES = ("conclusion", "hypothesis", "step", "lemma", "assumption", "remark", "repair", "reproduction")
@@ -39,8 +42,9 @@ DEFAULT_PAPER = "xi"
 ENV_VAR = "GPC_VERIFY_PAPER"
 
 
-class RegistryError(ValueError):
-    """A paper file that is not a valid registry; the message names the file and the field."""
+class RegistryError(GpcError, ValueError):
+    """A paper file that is not a valid registry; the message names the file and the field.
+    The command line reports it as bad input (exit 2)."""
 
 
 @dataclass(frozen=True)
@@ -187,52 +191,96 @@ class Registry:
 # --------------------------------------------------------------------------------------------
 
 
+MAX_PAPER_BYTES = 2_000_000
+"""Largest paper file read (the bundled one has about 70 kB)."""
+MAX_EXTENDS = 8
+"""Longest ``extends`` chain followed."""
+MAX_CLAIMS = 20_000
+"""Most claims a paper (with what it extends) may have."""
+PLUGIN_GROUP = "gpc_verify.papers"
+"""Entry-point group of installed plugins whose modules may decide claims."""
+SUITE_PACKAGE = "gpc_verify.proofs"
+"""The suite's own decider package: its modules may always be named in ``[paper] modules``."""
+
+_TOP_KEYS = ("paper", "theorem", "claim", "property")
+_PAPER_KEYS = ("key", "title", "authors", "short", "source", "modules", "extends")
+_THEOREM_KEYS = ("key", "label", "kind")
+_PROPERTY_KEYS = ("location", "text", "attacks", "falsifiable")
+_KEY_RE = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_-]{0,63}")
+_MODULE_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*")
+
+
 def bundled_paper_path(key: str) -> Path:
     """Path of a bundled paper file ``gpc_verify/papers/<key>.toml``."""
     return Path(str(resources.files("gpc_verify") / "papers" / f"{key}.toml"))
+
+
+def bundled_papers() -> list[str]:
+    """Keys of the bundled paper files."""
+    return sorted(p.name[:-5] for p in resources.files("gpc_verify").joinpath("papers").iterdir()
+                  if p.name.endswith(".toml"))
 
 
 def _resolve(name: str) -> Path:
     p = Path(name)
     if p.suffix == ".toml" or os.sep in name:
         return p.expanduser().resolve()
+    if not _KEY_RE.fullmatch(name):
+        raise RegistryError(f"{ENV_VAR}: {name!r} is neither a bundled paper key ({', '.join(bundled_papers())}) "
+                            "nor a path of a .toml file")
     return bundled_paper_path(name)
 
 
 def _str(where: str, d: dict[str, Any], key: str, default: str | None = None) -> str:
     v = d.get(key, default)
     if not isinstance(v, str) or (default is None and not v):
-        raise RegistryError(f"{where}.{key}: must be a non-empty string, got {v!r}")
+        raise RegistryError(f"{where}.{key}: must be a non-empty string, got {_short(v)}")
     return v
 
 
 def _strs(where: str, d: dict[str, Any], key: str) -> tuple[str, ...]:
     v = d.get(key, [])
     if not isinstance(v, list) or not all(isinstance(x, str) for x in v):
-        raise RegistryError(f"{where}.{key}: must be a list of strings, got {v!r}")
+        raise RegistryError(f"{where}.{key}: must be a list of strings, got {_short(v)}")
     return tuple(v)
 
 
-def _parse_claim(where: str, d: dict[str, Any]) -> Claim:
-    known = {"id", "theorem", "role", "origin", "kind", "location", "text", "latex", "method",
-             "depends_on", "repairs", "property"}
-    extra = sorted(set(d) - known)
+def _short(v: Any) -> str:
+    """``repr`` of a value for a message, cut to 80 characters."""
+    r = repr(v) if not isinstance(v, (list, dict)) or len(v) < 20 else f"a {type(v).__name__} of {len(v)} entries"
+    return r if len(r) <= 80 else r[:77] + "..."
+
+
+def _known_keys(where: str, d: dict[str, Any], known: tuple[str, ...]) -> None:
+    extra = sorted(str(k) for k in d if k not in known)
     if extra:
-        raise RegistryError(f"{where}: unknown field(s) {extra}; known: {sorted(known)}")
+        raise RegistryError(f"{where}: unknown field(s) {[e[:40] for e in extra[:5]]}; known: {list(known)}")
+
+
+def _tables(where: str, v: Any) -> list[dict[str, Any]]:
+    if not isinstance(v, list) or not all(isinstance(x, dict) for x in v):
+        raise RegistryError(f"{where}: must be an array of tables ([[{where.rsplit(' ', 1)[-1]}]])")
+    return v
+
+
+def _parse_claim(where: str, d: dict[str, Any]) -> Claim:
+    known = ("id", "theorem", "role", "origin", "kind", "location", "text", "latex", "method",
+             "depends_on", "repairs", "property")
+    _known_keys(where, d, known)
     role = _str(where, d, "role")
     if role not in ROLES:
-        raise RegistryError(f"{where}.role: must be one of {list(ROLES)}, got {role!r}")
+        raise RegistryError(f"{where}.role: must be one of {list(ROLES)}, got {_short(role)}")
     origin = _str(where, d, "origin", "paper")
     if origin not in ORIGINS:
-        raise RegistryError(f"{where}.origin: must be one of {list(ORIGINS)}, got {origin!r}")
+        raise RegistryError(f"{where}.origin: must be one of {list(ORIGINS)}, got {_short(origin)}")
     kind = _str(where, d, "kind")
     try:
         k = Kind(kind)
     except ValueError:
-        raise RegistryError(f"{where}.kind: must be one of {[x.value for x in Kind]}, got {kind!r}") from None
+        raise RegistryError(f"{where}.kind: must be one of {[x.value for x in Kind]}, got {_short(kind)}") from None
     prop = d.get("property")
     if prop is not None and not isinstance(prop, str):
-        raise RegistryError(f"{where}.property: must be a string, got {prop!r}")
+        raise RegistryError(f"{where}.property: must be a string, got {_short(prop)}")
     return Claim(id=_str(where, d, "id"), theorem=_str(where, d, "theorem"), role=role, origin=origin,
                  kind=k, location=_str(where, d, "location"), text=_str(where, d, "text"),
                  latex=_str(where, d, "latex", ""), method=_str(where, d, "method"),
@@ -240,98 +288,257 @@ def _parse_claim(where: str, d: dict[str, Any]) -> Claim:
 
 
 def _read(path: Path) -> dict[str, Any]:
+    """The TOML document of a paper file: a regular file of at most :data:`MAX_PAPER_BYTES`."""
+    from .errors import SpecError
+    from .safe_io import read_text
+
     try:
-        with path.open("rb") as fh:
-            return tomllib.load(fh)
-    except FileNotFoundError:
-        raise RegistryError(f"{path}: no such paper file") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        text = read_text(path, "paper", MAX_PAPER_BYTES, "paper file (TOML)")
+    except SpecError as exc:
+        raise RegistryError(f"{exc.field}: {exc.problem}") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
         raise RegistryError(f"{path}: not a valid TOML paper file: {exc}") from None
+    except RecursionError:
+        raise RegistryError(f"{path}: not a valid TOML paper file: nested too deeply") from None
 
 
-def load_registry(name: str | Path, _seen: tuple[Path, ...] = ()) -> Registry:
-    """Read and validate a paper file (a path or a bundled key), following ``extends``."""
+def plugin_modules() -> dict[str, str]:
+    """Modules of installed plugins (entry points of group :data:`PLUGIN_GROUP`): module -> distribution.
+
+    Only the installed metadata is read; nothing is imported. A distribution found in the current
+    directory (which ``python -m`` puts on ``sys.path``) is not an installed plugin and is ignored.
+    """
+    from importlib.metadata import entry_points
+
+    untrusted = _untrusted_path_entries()
+    out: dict[str, str] = {}
+    for ep in entry_points(group=PLUGIN_GROUP):
+        dist = ep.dist
+        if dist is not None:
+            try:
+                where = str(Path(str(dist.locate_file(""))).resolve())
+            except (OSError, RuntimeError):
+                continue
+            if where in untrusted:
+                continue
+        out[ep.module] = dist.name if dist is not None else ep.name
+    return out
+
+
+def _untrusted_path_entries() -> set[str]:
+    """``sys.path`` entries that are the working directory (``''`` under ``python -m`` and ``-c``)."""
+    cwd = os.getcwd()
+    return {str(Path(cwd).resolve())}
+
+
+def allowed_module(name: str, plugins: dict[str, str] | None = None) -> bool:
+    """Whether ``name`` may decide claims: a module of :data:`SUITE_PACKAGE`, or an installed
+    plugin's module (or one of its submodules)."""
+    if not _MODULE_RE.fullmatch(name):
+        return False
+    if name.startswith(SUITE_PACKAGE + "."):
+        return True
+    plugins = plugin_modules() if plugins is None else plugins
+    return any(name == m or name.startswith(m + ".") for m in plugins)
+
+
+def check_modules(where: str, modules: tuple[str, ...]) -> None:
+    """Refuse a decider module that is neither the suite's nor an installed plugin's, before any
+    import; then check, without running it, that each allowed module exists.
+
+    Raises
+    ------
+    RegistryError
+        Names the entry ``paper.modules[i]``.
+    """
+    import importlib.util
+
+    plugins: dict[str, str] | None = None
+    for i, m in enumerate(modules):
+        if not m.startswith(SUITE_PACKAGE + ".") and plugins is None:
+            plugins = plugin_modules()
+        if not allowed_module(m, plugins or {}):
+            allowed = f"{SUITE_PACKAGE}.*" + "".join(f", {p}" for p in sorted(plugins or {}))
+            raise RegistryError(f"{where}.modules[{i}]: {_short(m)} is not a decider module of the suite or of an "
+                                f"installed plugin (entry-point group {PLUGIN_GROUP!r}); allowed: {allowed}. "
+                                "Nothing was imported")
+    with trusted_sys_path():
+        for i, m in enumerate(modules):
+            try:
+                found = importlib.util.find_spec(m) is not None
+            except (ImportError, ValueError):
+                found = False
+            if not found:
+                raise RegistryError(f"{where}.modules[{i}]: no module named {m!r}")
+
+
+class trusted_sys_path:
+    """Context manager: ``sys.path`` without the working directory while decider modules are
+    located and imported (the suite's own package is already imported, so its modules resolve
+    through the package; a file in the working directory cannot shadow a plugin)."""
+
+    def __enter__(self) -> None:
+        import sys
+
+        self._saved = list(sys.path)
+        bad = _untrusted_path_entries()
+        sys.path[:] = [p for p in sys.path if p and str(Path(p).resolve()) not in bad]
+
+    def __exit__(self, *exc: object) -> None:
+        import sys
+
+        sys.path[:] = self._saved
+
+
+def load_registry(name: str | Path) -> Registry:
+    """Read and validate a paper file (a path or a bundled key), following ``extends``.
+
+    ``extends`` names a bundled paper (``"xi"``); a path, a cycle or a chain longer than
+    :data:`MAX_EXTENDS` is refused. Decider modules are checked (:func:`check_modules`) before
+    anything is imported.
+
+    Raises
+    ------
+    RegistryError
+        The message names the file and the field.
+    """
     path = _resolve(str(name))
-    if path in _seen:
-        raise RegistryError(f"{path}: paper.extends forms a cycle")
-    doc = _read(path)
-    p = doc.get("paper")
-    if not isinstance(p, dict):
-        raise RegistryError(f"{path}: missing [paper] table")
-    base = load_registry(p["extends"], (*_seen, path)) if "extends" in p else None
+    chain: list[tuple[Path, dict[str, Any]]] = []
+    seen: set[Path] = set()
+    while True:
+        if path in seen:
+            raise RegistryError(f"{path}: paper.extends forms a cycle: "
+                                + " -> ".join(p.name for p, _ in chain) + f" -> {path.name}")
+        if len(chain) >= MAX_EXTENDS:
+            raise RegistryError(f"{chain[0][0]}: paper.extends: a chain longer than {MAX_EXTENDS} papers")
+        seen.add(path)
+        doc = _read(path)
+        _known_keys(f"{path.name}", doc, _TOP_KEYS)
+        p = doc.get("paper")
+        if not isinstance(p, dict):
+            raise RegistryError(f"{path}: missing [paper] table")
+        _known_keys(f"{path.name}: paper", p, _PAPER_KEYS)
+        chain.append((path, doc))
+        if "extends" not in p:
+            break
+        ext = p["extends"]
+        if not isinstance(ext, str) or not _KEY_RE.fullmatch(ext) or not bundled_paper_path(ext).is_file():
+            raise RegistryError(f"{path.name}: paper.extends: must name a bundled paper "
+                                f"({', '.join(bundled_papers())}), got {_short(ext)}; paths are not followed")
+        path = bundled_paper_path(ext)
+    reg: Registry | None = None
+    for path, doc in reversed(chain):
+        reg = _build(path, doc, reg)
+    assert reg is not None
+    return reg
+
+
+def _build(path: Path, doc: dict[str, Any], base: Registry | None) -> Registry:
+    p = doc["paper"]
     where = f"{path.name}: paper"
+    own_modules = _strs(where, p, "modules")
     if base is None:
         paper = Paper(key=_str(where, p, "key"), title=_str(where, p, "title"),
                       authors=_strs(where, p, "authors"), short=_str(where, p, "short"),
-                      source=_str(where, p, "source", ""), modules=_strs(where, p, "modules"))
+                      source=_str(where, p, "source", ""), modules=own_modules)
         theorems: list[Theorem] = []
         claims: list[Claim] = []
         props: dict[str, Property] = {}
     else:
         paper = Paper(key=base.paper.key, title=base.paper.title, authors=base.paper.authors,
                       short=base.paper.short, source=base.paper.source,
-                      modules=base.paper.modules + _strs(where, p, "modules"))
+                      modules=base.paper.modules + own_modules)
         theorems, claims, props = list(base.theorems), list(base.claims), dict(base.properties)
-    for i, t in enumerate(doc.get("theorem", [])):
+    check_modules(where, own_modules)
+    for i, t in enumerate(_tables(f"{path.name}: theorem", doc.get("theorem", []))):
         w = f"{path.name}: theorem[{i}]"
+        _known_keys(w, t, _THEOREM_KEYS)
         theorems.append(Theorem(_str(w, t, "key"), _str(w, t, "label"), _str(w, t, "kind", "theorem")))
-    for name_, pd in doc.get("property", {}).items():
-        w = f"{path.name}: property.{name_}"
-        props[name_] = Property(name_, _str(w, pd, "location"), _str(w, pd, "text"), _strs(w, pd, "attacks"),
-                                bool(pd.get("falsifiable", True)))
-    for i, c in enumerate(doc.get("claim", [])):
-        claims.append(_parse_claim(f"{path.name}: claim[{i}] ({c.get('id', '?')})", c))
+    prop_tables = doc.get("property", {})
+    if not isinstance(prop_tables, dict):
+        raise RegistryError(f"{path.name}: property: must be a table of [property.NAME] tables")
+    for name_, pd in prop_tables.items():
+        w = f"{path.name}: property.{name_[:40]}"
+        if not isinstance(pd, dict):
+            raise RegistryError(f"{w}: must be a table")
+        _known_keys(w, pd, _PROPERTY_KEYS)
+        fals = pd.get("falsifiable", True)
+        if not isinstance(fals, bool):
+            raise RegistryError(f"{w}.falsifiable: must be true or false, got {_short(fals)}")
+        props[name_] = Property(name_, _str(w, pd, "location"), _str(w, pd, "text"), _strs(w, pd, "attacks"), fals)
+    claim_tables = _tables(f"{path.name}: claim", doc.get("claim", []))
+    if len(claims) + len(claim_tables) > MAX_CLAIMS:
+        raise RegistryError(f"{path.name}: claim: {len(claims) + len(claim_tables)} claims, more than the limit "
+                            f"of {MAX_CLAIMS}")
+    for i, c in enumerate(claim_tables):
+        cid = c.get("id", "?")
+        claims.append(_parse_claim(f"{path.name}: claim[{i}] ({_short(cid) if not isinstance(cid, str) else cid[:60]})",
+                                   c))
     reg = Registry(paper, tuple(theorems), tuple(claims), props, str(path))
     validate(reg)
     return reg
 
 
 def validate(reg: Registry) -> None:
-    """Cross-field checks: unique ids, known theorems and references, an acyclic argument."""
+    """Cross-field checks: unique ids, known theorems and references, an acyclic argument (linear time)."""
     keys = reg.theorem_keys
-    if len(set(keys)) != len(keys):
-        raise RegistryError(f"{reg.path}: duplicate theorem keys in {list(keys)}")
+    dup_keys = sorted(k for k, n in Counter(keys).items() if n > 1)
+    if dup_keys:
+        raise RegistryError(f"{reg.path}: duplicate theorem keys {dup_keys[:10]}")
     ids = reg.ids
-    dup = sorted({i for i in ids if ids.count(i) > 1})
+    dup = sorted(i for i, n in Counter(ids).items() if n > 1)
     if dup:
-        raise RegistryError(f"{reg.path}: duplicate claim ids {dup}")
+        raise RegistryError(f"{reg.path}: duplicate claim ids {dup[:10]}" + (f" and {len(dup) - 10} more"
+                                                                            if len(dup) > 10 else ""))
     known = set(ids)
+    key_set = set(keys)
     for c in reg.claims:
         w = f"{reg.path}: claim {c.id}"
-        if c.theorem not in keys:
-            raise RegistryError(f"{w}.theorem: must be one of {list(keys)}, got {c.theorem!r}")
+        if c.theorem not in key_set:
+            raise RegistryError(f"{w}.theorem: must be one of {list(keys)[:20]}, got {_short(c.theorem)}")
         for ref_field, refs in (("depends_on", c.depends_on), ("repairs", c.repairs)):
             bad = [r for r in refs if r not in known]
             if bad:
-                raise RegistryError(f"{w}.{ref_field}: unknown claim(s) {bad}")
+                raise RegistryError(f"{w}.{ref_field}: unknown claim(s) {bad[:10]}")
         if c.repairs and c.origin != "suite":
             raise RegistryError(f"{w}.repairs: only a suite statement (origin = \"suite\") repairs a claim")
         if c.property is not None and c.property not in reg.properties:
-            raise RegistryError(f"{w}.property: unknown property {c.property!r}")
+            raise RegistryError(f"{w}.property: unknown property {_short(c.property)}")
     for p in reg.properties.values():
         bad = [a for a in p.attacks if a not in known]
         if bad:
-            raise RegistryError(f"{reg.path}: property.{p.name}.attacks: unknown claim(s) {bad}")
+            raise RegistryError(f"{reg.path}: property.{p.name}.attacks: unknown claim(s) {bad[:10]}")
     _check_acyclic(reg)
 
 
 def _check_acyclic(reg: Registry) -> None:
+    """Depth-first search with an explicit stack (a 100,000-step chain does not recurse)."""
     deps = {c.id: c.depends_on for c in reg.claims}
     state: dict[str, int] = {}
-
-    def visit(node: str, trail: tuple[str, ...]) -> None:
-        if state.get(node) == 2:
-            return
-        if state.get(node) == 1:
-            cycle = " -> ".join((*trail[trail.index(node):], node))
-            raise RegistryError(f"{reg.path}: depends_on forms a cycle: {cycle}")
-        state[node] = 1
-        for d in deps[node]:
-            visit(d, (*trail, node))
-        state[node] = 2
-
-    for cid in deps:
-        visit(cid, ())
+    for root in deps:
+        if state.get(root) == 2:
+            continue
+        state[root] = 1
+        path = [root]
+        stack = [iter(deps[root])]
+        while stack:
+            nxt = next(stack[-1], None)
+            if nxt is None:
+                state[path.pop()] = 2
+                stack.pop()
+                continue
+            st = state.get(nxt)
+            if st == 2:
+                continue
+            if st == 1:
+                trail = path[path.index(nxt):]
+                shown = trail if len(trail) <= 12 else [*trail[:6], "...", *trail[-5:]]
+                raise RegistryError(f"{reg.path}: depends_on forms a cycle: {' -> '.join((*shown, nxt))}")
+            state[nxt] = 1
+            path.append(nxt)
+            stack.append(iter(deps[nxt]))
 
 
 @lru_cache(maxsize=8)

@@ -67,9 +67,19 @@ latex = '(1 + x)^2 = 1 + 2x + x^2'
 '''
 
 
+def install_toy_plugin(where: Path) -> None:
+    """The toy decider module as an installed plugin: the module and its distribution metadata
+    with an entry point of group ``gpc_verify.papers`` (what ``pip install`` of a plugin leaves)."""
+    (where / "toy_decider_module.py").write_text(textwrap.dedent(TOY_MODULE))
+    meta = where / "toy_plugin-0.1.dist-info"
+    meta.mkdir()
+    (meta / "METADATA").write_text("Metadata-Version: 2.1\nName: toy-plugin\nVersion: 0.1\n")
+    (meta / "entry_points.txt").write_text("[gpc_verify.papers]\ntoy = toy_decider_module\n")
+
+
 @pytest.fixture
 def toy_paper(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[Path]:
-    (tmp_path / "toy_decider_module.py").write_text(textwrap.dedent(TOY_MODULE))
+    install_toy_plugin(tmp_path)
     paper = tmp_path / "toy.toml"
     paper.write_text(textwrap.dedent(TOY_PAPER))
     monkeypatch.syspath_prepend(str(tmp_path))
@@ -108,6 +118,30 @@ def test_toy_claim_reaches_ledger_falsifier_and_report(toy_paper: Path, tmp_path
 
 
 def test_registry_errors_name_the_field(tmp_path: Path) -> None:
+    install_toy_plugin(tmp_path)
+    sys.path.insert(0, str(tmp_path))
+    try:
+        _registry_errors(tmp_path)
+    finally:
+        sys.path.remove(str(tmp_path))
+
+
+def test_a_decider_module_outside_the_suite_and_its_plugins_is_refused(tmp_path: Path) -> None:
+    """The toy module on sys.path but without a plugin's entry point: refused before it is imported."""
+    (tmp_path / "toy_decider_module.py").write_text("raise SystemExit('imported')\n")
+    paper = tmp_path / "toy.toml"
+    paper.write_text(textwrap.dedent(TOY_PAPER))
+    sys.path.insert(0, str(tmp_path))
+    try:
+        with pytest.raises(R.RegistryError, match=r"paper.modules\[0\]: 'toy_decider_module' is not a decider "
+                                                  r"module of the suite or of an installed plugin"):
+            R.load_registry(paper)
+    finally:
+        sys.path.remove(str(tmp_path))
+    assert "toy_decider_module" not in sys.modules
+
+
+def _registry_errors(tmp_path: Path) -> None:
     bad = tmp_path / "bad.toml"
     bad.write_text(textwrap.dedent(TOY_PAPER).replace('depends_on = ["M.LN"]', 'depends_on = ["NOPE"]'))
     with pytest.raises(R.RegistryError, match=r"TOY.square.depends_on: unknown claim\(s\) \['NOPE'\]"):
