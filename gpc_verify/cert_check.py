@@ -9,7 +9,6 @@ inputs and variables (:mod:`gpc_verify.cert_kinds`) and each stated relation is 
 
 from __future__ import annotations
 
-import json
 import re
 from collections.abc import Mapping, Sequence
 from fractions import Fraction
@@ -62,8 +61,8 @@ def _strict_rational(x: object, where: str) -> Fraction:
             kind = f"a {type(x).__name__}"
         raise CertificateFormatError(where, f"expected a rational string such as \"-27/8\" or \"5\", got {kind}")
     if len(x) > MAX_NUMBER_CHARS:
-        raise CertificateFormatError(where, f"number with {len(x)} digits exceeds the limit of {MAX_NUMBER_CHARS} "
-                                            "digits")
+        raise CertificateFormatError(where, f"a number of {len(x)} characters exceeds the limit of "
+                                            f"{MAX_NUMBER_CHARS}")
     if not _RATIONAL_RE.fullmatch(x):
         raise CertificateFormatError(where, f"expected a rational string \"p/q\" or \"p\", got {x!r}")
     num, _, den = x.partition("/")
@@ -75,6 +74,8 @@ def _strict_rational(x: object, where: str) -> Fraction:
 def _strict_matrix(x: object, where: str) -> FMat:
     if not isinstance(x, list) or not x or not all(isinstance(r, list) for r in x):
         raise CertificateFormatError(where, "expected a matrix: a non-empty list of rows (lists of rational strings)")
+    if len(x) > MAX_CERT_DIM or any(len(r) > MAX_CERT_DIM for r in x):
+        raise CertificateFormatError(where, f"more than {MAX_CERT_DIM} rows or columns (the limit of the checker)")
     rows = [[_strict_rational(v, f"{where}[{i}][{j}]") for j, v in enumerate(r)] for i, r in enumerate(x)]
     if not rows[0] or any(len(r) != len(rows[0]) for r in rows):
         raise CertificateFormatError(where, "rows are empty or of different lengths")
@@ -96,23 +97,54 @@ def _strict_values(obj: object, where: str, required: Sequence[str], optional: S
     return out
 
 
+MAX_CERT_BYTES = 8_000_000
+"""Largest certificate file read (the suite's own are a few kB; n = 64 with long entries ~ 2 MB)."""
+MAX_CERT_DIM = 64
+"""Largest matrix dimension n checked (the design limit ``--max-dim`` of the suite)."""
+MAX_CERT_WORK = 3e9
+"""Largest work estimate ``n^3 (n D)^1.6`` of the exact LDL^T checks, D the longest number's digit
+count: Fraction elimination lets entries grow to about n D digits; random 300-digit entries at
+n = 20 would take minutes, the suite's certificates are far below the bound."""
+
+
 def _load(data_or_path: Mapping[str, Any] | str | Path) -> dict[str, Any]:
     if isinstance(data_or_path, Mapping):
         return dict(data_or_path)
+    from .safe_json import load
+
     p = Path(data_or_path)
     try:
-        text = p.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as e:
-        raise CertificateFormatError(str(p), f"cannot read the file: {e}") from None
-    except RecursionError:
-        raise CertificateFormatError(str(p), "not valid JSON: nested too deeply") from None
-    try:
-        data = json.loads(text, parse_int=_JsonNumber, parse_float=_JsonNumber, parse_constant=_JsonNumber)
-    except json.JSONDecodeError as e:
-        raise CertificateFormatError(str(p), f"not valid JSON: {e}") from None
+        data = load(p, "certificate", max_bytes=MAX_CERT_BYTES, what="certificate (a JSON file)", max_depth=32,
+                    max_number_chars=MAX_CERT_BYTES, parse_number=_JsonNumber)
+    except SpecError as e:
+        raise CertificateFormatError("certificate", e.problem) from None
     if not isinstance(data, dict):
         raise CertificateFormatError(str(p), "the certificate must be a JSON object")
     return data
+
+
+def _digits(x: Fraction) -> int:
+    """Decimal digits of numerator and denominator together (from their bit lengths: no ``str``)."""
+    return int((abs(x.numerator).bit_length() + x.denominator.bit_length()) * 0.30103) + 2
+
+
+def _check_size(values: Mapping[str, Any]) -> None:
+    """Refuse, before any exact arithmetic, a certificate whose checks would not end in reasonable time."""
+    n = 0
+    longest = 1
+    for k, v in values.items():
+        if isinstance(v, Fraction):
+            longest = max(longest, _digits(v))
+            continue
+        n = max(n, len(v), len(v[0]))
+        if n > MAX_CERT_DIM:
+            raise CertificateFormatError(k, f"dimension {n} exceeds the limit of {MAX_CERT_DIM}")
+        longest = max(longest, max(_digits(e) for row in v for e in row))
+    work = n**3 * (n * longest) ** 1.6
+    if work > MAX_CERT_WORK:
+        raise CertificateFormatError("certificate", f"too large to check exactly: n = {n} with numbers of up "
+                                                    f"to {longest} digits (work estimate {work:.1e} > "
+                                                    f"{MAX_CERT_WORK:.0e})")
 
 
 def _bad_format(e: CertificateFormatError) -> Outcome:
@@ -165,6 +197,7 @@ def check_certificate(data_or_path: Mapping[str, Any] | str | Path) -> Outcome:
         inp = _strict_values(data["inputs"], "inputs", spec.inputs, spec.optional_inputs)
         var = _strict_values(data["variables"], "variables", spec.variables, ())
         check_shapes(spec, inp, var, CertificateFormatError)
+        _check_size({**{f"inputs.{k}": v for k, v in inp.items()}, **{f"variables.{k}": v for k, v in var.items()}})
         if data["verdict"] not in [v.value for v in Verdict]:
             raise CertificateFormatError("verdict", f"unknown verdict {data['verdict']!r}")
         pd_ = data["precision_digits"]

@@ -262,7 +262,7 @@ def cmd_referee(args: argparse.Namespace) -> int:
     from .referee import cli_referee
 
     return cli_referee(Path(args.out) if args.out else None, Path(args.report) if args.report else None,
-                       args.profile, args.seed)
+                       args.profile, args.seed, force=args.force)
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
@@ -451,7 +451,8 @@ def build_parser() -> argparse.ArgumentParser:
     cp.set_defaults(fn=cmd_campaign)
 
     rf = _sub(sub, "referee")
-    rf.add_argument("--out", metavar="FILE", help="write the Markdown here (default: stdout)")
+    rf.add_argument("--out", metavar="FILE", help="write the Markdown here (a new file; default: stdout)")
+    rf.add_argument("--force", action="store_true", help="replace an existing --out file")
     rf.add_argument("--from", dest="report", metavar="REPORT_JSON",
                     help="build it from an existing report.json instead of a new run")
     _run_options(rf)

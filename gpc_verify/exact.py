@@ -178,9 +178,31 @@ def qstr(x: Fraction) -> str:
 
 
 def short(x: Fraction) -> str:
-    """A rational for a message: in full if short, else its leading characters (no floats)."""
-    s = qstr(x)
-    return s if len(s) <= 40 else f"{s[:24]}... ({len(s)} characters)"
+    """A rational for a message: in full if short, else its sign, digit counts and decimal
+    exponent, computed from bit lengths (``str`` of a 5000-digit integer raises ValueError)."""
+    num, den = x.numerator, x.denominator
+    if abs(num).bit_length() + den.bit_length() <= 128:
+        s = qstr(x)
+        if len(s) <= 40:
+            return s
+    nd = _int_digits(num)
+    dd = _int_digits(den)
+    exp = _log10_floor(abs(num)) - _log10_floor(den) if num else 0
+    sign = "-" if num < 0 else ""
+    return f"{sign}(a rational of {nd}/{dd} digits, about 10^{exp})"
+
+
+def _log10_floor(n: int) -> int:
+    """About floor(log10(n)) for n > 0, from the bit length (within 1)."""
+    return int((n.bit_length() - 1) * 0.30102999566398)
+
+
+def _int_digits(n: int) -> int:
+    """Number of decimal digits of |n| (exact for small n, within 1 otherwise)."""
+    n = abs(n)
+    if n.bit_length() <= 1000:
+        return len(str(n))
+    return _log10_floor(n) + 1
 
 
 # --------------------------------------------------------------------------------------------
@@ -296,7 +318,7 @@ def _check_pd(a: list[list[Fraction]], label: str) -> tuple[bool, str]:
         return False, f"{label} is not exactly symmetric"
     pivots, bad = _ldl(a, stop_at_nonpositive=True)
     if bad is not None:
-        return False, f"LDL^T pivot {bad + 1} of {label} is {qstr(pivots[bad])} (not > 0)"
+        return False, f"LDL^T pivot {bad + 1} of {label} is {short(pivots[bad])} (not > 0)"
     return True, f"all {len(pivots)} LDL^T pivots of {label} are > 0 (smallest {short(min(pivots))})"
 
 
@@ -310,13 +332,13 @@ def _check_psd(a: list[list[Fraction]], label: str) -> tuple[bool, str]:
         best = max(idx, key=lambda i: a[i][i])
         p = a[best][best]
         if p < 0:
-            return False, f"{label} has a negative pivot {qstr(p)}"
+            return False, f"{label} has a negative pivot {short(p)}"
         if p == 0:
             for i in idx:
                 for j in idx:
                     if a[i][j] != 0:
                         return False, (f"{label}: after {rank} pivots the remaining block has a zero "
-                                       f"diagonal but the nonzero entry {qstr(a[i][j])}")
+                                       f"diagonal but the nonzero entry {short(a[i][j])}")
             break
         idx.remove(best)
         rank += 1

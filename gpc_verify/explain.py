@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 from typing import Any
 
+from .errors import SpecError
+
 
 def _from_report(path: Path) -> dict[str, Any]:
-    return json.loads(Path(path).read_text(encoding="utf-8"))
+    from .report import read_report_json
+
+    return read_report_json(path, "--from")
 
 
 def lookup(ident: str, data: dict[str, Any]) -> tuple[str, dict[str, Any]] | None:
@@ -32,8 +35,8 @@ def cli_explain(ident: str, report_json: Path | None, profile: str, seed: int) -
     Returns
     -------
     int
-        0 when printed; 2 for an unknown id (the known ids are listed); 1 when the report.json
-        given cannot be read.
+        0 when printed; 2 for an unknown id (the known ids are listed) or a report.json that
+        cannot be read (missing, not a report.json of this suite: the message names the entry).
     """
     from .console import console, print_explain
     from .ledger import load_obligations, run_ledger
@@ -41,9 +44,9 @@ def cli_explain(ident: str, report_json: Path | None, profile: str, seed: int) -
     if report_json is not None:
         try:
             data = _from_report(report_json)
-        except (OSError, json.JSONDecodeError) as exc:
-            print(f"gpc-verify explain: error: cannot read {report_json}: {exc}", file=sys.stderr)
-            return 1
+        except SpecError as exc:
+            print(f"gpc-verify explain: error: --from: {exc.problem}", file=sys.stderr)
+            return 2
     else:
         known = [ob.id for ob in load_obligations()]
         if ident in known:

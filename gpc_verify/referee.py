@@ -10,7 +10,6 @@ where one is proved or holds -- and Section V as a short table.
 
 from __future__ import annotations
 
-import json
 import re
 import sys
 from pathlib import Path
@@ -125,20 +124,29 @@ def referee_markdown(data: dict[str, Any]) -> str:
     return "\n".join(out)
 
 
-def cli_referee(out: Path | None, report_json: Path | None, profile: str, seed: int) -> int:
+def cli_referee(out: Path | None, report_json: Path | None, profile: str, seed: int, force: bool = False) -> int:
     """``gpc-verify referee [--out FILE] [--from REPORT_JSON]``.
 
     Returns
     -------
     int
-        0 when written; 1 when the report.json given cannot be read or the output cannot be written.
+        0 when written; 2 when the report.json given cannot be read (missing, not a report.json of
+        this suite: the message names the entry) or ``out`` exists without ``force``; 1 when the
+        output cannot be written (checked before the run; written whole or not at all).
     """
+    if out is not None:
+        from .outputs import check_destination
+
+        check_destination(out, "--out", force=force)
     if report_json is not None:
+        from .errors import SpecError
+        from .report import read_report_json
+
         try:
-            data = json.loads(Path(report_json).read_text(encoding="utf-8"))
-        except (OSError, json.JSONDecodeError) as exc:
-            print(f"gpc-verify referee: error: cannot read {report_json}: {exc}", file=sys.stderr)
-            return 1
+            data = read_report_json(report_json, "--from")
+        except SpecError as exc:
+            print(f"gpc-verify referee: error: --from: {exc.problem}", file=sys.stderr)
+            return 2
     else:
         from .report import collect_report_data, render_spec_files
 
@@ -150,10 +158,8 @@ def cli_referee(out: Path | None, report_json: Path | None, profile: str, seed: 
     if out is None:
         sys.stdout.write(text)
         return 0
-    try:
-        Path(out).write_text(text, encoding="utf-8")
-    except OSError as exc:
-        print(f"gpc-verify referee: error: cannot write {out}: {exc.strerror or exc}", file=sys.stderr)
-        return 1
+    from .outputs import write_atomic
+
+    write_atomic(out, text, "--out", force=force)   # whole or not at all; OutputError is exit 1
     print(f"referee report written: {out}")
     return 0

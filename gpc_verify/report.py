@@ -554,6 +554,36 @@ def validate_report_data(data: dict[str, Any]) -> None:
         raise ValueError("duplicate obligation ids in the ledger")
 
 
+MAX_REPORT_BYTES = 64_000_000
+"""Largest report.json read back (``referee --from``, ``explain --from``)."""
+
+
+def read_report_json(path: str | Path, field: str = "--from") -> dict[str, Any]:
+    """A report.json read back strictly: a regular file of bounded size, strict JSON
+    (:mod:`gpc_verify.safe_json`: no duplicate keys, bounded nesting), then valid against the
+    report's schema and its cross-field checks (:func:`validate_report_data`).
+
+    Raises
+    ------
+    SpecError
+        ``field`` names the option, the message the file and the first offending entry
+        (``ledger/3/verdict: 'maybe' is not one of [...]``).
+    """
+    from .errors import SpecError
+    from .safe_json import load
+
+    data = load(path, field, max_bytes=MAX_REPORT_BYTES, what="report.json")
+    try:
+        validate_report_data(data)
+    except jsonschema.ValidationError as exc:
+        where = "/".join(str(x) for x in exc.absolute_path) or "(top level)"
+        msg = exc.message if len(exc.message) <= 200 else exc.message[:197] + "..."
+        raise SpecError(field, f"{path} is not a report.json of this suite: {where}: {msg}") from None
+    except (ValueError, KeyError, TypeError) as exc:
+        raise SpecError(field, f"{path} is not a consistent report.json: {str(exc)[:200]}") from None
+    return data
+
+
 def _environment() -> jinja2.Environment:
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(str(TEMPLATE_DIR)),
                              autoescape=jinja2.select_autoescape(["html", "j2", "html.j2"], default=True),

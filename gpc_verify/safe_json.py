@@ -120,7 +120,11 @@ def load(path: str | Path, field: str, *, max_bytes: int = MAX_JSON_BYTES, what:
          **kw: Any) -> Any:
     """Read a JSON file: :func:`gpc_verify.safe_io.read_text` (regular file, size capped) then
     :func:`loads` (keyword arguments as there)."""
-    return loads(read_text(path, field, max_bytes, what), field, **kw)
+    text = read_text(path, field, max_bytes, what)
+    try:
+        return loads(text, field, **kw)
+    except SpecError as exc:
+        raise SpecError(field, f"{path}: {exc.problem}") from None
 
 
 def require_object(data: Any, field: str, keys: tuple[str, ...] = ()) -> dict[str, Any]:
