@@ -1,15 +1,16 @@
 # Two set-up commands (see README):  `make report`  and  `make test`.
-# Each creates .venv (if needed) and installs the project from its own files.
+# Each creates .venv (if needed) and installs the project from its own files, with the exact
+# dependency versions of constraints.txt (the versions the suite is tested with).
 VENV ?= .venv
 PY := $(VENV)/bin/python
 # One BLAS thread: the matrices here are small, and idle OpenBLAS workers only steal the 2 cores.
 export OPENBLAS_NUM_THREADS ?= 1
-SOURCES := pyproject.toml $(shell find gpc_verify proofs -type f \( -name '*.py' -o -name '*.toml' -o -name '*.j2' -o -name '*.json' -o -name '*.css' \) 2>/dev/null)
+SOURCES := pyproject.toml constraints.txt $(shell find gpc_verify proofs -type f \( -name '*.py' -o -name '*.toml' -o -name '*.j2' -o -name '*.json' -o -name '*.css' \) 2>/dev/null)
 
 $(VENV)/.installed: $(SOURCES)
 	test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q '.[test]'
+	$(PY) -m pip install -q -c constraints.txt '.[test]'
 	touch $@
 
 .PHONY: install report referee test test-thorough bench mutation

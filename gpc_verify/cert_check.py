@@ -61,8 +61,8 @@ def _strict_rational(x: object, where: str) -> Fraction:
             kind = f"a {type(x).__name__}"
         raise CertificateFormatError(where, f"expected a rational string such as \"-27/8\" or \"5\", got {kind}")
     if len(x) > MAX_NUMBER_CHARS:
-        raise CertificateFormatError(where, f"a number of {len(x)} characters exceeds the limit of "
-                                            f"{MAX_NUMBER_CHARS}")
+        raise CertificateFormatError(where, f"number with {len(x)} digits exceeds the limit of {MAX_NUMBER_CHARS} "
+                                            "digits")
     if not _RATIONAL_RE.fullmatch(x):
         raise CertificateFormatError(where, f"expected a rational string \"p/q\" or \"p\", got {x!r}")
     num, _, den = x.partition("/")

@@ -96,7 +96,9 @@ def cmd_design(args: argparse.Namespace) -> int:
     spec = load_spec(args.spec, limits=lim)  # validate before importing the solvers (fast failure on bad input)
     check_design(spec, lim)
     if getattr(args, "certify", None):
-        _check_new_output(Path(args.certify), "--certify")
+        from .outputs import check_destination
+
+        check_destination(Path(args.certify), "--certify")
     from .design import design_for_spec
 
     design = design_for_spec(spec)
@@ -156,11 +158,18 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     spec.require_simulation()  # before importing the solvers (fast failure on bad input)
     check_simulation(spec, lim)
     if args.csv:
-        _check_new_output(Path(args.csv), "--csv", directory=True)
+        from .outputs import check_directory_destination
+
+        check_directory_destination(Path(args.csv), CSV_FILES, "--csv")
     from .refutes import decide_refutations
     from .simulate import simulate_spec
 
     design, res = simulate_spec(spec)
+    failed_checks = [c.name for c in design.checks if not c.passed]
+    if failed_checks and not args.allow_failed_design:
+        print(f"error: the design fails its checks ({', '.join(failed_checks)}): J*, V and the theorem's "
+              "guarantees do not apply; simulate it anyway with --allow-failed-design", file=sys.stderr)
+        return 1
     out = res.to_json()
     out["design_method"] = design.method
     if design.method == "given":
@@ -169,14 +178,22 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     refutations = decide_refutations(spec, design, res)
     if refutations:
         out["refutes"] = refutations
+    if failed_checks:
+        out["design_failed_checks"] = failed_checks
+        out["warning"] = (f"simulated with a design that fails its checks ({', '.join(failed_checks)}) "
+                          "(--allow-failed-design): J*, V and the theorem's guarantees do not apply")
     if args.csv:
-        res.write_csv(Path(args.csv))
+        from .outputs import write_files_atomic
+
+        write_files_atomic(Path(args.csv), CSV_FILES, res.write_csv, "--csv")
     if args.json:
         _emit_json(out)
     else:
         from .console import console, print_simulation
 
         print_simulation(console(), spec, out, refutations)
+        if failed_checks:
+            print(f"warning: {out['warning']}")
     return 0
 
 
@@ -332,9 +349,16 @@ def cmd_boundary(args: argparse.Namespace) -> int:
         lo, hi = args.range
     from .boundary import boundary, plot_boundary
 
+    if args.plot:
+        from .outputs import check_destination
+
+        check_destination(Path(args.plot), "--plot", force=args.force)
     res = boundary(spec, args.parameter, lo, hi, tolerance=args.tolerance, check=args.check)
     if args.plot:
-        plot_boundary(res, Path(args.plot), title=spec.title)
+        from .outputs import atomic_path
+
+        with atomic_path(Path(args.plot), "--plot", force=args.force) as tmp:
+            plot_boundary(res, tmp, title=spec.title)
     if args.json:
         _emit_json(res.to_json())
     else:
@@ -391,6 +415,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("spec", help=SPEC_ARG)
     s.add_argument("--json", action="store_true", help="one JSON object on stdout (full precision)")
     s.add_argument("--csv", metavar="DIR", help="also write the sampled trajectories as CSV files into DIR")
+    s.add_argument("--allow-failed-design", action="store_true",
+                   help="simulate even when the design fails its checks (refused otherwise, exit 1); the "
+                        "output then says so")
     _add_limit_flags(s)
     s.set_defaults(fn=cmd_simulate)
 
@@ -436,7 +463,8 @@ def build_parser() -> argparse.ArgumentParser:
     bd.add_argument("--check", action="store_true",
                     help="simulate the adaptive system just inside and just outside the threshold")
     bd.add_argument("--json", action="store_true", help="one JSON object on stdout (full precision)")
-    bd.add_argument("--plot", metavar="FILE", help="write radius vs parameter (PNG or SVG)")
+    bd.add_argument("--plot", metavar="FILE", help="write radius vs parameter (PNG or SVG; a new file)")
+    bd.add_argument("--force", action="store_true", help="replace an existing --plot file")
     bd.set_defaults(fn=cmd_boundary)
 
     cp = _sub(sub, "campaign")

@@ -126,9 +126,10 @@ def _strict_riccati(spec: Any, design: Any, max_digits: int) -> tuple[Any, dict[
 
 
 def write_certificate(cert: Any, path: Path) -> Path:
-    """Write ``cert`` to a new file ``path`` (refuses to overwrite)."""
+    """Write ``cert`` to a new file ``path``, whole or not at all (refuses to overwrite or to
+    write through a symbolic link; :func:`gpc_verify.outputs.write_atomic`)."""
     import json
 
-    with path.open("x", encoding="utf-8") as fh:
-        fh.write(json.dumps(cert.to_json(), indent=1) + "\n")
-    return path
+    from .outputs import write_atomic
+
+    return write_atomic(path, json.dumps(cert.to_json(), indent=1) + "\n", "--certify")

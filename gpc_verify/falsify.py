@@ -1220,21 +1220,27 @@ def _round_case(case: Case) -> Case:
                    dwell=sig4(case.dwell), horizon=sig4(case.horizon), A=np.round(case.A, 4))
 
 
-def write_spec(doc: dict[str, Any], path: Path) -> Path:
-    """Write a spec document as TOML (``gpc_verify.spec.dump_spec``; ``tomli_w`` if the spec
-    module is unavailable), after checking that the spec parser accepts it."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    try:
-        from .spec import dump_spec, parse_spec
-    except ImportError:  # pragma: no cover - spec.py ships with the package
-        import tomli_w
+def write_spec(doc: dict[str, Any], path: Path, *, force: bool = True) -> Path:
+    """Write a spec document as TOML (``gpc_verify.spec.dump_spec``), after checking that the
+    spec parser accepts it; whole or not at all (a rename), never through a symbolic link, over
+    an existing regular file only with ``force`` (the command line checks first). When the
+    destination cannot be written the counterexample is printed on stderr before the error
+    (:class:`gpc_verify.outputs.OutputError`), so that a long search is not lost."""
+    import sys
 
-        path.write_text(tomli_w.dumps(doc), encoding="utf-8")
-        return path
+    from .outputs import OutputError, write_atomic
+    from .spec import dump_spec, parse_spec
+
+    path = Path(path)
     parse_spec(doc)
-    path.write_text(dump_spec(doc), encoding="utf-8")
-    return path
+    text = dump_spec(doc)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        return write_atomic(path, text, "--out", force=force)
+    except (OSError, OutputError) as exc:
+        reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
+        sys.stderr.write(f"the counterexample could not be written to {path} ({reason}); here it is:\n{text}")
+        raise OutputError(f"--out: cannot write {path}: {reason} (the counterexample is printed above)") from None
 
 
 def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None, *,

@@ -13,8 +13,9 @@ Estimates
 * switching intervals: ``ceil(horizon / T_d)`` -- the simulation integrates every interval
   ``[t_m, t_{m+1})`` of Section II.A separately (switching instants are breakpoints);
 * recorded trajectory: ``(samples_per_interval + 1)`` samples per interval of the state
-  ``(xbar, E, w, accumulators)`` of size ``d + N d + P + 3`` (``P = N (N - 1) / 2`` pair
-  weights, the ``w_ik`` of eq. (2) for every pair), plus the derived arrays (``x``, ``w``,
+  ``(xbar, E, w, accumulators)`` of size ``d + N d + P + 3`` (``P`` the tracked weights: the
+  edges of the union of the switching set, as ``simulate`` runs by default, or
+  ``N (N - 1) / 2`` with pair weights, the ``w_ik`` of eq. (2) for every pair), plus the derived arrays (``x``, ``w``,
   ``J``, ``V``), at 8 bytes per number;
 * integrator steps: a lower estimate, at least one step per interval and one per
   ``0.5 / rho`` time units, ``rho`` a bound on the open-loop rate ``||A||_2 + mu``.
@@ -33,8 +34,9 @@ from .errors import SpecError
 SAMPLES_PER_INTERVAL = 20
 """Samples per switching interval recorded by :func:`gpc_verify.simulate.simulate` (its default)."""
 
-MAX_SPEC_BYTES = 16 * 2**20
-"""Largest spec file read (a spec is a few kilobytes; a bigger file is refused unread)."""
+MAX_SPEC_BYTES = 2 * 2**20
+"""Largest spec file read (a spec is a few kilobytes, 10,000 agents' ``x0`` about 1 MB; a bigger
+file is refused unread: parsing 8 MB of TOML alone takes tens of seconds)."""
 
 
 @dataclass(frozen=True)
@@ -115,8 +117,11 @@ def _fmt_bytes(n: float) -> str:
     raise AssertionError("unreachable")
 
 
-def estimate(spec: Any, *, samples_per_interval: int = SAMPLES_PER_INTERVAL, pair_weights: bool = True) -> Estimate:
-    """Estimate the simulation of a validated spec (see the module docstring for the formulas)."""
+def estimate(spec: Any, *, samples_per_interval: int = SAMPLES_PER_INTERVAL, pair_weights: bool = False) -> Estimate:
+    """Estimate the simulation of a validated spec (see the module docstring for the formulas).
+
+    ``pair_weights`` as in :func:`gpc_verify.simulate.simulate`: by default (as ``simulate`` runs)
+    only the weights of the union of the switching set's edges are states, else every pair's."""
     spec.require_simulation()
     topo = spec.topology
     N, d = int(spec.x0.shape[0]), int(spec.agent.d)
@@ -128,8 +133,11 @@ def estimate(spec: Any, *, samples_per_interval: int = SAMPLES_PER_INTERVAL, pai
     per_sample = ny + N * d + P + 8
     memory = 8 * samples * per_sample
     A = np.asarray(spec.agent.A, float)
-    rho = float(np.linalg.norm(A, 2)) + float(spec.agent.mu)
-    steps_rate = math.ceil(float(spec.horizon) * rho / 0.5) if rho > 0 else 0
+    with np.errstate(over="ignore", invalid="ignore"):
+        rho = float(np.linalg.norm(A, 2)) + float(spec.agent.mu)
+        rate = float(spec.horizon) * rho / 0.5
+    # ||A|| near the float range (A = [[1e308]]) makes the estimate overflow: any limit refuses it
+    steps_rate = (math.ceil(rate) if rate < 1e18 else 10**18) if rho > 0 else 0
     steps = max(m, steps_rate)
     return Estimate(m, samples, ny, memory, steps)
 
@@ -143,7 +151,7 @@ def check_design(spec: Any, limits: Limits = DEFAULT) -> None:
 
 
 def check_simulation(spec: Any, limits: Limits = DEFAULT, *, samples_per_interval: int = SAMPLES_PER_INTERVAL,
-                     pair_weights: bool = True) -> Estimate:
+                     pair_weights: bool = False) -> Estimate:
     """Raise :class:`SpecError` naming the field and the limit when the simulation of ``spec``
     would exceed one; return the estimate otherwise."""
     check_design(spec, limits)

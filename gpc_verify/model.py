@@ -95,6 +95,9 @@ never builds huge integers and its values stay in floating-point range)."""
 MAX_EXPONENT = 8
 """Exponents of ``**`` must be integer literals with ``|n| <= MAX_EXPONENT``: ``9**9**9**9`` or
 ``x1**x2`` would make evaluation unbounded (or a tower of huge integers in sympy)."""
+MAX_TOTAL_EXPONENT = 64
+"""Largest product of the exponents of nested powers (``(c**8)**8`` is 64): the exact rational bound
+of a constant such as ``((((1.0000001**8)**8)**8)**8)**8`` would have millions of digits."""
 MAX_DEPTH = 32
 """Most levels of one component's expression tree, counted by :func:`_tree_depth` (the compilers below
 recurse on the tree)."""
@@ -112,6 +115,28 @@ def _exponent_value(node: ast.AST) -> float | None:
     if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
         return sign * float(node.value)
     return None
+
+
+def _exponent_load(tree: ast.Expression) -> int:
+    """The largest product of ``|exponent|`` over the powers enclosing any subexpression (the
+    degree multiplier of the innermost base), computed without recursion. Exponents that are not
+    integer literals are checked elsewhere and count as 1 here."""
+    worst = 1
+    stack: list[tuple[ast.AST, int]] = [(tree.body, 1)]
+    while stack:
+        node, load = stack.pop()
+        worst = max(worst, load)
+        if worst > MAX_TOTAL_EXPONENT:
+            return worst
+        if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow):
+            e = _exponent_value(node.right)
+            k = int(abs(e)) if e is not None and math.isfinite(e) and e == int(e) and abs(e) <= MAX_EXPONENT else 1
+            stack.append((node.left, load * max(k, 1)))
+            stack.append((node.right, load))
+            continue
+        stack.extend((child, load) for child in ast.iter_child_nodes(node)
+                     if not isinstance(child, (ast.operator, ast.unaryop, ast.expr_context)))
+    return worst
 
 
 def _tree_depth(tree: ast.Expression) -> int:
@@ -147,6 +172,10 @@ def _parse_component(text: str, d: int, fieldname: str) -> ast.AST:
         raise SpecError(fieldname, f"expression nested too deeply (limit {MAX_DEPTH} levels)") from None
     if _tree_depth(tree) > MAX_DEPTH:
         raise SpecError(fieldname, f"expression nested too deeply (limit {MAX_DEPTH} levels) in {text[:80]!r}")
+    load = _exponent_load(tree)
+    if load > MAX_TOTAL_EXPONENT:
+        raise SpecError(fieldname, f"nested powers multiply their exponents to {load} (limit {MAX_TOTAL_EXPONENT}) in "
+                        f"{text[:80]!r}")
     n_nodes = sum(1 for _ in ast.walk(tree))
     if n_nodes > MAX_NODES:
         raise SpecError(fieldname, f"expression too large ({n_nodes} syntax nodes, limit {MAX_NODES})")
@@ -176,7 +205,7 @@ def _parse_component(text: str, d: int, fieldname: str) -> ast.AST:
             name = node.id
             if name in _FUNCS or name in _CONSTS:
                 continue
-            if name.startswith("x") and name[1:].isdigit() and 1 <= int(name[1:]) <= d:
+            if name.startswith("x") and name[1:].isascii() and name[1:].isdigit() and 1 <= int(name[1:]) <= d:
                 continue
             raise SpecError(fieldname, f"unknown symbol {name!r} in {text!r}; use x1..x{d} and "
                             f"functions {sorted(_FUNCS)}")

@@ -164,3 +164,58 @@ def guarded_main(run: Callable[[], int]) -> int:
         name = f" {exc.filename}" if getattr(exc, "filename", None) else ""
         print(f"error: cannot complete the output{name}: {exc.strerror or exc}", file=sys.stderr)
         return 1
+
+
+def check_directory_destination(directory: str | Path, names: tuple[str, ...], option: str) -> Path:
+    """Check before any work that ``names`` can be written as new files into ``directory`` (which
+    may not exist yet: then its parent must be a writable directory). A name that exists, also as
+    a dangling symbolic link, is refused (exit 2); an unwritable place is an :class:`OutputError`."""
+    d = Path(directory)
+    if d.is_symlink() and not d.is_dir():
+        raise SpecError(option, f"{d} is a symbolic link that does not lead to a directory")
+    if d.exists() and not d.is_dir():
+        raise SpecError(option, f"{d} exists and is not a directory")
+    taken = [n for n in names if (d / n).exists() or (d / n).is_symlink()]
+    if taken:
+        raise SpecError(option, f"{d / taken[0]} exists; choose a new directory (nothing is overwritten)")
+    base = d if d.is_dir() else next((p for p in d.parents if p.exists()), Path("."))
+    if not base.is_dir() or not os.access(base, os.W_OK | os.X_OK):
+        raise OutputError(f"{option}: {base} is not a writable directory (nothing was computed)")
+    return d
+
+
+def write_files_atomic(directory: str | Path, names: tuple[str, ...], write: Callable[[Path], object],
+                       option: str) -> list[Path]:
+    """``write(tmpdir)`` writes ``names`` into a fresh temporary directory; they are then linked
+    into ``directory`` as new names (never over an existing file or through a symbolic link). On
+    any failure nothing is left: neither the files linked so far nor a directory created here."""
+    d = check_directory_destination(directory, names, option)
+    created = not d.exists()
+    linked: list[Path] = []
+    tmp: Path | None = None
+    try:
+        d.mkdir(parents=True, exist_ok=True)
+        tmp = Path(tempfile.mkdtemp(prefix=".gpc-verify-", dir=d))
+        write(tmp)
+        for n in names:
+            os.link(tmp / n, d / n)
+            linked.append(d / n)
+        return linked
+    except BaseException as exc:
+        for p in linked:
+            with suppress(OSError):
+                p.unlink()
+        if isinstance(exc, FileExistsError):
+            raise SpecError(option, f"{exc.filename or d} appeared while it was computed; nothing is "
+                                    "overwritten") from None
+        if isinstance(exc, OSError):
+            raise OutputError(f"{option}: cannot write into {d}: {exc.strerror or exc} (no file was left)") from None
+        raise
+    finally:
+        if tmp is not None:
+            import shutil
+
+            shutil.rmtree(tmp, ignore_errors=True)
+        if created and not linked:
+            with suppress(OSError):
+                d.rmdir()

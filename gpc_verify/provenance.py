@@ -41,6 +41,7 @@ def provenance(*, profile: str, seed: int, run_seconds: float, date: str,
         "platform": platform.platform(),
         "machine": platform.machine(),
         "packages": {name: _version(name) for name in PACKAGES},
+        "constraints": constraints_state(),
         "git_commit": commit,
         "git_dirty": dirty,
         "date": date,
@@ -49,6 +50,36 @@ def provenance(*, profile: str, seed: int, run_seconds: float, date: str,
         "solvers": solvers,
         "run_seconds": float(run_seconds),
     }
+
+
+CONSTRAINTS_FILE = _HERE.parent / "constraints.txt"
+"""The lock file of the checkout (``make install`` installs exactly these versions)."""
+
+
+def constraints_state(path: Path = CONSTRAINTS_FILE) -> dict[str, Any] | None:
+    """Whether the installed versions are those of the checkout's ``constraints.txt``.
+
+    Returns ``None`` when the file is absent (an installed package without its checkout), else
+    ``{"file", "pinned", "differ"}``: the number of pinned distributions and, for each recorded
+    package (:data:`PACKAGES`) whose installed version is not the pinned one, both versions.
+    """
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except OSError:
+        return None
+    pins: dict[str, str] = {}
+    for line in lines:
+        line = line.split("#", 1)[0].strip()
+        if "==" in line:
+            name, _, ver = line.partition("==")
+            pins[name.strip().lower().replace("_", "-")] = ver.strip()
+    differ = {}
+    for name in PACKAGES:
+        pinned = pins.get(name.lower())
+        installed = _version(name)
+        if pinned is not None and installed != pinned:
+            differ[name] = {"pinned": pinned, "installed": installed}
+    return {"file": path.name, "pinned": len(pins), "differ": differ}
 
 
 def _solver_row(source: str, solver: dict[str, Any]) -> dict[str, Any]:

@@ -39,7 +39,7 @@ def read_regular_file(path: str | Path, field: str, max_bytes: int, what: str = 
     try:
         fd = os.open(p, flags)
     except FileNotFoundError:
-        raise SpecError(field, f"{p}: no such file") from None
+        raise SpecError(field, f"cannot read {p}: no such file") from None
     except IsADirectoryError:
         raise SpecError(field, f"{p} is a directory, not a {what}") from None
     except OSError as exc:

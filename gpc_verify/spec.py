@@ -162,6 +162,9 @@ def parse_spec(doc: dict[str, Any], source: str = "<string>", *, limits: _limits
     if A.shape[0] != A.shape[1]:
         raise SpecError("agent.A", f"must be square, got {A.shape[0]} x {A.shape[1]}")
     d = A.shape[0]
+    max_dim = (limits or _limits.DEFAULT).max_dim
+    if d > max_dim:   # before any validation that costs more than reading the numbers
+        raise SpecError("agent.A", f"state dimension {d} exceeds the limit {max_dim} (raise it with --max-dim)")
     B = as_matrix(ag["B"], "agent.B", (d, None))
     f = None
     lip_check = None
@@ -292,6 +295,8 @@ def _parse_topology(topo: dict, x0: np.ndarray | None, horizon: float | None,
         seed = topo.get("seed")
         if isinstance(seed, bool) or not isinstance(seed, int):
             raise SpecError("topology.seed", "an integer seed is required with signal = 'random'")
+        if not 0 <= seed < 2**64:
+            raise SpecError("topology.seed", f"must be an integer from 0 to 2^64 - 1, got {seed}")
         if horizon is None:
             raise SpecError("simulation.horizon", "is required with signal = 'random' (sets its length)")
         # the random signal is drawn here, one graph index per interval: bound its length first
@@ -326,17 +331,12 @@ def load_spec(path: str | Path, *, limits: _limits.Limits | None = None) -> Spec
     a path, or a bundled file's locator such as ``counterexample:consensus_resets`` (see
     :mod:`gpc_verify.resources`)."""
     from .resources import resolve_spec_argument
+    from .safe_io import read_regular_file
 
     p = resolve_spec_argument(path)
     if p.is_dir():
         raise SpecError("spec", f"{p} is a directory, not a spec file")
-    try:
-        with p.open("rb") as fh:
-            data = fh.read(_limits.MAX_SPEC_BYTES + 1)
-    except OSError as exc:
-        raise SpecError("spec", f"cannot read {p}: {exc.strerror or exc}") from None
-    if len(data) > _limits.MAX_SPEC_BYTES:
-        raise SpecError("spec", f"{p} is larger than {_limits.MAX_SPEC_BYTES} bytes; a spec is a small TOML file")
+    data = read_regular_file(p, "spec", _limits.MAX_SPEC_BYTES, "spec file (a small TOML file)")
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:

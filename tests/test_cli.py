@@ -268,7 +268,8 @@ def test_limit_estimate_matches_the_simulation() -> None:
     _, res = simulate_spec(spec)
     assert est.intervals == 5 == len(res.V_jumps) + 1
     assert est.samples >= len(res.t)
-    assert est.state_size == 4 + 6 * 4 + 15 + 3
+    # simulate tracks the weights of the 13 edges of the union of G1..G4 (not all 15 pairs)
+    assert len(res.tracked_pairs) == 13 and est.state_size == 4 + 6 * 4 + 13 + 3
 
 
 # --------------------------------------------------------------------------------------

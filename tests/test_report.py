@@ -345,7 +345,8 @@ def test_referee_cli_from_a_report(report_run: dict[str, Any], tmp_path: Path,
     text = out.read_text()
     assert text.startswith("# Referee report on ") and all(f"## {s}" in text for s in SECTIONS)
     assert main(["referee", "--from", str(tmp_path / "missing.json")]) == 2
-    assert "--from: " in (err := capsys.readouterr().err) and "missing.json: no such file" in err
+    err = capsys.readouterr().err
+    assert "--from: " in err and "cannot read" in err and "missing.json: no such file" in err
 
 
 def test_spec_files_written_next_to_the_report(data: dict[str, Any], report_run: dict[str, Any]) -> None:

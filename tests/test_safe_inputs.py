@@ -94,3 +94,24 @@ def test_report_json_read_back_strictly(tmp_path: Path, text: str, problem: str,
     assert main(["explain", "T1.consensus", "--from", str(p)]) == 2
     err = capsys.readouterr().err
     assert err.count(problem) == 2 and "--from: " in err and "Traceback" not in err
+
+
+def test_a_report_json_of_the_suite_is_read_back(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """The strict reader accepts what the report writes (a one-obligation report)."""
+    from gpc_verify import ledger, report
+
+    results = [r for r in ledger.run_ledger(profile="ci", only="M.LN") if r.obligation.id == "M.LN"]
+    reproduction = {"rows": [], "reconstruction": "none", "distribution": {"runs": 0},
+                    "conclusions": [], "figures": []}
+    data = report.assemble_report_data([r.to_json() for r in results], reproduction, [], [], profile="ci", seed=1,
+                                       run_seconds=0.0)
+    _, json_path = report.render_report(data, tmp_path / "out")
+    assert report.read_report_json(json_path)["ledger"][0]["id"] == "M.LN"
+    out = tmp_path / "referee.md"
+    assert main(["referee", "--from", str(json_path), "--out", str(out)]) == 0
+    assert out.read_text().startswith("# Referee report on ")
+    assert main(["referee", "--from", str(json_path), "--out", str(out)]) == 2     # never overwritten
+    assert main(["referee", "--from", str(json_path), "--out", str(out), "--force"]) == 0
+    assert main(["explain", "M.LN", "--from", str(json_path)]) == 0
+    assert [p.name for p in tmp_path.iterdir() if ".part" in p.name] == []
+    capsys.readouterr()
