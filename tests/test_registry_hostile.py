@@ -120,3 +120,24 @@ def test_sixty_thousand_claims_load_in_seconds(tmp_path: Path, monkeypatch: pyte
     reg = R.load_registry(p)
     assert len(reg.claims) == 60000 + len(R.registry("xi").claims)
     assert time.perf_counter() - t < 120
+
+
+def _bundle(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, files: dict[str, str]) -> None:
+    """Bundled papers replaced by ``files`` (key -> text) in a temporary directory."""
+    for key, text in files.items():
+        (tmp_path / f"{key}.toml").write_text(text)
+    monkeypatch.setattr(R, "bundled_paper_path", lambda key: tmp_path / f"{key}.toml")
+    monkeypatch.setattr(R, "bundled_papers", lambda: sorted(files))
+
+
+def test_extends_chains_are_bounded_and_cycles_named(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A 3000-link chain stops at the limit (no recursion), and a cycle is named, without reading further."""
+    root = '[paper]\nkey = "k"\ntitle = "t"\nauthors = ["a"]\nshort = "s"\nmodules = []\n'
+    chain = {f"p{i}": f'[paper]\nextends = "p{i + 1}"\n' for i in range(3000)} | {"p3000": root}
+    _bundle(tmp_path, monkeypatch, chain)
+    with pytest.raises(R.RegistryError, match=f"a chain longer than {R.MAX_EXTENDS} papers"):
+        R.load_registry("p0")
+    assert R.load_registry(f"p{3000 - R.MAX_EXTENDS + 1}").paper.key == "k"
+    _bundle(tmp_path, monkeypatch, {"a": '[paper]\nextends = "b"\n', "b": '[paper]\nextends = "a"\n'})
+    with pytest.raises(R.RegistryError, match=r"paper.extends forms a cycle: a.toml -> b.toml -> a.toml"):
+        R.load_registry("a")
