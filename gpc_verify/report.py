@@ -707,9 +707,13 @@ def _atomic_write_pair(files: list[tuple[Path, str]]) -> None:
                     backup.unlink()
                 os.link(path, backup)
                 backups[path] = backup
-        for (path, _), tmp in zip(files, temps):
-            os.replace(tmp, path)
-            replaced.append(path)
+        # SIGINT, SIGTERM and SIGHUP wait until every file is in place (a signal between two
+        # renames would leave a new report.json next to an old index.html); they are delivered
+        # right after, and the pair is then consistent
+        with _signals_held():
+            for (path, _), tmp in zip(files, temps):
+                os.replace(tmp, path)
+                replaced.append(path)
         _fsync_dir(files[0][0].parent)
     except BaseException:
         for path in replaced:  # roll back: put the previous version back in place
@@ -723,6 +727,23 @@ def _atomic_write_pair(files: list[tuple[Path, str]]) -> None:
         for backup in backups.values():
             with contextlib.suppress(FileNotFoundError):
                 backup.unlink()
+
+
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """Block SIGINT, SIGTERM and SIGHUP for the duration (POSIX, main thread); a no-op elsewhere."""
+    import signal
+    import threading
+
+    held = {signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", signal.SIGTERM)}
+    if not hasattr(signal, "pthread_sigmask") or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _umask() -> int:

@@ -115,3 +115,18 @@ def test_a_report_json_of_the_suite_is_read_back(tmp_path: Path, capsys: pytest.
     assert main(["explain", "M.LN", "--from", str(json_path)]) == 0
     assert [p.name for p in tmp_path.iterdir() if ".part" in p.name] == []
     capsys.readouterr()
+
+
+def test_an_interrupt_waits_until_the_report_pair_is_in_place() -> None:
+    """index.html and report.json are renamed with SIGINT held: the interrupt arrives after both."""
+    import os
+    import signal
+
+    from gpc_verify import report
+
+    reached = []
+    with pytest.raises(KeyboardInterrupt):
+        with report._signals_held():
+            os.kill(os.getpid(), signal.SIGINT)
+            reached.append("both renames")
+    assert reached == ["both renames"]
