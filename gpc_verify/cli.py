@@ -161,15 +161,17 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         from .outputs import check_directory_destination
 
         check_directory_destination(Path(args.csv), CSV_FILES, "--csv")
+    from .pipeline import SpecRun
     from .refutes import decide_refutations
-    from .simulate import simulate_spec
 
-    design, res = simulate_spec(spec)
+    run = SpecRun("<spec>", "", spec)   # what simulate_spec runs, with the design checked first
+    design = run.design
     failed_checks = [c.name for c in design.checks if not c.passed]
     if failed_checks and not args.allow_failed_design:
         print(f"error: the design fails its checks ({', '.join(failed_checks)}): J*, V and the theorem's "
               "guarantees do not apply; simulate it anyway with --allow-failed-design", file=sys.stderr)
         return 1
+    res = run.simulation
     out = res.to_json()
     out["design_method"] = design.method
     if design.method == "given":

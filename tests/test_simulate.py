@@ -705,6 +705,8 @@ def test_cli_simulate_divergence_exits_1_quickly(tmp_path, capsys) -> None:
     path = tmp_path / "diverging.toml"
     path.write_text(bad)
     with np.errstate(all="ignore"):
-        rc = main(["simulate", str(path), "--json"])
+        assert main(["simulate", str(path), "--json"]) == 1       # the design fails its checks: refused
+        assert "the design fails its checks" in capsys.readouterr().err
+        rc = main(["simulate", str(path), "--json", "--allow-failed-design"])
     err = capsys.readouterr().err
     assert rc == 1 and "divergence at t = " in err and "bound 1e+100" in err and "Traceback" not in err, err
