@@ -161,8 +161,8 @@ def guarded_main(run: Callable[[], int]) -> int:
             sys.stderr.close()
         return 1
     except OSError as exc:
-        name = f" {exc.filename}" if getattr(exc, "filename", None) else ""
-        print(f"error: cannot complete the output{name}: {exc.strerror or exc}", file=sys.stderr)
+        name = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
+        print(f"error: the command could not complete: {exc.strerror or exc}{name}", file=sys.stderr)
         return 1
 
 
