@@ -21,7 +21,7 @@ PROGRAM_EPILOG = EXIT_CODES + """
 
 examples:
   gpc-verify report --out reports            the HTML report (reports/index.html) and report.json
-  gpc-verify referee --out referee.md        the referee report (Markdown)
+  gpc-verify referee --out referee.md        the referee report (Markdown; --format tex for LaTeX)
   gpc-verify simulate counterexample:consensus_resets
   gpc-verify explain T1.consensus"""
 
@@ -74,20 +74,25 @@ examples:
         "description": """Searches for a system, topology and initial state that violate one claim of the paper
 (see --list), with hypothesis-targeted search and scipy's differential evolution. A confirmed
 counterexample is written as a spec file that `gpc-verify simulate` re-reads exactly and decides
-again.""",
+again. With --spec SPEC the attack is on your own system: its agent, design and graphs stay fixed,
+the switching signal (any order, dwell time >= the spec's) and the initial state are searched.""",
         "epilog": EXIT_CODES + """
 
 examples:
   gpc-verify falsify --list
   gpc-verify falsify consensus --budget 200 --seed 1 --out cex.toml
-  gpc-verify simulate cex.toml               re-decide the counterexample found""",
+  gpc-verify simulate cex.toml               re-decide the counterexample found
+  gpc-verify falsify --spec my_system.toml --claim consensus --out my_cex.toml
+  gpc-verify check my_cex.toml               re-decide it against what the suite guarantees""",
     },
     "boundary": {
         "help": "where consensus holds under the reset rule: threshold of gamma, dwell or epsilon",
         "description": """Finds the value of one parameter (gamma, dwell or epsilon) at which the spectral radius of the
-linearized period map of the spec's switching signal is 1: on one side consensus holds under the
-paper's reset rule, on the other it fails. With --check, the adaptive system is simulated just
-inside and just outside the threshold.""",
+period map of the spec's switching signal, linearized along the synchronous trajectory the simulated
+run follows, is 1: on one side consensus holds under the paper's reset rule, on the other it fails.
+The output names the linearization (constant: linear agents; limit: Df has a limit along the
+trajectory; along-trajectory: it has none). With --check, the adaptive system is simulated at 2 %
+inside and outside the threshold, each side decided by the trend of its disagreement.""",
         "epilog": EXIT_CODES + """
 
 example:
@@ -98,7 +103,9 @@ example:
         "description": """Evaluates N random cases of one falsifier property on Dask distributed (an embedded
 LocalCluster of --workers processes, or the cluster at --scheduler). Case i is drawn from the seed
 (S, i), so counts, worst margin and counterexamples do not depend on the number of workers; the worst
-counterexamples are shrunk and written as spec files that `gpc-verify simulate` re-decides.""",
+counterexamples are shrunk and written as spec files that `gpc-verify simulate` re-decides. With
+--spec SPEC the cases are your system's: its agent, design and graphs, a drawn switching signal
+(dwell >= the spec's) and x0.""",
         "epilog": EXIT_CODES + """
 
 example:
@@ -128,17 +135,25 @@ examples:
   gpc-verify report my_system.toml --out reports""",
     },
     "referee": {
-        "help": "write the referee report (Markdown): summary verdict, major and minor issues",
-        "description": """Runs the ledger and the Section V reproduction and writes the report a reviewer would send
-to the editor: a summary verdict per theorem and corollary, major issues (conclusion-false,
-proof-gap) and minor issues (wrong-remark, slip), each with the paper's equation or section,
-the counterexample, a reproduction command and the suggested repair where the suite has one,
-and Section V as a short table. Without --out the Markdown goes to stdout.""",
+        "help": "write the referee report (Markdown or LaTeX): summary, major and minor issues, Section V",
+        "description": """Writes the report a referee sends to the editor: a summary in five sentences (what the paper
+claims, what holds, what does not), the major issues (a conclusion is false, or a step of a proof
+fails) and the minor ones (a wrong remark, a slip), each with the claim in the paper's words and its
+equation or remark number, why it fails, the counterexample in numbers, what is true instead (the
+suite's proved or checked repairs, as the referee's suggestion) and the command that reproduces it;
+then Section V (published against recomputed numbers) and an appendix mapping the suite's
+identifiers to the paper's equations and to the commands.
+
+The results come from --from REPORT_JSON, else from reports/report.json when it was made by this
+version (and commit) with the same --profile and --seed; only when neither exists does the ledger
+run again (several minutes; stderr says so and shows the progress). --format tex writes a complete
+LaTeX document (article class, amsmath) that compiles on its own. Without --out the report goes to
+stdout.""",
         "epilog": EXIT_CODES + """
 
 examples:
-  gpc-verify referee --out referee.md
-  gpc-verify referee --from reports/report.json      reuse a report's run (no new ledger run)""",
+  gpc-verify referee --out referee.md                reuses reports/report.json when it matches
+  gpc-verify referee --from reports/report.json --format tex --out referee.tex""",
     },
     "explain": {
         "help": "explain one obligation (e.g. T1.consensus) or finding (e.g. F-T1.V-continuity)",
@@ -153,6 +168,29 @@ report.json.""",
 examples:
   gpc-verify explain T1.V-continuity
   gpc-verify explain F-T1.V-continuity --from reports/report.json""",
+    },
+    "check": {
+        "help": "what the suite guarantees for your system: hypotheses, consensus under the reset rule, J_x <= J*",
+        "description": """One verdict per guarantee for the spec's own design, graphs, reset rule and x0:
+  hypotheses  the theorem's matrix condition for the designed gains, by an exact certificate (for
+              Riccati-equation designs, of the strict variant 2Q -> 2(1 + delta) Q)
+  consensus   under the spec's [protocol] reset: guaranteed only when a statement the suite proves
+              covers it (R.consensus-hold for reset 'hold'; R1.small-gamma when gamma <= 2 min
+              lambda_2 of the spec's graphs); not-guaranteed when only the paper's refuted
+              conclusion would cover it (with the boundary and the margin); violated when the
+              linearized period map or the simulation shows failure
+  cost_bound  J_x(h) <= J*(h) by the suite's proved argument (T1.repair / T2.repair), with J*_x(0)
+              for the spec's x0; for the corollaries the paper's J*_cor and the corrected bound
+Each not-guaranteed or violated verdict carries the smallest spec change (a diff) that makes it
+guaranteed. Usable as a CI gate: exit 0 only when every guarantee holds.""",
+        "epilog": """exit codes:
+  0  every guarantee is guaranteed
+  1  a guarantee is violated or not-guaranteed, or no design exists
+  2  bad input: the message names the field
+
+examples:
+  gpc-verify check counterexample:consensus_resets      consensus violated, with the fix
+  gpc-verify check my_system.toml --json""",
     },
     "check-certificate": {
         "help": "re-check an exact rational certificate (exact arithmetic only)",

@@ -52,9 +52,9 @@ def test_a_module_in_the_working_directory_is_never_imported(tmp_path: Path) -> 
 
 
 @pytest.mark.parametrize("text, problem", [
-    (BASE.replace('"xi"', '"/dev/zero"'), r"paper.extends: must name a bundled paper \(xi\), got '/dev/zero'"),
+    (BASE.replace('"xi"', '"/dev/zero"'), r"paper.extends: must name a bundled paper \(xi[^)]*\), got '/dev/zero'"),
     (BASE.replace('"xi"', '"../papers/xi"'), r"paper.extends: must name a bundled paper"),
-    (BASE.replace('"xi"', "3"), r"paper.extends: must name a bundled paper \(xi\), got 3"),
+    (BASE.replace('"xi"', "3"), r"paper.extends: must name a bundled paper \(xi[^)]*\), got 3"),
     (BASE + "modulez = []\n", r"paper: unknown field\(s\) \['modulez'\]"),
     (BASE + "[extra]\n", r"p.toml: unknown field\(s\) \['extra'\]"),
     ("claim = 3\n" + BASE, r"claim: must be an array of tables"),
