@@ -142,14 +142,15 @@ class ReportUnreadable(Exception):
 
 
 def _read(path: Path) -> dict[str, Any]:
+    """A report.json read strictly (:func:`gpc_verify.report.read_report_json`: a regular file of
+    bounded size, strict JSON, valid against the report schema)."""
+    from .errors import SpecError
+    from .report import read_report_json
+
     try:
-        data = json.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise ReportUnreadable(f"cannot read {path}: {exc}") from None
-    if not isinstance(data, dict) or not isinstance(data.get("findings"), list) or \
-            not isinstance(data.get("ledger"), list):
-        raise ReportUnreadable(f"cannot read {path}: not a report.json of gpc-verify report (no findings/ledger)")
-    return data
+        return read_report_json(path, "--from")
+    except SpecError as exc:
+        raise ReportUnreadable(f"--from: {exc.problem}") from None
 
 
 def obtain_report(report_json: Path | None, profile: str, seed: int, *, default: Path = DEFAULT_REPORT,
@@ -1066,8 +1067,9 @@ def write_whole(path: Path, text: str) -> None:
         raise
 
 
-def cli_referee(out: Path | None, report_json: Path | None, profile: str, seed: int, fmt: str = "md") -> int:
-    """``gpc-verify referee [--out FILE] [--from REPORT_JSON] [--format md|tex]``.
+def cli_referee(out: Path | None, report_json: Path | None, profile: str, seed: int, fmt: str = "md",
+                force: bool = False) -> int:
+    """``gpc-verify referee [--out FILE [--force]] [--from REPORT_JSON] [--format md|tex]``.
 
     Without ``--from``, ``reports/report.json`` is reused when it was made by this version with the
     same profile and seed (:func:`reuse_problem`); otherwise the ledger runs (stderr says which).
@@ -1075,18 +1077,24 @@ def cli_referee(out: Path | None, report_json: Path | None, profile: str, seed: 
     Returns
     -------
     int
-        0 when written; 1 when the report.json given cannot be read or the output cannot be written.
+        0 when written; 2 when the report.json given cannot be read (missing, not a report.json of
+        this suite: the message names the entry) or ``out`` exists without ``force``; 1 when the
+        output cannot be written (checked before the run; written whole or not at all).
     """
     if fmt not in FORMATS:
         from .errors import SpecError
 
         raise SpecError("--format", f"must be one of {', '.join(FORMATS)}, got {fmt!r}")
+    if out is not None:   # before any work: a new file (or --force) in a writable directory
+        from .outputs import check_destination
+
+        check_destination(out, "--out", force=force)
     out_dir = Path(out).resolve().parent if out is not None else None
     try:
         data = obtain_report(report_json, profile, seed, out_dir=out_dir)
-    except ReportUnreadable as exc:
+    except ReportUnreadable as exc:   # bad input: the message names --from and the entry
         print(f"gpc-verify referee: error: {exc}", file=sys.stderr)
-        return 1
+        return 2
     try:
         text = referee_latex(data) if fmt == "tex" else referee_markdown(data)
     except (KeyError, TypeError, ValueError) as exc:
@@ -1096,10 +1104,8 @@ def cli_referee(out: Path | None, report_json: Path | None, profile: str, seed: 
     if out is None:
         sys.stdout.write(text)
         return 0
-    try:
-        write_whole(Path(out), text)
-    except OSError as exc:
-        print(f"gpc-verify referee: error: cannot write {out}: {exc.strerror or exc}", file=sys.stderr)
-        return 1
+    from .outputs import write_atomic
+
+    write_atomic(out, text, "--out", force=force)   # whole or not at all; OutputError is exit 1
     print(f"referee report written: {out}")
     return 0

@@ -365,8 +365,9 @@ def test_referee_from_a_file_that_is_not_a_report(tmp_path: Path, capsys: pytest
 
     bad = tmp_path / "x.json"
     bad.write_text('{"a": 1}', encoding="utf-8")
-    assert main(["referee", "--from", str(bad)]) == 1
-    assert "not a report.json" in capsys.readouterr().err
+    assert main(["referee", "--from", str(bad)]) == 2          # bad input, naming --from and the entry
+    err = capsys.readouterr().err
+    assert "--from: " in err and "not a report.json" in err and "'schema_version' is a required property" in err
 
 
 # --------------------------------------------------------------------------------------
