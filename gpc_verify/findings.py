@@ -1,25 +1,38 @@
-"""Findings, not obligations: refuted and inconclusive claims grouped by root cause, with a
-severity computed from the claims' dependency graph and the verdicts.
+"""Findings, not obligations: the paper's refuted and inconclusive claims grouped by root cause,
+with a severity computed from the claims' dependency graph and the verdicts; and, apart from them,
+the limits of the audit (the suite's own statements that are refuted or undecided).
 
 The graph is the claim registry's (``depends_on``: the claims an argument uses; ``repairs``: the
-paper claims a suite statement replaces), as carried by every ledger entry. A claim is *flagged*
-when its verdict is refuted or inconclusive.
+paper claims a suite statement replaces; ``corrected_by``: the claims that state a claim's evident
+correction; ``part_of``: the claim whose sentence a claim is a conjunct of), as carried by every
+ledger entry. A claim is *flagged* when its verdict is refuted or inconclusive.
+
+The paper's, not the suite's
+    Only claims of the paper (``origin = "paper"``) make findings. A flagged statement of the
+    suite (a candidate repair that is refuted, a check of the suite's own design that is
+    undecided, a reading the suite adds) says nothing about the paper: it is listed among the
+    limits of the audit (:func:`audit_limits`), and a refuted candidate repair is shown beside the
+    finding it was meant to repair as "candidate, refuted", never as a repair.
 
 Root causes
-    A flagged claim is a *root* when no claim it depends on directly is flagged. A failure explains
-    another along chains of flagged claims only (a claim that holds stops the chain). Every other
-    flagged claim is put in the finding of the first root, in ledger order, that explains it, so
-    every flagged claim is in exactly one finding. A suite statement that repairs a claim rests on
-    the claim it repairs. Flagged remarks that are roots explaining nothing further, of one theorem
+    A flagged paper claim is a *root* when no claim it depends on directly is flagged. A failure
+    explains another along chains of flagged claims only (a claim that holds stops the chain).
+    Every other flagged claim is put in the finding of the first root, in ledger order, that
+    explains it, so every flagged paper claim is in exactly one finding. Roots that share one root
+    cause make one finding: a flagged part of a flagged sentence (``part_of``) joins the finding
+    of the whole, and flagged remarks that are roots explaining nothing further, of one theorem
     and resting on the same claims (sub-claims of one sentence of the paper), make one finding.
+    A merged finding is named after its most decisive member (a refuted claim before an
+    inconclusive one): the part of the sentence that is false.
 
 Severity (:data:`SEVERITY_RULE`, stated in the report)
     ``conclusion-false`` when the finding holds a flagged conclusion of a theorem or corollary;
+    otherwise ``slip`` when every flagged paper claim in it has an evident correction that the
+    suite proves (a ``corrected_by`` claim that is proved; for a claim that is not a remark, also
+    a suite repair that is proved): false as typeset, true under the correction;
     otherwise ``wrong-remark`` when every flagged paper claim in it is a remark (text outside the
-    theorems); otherwise ``slip`` when every flagged paper claim in it has a suite repair that is
-    proved or holds (false as typeset, true under the correction); otherwise ``proof-gap`` (a step
-    fails; the conclusions it serves are not refuted by it -- they hold, or fall for another root
-    cause, which is then its own finding).
+    theorems); otherwise ``proof-gap`` (a step fails; the conclusions it serves are not refuted by
+    it -- they hold, or fall for another root cause, which is then its own finding).
 """
 
 from __future__ import annotations
@@ -35,19 +48,40 @@ FLAGGED = ("refuted", "inconclusive")
 SURVIVES = ("proved", "holds")
 
 SEVERITY_RULE = (
-    "Findings group the refuted and inconclusive (flagged) claims by root cause: a root is a flagged "
-    "claim none of whose direct dependencies is flagged; a failure explains another only along a chain "
+    "Findings group the refuted and inconclusive (flagged) claims of the paper by root cause; the "
+    "suite's own flagged statements (refuted candidate repairs, undecided checks of its own design) "
+    "are never findings: they are listed as the limits of this audit. A root is a flagged claim none "
+    "of whose direct dependencies is flagged; a failure explains another only along a chain "
     "of flagged claims, and every other flagged claim joins the finding of the first root (in ledger "
-    "order) that explains it. Severity is computed, not assigned: conclusion-false "
-    "when the finding contains a refuted or inconclusive conclusion of a theorem or corollary; "
-    "wrong-remark when all its flagged paper claims are remarks made outside the theorems; slip when "
-    "each of its flagged paper claims has a suite repair that is proved or holds (false as typeset, "
-    "true under the evident correction); proof-gap otherwise (a step fails while the conclusions it "
-    "serves are not refuted by it).")
+    "order) that explains it. Roots sharing one root cause make one finding (a flagged part of a "
+    "sentence joins the finding of the whole; sub-claims of one remark make one finding), named after "
+    "its most decisive member, the part that is false. Severity is computed, not assigned: "
+    "conclusion-false when the finding contains a refuted or inconclusive conclusion of a theorem or "
+    "corollary; slip when each of its flagged paper claims has an evident correction the suite proves "
+    "(a stated correction or, for a claim that is not a remark, a suite repair, that is proved): false as typeset, true under the correction; wrong-remark when all its flagged "
+    "paper claims are remarks made outside the theorems; proof-gap otherwise (a step fails while the "
+    "conclusions it serves are not refuted by it).")
 
 SEVERITY_WORDS = {"conclusion-false": "conclusion false", "proof-gap": "proof gap",
                   "wrong-remark": "wrong remark", "slip": "slip", "holds": "holds", "proved": "proved",
                   "inconclusive": "inconclusive"}
+
+CANDIDATE_REFUTED = "candidate, refuted"
+"""How a suite repair that comes out refuted is shown: a candidate, never a repair."""
+
+LIMIT_KINDS = (CANDIDATE_REFUTED, "candidate, undecided", "suite reading, refuted", "suite check, refuted",
+               "suite check, undecided")
+"""The kinds of the limits of the audit (a suite statement that is refuted or inconclusive)."""
+
+
+def is_paper(entry: dict[str, Any]) -> bool:
+    """Whether the claim is the paper's (``origin = "paper"``, the default) and not the suite's."""
+    return entry.get("origin", "paper") == "paper"
+
+
+def paper_flagged(entries: Sequence[dict[str, Any]]) -> list[str]:
+    """The ids of the paper's flagged claims, in ledger order (what the findings partition)."""
+    return [e["id"] for e in entries if e["verdict"] in FLAGGED and is_paper(e)]
 
 
 # --------------------------------------------------------------------------------------
@@ -108,19 +142,23 @@ def used_by_counts(entries: Sequence[dict[str, Any]]) -> dict[str, int]:
 
 
 def flagged_parents(entries: Sequence[dict[str, Any]]) -> dict[str, list[str]]:
-    """``id -> the flagged claims it rests on directly`` (``depends_on``, and for a suite repair the
-    claims it repairs), for every flagged claim."""
+    """``id -> the flagged paper claims it rests on directly`` (``depends_on``), for every flagged
+    claim of the paper; the suite's statements take no part (they are never findings)."""
     by_id = {e["id"]: e for e in entries}
-    flagged = {e["id"] for e in entries if e["verdict"] in FLAGGED}
-    return {i: [d for d in (*by_id[i].get("depends_on", ()), *by_id[i].get("repairs", ())) if d in flagged]
-            for i in flagged}
+    flagged = set(paper_flagged(entries))
+    return {i: [d for d in by_id[i].get("depends_on", ()) if d in flagged] for i in flagged}
+
+
+_DECISIVE = {"refuted": 0, "inconclusive": 1}
 
 
 def root_cause_groups(entries: Sequence[dict[str, Any]]) -> list[tuple[str, list[str]]]:
-    """``[(root id, [member ids in ledger order])]``: every flagged claim in exactly one group.
+    """``[(root id, [member ids in ledger order])]``: every flagged paper claim in exactly one group.
 
     A failure explains another only along a chain of flagged claims: a claim that holds (say, a
-    cost bound re-proved by another argument) stops the chain.
+    cost bound re-proved by another argument) stops the chain. Roots sharing one root cause are
+    merged (a part with its flagged whole, the sub-claims of one remark), and a merged group is
+    named after its most decisive root (refuted before inconclusive, then ledger order).
     """
     order = {e["id"]: k for k, e in enumerate(entries)}
     by_id = {e["id"]: e for e in entries}
@@ -141,9 +179,27 @@ def root_cause_groups(entries: Sequence[dict[str, Any]]) -> list[tuple[str, list
 
     roots = [i for i in flagged if roots_of(i) == [i]]
     has_children = {p for i in flagged for p in parents[i]}
+    # union of roots that share one root cause; each class is one finding
+    cls: dict[str, str] = {r: r for r in roots}
+
+    def find(r: str) -> str:
+        while cls[r] != r:
+            r = cls[r]
+        return r
+
+    def join(a: str, b: str) -> None:
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            cls[max(ra, rb, key=order.__getitem__)] = min(ra, rb, key=order.__getitem__)
+
+    # a flagged part of a sentence whose whole is flagged: the whole's root cause
+    for r in roots:
+        whole = by_id[r].get("part_of")
+        if whole in parents:
+            for w in roots_of(whole):
+                join(r, w)
     # remarks of one theorem resting on the same claims, explaining nothing further: sub-claims of
     # one sentence of the paper, one finding
-    merged: dict[str, str] = {}
     for k, r in enumerate(roots):
         e = by_id[r]
         if e.get("role") != "remark" or r in has_children or not e.get("depends_on"):
@@ -151,15 +207,21 @@ def root_cause_groups(entries: Sequence[dict[str, Any]]) -> list[tuple[str, list
         key = (e["theorem"], tuple(sorted(e["depends_on"])))
         for r2 in roots[:k]:
             e2 = by_id[r2]
-            if (r2 not in merged and r2 not in has_children and e2.get("role") == "remark"
+            if (r2 not in has_children and e2.get("role") == "remark"
                     and (e2["theorem"], tuple(sorted(e2.get("depends_on", ())))) == key):
-                merged[r] = r2
+                join(r, r2)
                 break
-    groups: dict[str, list[str]] = {r: [] for r in roots if r not in merged}
+    members: dict[str, list[str]] = {}
     for i in flagged:
-        r = roots_of(i)[0]
-        groups[merged.get(r, r)].append(i)
-    return [(r, sorted(m, key=order.__getitem__)) for r, m in sorted(groups.items(), key=lambda kv: order[kv[0]])]
+        members.setdefault(find(roots_of(i)[0]), []).append(i)
+    out = []
+    for rep, ms in members.items():
+        cands = [r for r in roots if find(r) == rep]
+        # the most decisive member names the finding; a whole before its parts, then ledger order
+        name = min(cands, key=lambda r: (_DECISIVE.get(by_id[r]["verdict"], 2), bool(by_id[r].get("part_of")),
+                                         order[r]))
+        out.append((name, sorted(ms, key=order.__getitem__)))
+    return sorted(out, key=lambda kv: order[kv[0]])
 
 
 def repairs_of(entries: Sequence[dict[str, Any]], claim_id: str) -> list[dict[str, Any]]:
@@ -167,17 +229,37 @@ def repairs_of(entries: Sequence[dict[str, Any]], claim_id: str) -> list[dict[st
     return [e for e in entries if claim_id in e.get("repairs", ())]
 
 
+def corrections_of(entries: Sequence[dict[str, Any]], claim_id: str) -> list[dict[str, Any]]:
+    """The claims that state the evident correction of ``claim_id`` (its ``corrected_by``)."""
+    by_id = {e["id"]: e for e in entries}
+    own = by_id.get(claim_id, {})
+    return [by_id[c] for c in own.get("corrected_by", ()) if c in by_id]
+
+
+def _corrected(entries: Sequence[dict[str, Any]], e: dict[str, Any]) -> bool:
+    """Whether the suite proves an evident correction of the flagged claim ``e`` (see
+    :data:`SEVERITY_RULE`): a stated correction that is proved, or for a claim that is not a remark
+    a suite repair that is proved (a remark's repair is a restatement, not a correction; a repair
+    that only holds numerically is evidence, not a proof that the correction is right)."""
+    if any(c["verdict"] == "proved" for c in corrections_of(entries, e["id"])):
+        return True
+    return e.get("role") != "remark" and any(r["verdict"] == "proved" for r in repairs_of(entries, e["id"]))
+
+
 def severity(entries: Sequence[dict[str, Any]], members: Iterable[str]) -> str:
-    """The severity of one finding (see :data:`SEVERITY_RULE`)."""
+    """The severity of one finding (see :data:`SEVERITY_RULE`); suite statements among
+    ``members`` are ignored (a finding is about the paper's claims)."""
     by_id = {e["id"]: e for e in entries}
     flagged = [by_id[m] for m in members if by_id[m]["verdict"] in FLAGGED]
-    if any(e.get("role") == "conclusion" for e in flagged):
+    paper = [e for e in flagged if is_paper(e)]
+    if not paper:
+        raise ValueError(f"a finding needs a flagged claim of the paper, got {list(members)}")
+    if any(e.get("role") == "conclusion" for e in paper):
         return "conclusion-false"
-    paper = [e for e in flagged if e.get("origin", "paper") == "paper"] or flagged
+    if all(_corrected(entries, e) for e in paper):
+        return "slip"
     if all(e.get("role") == "remark" for e in paper):
         return "wrong-remark"
-    if all(any(r["verdict"] in SURVIVES for r in repairs_of(entries, e["id"])) for e in paper):
-        return "slip"
     return "proof-gap"
 
 
@@ -217,15 +299,20 @@ def counterexample_line(entry: dict[str, Any]) -> str:
     return f"{line} (spec {where})" if where else line
 
 
+def _statement_row(e: dict[str, Any], limit: int = 400) -> dict[str, Any]:
+    return {"id": e["id"], "verdict": e["verdict"], "text": _one_line(e.get("statement_text", ""), limit),
+            "location": e.get("location", "")}
+
+
 def build_findings(entries: Sequence[dict[str, Any]], labels: dict[str, str],
                    commands: dict[str, list[dict[str, str]]] | None = None) -> list[dict[str, Any]]:
-    """The findings of a ledger run, ordered by severity.
+    """The findings of a ledger run, ordered by severity: the paper's flagged claims only.
 
     Parameters
     ----------
     entries : sequence of dict
         Ledger entries (``ObligationResult.to_json()``), with ``role``, ``origin``, ``depends_on``,
-        ``repairs``.
+        ``repairs``, ``corrected_by``, ``part_of``.
     labels : dict
         Theorem key -> printed label.
     commands : dict, optional
@@ -235,11 +322,14 @@ def build_findings(entries: Sequence[dict[str, Any]], labels: dict[str, str],
     Returns
     -------
     list of dict
-        ``id``, ``title``, ``severity``, ``obligations``, ``root``, ``claim`` (the root's id,
-        theorem, location, text), ``counterexample`` (one line), ``reproduce`` (a shell command),
-        ``reproduce_expect`` (what its output states), ``conclusions`` (flagged conclusions in it),
-        ``theorems``, ``repair`` (a suite repair of the root that is proved or holds, or ``None``),
-        ``anchor``.
+        ``id``, ``title``, ``severity``, ``obligations`` (claims of the paper only), ``root``,
+        ``claim`` (the root's id, theorem, location, text), ``counterexample`` (one line, from a
+        refuted member when there is one), ``reproduce`` (a shell command), ``reproduce_expect``
+        (what its output states), ``conclusions`` (flagged conclusions in it), ``undecided``
+        (members that are inconclusive), ``theorems``, ``repair`` (an evident correction the suite
+        proves, or a suite repair of the root that is proved or holds, or ``None``; ``kind`` says
+        which), ``also_repairs``, ``candidates_refuted`` (suite repairs of its claims that came out
+        refuted, shown as "candidate, refuted"), ``anchor``.
     """
     commands = commands or {}
     by_id = {e["id"]: e for e in entries}
@@ -250,21 +340,32 @@ def build_findings(entries: Sequence[dict[str, Any]], labels: dict[str, str],
         conclusions = [m for m in members if by_id[m].get("role") == "conclusion"]
         preferred = [*conclusions, root, *[m for m in members if m not in conclusions and m != root]]
         cmd = next((c for m in preferred for c in commands.get(m, [])), None)
-        ce_member = next((m for m in preferred if (by_id[m].get("evidence") or {}).get("counterexample")), root)
-        good = [x for x in repairs_of(entries, root) if x["verdict"] in SURVIVES]
-        if not good:
-            good = [x for m in members for x in repairs_of(entries, m) if x["verdict"] in SURVIVES]
+        with_ce = [m for m in preferred if (by_id[m].get("evidence") or {}).get("counterexample")]
+        # decisive evidence first: a refuted member's counterexample, never an undecided one's
+        ce_member = next((m for m in with_ce if by_id[m]["verdict"] == "refuted"),
+                         next((m for m in preferred if by_id[m]["verdict"] == "refuted"), root))
         repair = None
-        if good:
-            g = good[0]
-            repair = {"id": g["id"], "repairs": list(g.get("repairs", ())), "verdict": g["verdict"],
-                      "text": _one_line(g.get("statement_text", ""), 400), "location": g.get("location", "")}
+        fixes = [x for m in (root, *members) for x in corrections_of(entries, m) if x["verdict"] == "proved"]
+        if fixes:
+            repair = {**_statement_row(fixes[0]), "kind": "correction",
+                      "repairs": [m for m in (root, *members) if fixes[0] in corrections_of(entries, m)][:1]}
+        else:
+            good = [x for x in repairs_of(entries, root) if x["verdict"] in SURVIVES]
+            if not good:
+                good = [x for m in members for x in repairs_of(entries, m) if x["verdict"] in SURVIVES]
+            if good:
+                g = good[0]
+                repair = {**_statement_row(g), "kind": "repair", "repairs": list(g.get("repairs", ()))}
         # every other surviving suite statement about the same claims: the further repairs and the
         # boundary of validity of the original (e.g. the consensus threshold under the reset rule)
         chosen = repair["id"] if repair else None
         every = {x["id"]: x for m in (root, *members) for x in repairs_of(entries, m) if x["verdict"] in SURVIVES}
         also = [{"id": x["id"], "verdict": x["verdict"], "text": _one_line(x.get("statement_text", ""), 300)}
                 for i, x in every.items() if i != chosen]
+        failed = {x["id"]: x for m in (root, *members) for x in repairs_of(entries, m) if x["verdict"] == "refuted"}
+        candidates = [{**_statement_row(x, 300), "status": CANDIDATE_REFUTED,
+                       "repairs": [m for m in x.get("repairs", ()) if m in members]}
+                      for x in sorted(failed.values(), key=lambda x: order[x["id"]])]
         sev = severity(entries, members)
         out.append({
             "id": finding_id(root),
@@ -280,14 +381,51 @@ def build_findings(entries: Sequence[dict[str, Any]], labels: dict[str, str],
             "reproduce_expect": cmd["expect"] if cmd else None,
             "reproduce_of": cmd.get("obligation") if cmd else None,
             "conclusions": conclusions,
+            "undecided": [m for m in members if by_id[m]["verdict"] == "inconclusive"],
             "theorems": sorted({by_id[m]["theorem"] for m in members},
                                key=lambda t: list(labels).index(t) if t in labels else 99),
             "repair": repair,
             "also_repairs": also,
+            "candidates_refuted": candidates,
             "anchor": f"finding-{re.sub(r'[^A-Za-z0-9_-]', '-', root)}",
         })
     rank = {s: k for k, s in enumerate(SEVERITIES)}
     out.sort(key=lambda f: (rank[f["severity"]], -len(f["conclusions"]), order[f["root"]]))
+    return out
+
+
+def limit_kind(entry: dict[str, Any]) -> str:
+    """What a flagged suite statement is, in the words of :data:`LIMIT_KINDS`."""
+    refuted = entry["verdict"] == "refuted"
+    if entry.get("role") == "repair":
+        return CANDIDATE_REFUTED if refuted else "candidate, undecided"
+    if entry.get("role") == "remark" and refuted:
+        return "suite reading, refuted"  # a reading of the paper's text the suite adds, not the paper's claim
+    return "suite check, refuted" if refuted else "suite check, undecided"
+
+
+def audit_limits(entries: Sequence[dict[str, Any]], labels: dict[str, str]) -> list[dict[str, Any]]:
+    """The limits of this audit: the suite's own statements that are refuted or inconclusive.
+
+    They are not findings about the paper (a suite design without a strict margin, a candidate
+    repair that fails, a reading the suite adds); each row says what it is and what it was about.
+
+    Returns
+    -------
+    list of dict
+        In ledger order: ``id``, ``theorem``, ``label``, ``verdict``, ``kind`` (one of
+        :data:`LIMIT_KINDS`), ``role``, ``location``, ``text``, ``summary``, ``about`` (the paper
+        claims it repairs, if any), ``anchor``.
+    """
+    out = []
+    for e in entries:
+        if e["verdict"] not in FLAGGED or is_paper(e):
+            continue
+        out.append({"id": e["id"], "theorem": e["theorem"], "label": labels.get(e["theorem"], e["theorem"]),
+                    "verdict": e["verdict"], "kind": limit_kind(e), "role": e.get("role", "step"),
+                    "location": e.get("location", ""), "text": _one_line(e.get("statement_text", ""), 300),
+                    "summary": _one_line(e.get("summary", ""), 300), "about": list(e.get("repairs", ())),
+                    "anchor": f"limit-{re.sub(r'[^A-Za-z0-9_-]', '-', e['id'])}"})
     return out
 
 
@@ -311,15 +449,15 @@ def theorem_verdicts(entries: Sequence[dict[str, Any]], findings: Sequence[dict[
         if not concl:
             continue
         top = [c for c in concl if not any(c["id"] in anc[o["id"]] for o in concl if o is not c)] or concl
-        flagged = [e for e in own if e["verdict"] in FLAGGED]
+        flagged = [e for e in own if e["verdict"] in FLAGGED and is_paper(e)]
         fs = {of[e["id"]]["id"]: of[e["id"]] for e in flagged if e["id"] in of}
-        sevs: list[str] = ["conclusion-false"] if any(c["verdict"] in FLAGGED for c in concl) else []
+        sevs: list[str] = ["conclusion-false"] if any(c["verdict"] in FLAGGED and is_paper(c) for c in concl) else []
         sevs += [f["severity"] for f in fs.values() if f["severity"] != "conclusion-false"]
         if sevs:
             verdict = min(sevs, key=rank.__getitem__)
         else:
             verdict = "proved" if all(e["verdict"] == "proved" for e in own) else "holds"
-        failed_c = [c for c in concl if c["verdict"] in FLAGGED]
+        failed_c = [c for c in concl if c["verdict"] in FLAGGED and is_paper(c)]
         surviving = [c for c in concl if c["verdict"] in SURVIVES]
         if verdict == "conclusion-false":
             t = top[0]

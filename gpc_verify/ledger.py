@@ -89,12 +89,15 @@ class Obligation:
     depends_on: tuple[str, ...] = ()
     repairs: tuple[str, ...] = ()
     property: str | None = None
+    corrected_by: tuple[str, ...] = ()
+    part_of: str | None = None
 
     @classmethod
     def from_claim(cls, claim: Claim, check: Callable[[Context], Outcome], order: int) -> Obligation:
         """The obligation for a registry claim, decided by ``check``."""
         return cls(claim.id, claim.theorem, claim.location, claim.latex, claim.text, claim.kind, claim.method,
-                   check, order, claim.role, claim.origin, claim.depends_on, claim.repairs, claim.property)
+                   check, order, claim.role, claim.origin, claim.depends_on, claim.repairs, claim.property,
+                   claim.corrected_by, claim.part_of)
 
 
 @dataclass
@@ -117,6 +120,8 @@ class ObligationResult:
             "origin": ob.origin,
             "depends_on": list(ob.depends_on),
             "repairs": list(ob.repairs),
+            "corrected_by": list(ob.corrected_by),
+            "part_of": ob.part_of,
             "verdict": self.outcome.verdict.value,
             **self.outcome.scope_json(),
             "summary": self.outcome.summary,

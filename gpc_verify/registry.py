@@ -95,6 +95,14 @@ class Claim:
         Claims the argument for this one uses (steps, lemmas, assumptions).
     repairs : tuple of str
         For a suite statement: the paper claims it replaces.
+    corrected_by : tuple of str
+        Claims (of the paper or the suite) that state this claim's evident correction, e.g. a
+        remark that says "linearly independent" where the proved statement is "orthogonal"; when
+        one of them is proved, a refuted claim is a slip (:mod:`gpc_verify.findings`).
+    part_of : str or None
+        The claim whose sentence this one is a part (a conjunct) of, e.g. "the weights are
+        bounded" of "the weights are bounded by gamma_ik and tend to it"; a flagged part joins
+        the finding of the flagged whole instead of making a finding of its own.
     property : str or None
         Name of the falsifier property that attacks this claim.
     """
@@ -111,6 +119,8 @@ class Claim:
     depends_on: tuple[str, ...] = ()
     repairs: tuple[str, ...] = ()
     property: str | None = None
+    corrected_by: tuple[str, ...] = ()
+    part_of: str | None = None
 
 
 @dataclass(frozen=True)
@@ -215,7 +225,7 @@ def _strs(where: str, d: dict[str, Any], key: str) -> tuple[str, ...]:
 
 def _parse_claim(where: str, d: dict[str, Any]) -> Claim:
     known = {"id", "theorem", "role", "origin", "kind", "location", "text", "latex", "method",
-             "depends_on", "repairs", "property"}
+             "depends_on", "repairs", "property", "corrected_by", "part_of"}
     extra = sorted(set(d) - known)
     if extra:
         raise RegistryError(f"{where}: unknown field(s) {extra}; known: {sorted(known)}")
@@ -233,10 +243,14 @@ def _parse_claim(where: str, d: dict[str, Any]) -> Claim:
     prop = d.get("property")
     if prop is not None and not isinstance(prop, str):
         raise RegistryError(f"{where}.property: must be a string, got {prop!r}")
+    part_of = d.get("part_of")
+    if part_of is not None and (not isinstance(part_of, str) or not part_of):
+        raise RegistryError(f"{where}.part_of: must be a claim id, got {part_of!r}")
     return Claim(id=_str(where, d, "id"), theorem=_str(where, d, "theorem"), role=role, origin=origin,
                  kind=k, location=_str(where, d, "location"), text=_str(where, d, "text"),
                  latex=_str(where, d, "latex", ""), method=_str(where, d, "method"),
-                 depends_on=_strs(where, d, "depends_on"), repairs=_strs(where, d, "repairs"), property=prop)
+                 depends_on=_strs(where, d, "depends_on"), repairs=_strs(where, d, "repairs"), property=prop,
+                 corrected_by=_strs(where, d, "corrected_by"), part_of=part_of)
 
 
 def _read(path: Path) -> dict[str, Any]:
@@ -300,12 +314,17 @@ def validate(reg: Registry) -> None:
         w = f"{reg.path}: claim {c.id}"
         if c.theorem not in keys:
             raise RegistryError(f"{w}.theorem: must be one of {list(keys)}, got {c.theorem!r}")
-        for ref_field, refs in (("depends_on", c.depends_on), ("repairs", c.repairs)):
+        for ref_field, refs in (("depends_on", c.depends_on), ("repairs", c.repairs),
+                                ("corrected_by", c.corrected_by), ("part_of", (c.part_of,) if c.part_of else ())):
             bad = [r for r in refs if r not in known]
             if bad:
                 raise RegistryError(f"{w}.{ref_field}: unknown claim(s) {bad}")
         if c.repairs and c.origin != "suite":
             raise RegistryError(f"{w}.repairs: only a suite statement (origin = \"suite\") repairs a claim")
+        if c.id in c.corrected_by:
+            raise RegistryError(f"{w}.corrected_by: a claim cannot be its own correction")
+        if c.part_of == c.id or (c.part_of and reg.claim(c.part_of).part_of):
+            raise RegistryError(f"{w}.part_of: must name a whole claim (not itself, not another part)")
         if c.property is not None and c.property not in reg.properties:
             raise RegistryError(f"{w}.property: unknown property {c.property!r}")
     for p in reg.properties.values():

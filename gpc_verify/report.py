@@ -69,8 +69,8 @@ VERDICTS = tuple(v.value for v in Verdict)
 REPRO_VERDICTS = ("reproduced", "consistent", "not reproducible", "contradicted")
 LEDGER_FINDING_VERDICTS = ("refuted", "inconclusive")
 REPRO_FINDING_VERDICTS = ("contradicted", "not reproducible")
-SECTION_IDS = ("summary", "findings", "graphs", "referee", "ledger", "reproduction", "specs", "certificates",
-               "provenance")
+SECTION_IDS = ("summary", "findings", "limits", "graphs", "referee", "ledger", "reproduction", "specs",
+               "certificates", "provenance")
 """The ``id`` of every top-level section of ``index.html`` (the tests look for each)."""
 
 RECONSTRUCTION_NOTICE = ("Fig. 1 is not in the paper's source; the topologies used are a documented "
@@ -315,6 +315,7 @@ def assemble_report_data(ledger_entries: list[dict[str, Any]], reproduction: dic
         "summary": {"counts": counts, "obligations": len(ledger_entries), "reproduction": repro_counts},
         "verdicts": verdicts,
         "findings": found,
+        "limits": _findings.audit_limits(ledger_entries, labels),
         "severity_rule": _findings.SEVERITY_RULE,
         "graphs": proofgraph.graphs(ledger_entries, labels),
         "commands": commands,
@@ -518,6 +519,7 @@ def load_schema() -> dict[str, Any]:
     entry = schema["$defs"]["ledgerEntry"]["properties"]
     for key in ("kind", "role", "origin"):
         entry[key]["enum"] = enums[key]
+    schema["$defs"]["limit"]["properties"]["kind"]["enum"] = list(_findings.LIMIT_KINDS)
     return schema
 
 
@@ -538,14 +540,20 @@ def validate_report_data(data: dict[str, Any]) -> None:
     counts = _count_verdicts(data["ledger"])
     if counts != data["summary"]["counts"]:
         raise ValueError(f"summary counts {data['summary']['counts']} disagree with the ledger {counts}")
-    want = [e["id"] for e in data["ledger"] if e["verdict"] in LEDGER_FINDING_VERDICTS]
+    flagged = [e for e in data["ledger"] if e["verdict"] in LEDGER_FINDING_VERDICTS]
+    want = [e["id"] for e in flagged if _findings.is_paper(e)]
     have = [i for f in data["findings"] for i in f["obligations"]]
     if sorted(want) != sorted(have):
         missing = sorted(set(want) - set(have))
         extra = sorted(set(have) - set(want))
         twice = sorted({i for i in have if have.count(i) > 1})
-        raise ValueError(f"every refuted/inconclusive obligation must be in exactly one finding: missing "
-                         f"{missing}, not flagged {extra}, in several {twice}")
+        raise ValueError(f"every refuted/inconclusive claim of the paper must be in exactly one finding: missing "
+                         f"{missing}, not flagged or not the paper's {extra}, in several {twice}")
+    own = sorted(e["id"] for e in flagged if not _findings.is_paper(e))
+    listed = sorted(r["id"] for r in data["limits"])
+    if own != listed:
+        raise ValueError(f"the limits of the audit must list every refuted/inconclusive statement of the suite "
+                         f"once: expected {own}, got {listed}")
     rank = [_findings.SEVERITIES.index(f["severity"]) for f in data["findings"]]
     if rank != sorted(rank):
         raise ValueError("findings are not ordered by severity")

@@ -102,3 +102,17 @@ def check_c1_cert(ctx: Context) -> Outcome:
 
     return CE.certify_rows(ctx, [("Corollary 1 design, eps = 5", make)], ["Corollary 1 design, eps = 5"],
                            "Corollary 1 LMI")
+
+
+# ======================================================================================
+# the convergence step (Corollary 1 is Theorem 1 with the LMI; its consensus is Theorem 1's)
+# ======================================================================================
+
+
+from . import _convergence as CV  # noqa: E402
+
+
+@decides("C1.convergence")
+def check_c1_convergence(ctx: Context) -> Outcome:
+    return CV.inherited_gap(ctx, "T1.convergence", "Corollary 1's consensus is Theorem 1's (Schur complement), "
+                            "concluded from V-dot <= 0 as after (13)")

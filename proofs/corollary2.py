@@ -64,3 +64,17 @@ def check_c2_cert(ctx: Context) -> Outcome:
             ("published eps = 10 gain (audit, gamma searched)", CE.audit_cert("example2_eps10_published.toml"))]
     return CE.certify_rows(ctx, rows, ["Corollary 2 design, eps = 5", "Corollary 2 design, eps = 10"],
                            "Corollary 2 LMI on Example 2")
+
+
+# ======================================================================================
+# the convergence step (Corollary 2 is Theorem 2 with the LMI; its consensus is Theorem 2's)
+# ======================================================================================
+
+
+from . import _convergence as CV  # noqa: E402
+
+
+@decides("C2.convergence")
+def check_c2_convergence(ctx: Context) -> Outcome:
+    return CV.inherited_gap(ctx, "T2.convergence", "Corollary 2's consensus is Theorem 2's (Schur complement), "
+                            "concluded from V-dot <= 0 as after (13)")

@@ -777,6 +777,7 @@ def side_by_side(results: list[Any]) -> list[dict[str, Any]]:
 
 
 __all__ = [
+    "check_barbalat",
     "check_boundary",
     "check_c1_jstar",
     "check_c2_jstar",
@@ -791,3 +792,28 @@ __all__ = [
     "combine",
     "side_by_side",
 ]
+
+
+# ======================================================================================
+# R.barbalat: the convergence step after (13) with Barbalat's lemma
+# ======================================================================================
+
+
+@decides("R.barbalat")
+def check_barbalat(ctx: Context) -> Outcome:
+    from . import _convergence as CV
+
+    def run() -> Outcome:
+        out = CV.barbalat_runs(ctx)
+        out.evidence.details["argument"] = (
+            "the Riccati inequality gives V-dot <= -2 lambda_min(Q) ||zeta||^2 on every switching interval "
+            "(T1.strict, T2.strict); where V is continuous and bounded below, int_0^oo ||zeta||^2 <= V(0) / "
+            "(2 lambda_min(Q)); with the weights bounded zeta-dot is bounded, so ||zeta||^2 is uniformly continuous "
+            "and tends to 0 (Barbalat's lemma)")
+        out.evidence.details["what is missing for a proof"] = (
+            "Barbalat's lemma and the integral bound are not in the symbolic provers (checked here on simulated "
+            "fixed-graph runs only); the premises fail or are undecided under the paper's reset rule: V jumps at "
+            "switching instants (T1.V-continuity) and boundedness of the weights for all t is undecided "
+            "(T1.assump-bounded)")
+        return out
+    return _once(ctx, "R.barbalat", run)

@@ -669,7 +669,13 @@ def check_gamma_Jstar(ctx: Context) -> Outcome:
                            "J*(gamma) closed form": str(J_g), "agrees with the table": same,
                            "lim_{gamma -> oo} J*(gamma)": str(lim_J),
                            "what holds": "J*_x(0) = r z0^2 decreases (T1.gamma.R); J*_x(t) increases"})
-    return Outcome(verdict, ev, "J*(gamma): " + ", ".join(f"{k}: {v['J*_float']:.4f}" for k, v in table.items()))
+    grid = "J*(gamma): " + ", ".join(f"{k}: {v['J*_float']:.4f}" for k, v in table.items())
+    if refuted:
+        r1, r2 = increases[0]
+        grid = (f"J* increases with gamma: J*(gamma = {r1['gamma']}) = {float(r1['J*']):.4g} < J*(gamma = {r2['gamma']}) = "
+                f"{float(r2['J*']):.4g} (two integrator agents, A = 0, B = Q = 1, x(0) = (1, -1); J* -> {lim_J} as "
+                f"gamma -> oo); {grid}")
+    return Outcome(verdict, ev, grid)
 
 
 @decides("T1.gamma.exists")
@@ -907,3 +913,99 @@ def check_t1_cert_published(ctx: Context) -> Outcome:
     row = "Example 1 published gain (audit, B^T R = K_u)"
     return CE.certify_rows(ctx, [(row, CE.audit_cert("example1_published.toml"))], [row],
                            "Theorem 1 hypothesis for the published gain of Example 1")
+
+
+# ======================================================================================
+# the convergence step after (13), and "completely distributed" (title, abstract, Remark 2)
+# ======================================================================================
+
+
+from . import _convergence as CV  # noqa: E402
+
+
+@decides("T1.convergence")
+def check_t1_convergence(ctx: Context) -> Outcome:
+    return ctx.cached("outcome.convergence-inference", CV.inference_counterexample)
+
+
+DISTRIBUTED_DWELLS = [0.2, 1.0]
+DISTRIBUTED_TOL = 1e-4
+"""Relative width of the threshold bracket; thresholds that differ by more than 10x it differ."""
+
+
+def _distributed_spec(spec: Any, graphs: Any, dwell: float) -> Any:
+    """``spec`` with ``graphs`` (0-based edges, ``None``: the spec's) and ``dwell``, as
+    :func:`gpc_verify.boundary.threshold_table` builds its rows."""
+    from gpc_verify.spec import parse_spec
+
+    doc = {k: (dict(v) if isinstance(v, dict) else v) for k, v in spec.raw.items()}
+    doc["topology"] = dict(doc["topology"])
+    doc["topology"]["dwell"] = float(dwell)
+    if graphs is not None:
+        doc["topology"]["graphs"] = [[[i + 1, k + 1] for i, k in g] for g in graphs]
+        doc["topology"]["signal"] = list(range(len(graphs)))
+    return parse_spec(doc)
+
+
+@decides("T1.distributed")
+def check_t1_distributed(ctx: Context) -> Outcome:
+    from gpc_verify.boundary import TABLE_TOPOLOGIES, radius_function, threshold_table
+    from gpc_verify.spec import load_spec
+
+    def run() -> Outcome:
+        spec = load_spec(TR.COUNTEREXAMPLES / f"{T1_STORED}.toml")
+        topologies = TABLE_TOPOLOGIES[:2]     # the spec's two paths, and three trees on the same 4 agents
+        table = threshold_table(spec, DISTRIBUTED_DWELLS, topologies, lo=0.05, hi=500.0, tolerance=DISTRIBUTED_TOL)
+        rows = [r for r in table if r["threshold"] is not None and r["side"] == "below"]
+        details: dict[str, Any] = {"gamma threshold table (consensus below it, reset rule 'one')": table,
+                                   "spec": f"gpc_verify/counterexamples/{T1_STORED}.toml",
+                                   "criterion": "spectral radius of the linearized period map (linear agents: exact "
+                                                "period map), Riccati-equation design at each gamma"}
+        if len(rows) < 2:
+            return Outcome(Verdict.INCONCLUSIVE, Evidence(method="boundary.threshold_table", cases=len(table),
+                                                          tolerance=DISTRIBUTED_TOL, details=details),
+                           "fewer than two thresholds found: dependence on the topology not decided")
+        lo_row = min(rows, key=lambda r: r["threshold"])
+        hi_row = max(rows, key=lambda r: r["threshold"])
+        spread = hi_row["threshold"] / lo_row["threshold"] - 1.0
+        by_topo: dict[str, list[float]] = {}
+        for r in rows:
+            by_topo.setdefault(r["topology"], []).append(r["threshold"])
+        details["threshold depends on the dwell time"] = any(max(v) / min(v) - 1 > 10 * DISTRIBUTED_TOL
+                                                             for v in by_topo.values())
+        details["threshold depends on the topologies"] = (
+            len(by_topo) > 1 and max(min(v) for v in by_topo.values()) / min(max(v) for v in by_topo.values()) - 1
+            > 10 * DISTRIBUTED_TOL)
+        if spread <= 10 * DISTRIBUTED_TOL:
+            return Outcome(Verdict.INCONCLUSIVE, Evidence(method="boundary.threshold_table", cases=len(rows),
+                                                          tolerance=DISTRIBUTED_TOL, details=details),
+                           f"the gamma threshold does not move on the table ({lo_row['threshold']:.4g}): a finite "
+                           "table cannot show independence")
+        gamma = float(math.sqrt(lo_row["threshold"] * hi_row["threshold"]))
+        graphs = dict(topologies)
+        radii = {}
+        for label, row in (("consensus", hi_row), ("no consensus", lo_row)):
+            s = _distributed_spec(spec, graphs[row["topology"]], row["dwell"])
+            rho, _, _, _ = radius_function(s, "gamma")
+            radii[label] = {"topology": row["topology"], "dwell": row["dwell"], "threshold": row["threshold"],
+                            "radius at gamma": float(rho(gamma))}
+        ok = radii["consensus"]["radius at gamma"] < 1.0 < radii["no consensus"]["radius at gamma"]
+        cex = {"A": spec.raw["agent"]["A"], "B": spec.raw["agent"]["B"], "Q": spec.raw["cost"]["Q"], "gamma": gamma,
+               "design": "stabilizing solution of Theorem 1's Riccati equation (the criterion, independent of L)",
+               **radii,
+               "command": f"gpc-verify boundary counterexample:{T1_STORED} --parameter gamma --json"}
+        ev = Evidence(method="boundary.threshold_table + radius of the linearized period map at one gamma",
+                      cases=len(rows), failures=int(ok), tolerance=DISTRIBUTED_TOL,
+                      counterexample=cex if ok else None, details=details)
+        if not ok:
+            return Outcome(Verdict.INCONCLUSIVE, ev, "thresholds differ but the radii at their geometric mean do "
+                           "not straddle 1")
+        return Outcome(Verdict.REFUTED, ev,
+                       f"the same design (gamma = {gamma:.4g}, Theorem 1's Riccati equation) gives consensus on "
+                       f"{radii['consensus']['topology']} (dwell {radii['consensus']['dwell']:g}: radius "
+                       f"{radii['consensus']['radius at gamma']:.4f}) and none on {radii['no consensus']['topology']} "
+                       f"(dwell {radii['no consensus']['dwell']:g}: radius {radii['no consensus']['radius at gamma']:.4f}); "
+                       f"gamma thresholds range over [{lo_row['threshold']:.4g}, {hi_row['threshold']:.4g}] "
+                       "with the topologies and dwell times: the consensus criterion under the reset rule depends on them",
+                       scope=Scope.INSTANCES, instances=[f"{r['topology']}, dwell {r['dwell']:g}" for r in rows])
+    return ctx.cached("outcome.T1.distributed", run)

@@ -451,3 +451,17 @@ def check_t2_cert_published(ctx: Context) -> Outcome:
     row = "Example 2 published eps = 5 gain (audit, Theorem 2 form)"
     return CE.certify_rows(ctx, [(row, CE.audit_cert("example2_eps5_published.toml"))], [row],
                            "Theorem 2 hypothesis for the published eps = 5 gain of Example 2")
+
+
+# ======================================================================================
+# the convergence step (Theorem 2's proof repeats the one after (13))
+# ======================================================================================
+
+
+from . import _convergence as CV  # noqa: E402
+
+
+@decides("T2.convergence")
+def check_t2_convergence(ctx: Context) -> Outcome:
+    return CV.inherited_gap(ctx, "T1.convergence", "Theorem 2's proof ('by constructing a similar Lyapunov "
+                            "function') concludes consensus from V-dot <= 0 as after (13)")

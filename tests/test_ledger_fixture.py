@@ -3,7 +3,8 @@
 A restructure moves code, never verdicts: every obligation of the fixture must come out with the
 same verdict, case counts and counterexample. Obligations whose meaning was deliberately changed
 afterwards are listed in ``CHANGED`` with the reason; obligations added later are not in the
-fixture and are not compared.
+fixture and are not compared, except those listed in ``ADDED`` (appended to the fixture when they
+were added, so that their verdicts are pinned from then on).
 """
 
 from __future__ import annotations
@@ -35,6 +36,23 @@ CHANGED: dict[str, str] = {
                     "the simulated design exactly certifiable"),
 }
 """Obligation id -> why its verdict-relevant fields differ from the fixture on purpose."""
+
+ADDED: dict[str, str] = {
+    "T1.convergence": "the convergence step after (13) ('V-dot <= 0 ... which means consensus'): refuted as an "
+                      "inference by an exact two-agent example (proof gap: Barbalat's lemma is needed)",
+    "T2.convergence": "Theorem 2's analogue of T1.convergence (same exact example)",
+    "C1.convergence": "Corollary 1's consensus through Theorem 1's convergence step (same exact example)",
+    "C2.convergence": "Corollary 2's consensus through Theorem 2's convergence step (same exact example)",
+    "R.barbalat": "the suite's repair of the convergence steps with Barbalat's lemma: holds on simulated "
+                  "fixed-graph runs (the integral bound), not proved",
+    "T1.distributed": "'completely distributed' (title, abstract, Remark 2): refuted by the gamma threshold's "
+                      "dependence on the topologies and the dwell time under the reset rule",
+}
+"""Obligations appended to the fixture after the restructure, with what they decide. Changes that
+came with them, not visible in the compared fields: T1.gamma.Kw is the suite's reading (origin
+suite), T1.gamma.cost-weight is part of T1.gamma.Jstar and T1.assump-bounded part of
+T1.assump-gamma_ik (``part_of``), M.xc-indep is ``corrected_by`` M.xc-orth; T1.consensus,
+T2.consensus, C1.statement and C2.statement depend on the convergence steps."""
 
 
 def _close(a: Any, b: Any, path: str) -> list[str]:
@@ -79,6 +97,12 @@ def test_ledger_verdicts_match_the_fixture(ci_ledger: list) -> None:
         new["counterexample"] = _strip(new["counterexample"])
         problems += _close(old, new, oid)
     assert not problems, "\n".join(problems[:40])
+
+
+def test_added_obligations_are_in_the_fixture_and_the_ledger(ci_ledger: list) -> None:
+    fixture_ids = {o["id"] for o in json.loads(FIXTURE.read_text())["obligations"]}
+    ids = {r.obligation.id for r in ci_ledger}
+    assert set(ADDED) <= fixture_ids and set(ADDED) <= ids and not set(ADDED) & set(CHANGED)
 
 
 def test_changed_obligations_were_kept_or_split(ci_ledger: list) -> None:

@@ -160,10 +160,56 @@ def test_remarks_and_slips() -> None:
     assert [f["severity"] for f in found] == ["proof-gap", "wrong-remark", "slip"]
 
 
-def test_a_failed_repair_joins_the_claim_it_repairs() -> None:
+def test_a_failed_repair_is_a_refuted_candidate_not_a_finding_member() -> None:
     toy = [_claim("step", "refuted"), _claim("step.fix", "refuted", "repair", origin="suite", repairs=("step",))]
     [f] = F.build_findings(toy, LABELS)
-    assert f["obligations"] == ["step", "step.fix"] and f["repair"] is None
+    assert f["obligations"] == ["step"] and f["repair"] is None
+    assert [(c["id"], c["status"]) for c in f["candidates_refuted"]] == [("step.fix", "candidate, refuted")]
+    assert [(r["id"], r["kind"]) for r in F.audit_limits(toy, LABELS)] == [("step.fix", "candidate, refuted")]
+
+
+def test_no_finding_is_built_from_a_suite_statement() -> None:
+    # a flagged suite check with nothing of the paper flagged: no finding, one limit of the audit
+    toy = [_claim("design.cert", "inconclusive", "reproduction", origin="suite"),
+           _claim("reading", "refuted", "remark", ("base",), origin="suite"), _claim("base", "proved")]
+    assert F.build_findings(toy, LABELS) == []
+    assert {r["id"]: r["kind"] for r in F.audit_limits(toy, LABELS)} == {
+        "design.cert": "suite check, undecided", "reading": "suite reading, refuted"}
+    # a paper claim resting on a flagged suite statement is its own root; the suite's is not a member
+    toy2 = [*toy, _claim("uses", "refuted", "step", ("design.cert",))]
+    [f] = F.build_findings(toy2, LABELS)
+    assert f["root"] == "uses" and f["obligations"] == ["uses"]
+    with pytest.raises(ValueError, match="flagged claim of the paper"):
+        F.severity(toy2, ["design.cert"])
+
+
+def test_a_remark_whose_stated_correction_is_proved_is_a_slip() -> None:
+    toy = [_claim("base", "proved"), _claim("orth", "proved", "lemma", ("base",)),
+           {**_claim("indep", "refuted", "remark", ("base",)), "corrected_by": ["orth"]},
+           _claim("other", "refuted", "remark", ("orth",))]
+    found = {f["root"]: f for f in F.build_findings(toy, LABELS)}
+    assert found["indep"]["severity"] == "slip" and found["other"]["severity"] == "wrong-remark"
+    assert found["indep"]["repair"]["id"] == "orth" and found["indep"]["repair"]["kind"] == "correction"
+    # an unproved correction does not make a slip; neither does a repair that only holds
+    toy[1] = _claim("orth", "holds", "lemma", ("base",))
+    assert {f["root"]: f["severity"] for f in F.build_findings(toy, LABELS)}["indep"] == "wrong-remark"
+    gap = [_claim("step", "refuted"), _claim("step.fix", "holds", "repair", origin="suite", repairs=("step",))]
+    [f] = F.build_findings(gap, LABELS)
+    assert f["severity"] == "proof-gap" and f["repair"]["id"] == "step.fix"
+
+
+def test_a_part_joins_its_whole_and_the_decisive_member_names_the_finding() -> None:
+    toy = [{**_claim("bounded", "inconclusive", "assumption"), "part_of": "whole"},
+           _claim("whole", "refuted", "assumption"),
+           _claim("concl", "holds", "conclusion", ("bounded", "whole"))]
+    [f] = F.build_findings(toy, LABELS)
+    assert f["root"] == "whole" and f["obligations"] == ["bounded", "whole"]
+    assert f["undecided"] == ["bounded"] and f["counterexample_of"] == "whole"
+    # the sub-claims of one remark: a whole before its parts when both are refuted
+    rem = [_claim("base", "proved"), {**_claim("weight", "refuted", "remark", ("base",)), "part_of": "cost"},
+           _claim("cost", "refuted", "remark", ("base",))]
+    [g] = F.build_findings(rem, LABELS)
+    assert g["root"] == "cost" and g["obligations"] == ["weight", "cost"]
 
 
 # --------------------------------------------------------------------------------------
@@ -193,13 +239,92 @@ def test_findings_ordered_by_severity(data: dict[str, Any]) -> None:
 
 
 def test_every_flagged_obligation_in_exactly_one_finding(data: dict[str, Any]) -> None:
-    flagged = sorted(e["id"] for e in data["ledger"] if e["verdict"] in ("refuted", "inconclusive"))
+    flagged = [e for e in data["ledger"] if e["verdict"] in ("refuted", "inconclusive")]
+    paper = sorted(e["id"] for e in flagged if e["origin"] == "paper")
     listed = [i for f in data["findings"] for i in f["obligations"]]
-    assert flagged and sorted(listed) == flagged
+    assert paper and sorted(listed) == paper
+    assert sorted(r["id"] for r in data["limits"]) == sorted(e["id"] for e in flagged if e["origin"] == "suite")
     bad = copy.deepcopy(data)
     bad["findings"][0]["obligations"].append(bad["findings"][-1]["obligations"][0])
     with pytest.raises(ValueError, match="exactly one finding"):
         report.validate_report_data(bad)
+    bad = copy.deepcopy(data)
+    bad["limits"].pop()
+    with pytest.raises(ValueError, match="limits of the audit"):
+        report.validate_report_data(bad)
+
+
+def test_findings_are_the_papers_and_the_suites_flags_are_limits(data: dict[str, Any], page: str) -> None:
+    by_id = {e["id"]: e for e in data["ledger"]}
+    suite = {i for i, e in by_id.items() if e["origin"] == "suite"}
+    for f in data["findings"]:
+        assert not suite & {f["root"], *f["obligations"]}, f["id"]
+        assert f["repair"] is None or by_id[f["repair"]["id"]]["verdict"] in ("proved", "holds")
+        for c in f["candidates_refuted"]:
+            assert by_id[c["id"]]["verdict"] == "refuted" and c["status"] == "candidate, refuted"
+    # the suite's Riccati design without a strict margin is a limit of the audit, not a finding
+    assert "F-T1.cert.riccati" not in {f["id"] for f in data["findings"]}
+    kinds = {r["id"]: r["kind"] for r in data["limits"]}
+    assert kinds.get("T1.cert.riccati", "suite check, undecided") == "suite check, undecided"
+    for cand in ("R.V-keep", "T1.eq16.corrected"):
+        if by_id[cand]["verdict"] == "refuted":
+            assert kinds[cand] == "candidate, refuted"
+            assert any(cand in [c["id"] for c in f["candidates_refuted"]] for f in data["findings"])
+            assert not any(f["repair"] and f["repair"]["id"] == cand for f in data["findings"])
+    section = page[page.index('<section id="limits"'):page.index('<section id="graphs"')]
+    assert "Limits of this audit" in section
+    for r in data["limits"]:
+        assert f'data-id="{r["id"]}"' in section and r["kind"] in section
+    assert F.audit_limits(data["ledger"], registry().labels) == data["limits"]
+
+
+def test_the_severity_rule_on_the_papers_remarks(data: dict[str, Any]) -> None:
+    by_root = {f["root"]: f for f in data["findings"]}
+    of = {m: f for f in data["findings"] for m in f["obligations"]}
+    # 'linearly independent' where the proved statement is 'orthogonal': a slip, linked to its correction
+    xc = of["M.xc-indep"]
+    assert xc["severity"] == "slip" and xc["repair"]["id"] == "M.xc-orth" and xc["repair"]["kind"] == "correction"
+    # the remark after Theorem 1 is false in its cost part: J* grows with gamma on the suite's data
+    cost = of["T1.gamma.Jstar"]
+    assert cost["root"] == "T1.gamma.Jstar" and cost["counterexample_of"] == "T1.gamma.Jstar"
+    jstar = next(e for e in data["ledger"] if e["id"] == "T1.gamma.Jstar")
+    table = jstar["evidence"]["details"]["J*(gamma)"]
+    assert table["8"]["J*_float"] < table["32"]["J*_float"] and "J* increases with gamma" in cost["counterexample"]
+    assert "T1.gamma.Kw" not in of  # K_w is the suite's reading, not the remark's words
+    # the weights' boundedness is part of the assumption on gamma_ik: one finding, decided by the refuted whole
+    bounded = of["T1.assump-bounded"]
+    assert bounded["root"] == "T1.assump-gamma_ik" and "T1.assump-bounded" not in by_root
+    assert bounded["counterexample_of"] == "T1.assump-gamma_ik"
+    assert next(e for e in data["ledger"] if e["id"] == "T1.assump-bounded")["verdict"] != "refuted"
+
+
+def test_the_missing_claims_are_in_the_ledger_and_the_report(data: dict[str, Any], page: str) -> None:
+    by_id = {e["id"]: e for e in data["ledger"]}
+    of = {m: f for f in data["findings"] for m in f["obligations"]}
+    gaps = ("T1.convergence", "T2.convergence", "C1.convergence", "C2.convergence")
+    for g in gaps:
+        assert by_id[g]["origin"] == "paper" and by_id[g]["role"] == "step"
+        assert f'id="{g}"' in page or g in page
+    # the convergence step after (13) is one proof gap with its analogues, repaired with Barbalat's lemma
+    assert by_id["T1.convergence"]["verdict"] == "refuted"
+    conv = of["T1.convergence"]
+    assert conv["root"] == "T1.convergence" and conv["severity"] == "proof-gap"
+    assert {g for g in gaps if by_id[g]["verdict"] == "refuted"} <= set(conv["obligations"])
+    barbalat = by_id["R.barbalat"]
+    assert barbalat["origin"] == "suite" and set(gaps) <= set(barbalat["repairs"])
+    assert barbalat["verdict"] != "proved" or barbalat["scope"] == "general"
+    if barbalat["verdict"] in ("proved", "holds"):
+        assert "R.barbalat" in {conv["repair"]["id"], *(a["id"] for a in conv["also_repairs"])}
+    assert "what is missing for a proof" in barbalat["evidence"]["details"]
+    # 'completely distributed' is decided from the threshold's dependence on the topologies and the dwell
+    dist = by_id["T1.distributed"]
+    assert dist["origin"] == "paper" and "T1.consensus" in dist["depends_on"]
+    if dist["verdict"] == "refuted":
+        cex = dist["evidence"]["counterexample"]
+        assert cex["consensus"]["radius at gamma"] < 1 < cex["no consensus"]["radius at gamma"]
+        assert cex["consensus"]["topology"] != cex["no consensus"]["topology"] or (
+            cex["consensus"]["dwell"] != cex["no consensus"]["dwell"])
+        assert "T1.distributed" in of
 
 
 def test_severity_is_the_rule_applied_to_the_registry_graph(data: dict[str, Any]) -> None:
