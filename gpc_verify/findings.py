@@ -58,7 +58,8 @@ SEVERITY_RULE = (
     "its most decisive member, the part that is false. Severity is computed, not assigned: "
     "conclusion-false when the finding contains a refuted or inconclusive conclusion of a theorem or "
     "corollary; slip when each of its flagged paper claims has an evident correction the suite proves "
-    "(a stated correction or, for a claim that is not a remark, a suite repair, that is proved): false as typeset, true under the correction; wrong-remark when all its flagged "
+    "(a stated correction or, for a claim that is not a remark, a suite repair, that is proved): false as "
+    "typeset, true under the correction; wrong-remark when all its flagged "
     "paper claims are remarks made outside the theorems; proof-gap otherwise (a step fails while the "
     "conclusions it serves are not refuted by it).")
 

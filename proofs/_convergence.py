@@ -51,7 +51,8 @@ def inference_counterexample() -> Outcome:
     V = zeta**2
     vdot = sp.diff(V, t)
     checks = {
-        "zeta' = -2 c(t) zeta (the protocol's disagreement dynamics)": sp.simplify(sp.diff(zeta, t) + 2 * c * zeta) == 0,
+        "zeta' = -2 c(t) zeta (the protocol's disagreement dynamics)":
+            sp.simplify(sp.diff(zeta, t) + 2 * c * zeta) == 0,
         "zeta(0) = zeta_0": sp.simplify(zeta.subs(t, 0) - z0) == 0,
         "c(t) > 0 (a connected graph at every t)": bool(c.is_positive),
         "V-dot = -4 c(t) zeta^2": sp.simplify(vdot + 4 * c * zeta**2) == 0,
@@ -60,7 +61,8 @@ def inference_counterexample() -> Outcome:
     lim = sp.limit(zeta, t, sp.oo)
     # V-dot = -4 c zeta^2 with c > 0 vanishes exactly where zeta does
     checks["V-dot = 0 iff zeta = 0"] = bool(c.is_positive)
-    refuted = all(bool(v) for v in checks.values()) and bool(sp.simplify(lim - z0 / sp.E) == 0) and bool(lim.is_positive)
+    refuted = (all(bool(v) for v in checks.values()) and bool(sp.simplify(lim - z0 / sp.E) == 0)
+               and bool(lim.is_positive))
     int_c = sp.integrate(c, (t, 0, sp.oo))
     ev = Evidence(method="exact closed form (sympy: derivative, limit, integral)", cases=1, failures=int(refuted),
                   tolerance=0.0,
@@ -173,5 +175,6 @@ def barbalat_runs(ctx: Context) -> Outcome:
     worst = max(r["disagreement ratio"] for r in rows)
     return Outcome(Verdict.HOLDS, ev, f"{checked} fixed-graph run(s): V(0) - V(t) >= 2 lambda_min(Q) int_0^t "
                    f"||zeta||^2 at every sample (tol {BARBALAT_TOL:g} V(0)), weights bounded on the horizon; zeta -> 0 "
-                   f"itself is not decided on a finite horizon (largest final/initial disagreement {worst:.2g})", scope=Scope.INSTANCES,
+                   f"itself is not decided on a finite horizon (largest final/initial disagreement {worst:.2g})",
+                   scope=Scope.INSTANCES,
                    instances=[f"{r['method']}, N={r['n']}, d={r['d']}, fixed graph" for r in rows])

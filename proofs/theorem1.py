@@ -672,8 +672,8 @@ def check_gamma_Jstar(ctx: Context) -> Outcome:
     grid = "J*(gamma): " + ", ".join(f"{k}: {v['J*_float']:.4f}" for k, v in table.items())
     if refuted:
         r1, r2 = increases[0]
-        grid = (f"J* increases with gamma: J*(gamma = {r1['gamma']}) = {float(r1['J*']):.4g} < J*(gamma = {r2['gamma']}) = "
-                f"{float(r2['J*']):.4g} (two integrator agents, A = 0, B = Q = 1, x(0) = (1, -1); J* -> {lim_J} as "
+        grid = (f"J* increases with gamma: J*(gamma = {r1['gamma']}) = {float(r1['J*']):.4g} < "
+                f"J*(gamma = {r2['gamma']}) = {float(r2['J*']):.4g} (two integrator agents, A = 0, B = Q = 1, x(0) = (1, -1); J* -> {lim_J} as "
                 f"gamma -> oo); {grid}")
     return Outcome(verdict, ev, grid)
 
@@ -1000,12 +1000,12 @@ def check_t1_distributed(ctx: Context) -> Outcome:
         if not ok:
             return Outcome(Verdict.INCONCLUSIVE, ev, "thresholds differ but the radii at their geometric mean do "
                            "not straddle 1")
+        yes, no = radii["consensus"], radii["no consensus"]
         return Outcome(Verdict.REFUTED, ev,
                        f"the same design (gamma = {gamma:.4g}, Theorem 1's Riccati equation) gives consensus on "
-                       f"{radii['consensus']['topology']} (dwell {radii['consensus']['dwell']:g}: radius "
-                       f"{radii['consensus']['radius at gamma']:.4f}) and none on {radii['no consensus']['topology']} "
-                       f"(dwell {radii['no consensus']['dwell']:g}: radius {radii['no consensus']['radius at gamma']:.4f}); "
-                       f"gamma thresholds range over [{lo_row['threshold']:.4g}, {hi_row['threshold']:.4g}] "
-                       "with the topologies and dwell times: the consensus criterion under the reset rule depends on them",
+                       f"{yes['topology']} (dwell {yes['dwell']:g}: radius {yes['radius at gamma']:.4f}) and none "
+                       f"on {no['topology']} (dwell {no['dwell']:g}: radius {no['radius at gamma']:.4f}); gamma "
+                       f"thresholds range over [{lo_row['threshold']:.4g}, {hi_row['threshold']:.4g}] with the "
+                       "topologies and dwell times: the consensus criterion under the reset rule depends on them",
                        scope=Scope.INSTANCES, instances=[f"{r['topology']}, dwell {r['dwell']:g}" for r in rows])
     return ctx.cached("outcome.T1.distributed", run)
