@@ -673,8 +673,8 @@ def check_gamma_Jstar(ctx: Context) -> Outcome:
     if refuted:
         r1, r2 = increases[0]
         grid = (f"J* increases with gamma: J*(gamma = {r1['gamma']}) = {float(r1['J*']):.4g} < "
-                f"J*(gamma = {r2['gamma']}) = {float(r2['J*']):.4g} (two integrator agents, A = 0, B = Q = 1, x(0) = (1, -1); J* -> {lim_J} as "
-                f"gamma -> oo); {grid}")
+                f"J*(gamma = {r2['gamma']}) = {float(r2['J*']):.4g} (two integrator agents, A = 0, B = Q = 1, "
+                f"x(0) = (1, -1); J* -> {lim_J} as gamma -> oo); {grid}")
     return Outcome(verdict, ev, grid)
 
 
