@@ -116,6 +116,15 @@ def test_registry_errors_name_the_field(tmp_path: Path) -> None:
     cyc.write_text(textwrap.dedent(TOY_PAPER).replace('depends_on = ["M.LN"]', 'depends_on = ["TOY.square"]'))
     with pytest.raises(R.RegistryError, match="cycle"):
         R.load_registry(cyc)
+    for field, value, msg in (("corrected_by", '["NOPE"]', r"TOY.square.corrected_by: unknown claim\(s\) \['NOPE'\]"),
+                              ("corrected_by", '["TOY.square"]', "its own correction"),
+                              ("part_of", '"TOY.square"', "part_of: must name a whole claim"),
+                              ("part_of", "3", "part_of: must be a claim id")):
+        odd = tmp_path / f"{field}.toml"
+        odd.write_text(textwrap.dedent(TOY_PAPER).replace('depends_on = ["M.LN"]',
+                                                          f'depends_on = ["M.LN"]\n{field} = {value}'))
+        with pytest.raises(R.RegistryError, match=msg):
+            R.load_registry(odd)
 
 
 def test_claim_without_decider_is_an_error(tmp_path: Path) -> None:
