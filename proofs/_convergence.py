@@ -87,7 +87,7 @@ def inherited_gap(ctx: Context, source: str, how: str) -> Outcome:
     base = ctx.cached("outcome.convergence-inference", inference_counterexample)
     ev = Evidence(method=base.evidence.method, cases=base.evidence.cases, failures=base.evidence.failures,
                   tolerance=0.0, counterexample=base.evidence.counterexample,
-                  details={**base.evidence.details, "inherited from": source, "how": how})
+                  details={"inherited from": source})
     return Outcome(base.verdict, ev, f"{how}: {base.summary}", scope=base.scope, instances=list(base.instances))
 
 

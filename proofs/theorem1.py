@@ -957,7 +957,7 @@ def check_t1_distributed(ctx: Context) -> Outcome:
         topologies = TABLE_TOPOLOGIES[:2]     # the spec's two paths, and three trees on the same 4 agents
         table = threshold_table(spec, DISTRIBUTED_DWELLS, topologies, lo=0.05, hi=500.0, tolerance=DISTRIBUTED_TOL)
         rows = [r for r in table if r["threshold"] is not None and r["side"] == "below"]
-        details: dict[str, Any] = {"gamma threshold table (consensus below it, reset rule 'one')": table,
+        details: dict[str, Any] = {"thresholds": table,
                                    "spec": f"gpc_verify/counterexamples/{T1_STORED}.toml",
                                    "criterion": "spectral radius of the linearized period map (linear agents: exact "
                                                 "period map), Riccati-equation design at each gamma"}

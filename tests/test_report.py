@@ -405,7 +405,9 @@ def test_html_has_every_section_and_anchor(data: dict[str, Any], page: str) -> N
 
 
 def test_page_size_and_layout_limits(default_report: dict[str, Any], page: str) -> None:
-    assert default_report["html"].stat().st_size <= 600_000
+    # ~3 KB per ledger entry and graph node: 600 KB held the 94 claims; the convergence steps, the Barbalat
+    # repair, 'completely distributed' and the limits of the audit add ~26 KB
+    assert default_report["html"].stat().st_size <= 640_000
     assert default_report["json"].stat().st_size <= 2_000_000
     # evidence is tables and short blocks: no raw JSON object in a table cell
     for cell in re.findall(r"<td[^>]*>(.*?)</td>", page, re.DOTALL):
