@@ -183,6 +183,32 @@ def test_no_finding_is_built_from_a_suite_statement() -> None:
         F.severity(toy2, ["design.cert"])
 
 
+def test_no_finding_from_a_suite_statement_on_the_stored_ledger() -> None:
+    # the stored ci ledger (tests/fixtures) with the registry's graph: every finding is the paper's
+    stored = json.loads((Path(__file__).parent / "fixtures" / "ledger_ci_before_restructure.json").read_text())
+    reg = registry()
+    known = set(reg.ids)
+    entries = []
+    for o in stored["obligations"]:
+        if o["id"] not in known:
+            continue
+        c = reg.claim(o["id"])
+        entries.append({**_claim(c.id, o["verdict"], c.role, tuple(d for d in c.depends_on if d in known),
+                                 c.theorem, c.origin, c.repairs),
+                        "corrected_by": list(c.corrected_by), "part_of": c.part_of,
+                        "evidence": {"counterexample": o["counterexample"]}})
+    suite = {e["id"] for e in entries if e["origin"] == "suite"}
+    flagged_suite = {e["id"] for e in entries if e["id"] in suite and e["verdict"] in ("refuted", "inconclusive")}
+    found = F.build_findings(entries, reg.labels)
+    assert found and flagged_suite
+    for f in found:
+        assert not suite & {f["root"], *f["obligations"]}, f["id"]
+    assert {r["id"] for r in F.audit_limits(entries, reg.labels)} == flagged_suite
+    of = {m: f for f in found for m in f["obligations"]}
+    assert of["M.xc-indep"]["severity"] == "slip" and of["M.xc-indep"]["repair"]["id"] == "M.xc-orth"
+    assert of["T1.convergence"]["root"] == "T1.convergence"
+
+
 def test_a_remark_whose_stated_correction_is_proved_is_a_slip() -> None:
     toy = [_claim("base", "proved"), _claim("orth", "proved", "lemma", ("base",)),
            {**_claim("indep", "refuted", "remark", ("base",)), "corrected_by": ["orth"]},
