@@ -253,6 +253,11 @@ def _splice(source: str, node: ast.AST, text: str) -> str:
     return (raw[:a] + text.encode() + raw[b:]).decode()
 
 
+def _parents(tree: ast.AST) -> dict[int, ast.AST]:
+    """Node id -> its parent node."""
+    return {id(c): p for p in ast.walk(tree) for c in ast.iter_child_nodes(p)}
+
+
 def mutate(source: str, index: int) -> tuple[str, int, str, str, str]:
     """Apply the ``index``-th mutation; return (new source, line, kind, before, after).
 
@@ -261,11 +266,22 @@ def mutate(source: str, index: int) -> tuple[str, int, str, str, str]:
     precedence around it cannot change."""
     tree = ast.parse(source)
     node, kind = sites(tree)[index]
+    parents = _parents(tree) if kind in ("number", "bool") else {}
+    return _mutation(source, node, kind, parents)
+
+
+_MUTATED_FIELD = {"compare": "ops", "binop": "op", "boolop": "op", "bool": "value", "number": "value"}
+"""The field of a site's node that its mutation changes."""
+
+
+def _mutation(source: str, node: ast.AST, kind: str, parents: dict[int, ast.AST]) -> tuple[str, int, str, str, str]:
+    """The mutation of one site (``node`` of ``kind``, parsed from ``source``), as :func:`mutate`
+    returns it. The node is changed only while the mutant's text is made, then restored, so one
+    parse of a module serves all its mutants. ``parents`` is needed for numbers and booleans."""
     # a constant is shown in its expression (``arr[:, 1]``, ``-1``), so that two constants on
     # one line are told apart
     shown = node
     if kind in ("number", "bool"):
-        parents = {id(c): p for p in ast.walk(tree) for c in ast.iter_child_nodes(p)}
         up = parents.get(id(node))
         while isinstance(up, (ast.Tuple, ast.Slice, ast.keyword)):
             up = parents.get(id(up))
@@ -278,38 +294,78 @@ def mutate(source: str, index: int) -> tuple[str, int, str, str, str]:
         segment = ast.get_source_segment(source, operand) or ast.unparse(operand)
         new = _splice(source, node, f"({segment})")
         return new, line, kind, before, ast.unparse(operand)[:80]
-    if kind == "compare":
-        node.ops = [_CMP_SWAP[type(node.ops[0])]()]  # type: ignore[attr-defined]
-    elif kind == "binop":
-        node.op = _BIN_SWAP[type(node.op)]()  # type: ignore[attr-defined]
-    elif kind == "boolop":
-        node.op = ast.Or() if isinstance(node.op, ast.And) else ast.And()  # type: ignore[attr-defined]
-    elif kind == "bool":
-        node.value = not node.value  # type: ignore[attr-defined]
-    elif kind == "number":
-        node.value = _mutate_number(node.value)  # type: ignore[attr-defined]
-    after = ast.unparse(shown)[:80]
-    text = repr(node.value) if kind in ("number", "bool") else f"({ast.unparse(node)})"  # type: ignore[attr-defined]
-    return _splice(source, node, text), line, kind, before, after
+    field = _MUTATED_FIELD[kind]
+    original = getattr(node, field)
+    try:
+        if kind == "compare":
+            node.ops = [_CMP_SWAP[type(node.ops[0])]()]  # type: ignore[attr-defined]
+        elif kind == "binop":
+            node.op = _BIN_SWAP[type(node.op)]()  # type: ignore[attr-defined]
+        elif kind == "boolop":
+            node.op = ast.Or() if isinstance(node.op, ast.And) else ast.And()  # type: ignore[attr-defined]
+        elif kind == "bool":
+            node.value = not node.value  # type: ignore[attr-defined]
+        elif kind == "number":
+            node.value = _mutate_number(node.value)  # type: ignore[attr-defined]
+        after = ast.unparse(shown)[:80]
+        text = repr(node.value) if kind in ("number", "bool") else f"({ast.unparse(node)})"  # type: ignore[attr-defined]
+        return _splice(source, node, text), line, kind, before, after
+    finally:
+        setattr(node, field, original)
 
 
 def enclosing_function(source: str, line: int) -> str:
     """The qualified name of the innermost function or class around ``line`` (``<module>`` if none)."""
-    best: tuple[int, str] = (-1, "<module>")
+    return _enclosing(_scopes(ast.parse(source)), line)
+
+
+def _scopes(tree: ast.AST) -> list[tuple[int, int, int, str]]:
+    """Every function and class of ``tree``: (depth, first line, last line, qualified name), in
+    the order :func:`enclosing_function` visits them."""
+    out: list[tuple[int, int, int, str]] = []
 
     def visit(node: ast.AST, prefix: str, depth: int) -> None:
-        nonlocal best
         for child in ast.iter_child_nodes(node):
             if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
                 name = f"{prefix}{child.name}"
-                if child.lineno <= line <= (child.end_lineno or child.lineno) and depth > best[0]:
-                    best = (depth, name)
+                out.append((depth, child.lineno, child.end_lineno or child.lineno, name))
                 visit(child, name + ".", depth + 1)
             else:
                 visit(child, prefix, depth)
 
-    visit(ast.parse(source), "", 0)
+    visit(tree, "", 0)
+    return out
+
+
+def _enclosing(scopes: list[tuple[int, int, int, str]], line: int) -> str:
+    """The innermost of ``scopes`` around ``line`` (the first found at the greatest depth)."""
+    best: tuple[int, str] = (-1, "<module>")
+    for depth, first, last, name in scopes:
+        if first <= line <= last and depth > best[0]:
+            best = (depth, name)
     return best[1]
+
+
+@dataclass
+class _Parsed:
+    """One parse of a module's source: its sites, parents and scopes, shared by its mutants."""
+
+    sites: list[tuple[ast.AST, str]]
+    parents: dict[int, ast.AST]
+    scopes: list[tuple[int, int, int, str]]
+
+
+_PARSED: dict[str, _Parsed] = {}
+"""Source text -> its parse (the source is the key, so an edited module is parsed anew)."""
+
+
+def _parsed(source: str) -> _Parsed:
+    if source not in _PARSED:
+        if len(_PARSED) >= 32:
+            _PARSED.clear()
+        tree = ast.parse(source)
+        _PARSED[source] = _Parsed(sites(tree), _parents(tree), _scopes(tree))
+    return _PARSED[source]
 
 
 def find(module: str, function: str, text: str, before: str, after: str) -> list[Mutant]:
@@ -318,7 +374,7 @@ def find(module: str, function: str, text: str, before: str, after: str) -> list
     src = (REPO / module).read_text()
     lines = src.splitlines()
     out = []
-    for i, (node, _) in enumerate(sites(ast.parse(src))):
+    for i, (node, _) in enumerate(_parsed(src).sites):
         line = getattr(node, "lineno", 0)
         if line and lines[line - 1].strip() == text:
             m = make_mutant(module, i)
@@ -333,8 +389,7 @@ def sample(n: int, seed: int, modules: list[str] | None = None) -> list[Mutant]:
     rng = random.Random(seed)
     pool: list[tuple[str, int]] = []
     for mod in modules or TARGETS:
-        src = (REPO / mod).read_text()
-        pool += [(mod, i) for i in range(len(sites(ast.parse(src))))]
+        pool += [(mod, i) for i in range(len(_parsed((REPO / mod).read_text()).sites))]
     chosen = rng.sample(pool, min(n, len(pool)))
     return [make_mutant(mod, i) for mod, i in chosen]
 
@@ -342,8 +397,10 @@ def sample(n: int, seed: int, modules: list[str] | None = None) -> list[Mutant]:
 def make_mutant(module: str, index: int) -> Mutant:
     """The ``index``-th mutant of ``module``, with its equivalence judgement if one is recorded."""
     src = (REPO / module).read_text()
-    _, line, kind, before, after = mutate(src, index)
-    fn = enclosing_function(src, line)
+    parsed = _parsed(src)
+    node, kind = parsed.sites[index]
+    _, line, kind, before, after = _mutation(src, node, kind, parsed.parents)
+    fn = _enclosing(parsed.scopes, line)
     m = Mutant(module, index, line, kind, before, after, function=fn)
     text = src.splitlines()[line - 1].strip() if line else ""
     m.equivalent = EQUIVALENT.get((module, fn, text, before, after))
