@@ -113,3 +113,21 @@ def default_report(report_run: dict, tmp_path_factory: pytest.TempPathFactory) -
                                       reproduction=base["reproduction"])
     html_path, json_path = report.render_report(data, out)
     return {"data": data, "out": out, "html": html_path, "json": json_path, "seed": report_run["seed"]}
+
+
+def ci_results_for(request: pytest.FixtureRequest, ids: list[str]) -> dict:
+    """The ci-profile results of the obligations ``ids`` (default seed), by id.
+
+    When the session runs the whole ci ledger anyway (a selected test uses ``ci_ledger``), its
+    results are taken from there, so that no obligation is decided twice; otherwise (a test file run
+    alone) only these obligations are run, in one context of their own."""
+    if any("ci_ledger" in getattr(item, "fixturenames", ()) for item in request.session.items):
+        by_id = {r.obligation.id: r for r in request.getfixturevalue("ci_ledger")}
+        missing = [oid for oid in ids if oid not in by_id]
+        assert not missing, f"not in the ci ledger: {missing}"
+        return {oid: by_id[oid] for oid in ids}
+    from gpc_verify.ledger import Context, load_obligations, run_obligation
+
+    obs = {ob.id: ob for ob in load_obligations()}
+    ctx = Context(profile="ci")
+    return {oid: run_obligation(obs[oid], ctx) for oid in ids}

@@ -17,7 +17,7 @@ import pytest
 import sympy as sp
 
 from gpc_verify.design import theorem1_lhs
-from gpc_verify.ledger import Context, load_obligations, run_obligation
+from gpc_verify.ledger import load_obligations
 from gpc_verify.proofs import _corollary_lemmas as LEMMAS
 from gpc_verify.proofs import model_identities as M
 from gpc_verify.proofs import theorem1 as T1
@@ -36,6 +36,7 @@ from gpc_verify.proofs._outcomes import identity_outcome
 from gpc_verify.proofs._symbolic_n import N_SYM, nc_reduce, nc_symbols, quad_pair
 from gpc_verify.verdict import Kind, Verdict
 
+from .conftest import ci_results_for
 from .ledger_checks import assert_sound_outcome
 
 MY_MODULES = ("gpc_verify.proofs.model_identities", "gpc_verify.proofs.theorem1",
@@ -48,10 +49,8 @@ def _mine(ob) -> bool:
 
 
 @pytest.fixture(scope="module")
-def ci_results():
-    ctx = Context(profile="ci")
-    obs = [ob for ob in load_obligations() if _mine(ob)]
-    return {ob.id: run_obligation(ob, ctx) for ob in obs}
+def ci_results(request):
+    return ci_results_for(request, [ob.id for ob in load_obligations() if _mine(ob)])
 
 
 # --------------------------------------------------------------------------------------

@@ -16,12 +16,13 @@ import numpy as np
 import pytest
 
 from gpc_verify.design import design_for_spec
-from gpc_verify.ledger import Context, load_obligations, run_obligation
+from gpc_verify.ledger import Context, load_obligations
 from gpc_verify.proofs import _trajectory as TR
 from gpc_verify.simulate import simulate
 from gpc_verify.spec import load_spec, loads_spec
 from gpc_verify.verdict import Verdict
 
+from .conftest import ci_results_for
 from .ledger_checks import assert_sound_outcome
 
 TRAJ_IDS = (
@@ -35,10 +36,8 @@ CEX_DIR = Path(TR.COUNTEREXAMPLES)
 
 
 @pytest.fixture(scope="module")
-def results():
-    ctx = Context(profile="ci")
-    obs = {ob.id: ob for ob in load_obligations()}
-    return {oid: run_obligation(obs[oid], ctx) for oid in TRAJ_IDS}
+def results(request):
+    return ci_results_for(request, list(TRAJ_IDS))
 
 
 def _cli_run(path: Path):

@@ -9,6 +9,7 @@ working directory) and requires identical verdicts and evidence.
 
 from __future__ import annotations
 
+import copy
 import json
 import os
 import subprocess
@@ -97,6 +98,12 @@ def test_falsify_records_the_methods_that_ran() -> None:
 
 
 @pytest.fixture(scope="module")
+def editable_cli() -> dict:
+    """The obligation decided by the CLI of this (editable) checkout, run once for the tests below."""
+    return _ledger_json({}, REPO)
+
+
+@pytest.fixture(scope="module")
 def regular_install(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A regular (non-editable) install of this checkout into a directory named site-packages."""
     root = tmp_path_factory.mktemp("regular")
@@ -109,8 +116,9 @@ def regular_install(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return target
 
 
-def test_ledger_identical_from_editable_and_regular_install(regular_install: Path, tmp_path: Path) -> None:
-    editable = _ledger_json({}, REPO)
+def test_ledger_identical_from_editable_and_regular_install(regular_install: Path, editable_cli: dict,
+                                                           tmp_path: Path) -> None:
+    editable = copy.deepcopy(editable_cli)
     elsewhere = tmp_path / "cwd"
     elsewhere.mkdir()
     regular = _ledger_json({"PYTHONPATH": str(regular_install)}, elsewhere)
@@ -123,7 +131,7 @@ def test_ledger_identical_from_editable_and_regular_install(regular_install: Pat
     assert editable == regular
 
 
-def test_ledger_under_the_test_profile_equals_the_cli() -> None:
+def test_ledger_under_the_test_profile_equals_the_cli(editable_cli: dict) -> None:
     """The ledger run with the test suite's hypothesis profile loaded (``tests/conftest.py``: ci,
     derandomized) gives what the CLI gives: the ledger's draws ignore the loaded profile. It runs
     in a fresh interpreter, so that nothing an earlier test left in this process takes part."""
@@ -138,18 +146,18 @@ def test_ledger_under_the_test_profile_equals_the_cli() -> None:
     inproc = json.loads(r.stdout)
     for ob in inproc:
         ob.pop("seconds")
-    cli = _ledger_json({}, REPO)["obligations"]
+    cli = copy.deepcopy(editable_cli)["obligations"]
     assert inproc == cli
 
 
-def test_ledger_in_this_process_equals_the_cli() -> None:
+def test_ledger_in_this_process_equals_the_cli(editable_cli: dict) -> None:
     """The in-process twin of the test above: in this process (the suite's profile loaded, designs
     and spec runs cached by earlier tests or by the first run here) the obligation gives what the
     CLI gives, solver provenance included."""
     from gpc_verify.ledger import run_ledger
     from gpc_verify.verdict import jsonable
 
-    cli = _ledger_json({}, REPO)["obligations"]
+    cli = copy.deepcopy(editable_cli)["obligations"]
     for _ in range(2):  # the second run finds every design and spec run it needs cached
         inproc = [jsonable(r.to_json()) for r in run_ledger(profile="ci", seed=SEED, only=OBLIGATION)]
         for ob in inproc:

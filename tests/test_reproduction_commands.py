@@ -15,6 +15,7 @@ import re
 import shlex
 import subprocess
 import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -50,11 +51,18 @@ def test_every_printed_command_reproduces_its_verdict(report_run: dict[str, Any]
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}",
            "OPENBLAS_NUM_THREADS": "1"}
     env.pop("PYTHONPATH", None)
-    for command in commands:
-        argv = shlex.split(command)
+    argvs = [shlex.split(command) for command in commands]
+    for command, argv in zip(commands, argvs):
         assert argv[0] == "gpc-verify", command
+
+    def run(argv: list[str]) -> subprocess.CompletedProcess[str]:
+        return subprocess.run(argv, cwd=workdir, env=env, capture_output=True, text=True, timeout=300, check=False)
+
+    # independent processes, so they run side by side on the available cores
+    with ThreadPoolExecutor(max_workers=max(1, min(2, os.cpu_count() or 1))) as pool:
+        runs = list(pool.map(run, argvs))
+    for command, r in zip(commands, runs):
         want = _expected(data, command)
-        r = subprocess.run(argv, cwd=workdir, env=env, capture_output=True, text=True, timeout=300, check=False)
         assert r.returncode == 0, (command, r.stderr[-2000:])
         assert want in r.stdout, (command, want, r.stdout[-2000:])
         assert "Traceback" not in r.stderr
