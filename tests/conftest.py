@@ -55,10 +55,13 @@ settings.load_profile(_profile)
 
 @pytest.fixture(scope="session")
 def ci_ledger() -> list:
-    """One ci-profile ledger run (the default seed), shared by every test that reads the ledger."""
+    """One ci-profile ledger run (the default seed), shared by every test that reads the ledger. The
+    obligations run as independent tasks on the available cores (two at most), which gives the
+    verdicts and evidence of the serial run."""
     from gpc_verify import ledger
 
-    return ledger.run_ledger(profile="ci")
+    workers = min(2, os.cpu_count() or 1)
+    return ledger.run_ledger(profile="ci", workers=workers) if workers > 1 else ledger.run_ledger(profile="ci")
 
 
 @pytest.fixture(scope="session")
