@@ -1,14 +1,23 @@
 """Falsification campaigns: many random cases of one property, run on Dask distributed.
 
 ``gpc-verify campaign CLAIM --cases N [--workers K] [--scheduler ADDRESS] [--seed S] [--json]``
-draws ``N`` cases of a property of :data:`gpc_verify.falsify.PROPERTIES` (the claims of
+draws ``N`` cases of a falsifier claim of :data:`gpc_verify.falsify.CLAIMS` (the claims of
 Theorem 1, Theorem 2 and Corollaries 1-2 attacked by the falsifier: ``J_x <= J*`` (16), ``V``
-nonincreasing (10), ``V' <= 0`` after (13), consensus, bounded weights, ...) and evaluates each
-one as a Dask task.
+nonincreasing (10), ``V' <= 0`` after (13), consensus, bounded weights, ..., and the suite's
+repaired statements) or of a property of :data:`gpc_verify.falsify.PROPERTIES`, and evaluates
+each one as a Dask task.
+
+Same evidence, same word
+------------------------
+A claim's cases come from the space ``falsify`` searches
+(:func:`gpc_verify.falsify.search_space`), each case counts as ``falsify`` counts it
+(:func:`gpc_verify.falsify.outcome_of`) and the counts map to the verdict word by the one function
+:func:`gpc_verify.falsify.search_verdict`: ``campaign consensus`` and ``falsify consensus`` attack
+the same cases and cannot say ``holds`` and ``refuted`` for the same evidence.
 
 Determinism
 -----------
-Case ``i`` is drawn by hypothesis from the property's search space under the seed
+Case ``i`` is drawn by hypothesis from the claim's search space under the seed
 ``SeedSequence([seed, i])``, inside the task, so verdicts, counts, the worst margin and the
 counterexamples are identical for any number of workers and any completion order. No wall-clock
 limit enters a result (tasks run outside the main thread, where the falsifier's time limit is
@@ -33,12 +42,15 @@ from typing import Any
 import numpy as np
 
 from .errors import SpecError
-from .verdict import jsonable, verdict_from_counts
+from .verdict import jsonable
 
 __all__ = ["CampaignResult", "case_seed", "draw_case", "evaluate_case", "run_campaign", "shrink_case"]
 
 MAX_COUNTEREXAMPLES = 3
 """Counterexamples shrunk and written per campaign (the worst by margin)."""
+SAMPLES_PER_INTERVAL = 8
+"""Output samples per switching interval of a claim that has no property of its own (the
+properties' default)."""
 
 
 def case_seed(seed: int, index: int) -> int:
@@ -47,11 +59,26 @@ def case_seed(seed: int, index: int) -> int:
 
 
 def _property(name: str) -> Any:
-    from .falsify import PROPERTIES
+    """The falsifier claim (:data:`gpc_verify.falsify.CLAIMS`) or the property of
+    :data:`gpc_verify.falsify.PROPERTIES` named ``name`` (a claim when it is both)."""
+    from .falsify import CLAIMS, PROPERTIES
 
+    if name in CLAIMS:
+        return CLAIMS[name]
     if name not in PROPERTIES:
-        raise SpecError("claim", f"unknown claim {name!r}; choose one of {sorted(PROPERTIES)}")
+        raise SpecError("claim", f"unknown claim {name!r}; choose one of {sorted({*CLAIMS, *PROPERTIES})}")
     return PROPERTIES[name]
+
+
+def _space(name: str) -> Any:
+    """Where the cases of a campaign on ``name`` come from: for a falsifier claim the space
+    :func:`gpc_verify.falsify.falsify` searches (:func:`gpc_verify.falsify.search_space`), so that a
+    campaign and ``falsify`` of one claim weigh evidence from the same cases; for the other
+    properties (``v_jumps_bookkeeping``, ``published_gains``) the property's own space."""
+    from .falsify import CLAIMS, PROPERTIES, search_space
+
+    _property(name)
+    return search_space(name) if name in CLAIMS else PROPERTIES[name].space()
 
 
 _SPEC_CACHE: dict[str, Any] = {}
@@ -82,15 +109,15 @@ def draw_case(name: str, seed: int, index: int, spec_text: str | None = None) ->
     from hypothesis import HealthCheck, Phase, Verbosity, given, settings
     from hypothesis import seed as hypothesis_seed
 
-    p = _property(name)
     seen: list[Any] = []
 
     if spec_text is not None:
         from .attack import spec_space
 
+        _property(name)
         space = spec_space(_spec_of(spec_text))
     else:
-        space = p.space()
+        space = _space(name)
 
     @settings(max_examples=2, database=None, deadline=None, derandomize=False, phases=(Phase.generate,),
               suppress_health_check=list(HealthCheck), print_blob=False, verbosity=Verbosity.quiet)
@@ -107,21 +134,24 @@ def draw_case(name: str, seed: int, index: int, spec_text: str | None = None) ->
 
 
 def _evaluate(name: str, case: Any) -> Any:
-    from .falsify import evaluate
+    """One case evaluated as the property of that name evaluates it (its evaluator and sampling),
+    or, for a claim without a property, by :func:`gpc_verify.falsify.evaluate`."""
+    from .falsify import PROPERTIES, evaluate
 
-    p = _property(name)
+    p = PROPERTIES.get(name)
+    if p is None:
+        return evaluate(name, case, samples_per_interval=SAMPLES_PER_INTERVAL)
     if p.evaluator is not None:
         return p.evaluator(case)
-    return evaluate(p.claim, case, samples_per_interval=p.samples_per_interval)
+    return evaluate(p.claim or name, case, samples_per_interval=p.samples_per_interval)
 
 
 def _classify(ev: Any) -> str:
-    """passed / failed / inconclusive / skipped, as :func:`gpc_verify.falsify.run_property` counts."""
-    if not ev.in_scope:
-        return "skipped"
-    if not ev.decided:
-        return "inconclusive"
-    return "failed" if ev.margin < -ev.tolerance else "passed"
+    """passed / failed / inconclusive / skipped (:func:`gpc_verify.falsify.outcome_of`, as
+    :func:`gpc_verify.falsify.falsify` and :func:`gpc_verify.falsify.run_property` count)."""
+    from .falsify import outcome_of
+
+    return str(outcome_of(ev))
 
 
 def evaluate_case(name: str, seed: int, index: int, spec_text: str | None = None) -> dict[str, Any]:
@@ -207,8 +237,12 @@ class CampaignResult:
 
     @property
     def verdict(self) -> str:
-        """``refuted`` on any failure, ``inconclusive`` on no decided or any undecided case, else ``holds``."""
-        return verdict_from_counts(self.passed + self.failed, self.failed, self.inconclusive).value
+        """``refuted`` on any failure, ``inconclusive`` on no decided or any undecided case, else ``holds``:
+        :func:`gpc_verify.falsify.search_verdict` of the counts, the mapping ``falsify`` uses."""
+        from .falsify import search_verdict
+
+        return search_verdict({"passed": self.passed, "failed": self.failed,
+                               "inconclusive": self.inconclusive, "skipped": self.skipped}).value
 
     def to_json(self) -> dict[str, Any]:
         return jsonable({

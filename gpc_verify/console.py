@@ -199,6 +199,8 @@ def print_falsify(out: Console, claim: Any, res: Any, seed: int) -> None:
                                 f"{res.details.get('not_confirmed', '')}")))
     else:
         rows.append(("result", "no counterexample found within the budget"))
+    counts = getattr(res, "counts", None) or {}
+    rows.append(("verdict", f"{res.verdict.value} (evaluations: {', '.join(f'{k} {n}' for k, n in counts.items())})"))
     out.print(_kv_table("falsification", rows))
     if res.refuted and res.path is not None:  # plain lines: a path or command is never wrapped
         print(f"COUNTEREXAMPLE written to {res.path}")

@@ -64,7 +64,7 @@ from .verdict import Check, Verdict, jsonable, verdict_from_counts
 __all__ = [
     "Case", "Evaluation", "Claim", "CLAIMS", "PropertyReport", "PROPERTIES", "FalsifyResult",
     "case_design", "case_from_spec", "run_case", "score", "evaluate", "run_property", "falsify",
-    "write_spec",
+    "write_spec", "OUTCOMES", "outcome_of", "search_verdict", "search_space",
     "expected_v_jumps", "consensus_monodromy_radius", "CONSENSUS_THRESHOLD", "WEIGHT_CAP", "min_lambda2",
 ]
 
@@ -336,6 +336,56 @@ class Evaluation:
     @property
     def violated(self) -> bool:
         return self.decided and self.margin < -self.tolerance
+
+
+OUTCOMES = ("passed", "failed", "inconclusive", "skipped")
+"""How one evaluation counts as evidence about its claim (:func:`outcome_of`)."""
+
+
+def outcome_of(ev: Evaluation) -> str:
+    """How one evaluation counts: ``skipped`` (outside the claim's hypotheses, e.g. no certified
+    design), ``inconclusive`` (in scope but not decided: time-out, non-finite state, integrator
+    failure, consensus not decided within the horizon), ``failed`` (decided, margin below
+    ``-tolerance``: the run violates the claim) or ``passed``.
+
+    :func:`run_property`, :func:`falsify` and the campaigns (:mod:`gpc_verify.campaign`) count
+    their cases with this one function.
+    """
+    if not ev.in_scope:
+        return "skipped"
+    if not ev.decided:
+        return "inconclusive"
+    return "failed" if ev.margin < -ev.tolerance else "passed"
+
+
+def search_verdict(counts: Mapping[str, int], confirmed: bool | None = None) -> Verdict:
+    """The verdict word of a search's evidence: the one mapping used by :func:`falsify`,
+    :func:`run_property` and the campaigns, so the same evidence gives the same word.
+
+    Parameters
+    ----------
+    counts : mapping
+        Outcome (:data:`OUTCOMES`, from :func:`outcome_of`) -> number of evaluations.
+    confirmed : bool or None
+        Whether the worst case was re-simulated with the command line's settings and still
+        violates the claim: ``True`` (a confirmed counterexample), ``False`` (the re-run did
+        not reproduce the violation), ``None`` (no confirmation run).
+
+    Returns
+    -------
+    Verdict
+        ``refuted`` for a confirmed counterexample or a failing case that no confirmation run
+        contradicted; ``inconclusive`` when the only failures did not survive their
+        confirmation, when no case was decided or when any in-scope case was undecided;
+        ``holds`` otherwise (:func:`gpc_verify.verdict.verdict_from_counts`: the number of
+        decided cases and the claim's tolerance are stated beside it).
+    """
+    failed = int(counts.get("failed", 0))
+    if confirmed:
+        return Verdict.REFUTED
+    if failed and confirmed is False:
+        return Verdict.INCONCLUSIVE
+    return verdict_from_counts(int(counts.get("passed", 0)) + failed, failed, int(counts.get("inconclusive", 0)))
 
 
 MarginFn = Callable[[Case, Design, SimResult], tuple[float, bool, dict[str, Any]]]
@@ -837,6 +887,14 @@ def _small_gamma(c: Case, u: float) -> Case:
     return replace(c, gamma=float(u * 2.0 * min_lambda2(c)), title="consensus, gamma <= 2 min lambda_2")
 
 
+def search_space(claim: str) -> st.SearchStrategy[Case]:
+    """The cases a search attacks ``claim`` on: :func:`falsify` and a campaign of the claim
+    (:mod:`gpc_verify.campaign`) draw from this one space, aimed at where the claim fails (for
+    ``consensus``: edge-disjoint spanning trees switched periodically, so every switch resets
+    every weight). :data:`PROPERTIES` keeps the ledger's own count spaces."""
+    return _space(claim)
+
+
 def _space(claim: str) -> st.SearchStrategy[Case]:
     if claim == "consensus":
         return consensus_cases()
@@ -896,8 +954,9 @@ class PropertyReport:
     @property
     def verdict(self) -> Verdict:
         """``refuted`` on any failure, ``inconclusive`` on no decided case or any undecided one,
-        else ``holds`` (:func:`gpc_verify.verdict.verdict_from_counts`)."""
-        return verdict_from_counts(self.cases, self.failed, self.inconclusive)
+        else ``holds`` (:func:`search_verdict`)."""
+        return search_verdict({"passed": self.cases - self.failed, "failed": self.failed,
+                               "inconclusive": self.inconclusive})
 
     def to_json(self) -> dict[str, Any]:
         return jsonable({
@@ -1064,21 +1123,14 @@ def run_property(name: str, n_cases: int, seed: int) -> PropertyReport:
         else:
             raise ValueError(f"property {name!r} has neither an evaluator nor a claim")
         extra["statuses"][ev.status] = extra["statuses"].get(ev.status, 0) + 1
-        if not ev.in_scope:
-            counts["skipped"] += 1
+        kind = outcome_of(ev)
+        counts[kind] += 1
+        if kind in ("skipped", "inconclusive"):
             return
-        if not ev.decided:
-            counts["inconclusive"] += 1
-            return
-        t = ev.tolerance
         if ev.margin < worst["margin"]:
             worst.update(margin=ev.margin, case=case, eval=ev)
-        if ev.margin < -t:
-            counts["failed"] += 1
-            if ev.margin < worst["fail_margin"]:
-                worst.update(fail_case=case, fail_margin=ev.margin, fail_eval=ev)
-        else:
-            counts["passed"] += 1
+        if kind == "failed" and ev.margin < worst["fail_margin"]:
+            worst.update(fail_case=case, fail_margin=ev.margin, fail_eval=ev)
         if name == "v_jumps_bookkeeping":
             extra["runs_with_increasing_jump"] = extra.get("runs_with_increasing_jump", 0) + int(
                 ev.details["increasing_jumps_expected"] > 0)
@@ -1122,6 +1174,9 @@ class FalsifyResult:
     ``best_margin`` is the smallest decided margin found (``nan`` if no case was decided);
     ``refuted`` means it is below ``-tolerance``, conclusive, and confirmed by re-simulating
     the written spec with the CLI's settings; then ``counterexample_spec`` reproduces it.
+    ``counts`` tallies the search's evaluations by :func:`outcome_of` and ``confirmed`` says
+    how the worst case's re-simulation came out (``None``: not re-simulated); :attr:`verdict`
+    maps both to the verdict word by :func:`search_verdict`, as a campaign does.
     """
 
     claim: str
@@ -1134,10 +1189,18 @@ class FalsifyResult:
     tolerance: float = 0.0
     details: dict[str, Any] = field(default_factory=dict)
     path: Path | None = None
+    counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(OUTCOMES, 0))
+    confirmed: bool | None = None
+
+    @property
+    def verdict(self) -> Verdict:
+        """The verdict word of the search's evidence (:func:`search_verdict`)."""
+        return search_verdict(self.counts, True if self.refuted else self.confirmed)
 
     def to_json(self) -> dict[str, Any]:
         return jsonable({"claim": self.claim, "best_margin": self.best_margin, "evaluations": self.evaluations,
-                         "refuted": self.refuted, "tolerance": self.tolerance, "seed": self.seed,
+                         "refuted": self.refuted, "verdict": self.verdict.value, "counts": dict(self.counts),
+                         "tolerance": self.tolerance, "seed": self.seed,
                          "method": self.method, "counterexample_spec": self.counterexample_spec,
                          "details": self.details, "path": None if self.path is None else str(self.path)})
 
@@ -1276,7 +1339,8 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
         strat = strat.map(lambda c: replace(c, design_factory=design_factory))
     state: dict[str, Any] = {"n": 0, "tries": 0, "best": None, "best_margin": math.inf,
                               "best_eval": None, "found_by": None,
-                             "statuses": {}, "paper_best": None, "phases": {}}
+                             "statuses": {}, "paper_best": None, "phases": {},
+                             "counts": dict.fromkeys(OUTCOMES, 0)}
 
     def run_eval(case: Case, phase: str) -> Evaluation:
         state["tries"] += 1
@@ -1284,6 +1348,7 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
         if ev.status != "out_of_scope":
             state["n"] += 1  # the budget counts simulations; out-of-scope cases cost no simulation
         state["statuses"][ev.status] = state["statuses"].get(ev.status, 0) + 1
+        state["counts"][outcome_of(ev)] += 1
         state["phases"][phase] = state["phases"].get(phase, 0) + 1
         if ev.status in ("ok", "too_short") and math.isfinite(ev.margin):
             # rank decided cases first, undecided negative margins after them
@@ -1356,7 +1421,8 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
     ran = "+".join(m for m in ("hypothesis.target", "differential_evolution") if state["phases"].get(m)) or "none"
     if best_eval is None:
         return FalsifyResult(claim, math.nan, evaluations, None, seed, ran,
-                             False, cl.tolerance, {**details, "reason": "no case in scope was decided"})
+                             False, cl.tolerance, {**details, "reason": "no case in scope was decided"},
+                             counts=state["counts"])
     best_case: Case = state["best"]
     details["search_margin"] = best_eval.margin
     details["search_details"] = jsonable(best_eval.details)
@@ -1366,6 +1432,7 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
         _, best_case, best_eval, state["found_by"] = state["paper_best"]
         details["preferred"] = "a converged run violating the bound at the horizon (the paper's h -> infinity form)"
     refuted = False
+    reproduced: bool | None = None  # how the confirmation run came out (None: none was needed)
     spec = None
     path = None
     final_margin = best_eval.margin
@@ -1407,6 +1474,7 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
                 path = write_spec(spec, Path(out))
         else:
             details["not_confirmed"] = "the violation did not survive re-simulation with the CLI's settings"
+        reproduced = refuted
     return FalsifyResult(claim, float(final_margin), evaluations, spec, seed,
                          f"{ran} (best by {state['found_by']})",
-                         refuted, cl.tolerance, details, path)
+                         refuted, cl.tolerance, details, path, counts=state["counts"], confirmed=reproduced)

@@ -8,13 +8,16 @@ counterexample files do not depend on the number of workers. One test starts Loc
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import pytest
+from hypothesis import strategies as st
 
-from gpc_verify.campaign import case_seed, draw_case, evaluate_case, run_campaign
+from gpc_verify.campaign import CampaignResult, _classify, case_seed, draw_case, evaluate_case, run_campaign
 from gpc_verify.cli import main
 from gpc_verify.errors import SpecError
+from gpc_verify.falsify import OUTCOMES, Evaluation, FalsifyResult, PropertyReport, falsify, outcome_of, search_verdict
 
 
 def test_case_seed_depends_on_seed_and_index_only() -> None:
@@ -64,3 +67,78 @@ def test_campaign_one_and_two_workers_identical(tmp_path) -> None:
     assert one["failed"] > 0 and one["counterexamples"] and one["worst_margin"] < 0
     texts = {k: [Path(f).read_text() for f in files[k]] for k in (1, 2)}
     assert texts[1] == texts[2] and all("[topology]" in t for t in texts[1])
+
+
+# --------------------------------------------------------------------------------------
+# one verdict word for one body of evidence (campaign and falsify)
+# --------------------------------------------------------------------------------------
+
+
+def _campaign_result(claim: str, records: list[dict]) -> CampaignResult:
+    counts = {k: sum(r["outcome"] == k for r in records) for k in OUTCOMES}
+    return CampaignResult(claim=claim, cases=len(records), passed=counts["passed"], failed=counts["failed"],
+                          inconclusive=counts["inconclusive"], skipped=counts["skipped"], worst_margin=None,
+                          counterexamples=[], seed=0, workers=1, seconds=0.0, out=None, tolerance=0.0,
+                          records=records)
+
+
+def _evaluation(kind: str) -> Evaluation:
+    """An evaluation of each outcome: passed, failed (margin below -tolerance), undecided, out of scope."""
+    return {"passed": Evaluation(0.5, "ok", True, tolerance=1e-6),
+            "failed": Evaluation(-0.5, "ok", True, tolerance=1e-6),
+            "inconclusive": Evaluation(-0.5, "too_short", False, tolerance=1e-6),
+            "skipped": Evaluation(math.nan, "out_of_scope", False, tolerance=1e-6)}[kind]
+
+
+@pytest.mark.parametrize("kinds, word", [
+    (("passed", "passed"), "holds"),
+    (("passed", "failed"), "refuted"),
+    (("failed", "inconclusive"), "refuted"),
+    (("passed", "inconclusive"), "inconclusive"),
+    (("skipped",), "inconclusive"),
+    (("passed", "skipped"), "holds"),
+    ((), "inconclusive"),
+])
+def test_the_same_counts_give_the_same_word_in_campaign_falsify_and_run_property(kinds: tuple, word: str) -> None:
+    evals = [_evaluation(k) for k in kinds]
+    records = [{"outcome": _classify(ev), "status": ev.status} for ev in evals]
+    assert [r["outcome"] for r in records] == [outcome_of(ev) for ev in evals] == list(kinds)
+    counts = {k: list(kinds).count(k) for k in OUTCOMES}
+    camp = _campaign_result("consensus", records)
+    fals = FalsifyResult("consensus", -0.5, len(kinds), None, 0, "hypothesis.target", counts=counts)
+    prop = PropertyReport("consensus", counts["passed"] + counts["failed"], counts["passed"], counts["failed"],
+                          math.nan, None, inconclusive=counts["inconclusive"], skipped=counts["skipped"])
+    assert camp.verdict == fals.verdict.value == prop.verdict.value == search_verdict(counts).value == word
+    assert camp.to_json()["verdict"] == fals.to_json()["verdict"] == word
+
+
+def test_a_confirmation_run_decides_a_falsify_search_as_it_would_a_campaign() -> None:
+    counts = {"passed": 3, "failed": 1, "inconclusive": 0, "skipped": 0}
+    assert search_verdict(counts, confirmed=True).value == "refuted"
+    # the failure did not survive the re-run at the command line's settings: not a counterexample
+    assert search_verdict(counts, confirmed=False).value == "inconclusive"
+    assert FalsifyResult("consensus", -0.5, 4, None, 0, "m", counts=counts, confirmed=False).verdict.value == \
+        "inconclusive"
+    # an undecided search case confirmed as a violation by the longer re-run is a counterexample
+    undecided = {"passed": 0, "failed": 0, "inconclusive": 1, "skipped": 0}
+    assert FalsifyResult("consensus", -0.5, 1, {}, 0, "m", refuted=True, counts=undecided).verdict.value == "refuted"
+
+
+@pytest.mark.parametrize("claim, word", [("consensus", "refuted"), ("consensus_small_gamma", "holds")])
+def test_campaign_and_falsify_attack_the_same_cases_and_say_the_same_word(claim: str, word: str) -> None:
+    """``campaign consensus`` drew from the property counts' generic cases (where consensus under
+    resets rarely fails) and said ``holds`` while ``falsify consensus`` refuted it on edge-disjoint
+    spanning trees: both now draw from :func:`search_space`. The campaign's case 1, given to
+    ``falsify`` as its whole search space, gets the same counts and the same word."""
+    seed, index = 3, 1
+    case = draw_case(claim, seed, index)
+    if claim == "consensus":  # every switch resets every weight: the falsifier's consensus space
+        g0, g1 = (set(g) for g in case.graphs[:2])
+        assert not g0 & g1 and case.reset == "one"
+    record = evaluate_case(claim, seed, index)
+    camp = _campaign_result(claim, [record])
+    res = falsify(claim, budget=1, seed=0, space=st.just(case), optimizer=False)
+    assert res.evaluations == 1
+    assert res.counts == {k: int(record["outcome"] == k) for k in OUTCOMES}
+    assert camp.verdict == res.verdict.value == word
+    assert res.refuted == (word == "refuted")
