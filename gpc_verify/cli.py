@@ -380,7 +380,8 @@ def cmd_report(args: argparse.Namespace) -> int:
 
     specs = [Path(s) for s in args.spec] or None
     return main_report(specs, Path(args.out), args.profile, args.seed, workers=args.workers,
-                       scheduler=args.scheduler)
+                       scheduler=args.scheduler, report_json=Path(args.report) if args.report else None,
+                       rerun=args.rerun)
 
 
 def cmd_campaign(args: argparse.Namespace) -> int:
@@ -587,6 +588,12 @@ def build_parser() -> argparse.ArgumentParser:
     rp = _sub(sub, "report")
     rp.add_argument("spec", nargs="*", help="your own spec files, added to the report (optional)")
     rp.add_argument("--out", default="reports", help="output directory (default reports)")
+    rp.add_argument("--from", dest="report", metavar="REPORT_JSON",
+                    help="reuse the paper's results (ledger, Section V, findings) of this report.json; with SPEC "
+                         "files and no --from, OUT/report.json or reports/report.json is reused when it was made by "
+                         "this version with the same profile and seed")
+    rp.add_argument("--rerun", action="store_true",
+                    help="run the paper's ledger and reproduction again even when a matching report.json exists")
     _run_options(rp)
     _add_dask_options(rp, None)
     rp.set_defaults(fn=cmd_report)

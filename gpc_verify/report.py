@@ -25,6 +25,7 @@ import sys
 import tempfile
 import time
 from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -132,7 +133,8 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
                         progress: Progress | Callable[[str], None] | None = None, *,
                         workers: int | None = None, scheduler: str | None = None,
                         out_dir: Path | None = None, ledger_entries: list[dict[str, Any]] | None = None,
-                        reproduction: dict[str, Any] | None = None) -> dict[str, Any]:
+                        reproduction: dict[str, Any] | None = None,
+                        paper: PaperResults | None = None) -> dict[str, Any]:
     """Run every check the report shows and assemble its data (a plain-JSON ``dict``).
 
     Parameters
@@ -153,6 +155,10 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
         Results of a ledger run (``ObligationResult.to_json()`` of every obligation) and of
         ``reproduce(...).to_json()`` made with the same profile and seed, reused instead of
         running them again.
+    paper : PaperResults, optional
+        The paper's results of an earlier report (:func:`find_paper_results`): its ledger,
+        Section V reproduction, Section V certificates and the findings' figures are reused, only
+        the user specs are run; ``meta["reused"]`` says what was reused and from where.
 
     Returns
     -------
@@ -195,6 +201,9 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
     from . import reproduce as _reproduce
     from .spec import bundled_examples
 
+    if paper is not None:
+        ledger_entries, reproduction = paper.data["ledger"], paper.data["reproduction"]
+        profile, seed = paper.data["meta"]["profile"], int(paper.data["meta"]["seed"])
     if ledger_entries is None:
         n_obligations = len(_ledger.load_obligations())
         prog.stage("ledger", n_obligations)
@@ -207,8 +216,11 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
         reproduction = jsonable(_reproduce.reproduce(profile=profile, seed=seed).to_json())
 
     certificates: list[dict[str, Any]] = []
-    examples = bundled_examples()
-    prog.stage("certificates (Section V designs and audits)", len(examples))
+    if paper is not None:
+        certificates = [r for r in paper.data.get("certificates", []) if r.get("source") == "section V"]
+    examples = [] if certificates else bundled_examples()
+    if examples:
+        prog.stage("certificates (Section V designs and audits)", len(examples))
     for path in examples:  # the designs and audits of Section V, from the bundled example specs
         prog.step(path.name)
         run = pipeline.run_file(path)
@@ -231,9 +243,122 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
     data = assemble_report_data(ledger_entries, reproduction, spec_entries, certificates,
                                 profile=profile, seed=seed, run_seconds=run_seconds,
                                 generated=started, spec_paths=[str(p) for p in spec_paths], out_dir=out_dir)
-    prog.stage("figures of the findings", None)
-    attach_finding_figures(data)
+    if paper is not None:
+        earlier = {f["id"]: f for f in paper.data.get("findings", [])}
+        for f in data["findings"]:  # the same ledger gives the same findings: their figures are reused
+            old = earlier.get(f["id"])
+            if old is not None and "figures" in old:
+                f["figures"] = old["figures"]
+                if "figures_from" in old:
+                    f["figures_from"] = old["figures_from"]
+        data["meta"]["reused"] = paper.record()
+    if any("figures" not in f for f in data["findings"]):
+        prog.stage("figures of the findings", None)
+        attach_finding_figures(data)
     return data
+
+
+# --------------------------------------------------------------------------------------
+# reusing the paper's results of an earlier report
+# --------------------------------------------------------------------------------------
+
+
+REUSED_PARTS = ("ledger", "Section V reproduction", "Section V certificates", "findings' figures")
+"""What a report on user specs takes from an earlier report instead of running it again."""
+
+
+@dataclass
+class PaperResults:
+    """The paper's results in an earlier ``report.json``, for a report on user specs.
+
+    Attributes
+    ----------
+    data : dict
+        That report's data.
+    source : str
+        Where it was read.
+    problem : str or None
+        Why it does not stand for a run of this suite with the requested profile and seed
+        (:func:`gpc_verify.referee.reuse_problem`); ``None`` when it does. Only a file named
+        by ``--from`` is used in spite of a problem.
+    """
+
+    data: dict[str, Any]
+    source: str
+    problem: str | None = None
+
+    def record(self) -> dict[str, Any]:
+        """``meta["reused"]`` of the new report: which results were reused and from where."""
+        meta = self.data["meta"]
+        return {"from": self.source, "generated": meta.get("generated"), "tool_version": meta.get("tool_version"),
+                "git_commit": (self.data.get("provenance") or {}).get("git_commit") or "unknown",
+                "profile": meta["profile"], "seed": int(meta["seed"]), "parts": list(REUSED_PARTS),
+                "matches_this_run": self.problem is None, "problem": self.problem}
+
+    def line(self) -> str:
+        """The stderr line naming what is reused."""
+        meta = self.data["meta"]
+        text = (f"gpc-verify report: reusing the paper's results of {self.source} (made {meta.get('generated')} by "
+                f"gpc_verify {meta.get('tool_version')}, profile {meta['profile']}, seed {meta['seed']}): "
+                f"{', '.join(REUSED_PARTS)}; the ledger is not run again, only the spec files are")
+        if self.problem is not None:
+            text += f". Note: {self.problem}; its verdicts are that run's"
+        return text
+
+
+def find_paper_results(out_dir: Path, profile: str, seed: int, *, report_json: Path | None = None,
+                       stream: Any = None) -> PaperResults | None:
+    """The earlier report whose paper results a report on user specs reuses, or ``None``.
+
+    ``report_json`` (``--from``) is used as given (a mismatch of version, profile or seed is
+    said, not refused). Otherwise ``out_dir/report.json``, then ``reports/report.json`` of the
+    current directory, are reused when :func:`gpc_verify.referee.reuse_problem` finds nothing
+    against them (same package version and git commit, profile, seed and schema): the same
+    decision as ``gpc-verify referee``'s. ``stream`` (default stderr) is told which file is used,
+    or why none is.
+
+    Raises
+    ------
+    gpc_verify.errors.SpecError
+        ``--from``: the file cannot be read or is not a report.json.
+    """
+    from .errors import SpecError
+    from .referee import DEFAULT_REPORT, ReportUnreadable, _read, reuse_problem
+
+    stream = stream or sys.stderr
+    if report_json is not None:
+        try:
+            data = _read(Path(report_json))
+        except ReportUnreadable as exc:
+            raise SpecError("--from", str(exc)) from None
+        found = PaperResults(data, str(report_json), reuse_problem(data, profile, seed))
+        print(found.line(), file=stream, flush=True)
+        return found
+    why: list[str] = []
+    seen: set[Path] = set()
+    for candidate in (Path(out_dir) / "report.json", DEFAULT_REPORT):
+        key = candidate.resolve()
+        if key in seen:
+            continue
+        seen.add(key)
+        if not candidate.is_file():
+            why.append(f"no {candidate}")
+            continue
+        try:
+            data = _read(candidate)
+        except ReportUnreadable as exc:
+            why.append(str(exc))
+            continue
+        problem = reuse_problem(data, profile, seed)
+        if problem is None:
+            found = PaperResults(data, str(candidate))
+            print(found.line(), file=stream, flush=True)
+            return found
+        why.append(f"{candidate} does not match this run: {problem}")
+    print(f"gpc-verify report: {'; '.join(why)}; running the ledger and the Section V reproduction (profile "
+          f"{profile}, seed {seed}; several minutes). The report.json written reuses them next time, as does "
+          "--from FILE.", file=stream, flush=True)
+    return None
 
 
 def spec_entry(run: pipeline.SpecRun, sid: str, path: Path) -> tuple[dict[str, Any], list[dict[str, Any]]]:
@@ -374,7 +499,9 @@ def attach_finding_figures(data: dict[str, Any]) -> None:
     by_id = {e["id"]: e for e in data["ledger"]}
     runs: dict[str, Any] = {}
     for f in data["findings"]:
-        f.setdefault("figures", [])
+        if "figures" in f:  # already drawn (or reused from an earlier report)
+            continue
+        f["figures"] = []
         for m in [*f["conclusions"], *f["obligations"]]:
             ce = (by_id[m]["evidence"].get("counterexample") or {})
             where = ce.get("spec_path")
@@ -792,7 +919,7 @@ class _RichSink:
 
 def main_report(specs: Sequence[Path] | None, out_dir: Path, profile: str = "ci", seed: int = 20261214,
                 *, echo: Callable[[str], None] | None = None, workers: int | None = None,
-                scheduler: str | None = None) -> int:
+                scheduler: str | None = None, report_json: Path | None = None, rerun: bool = False) -> int:
     """Produce the report in ``out_dir``; the ``gpc-verify report`` command.
 
     Parameters
@@ -803,6 +930,12 @@ def main_report(specs: Sequence[Path] | None, out_dir: Path, profile: str = "ci"
         Output directory (``index.html``, ``report.json``).
     profile : {"ci", "thorough"}
     seed : int
+    report_json : Path, optional
+        ``--from``: reuse the paper's results of this report.json (:func:`find_paper_results`).
+    rerun : bool
+        ``--rerun``: run the ledger and the reproduction even when a matching report.json exists.
+        Without specs (the paper's own report) they are always run unless ``--from`` is given;
+        with specs, a matching ``out_dir/report.json`` or ``reports/report.json`` is reused.
 
     Returns
     -------
@@ -820,10 +953,17 @@ def main_report(specs: Sequence[Path] | None, out_dir: Path, profile: str = "ci"
     except OSError as exc:
         _fail(f"cannot write the report to {out_dir}: {exc.strerror or exc}")
         return 1
+    paper = None
+    if report_json is not None or (specs and not rerun):
+        try:
+            paper = find_paper_results(out_dir, profile, seed, report_json=report_json)
+        except SpecError as exc:
+            _fail(str(exc))
+            return 2
     try:
         with _console_progress(sys.stdout.isatty()) as prog:
             data = collect_report_data(list(specs) if specs else None, profile, seed, prog, workers=workers,
-                                       scheduler=scheduler, out_dir=out_dir)
+                                       scheduler=scheduler, out_dir=out_dir, paper=paper)
         html_path, json_path = render_report(data, out_dir)
     except SpecError as exc:
         _fail(f"bad spec file: {exc}")
