@@ -366,7 +366,9 @@ def spec_entry(run: pipeline.SpecRun, sid: str, path: Path) -> tuple[dict[str, A
     (:class:`gpc_verify.pipeline.SpecRun`): the same design and the same run, reset rule and
     tolerances included, as ``gpc-verify design`` / ``simulate`` / ``check`` of that file.
 
-    ``entry["guarantees"]`` is the summary of :func:`gpc_verify.check.check_run` on that run.
+    ``entry["guarantees"]`` is the summary of :func:`gpc_verify.check.check_run` on that run, with
+    the spec's boundary of consensus (``boundary``: the parameter's threshold and the radius of the
+    period map now, or why there is none), as ``gpc-verify check --json`` gives it.
     """
     from .errors import DesignError, SpecError
 
@@ -400,7 +402,7 @@ def spec_entry(run: pipeline.SpecRun, sid: str, path: Path) -> tuple[dict[str, A
         return entry, rows
     entry["guarantees"] = jsonable({**brief(res), "guarantees": [
         {"property": g.property, "status": g.status, "basis": g.basis, "headline": g.headline,
-         "fix": (g.fix or {}).get("diff")} for g in res.guarantees]})
+         "fix": (g.fix or {}).get("diff")} for g in res.guarantees], "boundary": res.boundary})
     return entry, rows
 
 

@@ -62,6 +62,7 @@ def test_report_spec_reuses_the_report_json_in_the_output_dir(default_report: di
     assert entry["path"] == str(spec) and data["meta"]["spec_paths"] == [str(spec)]
     statuses = {g["property"]: g["status"] for g in entry["guarantees"]["guarantees"]}
     assert {"hypotheses", "consensus", "cost_bound"} <= set(statuses)
+    assert "boundary" in entry["guarantees"]  # as `gpc-verify check --json` gives it (None when there is none)
     assert entry["figures"] and entry["simulation"] is not None
     assert any(r["source"] == "spec" for r in data["certificates"])
     assert "specs" in (out / "index.html").read_text(encoding="utf-8")
