@@ -96,7 +96,9 @@ def cmd_design(args: argparse.Namespace) -> int:
     spec = load_spec(args.spec, limits=lim, overrides=_overrides(args))  # validate before importing the solvers
     check_design(spec, lim)
     if getattr(args, "certify", None):
-        _check_new_output(Path(args.certify), "--certify")
+        from .outputs import check_destination
+
+        check_destination(Path(args.certify), "--certify")
     if getattr(args, "export", None):
         from .export import check_export_path
 
@@ -168,13 +170,22 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     spec.require_simulation()  # before importing the solvers (fast failure on bad input)
     check_simulation(spec, lim)
     if args.csv:
-        _check_new_output(Path(args.csv), "--csv", directory=True)
+        from .outputs import check_directory_destination
+
+        check_directory_destination(Path(args.csv), CSV_FILES, "--csv")
     if getattr(args, "plot", None):
         _check_plot_dir(Path(args.plot))
+    from .pipeline import SpecRun
     from .refutes import decide_refutations
-    from .simulate import simulate_spec
 
-    design, res = simulate_spec(spec)
+    run = SpecRun("<spec>", "", spec)   # what simulate_spec runs, with the design checked first
+    design = run.design
+    failed_checks = [c.name for c in design.checks if not c.passed]
+    if failed_checks and not args.allow_failed_design:
+        print(f"error: the design fails its checks ({', '.join(failed_checks)}): J*, V and the theorem's "
+              "guarantees do not apply; simulate it anyway with --allow-failed-design", file=sys.stderr)
+        return 1
+    res = run.simulation
     out = res.to_json()
     checked = _check_result(spec, design, res)
     out["design_method"] = design.method
@@ -184,6 +195,10 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     refutations = decide_refutations(spec, design, res)
     if refutations:
         out["refutes"] = refutations
+    if failed_checks:
+        out["design_failed_checks"] = failed_checks
+        out["warning"] = (f"simulated with a design that fails its checks ({', '.join(failed_checks)}) "
+                          "(--allow-failed-design): J*, V and the theorem's guarantees do not apply")
     verdict_lines: list[str] = []
     if checked is not None:
         from .check import brief, run_verdicts, run_verdicts_text
@@ -192,7 +207,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         out["guarantees"] = brief(checked)
         verdict_lines = run_verdicts_text(out["verdicts"]) + [f"guarantees: {out['guarantees']['summary']}"]
     if args.csv:
-        res.write_csv(Path(args.csv))
+        from .outputs import write_files_atomic
+
+        write_files_atomic(Path(args.csv), CSV_FILES, res.write_csv, "--csv")
     if getattr(args, "plot", None):
         from .figures import run_figures, write_figures
 
@@ -206,6 +223,8 @@ def cmd_simulate(args: argparse.Namespace) -> int:
         print_simulation(console(), spec, out, refutations)
         for line in verdict_lines:
             print(line)
+        if failed_checks:
+            print(f"warning: {out['warning']}")
     return 0
 
 
@@ -361,7 +380,7 @@ def cmd_referee(args: argparse.Namespace) -> int:
     from .referee import cli_referee
 
     return cli_referee(Path(args.out) if args.out else None, Path(args.report) if args.report else None,
-                       args.profile, args.seed, args.format)
+                       args.profile, args.seed, args.format, force=args.force)
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
@@ -447,15 +466,24 @@ def cmd_boundary(args: argparse.Namespace) -> int:
         lo, hi = args.range
     from .boundary import boundary, plot_boundary
 
+    if args.plot:
+        from .outputs import check_destination
+
+        check_destination(Path(args.plot), "--plot", force=args.force)
     res = boundary(spec, args.parameter, lo, hi, tolerance=args.tolerance, check=args.check)
     if args.plot:
-        plot_boundary(res, Path(args.plot), title=spec.title)
+        from .outputs import atomic_path
+
+        with atomic_path(Path(args.plot), "--plot", force=args.force) as tmp:
+            plot_boundary(res, tmp, title=spec.title)
     if args.json:
         _emit_json(res.to_json())
     else:
         print(f"{spec.title or spec.source}")
         print(f"  parameter: {res.parameter}  (spec value {res.value_in_spec:g}, radius {res.radius_in_spec:.6g})")
         print(f"  criterion: {res.criterion}")
+        print(f"  linearization: {res.linearization}" + ("  (x0-dependent: see --json x0_samples)"
+                                                         if res.x0_dependent else ""))
         if res.threshold is None:
             print("  no threshold in the range")
         else:
@@ -464,8 +492,11 @@ def cmd_boundary(args: argparse.Namespace) -> int:
         if res.checks:
             for side in ("inside", "outside"):
                 c = res.checks[side]
-                print(f"  simulation {side} ({res.parameter} = {c['value']:.6g}): disagreement ratio "
-                      f"{c['disagreement_ratio_final']:.3g} at h = {c['horizon']:g}, agrees: {c['agrees']}")
+                factor = c.get("window_factor")
+                span = (f" x{factor:.3g} over {c['periods']} periods from t = {c['window'][0]:.4g}"
+                        if factor is not None else "")
+                print(f"  simulation {side} ({res.parameter} = {c['value']:.6g}, h = {c['horizon']:g}): "
+                      f"{c['trend']} of the disagreement envelope{span}, agrees: {c['agrees']}")
         for n in res.notes:
             print(f"  note: {n}")
     return 0
@@ -549,6 +580,9 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--csv", metavar="DIR", help="also write the sampled trajectories as CSV files into DIR")
     s.add_argument("--plot", metavar="DIR",
                    help="also write the disagreement and weights, V and J figures (SVG and PNG) into DIR")
+    s.add_argument("--allow-failed-design", action="store_true",
+                   help="simulate even when the design fails its checks (refused otherwise, exit 1); the "
+                        "output then says so")
     _add_set_flag(s)
     _add_limit_flags(s)
     s.set_defaults(fn=cmd_simulate)
@@ -607,7 +641,8 @@ def build_parser() -> argparse.ArgumentParser:
     bd.add_argument("--check", action="store_true",
                     help="simulate the adaptive system just inside and just outside the threshold")
     bd.add_argument("--json", action="store_true", help="one JSON object on stdout (full precision)")
-    bd.add_argument("--plot", metavar="FILE", help="write radius vs parameter (PNG or SVG)")
+    bd.add_argument("--plot", metavar="FILE", help="write radius vs parameter (PNG or SVG; a new file)")
+    bd.add_argument("--force", action="store_true", help="replace an existing --plot file")
     bd.set_defaults(fn=cmd_boundary)
 
     cp = _sub(sub, "campaign")
@@ -626,7 +661,8 @@ def build_parser() -> argparse.ArgumentParser:
     cp.set_defaults(fn=cmd_campaign)
 
     rf = _sub(sub, "referee")
-    rf.add_argument("--out", metavar="FILE", help="write the report here (default: stdout)")
+    rf.add_argument("--out", metavar="FILE", help="write the report here (a new file; default: stdout)")
+    rf.add_argument("--force", action="store_true", help="replace an existing --out file")
     rf.add_argument("--from", dest="report", metavar="REPORT_JSON",
                     help="build it from this report.json (default: reports/report.json when it was made by this "
                          "version with the same profile and seed, else a new ledger run)")
@@ -659,14 +695,23 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    from .outputs import guarded_main, safe_streams
+
+    safe_streams()
     parser = build_parser()
     args = parser.parse_args(argv)
+    return guarded_main(lambda: _dispatch(args))
+
+
+def _dispatch(args: argparse.Namespace) -> int:
+    from .registry import RegistryError
+
     try:
         return int(args.fn(args))
     except DesignError as exc:  # before SpecError: NoDesignError is both, and "no design exists" is exit 1
         print(f"no design: {exc}", file=sys.stderr)
         return 1
-    except SpecError as exc:
+    except (SpecError, RegistryError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except GpcError as exc:

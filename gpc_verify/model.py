@@ -10,13 +10,14 @@ import ast
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import networkx as nx
 import numpy as np
-import sympy as sp
 
 from .errors import SpecError
+
+if TYPE_CHECKING:
+    import sympy as sp
 
 # --------------------------------------------------------------------------------------
 # matrices
@@ -77,17 +78,24 @@ def is_stabilizable(A: np.ndarray, B: np.ndarray, tol: float = 1e-9) -> bool:
 # Lipschitz nonlinearity f(x) of eq. (22): a whitelisted expression language
 # --------------------------------------------------------------------------------------
 
-_FUNCS: dict[str, tuple[Callable, Callable]] = {
-    # name: (sympy function, numpy function)
-    "sin": (sp.sin, np.sin),
-    "cos": (sp.cos, np.cos),
-    "tanh": (sp.tanh, np.tanh),
-    "atan": (sp.atan, np.arctan),
-    "exp": (sp.exp, np.exp),
-    "abs": (sp.Abs, np.abs),
-    "sat": (lambda z: sp.Max(-1, sp.Min(1, z)), lambda z: np.clip(z, -1.0, 1.0)),
+def _sympy_sat(z: Any) -> Any:
+    import sympy as sp
+
+    return sp.Max(-1, sp.Min(1, z))
+
+
+_FUNCS: dict[str, tuple[str | Callable, Callable]] = {
+    # name: (sympy function or its name in sympy, numpy function); sympy is imported only when an
+    # expression is converted (it costs about a second of start-up)
+    "sin": ("sin", np.sin),
+    "cos": ("cos", np.cos),
+    "tanh": ("tanh", np.tanh),
+    "atan": ("atan", np.arctan),
+    "exp": ("exp", np.exp),
+    "abs": ("Abs", np.abs),
+    "sat": (_sympy_sat, lambda z: np.clip(z, -1.0, 1.0)),
 }
-_CONSTS = {"pi": (sp.pi, math.pi)}
+_CONSTS = {"pi": ("pi", math.pi)}
 _MAX_EXPR_LEN = 2000
 MAX_CONSTANT = 1e6
 """Largest magnitude of a numeric literal in ``f`` (bounded at parse time, so that evaluating ``f``
@@ -95,6 +103,9 @@ never builds huge integers and its values stay in floating-point range)."""
 MAX_EXPONENT = 8
 """Exponents of ``**`` must be integer literals with ``|n| <= MAX_EXPONENT``: ``9**9**9**9`` or
 ``x1**x2`` would make evaluation unbounded (or a tower of huge integers in sympy)."""
+MAX_TOTAL_EXPONENT = 64
+"""Largest product of the exponents of nested powers (``(c**8)**8`` is 64): the exact rational bound
+of a constant such as ``((((1.0000001**8)**8)**8)**8)**8`` would have millions of digits."""
 MAX_DEPTH = 32
 """Most levels of one component's expression tree, counted by :func:`_tree_depth` (the compilers below
 recurse on the tree)."""
@@ -112,6 +123,28 @@ def _exponent_value(node: ast.AST) -> float | None:
     if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
         return sign * float(node.value)
     return None
+
+
+def _exponent_load(tree: ast.Expression) -> int:
+    """The largest product of ``|exponent|`` over the powers enclosing any subexpression (the
+    degree multiplier of the innermost base), computed without recursion. Exponents that are not
+    integer literals are checked elsewhere and count as 1 here."""
+    worst = 1
+    stack: list[tuple[ast.AST, int]] = [(tree.body, 1)]
+    while stack:
+        node, load = stack.pop()
+        worst = max(worst, load)
+        if worst > MAX_TOTAL_EXPONENT:
+            return worst
+        if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Pow):
+            e = _exponent_value(node.right)
+            k = int(abs(e)) if e is not None and math.isfinite(e) and e == int(e) and abs(e) <= MAX_EXPONENT else 1
+            stack.append((node.left, load * max(k, 1)))
+            stack.append((node.right, load))
+            continue
+        stack.extend((child, load) for child in ast.iter_child_nodes(node)
+                     if not isinstance(child, (ast.operator, ast.unaryop, ast.expr_context)))
+    return worst
 
 
 def _tree_depth(tree: ast.Expression) -> int:
@@ -147,6 +180,10 @@ def _parse_component(text: str, d: int, fieldname: str) -> ast.AST:
         raise SpecError(fieldname, f"expression nested too deeply (limit {MAX_DEPTH} levels)") from None
     if _tree_depth(tree) > MAX_DEPTH:
         raise SpecError(fieldname, f"expression nested too deeply (limit {MAX_DEPTH} levels) in {text[:80]!r}")
+    load = _exponent_load(tree)
+    if load > MAX_TOTAL_EXPONENT:
+        raise SpecError(fieldname, f"nested powers multiply their exponents to {load} (limit {MAX_TOTAL_EXPONENT}) in "
+                        f"{text[:80]!r}")
     n_nodes = sum(1 for _ in ast.walk(tree))
     if n_nodes > MAX_NODES:
         raise SpecError(fieldname, f"expression too large ({n_nodes} syntax nodes, limit {MAX_NODES})")
@@ -176,7 +213,7 @@ def _parse_component(text: str, d: int, fieldname: str) -> ast.AST:
             name = node.id
             if name in _FUNCS or name in _CONSTS:
                 continue
-            if name.startswith("x") and name[1:].isdigit() and 1 <= int(name[1:]) <= d:
+            if name.startswith("x") and name[1:].isascii() and name[1:].isdigit() and 1 <= int(name[1:]) <= d:
                 continue
             raise SpecError(fieldname, f"unknown symbol {name!r} in {text!r}; use x1..x{d} and "
                             f"functions {sorted(_FUNCS)}")
@@ -193,13 +230,15 @@ def _parse_component(text: str, d: int, fieldname: str) -> ast.AST:
 
 
 def _to_sympy(node: ast.AST, xs: Sequence[sp.Symbol]) -> sp.Expr:
+    import sympy as sp
+
     if isinstance(node, ast.Expression):
         return _to_sympy(node.body, xs)
     if isinstance(node, ast.Constant):
         return sp.nsimplify(repr(node.value)) if isinstance(node.value, float) else sp.Integer(node.value)
     if isinstance(node, ast.Name):
         if node.id in _CONSTS:
-            return _CONSTS[node.id][0]
+            return getattr(sp, str(_CONSTS[node.id][0]))
         return xs[int(node.id[1:]) - 1]
     if isinstance(node, ast.UnaryOp):
         v = _to_sympy(node.operand, xs)
@@ -217,7 +256,8 @@ def _to_sympy(node: ast.AST, xs: Sequence[sp.Symbol]) -> sp.Expr:
             return a / b
         return a**b
     if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
-        return _FUNCS[node.func.id][0](_to_sympy(node.args[0], xs))
+        fn = _FUNCS[node.func.id][0]
+        return (getattr(sp, fn) if isinstance(fn, str) else fn)(_to_sympy(node.args[0], xs))
     raise AssertionError(f"unreachable: {node!r}")  # parser rejected everything else
 
 
@@ -425,10 +465,31 @@ def laplacian(n: int, edges: Sequence[Edge], weights: np.ndarray | None = None) 
 
 
 def is_connected(n: int, edges: Sequence[Edge]) -> bool:
-    g = nx.Graph()
-    g.add_nodes_from(range(n))
-    g.add_edges_from(edges)
-    return nx.is_connected(g)
+    """Whether the undirected graph on nodes ``0..n-1`` with ``edges`` is connected (a
+    breadth-first search). The graph with no node, and an edge naming a node outside ``0..n-1``,
+    give False."""
+    if n <= 0:
+        return False
+    neighbours: list[list[int]] = [[] for _ in range(n)]
+    for i, k in edges:
+        if not (0 <= i < n and 0 <= k < n):
+            return False
+        neighbours[i].append(k)
+        neighbours[k].append(i)
+    seen = [False] * n
+    seen[0] = True
+    frontier = [0]
+    count = 1
+    while frontier:
+        nxt = []
+        for i in frontier:
+            for k in neighbours[i]:
+                if not seen[k]:
+                    seen[k] = True
+                    count += 1
+                    nxt.append(k)
+        frontier = nxt
+    return count == n
 
 
 @dataclass(frozen=True)

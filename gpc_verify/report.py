@@ -70,8 +70,8 @@ VERDICTS = tuple(v.value for v in Verdict)
 REPRO_VERDICTS = ("reproduced", "consistent", "not reproducible", "contradicted")
 LEDGER_FINDING_VERDICTS = ("refuted", "inconclusive")
 REPRO_FINDING_VERDICTS = ("contradicted", "not reproducible")
-SECTION_IDS = ("summary", "findings", "graphs", "referee", "ledger", "reproduction", "specs", "certificates",
-               "provenance")
+SECTION_IDS = ("summary", "findings", "limits", "graphs", "referee", "ledger", "reproduction", "specs",
+               "certificates", "provenance")
 """The ``id`` of every top-level section of ``index.html`` (the tests look for each)."""
 
 RECONSTRUCTION_NOTICE = ("Fig. 1 is not in the paper's source; the topologies used are a documented "
@@ -460,6 +460,7 @@ def assemble_report_data(ledger_entries: list[dict[str, Any]], reproduction: dic
         "summary": {"counts": counts, "obligations": len(ledger_entries), "reproduction": repro_counts},
         "verdicts": verdicts,
         "findings": found,
+        "limits": _findings.audit_limits(ledger_entries, labels),
         "severity_rule": _findings.SEVERITY_RULE,
         "graphs": proofgraph.graphs(ledger_entries, labels),
         "commands": commands,
@@ -665,6 +666,7 @@ def load_schema() -> dict[str, Any]:
     entry = schema["$defs"]["ledgerEntry"]["properties"]
     for key in ("kind", "role", "origin"):
         entry[key]["enum"] = enums[key]
+    schema["$defs"]["limit"]["properties"]["kind"]["enum"] = list(_findings.LIMIT_KINDS)
     return schema
 
 
@@ -685,20 +687,56 @@ def validate_report_data(data: dict[str, Any]) -> None:
     counts = _count_verdicts(data["ledger"])
     if counts != data["summary"]["counts"]:
         raise ValueError(f"summary counts {data['summary']['counts']} disagree with the ledger {counts}")
-    want = [e["id"] for e in data["ledger"] if e["verdict"] in LEDGER_FINDING_VERDICTS]
+    flagged = [e for e in data["ledger"] if e["verdict"] in LEDGER_FINDING_VERDICTS]
+    want = [e["id"] for e in flagged if _findings.is_paper(e)]
     have = [i for f in data["findings"] for i in f["obligations"]]
     if sorted(want) != sorted(have):
         missing = sorted(set(want) - set(have))
         extra = sorted(set(have) - set(want))
         twice = sorted({i for i in have if have.count(i) > 1})
-        raise ValueError(f"every refuted/inconclusive obligation must be in exactly one finding: missing "
-                         f"{missing}, not flagged {extra}, in several {twice}")
+        raise ValueError(f"every refuted/inconclusive claim of the paper must be in exactly one finding: missing "
+                         f"{missing}, not flagged or not the paper's {extra}, in several {twice}")
+    own = sorted(e["id"] for e in flagged if not _findings.is_paper(e))
+    listed = sorted(r["id"] for r in data["limits"])
+    if own != listed:
+        raise ValueError(f"the limits of the audit must list every refuted/inconclusive statement of the suite "
+                         f"once: expected {own}, got {listed}")
     rank = [_findings.SEVERITIES.index(f["severity"]) for f in data["findings"]]
     if rank != sorted(rank):
         raise ValueError("findings are not ordered by severity")
     ids = [e["id"] for e in data["ledger"]]
     if len(ids) != len(set(ids)):
         raise ValueError("duplicate obligation ids in the ledger")
+
+
+MAX_REPORT_BYTES = 64_000_000
+"""Largest report.json read back (``referee --from``, ``explain --from``)."""
+
+
+def read_report_json(path: str | Path, field: str = "--from") -> dict[str, Any]:
+    """A report.json read back strictly: a regular file of bounded size, strict JSON
+    (:mod:`gpc_verify.safe_json`: no duplicate keys, bounded nesting), then valid against the
+    report's schema and its cross-field checks (:func:`validate_report_data`).
+
+    Raises
+    ------
+    SpecError
+        ``field`` names the option, the message the file and the first offending entry
+        (``ledger/3/verdict: 'maybe' is not one of [...]``).
+    """
+    from .errors import SpecError
+    from .safe_json import load
+
+    data = load(path, field, max_bytes=MAX_REPORT_BYTES, what="report.json")
+    try:
+        validate_report_data(data)
+    except jsonschema.ValidationError as exc:
+        where = "/".join(str(x) for x in exc.absolute_path) or "(top level)"
+        msg = exc.message if len(exc.message) <= 200 else exc.message[:197] + "..."
+        raise SpecError(field, f"{path} is not a report.json of this suite: {where}: {msg}") from None
+    except (ValueError, KeyError, TypeError) as exc:
+        raise SpecError(field, f"{path} is not a consistent report.json: {str(exc)[:200]}") from None
+    return data
 
 
 def _environment() -> jinja2.Environment:
@@ -729,11 +767,29 @@ def _shapes() -> dict[str, str]:
     return SHAPES
 
 
+def figure_numbers(data: dict[str, Any]) -> dict[str, int]:
+    """The number of every figure of the page, by its HTML id, in the order the page shows them:
+    the findings' figures, the proof graphs, the Section V figures, the user specs' figures."""
+    ids = [f"fig-{x['id']}" for f in data["findings"] for x in f.get("figures", [])]
+    ids += [graph_id(g) for g in data["graphs"]]
+    ids += [f"fig-{x['id']}" for x in data["reproduction"].get("figures", [])]
+    ids += [f"fig-{x['id']}" for s in data["specs"] for x in s.get("figures", [])]
+    return {fid: n for n, fid in enumerate(ids, start=1)}
+
+
+def graph_id(graph: dict[str, Any]) -> str:
+    """The HTML id of a proof graph's figure (reports written before graphs were split by part
+    have one graph per theorem and no ``id``)."""
+    return str(graph.get("id") or f"graph-{graph['theorem']}")
+
+
 def render_html(data: dict[str, Any]) -> str:
     """The HTML text of the report (no validation, no writing)."""
     by_theorem = {t: [e for e in data["ledger"] if e["theorem"] == t] for t in registry().theorem_keys}
+    graph_of = {i: graph_id(g) for g in data["graphs"] for i in g.get("own", g["nodes"])}
     return _environment().get_template("report.html.j2").render(d=data, by_theorem=by_theorem,
-                                                                 section_ids=SECTION_IDS, css=_css())
+                                                                 section_ids=SECTION_IDS, css=_css(),
+                                                                 fig_no=figure_numbers(data), graph_of=graph_of)
 
 
 def _css() -> Markup:
@@ -751,7 +807,8 @@ def _css() -> Markup:
 
 
 def render_report(data: dict[str, Any], out_dir: Path) -> tuple[Path, Path]:
-    """Validate ``data``, render it, and write ``out_dir/index.html`` and ``out_dir/report.json``.
+    """Validate ``data``, render it, and write ``out_dir/index.html`` and ``out_dir/report.json``
+    (with the counterexample specs and the proof graphs' standalone SVG files they name).
 
     Both files are rendered completely in memory first, written to temporary files in ``out_dir``,
     fsynced and moved into place with :func:`os.replace`; if anything fails, the previous pair of
@@ -783,6 +840,7 @@ def render_report(data: dict[str, Any], out_dir: Path) -> tuple[Path, Path]:
     out_dir.mkdir(parents=True, exist_ok=True)
     html_path, json_path = out_dir / "index.html", out_dir / "report.json"
     render_spec_files(data, out_dir)  # before the pair that names them
+    render_graph_files(data, out_dir)
     _atomic_write_pair([(json_path, json_text), (html_path, html_text)])
     return html_path, json_path
 
@@ -799,6 +857,26 @@ def render_spec_files(data: dict[str, Any], out_dir: Path) -> list[Path]:
         target.parent.mkdir(parents=True, exist_ok=True)
         target.write_text(f["toml"], encoding="utf-8")
         written.append(target)
+    return written
+
+
+_GRAPH_FILE = re.compile(r"[A-Za-z0-9_-]+\.svg")
+
+
+def render_graph_files(data: dict[str, Any], out_dir: Path) -> list[Path]:
+    """Write every proof graph as a standalone SVG file beside ``index.html`` (its ``file``, a
+    plain file name), each written whole or not at all; the report links to them."""
+    from .proofgraph import standalone_svg
+
+    written = []
+    for g in data.get("graphs", []):
+        name = g.get("file")
+        if not name:
+            continue
+        if not _GRAPH_FILE.fullmatch(name):
+            raise ValueError(f"graph file name {name!r} is not a plain .svg file name")
+        _atomic_write_pair([(Path(out_dir) / name, standalone_svg(g))])
+        written.append(Path(out_dir) / name)
     return written
 
 
@@ -824,9 +902,13 @@ def _atomic_write_pair(files: list[tuple[Path, str]]) -> None:
                     backup.unlink()
                 os.link(path, backup)
                 backups[path] = backup
-        for (path, _), tmp in zip(files, temps):
-            os.replace(tmp, path)
-            replaced.append(path)
+        # SIGINT, SIGTERM and SIGHUP wait until every file is in place (a signal between two
+        # renames would leave a new report.json next to an old index.html); they are delivered
+        # right after, and the pair is then consistent
+        with _signals_held():
+            for (path, _), tmp in zip(files, temps):
+                os.replace(tmp, path)
+                replaced.append(path)
         _fsync_dir(files[0][0].parent)
     except BaseException:
         for path in replaced:  # roll back: put the previous version back in place
@@ -840,6 +922,23 @@ def _atomic_write_pair(files: list[tuple[Path, str]]) -> None:
         for backup in backups.values():
             with contextlib.suppress(FileNotFoundError):
                 backup.unlink()
+
+
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """Block SIGINT, SIGTERM and SIGHUP for the duration (POSIX, main thread); a no-op elsewhere."""
+    import signal
+    import threading
+
+    held = {signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", signal.SIGTERM)}
+    if not hasattr(signal, "pthread_sigmask") or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def _umask() -> int:

@@ -35,14 +35,19 @@ unchanged); the largest mean removed is reported in ``integrator["reprojection"]
 
 Scale
 -----
-The right-hand side is vectorized over edges (gather of differences, scatter through a sparse
-incidence matrix): no Python loop over agents or edges. By default only the weights on the union
-of the edges of the switching set are ODE states. A pair outside that union is never an edge, so
+The right-hand side is vectorized over edges: no Python loop over agents or edges. With
+``K_w = F^T diag(s) F`` (``F = K_u`` for the suite's designs, where ``K_w = K_u^T K_u``) a weight's
+rate needs only the ``r`` numbers ``F e_i`` of its two agents, and the feedback ``B K_u (L_w E)_i``
+is ``B (L_w Y)_i`` with ``Y = E K_u^T``, one sparse product with the current graph's incidence
+matrix; the integrals of quadratic forms come from the ``d x d`` Gram matrix ``E^T E``. One
+evaluation costs ``O(N d^2 + |E_union| r + |E_sigma| p)`` with work arrays reused between
+evaluations. By default only the weights on the union of the edges of the switching set are ODE
+states. A pair outside that union is never an edge, so
 it is never reset and, with ``K_w >= 0``, its weight is nondecreasing: it enters ``V`` (eq. (10))
 only through ``sum_p (gamma_p - w_p(t)) = sum_p (w_p(T) - w_p(t))``, and that sum follows from
 one more accumulator, ``int (N sum_i e_i^T K_w e_i - sum_{tracked} w')`` (over unordered pairs,
 ``sum (x_i - x_k)^T K_w (x_i - x_k) = N sum_i e_i^T K_w e_i``). So ``V``, its jumps, ``J_x`` and
-``J*`` are exact at ``O(|E_union| d + N d^2)`` per evaluation. ``pair_weights=True`` tracks all
+``J*`` are exact at the cost above. ``pair_weights=True`` tracks all
 ``N(N-1)/2`` pair weights and is kept as the reference (tests compare the two).
 
 Steps
@@ -90,13 +95,17 @@ no reset, every pair adapting (``"keep"``); no reset, only current edges adaptin
 holds its weight until it is added again (``"hold"``)."""
 
 _METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
-_EIGENBASIS_MAX_N = 1000
-"""Above this many agents ``vdot_formula`` uses the trace identity instead of a dense ``eigh``."""
+_EIGENBASIS_MAX_N = 300
+"""Above this many agents ``vdot_formula`` uses the trace identity instead of a dense ``eigh`` (whose
+``O(N^3)`` cost, and the ``O(N^2 d)`` change of basis per sample, would dominate the run)."""
 
 
 _DENSE_INCIDENCE_MAX_N = 32
 """Up to this many agents the incidence matrix is held dense (scipy.sparse call overhead dominates)."""
 
+
+_VDOT_CHUNK_ENTRIES = 4_000_000
+"""``V'`` at the stored samples is computed for this many state entries at a time (about 32 MB)."""
 
 _MAX_STORED_ENTRIES = 5e7
 """At most this many stored numbers (400 MB) in the recorded trajectory; beyond, it is decimated."""
@@ -420,7 +429,7 @@ class _Inputs:
     gamma: float | None
     eps: float | None
     AT: np.ndarray               # A^T (row-vector form of e_i' = A e_i)
-    BKT: np.ndarray              # (B K_u)^T
+    K_u: np.ndarray              # the feedback gain of protocol (2), p x d
     F: Callable[[np.ndarray], np.ndarray] | None
     rtol: float
     atol: float
@@ -496,10 +505,9 @@ def _validate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, ho
         M_xt = Kws
         notes.append("design.R is None: J*_x(0) and V are unavailable; J*_x(t) uses K_w.")
     kw_psd = not bool(np.any(np.linalg.eigvalsh(Kws) < -1e-14 * max(1.0, float(np.max(np.abs(Kws))))))
-    BK = B @ K_u
     F = agent.f.numpy() if agent.f is not None else None
     return _Inputs(A=A, B=B, N=N, d=d, horizon=hz, X0=X0, Qs=Qs, Kws=Kws, Rs=Rs, M_xt=M_xt, gamma=gamma,
-                   eps=eps, AT=A.T.copy(), BKT=BK.T.copy(), F=F, rtol=rtol_f, atol=atol_f, method=method,
+                   eps=eps, AT=A.T.copy(), K_u=K_u, F=F, rtol=rtol_f, atol=atol_f, method=method,
                    spi=int(samples_per_interval), kw_psd=kw_psd, reset=reset, notes=notes)
 
 
@@ -517,6 +525,8 @@ class _Graph:
     inc_T: Any               # (N, m) transpose of the oriented incidence (sparse; dense when tiny)
     edge_set: frozenset[Edge]
     mask: np.ndarray | None = None   # reset "hold": 1 on the graph's edges, 0 elsewhere (only edges adapt)
+    I: np.ndarray = field(default_factory=lambda: np.zeros(0, np.intp))   # (m,) first node of each edge
+    K: np.ndarray = field(default_factory=lambda: np.zeros(0, np.intp))   # (m,) second node, I < K
 
 
 @dataclass
@@ -537,6 +547,12 @@ class _Weights:
         return len(self.tracked)
 
 
+def _edge_arrays(N: int, g: Sequence[Edge]) -> tuple[np.ndarray, np.ndarray]:
+    """The edges of one graph as index arrays ``(I, K)`` with ``I < K``, in the graph's order."""
+    arr = np.asarray(g, dtype=np.intp).reshape(-1, 2)
+    return np.minimum(arr[:, 0], arr[:, 1]), np.maximum(arr[:, 0], arr[:, 1])
+
+
 def _weights(inp: _Inputs, topology: Topology, pair_weights: bool) -> _Weights:
     """Choose the tracked weights and precompute each graph's incidence (eq. (3): ``L_w = Inc^T W Inc``)."""
     N = inp.N
@@ -554,9 +570,9 @@ def _weights(inp: _Inputs, topology: Topology, pair_weights: bool) -> _Weights:
     if mode == "pairs" and N * (N - 1) // 2 > _PAIRS_MAX:
         raise SpecError("simulation.pair_weights", f"{N * (N - 1) // 2} pairs exceed the limit {_PAIRS_MAX} "
                         f"for tracking every pair; the default (pair_weights=False) gives the same V")
+    graph_arrays = [_edge_arrays(N, g) for g in topology.graphs]
     if mode == "pairs":
         I_tr, K_tr = pair_arrays(N)
-        tracked: list[Edge] = [(int(a), int(b)) for a, b in zip(I_tr, K_tr)]
 
         def positions(edges: Sequence[Edge]) -> np.ndarray:
             if not edges:
@@ -564,28 +580,30 @@ def _weights(inp: _Inputs, topology: Topology, pair_weights: bool) -> _Weights:
             arr = np.asarray(edges, dtype=np.intp)
             return np.asarray(pair_position(N, arr[:, 0], arr[:, 1]), np.intp).reshape(-1)
     else:
-        union = sorted({(min(i, k), max(i, k)) for g in topology.graphs for i, k in g})
-        tracked = union
-        I_tr = np.array([e[0] for e in union], np.intp)
-        K_tr = np.array([e[1] for e in union], np.intp)
-        where = {e: j for j, e in enumerate(union)}
+        # the union of the edges, as codes i N + k (i < k) sorted: the lexicographic order of the pairs
+        codes = np.unique(np.concatenate([I * N + K for I, K in graph_arrays]))
+        I_tr, K_tr = (codes // N).astype(np.intp), (codes % N).astype(np.intp)
 
         def positions(edges: Sequence[Edge]) -> np.ndarray:
-            return np.array([where[e] for e in edges], np.intp)
+            if not edges:
+                return np.zeros(0, np.intp)
+            arr = np.asarray(edges, dtype=np.intp).reshape(-1, 2)
+            return np.searchsorted(codes, arr[:, 0] * N + arr[:, 1]).astype(np.intp)
+    tracked: list[Edge] = list(zip(I_tr.tolist(), K_tr.tolist()))
 
     graphs: list[_Graph] = []
-    for g in topology.graphs:
-        edges = tuple((min(int(i), int(k)), max(int(i), int(k))) for i, k in g)   # pairs i < k
-        arr = np.asarray(edges, np.intp).reshape(-1, 2)
-        inc_T = _incidence(N, arr[:, 0], arr[:, 1]).T.tocsr()
+    for I_g, K_g in graph_arrays:
+        edges = tuple(zip(I_g.tolist(), K_g.tolist()))   # pairs i < k
+        inc_T = _incidence(N, I_g, K_g).T.tocsr()
         if N <= _DENSE_INCIDENCE_MAX_N:
             inc_T = inc_T.toarray()   # same matrix; numpy beats scipy.sparse call overhead when tiny
-        pos_g = positions(edges)
+        pos_g = (np.asarray(pair_position(N, I_g, K_g), np.intp).reshape(-1) if mode == "pairs"
+                 else np.searchsorted(codes, I_g * N + K_g).astype(np.intp))
         mask = None
         if inp.reset == "hold":
             mask = np.zeros(len(tracked))
             mask[pos_g] = 1.0
-        graphs.append(_Graph(edges, pos_g, inc_T, frozenset(edges), mask))
+        graphs.append(_Graph(edges, pos_g, inc_T, frozenset(edges), mask, I_g, K_g))
     return _Weights(mode, tracked, I_tr, K_tr, graphs, positions, N * (N - 1) // 2 - len(tracked))
 
 
@@ -618,6 +636,22 @@ class _Stop(Exception):
         self.what = what
 
 
+def _factor_kw(Kws: np.ndarray, K_u: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+    """``(F, s, shared)`` with ``K_w = F^T diag(s) F`` for the adaptation law of protocol (2).
+
+    When ``K_w = K_u^T K_u`` to round-off (``8 eps`` relative; every design of the suite has
+    ``K_u = B^T R``, ``K_w = R B B^T R``), ``F = K_u`` and ``s = 1``: ``shared``, the same ``p``
+    numbers per agent give the weights' rates and the feedback. Otherwise ``F`` holds the
+    eigenvectors of ``K_w`` and ``s`` its eigenvalues (all ``d`` of them, so nothing is dropped).
+    """
+    KtK = K_u.T @ K_u
+    scale = max(float(np.max(np.abs(Kws))), float(np.max(np.abs(KtK))), np.finfo(float).tiny)
+    if float(np.max(np.abs(Kws - KtK))) <= 8.0 * np.finfo(float).eps * scale:
+        return np.ascontiguousarray(K_u, dtype=float), np.ones(K_u.shape[0]), True
+    s, V = np.linalg.eigh(Kws)
+    return np.ascontiguousarray(V.T), s, False
+
+
 class _Dynamics:
     """Right-hand side of the centred closed loop (module docstring) with the accumulators.
 
@@ -637,51 +671,128 @@ class _Dynamics:
         self.n_acc = 4 if w.mode == "aggregate" else 3
         self.ny = self.oA + self.n_acc
         self.bound = divergence_bound
+        self.Fw, self.sw, self.shared = _factor_kw(inp.Kws, inp.K_u)
+        r = self.Fw.shape[0]
+        # work arrays reused by every evaluation (the returned derivative is always a new array)
+        self._DZ = np.empty((r, w.M))
+        self._DZk = np.empty((r, w.M))
+        self._BT = inp.B.T.copy()
+        # the accumulators are traces against the Gram matrix E^T E: (Q, M_xt, B B^T, K_w)
+        self._acc_mats = np.stack([inp.Qs, inp.M_xt, inp.B @ inp.B.T, inp.Kws]).reshape(4, d * d)
 
-    def parts(self, y: np.ndarray, G: _Graph) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Derivatives of (xbar, E, tracked w, accumulators) (eq. (1)/(22) under protocol (2))."""
+    def parts(self, y: np.ndarray, G: _Graph,
+              out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Derivatives of (xbar, E, tracked w, accumulators) (eq. (1)/(22) under protocol (2)).
+
+        Written into ``out`` (a new array of the state's size when None) and returned as views of
+        it. Cost ``O(N d^2 + M r + m p)`` for ``M`` tracked weights, ``m`` edges of the current
+        graph, ``K_w = F^T diag(s) F`` with ``F`` of ``r`` rows (``F = K_u``, ``r = p``, for
+        Theorem-1 gains ``K_w = K_u^T K_u``) and ``p`` inputs:
+
+        * ``w_ik' = (e_i - e_k)^T K_w (e_i - e_k) = sum_j s_j ((F e_i)_j - (F e_k)_j)^2``, from
+          the ``r`` numbers ``F e_i`` per agent gathered over the tracked pairs;
+        * ``B u_i = -B K_u (L_{sigma,w} E)_i = -B (L_{sigma,w} Y)_i`` with ``Y = E K_u^T``
+          (``p`` numbers per agent): one sparse product with the incidence of the current graph;
+        * the four accumulators are traces against the ``d x d`` Gram matrix ``E^T E``.
+        """
         inp, d, N = self.inp, self.inp.d, self.inp.N
+        if out is None:
+            out = np.empty(self.ny)
+        xdot = out[:d]
+        Edot = out[self.oE:self.oW].reshape(N, d)
+        wdot = out[self.oW:self.oA]
+        acc = out[self.oA:]
         xbar = y[:d]
         E = y[self.oE:self.oW].reshape(N, d)
         W = y[self.oW:self.oA]
-        D = E[self.w.I_tr] - E[self.w.K_tr]          # e_i - e_k = x_i - x_k for tracked pairs i < k
-        wdot = ((D @ inp.Kws) * D).sum(axis=1)       # w_ik' = (x_k - x_i)^T K_w (x_k - x_i), eq. (2)
+        ET = E.T
+        ZT = self.Fw @ ET                            # (r, N): F e_i for every agent
+        DZ = self._DZ
+        np.take(ZT, self.w.I_tr, axis=1, out=DZ)
+        np.subtract(DZ, np.take(ZT, self.w.K_tr, axis=1, out=self._DZk), out=DZ)   # F (e_i - e_k), i < k
+        if DZ.shape[0] == 1:
+            np.multiply(DZ[0], DZ[0], out=wdot)      # w_ik' = (x_k - x_i)^T K_w (x_k - x_i), eq. (2)
+            if self.sw[0] != 1.0:
+                wdot *= self.sw[0]
+        else:
+            np.multiply(DZ, DZ, out=self._DZk)
+            np.matmul(self.sw, self._DZk, out=wdot)
         if G.mask is not None:
-            wdot = wdot * G.mask                     # reset "hold": absent edges do not adapt
-        LE = G.inc_T @ (W[G.pos][:, None] * D[G.pos])  # L_{sigma,w} E
-        Edot = E @ inp.AT - LE @ inp.BKT             # e_i' = A e_i + B u_i, u_i = -K_u (L_w E)_i
+            wdot *= G.mask                           # reset "hold": absent edges do not adapt
+        if self.shared:
+            DY = np.take(DZ, G.pos, axis=1)          # K_u (e_i - e_k) on the graph's edges
+        else:
+            YT = inp.K_u @ ET
+            DY = np.take(YT, G.I, axis=1)
+            DY -= np.take(YT, G.K, axis=1)
+        DY *= np.take(W, G.pos)
+        LY = G.inc_T @ (DY[0] if DY.shape[0] == 1 else DY.T)   # L_{sigma,w} E K_u^T
+        np.matmul(E, inp.AT, out=Edot)
+        Edot -= LY.reshape(N, -1) @ self._BT         # e_i' = A e_i + B u_i, u_i = -K_u (L_w E)_i
         if inp.F is not None:
             FX = inp.F(xbar[None, :] + E)
             mF = FX.mean(axis=0)
             Edot += FX - mF
-            xdot = inp.A @ xbar + mF
+            xdot[:] = inp.A @ xbar + mF
         else:
-            xdot = inp.A @ xbar
-        EB = E @ inp.B
-        acc = [((E @ inp.Qs) * E).sum(), ((E @ inp.M_xt) * E).sum(), (EB * EB).sum()]
+            xdot[:] = inp.A @ xbar
+        gram = (ET @ E).reshape(d * d)
+        np.matmul(self._acc_mats[:self.n_acc], gram, out=acc)   # sum_i e_i^T M e_i = trace(M E^T E)
         if self.n_acc == 4:
             # untracked pairs are never edges: under "hold" they do not adapt at all
-            acc.append(0.0 if G.mask is not None else N * ((E @ inp.Kws) * E).sum() - wdot.sum())
-        return xdot, Edot, wdot, np.array(acc)
+            acc[3] = 0.0 if G.mask is not None else N * acc[3] - wdot.sum()
+        return xdot, Edot, wdot, acc
+
+    def segment_rates(self, Ys: np.ndarray, G: _Graph) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """At the samples ``Ys`` (S, ny) of one interval on graph ``G``: ``E'`` (S, N, d), the rates
+        ``w'`` of the graph's edges (S, m) and ``sum over all pairs of w'`` (S,), as :meth:`parts`
+        computes them, vectorized over the samples (for ``V'`` of eq. (11)).
+
+        The sum over all unordered pairs is ``N sum_i e_i^T K_w e_i - s^T K_w s`` with
+        ``s = sum_i e_i`` (an identity; ``s = 0`` up to round-off, and the aggregate mode drops it
+        as the integrated accumulator does); under ``reset = "hold"`` only the edges adapt.
+        """
+        inp, d, N = self.inp, self.inp.d, self.inp.N
+        S = Ys.shape[0]
+        xbar = Ys[:, :d]
+        E = Ys[:, self.oE:self.oW].reshape(S, N, d)
+        W = Ys[:, self.oW:self.oA]
+        Z = E @ self.Fw.T                            # (S, N, r)
+        DZ = Z[:, G.I] - Z[:, G.K]
+        wdot_g = (DZ * DZ) @ self.sw                 # (S, m)
+        Y = Z if self.shared else E @ inp.K_u.T      # (S, N, p)
+        DY = (Y[:, G.I] - Y[:, G.K]) * W[:, G.pos][:, :, None]
+        m, p = DY.shape[1], DY.shape[2]
+        LY = (G.inc_T @ DY.transpose(1, 0, 2).reshape(m, S * p)).reshape(N, S, p).transpose(1, 0, 2)
+        Edot = E @ inp.AT - LY @ self._BT
+        if inp.F is not None:
+            FX = inp.F((xbar[:, None, :] + E).reshape(S * N, d)).reshape(S, N, d)
+            Edot += FX - FX.mean(axis=1, keepdims=True)
+        if inp.reset == "hold":
+            sum_pairs = wdot_g.sum(axis=1)
+        else:
+            sum_pairs = N * _qsum(E, inp.Kws, axes=(1, 2))
+            if self.w.mode == "pairs":
+                s_ = E.sum(axis=1)
+                sum_pairs = sum_pairs - ((s_ @ inp.Kws) * s_).sum(axis=1)
+        return Edot, wdot_g, sum_pairs
+
 
     def rhs(self, G: _Graph) -> Callable[[float, np.ndarray], np.ndarray]:
         """``y' = rhs(t, y)`` on one graph; stops on a non-finite or divergent state."""
-        oE, oW, oA, ny, d, bound = self.oE, self.oW, self.oA, self.ny, self.inp.d, self.bound
+        oE, oA, ny, bound = self.oE, self.oA, self.ny, self.bound
 
         def rhs(t: float, y: np.ndarray) -> np.ndarray:
             self.n_rhs += 1
             if self.max_rhs is not None and self.n_rhs > self.max_rhs:
                 raise SimulationBudgetExceeded(f"the run needs more than {self.max_rhs} right-hand-side "
                                                f"evaluations (stopped at t = {t:.6g})")
-            xdot, Edot, wdot, acc = self.parts(y, G)
             out = np.empty(ny)
-            out[:d] = xdot
-            out[oE:oW] = Edot.ravel()
-            out[oW:oA] = wdot
-            out[oA:] = acc
+            self.parts(y, G, out)
             if not np.isfinite(out).all():
                 raise _Stop(t, "non-finite state")
-            size = float(np.max(np.abs(y[oE:oA])))
+            body = y[oE:oA]
+            size = max(float(body.max()), -float(body.min())) if body.size else 0.0
             if size > bound:
                 raise _Stop(t, f"state past the divergence bound {bound:.0e} (max |e_i|, |w_ik| = {size:.3e})")
             return out
@@ -768,7 +879,10 @@ def _integrate(inp: _Inputs, w: _Weights, dyn: _Dynamics, topology: Topology, ma
     y[oW:oA] = 1.0
     y[oA:] = 0.0
     max_mean_removed = 0.0
-    ts, Ys, sig, ivx = [], [], [], []
+    ts, sig, ivx = [], [], []
+    stored = [m for m in range(len(ivs)) if m % stride == 0 or m == len(ivs) - 1]
+    Ystore = np.empty((len(stored) * len(keep), dyn.ny))   # the stored samples, written in place
+    row = 0
     w_sup = np.ones(w.M)
     v_first: list[float] = []
     v_last: list[float] = []
@@ -802,7 +916,13 @@ def _integrate(inp: _Inputs, w: _Weights, dyn: _Dynamics, topology: Topology, ma
         if sol.status < 0:
             raise SimulationError(f"solve_ivp ({inp.method}) failed on interval {m} [{t0}, {t1}]: {sol.message}")
         nfev += int(sol.nfev)
-        Yf = sol.y.T.copy()
+        store = m % stride == 0 or m == len(ivs) - 1
+        sel = keep if len(sol.t) == spi + 1 else np.arange(len(sol.t))
+        if store and len(sel) == len(sol.t) and row + len(sel) <= len(Ystore):
+            Yf = Ystore[row:row + len(sel)]     # every sample is stored: written in place once
+            Yf[...] = sol.y.T
+        else:
+            Yf = sol.y.T.copy()
         Yf[0] = y                       # the sample at t0 is the initial state exactly
         np.maximum(w_sup, Yf[:, oW:oA].max(axis=0), out=w_sup)
         if inp.wants_V:
@@ -810,15 +930,18 @@ def _integrate(inp: _Inputs, w: _Weights, dyn: _Dynamics, topology: Topology, ma
             v_first.append(float(vp[0]))
             v_last.append(float(vp[-1]))
             v_inc.append(float(np.max(np.diff(vp))) if len(vp) > 1 else None)
-        if m % stride == 0 or m == len(ivs) - 1:
-            sel = keep if len(sol.t) == spi + 1 else np.arange(len(sol.t))
+        if store:
+            if Yf.base is not Ystore:
+                if row + len(sel) > len(Ystore):   # only if the integrator returned another grid
+                    Ystore = np.concatenate([Ystore[:row], np.empty((row + len(sel) - row, dyn.ny))])
+                Ystore[row:row + len(sel)] = Yf[sel]
+            row += len(sel)
             ts.append(sol.t[sel])
-            Ys.append(Yf[sel])
             sig.append(np.full(len(sel), g))
             ivx.append(np.full(len(sel), m))
         y = sol.y[:, -1].copy()
         prev = g
-    return _Run(t=np.concatenate(ts), Y=np.concatenate(Ys), sigma=np.concatenate(sig).astype(int),
+    return _Run(t=np.concatenate(ts), Y=Ystore[:row], sigma=np.concatenate(sig).astype(int),
                 interval=np.concatenate(ivx).astype(int), ivs=ivs, nfev=nfev, max_mean_removed=max_mean_removed,
                 w_sup=w_sup, v_first=v_first, v_last=v_last, v_max_increase=v_inc,
                 computed_samples=len(ivs) * (spi + 1), stored_interior=k_stored, interval_stride=stride)
@@ -848,7 +971,7 @@ def _bookkeeping(inp: _Inputs, w: _Weights, dyn: _Dynamics, run: _Run, topology:
     J_cor = None
     if eps is not None and gamma is not None:
         J_cor = eps * float(np.sum(E[0] ** 2)) + gamma * eps**2 * accs[:, 2]
-    disagreement = np.max(np.abs(E), axis=(1, 2))
+    disagreement = np.maximum(E.max(axis=(1, 2)), -E.min(axis=(1, 2)))   # max_i ||e_i||_inf
 
     # stored intervals: (first sample, last sample, graph)
     segs = []
@@ -868,7 +991,7 @@ def _bookkeeping(inp: _Inputs, w: _Weights, dyn: _Dynamics, run: _Run, topology:
         V2 = np.empty(T)
         for a, b, g in segs:
             V2[a:b + 1] = np.sum((Wt[a:b + 1][:, w.graphs[g].pos] - 1.0) ** 2, axis=1)
-        V3 = (2.0 * gamma / N) * np.sum(gamma_ik[None, :] - Wt, axis=1)
+        V3 = (2.0 * gamma / N) * (float(np.sum(gamma_ik)) - Wt.sum(axis=1))
         if dyn.n_acc == 4:
             V3 = V3 + (2.0 * gamma / N) * (untracked_final - accs[:, 3])
         V_terms = np.column_stack([V1, V2, V3])
@@ -883,15 +1006,16 @@ def _bookkeeping(inp: _Inputs, w: _Weights, dyn: _Dynamics, run: _Run, topology:
             notes.append("K_w is indefinite: weights may decrease, gamma_ik is the max over samples only.")
         # derivative of V along the trajectory, eq. (11), from the state
         vdot_actual = np.empty(T)
+        chunk = max(1, int(_VDOT_CHUNK_ENTRIES // max(1, N * d + w.M)))
         for a, b, g in segs:
             G = w.graphs[g]
-            for j in range(a, b + 1):
-                _, Edot, wdot, _ = dyn.parts(Y[j], G)
-                sum_pairs = (float(np.sum(wdot)) if (w.mode == "pairs" or inp.reset == "hold")
-                             else N * _qsum(E[j], inp.Kws))
-                vdot_actual[j] = (2.0 * float(np.sum((E[j] @ Rs) * Edot))
-                                  + 2.0 * float(np.dot(Wt[j, G.pos] - 1.0, wdot[G.pos]))
-                                  - (2.0 * gamma / N) * sum_pairs)
+            for j0 in range(a, b + 1, chunk):
+                j1 = min(b + 1, j0 + chunk)
+                Edot, wdot_g, sum_pairs = dyn.segment_rates(Y[j0:j1], G)
+                cross = np.matmul(E[j0:j1].transpose(0, 2, 1), Edot)      # E^T E' per sample
+                vdot_actual[j0:j1] = (2.0 * (cross * Rs).sum(axis=(1, 2))
+                                      + 2.0 * ((Wt[j0:j1][:, G.pos] - 1.0) * wdot_g).sum(axis=1)
+                                      - (2.0 * gamma / N) * sum_pairs)
         if inp.F is None:
             vdot_formula = _vdot_formula(inp.A, inp.B, Rs, gamma, N, E, segs, topology)
     else:
@@ -998,8 +1122,14 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
 def _qsum(X: np.ndarray, M: np.ndarray, axes: tuple[int, ...] | None = None) -> Any:
     """Sum of the quadratic forms ``x^T M x`` over the rows ``x`` (last axis) of ``X``.
 
-    ``axes=None`` sums everything (a float); otherwise sums over the given axes.
+    ``axes=None`` sums everything (a float); otherwise sums over the given axes. A sum over the
+    last two axes (rows and components) is taken as ``trace(M^T X^T X)`` through the ``d x d``
+    Gram matrix of the rows (no temporary of the size of ``X``).
     """
+    if X.ndim == 2 and axes is None:
+        return float(np.sum((X.T @ X) * M))
+    if X.ndim == 3 and axes == (1, 2):
+        return (np.matmul(X.transpose(0, 2, 1), X) * M).sum(axis=(1, 2))
     v = (X @ M) * X
     return float(v.sum()) if axes is None else v.sum(axis=axes)
 
@@ -1010,12 +1140,13 @@ def _vdot_formula(A: np.ndarray, B: np.ndarray, R: np.ndarray, gamma: float, N: 
 
     ``xt = (U_sigma^T (x) I_d) x`` with ``U_sigma`` an orthonormal eigenbasis of ``L_{sigma,0}``
     (``U^T 1 = 0`` for ``i >= 2``, so it is applied to ``e`` to avoid cancellation against an
-    unstable mean). For ``N > 1000`` the basis-free identity
+    unstable mean). For ``N > _EIGENBASIS_MAX_N`` the basis-free identity
     ``sum_{i>=2} lambda_i xt_i^T K xt_i = sum_edges (e_i - e_k)^T K (e_i - e_k)`` replaces ``eigh``.
     ``segs`` lists the stored intervals as (first sample, last sample, graph index).
     """
     S = R @ A + A.T @ R
-    K = R @ B @ B.T @ R
+    G = B.T @ R                                  # K = R B B^T R = G^T G
+    K = G.T @ G
     out = np.empty(E.shape[0])
     cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
     for a, b, g in segs:
@@ -1031,8 +1162,9 @@ def _vdot_formula(A: np.ndarray, B: np.ndarray, R: np.ndarray, gamma: float, N: 
             out[a:b + 1] = q1 - 2.0 * (q2 @ (lam + gamma))
         else:
             arr = np.asarray(topology.graphs[g], np.intp)
-            Dm = Em[:, arr[:, 0]] - Em[:, arr[:, 1]]
-            out[a:b + 1] = _qsum(Em, S - 2.0 * gamma * K, axes=(1, 2)) - 2.0 * _qsum(Dm, K, axes=(1, 2))
+            Zm = Em @ G.T                        # d^T K d = ||G d||^2 on the edges
+            Dm = Zm[:, arr[:, 0]] - Zm[:, arr[:, 1]]
+            out[a:b + 1] = _qsum(Em, S - 2.0 * gamma * K, axes=(1, 2)) - 2.0 * (Dm * Dm).sum(axis=(1, 2))
     return out
 
 

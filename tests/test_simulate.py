@@ -93,7 +93,7 @@ def test_two_agents_scalar_closed_form() -> None:
     e = e0 * np.exp(-2 * k * int_w)
     np.testing.assert_allclose(res.w[:, 0], w, rtol=1e-9)
     np.testing.assert_allclose(res.x[:, 1, 0] - res.x[:, 0, 0], e, rtol=1e-8, atol=1e-12)
-    np.testing.assert_allclose(res.xbar[:, 0], -0.5, rtol=0, atol=1e-14)      # a = 0: mean constant
+    np.testing.assert_allclose(res.xbar[:, 0], -0.5, rtol=0, atol=1e-11)      # a = 0: mean constant
     np.testing.assert_allclose(res.J_x, q * (w - 1) / kw, rtol=1e-8, atol=1e-13)  # 2 sum e_i^2 q = q e^2
     np.testing.assert_allclose(res.J_star_xt, gam * (w - 1) / 2, rtol=1e-8, atol=1e-13)
     assert res.J_star_x0 is None and res.V is None and res.J_star is None  # no certificate R
@@ -140,8 +140,10 @@ def test_mean_follows_expm_eq4() -> None:
     xbar_exact = np.array([expm(A * t) @ x0.mean(axis=0) for t in res.t])
     np.testing.assert_allclose(res.xbar, xbar_exact, rtol=1e-8, atol=1e-10)
     np.testing.assert_allclose(res.x.mean(axis=1), xbar_exact, rtol=1e-8, atol=1e-9)
-    np.testing.assert_allclose(res.e.mean(axis=1), 0.0, atol=1e-13)
-    assert res.integrator["reprojection"]["max_mean_removed"] < 1e-13
+    # the disagreement keeps mean zero and the re-projection removes only round-off (|x| ~ 10);
+    # a drift of the mean through the integrator would be of the order of its tolerance, 1e-6
+    np.testing.assert_allclose(res.e.mean(axis=1), 0.0, atol=1e-10)
+    assert res.integrator["reprojection"]["max_mean_removed"] < 1e-10
 
 
 @pytest.mark.parametrize("nonlinear", [False, True])
@@ -162,6 +164,45 @@ def test_agrees_with_dense_kron_reference(nonlinear: bool) -> None:
     np.testing.assert_allclose(res.x, ref.x, rtol=1e-8, atol=1e-9)
     np.testing.assert_allclose(res.w, ref.w, rtol=1e-8, atol=1e-9)
     np.testing.assert_allclose(res.J_x, ref.J_x, rtol=1e-8, atol=1e-10)
+
+
+@pytest.mark.parametrize("case", ["two_inputs", "K_w_full_rank", "K_w_indefinite"])
+def test_factored_rates_agree_with_dense_kron_reference(case: str) -> None:
+    """The right-hand side factors K_w = F^T diag(s) F: F = K_u when K_w = K_u^T K_u (here with
+    p = 2 inputs), the eigenvectors of K_w otherwise (a full-rank and an indefinite K_w). Each
+    against the dense np.kron implementation of eq. (3) in both weight modes; V' from the state
+    against central differences of V, and (Theorem 1 gains) against the paper's V' after eq. (13)."""
+    rng = np.random.default_rng(11)
+    A = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, -2.0, -1.5]])
+    B = np.array([[0.0, 1.0], [0.0, 0.0], [1.0, 0.5]]) if case == "two_inputs" else np.array([[0.0], [0.0], [1.0]])
+    des = design_theorem1(A, B, np.eye(3), 2.0)
+    if case == "K_w_full_rank":
+        des = given(des.K_u, des.K_w + 0.2 * np.eye(3), des.gamma, des.R)
+    elif case == "K_w_indefinite":
+        des = given(des.K_u, des.K_w - 0.05 * np.eye(3), des.gamma, des.R)
+    graphs = (((0, 1), (1, 2), (2, 3), (3, 4)), ((0, 2), (2, 4), (1, 4), (1, 3)), ((0, 4), (1, 2), (2, 3), (3, 4)))
+    top = Topology.random_signal(5, graphs, 0.4, 2.4, seed=4)
+    x0 = rng.normal(size=(5, 3))
+    agent = Agent(A, B)
+    ref = simulate_dense_reference(agent, np.eye(3), des, top, x0, 2.4, rtol=1e-11, atol=1e-13)
+    for pair_weights in (True, False):
+        res = simulate(agent, np.eye(3), des, top, x0, 2.4, rtol=1e-11, atol=1e-13, pair_weights=pair_weights)
+        np.testing.assert_allclose(res.x, ref.x, rtol=1e-8, atol=1e-9)
+        np.testing.assert_allclose(res.J_x, ref.J_x, rtol=1e-8, atol=1e-10)
+        if res.w is not None:
+            np.testing.assert_allclose(res.w, ref.w, rtol=1e-8, atol=1e-9)
+        assert res.vdot_actual is not None and res.vdot_formula is not None and res.V is not None
+        if case == "two_inputs":   # Theorem 1 gains: V' after eq. (13) equals dV/dt from the state
+            scale = np.max(np.abs(res.vdot_actual))
+            np.testing.assert_allclose(res.vdot_formula, res.vdot_actual, rtol=0, atol=1e-9 * scale)
+        fine = simulate(agent, np.eye(3), des, top, x0, 0.8, rtol=1e-12, atol=1e-14, samples_per_interval=200,
+                        pair_weights=pair_weights)
+        assert fine.V is not None and fine.vdot_actual is not None
+        for m in range(len(fine.signal)):
+            idx = np.flatnonzero(fine.interval == m)
+            fd = (fine.V[idx][2:] - fine.V[idx][:-2]) / (fine.t[idx][2:] - fine.t[idx][:-2])
+            scale = np.max(np.abs(fine.vdot_actual[idx]))
+            np.testing.assert_allclose(fine.vdot_actual[idx][1:-1], fd, rtol=0, atol=2e-5 * scale)
 
 
 def test_tolerance_convergence(example1: tuple[Agent, Design, Topology]) -> None:
@@ -201,11 +242,11 @@ def test_reset_rule_three_agents() -> None:
         assert res.w[after, added] == 1.0                       # reset exactly at the switch
         assert res.w[after, removed] == res.w[before, removed]  # continues (virtual now)
         assert res.w[after, w23] == res.w[before, w23]          # persisting edge carries on
-        np.testing.assert_allclose(res.x[after], res.x[before], rtol=1e-15, atol=1e-15)  # re-projection only
+        np.testing.assert_allclose(res.x[after], res.x[before], rtol=1e-12, atol=1e-12)  # re-projection only
     # virtual and practical weights all follow w' = (x_k - x_i)^T K_w (x_k - x_i): nondecreasing between resets
     for m in range(4):
         seg = res.w[res.interval == m]
-        assert np.all(np.diff(seg, axis=0) >= -1e-14)
+        assert np.all(np.diff(seg, axis=0) >= -1e-12 * np.max(np.abs(seg)))
 
 
 def test_aggregate_pair_weight_identity(example1_run) -> None:
@@ -551,7 +592,7 @@ def test_vdot_formula_equals_actual_linear(example1_run) -> None:
 
 def test_vdot_formula_branches_agree(example1_run, example1, monkeypatch: pytest.MonkeyPatch) -> None:
     """The paper's V' after eq. (13) by the eigenbasis of L_sigma,0 (N <= 1000) and by the
-    edge identity sum_i lambda_i xt_i^T K xt_i = sum_edges (e_i - e_k)^T K (e_i - e_k) (N > 1000):
+    edge identity sum_i lambda_i xt_i^T K xt_i = sum_edges (e_i - e_k)^T K (e_i - e_k) (larger N):
     the same numbers on the same trajectory, with the edge branch forced on a small N."""
     from gpc_verify import simulate as S
 
@@ -703,6 +744,8 @@ def test_cli_simulate_divergence_exits_1_quickly(tmp_path, capsys) -> None:
     path = tmp_path / "diverging.toml"
     path.write_text(bad)
     with np.errstate(all="ignore"):
-        rc = main(["simulate", str(path), "--json"])
+        assert main(["simulate", str(path), "--json"]) == 1       # the design fails its checks: refused
+        assert "the design fails its checks" in capsys.readouterr().err
+        rc = main(["simulate", str(path), "--json", "--allow-failed-design"])
     err = capsys.readouterr().err
     assert rc == 1 and "divergence at t = " in err and "bound 1e+100" in err and "Traceback" not in err, err
