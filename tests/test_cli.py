@@ -245,14 +245,14 @@ def test_byte_counts_in_limit_messages_use_si_units(n: float, text: str) -> None
     assert _fmt_bytes(n) == text
 
 
-def test_readme_states_the_default_limits() -> None:
-    """The README's limits are the code's: every ``--max-X`` flag with its default, and the
-    largest switching set."""
+def test_docs_state_the_default_limits() -> None:
+    """The documented limits (docs/RELIABILITY.md, linked from the README) are the code's: every
+    ``--max-X`` flag with its default, and the largest switching set."""
     import re
 
     from gpc_verify.limits import DEFAULT
 
-    text = " ".join((REPO / "README.md").read_text().split())
+    text = " ".join((REPO / "docs" / "RELIABILITY.md").read_text().split())
     stated = {"max_" + m.group(1): float(m.group(2))
               for m in re.finditer(r"`--max-([a-z]+)` \(default ([0-9.e]+)", text)}
     assert stated == {"max_intervals": DEFAULT.max_intervals, "max_memory": DEFAULT.max_memory,
