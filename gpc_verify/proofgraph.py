@@ -214,7 +214,8 @@ def part_of(entry: dict[str, Any]) -> str:
 
 
 def theorem_graph(entries: Sequence[dict[str, Any]], theorem: str, label: str,
-                  parts: Sequence[str] | None = None) -> dict[str, Any]:
+                  parts: Sequence[str] | None = None, piece: tuple[int, int, Sequence[str]] | None = None
+                  ) -> dict[str, Any]:
     """The dependency graph of one theorem, or of some parts of it, as ``{"id", "theorem",
     "parts", "part_label", "label", "svg", "nodes", "own", "edges", "width", "height", "file"}``.
 
@@ -223,11 +224,14 @@ def theorem_graph(entries: Sequence[dict[str, Any]], theorem: str, label: str,
     another part's); an edge ``a -> b`` means "``a`` is used by ``b``". The ``used by N`` count on
     a node counts every claim of the whole paper that uses it directly. ``id`` is the figure's
     HTML id (``graph-THEOREM`` or ``graph-THEOREM-PART...``); ``file`` the name of its standalone
-    SVG file.
+    SVG file. ``piece = (k, n, ids)`` draws only ``ids`` of those claims, as piece ``k`` of ``n``
+    of a part too wide for one graph (id ``graph-THEOREM-PART-k``).
     """
     by_id = {e["id"]: e for e in entries}
     own = [e["id"] for e in entries if e["theorem"] == theorem and (parts is None or part_of(e) in parts)]
-    gid = "-".join(["graph", theorem, *(parts or ())])
+    if piece is not None:
+        own = [i for i in own if i in set(piece[2])]
+    gid = "-".join(["graph", theorem, *(parts or ()), *((str(piece[0]),) if piece else ())])
     ext = []
     for i in own:
         for d in by_id[i].get("depends_on", ()):
@@ -289,6 +293,8 @@ def theorem_graph(entries: Sequence[dict[str, Any]], theorem: str, label: str,
     out.append("</svg>")
     names = [pl for k, pl, _ in PARTS if parts and k in parts]
     part_label = (", ".join(names[:-1]) + " and " + names[-1] if len(names) > 1 else names[0]) if names else None
+    if piece is not None and part_label:
+        part_label += f" ({piece[0]} of {piece[1]})"
     return {"id": gid, "theorem": theorem, "parts": list(parts or ()), "part_label": part_label, "label": label,
             "svg": "".join(out), "nodes": ids, "own": own, "edges": [[a, b] for a, b in edges],
             "width": round(W), "height": round(H), "file": f"{gid}.svg"}
@@ -318,8 +324,24 @@ def graphs(entries: Sequence[dict[str, Any]], labels: dict[str, str],
                     groups[-1] = merged
                     continue
             groups.append(theorem_graph(entries, key, label, [part]))
-        out += groups
+        for g in groups:
+            out += _pieces(entries, key, label, g, max_width) if g["width"] > max_width else [g]
     return out
+
+
+def _pieces(entries: Sequence[dict[str, Any]], key: str, label: str, graph: dict[str, Any],
+            max_width: float) -> list[dict[str, Any]]:
+    """A part whose own graph is wider than ``max_width``, as consecutive pieces (in the paper
+    file's order of its claims), each grown claim by claim while its graph fits; the claims a piece
+    uses from another piece are drawn dashed, as another part's are. A claim whose graph alone is
+    wider is a piece of its own."""
+    chunks: list[list[str]] = []
+    for i in graph["own"]:
+        if chunks and theorem_graph(entries, key, label, graph["parts"], (1, 1, [*chunks[-1], i]))["width"] <= max_width:
+            chunks[-1].append(i)
+        else:
+            chunks.append([i])
+    return [theorem_graph(entries, key, label, graph["parts"], (k + 1, len(chunks), c)) for k, c in enumerate(chunks)]
 
 
 def standalone_svg(graph: dict[str, Any], page: str = "index.html") -> str:

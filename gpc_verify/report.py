@@ -926,19 +926,34 @@ def _atomic_write_pair(files: list[tuple[Path, str]]) -> None:
 
 @contextlib.contextmanager
 def _signals_held() -> Iterator[None]:
-    """Block SIGINT, SIGTERM and SIGHUP for the duration (POSIX, main thread); a no-op elsewhere."""
+    """Defer SIGINT, SIGTERM and SIGHUP for the duration (main thread); a no-op elsewhere.
+
+    A Python-level handler records each signal and the previous handlers see it once the block
+    ends. A signal mask would not do: a process-directed signal is delivered to any thread that
+    does not block it (a Dask or solver thread), and Python then runs the handler in the main
+    thread at once, in the middle of the block.
+    """
     import signal
     import threading
 
-    held = {signal.SIGINT, signal.SIGTERM, getattr(signal, "SIGHUP", signal.SIGTERM)}
-    if not hasattr(signal, "pthread_sigmask") or threading.current_thread() is not threading.main_thread():
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
-    old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    names = ("SIGINT", "SIGTERM", "SIGHUP")
+    held = [getattr(signal, n) for n in names if hasattr(signal, n)]
+    pending: list[int] = []
+
+    def defer(signum: int, frame: Any) -> None:
+        pending.append(signum)
+
+    old = {sig: signal.signal(sig, defer) for sig in held}
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+        for sig in dict.fromkeys(pending):
+            signal.raise_signal(sig)
 
 
 def _umask() -> int:

@@ -449,7 +449,10 @@ def _toy_report() -> dict[str, Any]:
 
 def test_any_findings_list_gives_a_clean_report() -> None:
     data = _toy_report()
-    assert any(f["root"] == "T9.own" for f in data["findings"])  # a finding of the suite's own check
+    # the findings never hold the suite's own check; the referee filters one out all the same
+    assert not any(f["root"] == "T9.own" for f in data["findings"])
+    data["findings"].append({**data["findings"][0], "id": "F-T9.own", "root": "T9.own", "obligations": ["T9.own"],
+                             "conclusions": [], "severity": "proof-gap"})
     md_text = R.referee_markdown(data)
     assert lint(md_text, data) == []
     r = R.referee_data(data)

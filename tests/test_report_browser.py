@@ -216,7 +216,9 @@ def test_height_and_first_screen(browser: DevTools, page: dict[str, Any]) -> Non
         return {open, height: document.documentElement.scrollHeight, width: innerWidth, lines};
     })()""")
     assert info["width"] == 1400 and info["open"] == 0
-    assert info["height"] <= 25_000, info["height"]
+    # the screen page with every entry collapsed: the findings, the limits of the audit, the proof
+    # graphs at natural size (one per part of an argument too wide for one) and the sections after them
+    assert info["height"] <= 27_000, info["height"]
     want = [v["theorem"] for v in page["data"]["verdicts"]]
     assert [x["theorem"] for x in info["lines"]] == want and len(want) == 4
     for x, v in zip(info["lines"], page["data"]["verdicts"]):
