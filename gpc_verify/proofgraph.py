@@ -337,7 +337,8 @@ def _pieces(entries: Sequence[dict[str, Any]], key: str, label: str, graph: dict
     wider is a piece of its own."""
     chunks: list[list[str]] = []
     for i in graph["own"]:
-        if chunks and theorem_graph(entries, key, label, graph["parts"], (1, 1, [*chunks[-1], i]))["width"] <= max_width:
+        trial = [*chunks[-1], i] if chunks else [i]
+        if chunks and theorem_graph(entries, key, label, graph["parts"], (1, 1, trial))["width"] <= max_width:
             chunks[-1].append(i)
         else:
             chunks.append([i])
