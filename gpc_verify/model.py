@@ -125,6 +125,11 @@ def _exponent_value(node: ast.AST) -> float | None:
     return None
 
 
+def _operands(node: ast.AST) -> list[ast.AST]:
+    """The subexpressions of ``node`` (its operator and context nodes are not levels)."""
+    return [c for c in ast.iter_child_nodes(node) if not isinstance(c, (ast.operator, ast.unaryop, ast.expr_context))]
+
+
 def _exponent_load(tree: ast.Expression) -> int:
     """The largest product of ``|exponent|`` over the powers enclosing any subexpression (the
     degree multiplier of the innermost base), computed without recursion. Exponents that are not
@@ -142,8 +147,7 @@ def _exponent_load(tree: ast.Expression) -> int:
             stack.append((node.left, load * max(k, 1)))
             stack.append((node.right, load))
             continue
-        stack.extend((child, load) for child in ast.iter_child_nodes(node)
-                     if not isinstance(child, (ast.operator, ast.unaryop, ast.expr_context)))
+        stack.extend((child, load) for child in _operands(node))
     return worst
 
 
@@ -157,8 +161,7 @@ def _tree_depth(tree: ast.Expression) -> int:
         deepest = max(deepest, depth)
         if depth > MAX_DEPTH:
             return depth
-        stack.extend((child, depth + 1) for child in ast.iter_child_nodes(node)
-                     if not isinstance(child, (ast.operator, ast.unaryop, ast.expr_context)))
+        stack.extend((child, depth + 1) for child in _operands(node))
     return deepest
 
 

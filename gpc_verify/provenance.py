@@ -23,7 +23,7 @@ PACKAGES = ("numpy", "scipy", "sympy", "cvxpy", "clarabel", "control", "hypothes
 def provenance(*, profile: str, seed: int, run_seconds: float, date: str,
                ledger_entries: list[dict[str, Any]], spec_entries: list[dict[str, Any]]) -> dict[str, Any]:
     """Package versions, interpreter, platform, git commit, seeds and solver statuses of a run."""
-    source = source_state()
+    source, checkout = _locate_source(_HERE, None)
     solvers: list[dict[str, Any]] = []
     obligation_seeds: dict[str, int] = {}
     for e in ledger_entries:
@@ -43,7 +43,7 @@ def provenance(*, profile: str, seed: int, run_seconds: float, date: str,
         "machine": platform.machine(),
         "packages": {name: _version(name) for name in PACKAGES},
         **source,
-        "constraints": constraints_state(),
+        "constraints": constraints_state(checkout / "constraints.txt" if checkout else CONSTRAINTS_FILE),
         "date": date,
         "profile": profile,
         "seeds": {"run": int(seed), "obligations": obligation_seeds},
@@ -203,6 +203,12 @@ def source_state(package: Path = _HERE, cwd: Path | None = None) -> dict[str, An
         installed distribution's version, ``None`` when not installed) and ``install``
         (``editable``, ``installed`` or ``source tree``).
     """
+    return _locate_source(package, cwd)[0]
+
+
+def _locate_source(package: Path, cwd: Path | None) -> tuple[dict[str, Any], Path | None]:
+    """:func:`source_state` and the checkout it found (``None`` when none applies), whose
+    ``constraints.txt`` describes the install."""
     version, installed_from, editable = install_source()
     install = "source tree" if version is None else ("editable" if editable else "installed")
     out: dict[str, Any] = {"git_commit": "unknown", "git_dirty": None, "git_source": None,
@@ -212,7 +218,7 @@ def source_state(package: Path = _HERE, cwd: Path | None = None) -> dict[str, An
         commit, dirty = git_state(own)
         if commit != "unknown":
             out.update(git_commit=commit, git_dirty=dirty, git_source=f"checkout holding the package ({own})")
-            return out
+            return out, own
     candidates: list[tuple[str, Path]] = []
     if installed_from is not None:
         candidates.append(("checkout the package was installed from", installed_from))
@@ -229,11 +235,11 @@ def source_state(package: Path = _HERE, cwd: Path | None = None) -> dict[str, An
         if commit != "unknown":
             out.update(git_commit=commit, git_dirty=dirty,
                        git_source=f"{what} ({root}); the installed files are identical to it")
-            return out
+            return out, root
     out["git_source"] = ("the installed files differ from the " + " and the ".join(differing) if differing
                          else "no git checkout of this project holds the package, its install source "
                               "or the working directory")
-    return out
+    return out, None
 
 
 def _now() -> str:

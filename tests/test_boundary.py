@@ -54,6 +54,17 @@ def test_threshold_radius_is_one_at_the_threshold(name, parameter, side):
     assert res.linearization == ("constant" if spec.agent.f is None else "limit")
 
 
+def _laplacian(n: int, edges) -> np.ndarray:
+    """The 0-1 Laplacian of an edge list, built by hand (an independent reference)."""
+    L = np.zeros((n, n))
+    for i, k in edges:
+        L[i, i] += 1
+        L[k, k] += 1
+        L[i, k] -= 1
+        L[k, i] -= 1
+    return L
+
+
 def _assert_sides_agree(chk: dict, side_offset: float = 0.02) -> None:
     assert chk["offset"] == side_offset
     for label, trend in (("inside", "decay"), ("outside", "growth")):
@@ -173,12 +184,7 @@ def test_period_radius_matches_an_independent_product_of_exponentials():
     Pn = np.eye(N) - np.ones((N, N)) / N
     M = np.eye(N)
     for s in case.signal:
-        L = np.zeros((N, N))
-        for i, k in case.graphs[s]:
-            L[i, i] += 1
-            L[k, k] += 1
-            L[i, k] -= 1
-            L[k, i] -= 1
+        L = _laplacian(N, case.graphs[s])
         M = sla.expm((float(case.A[0, 0]) * np.eye(N) - float(des.K_u[0, 0]) * L) * case.dwell) @ M
     ref = float(np.max(np.abs(np.linalg.eigvals(Pn @ M @ Pn))))
     assert period_radius(case, des) == pytest.approx(ref, rel=1e-10)
@@ -307,12 +313,7 @@ def test_limit_cycle_gives_the_along_trajectory_growth_of_the_variational_flow()
     log_norm, Phi = 0.0, np.eye((N - 1) * d)
     for k in range(n_iv):
         g = case.signal[(lin.phase + k0 + k) % n_sig]
-        L = np.zeros((N, N))
-        for i, j in case.graphs[g]:
-            L[i, i] += 1
-            L[j, j] += 1
-            L[i, j] -= 1
-            L[j, i] -= 1
+        L = _laplacian(N, case.graphs[g])
         LBK = np.kron(U.T @ L @ U, BK)
 
         def rhs(t, y, LBK=LBK):

@@ -319,16 +319,22 @@ def test_report_spec_entry_agrees_with_simulate_for_every_reset_rule(
 # --------------------------------------------------------------------------------------
 
 
-def test_falsify_spec_finds_the_consensus_counterexample_with_signal_and_x0_withheld(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from gpc_verify.spec import load_spec
-
+def _withheld_spec(tmp_path: Path) -> Path:
+    """consensus_resets' agent, design and graphs, with its own signal, x0 and horizon withheld."""
     doc = _resets_doc()
     for key in ("initial", "simulation", "notes"):
         doc.pop(key)
     doc["topology"].pop("signal")
     p = tmp_path / "withheld.toml"
     p.write_text(dump_spec(doc))
+    return p
+
+
+def test_falsify_spec_finds_the_consensus_counterexample_with_signal_and_x0_withheld(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from gpc_verify.spec import load_spec
+
+    p = _withheld_spec(tmp_path)
     out = tmp_path / "found.toml"
     assert main(["falsify", "--spec", str(p), "--claim", "consensus", "--budget", "12", "--seed", "20261214",
                  "--out", str(out)]) == 0
@@ -382,12 +388,7 @@ def test_campaign_on_the_users_system_refutes_consensus_as_falsify_does(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from gpc_verify.spec import load_spec
 
-    doc = _resets_doc()
-    for key in ("initial", "simulation", "notes"):
-        doc.pop(key)
-    doc["topology"].pop("signal")
-    p = tmp_path / "withheld.toml"
-    p.write_text(dump_spec(doc))
+    p = _withheld_spec(tmp_path)
     out = tmp_path / "campaign"
     assert main(["campaign", "consensus", "--spec", str(p), "--cases", "4", "--workers", "1", "--seed", "3",
                  "--out", str(out), "--json"]) == 0
