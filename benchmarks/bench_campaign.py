@@ -20,17 +20,17 @@ import tempfile
 import time
 from pathlib import Path
 
-from gpc_verify.campaign import run_campaign
-from gpc_verify.ledger import load_obligations
-from gpc_verify.parallel import dask_client, run_obligations_parallel
+from gpc_verify.claims.ledger import load_obligations
+from gpc_verify.claims.parallel import dask_client, run_obligations_parallel
+from gpc_verify.search.campaign import run_campaign
 
 
 def _warm() -> None:
-    import gpc_verify.campaign
-    import gpc_verify.falsify
-    import gpc_verify.ledger
+    import gpc_verify.claims.ledger
+    import gpc_verify.search.campaign
+    import gpc_verify.search.falsify
 
-    gpc_verify.ledger.load_obligations()
+    gpc_verify.claims.ledger.load_obligations()
     del gpc_verify
 
 

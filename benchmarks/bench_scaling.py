@@ -1,4 +1,4 @@
-"""Scaling of :func:`gpc_verify.simulate.simulate` in the number of agents N and of edges |E|.
+"""Scaling of :func:`gpc_verify.run.simulate.simulate` in the number of agents N and of edges |E|.
 
 Run: ``python benchmarks/bench_scaling.py [--max-n N] [--skip-edges]``. Prints two tables and saves
 nothing.
@@ -33,10 +33,10 @@ from pathlib import Path
 import numpy as np
 import scipy
 
-from gpc_verify.design import design_theorem1
-from gpc_verify.model import Edge, Topology
-from gpc_verify.simulate import _Dynamics, _validate, _weights, simulate
-from gpc_verify.spec import load_spec
+from gpc_verify.design.methods import design_theorem1
+from gpc_verify.inputs.model import Edge, Topology
+from gpc_verify.inputs.spec import load_spec
+from gpc_verify.run.simulate import _Dynamics, _validate, _weights, simulate
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "gpc_verify" / "examples"
 DWELL = 0.5

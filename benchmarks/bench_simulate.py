@@ -1,4 +1,4 @@
-"""Benchmark of :func:`gpc_verify.simulate.simulate` (protocol (2) on switching graphs).
+"""Benchmark of :func:`gpc_verify.run.simulate.simulate` (protocol (2) on switching graphs).
 
 Run: ``/work/venv/bin/python benchmarks/bench_simulate.py [--budget SECONDS]``. Prints a table and
 saves nothing.
@@ -36,9 +36,9 @@ import networkx as nx
 import numpy as np
 import scipy
 
-from gpc_verify.design import design_theorem1
-from gpc_verify.model import Agent, Edge, Topology
-from gpc_verify.simulate import simulate, simulate_dense_reference
+from gpc_verify.design.methods import design_theorem1
+from gpc_verify.inputs.model import Agent, Edge, Topology
+from gpc_verify.run.simulate import simulate, simulate_dense_reference
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "gpc_verify" / "examples"
 DWELL = 0.5
@@ -64,7 +64,7 @@ def random_switching_set(n: int, seed: int, n_graphs: int = 4) -> list[tuple[Edg
 
 
 def example1_case() -> tuple[str, Agent, np.ndarray, object, Topology, np.ndarray]:
-    from gpc_verify.spec import load_spec
+    from gpc_verify.inputs.spec import load_spec
 
     spec = load_spec(EXAMPLES / "example1.toml")
     des = design_theorem1(spec.agent.A, spec.agent.B, spec.Q, 5.0)

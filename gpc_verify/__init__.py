@@ -4,7 +4,7 @@ Consensualization for High-order Multiagent Systems with Switching Topologies".
 The documented API is listed in ``__all__`` and loaded on first use (``import gpc_verify`` stays
 cheap: the solvers are imported only when a design or a simulation is asked for). The functions
 ``registry.registry``, ``simulate.simulate`` and ``falsify.falsify`` share their module's name
-and are reached through the module (``gpc_verify.simulate.simulate``): a package attribute of
+and are reached through the module (``gpc_verify.run.simulate.simulate``): a package attribute of
 the same name would be replaced by the module as soon as it is imported.
 
 Homes of the ideas: ``registry`` (the paper's claims as data), ``model`` (agents, graphs,
@@ -23,27 +23,30 @@ __version__ = "0.1.0"
 
 _EXPORTS: dict[str, str] = {
     # the paper as data
-    "Registry": "registry", "Claim": "registry", "Paper": "registry",
+    "Registry": "claims.registry", "Claim": "claims.registry", "Paper": "claims.registry",
     # verdicts
-    "Verdict": "verdict", "Kind": "verdict", "Evidence": "verdict", "Outcome": "verdict", "Check": "verdict",
+    "Verdict": "core.verdict", "Kind": "core.verdict", "Evidence": "core.verdict", "Outcome": "core.verdict",
+    "Check": "core.verdict",
     # errors
-    "SpecError": "errors", "DesignError": "errors",
+    "SpecError": "core.errors", "DesignError": "core.errors",
     # model and spec files
-    "Agent": "model", "Topology": "model", "Spec": "spec", "load_spec": "spec", "loads_spec": "spec",
+    "Agent": "inputs.model", "Topology": "inputs.model", "Spec": "inputs.spec", "load_spec": "inputs.spec",
+    "loads_spec": "inputs.spec",
     # design (Theorems 1-2, Corollaries 1-2, audit)
-    "Design": "design", "design_theorem1": "design", "design_theorem2": "design",
-    "design_corollary1": "design", "design_corollary2": "design", "audit_given": "design",
-    "design_for_spec": "design",
+    "Design": "design.methods", "design_theorem1": "design.methods", "design_theorem2": "design.methods",
+    "design_corollary1": "design.methods", "design_corollary2": "design.methods", "audit_given": "design.methods",
+    "design_for_spec": "design.methods",
     # simulation of protocol (2) and the one pipeline
-    "SimResult": "simulate", "SpecRun": "pipeline", "run_file": "pipeline",
+    "SimResult": "run.simulate", "SpecRun": "run.pipeline", "run_file": "run.pipeline",
     # the ledger
-    "run_ledger": "ledger", "load_obligations": "ledger", "decides": "ledger", "Context": "ledger",
-    "Obligation": "ledger", "ObligationResult": "ledger",
+    "run_ledger": "claims.ledger", "load_obligations": "claims.ledger", "decides": "claims.ledger",
+    "Context": "claims.ledger",
+    "Obligation": "claims.ledger", "ObligationResult": "claims.ledger",
     # falsification and exact certificates
-    "falsifiable": "falsify", "run_property": "falsify",
-    "certify_design": "certificates", "check_certificate": "certificates",
+    "falsifiable": "search.falsify", "run_property": "search.falsify",
+    "certify_design": "exact.certificates", "check_certificate": "exact.certificates",
     # the report
-    "main_report": "report",
+    "main_report": "report.html",
 }
 
 __all__ = sorted(_EXPORTS) + ["__version__"]

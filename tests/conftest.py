@@ -58,7 +58,7 @@ def ci_ledger() -> list:
     """One ci-profile ledger run (the default seed), shared by every test that reads the ledger. The
     obligations run as independent tasks on the available cores (two at most), which gives the
     verdicts and evidence of the serial run."""
-    from gpc_verify import ledger
+    from gpc_verify.claims import ledger
 
     workers = min(2, os.cpu_count() or 1)
     return ledger.run_ledger(profile="ci", workers=workers) if workers > 1 else ledger.run_ledger(profile="ci")
@@ -87,9 +87,9 @@ UNSTABILIZABLE_SPEC = (FIXTURES / "unstabilizable.toml").read_text()
 def report_run(ci_ledger: list, tmp_path_factory: pytest.TempPathFactory) -> dict:
     """The report of the shared ci ledger run, with the Section V reproduction and two user specs
     (one simulated, one without a design), written to a temporary directory once per session."""
-    from gpc_verify import report
-    from gpc_verify.reproduce import reproduce
-    from gpc_verify.verdict import jsonable
+    from gpc_verify.core.verdict import jsonable
+    from gpc_verify.report import html as report
+    from gpc_verify.report.reproduce import reproduce
 
     specs = tmp_path_factory.mktemp("report-specs")
     small, bad = specs / "small.toml", specs / "unstabilizable.toml"
@@ -108,7 +108,7 @@ def report_run(ci_ledger: list, tmp_path_factory: pytest.TempPathFactory) -> dic
 def default_report(report_run: dict, tmp_path_factory: pytest.TempPathFactory) -> dict:
     """The report as ``gpc-verify report`` writes it by default (the paper only, no user spec),
     from the same ledger run and reproduction as ``report_run``."""
-    from gpc_verify import report
+    from gpc_verify.report import html as report
 
     base = report_run["data"]
     out = tmp_path_factory.mktemp("report-default") / "out"
@@ -129,7 +129,7 @@ def ci_results_for(request: pytest.FixtureRequest, ids: list[str]) -> dict:
         missing = [oid for oid in ids if oid not in by_id]
         assert not missing, f"not in the ci ledger: {missing}"
         return {oid: by_id[oid] for oid in ids}
-    from gpc_verify.ledger import Context, load_obligations, run_obligation
+    from gpc_verify.claims.ledger import Context, load_obligations, run_obligation
 
     obs = {ob.id: ob for ob in load_obligations()}
     ctx = Context(profile="ci")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from gpc_verify.verdict import Outcome, Verdict
+from gpc_verify.core.verdict import Outcome, Verdict
 
 
 def assert_sound_outcome(oid: str, out: Outcome) -> None:

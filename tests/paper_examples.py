@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
-from gpc_verify.spec import Spec, load_spec
+from gpc_verify.inputs.spec import Spec, load_spec
 
 
 @dataclass(frozen=True)

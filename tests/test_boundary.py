@@ -1,4 +1,4 @@
-"""Tests of gpc_verify.boundary: where consensus holds under the reset rule.
+"""Tests of gpc_verify.search.boundary: where consensus holds under the reset rule.
 
 The radius at the returned threshold is 1 within the stated tolerance, simulations of the
 nonlinear adaptive system just inside / just outside agree with the reported side, the period
@@ -19,8 +19,11 @@ import scipy.linalg as sla
 from scipy.integrate import solve_ivp
 
 import gpc_verify
-from gpc_verify import falsify as F
-from gpc_verify.boundary import (
+from gpc_verify.cli.main import main
+from gpc_verify.core.errors import SpecError
+from gpc_verify.inputs.spec import dump_spec, load_spec, loads_spec
+from gpc_verify.search import falsify as F
+from gpc_verify.search.boundary import (
     boundary,
     check_sides,
     consensus_linearization,
@@ -29,9 +32,6 @@ from gpc_verify.boundary import (
     radius_function,
     threshold_table,
 )
-from gpc_verify.cli import main
-from gpc_verify.errors import SpecError
-from gpc_verify.spec import dump_spec, load_spec, loads_spec
 
 CEX = Path(gpc_verify.__file__).resolve().parent / "counterexamples"
 STORED = [("consensus_resets", "gamma", "below"), ("corollary1_consensus", "epsilon", "above"),

@@ -1,16 +1,16 @@
 """Deterministic work budgets: a simulated case is cut by right-hand-side evaluations, not by the
-wall clock, inside the ledger and campaigns (gpc_verify.budget)."""
+wall clock, inside the ledger and campaigns (gpc_verify.core.budget)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from gpc_verify import falsify as F
-from gpc_verify.budget import current_budget, work_budget
-from gpc_verify.errors import SimulationBudgetExceeded
-from gpc_verify.ledger import Context, Obligation, run_obligation
-from gpc_verify.verdict import Evidence, Kind, Outcome, Verdict
+from gpc_verify.claims.ledger import Context, Obligation, run_obligation
+from gpc_verify.core.budget import current_budget, work_budget
+from gpc_verify.core.errors import SimulationBudgetExceeded
+from gpc_verify.core.verdict import Evidence, Kind, Outcome, Verdict
+from gpc_verify.search import falsify as F
 
 
 def _case() -> F.Case:
@@ -26,7 +26,7 @@ def test_simulate_stops_at_the_budget_and_only_there() -> None:
     assert not isinstance(full, F.Evaluation)
     needed = full[1].n_rhs
     with pytest.raises(SimulationBudgetExceeded, match=f"more than {needed - 1} right-hand-side"):
-        from gpc_verify.simulate import simulate
+        from gpc_verify.run.simulate import simulate
 
         simulate(case.agent(), case.Q, design, case.topology(), case.x0, case.horizon, max_rhs=needed - 1)
     with work_budget(needed - 1):

@@ -1,4 +1,4 @@
-"""Falsification campaigns on Dask distributed (gpc_verify.campaign, gpc_verify.parallel).
+"""Falsification campaigns on Dask distributed (gpc_verify.search.campaign, gpc_verify.claims.parallel).
 
 Case seeds derive from (seed, index), so a campaign's verdicts, counts, worst margin and
 counterexample files do not depend on the number of workers. One test starts LocalClusters
@@ -14,10 +14,18 @@ from pathlib import Path
 import pytest
 from hypothesis import strategies as st
 
-from gpc_verify.campaign import CampaignResult, _classify, case_seed, draw_case, evaluate_case, run_campaign
-from gpc_verify.cli import main
-from gpc_verify.errors import SpecError
-from gpc_verify.falsify import OUTCOMES, Evaluation, FalsifyResult, PropertyReport, falsify, outcome_of, search_verdict
+from gpc_verify.cli.main import main
+from gpc_verify.core.errors import SpecError
+from gpc_verify.search.campaign import CampaignResult, _classify, case_seed, draw_case, evaluate_case, run_campaign
+from gpc_verify.search.falsify import (
+    OUTCOMES,
+    Evaluation,
+    FalsifyResult,
+    PropertyReport,
+    falsify,
+    outcome_of,
+    search_verdict,
+)
 
 
 def test_case_seed_depends_on_seed_and_index_only() -> None:

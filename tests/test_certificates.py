@@ -1,4 +1,4 @@
-"""Exact rational certificates (gpc_verify.certificates): Theorem 1, Theorem 2, Corollary 1,
+"""Exact rational certificates (gpc_verify.exact.certificates): Theorem 1, Theorem 2, Corollary 1,
 Corollary 2 and the audits of given gains, by the rounding-projection method of Peyrl and Parrilo
 (2008), and the exact checker of certificate files."""
 
@@ -15,13 +15,13 @@ import numpy as np
 import pytest
 import scipy.linalg as sl
 
-from gpc_verify import certificates as C
-from gpc_verify import exact as X
-from gpc_verify.cert_kinds import parse_inputs
-from gpc_verify.cli import main as cli_main
-from gpc_verify.errors import SpecError
-from gpc_verify.riccati import solve_stabilizing
-from gpc_verify.verdict import Verdict
+from gpc_verify.cli.main import main as cli_main
+from gpc_verify.core.errors import SpecError
+from gpc_verify.core.verdict import Verdict
+from gpc_verify.design.riccati import solve_stabilizing
+from gpc_verify.exact import certificates as C
+from gpc_verify.exact import rational as X
+from gpc_verify.exact.kinds import parse_inputs
 
 from .paper_examples import EXAMPLE1, EXAMPLE2
 
@@ -185,7 +185,7 @@ def test_asymmetric_numeric_solution_is_projected_onto_symmetric_matrices():
 def test_numeric_margin_sign_and_scale(rows, relation, margin, scale):
     """The diagnostic margin is positive inside the required set and negative outside; the scale
     it is judged against is max(1, max |M_ij|)."""
-    from gpc_verify.cert_kinds import Claim
+    from gpc_verify.exact.kinds import Claim
 
     c = Claim("c", "M", relation, "test", X.fmat(rows), on_inputs=False)
     got = C._numeric_margin(c)
@@ -240,7 +240,7 @@ def test_equality_solution_points_to_its_own_strict_variant():
 def test_strict_variants_share_the_default_delta_the_report_states():
     """Both strict variants, called with their defaults, perturb 2Q by the same delta = 1e-3 that
     the report's row label "strict variant (2(1 + 1e-3) Q)" states."""
-    from gpc_verify.report import certificate_rows
+    from gpc_verify.report.html import certificate_rows
 
     R = _ex1_equation_R()
     P = _ex2_equation_P()

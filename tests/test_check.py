@@ -1,4 +1,4 @@
-"""``gpc-verify check``: what the suite guarantees for a user's own system (gpc_verify.check)."""
+"""``gpc-verify check``: what the suite guarantees for a user's own system (gpc_verify.report.system_check)."""
 
 from __future__ import annotations
 
@@ -10,10 +10,10 @@ from typing import Any
 import jsonschema
 import pytest
 
-from gpc_verify.check import GUARANTEED, NOT_GUARANTEED, VIOLATED, check_spec
-from gpc_verify.cli import main
-from gpc_verify.resources import bundled_path
-from gpc_verify.spec import dump_spec, parse_spec
+from gpc_verify.cli.main import main
+from gpc_verify.inputs.resources import bundled_path
+from gpc_verify.inputs.spec import dump_spec, parse_spec
+from gpc_verify.report.system_check import GUARANTEED, NOT_GUARANTEED, VIOLATED, check_spec
 
 SMALL_GAMMA = """
 title = "double integrators on a path and a cycle"
@@ -72,7 +72,7 @@ def test_stored_consensus_counterexample_is_violated_with_the_hold_fix() -> None
 
 @pytest.mark.parametrize("name", ["theorem2_consensus", "corollary1_consensus", "corollary2_consensus"])
 def test_other_stored_consensus_counterexamples_are_violated(name: str) -> None:
-    from gpc_verify.spec import load_spec
+    from gpc_verify.inputs.spec import load_spec
 
     res = check_spec(load_spec(f"counterexample:{name}"), simulate=False)
     assert _status(res)["consensus"] == VIOLATED
@@ -133,7 +133,7 @@ def test_keep_rule_above_the_small_gamma_condition_is_not_guaranteed() -> None:
 
 
 def test_corollary_cost_bounds_side_by_side() -> None:
-    from gpc_verify.spec import load_spec
+    from gpc_verify.inputs.spec import load_spec
 
     res = check_spec(load_spec("counterexample:corollary1_jstar"))
     st = _status(res)
@@ -239,8 +239,8 @@ def test_mat_export_read_back_equals_the_design_json(tmp_path: Path, capsys: pyt
 
 
 def test_graph_shorthand_equals_the_edge_lists() -> None:
-    from gpc_verify.errors import SpecError
-    from gpc_verify.model import graph_shorthand
+    from gpc_verify.core.errors import SpecError
+    from gpc_verify.inputs.model import graph_shorthand
 
     assert graph_shorthand("ring:4", "g") == [[1, 2], [2, 3], [3, 4], [4, 1]]
     assert graph_shorthand("star:4", "g") == [[1, 2], [1, 3], [1, 4]]
@@ -292,9 +292,9 @@ SPEC_ENTRY_SCHEMA = {"$defs": _SCHEMA["$defs"], "$ref": "#/$defs/specEntry"}
 
 def test_report_spec_entry_agrees_with_simulate_for_every_reset_rule(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from gpc_verify.pipeline import SpecRun
-    from gpc_verify.report import spec_entry
-    from gpc_verify.spec import load_spec
+    from gpc_verify.inputs.spec import load_spec
+    from gpc_verify.report.html import spec_entry
+    from gpc_verify.run.pipeline import SpecRun
 
     finals = {}
     for reset in ("one", "keep", "hold"):
@@ -332,7 +332,7 @@ def _withheld_spec(tmp_path: Path) -> Path:
 
 def test_falsify_spec_finds_the_consensus_counterexample_with_signal_and_x0_withheld(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from gpc_verify.spec import load_spec
+    from gpc_verify.inputs.spec import load_spec
 
     p = _withheld_spec(tmp_path)
     out = tmp_path / "found.toml"
@@ -386,7 +386,7 @@ def test_simulate_plot_writes_the_run_figures_once(tmp_path: Path, capsys: pytes
 
 def test_campaign_on_the_users_system_refutes_consensus_as_falsify_does(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from gpc_verify.spec import load_spec
+    from gpc_verify.inputs.spec import load_spec
 
     p = _withheld_spec(tmp_path)
     out = tmp_path / "campaign"

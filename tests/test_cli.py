@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gpc_verify.cli import main
-from gpc_verify.spec import bundled_examples
+from gpc_verify.cli.main import main
+from gpc_verify.inputs.spec import bundled_examples
 
 EXAMPLES = {p.name: p for p in bundled_examples()}
 REPO = Path(__file__).resolve().parents[1]
@@ -240,7 +240,7 @@ def test_limits_are_overridable_and_named(tmp_path: Path, capsys: pytest.Capture
 @pytest.mark.parametrize("n, text", [(0, "0 B"), (999, "999 B"), (1000, "1 kB"), (999_499, "999 kB"),
                                      (1_000_000, "1 MB"), (4.5e9, "4.5 GB"), (2e15, "2e+03 TB")])
 def test_byte_counts_in_limit_messages_use_si_units(n: float, text: str) -> None:
-    from gpc_verify.limits import _fmt_bytes
+    from gpc_verify.inputs.limits import _fmt_bytes
 
     assert _fmt_bytes(n) == text
 
@@ -250,7 +250,7 @@ def test_docs_state_the_default_limits() -> None:
     ``--max-X`` flag with its default, and the largest switching set."""
     import re
 
-    from gpc_verify.limits import DEFAULT
+    from gpc_verify.inputs.limits import DEFAULT
 
     text = " ".join((REPO / "docs" / "RELIABILITY.md").read_text().split())
     stated = {"max_" + m.group(1): float(m.group(2))
@@ -261,9 +261,9 @@ def test_docs_state_the_default_limits() -> None:
 
 
 def test_limit_estimate_matches_the_simulation() -> None:
-    from gpc_verify.limits import estimate
-    from gpc_verify.simulate import simulate_spec
-    from gpc_verify.spec import loads_spec
+    from gpc_verify.inputs.limits import estimate
+    from gpc_verify.inputs.spec import loads_spec
+    from gpc_verify.run.simulate import simulate_spec
 
     spec = loads_spec(EXAMPLES["example1.toml"].read_text().replace("horizon = 20.0", "horizon = 2.3"))
     est = estimate(spec)

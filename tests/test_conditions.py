@@ -7,8 +7,8 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from gpc_verify.conditions import audit_lhs, theorem1_lhs, theorem2_lhs, xi_hat, xi_tilde
-from gpc_verify.exact import is_negative_definite, to_floats, to_fraction_matrix
+from gpc_verify.design.conditions import audit_lhs, theorem1_lhs, theorem2_lhs, xi_hat, xi_tilde
+from gpc_verify.exact.rational import is_negative_definite, to_floats, to_fraction_matrix
 
 
 def _data(seed: int) -> tuple[np.ndarray, ...]:

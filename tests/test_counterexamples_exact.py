@@ -18,10 +18,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gpc_verify.certificates import check_certificate
-from gpc_verify.design import design_for_spec
-from gpc_verify.design_certificate import GAIN_RTOL, certify_spec_design
-from gpc_verify.spec import load_spec
+from gpc_verify.design.methods import design_for_spec
+from gpc_verify.exact.certificates import check_certificate
+from gpc_verify.exact.design_certificate import GAIN_RTOL, certify_spec_design
+from gpc_verify.inputs.spec import load_spec
 
 ROOT = Path(str(resources.files("gpc_verify") / "counterexamples"))
 NAMES = sorted(p.stem for p in ROOT.glob("*.toml"))

@@ -14,8 +14,9 @@ import cvxpy as cp
 import numpy as np
 import pytest
 
-from gpc_verify import design as dz
-from gpc_verify.design import (
+from gpc_verify.core.errors import DesignError, SpecError
+from gpc_verify.design import methods as dz
+from gpc_verify.design.methods import (
     OBJECTIVES,
     audit_given,
     design_corollary1,
@@ -28,14 +29,13 @@ from gpc_verify.design import (
     xi_hat,
     xi_tilde,
 )
-from gpc_verify.errors import DesignError, SpecError
-from gpc_verify.model import is_stabilizable
-from gpc_verify.sdp import solve_sdp
-from gpc_verify.spec import load_spec
+from gpc_verify.design.sdp import solve_sdp
+from gpc_verify.inputs.model import is_stabilizable
+from gpc_verify.inputs.spec import load_spec
 
 from .paper_examples import PaperExample
 
-EXAMPLES = {p.stem: p for p in __import__("gpc_verify.spec", fromlist=["x"]).bundled_examples()}
+EXAMPLES = {p.stem: p for p in __import__("gpc_verify.inputs.spec", fromlist=["x"]).bundled_examples()}
 
 # --------------------------------------------------------------------------------------
 # helpers
@@ -484,7 +484,7 @@ def test_design_for_spec_bundled_examples(name: str) -> None:
 def test_design_methods_table_drives_the_dispatch() -> None:
     from dataclasses import replace
 
-    from gpc_verify.spec import design_methods
+    from gpc_verify.inputs.spec import design_methods
 
     assert tuple(dz.DESIGN_METHODS) == design_methods()  # the spec accepts exactly the table's methods
     for name, m in dz.DESIGN_METHODS.items():
@@ -537,7 +537,7 @@ def test_each_corollary_objective_optimizes_what_it_names(example2: PaperExample
 
 
 def test_theorem1_for_a_lipschitz_agent_says_it_covers_the_linear_part_only() -> None:
-    from gpc_verify.spec import loads_spec
+    from gpc_verify.inputs.spec import loads_spec
 
     text = EXAMPLES["example2_eps5"].read_text()
     spec = loads_spec(text.replace('method = "corollary2"\nepsilon = 5.0', 'method = "theorem1"\ngamma = 2.0'))

@@ -1,4 +1,4 @@
-"""The falsifier (gpc_verify/falsify.py) is itself checked.
+"""The falsifier (gpc_verify/search/falsify.py) is itself checked.
 
 * Deliberately broken designs must be caught as violating J_x <= J* (Theorem 1 form).
 * Changes that do NOT break the claim must not be "caught": J_x <= J* does not involve K_w
@@ -18,11 +18,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gpc_verify import falsify as F
-from gpc_verify.design import Design, design_for_spec, design_theorem1
-from gpc_verify.simulate import simulate
-from gpc_verify.spec import load_spec
-from gpc_verify.verdict import Check
+from gpc_verify.core.verdict import Check
+from gpc_verify.design.methods import Design, design_for_spec, design_theorem1
+from gpc_verify.inputs.spec import load_spec
+from gpc_verify.run.simulate import simulate
+from gpc_verify.search import falsify as F
 
 REQUIRED = ("jx_le_jstar", "jx_le_jstar_corollary", "v_nonincreasing", "vdot_nonpositive", "consensus")
 
@@ -172,7 +172,7 @@ def test_counterexample_spec_round_trip_is_exact(tmp_path: Path) -> None:
 
 
 def test_cli_falsify(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from gpc_verify.cli import main
+    from gpc_verify.cli.main import main
 
     assert main(["falsify", "--list"]) == 0
     listed = capsys.readouterr().out

@@ -1,4 +1,4 @@
-"""Unit tests of the falsifier's parts (gpc_verify/falsify.py), each on a hand-made input.
+"""Unit tests of the falsifier's parts (gpc_verify/search/falsify.py), each on a hand-made input.
 
 * the search spaces draw what they are documented to draw (agents, horizons, bounds, the
   Corollary-1 construction of ``corollary_cases``), checked on seeded draws without simulating;
@@ -24,13 +24,13 @@ from hypothesis import given
 from hypothesis import seed as hypothesis_seed
 from hypothesis import strategies as st
 
-from gpc_verify import falsify as F
-from gpc_verify.design import Design, design_theorem1, theorem1_lhs
-from gpc_verify.errors import SpecError
-from gpc_verify.model import Nonlinearity
-from gpc_verify.reproducible import controlled
-from gpc_verify.spec import parse_spec
-from gpc_verify.verdict import Check, Verdict
+from gpc_verify.core.errors import SpecError
+from gpc_verify.core.verdict import Check, Verdict
+from gpc_verify.design.methods import Design, design_theorem1, theorem1_lhs
+from gpc_verify.inputs.model import Nonlinearity
+from gpc_verify.inputs.spec import parse_spec
+from gpc_verify.search import falsify as F
+from gpc_verify.search.reproducible import controlled
 
 PATH3 = ((0, 1), (1, 2))
 TRI3 = ((0, 1), (1, 2), (0, 2))
@@ -389,7 +389,7 @@ def test_case_basics_and_spec_round_trip(tmp_path) -> None:  # noqa: ANN001
     assert replace(c, f=f).mu == 0.25
     doc = c.spec_dict()
     assert doc["topology"]["graphs"] == [[[1, 2], [2, 3]], [[1, 2], [2, 3], [1, 3]]]
-    assert doc["title"] == "gpc_verify.falsify case" and "protocol" not in doc and "notes" not in doc
+    assert doc["title"] == "gpc_verify.search.falsify case" and "protocol" not in doc and "notes" not in doc
     assert "K_u" not in doc["design"] and doc["design"] == {"method": "theorem1", "gamma": 1.0}
     back = F.case_from_spec(parse_spec(doc))
     assert [set(g) for g in back.graphs] == [set(g) for g in c.graphs]
@@ -637,7 +637,7 @@ def test_consensus_monodromy_radius_against_the_full_product() -> None:
     des = Design("given", 1.0, None, np.eye(1), np.array([[k]]), np.eye(1), [], {})
     from scipy.linalg import expm
 
-    from gpc_verify.model import laplacian
+    from gpc_verify.inputs.model import laplacian
 
     M = np.eye(4)
     for g in (g0, g1):
@@ -1037,7 +1037,7 @@ def test_falsify_consensus_is_confirmed_at_twice_the_horizon() -> None:
 
 
 def test_run_case_failure_statuses() -> None:
-    from gpc_verify.budget import work_budget
+    from gpc_verify.core.budget import work_budget
 
     long = _case(x0=np.array([[1.0], [-1.0], [0.3]]), graphs=(PATH3,), horizon=20.0)
     ev = F.run_case(long, time_limit=1e-3)
@@ -1123,7 +1123,7 @@ def test_property_runs_at_eight_samples_per_interval(monkeypatch: pytest.MonkeyP
 def test_switching_cases_complete_a_single_graph(monkeypatch: pytest.MonkeyPatch) -> None:
     """When the graph set has one graph, switching_cases adds the path (or the star, when that
     graph is the path), so that there is always a switch."""
-    import gpc_verify.strategies as gs_mod
+    import gpc_verify.search.strategies as gs_mod
 
     for first in ("path", "star"):
         def one_graph(n: int, min_size: int, max_size: int, first: str = first) -> st.SearchStrategy[Any]:

@@ -10,7 +10,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from gpc_verify import figures as F
+from gpc_verify.report import figures as F
 
 A4_TEXT_WIDTH_PT = (210 - 22) / 25.4 * 72  # A4 less the print stylesheet's 11 mm margins
 

@@ -24,7 +24,7 @@ import tomli_w
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from gpc_verify.spec import bundled_examples
+from gpc_verify.inputs.spec import bundled_examples
 
 EXAMPLES = {p.name: p for p in bundled_examples()}
 MEMORY_LIMIT = 2 * 2**30          # bytes of address space of one fuzz run

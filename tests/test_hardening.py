@@ -13,9 +13,9 @@ import copy
 import numpy as np
 import pytest
 
-from gpc_verify.design import audit_given, design_theorem1, theorem1_lhs
-from gpc_verify.errors import SpecError
-from gpc_verify.spec import parse_spec
+from gpc_verify.core.errors import SpecError
+from gpc_verify.design.methods import audit_given, design_theorem1, theorem1_lhs
+from gpc_verify.inputs.spec import parse_spec
 
 A = np.array([[0.0, 1.0], [-1.0, 0.5]])
 B = np.array([[0.0], [1.0]])
@@ -81,7 +81,7 @@ def test_asymmetric_design_R_is_refused(skew: float, ok: bool) -> None:
 def test_falsifier_given_design_checks(t1) -> None:
     from dataclasses import replace
 
-    from gpc_verify import falsify as F
+    from gpc_verify.search import falsify as F
 
     base = F.Case(A, B, Q, "given", (((0, 1),),), 0.5, (0,), np.array([[1.0, 0.0], [0.0, 1.0]]), 1.0,
                   gamma=GAMMA, K_u=t1.K_u, R=t1.R)
@@ -110,7 +110,7 @@ def _fr_to_float(M) -> np.ndarray:
 @pytest.mark.parametrize("mode, term", [("scale", lambda d: 2 * (1 + d) * Q),
                                         ("shift", lambda d: 2 * Q + d * np.eye(2))])
 def test_strict_certificate_solves_the_equation_it_claims(mode: str, term) -> None:
-    from gpc_verify.certificates import certify_theorem1_strict
+    from gpc_verify.exact.certificates import certify_theorem1_strict
 
     delta = 0.1
     cert = certify_theorem1_strict(A, B, Q, GAMMA, delta, mode=mode)
@@ -123,8 +123,8 @@ def test_strict_certificate_solves_the_equation_it_claims(mode: str, term) -> No
 
 
 def test_user_strict_certificate_solves_its_equation_and_keeps_the_gain(t1) -> None:
-    from gpc_verify.design_certificate import certify_spec_design
-    from gpc_verify.spec import parse_spec
+    from gpc_verify.exact.design_certificate import certify_spec_design
+    from gpc_verify.inputs.spec import parse_spec
 
     spec = parse_spec({"agent": {"A": A.tolist(), "B": B.tolist()}, "cost": {"Q": Q.tolist()},
                        "design": {"method": "theorem1", "gamma": GAMMA}})
@@ -138,9 +138,9 @@ def test_user_strict_certificate_solves_its_equation_and_keeps_the_gain(t1) -> N
 
 
 def test_certificate_reader_refuses_ragged_rows(t1) -> None:
-    from gpc_verify.certificates import check_certificate
-    from gpc_verify.design_certificate import certify_spec_design
-    from gpc_verify.spec import parse_spec
+    from gpc_verify.exact.certificates import check_certificate
+    from gpc_verify.exact.design_certificate import certify_spec_design
+    from gpc_verify.inputs.spec import parse_spec
 
     spec = parse_spec({"agent": {"A": A.tolist(), "B": B.tolist()}, "cost": {"Q": Q.tolist()},
                        "design": {"method": "theorem1", "gamma": GAMMA}})
@@ -153,7 +153,7 @@ def test_certificate_reader_refuses_ragged_rows(t1) -> None:
 
 @pytest.mark.parametrize("scale, fails", [(1.0, False), (2.0, True)])
 def test_corollary_bbt_hypothesis_note(scale: float, fails: bool) -> None:
-    from gpc_verify.design import design_corollary1
+    from gpc_verify.design.methods import design_corollary1
 
     d = design_corollary1(A, scale * B, Q, 5.0)
     noted = any("lambda_max(B B^T) <= 1 fails" in n for n in d.notes)
@@ -162,7 +162,7 @@ def test_corollary_bbt_hypothesis_note(scale: float, fails: bool) -> None:
 
 
 def test_a_pass_within_tolerance_says_so() -> None:
-    from gpc_verify.verdict import check_ge, check_le
+    from gpc_verify.core.verdict import check_ge, check_le
 
     c = check_ge("Rt >= I/eps", -1.7e-8, 0.0, 1e-7)
     assert c.passed and "within tolerance only" in c.detail and "1.7e-08" in c.detail

@@ -6,7 +6,7 @@ but none of python-control's package, cvxpy, sympy, matplotlib, dask, jinja2, ne
 hypothesis, latex2mathml or jsonschema: each of those is imported by the code that uses it (the
 falsifier's margins, which ``simulate`` uses, import hypothesis only for a search or a draw).
 Theorem 1's Riccati equation is still solved by python-control's ``care``, loaded from
-``control/mateqn.py`` alone (:func:`gpc_verify.riccati.python_control_mateqn`). The start-up
+``control/mateqn.py`` alone (:func:`gpc_verify.design.riccati.python_control_mateqn`). The start-up
 times themselves are measured by ``benchmarks/bench_startup.py``.
 """
 
@@ -73,7 +73,7 @@ def test_example1_commands_load_no_heavy_library(command: str) -> None:
 def test_falsifier_margins_load_no_hypothesis() -> None:
     """The falsifier's claims, cases and margins (used by ``simulate`` to decide a stored
     counterexample's claims) import hypothesis only when a search or a draw runs."""
-    _, modules = _loaded("import json, sys, gpc_verify.falsify as F; F.CLAIMS; "
+    _, modules = _loaded("import json, sys, gpc_verify.search.falsify as F; F.CLAIMS; "
                          'print(json.dumps({"rc": 0, "modules": sorted(sys.modules)}))')
     assert _roots(modules, ("hypothesis",)) == []
 

@@ -16,32 +16,32 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from gpc_verify.design import theorem1_lhs
-from gpc_verify.ledger import load_obligations
-from gpc_verify.proofs import _corollary_lemmas as LEMMAS
-from gpc_verify.proofs import model_identities as M
-from gpc_verify.proofs import theorem1 as T1
-from gpc_verify.proofs._corollary_lemmas import (
+from gpc_verify.claims.ledger import load_obligations
+from gpc_verify.core.verdict import Kind, Verdict
+from gpc_verify.design.methods import theorem1_lhs
+from gpc_verify.proofs.xi import _corollary_lemmas as LEMMAS
+from gpc_verify.proofs.xi import model_identities as M
+from gpc_verify.proofs.xi import theorem1 as T1
+from gpc_verify.proofs.xi._corollary_lemmas import (
     bound_correct,
     bound_paper,
     integrand_bound_check,
     schur_numeric,
     shrink_rbbr,
 )
-from gpc_verify.proofs._exact import is_pd_exact, is_psd_exact, is_zero, residual
-from gpc_verify.proofs._graphs import edges_complete, exact_basis
-from gpc_verify.proofs._integrator_pair import integrator_pair, integrator_pair_numeric
-from gpc_verify.proofs._numeric import hamiltonian_solutions, riccati_R
-from gpc_verify.proofs._outcomes import identity_outcome
-from gpc_verify.proofs._symbolic_n import N_SYM, nc_reduce, nc_symbols, quad_pair
-from gpc_verify.verdict import Kind, Verdict
+from gpc_verify.proofs.xi._exact import is_pd_exact, is_psd_exact, is_zero, residual
+from gpc_verify.proofs.xi._graphs import edges_complete, exact_basis
+from gpc_verify.proofs.xi._integrator_pair import integrator_pair, integrator_pair_numeric
+from gpc_verify.proofs.xi._numeric import hamiltonian_solutions, riccati_R
+from gpc_verify.proofs.xi._outcomes import identity_outcome
+from gpc_verify.proofs.xi._symbolic_n import N_SYM, nc_reduce, nc_symbols, quad_pair
 
 from .conftest import ci_results_for
 from .ledger_checks import assert_sound_outcome
 
-MY_MODULES = ("gpc_verify.proofs.model_identities", "gpc_verify.proofs.theorem1",
-              "gpc_verify.proofs.corollary1", "gpc_verify.proofs.theorem2",
-              "gpc_verify.proofs.corollary2")
+MY_MODULES = ("gpc_verify.proofs.xi.model_identities", "gpc_verify.proofs.xi.theorem1",
+              "gpc_verify.proofs.xi.corollary1", "gpc_verify.proofs.xi.theorem2",
+              "gpc_verify.proofs.xi.corollary2")
 
 
 def _mine(ob) -> bool:
@@ -203,7 +203,7 @@ def test_every_obligation_is_well_formed():
 def test_modules_have_static_and_trajectory_sections():
     import inspect
 
-    for mod in (T1, __import__("gpc_verify.proofs.theorem2", fromlist=["x"])):
+    for mod in (T1, __import__("gpc_verify.proofs.xi.theorem2", fromlist=["x"])):
         src = inspect.getsource(mod)
         assert src.index("# static obligations") < src.index("# trajectory obligations (simulation)")
 

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from gpc_verify.ledger import Context, load_obligations, run_obligation
-from gpc_verify.verdict import Verdict
+from gpc_verify.claims.ledger import Context, load_obligations, run_obligation
+from gpc_verify.core.verdict import Verdict
 
 
 def _run(oid: str):

@@ -20,7 +20,7 @@ PRESENTATION = ("spec_toml", "command", "spec_path")
 """Counterexample fields that say how to show or re-run it (text, paths), not what it is."""
 
 _DRAWS = ("random cases drawn anew: hypothesis no longer mixes in literal constants mined from local source "
-          "files (gpc_verify.reproducible), so the draws for a seed no longer depend on the install mode")
+          "files (gpc_verify.search.reproducible), so the draws for a seed no longer depend on the install mode")
 CHANGED: dict[str, str] = {
     "T1.cert": "split into T1.cert.riccati (inconclusive: zero margin), T1.cert.strict and T1.cert.published: "
                "the bundle said 'proved' although its design row was inconclusive",

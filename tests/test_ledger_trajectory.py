@@ -15,12 +15,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from gpc_verify.design import design_for_spec
-from gpc_verify.ledger import Context, load_obligations
-from gpc_verify.proofs import _trajectory as TR
-from gpc_verify.simulate import simulate
-from gpc_verify.spec import load_spec, loads_spec
-from gpc_verify.verdict import Verdict
+from gpc_verify.claims.ledger import Context, load_obligations
+from gpc_verify.core.verdict import Verdict
+from gpc_verify.design.methods import design_for_spec
+from gpc_verify.inputs.spec import load_spec, loads_spec
+from gpc_verify.proofs.xi import _trajectory as TR
+from gpc_verify.run.simulate import simulate
 
 from .conftest import ci_results_for
 from .ledger_checks import assert_sound_outcome

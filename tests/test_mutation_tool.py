@@ -71,7 +71,7 @@ def test_sample_is_seeded_and_spread_over_the_targets(M: ModuleType) -> None:
     a = M.sample(4, 3)
     assert [(m.module, m.index) for m in a] == [(m.module, m.index) for m in M.sample(4, 3)]
     assert [(m.module, m.index) for m in a] != [(m.module, m.index) for m in M.sample(4, 4)]
-    assert {m.module for m in M.sample(6, 1, ["gpc_verify/spec.py"])} == {"gpc_verify/spec.py"}
+    assert {m.module for m in M.sample(6, 1, ["gpc_verify/inputs/spec.py"])} == {"gpc_verify/inputs/spec.py"}
 
 
 def test_score_leaves_out_equivalent_and_flaky_mutants(M: ModuleType) -> None:

@@ -14,9 +14,9 @@ def _run(code: str, cwd: Path) -> subprocess.CompletedProcess[str]:
 
 def test_proofs_import_inside_the_package(tmp_path: Path) -> None:
     # Run outside the checkout so that only the installed package is importable.
-    ok = _run("import gpc_verify.proofs.theorem1 as t; print(t.__name__)", tmp_path)
+    ok = _run("import gpc_verify.proofs.xi.theorem1 as t; print(t.__name__)", tmp_path)
     assert ok.returncode == 0, ok.stderr
-    assert ok.stdout.strip() == "gpc_verify.proofs.theorem1"
+    assert ok.stdout.strip() == "gpc_verify.proofs.xi.theorem1"
 
 
 def test_no_top_level_proofs_module(tmp_path: Path) -> None:

@@ -1,6 +1,6 @@
 """Property tests of Theorem 1, Theorem 2 and Corollaries 1-2 on generated systems.
 
-The property logic lives in :mod:`gpc_verify.falsify` (``run_property``) so that the ledger
+The property logic lives in :mod:`gpc_verify.search.falsify` (``run_property``) so that the ledger
 uses the same code and the same counts. A property the paper proves correctly must have no
 failure; where the paper can be wrong (V across switching instants, consensus under the reset
 rule, the Corollary form of J*), the test asserts that the suite computes its verdict
@@ -19,9 +19,9 @@ import numpy as np
 import pytest
 from hypothesis import settings
 
-from gpc_verify import falsify as F
-from gpc_verify.spec import dump_spec, loads_spec
-from gpc_verify.verdict import Verdict, verdict_from_counts
+from gpc_verify.core.verdict import Verdict, verdict_from_counts
+from gpc_verify.inputs.spec import dump_spec, loads_spec
+from gpc_verify.search import falsify as F
 
 SEED = int(os.environ.get("GPC_PROPERTY_SEED", "20261214"))
 
@@ -133,7 +133,7 @@ def test_v_jump_of_finding_a_equals_the_reset_term() -> None:
     jump is -sum_removed (w-1)^2 + (2 gamma/N) sum_added (w_old - 1), and V increases."""
     case = _case_b(horizon=2.0)
     design = F.case_design(case)
-    from gpc_verify.simulate import simulate
+    from gpc_verify.run.simulate import simulate
 
     sim = simulate(case.agent(), case.Q, design, case.topology(), case.x0, case.horizon)
     exp = F.expected_v_jumps(case, design, sim)

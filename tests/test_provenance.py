@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from gpc_verify import provenance as P
+from gpc_verify.report import provenance as P
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -16,9 +16,9 @@ from pathlib import Path
 
 import pytest
 
-from gpc_verify import ledger
-from gpc_verify import registry as R
-from gpc_verify.cli import main
+from gpc_verify.claims import ledger
+from gpc_verify.claims import registry as R
+from gpc_verify.cli.main import main
 
 TOY_MODULE = '''
 """A toy decider: (1 + x)^2 = 1 + 2x + x^2, by sympy."""
@@ -104,7 +104,7 @@ def test_toy_claim_reaches_ledger_falsifier_and_report(toy_paper: Path, tmp_path
     listed = capsys.readouterr().out
     assert "toy_square_margin" in listed and "a toy property attacking the toy claim" in listed
 
-    from gpc_verify import report
+    from gpc_verify.report import html as report
 
     entries = [r.to_json() for r in results]
     reproduction = {"rows": [], "reconstruction": "none", "distribution": {"runs": 0},

@@ -28,7 +28,7 @@ from pylatexenc.latexwalker import (
     LatexWalker,
 )
 
-from gpc_verify import referee as R
+from gpc_verify.report import referee as R
 
 # --------------------------------------------------------------------------------------
 # fixtures
@@ -309,8 +309,9 @@ def _no_run(*args: Any, **kwargs: Any) -> Any:
 def test_referee_reuses_reports_report_json(report_run: dict[str, Any], tmp_path: Path,
                                             monkeypatch: pytest.MonkeyPatch,
                                             capsys: pytest.CaptureFixture[str]) -> None:
-    from gpc_verify import ledger, report
-    from gpc_verify.cli import main
+    from gpc_verify.claims import ledger
+    from gpc_verify.cli.main import main
+    from gpc_verify.report import html as report
 
     (tmp_path / "reports").mkdir()
     shutil.copy(report_run["json"], tmp_path / "reports" / "report.json")
@@ -361,7 +362,7 @@ def test_reuse_problem_names_what_differs(data: dict[str, Any]) -> None:
 
 
 def test_referee_from_a_file_that_is_not_a_report(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    from gpc_verify.cli import main
+    from gpc_verify.cli.main import main
 
     bad = tmp_path / "x.json"
     bad.write_text('{"a": 1}', encoding="utf-8")
@@ -376,7 +377,7 @@ def test_referee_from_a_file_that_is_not_a_report(tmp_path: Path, capsys: pytest
 
 
 def test_quotes_name_claims_of_the_registry_and_balance_their_math() -> None:
-    from gpc_verify.registry import registry
+    from gpc_verify.claims.registry import registry
 
     q = R.load_quotes()
     ids = {c.id for c in registry().claims}
@@ -422,8 +423,8 @@ def _toy_claim(id: str, verdict: str, role: str = "step", depends_on: tuple[str,
 
 
 def _toy_report() -> dict[str, Any]:
-    from gpc_verify import findings as F
-    from gpc_verify.commands import reproduction_commands
+    from gpc_verify.report import findings as F
+    from gpc_verify.report.commands import reproduction_commands
 
     ledger = [
         _toy_claim("T9.lemma", "proved", "lemma"),

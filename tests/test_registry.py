@@ -1,13 +1,13 @@
-"""The bundled claim registry (gpc_verify/papers/xi.toml) and what is derived from it."""
+"""The bundled claim registry (proofs/xi/claims.toml) and what is derived from it."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
 
-from gpc_verify import falsify as F
-from gpc_verify import ledger
-from gpc_verify.registry import ROLES, registry, schema_enums
+from gpc_verify.claims import ledger
+from gpc_verify.claims.registry import ROLES, registry, schema_enums
+from gpc_verify.search import falsify as F
 
 SCHEMA = Path(ledger.__file__).parent / "schemas" / "report.schema.json"
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from gpc_verify import registry as R
+from gpc_verify.claims import registry as R
 
 BASE = '[paper]\nextends = "xi"\n'
 
@@ -25,11 +25,11 @@ def _paper(tmp_path: Path, text: str, name: str = "p.toml") -> Path:
 @pytest.mark.parametrize("modules, problem", [
     ('["this"]', r"modules\[0\]: 'this' is not a decider module"),
     ('["venv.__main__"]', r"modules\[0\]: 'venv.__main__' is not a decider module"),
-    ('["gpc_verify.cli"]', r"modules\[0\]: 'gpc_verify.cli' is not a decider module"),
-    ('["gpc_verify.proofs.theorem1", "os"]', r"modules\[1\]: 'os' is not a decider module"),
+    ('["gpc_verify.cli.main"]', r"modules\[0\]: 'gpc_verify.cli.main' is not a decider module"),
+    ('["gpc_verify.proofs.xi.theorem1", "os"]', r"modules\[1\]: 'os' is not a decider module"),
     ('["gpc_verify.proofs..x"]', r"modules\[0\]: 'gpc_verify.proofs..x' is not a decider module"),
-    ('["gpc_verify.proofs.nope"]', r"modules\[0\]: no module named 'gpc_verify.proofs.nope'"),
-    ('"gpc_verify.proofs.theorem1"', r"paper.modules: must be a list of strings"),
+    ('["gpc_verify.proofs.xi.nope"]', r"modules\[0\]: no module named 'gpc_verify.proofs.xi.nope'"),
+    ('"gpc_verify.proofs.xi.theorem1"', r"paper.modules: must be a list of strings"),
 ])
 def test_decider_modules_are_checked_before_any_import(tmp_path: Path, modules: str, problem: str) -> None:
     before = set(sys.modules)

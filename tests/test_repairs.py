@@ -1,5 +1,5 @@
 """Tests of the protocol variant ``[protocol] reset`` and of the repaired statements
-(gpc_verify.proofs.repairs).
+(gpc_verify.proofs.xi.repairs).
 
 * the spec option is validated with a field-named error and reaches the simulator;
 * with ``reset = "keep"`` no weight jumps; ``U = V - V2`` is continuous at switching instants,
@@ -21,19 +21,19 @@ import pytest
 import sympy as sp
 
 import gpc_verify
-from gpc_verify import falsify as F
-from gpc_verify.cli import main
-from gpc_verify.errors import SpecError
-from gpc_verify.ledger import Context
-from gpc_verify.proofs import _repair_argument as RA
-from gpc_verify.proofs import repairs as RP
-from gpc_verify.proofs._exact import is_psd_exact, is_zero
-from gpc_verify.proofs._graphs import L_N, laplacian_exact
-from gpc_verify.proofs._outcomes import IdentityCase, identity_outcome
-from gpc_verify.registry import registry
-from gpc_verify.simulate import pair_index, simulate, simulate_spec
-from gpc_verify.spec import load_spec, loads_spec
-from gpc_verify.verdict import Verdict
+from gpc_verify.claims.ledger import Context
+from gpc_verify.claims.registry import registry
+from gpc_verify.cli.main import main
+from gpc_verify.core.errors import SpecError
+from gpc_verify.core.verdict import Verdict
+from gpc_verify.inputs.spec import load_spec, loads_spec
+from gpc_verify.proofs.xi import _repair_argument as RA
+from gpc_verify.proofs.xi import repairs as RP
+from gpc_verify.proofs.xi._exact import is_psd_exact, is_zero
+from gpc_verify.proofs.xi._graphs import L_N, laplacian_exact
+from gpc_verify.proofs.xi._outcomes import IdentityCase, identity_outcome
+from gpc_verify.run.simulate import pair_index, simulate, simulate_spec
+from gpc_verify.search import falsify as F
 
 CEX = Path(gpc_verify.__file__).resolve().parent / "counterexamples"
 TEXT = (CEX / "consensus_resets.toml").read_text()
@@ -92,7 +92,7 @@ def test_simulate_rejects_an_unknown_reset_naming_the_field():
 def test_case_round_trip_keeps_the_variant():
     case = F.case_from_spec(_keep_spec())
     assert case.reset == "keep"
-    from gpc_verify.spec import parse_spec
+    from gpc_verify.inputs.spec import parse_spec
 
     assert parse_spec(case.spec_dict()).reset == "keep"
     assert "protocol" not in replace(case, reset="one").spec_dict()

@@ -22,11 +22,11 @@ import jsonschema
 import numpy as np
 import pytest
 
-from gpc_verify import findings as F
-from gpc_verify import report
-from gpc_verify.evidence_view import MAX_ROWS, MAX_TEXT, compact_toml, evidence_rows, value_text
-from gpc_verify.referee import SECTIONS, referee_markdown
-from gpc_verify.registry import registry
+from gpc_verify.claims.registry import registry
+from gpc_verify.report import findings as F
+from gpc_verify.report import html as report
+from gpc_verify.report.evidence_view import MAX_ROWS, MAX_TEXT, compact_toml, evidence_rows, value_text
+from gpc_verify.report.referee import SECTIONS, referee_markdown
 
 
 @pytest.fixture
@@ -404,7 +404,7 @@ def test_graphs_cover_every_theorem_readably(data: dict[str, Any], report_run: d
     one of its graphs, and no graph is wider than ``MAX_WIDTH`` (so labels keep 10-11 px)."""
     from xml.etree import ElementTree
 
-    from gpc_verify import proofgraph
+    from gpc_verify.report import proofgraph
 
     by_id = {e["id"]: e for e in data["ledger"]}
     keys = list(dict.fromkeys(g["theorem"] for g in data["graphs"]))
@@ -538,7 +538,7 @@ def test_referee_section_and_markdown(data: dict[str, Any], page: str, tmp_path:
 
 def test_referee_cli_from_a_report(report_run: dict[str, Any], tmp_path: Path,
                                    capsys: pytest.CaptureFixture[str]) -> None:
-    from gpc_verify.cli import main
+    from gpc_verify.cli.main import main
 
     out = tmp_path / "referee.md"
     assert main(["referee", "--from", str(report_run["json"]), "--out", str(out)]) == 0
@@ -563,7 +563,7 @@ def test_spec_files_written_next_to_the_report(data: dict[str, Any], report_run:
 
 
 def test_explain_an_obligation_and_a_finding(report_run: dict[str, Any], capsys: pytest.CaptureFixture[str]) -> None:
-    from gpc_verify.cli import main
+    from gpc_verify.cli.main import main
 
     f = report_run["data"]["findings"][0]
     assert main(["explain", f["id"], "--from", str(report_run["json"])]) == 0
@@ -691,7 +691,7 @@ def test_compact_toml_round_trips() -> None:
 
 
 def test_thinned_curves_keep_extremes_and_jumps() -> None:
-    from gpc_verify.figures import thin
+    from gpc_verify.report.figures import thin
 
     t = np.linspace(0, 10, 20001)
     y = np.sin(7 * t) * np.exp(-t / 5)

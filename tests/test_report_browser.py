@@ -37,7 +37,7 @@ from typing import Any
 
 import pytest
 
-from gpc_verify import report
+from gpc_verify.report import html as report
 
 pytestmark = pytest.mark.browser
 

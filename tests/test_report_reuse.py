@@ -14,9 +14,10 @@ from typing import Any
 
 import pytest
 
-from gpc_verify import ledger, report
-from gpc_verify import reproduce as reproduce_module
-from gpc_verify.cli import main
+from gpc_verify.claims import ledger
+from gpc_verify.cli.main import main
+from gpc_verify.report import html as report
+from gpc_verify.report import reproduce as reproduce_module
 
 from .conftest import SMALL_SPEC
 

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from gpc_verify.reproduce import CONSISTENT, CONTRADICTED, NOT_REPRODUCIBLE, REPRODUCED, printed_unit, reproduce
+from gpc_verify.report.reproduce import CONSISTENT, CONTRADICTED, NOT_REPRODUCIBLE, REPRODUCED, printed_unit, reproduce
 
 VERDICTS = {REPRODUCED, CONSISTENT, NOT_REPRODUCIBLE, CONTRADICTED}
 
@@ -49,7 +49,7 @@ def test_example1_gain_row_is_computed(rep) -> None:
 
 
 def test_kw_relation_row_detects_a_wrong_product(rep) -> None:
-    from gpc_verify.reproduce import _kw_relation_row
+    from gpc_verify.report.reproduce import _kw_relation_row
 
     good = row(rep, "Example 1", "K_w = K_u^T K_u")
     assert good.verdict == REPRODUCED

@@ -1,7 +1,7 @@
 """Verdicts depend on the seed only: not on the install mode, the working directory or pytest.
 
 Hypothesis mines literal constants from *local* source files (outside ``site-packages``) and
-may replay an example database; :mod:`gpc_verify.reproducible` controls both. The decisive
+may replay an example database; :mod:`gpc_verify.search.reproducible` controls both. The decisive
 test runs a ledger obligation with random cases from this (editable) checkout and from a
 regular install (``pip install --no-deps --target .../site-packages``, run from a temporary
 working directory) and requires identical verdicts and evidence.
@@ -22,7 +22,7 @@ from hypothesis import seed as hypothesis_seed
 from hypothesis import strategies as st
 from hypothesis.internal.conjecture import providers
 
-from gpc_verify import reproducible as R
+from gpc_verify.search import reproducible as R
 
 REPO = Path(__file__).resolve().parents[1]
 OBLIGATION = "T1.assump-bounded"
@@ -89,7 +89,7 @@ def test_settings_do_not_inherit_the_loaded_profile() -> None:
 
 
 def test_falsify_records_the_methods_that_ran() -> None:
-    from gpc_verify.falsify import falsify
+    from gpc_verify.search.falsify import falsify
 
     res = falsify("jx_le_jstar", budget=3, seed=5)
     by = res.details["evaluations_by_method"]
@@ -154,8 +154,8 @@ def test_ledger_in_this_process_equals_the_cli(editable_cli: dict) -> None:
     """The in-process twin of the test above: in this process (the suite's profile loaded, designs
     and spec runs cached by earlier tests or by the first run here) the obligation gives what the
     CLI gives, solver provenance included."""
-    from gpc_verify.ledger import run_ledger
-    from gpc_verify.verdict import jsonable
+    from gpc_verify.claims.ledger import run_ledger
+    from gpc_verify.core.verdict import jsonable
 
     cli = copy.deepcopy(editable_cli)["obligations"]
     for _ in range(2):  # the second run finds every design and spec run it needs cached

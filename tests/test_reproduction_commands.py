@@ -70,9 +70,9 @@ def test_every_printed_command_reproduces_its_verdict(report_run: dict[str, Any]
 
 @pytest.mark.parametrize("locator", ["counterexample:consensus_resets", "example:example1"])
 def test_bundled_locators_resolve_from_anywhere(locator: str, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    from gpc_verify.resources import bundled_files, resolve_spec_argument
-    from gpc_verify.resources import locator as locator_of
-    from gpc_verify.spec import load_spec
+    from gpc_verify.inputs.resources import bundled_files, resolve_spec_argument
+    from gpc_verify.inputs.resources import locator as locator_of
+    from gpc_verify.inputs.spec import load_spec
 
     monkeypatch.chdir(tmp_path)
     path = resolve_spec_argument(locator)

@@ -10,13 +10,13 @@ from pathlib import Path
 
 import pytest
 
-from gpc_verify import cert_check as CC
-from gpc_verify import safe_json
-from gpc_verify.certificates import check_certificate
-from gpc_verify.cli import main
-from gpc_verify.errors import SpecError
-from gpc_verify.exact import decide, fmat, short
-from gpc_verify.resources import resolve_spec_argument  # noqa: F401  (the package's resources load)
+from gpc_verify.cli.main import main
+from gpc_verify.core import safe_json
+from gpc_verify.core.errors import SpecError
+from gpc_verify.exact import checker as CC
+from gpc_verify.exact.certificates import check_certificate
+from gpc_verify.exact.rational import decide, fmat, short
+from gpc_verify.inputs.resources import resolve_spec_argument  # noqa: F401  (the package's resources load)
 
 CERT = Path(CC.__file__).parent / "counterexamples" / "consensus_resets.cert.json"
 
@@ -98,7 +98,8 @@ def test_report_json_read_back_strictly(tmp_path: Path, text: str, problem: str,
 
 def test_a_report_json_of_the_suite_is_read_back(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """The strict reader accepts what the report writes (a one-obligation report)."""
-    from gpc_verify import ledger, report
+    from gpc_verify.claims import ledger
+    from gpc_verify.report import html as report
 
     results = [r for r in ledger.run_ledger(profile="ci", only="M.LN") if r.obligation.id == "M.LN"]
     reproduction = {"rows": [], "reconstruction": "none", "distribution": {"runs": 0},
@@ -122,7 +123,7 @@ def test_an_interrupt_waits_until_the_report_pair_is_in_place() -> None:
     import os
     import signal
 
-    from gpc_verify import report
+    from gpc_verify.report import html as report
 
     reached = []
     with pytest.raises(KeyboardInterrupt):

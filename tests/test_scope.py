@@ -11,15 +11,15 @@ from __future__ import annotations
 
 import sympy as sp
 
-from gpc_verify.ledger import Context, load_obligations, run_obligation, summarize
-from gpc_verify.proofs import _general as G
-from gpc_verify.proofs import _kron as KR
-from gpc_verify.proofs import theorem1 as T1
-from gpc_verify.proofs._graphs import L_N, exact_basis
-from gpc_verify.proofs._outcomes import IdentityCase, general_with_instances, identity_outcome
-from gpc_verify.proofs._setups import make_setup
-from gpc_verify.proofs._symbolic import kron, scalar
-from gpc_verify.verdict import Evidence, Outcome, Scope, Verdict, conjoin
+from gpc_verify.claims.ledger import Context, load_obligations, run_obligation, summarize
+from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict, conjoin
+from gpc_verify.proofs.xi import _general as G
+from gpc_verify.proofs.xi import _kron as KR
+from gpc_verify.proofs.xi import theorem1 as T1
+from gpc_verify.proofs.xi._graphs import L_N, exact_basis
+from gpc_verify.proofs.xi._outcomes import IdentityCase, general_with_instances, identity_outcome
+from gpc_verify.proofs.xi._setups import make_setup
+from gpc_verify.proofs.xi._symbolic import kron, scalar
 
 
 def _out(verdict: Verdict, scope: Scope | None = None, summary: str = "") -> Outcome:

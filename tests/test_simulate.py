@@ -1,4 +1,4 @@
-"""Tests of :mod:`gpc_verify.simulate` against independent facts.
+"""Tests of :mod:`gpc_verify.run.simulate` against independent facts.
 
 Closed forms (two agents, scalar), the invariant eq. (4), a naive dense implementation of
 eq. (3), the reset rule of Section II on a hand-built case, the bookkeeping of V (eq. (10)) and
@@ -17,10 +17,10 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
-from gpc_verify.design import Design, design_theorem1
-from gpc_verify.errors import SpecError
-from gpc_verify.model import Agent, Nonlinearity, Topology, laplacian
-from gpc_verify.simulate import (
+from gpc_verify.core.errors import SpecError
+from gpc_verify.design.methods import Design, design_theorem1
+from gpc_verify.inputs.model import Agent, Nonlinearity, Topology, laplacian
+from gpc_verify.run.simulate import (
     pair_arrays,
     pair_index,
     pair_position,
@@ -335,7 +335,7 @@ def test_aggregate_V_equals_per_pair_V(seed: int, reset: str) -> None:
 
 def test_reset_added_edges_only_touches_added() -> None:
     """The reset rule of Section II in one place: newly added edges restart from 1, others keep."""
-    from gpc_verify.simulate import reset_added_edges
+    from gpc_verify.run.simulate import reset_added_edges
 
     W = np.array([1.5, 2.0, 3.0, 4.0])
     reset_added_edges(W, np.array([1, 3], np.intp))
@@ -345,7 +345,7 @@ def test_reset_added_edges_only_touches_added() -> None:
 def test_non_finite_state_stops_the_run() -> None:
     """f that evaluates to inf or nan (``exp(exp(exp(x1)))`` at x1 = 2, ``x1/x1`` at x1 = 0): the run stops at once
     with 'non-finite state at t = ...' instead of shrinking its step forever."""
-    from gpc_verify.errors import SimulationDiverged
+    from gpc_verify.core.errors import SimulationDiverged
 
     A = np.zeros((1, 1))
     B = np.ones((1, 1))
@@ -358,7 +358,7 @@ def test_non_finite_state_stops_the_run() -> None:
 
 def test_divergence_bound_stops_the_run() -> None:
     """Exponential growth of the disagreement past a stated bound is reported as divergence."""
-    from gpc_verify.errors import SimulationDiverged
+    from gpc_verify.core.errors import SimulationDiverged
 
     top = Topology(2, (((0, 1),),), 1.0, (0,))
     with pytest.raises(SimulationDiverged, match=r"divergence at t = .*bound 1e\+06"):
@@ -393,7 +393,7 @@ def test_recording_is_decimated_with_exact_bookkeeping(example1: tuple[Agent, De
 def test_recording_plan_stays_within_max_samples(n_iv: int, spi: int, max_samples: int) -> None:
     """Stored samples exceed ``max_samples`` by at most 3 (the last interval's two ends, always
     kept, and one for an odd cap), and every stored interval keeps both of its ends."""
-    from gpc_verify.simulate import _recording_plan
+    from gpc_verify.run.simulate import _recording_plan
 
     keep, stride, k = _recording_plan(n_iv, spi, ny=3, max_samples=max_samples)
     kept = [m for m in range(n_iv) if m % stride == 0 or m == n_iv - 1]
@@ -429,7 +429,7 @@ def test_pair_tracking_limits_are_inclusive(monkeypatch: pytest.MonkeyPatch) -> 
     """``pair_weights=True`` tracks up to the pair limit and refuses one graph size more, naming the
     field; an indefinite K_w switches to tracking every pair up to its own limit and beyond it says
     that V uses the final weights. Limits are lowered so that the boundary is a few agents."""
-    import gpc_verify.simulate as S
+    import gpc_verify.run.simulate as S
 
     monkeypatch.setattr(S, "_PAIRS_MAX", 15)       # N = 6 has 15 pairs, N = 7 has 21
     monkeypatch.setattr(S, "_AUTO_PAIRS_MAX", 15)
@@ -594,7 +594,7 @@ def test_vdot_formula_branches_agree(example1_run, example1, monkeypatch: pytest
     """The paper's V' after eq. (13) by the eigenbasis of L_sigma,0 (N <= 1000) and by the
     edge identity sum_i lambda_i xt_i^T K xt_i = sum_edges (e_i - e_k)^T K (e_i - e_k) (larger N):
     the same numbers on the same trajectory, with the edge branch forced on a small N."""
-    from gpc_verify import simulate as S
+    from gpc_verify.run import simulate as S
 
     res = example1_run
     agent, des, top = example1
@@ -730,8 +730,8 @@ def test_cli_simulate_divergence_exits_1_quickly(tmp_path, capsys) -> None:
     """``gpc-verify simulate`` on a run whose disagreement grows like e^{60 t} (A + 60 I, given
     K_u = 0, so no coupling): exit 1 with 'divergence at t = ...' past the stated bound, no
     traceback, instead of integrating towards overflow."""
-    from gpc_verify.cli import main
-    from gpc_verify.spec import bundled_examples
+    from gpc_verify.cli.main import main
+    from gpc_verify.inputs.spec import bundled_examples
 
     src = next(p for p in bundled_examples() if p.name == "example1.toml").read_text()
     A = (np.array([[-3.375, -4.500, -4.125, -3.250], [1.625, -1.500, -1.125, 1.250],

@@ -1,8 +1,8 @@
 """Solver provenance does not depend on what ran before in the process.
 
 A ledger obligation names the solver runs behind its verdict (``evidence.solver``, from
-:mod:`gpc_verify.solverlog`). The designs and spec runs it uses are cached for the whole process
-(``falsify._DESIGN_CACHE``, :mod:`gpc_verify.pipeline`) and for the ledger run (``Context.cached``).
+:mod:`gpc_verify.core.solverlog`). The designs and spec runs it uses are cached for the whole process
+(``falsify._DESIGN_CACHE``, :mod:`gpc_verify.run.pipeline`) and for the ledger run (``Context.cached``).
 A reused value must name the same solver runs as a freshly computed one, counted once per capture,
 so that an obligation run after other work reports what the CLI reports for it alone.
 """
@@ -15,11 +15,12 @@ from pathlib import Path
 
 import numpy as np
 
-from gpc_verify import falsify as F
-from gpc_verify import pipeline, solverlog
-from gpc_verify.ledger import Context
-from gpc_verify.resources import KINDS, package_dir
-from gpc_verify.spec import loads_spec
+from gpc_verify.claims.ledger import Context
+from gpc_verify.core import solverlog
+from gpc_verify.inputs.resources import KINDS, package_dir
+from gpc_verify.inputs.spec import loads_spec
+from gpc_verify.run import pipeline
+from gpc_verify.search import falsify as F
 
 from .conftest import SMALL_SPEC
 
@@ -86,7 +87,7 @@ def test_an_obligation_reads_the_same_after_the_checks_it_shares_values_with() -
     """``T1.statement`` reuses the outcome of ``T1.consensus`` (and its runs) within one ledger run:
     its evidence must be what it is when it runs first, so running ``T1.consensus`` before it may
     neither leave that outcome edited nor hide the solver runs behind it."""
-    from gpc_verify.ledger import load_obligations, run_obligation
+    from gpc_verify.claims.ledger import load_obligations, run_obligation
 
     obs = {o.id: o for o in load_obligations()}
     seed = 2001450387

@@ -9,9 +9,9 @@ import math
 import numpy as np
 import pytest
 
-from gpc_verify.errors import SpecError
-from gpc_verify.model import Nonlinearity
-from gpc_verify.spec import bundled_examples, dump_spec, load_spec, loads_spec, parse_spec
+from gpc_verify.core.errors import SpecError
+from gpc_verify.inputs.model import Nonlinearity
+from gpc_verify.inputs.spec import bundled_examples, dump_spec, load_spec, loads_spec, parse_spec
 
 BASE = {
     "title": "t",
@@ -270,7 +270,7 @@ def test_parser_bounds_accept_the_ordinary() -> None:
 def test_lipschitz_attack_special_points() -> None:
     """The attack's fixed points: the whole {-1, 0, 1}^d grid up to d = 5, then the origin and
     the +-unit vectors."""
-    from gpc_verify.lipschitz import _special_points
+    from gpc_verify.inputs.lipschitz import _special_points
 
     for d in (1, 5):
         P = _special_points(d)
@@ -283,7 +283,7 @@ def test_lipschitz_attack_special_points() -> None:
 def test_nesting_bound_counts_the_levels_of_the_expression() -> None:
     """A variable is one level and each operation around it one more, so MAX_DEPTH levels are
     accepted and one more is refused, whatever the operation."""
-    from gpc_verify.model import MAX_DEPTH
+    from gpc_verify.inputs.model import MAX_DEPTH
 
     for wrap in (lambda e: f"-{e}", lambda e: f"sin({e})", lambda e: f"({e} + 1)"):
         expr = "x1"
@@ -294,7 +294,7 @@ def test_nesting_bound_counts_the_levels_of_the_expression() -> None:
 
 
 def test_size_node_bound() -> None:
-    from gpc_verify.model import MAX_NODES
+    from gpc_verify.inputs.model import MAX_NODES
 
     # a flat sum is shallow in Python's AST only if parenthesised in a balanced way
     terms = ["x1"] * 64
@@ -377,7 +377,7 @@ def test_non_finite_f_is_bad_input(expr: str, comp: str) -> None:
 
 
 def test_random_signal_length_is_bounded_before_drawing() -> None:
-    from gpc_verify.limits import Limits
+    from gpc_verify.inputs.limits import Limits
 
     d = doc_with("topology.signal", "random")
     d["topology"]["seed"] = 3
@@ -407,13 +407,13 @@ def test_intervals_keep_a_short_last_interval_and_drop_only_rounding_slivers() -
     assert len(ivs) == 5 and ivs[-1] == (2.0, 2.0 + 1e-9, 0)
     ivs = top.intervals(2.0 + 1e-13)
     assert len(ivs) == 4 and ivs[-1][1] == 2.0
-    from gpc_verify.limits import n_intervals
+    from gpc_verify.inputs.limits import n_intervals
 
     assert n_intervals(2.0 + 1e-9, 0.5) == 5 and n_intervals(2.0 + 1e-13, 0.5) == 4
 
 
 def test_graph_count_limit_is_inclusive() -> None:
-    from gpc_verify.limits import Limits
+    from gpc_verify.inputs.limits import Limits
 
     assert parse_spec(copy.deepcopy(BASE), limits=Limits(max_graphs=2)).topology.graphs
     with pytest.raises(SpecError) as ei:
@@ -455,7 +455,7 @@ def test_zero_lipschitz_constant_is_allowed_for_zero_f() -> None:
 
 
 # --------------------------------------------------------------------------------------
-# the matrix conditions behind the rules (gpc_verify.model)
+# the matrix conditions behind the rules (gpc_verify.inputs.model)
 # --------------------------------------------------------------------------------------
 
 
@@ -466,7 +466,7 @@ def test_zero_lipschitz_constant_is_allowed_for_zero_f() -> None:
     (np.array([[1.0, 2.0], [2.0, 1.0]]), "smallest eigenvalue is -1"),
 ])
 def test_require_spd_names_the_failing_condition(Q: np.ndarray, words: str) -> None:
-    from gpc_verify.model import require_spd
+    from gpc_verify.inputs.model import require_spd
 
     with pytest.raises(SpecError) as ei:
         require_spd(Q, "cost.Q")
@@ -477,7 +477,7 @@ def test_require_spd_names_the_failing_condition(Q: np.ndarray, words: str) -> N
 def test_pbh_test_with_zero_tolerance_is_exact() -> None:
     """is_stabilizable(A, B, tol=0) is the exact PBH test: an exactly uncontrollable unstable
     mode (smallest singular value exactly 0) is not stabilizable; a stable one is harmless."""
-    from gpc_verify.model import is_stabilizable
+    from gpc_verify.inputs.model import is_stabilizable
 
     B = np.array([[0.0], [1.0]])
     assert not is_stabilizable(np.diag([1.0, -1.0]), B, tol=0.0)       # mode +1 not reached by B

@@ -1,4 +1,4 @@
-"""The strategies generate what they claim (gpc_verify/strategies.py).
+"""The strategies generate what they claim (gpc_verify/search/strategies.py).
 
 Graphs are connected and simple (Section II.A); every ``(A, B)`` is stabilizable and of its
 kind; ``Q`` is SPD with the condition-number bound; the Lipschitz constant of each
@@ -17,8 +17,8 @@ import pytest
 from hypothesis import find, given, settings
 from hypothesis import strategies as st
 
-from gpc_verify import strategies as gs
-from gpc_verify.model import Topology, is_stabilizable
+from gpc_verify.inputs.model import Topology, is_stabilizable
+from gpc_verify.search import strategies as gs
 
 # ------------------------------------------------------------------------------ graphs
 

@@ -7,8 +7,8 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from gpc_verify.errors import SpecError
-from gpc_verify.validate import (
+from gpc_verify.core.errors import SpecError
+from gpc_verify.core.validate import (
     as_matrix,
     check_number,
     check_positive,

@@ -2,7 +2,7 @@
 ``gpc_verify/counterexamples/<name>.toml``.
 
 Each certificate proves, in exact rational arithmetic, the hypotheses of the theorem (or
-corollary) for the design that the counterexample simulates (``gpc_verify.design_certificate``:
+corollary) for the design that the counterexample simulates (``gpc_verify.exact.design_certificate``:
 the design's own variables for the corollaries, the strict variant for the Riccati designs of
 Theorems 1-2, gains within 1e-8). ``gpc-verify check-certificate FILE`` re-checks a file;
 ``tests/test_counterexamples_exact.py`` re-derives them.
@@ -17,9 +17,9 @@ import json
 import sys
 from pathlib import Path
 
-from gpc_verify.design import design_for_spec
-from gpc_verify.design_certificate import certify_spec_design
-from gpc_verify.spec import load_spec
+from gpc_verify.design.methods import design_for_spec
+from gpc_verify.exact.design_certificate import certify_spec_design
+from gpc_verify.inputs.spec import load_spec
 
 ROOT = Path(__file__).resolve().parents[1] / "gpc_verify" / "counterexamples"
 

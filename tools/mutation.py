@@ -49,19 +49,19 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 
 TARGETS: dict[str, list[str]] = {
-    "gpc_verify/design.py": ["tests/test_design.py", "tests/test_hardening.py"],
-    "gpc_verify/simulate.py": ["tests/test_simulate.py", "tests/test_budget.py"],
-    "gpc_verify/certificates.py": ["tests/test_certificates.py", "tests/test_hardening.py",
+    "gpc_verify/design/methods.py": ["tests/test_design.py", "tests/test_hardening.py"],
+    "gpc_verify/run/simulate.py": ["tests/test_simulate.py", "tests/test_budget.py"],
+    "gpc_verify/exact/certificates.py": ["tests/test_certificates.py", "tests/test_hardening.py",
                                    "tests/test_counterexamples_exact.py"],
-    "gpc_verify/model.py": ["tests/test_spec.py"],
-    "gpc_verify/spec.py": ["tests/test_spec.py"],
-    "gpc_verify/lipschitz.py": ["tests/test_spec.py"],
-    "gpc_verify/limits.py": ["tests/test_cli.py"],
-    "gpc_verify/falsify.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
+    "gpc_verify/inputs/model.py": ["tests/test_spec.py"],
+    "gpc_verify/inputs/spec.py": ["tests/test_spec.py"],
+    "gpc_verify/inputs/lipschitz.py": ["tests/test_spec.py"],
+    "gpc_verify/inputs/limits.py": ["tests/test_cli.py"],
+    "gpc_verify/search/falsify.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
 }
 """Module -> the test files run against its mutants (its own tests and the near-miss tests)."""
 
-_FALS = "gpc_verify/falsify.py"
+_FALS = "gpc_verify/search/falsify.py"
 _DECIDED_AND = "ev.status in ('ok', 'too_short') and math.isfinite(ev.margin)"
 _DECIDED_OR = "ev.status in ('ok', 'too_short') or math.isfinite(ev.margin)"
 _FINITE_IFF_DECIDED = ("every Evaluation that evaluate() returns has a finite margin exactly when its status is "
@@ -83,17 +83,17 @@ _INCONCLUSIVE_IS_NEGATIVE = ("the run is inconclusive only when margin < 0 (marg
                              "the comparison adds nothing to 'not conclusive'")
 
 EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
-    ("gpc_verify/simulate.py", "_recording_plan",
+    ("gpc_verify/run/simulate.py", "_recording_plan",
      "cap = max(2, min(int(max_samples), int(_MAX_STORED_ENTRIES // max(ny, 1))))", "max(ny, 1)", "max(ny, 2)"):
         "the state size ny = d + N d + P + accumulators is at least 7",
-    ("gpc_verify/simulate.py", "_weights.positions",
+    ("gpc_verify/run/simulate.py", "_weights.positions",
      "return np.asarray(pair_position(N, arr[:, 0], arr[:, 1]), np.intp).reshape(-1)", "-1", "-2"):
         "numpy's reshape takes any negative size as the one inferred dimension",
-    ("gpc_verify/lipschitz.py", "_abs_upper", "if not val.is_finite or not val.is_real:",
+    ("gpc_verify/inputs/lipschitz.py", "_abs_upper", "if not val.is_finite or not val.is_real:",
      "not val.is_finite or not val.is_real", "not val.is_finite and (not val.is_real)"): _REAL_WHERE_FINITE,
-    ("gpc_verify/certificates.py", "certify_design", "max_digits: int = 30) -> Certificate:", "30", "31"):
+    ("gpc_verify/exact/certificates.py", "certify_design", "max_digits: int = 30) -> Certificate:", "30", "31"):
         "every certify() call here uses the schedule 4, 6, ..., max_digits: 31 adds no attempt",
-    ("gpc_verify/certificates.py", "_same_point",
+    ("gpc_verify/exact/certificates.py", "_same_point",
      "if isinstance(v, Fraction) or isinstance(w, Fraction):",
      "isinstance(v, Fraction) or isinstance(w, Fraction)", "isinstance(v, Fraction) and isinstance(w, Fraction)"):
         "both points come from the same rounding of the same variables: a name is a Fraction in both or in neither",
@@ -114,18 +114,18 @@ EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
      "L - len(case.signal)", "L + len(case.signal)"):
         _PADDING_UNREAD,
     (_FALS, "_MarginDef", "linear_only: bool = False", "False", "True"): _UNUSED_DEFAULT,
-    ("gpc_verify/lipschitz.py", "_abs_lower", "if not val.is_finite or not val.is_real:",
+    ("gpc_verify/inputs/lipschitz.py", "_abs_lower", "if not val.is_finite or not val.is_real:",
      "not val.is_finite or not val.is_real", "not val.is_finite and (not val.is_real)"): _REAL_WHERE_FINITE,
-    ("gpc_verify/certificates.py", "_strict_common", "n = Af.shape[0]", "Af.shape[0]", "Af.shape[1]"):
+    ("gpc_verify/exact/certificates.py", "_strict_common", "n = Af.shape[0]", "Af.shape[0]", "Af.shape[1]"):
         "check_system has just required A to be square",
-    ("gpc_verify/design.py", "_theorem2_lmi", "X = cp.Variable((d, d), symmetric=True)",
+    ("gpc_verify/design/methods.py", "_theorem2_lmi", "X = cp.Variable((d, d), symmetric=True)",
      "cp.Variable((d, d), symmetric=True)", "cp.Variable((d, d), symmetric=False)"): _EPIGRAPH_X,
-    ("gpc_verify/design.py", "_design_corollary", "X = cp.Variable((d, d), symmetric=True)",
+    ("gpc_verify/design/methods.py", "_design_corollary", "X = cp.Variable((d, d), symmetric=True)",
      "cp.Variable((d, d), symmetric=True)", "cp.Variable((d, d), symmetric=False)"): _EPIGRAPH_X,
-    ("gpc_verify/model.py", "_to_numpy", "if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):",
+    ("gpc_verify/inputs/model.py", "_to_numpy", "if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):",
      "isinstance(node, ast.Call) and isinstance(node.func, ast.Name)",
      "isinstance(node, ast.Call) or isinstance(node.func, ast.Name)"): _ONLY_CALLS_LEFT,
-    ("gpc_verify/model.py", "_to_sympy", "if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):",
+    ("gpc_verify/inputs/model.py", "_to_sympy", "if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):",
      "isinstance(node, ast.Call) and isinstance(node.func, ast.Name)",
      "isinstance(node, ast.Call) or isinstance(node.func, ast.Name)"): _ONLY_CALLS_LEFT,
     (_FALS, "_MarginDef", "needs_pair_weights: bool = False", "False", "True"): _UNUSED_DEFAULT,
@@ -563,7 +563,7 @@ def main() -> int:
     ap.add_argument("--n", type=int, default=40, help="mutants sampled (default 40)")
     ap.add_argument("--seed", type=int, default=14)
     ap.add_argument("--only", action="append", default=[], metavar="MODULE:INDEX",
-                    help="run these mutants instead of a sample (repeatable), e.g. gpc_verify/simulate.py:100")
+                    help="run these mutants instead of a sample (repeatable), e.g. gpc_verify/run/simulate.py:100")
     ap.add_argument("--module", action="append", default=[], choices=list(TARGETS),
                     help="sample from these modules only (repeatable)")
     ap.add_argument("--own-only", action="store_true",

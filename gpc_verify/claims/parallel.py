@@ -1,0 +1,172 @@
+"""Running independent tasks on Dask distributed: an embedded ``LocalCluster`` or an existing cluster.
+
+Used by falsification campaigns (:mod:`gpc_verify.search.campaign`) and by the parallel ledger
+(:func:`run_obligations_parallel`). Every task is a pure function of its arguments (seeds are
+arguments, never wall clock), so results do not depend on the number of workers, on which worker
+ran what, or on the order in which results come back: results are returned in submission order.
+
+Workers are processes with one thread each and ``OPENBLAS_NUM_THREADS=1`` (the matrices are
+small; BLAS threads would only compete with the other workers for the cores).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import sys
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any
+
+from gpc_verify.core.errors import SpecError
+
+__all__ = ["WORKER_ENV", "dask_client", "map_tasks", "run_obligations_parallel"]
+
+WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+"""Environment of every worker process of an embedded cluster."""
+
+
+@contextlib.contextmanager
+def dask_client(workers: int = 2, scheduler: str | None = None) -> Iterator[Any]:
+    """A ``distributed.Client``: connected to ``scheduler`` when given, else to an embedded
+    ``LocalCluster`` of ``workers`` single-threaded worker processes (no dashboard).
+
+    Raises
+    ------
+    SpecError
+        ``workers < 1`` (field ``--workers``) or an unreachable scheduler (field ``--scheduler``).
+    """
+    from distributed import Client, LocalCluster
+
+    if scheduler is None and (not isinstance(workers, int) or workers < 1):
+        raise SpecError("--workers", f"must be an integer >= 1, got {workers!r}")
+    for k, v in WORKER_ENV.items():
+        os.environ.setdefault(k, v)
+    if scheduler is not None:
+        try:
+            client = Client(scheduler, timeout="10s")
+        except (OSError, TimeoutError) as exc:
+            raise SpecError("--scheduler", f"cannot connect to {scheduler!r}: {exc}") from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                           silence_logs=logging.ERROR, env=dict(WORKER_ENV))
+    client = Client(cluster)
+    try:
+        yield client
+    finally:
+        client.close()
+        cluster.close()
+
+
+def map_tasks(fn: Callable[..., Any], args: Sequence[tuple[Any, ...]], *, client: Any,
+              label: str = "tasks", progress: bool | None = None,
+              on_result: Callable[[int, Any], None] | None = None) -> list[Any]:
+    """Run ``fn(*a)`` for every ``a`` in ``args`` on the cluster; results in the order of ``args``.
+
+    Results stream back as they finish (``on_result(index, result)`` is called for each, and a
+    rich progress bar on stderr advances when ``progress`` is true; by default only on a
+    terminal). An exception in a task is re-raised here.
+    """
+    from distributed import as_completed
+
+    futures = [client.submit(fn, *a, pure=False) for a in args]
+    index = {f.key: i for i, f in enumerate(futures)}
+    out: list[Any] = [None] * len(futures)
+    show = sys.stderr.isatty() if progress is None else progress
+    bar = _progress(label, len(futures), show)
+    with bar as (advance):
+        for fut in as_completed(futures):
+            i = index[fut.key]
+            out[i] = fut.result()
+            if on_result is not None:
+                on_result(i, out[i])
+            advance()
+    return out
+
+
+@contextlib.contextmanager
+def _progress(label: str, total: int, show: bool) -> Iterator[Callable[[], None]]:
+    """A rich progress bar on stderr (a no-op when ``show`` is false)."""
+    if not show:
+        yield lambda: None
+        return
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+    )
+
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  console=Console(stderr=True), transient=False) as prog:
+        task = prog.add_task(label, total=total)
+        yield lambda: prog.advance(task)
+
+
+# --------------------------------------------------------------------------------------
+# the parallel ledger
+# --------------------------------------------------------------------------------------
+
+_WORKER_CONTEXTS: dict[tuple[str, int], Any] = {}
+"""One ledger Context per (profile, seed) in each worker process, so that checks run on the same
+worker share cached simulations as they do in a serial run (the cache holds deterministic values
+only, so sharing it or not changes no result)."""
+
+
+def _run_obligations_by_id(ids: Sequence[str], profile: str, seed: int) -> list[tuple[str, Any, float]]:
+    """Worker side: run ledger obligations by id, in order; ``[(id, outcome, seconds), ...]``."""
+    import warnings
+
+    from gpc_verify.claims.ledger import Context, load_obligations, run_obligation
+
+    # the worker's own threads (heartbeats) draw from the global ``random`` module while hypothesis
+    # generates, which hypothesis reports as a strategy using ``random``; the draws are unaffected
+    warnings.filterwarnings("ignore", message="Do not use the `random` module inside strategies")
+    ctx = _WORKER_CONTEXTS.setdefault((profile, seed), Context(profile=profile, seed=seed))
+    by_id = {o.id: o for o in load_obligations()}
+    out = []
+    for oid in ids:
+        r = run_obligation(by_id[oid], ctx)
+        out.append((oid, r.outcome, r.seconds))
+    return out
+
+
+def run_obligations_parallel(obligations: Sequence[Any], profile: str, seed: int, *, workers: int = 2,
+                             scheduler: str | None = None, progress: Callable[[str], None] | None = None,
+                             client: Any = None) -> list[Any]:
+    """Run ledger obligations as independent Dask tasks (one per theorem); ``ObligationResult`` s in
+    the given order.
+
+    Each obligation is sent by id (the check functions are looked up in the worker), with the
+    run's profile and seed, so every verdict and its evidence equal those of the serial run.
+    ``client`` (an existing ``distributed.Client``) replaces ``workers``/``scheduler``.
+    """
+    from gpc_verify.claims.ledger import ObligationResult
+
+    obs = list(obligations)
+    by_id = {ob.id: ob for ob in obs}
+    # one task per theorem: checks of one theorem share cached simulations and random cases, so
+    # keeping them on one worker avoids computing those twice
+    groups: dict[str, list[str]] = {}
+    for ob in obs:
+        groups.setdefault(ob.theorem, []).append(ob.id)
+
+    def done(_i: int, res: list[tuple[str, Any, float]]) -> None:
+        if progress is not None:
+            for oid, _, _ in res:
+                progress(oid)
+
+    args = [(ids, profile, seed) for ids in groups.values()]
+    if client is not None:
+        raw = map_tasks(_run_obligations_by_id, args, client=client, label="ledger", progress=False, on_result=done)
+    else:
+        with dask_client(workers, scheduler) as cl:
+            raw = map_tasks(_run_obligations_by_id, args, client=cl, label="ledger", progress=False, on_result=done)
+    got = {oid: (outcome, seconds) for chunk in raw for oid, outcome, seconds in chunk}
+    return [ObligationResult(by_id[ob.id], *got[ob.id]) for ob in obs]

@@ -1,0 +1,700 @@
+"""What the suite guarantees for a user's own system: ``gpc-verify check SPEC``.
+
+One verdict per guarantee, for the spec's design, graphs, reset rule and initial state, from what
+the suite knows about the paper (Xi et al., Theorems 1-2, Corollaries 1-2):
+
+``hypotheses``
+    The theorem's matrix condition for the designed gains (Theorem 1's Riccati inequality
+    ``RA + A^T R - gamma R B B^T R + 2Q <= 0``, Theorem 2's, or the corollaries' LMIs), decided by
+    the exact certificate of :mod:`gpc_verify.exact.design_certificate` (for Riccati-equation designs, the
+    strict variant ``2Q -> 2(1 + delta) Q`` whose gain is within ``GAIN_RTOL`` of the design's).
+``consensus``
+    ``lim (x_i - x_k) = 0`` under the spec's ``[protocol] reset`` rule. ``guaranteed`` only when a
+    statement the suite proves covers the system: ``R.consensus-hold`` (reset ``hold``, Theorem 1's
+    inequality, any gamma) or ``R1.small-gamma`` (reset ``one`` or ``keep``, Theorem 1's inequality
+    and ``gamma <= 2 min_sigma lambda_2(L_sigma,0)`` over the spec's graphs). The paper's own
+    consensus conclusions (``T1.consensus``, ``T2.consensus``, ``C1.statement``,
+    ``C2.statement``) are refuted by the suite, so a system they alone cover is
+    ``not-guaranteed``, with its boundary (:func:`gpc_verify.search.boundary.boundary`). ``violated``
+    when the linearized period map at consensus has radius > 1 (every edge reset once per
+    period) or the spec's simulation does not reach consensus.
+``cost_bound``
+    ``J_x(h) <= J*(h) = J*_x(0) + gamma int_0^h x^T (L_N (x) R B B^T R) x dt`` for every ``h`` and
+    every switching signal: the suite's argument ``T1.repair`` / ``T2.repair`` (proved), which
+    replaces the paper's (16). For the corollaries the paper's ``J*_cor`` and the corrected
+    bound ``eps sum ||x~_i(0)||^2 + J*_x(t)(h)`` (``R-C1.Jstar`` / ``R-C2.Jstar``) are
+    compared on the run.
+
+Every ``not-guaranteed`` or ``violated`` verdict carries the smallest spec change the suite knows
+that makes it ``guaranteed``, as a spec diff.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from gpc_verify.core.errors import GpcError, SimulationDiverged, SpecError
+
+if TYPE_CHECKING:
+    from gpc_verify.inputs.spec import Spec
+    from gpc_verify.run.pipeline import SpecRun
+
+__all__ = ["GUARANTEED", "NOT_GUARANTEED", "VIOLATED", "CheckResult", "Guarantee", "brief", "check_run",
+           "check_spec", "run_verdicts", "summary_line"]
+
+GUARANTEED, NOT_GUARANTEED, VIOLATED = "guaranteed", "not-guaranteed", "violated"
+STATUSES = (GUARANTEED, NOT_GUARANTEED, VIOLATED)
+
+BOUNDARY_TOLERANCE = 1e-4
+"""Relative width of the boundary's final bracket in ``check`` (the margin is reported to this width)."""
+BOUNDARY_GRID = 15
+RADIUS_TOL = 1e-9
+"""A period-map radius above ``1 + RADIUS_TOL`` is evidence that consensus is unstable."""
+MAX_PERIOD_MAP_DIM = 400
+"""The period map is computed only when ``N d`` is at most this (its matrix exponentials are
+``N d x N d``); above it the boundary is left to ``gpc-verify boundary``."""
+GAIN_MATCH_RTOL = 1e-8
+"""``K_u = B^T R`` for given gains: relative max-abs distance accepted."""
+
+#: the paper's consensus conclusion of each design method (all refuted by the suite)
+PAPER_CONSENSUS = {"theorem1": "T1.consensus", "theorem2": "T2.consensus", "corollary1": "C1.statement",
+                   "corollary2": "C2.statement", "given": "T1.consensus"}
+#: the suite's proved cost argument per method
+COST_REPAIR = {"theorem1": "T1.repair", "corollary1": "T1.repair", "given": "T1.repair",
+               "theorem2": "T2.repair", "corollary2": "T2.repair"}
+COROLLARY_REPAIR = {"corollary1": "R-C1.Jstar", "corollary2": "R-C2.Jstar"}
+
+_HOLD = ("R.consensus-hold: with reset = 'hold' (only current edges adapt; a removed edge holds its "
+         "weight) and K_u = B^T R, K_w = R B B^T R from Theorem 1's Riccati inequality, consensus holds "
+         "for every switching signal with dwell time over connected graphs, for every gamma > 0 "
+         "(V_alpha = x^T(L_N (x) R)x + sum_{i<k}(w_ik - alpha)^2, alpha >= gamma / (2 min lambda_2))")
+_SMALL = ("R1.small-gamma: if R satisfies Theorem 1's Riccati inequality and gamma <= 2 min_sigma "
+          "lambda_2(L_sigma,0), then for every switching signal and reset rule 'one' or 'keep' "
+          "W = x^T(L_N (x) R)x has W' <= -2x^T(L_N (x) Q)x: exponential consensus and J_x(h) <= J*_x(0)")
+_LEDGER = ("the suite's ledger decides it proved (re-decide: gpc-verify ledger --id {id}); the claim is the "
+           "suite's repair, not the paper's statement")
+
+
+@dataclass
+class Guarantee:
+    """One guarantee of the system: ``property``, ``status`` (guaranteed | not-guaranteed |
+    violated), the statement it rests on (``basis``), the ``evidence`` computed for this spec,
+    the ``margin`` to the statement's condition and the ``fix`` (a spec diff) when not guaranteed."""
+
+    property: str
+    status: str
+    basis: str
+    evidence: dict[str, Any] = field(default_factory=dict)
+    margin: dict[str, Any] | None = None
+    fix: dict[str, Any] | None = None
+    headline: str = ""
+
+    def to_json(self) -> dict[str, Any]:
+        from gpc_verify.core.verdict import jsonable
+
+        return jsonable({"property": self.property, "status": self.status, "basis": self.basis,
+                         "evidence": self.evidence, "margin": self.margin, "fix": self.fix,
+                         "headline": self.headline})
+
+
+@dataclass
+class CheckResult:
+    """The guarantees of one spec (:func:`check_run`)."""
+
+    spec: str
+    title: str
+    design: dict[str, Any]
+    guarantees: list[Guarantee]
+    boundary: dict[str, Any] | None = None
+    notes: list[str] = field(default_factory=list)
+
+    def guarantee(self, prop: str) -> Guarantee:
+        return next(g for g in self.guarantees if g.property == prop)
+
+    @property
+    def all_guaranteed(self) -> bool:
+        return all(g.status == GUARANTEED for g in self.guarantees)
+
+    @property
+    def exit_code(self) -> int:
+        """0 when every guarantee is ``guaranteed``, else 1 (the CLI's contract)."""
+        return 0 if self.all_guaranteed else 1
+
+    def summary(self) -> str:
+        """The one-line guarantee summary (also carried by ``design`` and ``simulate``)."""
+        return summary_line(self)
+
+    def to_json(self) -> dict[str, Any]:
+        from gpc_verify.core.verdict import jsonable
+
+        return jsonable({"spec": self.spec, "title": self.title, "design": self.design,
+                         "guarantees": [g.to_json() for g in self.guarantees], "boundary": self.boundary,
+                         "summary": self.summary(), "notes": self.notes})
+
+    def text(self) -> str:
+        """One line per guarantee, then the details."""
+        lines = [f"check: {self.title or self.spec}", f"  spec: {self.spec}"]
+        for g in self.guarantees:
+            lines.append(f"  {g.property:<11} {g.status.upper():<15} {g.headline}")
+        lines.append("")
+        lines.append(f"summary: {self.summary()}")
+        for g in self.guarantees:
+            lines.append("")
+            lines.append(f"{g.property}: {g.status}")
+            lines.append(f"  basis: {g.basis}")
+            for k, v in g.evidence.items():
+                lines.append(f"  {k}: {_short(v)}")
+            if g.margin:
+                lines.append("  margin: " + ", ".join(f"{k} = {_short(v)}" for k, v in g.margin.items()))
+            if g.fix:
+                lines.append(f"  fix ({g.fix.get('basis', '')}):")
+                for ln in str(g.fix.get("diff", "")).splitlines():
+                    lines.append(f"    {ln}")
+                for alt in g.fix.get("alternatives", []):
+                    lines.append(f"  or ({alt.get('basis', '')}):")
+                    for ln in str(alt.get("diff", "")).splitlines():
+                        lines.append(f"    {ln}")
+                if g.fix.get("note"):
+                    lines.append(f"  note: {g.fix['note']}")
+        for n in self.notes:
+            lines.append(f"note: {n}")
+        return "\n".join(lines)
+
+
+def _short(v: Any) -> str:
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k}: {_short(x)}" for k, x in v.items()) + "}"
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_short(x) for x in v) + "]"
+    return str(v)
+
+
+def summary_line(res: CheckResult) -> str:
+    """``hypotheses guaranteed; consensus (reset 'one') NOT GUARANTEED (...); cost_bound guaranteed (...)``."""
+    parts = []
+    for g in res.guarantees:
+        word = g.status if g.status == GUARANTEED else g.status.upper()
+        label = g.property
+        if g.property == "consensus":
+            label = f"consensus (reset {res.design.get('reset', 'one')!r})"
+        parts.append(f"{label} {word}" + (f" ({g.headline})" if g.headline else ""))
+    return "; ".join(parts)
+
+
+# --------------------------------------------------------------------------------------
+# the checks
+# --------------------------------------------------------------------------------------
+
+
+def check_spec(spec: Spec, *, simulate: bool = True, boundary_tolerance: float = BOUNDARY_TOLERANCE) -> CheckResult:
+    """The guarantees of a validated spec (see :func:`check_run`)."""
+    from gpc_verify.run.pipeline import SpecRun
+
+    return check_run(SpecRun(str(spec.source), "", spec), simulate=simulate, boundary_tolerance=boundary_tolerance)
+
+
+def check_run(run: SpecRun, *, simulate: bool = True, boundary_tolerance: float = BOUNDARY_TOLERANCE,
+              design: Any = None, sim: Any = None) -> CheckResult:
+    """Decide ``hypotheses``, ``consensus`` and ``cost_bound`` for the spec of ``run``.
+
+    Parameters
+    ----------
+    run : SpecRun
+        The one pipeline of the spec (:mod:`gpc_verify.run.pipeline`): its design and, when
+        ``simulate``, its simulation (the run ``gpc-verify simulate`` makes) are used.
+    simulate : bool
+        Also simulate the spec (evidence for ``violated`` and the values of ``J_x``, ``J*``); without
+        it only the period map, the exact certificate and the proved statements decide.
+    boundary_tolerance : float
+        Relative width of the boundary's bracket (:func:`gpc_verify.search.boundary.boundary`).
+    design, sim : optional
+        The design and simulation of this spec when the caller already has them (``simulate``
+        passes its own run, so that its verdicts are those of the run it prints).
+
+    Raises
+    ------
+    SpecError
+        Bad input (the field is named).
+    DesignError
+        No design exists for the spec.
+    """
+    spec = run.spec
+    design = run.design if design is None else design
+    hyp, cert_summary = _hypotheses(spec, design)
+    sim_error = None
+    if sim is not None:
+        simulate = True
+    elif simulate and spec.can_simulate:
+        try:
+            sim = run.simulation
+        except SimulationDiverged as exc:
+            sim_error = str(exc)
+    bres, bnote = _boundary(spec, design, boundary_tolerance)
+    cons = _consensus(spec, design, hyp, sim, sim_error, bres, bnote)
+    cost = _cost(spec, design, hyp, sim, cons)
+    guarantees = [hyp, cons, cost]
+    if design.method in COROLLARY_REPAIR:
+        guarantees.append(_corollary_paper_bound(spec, design, hyp, sim))
+    design_json = {"method": design.method, "gamma": design.gamma, "epsilon": design.epsilon, "mu": design.mu,
+                   "K_u": design.K_u, "K_w": design.K_w, "R": design.R, "reset": getattr(spec, "reset", "one"),
+                   "checks_passed": design.ok, "certificate": cert_summary}
+    notes = []
+    if not simulate:
+        notes.append("no simulation was run (--no-simulate): violations are decided by the period map only")
+    elif not spec.can_simulate:
+        notes.append("the spec has no [topology], [initial] or [simulation]: nothing was simulated")
+    return CheckResult(str(spec.source), spec.title, design_json, guarantees,
+                       None if bres is None else _boundary_json(bres, bnote), notes)
+
+
+def _hypotheses(spec: Any, design: Any) -> tuple[Guarantee, dict[str, Any]]:
+    from gpc_verify.exact.design_certificate import certify_spec_design
+
+    failed = [c for c in design.checks if not c.passed]
+    tol_only = [{"check": c.name, "value": c.value, "tolerance": c.tolerance, "detail": c.detail}
+                for c in design.checks if c.passed and "within tolerance only" in c.detail]
+    try:
+        _, summary = certify_spec_design(spec, design)
+    except GpcError as exc:
+        summary = {"status": "inconclusive", "claims": [], "reason": str(exc)}
+    thm = {"theorem1": "Theorem 1's Riccati inequality RA + A^T R - gamma R B B^T R + 2Q <= 0",
+           "theorem2": "Theorem 2's Riccati inequality (with the Lipschitz terms of (25)-(26))",
+           "corollary1": "Corollary 1's LMI Xi~ < 0 with Rt >= I/eps",
+           "corollary2": "Corollary 2's LMI Xi^ < 0 with Pt >= I/eps",
+           "given": "Theorem 1's Riccati inequality for the audit's certificate R with B^T R = K_u"}[design.method]
+    evidence: dict[str, Any] = {"condition": thm,
+                                "numeric checks": f"{len(design.checks) - len(failed)} of {len(design.checks)} pass"}
+    variant = summary.get("variant") or {}
+    if failed:
+        evidence["failed checks"] = [{"check": c.name, "value": c.value, "tolerance": c.tolerance} for c in failed]
+        g = Guarantee("hypotheses", VIOLATED, f"a-posteriori checks of the design fail: {thm} is not met",
+                      evidence, None, None, f"{len(failed)} design check(s) fail")
+        return g, summary
+    if tol_only:
+        riccati = design.method in ("theorem1", "theorem2")
+        evidence["within tolerance only"] = [
+            {"check": t["check"], "meaning": (
+                "the design's R solves the Riccati equation, so the theorem's inequality is tight (= 0) and "
+                "its floating-point value is round-off on either side of 0; the inequality holds exactly for "
+                "the exact stabilizing solution, and the exact certificate proves the strict variant whose gain "
+                "is within the stated distance of the design's" if riccati else
+                "the floating-point value of the inequality fails by round-off; the exact certificate (when "
+                "proved) is for the rounded point, whose gain is within the stated distance of the design's")}
+            for t in tol_only]
+    if summary.get("status") == "proved":
+        if variant.get("strict_variant"):
+            basis = (f"exact certificate of the strict variant ({variant['strict_variant']}); certified gain "
+                     f"{variant.get('gain_distance_relative', float('nan')):.2e} (relative) from the design's")
+            head = f"exact certificate (strict variant, delta = {variant.get('delta', 0):g})"
+        else:
+            basis = f"exact certificate ({variant.get('variables', summary.get('kind', ''))})"
+            head = "exact certificate"
+        margin = {k: variant[k] for k in ("gain_distance_relative", "gain_rtol", "delta") if k in variant} or None
+        return Guarantee("hypotheses", GUARANTEED, basis, evidence, margin, None, head), summary
+    evidence["certificate"] = summary.get("reason", "not proved")
+    return (Guarantee("hypotheses", NOT_GUARANTEED,
+                      "the numeric checks pass within their tolerances, but no exact certificate was proved",
+                      evidence, None, None, "numeric checks only, no exact certificate"), summary)
+
+
+def _riccati_family(spec: Any, design: Any) -> tuple[bool, str]:
+    """Whether the design gives ``K_u = B^T R``, ``K_w = R B B^T R`` with R satisfying Theorem 1's
+    inequality for linear agents (1): the hypothesis of ``R.consensus-hold`` and ``R1.small-gamma``."""
+    if spec.agent.f is not None:
+        return False, ("the agents are Lipschitz agents (22): R.consensus-hold and R1.small-gamma are stated for "
+                       "Theorem 1's linear agents (1); no proved consensus statement covers Theorem 2 / "
+                       "Corollary 2 designs")
+    if design.method == "theorem1":
+        return True, "Theorem 1 design: R solves Theorem 1's Riccati equation"
+    if design.method == "corollary1":
+        return True, ("Corollary 1 design: R = Rt^-1 satisfies Theorem 1's Riccati inequality strictly (Schur "
+                      "complement, C1.schur)")
+    if design.method == "given" and design.R is not None and design.K_u is not None:
+        B = np.asarray(spec.agent.B, float)
+        K = np.asarray(design.K_u, float)
+        dist = float(np.max(np.abs(B.T @ np.asarray(design.R, float) - K)) / max(float(np.max(np.abs(K))), 1e-300))
+        if dist <= GAIN_MATCH_RTOL:
+            return True, "given gains with an audit certificate R: B^T R = K_u and Theorem 1's inequality"
+        return False, f"given gains: B^T R differs from K_u by {dist:.2e} (relative)"
+    return False, f"design method {design.method!r} is not a Theorem 1 design of linear agents (1)"
+
+
+def _min_lambda2(spec: Any) -> float | None:
+    topo = spec.topology
+    if topo is None:
+        return None
+    from gpc_verify.inputs.model import laplacian
+
+    return float(min(np.linalg.eigvalsh(laplacian(topo.n, g))[1] for g in topo.graphs))
+
+
+def _too_big(spec: Any) -> bool:
+    return spec.topology is not None and spec.topology.n * int(spec.agent.A.shape[0]) > MAX_PERIOD_MAP_DIM
+
+
+def _boundary(spec: Any, design: Any, tol: float) -> tuple[Any, str | None]:
+    """The boundary of consensus under the reset rule 'one' for the design's parameter, or a reason."""
+    if getattr(spec, "reset", "one") != "one":
+        return None, f"no boundary: the period-map criterion is for reset 'one', the spec has {spec.reset!r}"
+    if _too_big(spec):
+        return None, (f"no boundary: N d = {spec.topology.n * spec.agent.A.shape[0]} > {MAX_PERIOD_MAP_DIM} "
+                      "(run gpc-verify boundary SPEC --parameter ...)")
+    if not spec.can_simulate:
+        return None, "no boundary: the spec has no [topology] / [initial] / [simulation]"
+    if design.method == "given":
+        return None, "no boundary: given gains have no design parameter (the period map at the spec is reported)"
+    from gpc_verify.search.boundary import boundary
+
+    par = "gamma" if design.method in ("theorem1", "theorem2") else "epsilon"
+    try:
+        return boundary(spec, par, tolerance=tol, n_grid=BOUNDARY_GRID), None
+    except SpecError as exc:
+        return None, f"no boundary: {exc}"
+
+
+def _boundary_json(b: Any, note: str | None) -> dict[str, Any]:
+    out = {"parameter": b.parameter, "value_in_spec": b.value_in_spec, "radius_in_spec": b.radius_in_spec,
+           "threshold": b.threshold, "side": b.side, "tolerance": b.tolerance,
+           "radius_at_threshold": b.radius_at_threshold, "criterion": b.criterion,
+           "linearization": getattr(b, "linearization", None), "notes": list(b.notes)}
+    if b.threshold is not None and b.side is not None:
+        rel = (b.threshold - b.value_in_spec) / b.threshold
+        out["relative_margin"] = rel if b.side == "below" else -rel
+    if note:
+        out["note"] = note
+    return out
+
+
+def _period_map(spec: Any, design: Any, bres: Any) -> dict[str, Any] | None:
+    """The linearized period map at consensus: radius and whether it is a criterion here (reset 'one',
+    periodic signal, every edge reset once per period)."""
+    if getattr(spec, "reset", "one") != "one" or not spec.can_simulate or _too_big(spec):
+        return None
+    from gpc_verify.search.boundary import period_radius, persistent_edges
+    from gpc_verify.search.falsify import case_from_spec
+
+    case = case_from_spec(spec)
+    persistent = persistent_edges(case)
+    random_signal = bool(getattr(spec.topology, "random", False))
+    if bres is not None:
+        radius = float(bres.radius_in_spec)
+    else:
+        try:
+            radius = period_radius(case, design)
+        except (SpecError, ValueError, np.linalg.LinAlgError):
+            return None
+    criterion = not persistent and not random_signal and len(case.signal) >= 1
+    why = ("every edge is reset once per period: radius > 1 makes consensus unstable (only a null set of "
+           "initial states reaches it)" if criterion else
+           "not a criterion here: " + ("the signal is random (no period)" if random_signal else
+                                       f"edges {[(i + 1, k + 1) for i, k in persistent]} are never reset"))
+    return {"radius": radius, "criterion": criterion, "meaning": why}
+
+
+def _consensus(spec: Any, design: Any, hyp: Guarantee, sim: Any, sim_error: str | None, bres: Any,
+               bnote: str | None) -> Guarantee:
+    reset = getattr(spec, "reset", "one")
+    family, why = _riccati_family(spec, design)
+    lam2 = _min_lambda2(spec)
+    gamma = None if design.gamma is None else float(design.gamma)
+    evidence: dict[str, Any] = {"reset rule": reset, "design": why}
+    margin: dict[str, Any] = {}
+    if lam2 is not None:
+        evidence["min lambda_2 of the spec's graphs"] = lam2
+        if gamma is not None:
+            margin["small-gamma condition 2 min lambda_2 - gamma"] = 2 * lam2 - gamma
+    # evidence of failure: the period map and the simulation
+    violated: list[str] = []
+    pm = _period_map(spec, design, bres)
+    if pm is not None:
+        evidence["period map"] = pm
+        margin["radius now"] = pm["radius"]
+        if pm["criterion"] and pm["radius"] > 1 + RADIUS_TOL:
+            violated.append(f"the linearized period map at consensus has radius {pm['radius']:.6g} > 1")
+    if sim is not None:
+        from gpc_verify.search import falsify as F
+
+        ev = F.score("consensus", F.case_from_spec(spec), design, sim)
+        run = {"disagreement_ratio_final": ev.details.get("disagreement_ratio_final"),
+               "envelope_trend": ev.details.get("envelope_trend"), "horizon": float(sim.t[-1]),
+               "max_weight": sim.max_weight, "threshold": F.CONSENSUS_THRESHOLD,
+               "decided": ev.decided, "reached": bool(ev.decided and not ev.violated)}
+        evidence["simulation"] = run
+        if ev.violated:
+            violated.append(f"the simulation does not reach consensus (disagreement ratio "
+                            f"{run['disagreement_ratio_final']:.3g} at h = {run['horizon']:g}, envelope trend "
+                            f"{run['envelope_trend']:.3g})")
+    elif sim_error:
+        evidence["simulation"] = {"diverged": sim_error}
+        violated.append(f"the simulation diverged: {sim_error}")
+    if bres is not None:
+        b = _boundary_json(bres, None)
+        if b.get("threshold") is not None:
+            evidence["boundary"] = (f"{b['parameter']}* = {b['threshold']:.6g}, consensus {b['side']} it "
+                                    f"(spec {b['value_in_spec']:.6g}, radius now {b['radius_in_spec']:.6g})")
+            margin[f"{b['parameter']}*"] = b["threshold"]
+            margin["relative margin to the boundary"] = b.get("relative_margin")
+        else:
+            evidence["boundary"] = "; ".join(b["notes"]) or "no threshold in the range"
+        lin = getattr(bres, "linearization", None)
+        evidence["linearization"] = lin if lin is not None else bres.criterion
+    elif bnote:
+        evidence["boundary"] = bnote
+    covered, basis = None, ""
+    if hyp.status == GUARANTEED and family:
+        if reset == "hold":
+            covered, basis = "R.consensus-hold", _HOLD + "; " + _LEDGER.format(id="R.consensus-hold")
+        elif lam2 is not None and gamma is not None and gamma <= 2 * lam2:
+            covered, basis = "R1.small-gamma", (_SMALL + f"; here gamma = {gamma:.6g} <= 2 min lambda_2 = "
+                                                f"{2 * lam2:.6g} over the spec's {len(spec.topology.graphs)} "
+                                                "graphs; " + _LEDGER.format(id="R1.small-gamma"))
+    fix = _consensus_fix(spec, design, family, lam2, hyp)
+    if violated:
+        basis_v = "; ".join(violated)
+        if covered:
+            basis_v += f" -- contradicting the proved {covered}: a numerical problem of the run, report it"
+        return Guarantee("consensus", VIOLATED, basis_v, evidence, margin or None, fix,
+                         violated[0])
+    if covered:
+        head = ("R.consensus-hold (reset 'hold', any gamma)" if covered == "R.consensus-hold" else
+                f"R1.small-gamma (gamma {gamma:.4g} <= 2 min lambda_2 = {2 * lam2:.4g})")  # type: ignore[operator]
+        return Guarantee("consensus", GUARANTEED, basis, evidence, margin or None, None, head)
+    paper = PAPER_CONSENSUS.get(design.method, "T1.consensus")
+    reasons = [f"only the paper's {paper} would cover it, and the suite refutes it (counterexample:"
+               f"{'consensus_resets' if design.method in ('theorem1', 'given') else _stored(design.method)})"]
+    if hyp.status != GUARANTEED:
+        reasons.append("the theorem's hypotheses are not guaranteed")
+    elif not family:
+        reasons.append(why)
+    elif reset != "hold":
+        if gamma is not None and lam2 is not None:
+            reasons.append(f"R1.small-gamma needs gamma <= 2 min lambda_2 = {2 * lam2:.6g}, the design has "
+                           f"gamma = {gamma:.6g}")
+        elif lam2 is None:
+            reasons.append("R1.small-gamma needs the graphs (the spec has no [topology])")
+        reasons.append("R.consensus-hold needs reset = 'hold'")
+    if reset == "keep":
+        reasons.append("R.consensus-keep (reset 'keep') is checked by the suite, not proved")
+    head = "no proved statement covers it"
+    if bres is not None and bres.threshold is not None:
+        head += f"; {bres.parameter}* = {bres.threshold:.4g} ({bres.side}), radius now {bres.radius_in_spec:.4g}"
+    return Guarantee("consensus", NOT_GUARANTEED, "; ".join(reasons), evidence, margin or None, fix, head)
+
+
+def _stored(method: str) -> str:
+    return {"theorem2": "theorem2_consensus", "corollary1": "corollary1_consensus",
+            "corollary2": "corollary2_consensus"}.get(method, "consensus_resets")
+
+
+def _consensus_fix(spec: Any, design: Any, family: bool, lam2: float | None, hyp: Guarantee) -> dict[str, Any] | None:
+    if hyp.status != GUARANTEED:
+        return {"diff": None, "basis": "", "note": "first make the hypotheses guaranteed (see hypotheses)"}
+    if not family:
+        return {"diff": None, "basis": "",
+                "note": "no statement the suite proves covers this design's consensus; the boundary's side gives "
+                        "local stability of consensus at the linearization only, not a guarantee"}
+    reset = getattr(spec, "reset", "one")
+    out: dict[str, Any] = {}
+    if reset != "hold":
+        proto = spec.raw.get("protocol")
+        if isinstance(proto, dict) and "reset" in proto:
+            diff = f'[protocol]\n-reset = "{reset}"\n+reset = "hold"'
+        elif isinstance(proto, dict):
+            diff = '[protocol]\n+reset = "hold"'
+        else:
+            diff = '+[protocol]\n+reset = "hold"'
+        out = {"diff": diff, "basis": "R.consensus-hold (keeps the gains; any gamma)"}
+    g_new = 0.0 if lam2 is None else math.floor(2 * lam2 * 1e6) / 1e6
+    if design.method == "theorem1" and lam2 is not None and g_new > 0 and design.gamma is not None:
+        alt = {"diff": f"[design]\n-gamma = {float(design.gamma):g}\n+gamma = {g_new}",
+               "basis": f"R1.small-gamma (gamma <= 2 min lambda_2 = {2 * lam2:.6g} of the spec's graphs; keeps "
+                        f"reset {reset!r}; changes the gains)"}
+        if out:
+            out["alternatives"] = [alt]
+        else:
+            out = alt
+    return out or None
+
+
+def _cost(spec: Any, design: Any, hyp: Guarantee, sim: Any, cons: Guarantee) -> Guarantee:
+    method = design.method
+    repair = "T2.repair" if spec.agent.f is not None else COST_REPAIR.get(method, "T1.repair")
+    statement = (f"{repair}: J_x(h) <= J*(h) = J*_x(0) + gamma int_0^h x^T(L_N (x) R B B^T R)x dt for every h >= 0 "
+                 "and every switching signal (the suite's argument with W = x^T(L_N (x) R)x, continuous at "
+                 "switching instants; it replaces the paper's (16))")
+    evidence: dict[str, Any] = {}
+    if design.R is None or design.gamma is None:
+        return Guarantee("cost_bound", NOT_GUARANTEED, f"{statement}; it needs R and gamma, the design has none",
+                         evidence, None, None, "no certificate R: J* is not defined")
+    if spec.x0 is not None:
+        x0 = np.asarray(spec.x0, float)
+        e0 = x0 - x0.mean(axis=0)
+        R = np.asarray(design.R, float)
+        evidence["J*_x(0) = x(0)^T(L_N (x) R)x(0)"] = float(np.einsum("ij,jk,ik->", e0, R, e0))
+    margin: dict[str, Any] = {}
+    violated = None
+    if sim is not None and sim.J_star is not None:
+        Js, Jx = np.asarray(sim.J_star, float), np.asarray(sim.J_x, float)
+        rel = (Js - Jx) / np.maximum(np.abs(Js), 1e-300)
+        k = int(np.argmin(rel))
+        evidence["run"] = {"horizon": float(sim.t[-1]), "J_x(h)": float(Jx[-1]), "J*(h)": float(Js[-1]),
+                           "J*_x(t)(h)": None if sim.J_star_xt is None else float(sim.J_star_xt[-1])}
+        margin["min over the run of (J* - J_x) / J*"] = float(rel[k])
+        from gpc_verify.search.falsify import J_TOL
+
+        if rel[k] < -J_TOL:
+            violated = f"J_x = {Jx[k]:.6g} > J* = {Js[k]:.6g} at t = {sim.t[k]:g} on the run"
+        if cons.status == GUARANTEED and "R1.small-gamma" in cons.basis and sim.J_star_x0 is not None:
+            j0 = float(sim.J_star_x0)
+            evidence["R1.small-gamma also gives J_x(h) <= J*_x(0)"] = {
+                "J*_x(0)": j0, "max J_x": float(np.max(Jx)), "holds on the run": bool(np.max(Jx) <= j0 * (1 + J_TOL))}
+    if method in COROLLARY_REPAIR:
+        evidence.update(_corollary_bounds(design, sim, method))
+    if violated:
+        return Guarantee("cost_bound", VIOLATED, violated + f" -- contradicting the proved {repair}: a numerical "
+                         "problem of the run, report it", evidence, margin or None, None, violated)
+    if hyp.status != GUARANTEED:
+        return Guarantee("cost_bound", NOT_GUARANTEED, f"{statement}; it needs the theorem's hypotheses, which are "
+                         f"{hyp.status}", evidence, margin or None,
+                         {"diff": None, "basis": "", "note": "first make the hypotheses guaranteed"},
+                         "hypotheses not guaranteed")
+    basis = statement + "; " + _LEDGER.format(id=repair)
+    head = f"J_x <= J* ({repair})"
+    if "J*_x(0) = x(0)^T(L_N (x) R)x(0)" in evidence:
+        head += f", J*_x(0) = {evidence['J*_x(0) = x(0)^T(L_N (x) R)x(0)']:.4g}"
+    return Guarantee("cost_bound", GUARANTEED, basis, evidence, margin or None, None, head)
+
+
+def _corollary_bounds(design: Any, sim: Any, method: str) -> dict[str, Any]:
+    """The paper's J*_cor and the corrected bound of the suite, side by side on the run."""
+    from gpc_verify.search.falsify import J_TOL
+
+    rep = COROLLARY_REPAIR[method]
+    out: dict[str, Any] = {
+        "corollary bounds": {
+            "paper": "J*_cor = sum_i (eps ||x~_i(0)||^2 + gamma eps^2 int ||B^T x~_i||^2): refuted by the suite "
+                     "(counterexample:" + ("corollary1_jstar" if method == "corollary1" else "corollary2_jstar")
+                     + "), so it is not guaranteed",
+            "corrected": f"{rep}: J_x <= sum_i (eps ||x~_i(0)||^2 + gamma int ||B^T R x~_i||^2), from the proved "
+                         "cost argument and R <= eps I (Rt >= I/eps, in the exact certificate): guaranteed",
+        }}
+    if sim is None or sim.J_star_corollary is None or sim.J_star_xt is None or design.epsilon is None:
+        return out
+    Jx = np.asarray(sim.J_x, float)
+    Jp = np.asarray(sim.J_star_corollary, float)
+    Jc = float(design.epsilon) * float(np.sum(np.asarray(sim.e[0]) ** 2)) + np.asarray(sim.J_star_xt, float)
+    mp = float(np.min((Jp - Jx) / np.maximum(np.abs(Jp), 1e-300)))
+    mc = float(np.min((Jc - Jx) / np.maximum(np.abs(Jc), 1e-300)))
+    out["corollary bounds"]["on this run"] = {
+        "J_x(h)": float(Jx[-1]), "paper J*_cor(h)": float(Jp[-1]), "corrected bound(h)": float(Jc[-1]),
+        "paper bound holds on the run": mp >= -J_TOL, "corrected bound holds on the run": mc >= -J_TOL,
+        "paper margin": mp, "corrected margin": mc}
+    return out
+
+
+def _corollary_paper_bound(spec: Any, design: Any, hyp: Guarantee, sim: Any) -> Guarantee:
+    """The paper's ``J*_cor`` of Corollary 1 / 2 (refuted in general, C1.RBBR / C2.PBBP).
+
+    It does follow for this design when ``R B B^T R <= eps^2 B B^T`` (then
+    ``gamma int x~^T R B B^T R x~ <= gamma eps^2 int ||B^T x~||^2``, and ``x~(0)^T R x~(0) <= eps ||x~(0)||^2``
+    by ``R <= eps I``): that matrix inequality is checked numerically for the design's R.
+    """
+    from gpc_verify.search.falsify import J_TOL
+
+    paper = "C1.traj.Jx<=Jstar-cor" if design.method == "corollary1" else "C2.traj.Jx<=Jstar-cor"
+    stored = "corollary1_jstar" if design.method == "corollary1" else "corollary2_jstar"
+    evidence: dict[str, Any] = {"paper's statement": f"{paper}: J_x <= J*_cor = sum_i (eps ||x~_i(0)||^2 + gamma "
+                                                     f"eps^2 int ||B^T x~_i||^2), refuted by the suite "
+                                                     f"(counterexample:{stored})"}
+    R = None if design.R is None else np.asarray(design.R, float)
+    eps = design.epsilon
+    margin: dict[str, Any] = {}
+    covered = False
+    if R is not None and eps is not None:
+        B = np.asarray(spec.agent.B, float)
+        M = float(eps) ** 2 * B @ B.T - R @ B @ B.T @ R
+        lam = float(np.min(np.linalg.eigvalsh((M + M.T) / 2)))
+        scale = max(1.0, float(np.max(np.abs(R @ B @ B.T @ R))))
+        tol = 1e-9 * scale
+        margin["lambda_min(eps^2 BB^T - R BB^T R)"] = lam
+        evidence["the step the paper needs"] = (f"R B B^T R <= eps^2 B B^T for this design: lambda_min = {lam:.3g} "
+                                                f"(numeric, tolerance {tol:.1e})")
+        covered = hyp.status == GUARANTEED and lam >= tol
+    run_fail = None
+    if sim is not None and sim.J_star_corollary is not None:
+        Jp, Jx = np.asarray(sim.J_star_corollary, float), np.asarray(sim.J_x, float)
+        rel = (Jp - Jx) / np.maximum(np.abs(Jp), 1e-300)
+        k = int(np.argmin(rel))
+        margin["min over the run of (J*_cor - J_x) / J*_cor"] = float(rel[k])
+        if rel[k] < -J_TOL:
+            run_fail = f"J_x = {Jx[k]:.6g} > the paper's J*_cor = {Jp[k]:.6g} at t = {sim.t[k]:g} on the run"
+    fix = {"diff": None, "basis": COROLLARY_REPAIR[design.method],
+           "note": "no spec change makes the paper's J*_cor a guarantee in general; the corrected bound "
+                   "(cost_bound) is guaranteed"}
+    if run_fail:
+        return Guarantee("cost_bound_corollary", VIOLATED, run_fail, evidence, margin or None, fix, run_fail)
+    if covered:
+        return Guarantee("cost_bound_corollary", GUARANTEED,
+                         "T1.repair / T2.repair with R <= eps I and R B B^T R <= eps^2 B B^T for this design "
+                         "(numeric check, tolerance stated)", evidence, margin or None, None,
+                         "the paper's J*_cor follows for this design")
+    return Guarantee("cost_bound_corollary", NOT_GUARANTEED,
+                     f"only the paper's refuted {paper} gives J*_cor, and R B B^T R <= eps^2 B B^T does not hold "
+                     "for this design", evidence, margin or None, fix, "the paper's J*_cor is not guaranteed")
+
+
+def run_verdicts(res: CheckResult) -> dict[str, Any]:
+    """The verdicts of the simulated run behind ``res`` (what ``gpc-verify simulate`` states):
+    ``consensus_reached`` (disagreement at the horizon <= the falsifier's threshold times the initial
+    one; ``None`` when the run cannot decide it) and ``jx_le_jstar`` (``J_x(h) <= J*(h)`` at every
+    sample, relative tolerance ``J_TOL``; ``None`` without J*)."""
+    from gpc_verify.search.falsify import J_TOL
+
+    cons = res.guarantee("consensus").evidence.get("simulation") or {}
+    cost = res.guarantee("cost_bound").margin or {}
+    m = cost.get("min over the run of (J* - J_x) / J*")
+    out: dict[str, Any] = {
+        "consensus_reached": (cons.get("reached") if cons.get("decided") else None),
+        "disagreement_ratio_final": cons.get("disagreement_ratio_final"),
+        "consensus_threshold": cons.get("threshold"),
+        "jx_le_jstar": None if m is None else bool(m >= -J_TOL),
+        "jx_le_jstar_margin": m, "tolerance": J_TOL,
+    }
+    if "cost_bound_corollary" in [g.property for g in res.guarantees]:
+        cm = (res.guarantee("cost_bound_corollary").margin or {}).get("min over the run of (J*_cor - J_x) / J*_cor")
+        out["jx_le_jstar_corollary"] = None if cm is None else bool(cm >= -J_TOL)
+    return out
+
+
+def run_verdicts_text(v: dict[str, Any]) -> list[str]:
+    """``this run: ...`` lines for the text output of ``simulate``."""
+    lines = []
+    c = v.get("consensus_reached")
+    ratio = v.get("disagreement_ratio_final")
+    if c is None:
+        lines.append("this run: consensus not decided on the horizon")
+    else:
+        lines.append(f"this run: consensus {'reached' if c else 'NOT reached'} (disagreement at h / initial = "
+                     f"{ratio:.3g}, threshold {v.get('consensus_threshold'):g})")
+    j = v.get("jx_le_jstar")
+    if j is not None:
+        lines.append(f"this run: J_x <= J* {'holds' if j else 'FAILS'} at every sample (worst relative margin "
+                     f"{v['jx_le_jstar_margin']:.3g}, tolerance {v['tolerance']:g})")
+    jc = v.get("jx_le_jstar_corollary")
+    if jc is not None:
+        lines.append(f"this run: the paper's J_x <= J*_cor {'holds' if jc else 'FAILS'}")
+    return lines
+
+
+def brief(res: CheckResult) -> dict[str, Any]:
+    """The guarantee summary carried by ``design --json`` and ``simulate --json``:
+    ``{"summary", "statuses", "all_guaranteed", "command"}``."""
+    return {"summary": res.summary(), "statuses": {g.property: g.status for g in res.guarantees},
+            "all_guaranteed": res.all_guaranteed,
+            "command": "gpc-verify check SPEC (details, evidence and fixes)"}
