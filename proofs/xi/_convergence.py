@@ -24,9 +24,10 @@ import sympy as sp
 
 from gpc_verify.claims.ledger import Context
 from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict
-from gpc_verify.proofs.xi import _trajectory as TR
-from gpc_verify.proofs.xi._numeric import rand_spd, stabilizable_pair, sym_eigmin
 from gpc_verify.search import falsify as F
+
+from . import _trajectory as TR
+from ._numeric import rand_spd, stabilizable_pair, sym_eigmin
 
 GAP_ARGUMENT = (
     "V-dot <= 0 and (V-dot = 0 iff zeta = 0) do not imply zeta -> 0 for a time-varying system; LaSalle's "

@@ -11,8 +11,9 @@ from dataclasses import dataclass
 
 from gpc_verify.claims.ledger import Context, decides
 from gpc_verify.core.verdict import Outcome
-from gpc_verify.proofs.xi import _outcomes as OC
-from gpc_verify.proofs.xi._corollary_lemmas import (
+
+from . import _outcomes as OC
+from ._corollary_lemmas import (
     eps_inverse_exact,
     integrand_correct_outcome,
     integrand_outcome,

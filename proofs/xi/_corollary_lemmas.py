@@ -23,19 +23,20 @@ import sympy as sp
 
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict
 from gpc_verify.design.methods import theorem1_lhs, theorem2_lhs, xi_hat, xi_tilde
-from gpc_verify.proofs.xi._exact import exact_str, is_nd_exact, is_pd_exact, is_psd_exact
-from gpc_verify.proofs.xi._general import jstar_x0_general
-from gpc_verify.proofs.xi._graphs import random_connected_graph
-from gpc_verify.proofs.xi._numeric import rand_spd, sym_eigmax, sym_eigmin
-from gpc_verify.proofs.xi._outcomes import (
+
+from ._exact import exact_str, is_nd_exact, is_pd_exact, is_psd_exact
+from ._general import jstar_x0_general
+from ._graphs import random_connected_graph
+from ._numeric import rand_spd, sym_eigmax, sym_eigmin
+from ._outcomes import (
     IdentityCase,
     general_with_instances,
     identity_outcome,
     merge_outcomes,
     numeric_outcome,
 )
-from gpc_verify.proofs.xi._symbolic import scalar, sym_matrix, sym_symmetric
-from gpc_verify.proofs.xi._symbolic_n import nc_reduce
+from ._symbolic import scalar, sym_matrix, sym_symmetric
+from ._symbolic_n import nc_reduce
 
 
 def schur_symbolic(d: int, nonlinear: bool) -> dict[str, Any]:

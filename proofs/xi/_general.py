@@ -18,9 +18,10 @@ from typing import Any
 import sympy as sp
 
 from gpc_verify.core.verdict import Outcome, conjoin
-from gpc_verify.proofs.xi import _index as IX
-from gpc_verify.proofs.xi._graphs import edges_path, exact_basis, laplacian_exact
-from gpc_verify.proofs.xi._kron import (
+
+from . import _index as IX
+from ._graphs import edges_path, exact_basis, laplacian_exact
+from ._kron import (
     Algebra,
     KronIdentity,
     Rules,
@@ -32,8 +33,8 @@ from gpc_verify.proofs.xi._kron import (
     quad,
     vec,
 )
-from gpc_verify.proofs.xi._outcomes import general_outcome
-from gpc_verify.proofs.xi._symbolic_n import _I, _K, _P, _Q, B_FORM, N_SYM
+from ._outcomes import general_outcome
+from ._symbolic_n import _I, _K, _P, _Q, B_FORM, N_SYM
 
 GAMMA = sp.Symbol("gamma", positive=True)
 MU = sp.Symbol("mu", positive=True)
@@ -322,7 +323,7 @@ def gram_general(only: str = "") -> Outcome:
 def jxh_general() -> Outcome:
     """``(1/N) sum_{i,k} (x_k - x_i)^T Q (x_k - x_i) = sum_{i>=2} 2 x~_i^T Q x~_i``: (14) in
     general (double sums) and (15) in general (Kronecker algebra)."""
-    from gpc_verify.proofs.xi.model_identities import eq14_symbolic_N
+    from .model_identities import eq14_symbolic_N
 
     e14 = eq14_symbolic_N()
     e14.evidence.cases = None  # a general proof counts no cases; the instances are counted by the caller

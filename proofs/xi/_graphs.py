@@ -19,7 +19,8 @@ import numpy as np
 import sympy as sp
 
 from gpc_verify.inputs.model import stamp_laplacian
-from gpc_verify.proofs.xi._symbolic import kron, scalar
+
+from ._symbolic import kron, scalar
 
 Edge = tuple[int, int]
 

@@ -26,8 +26,8 @@ from typing import Any
 
 import sympy as sp
 
-from gpc_verify.proofs.xi._outcomes import general_outcome
-from gpc_verify.proofs.xi._symbolic_n import _I, _K, _P, _Q, B_FORM, N_SYM, collapse_delta
+from ._outcomes import general_outcome
+from ._symbolic_n import _I, _K, _P, _Q, B_FORM, N_SYM, collapse_delta
 
 ADJ = sp.IndexedBase("a")      # 0-1 adjacency of G_sigma
 WGT = sp.IndexedBase("w")      # weights w_{sigma,ik}

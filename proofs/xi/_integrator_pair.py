@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 import sympy as sp
 
-from gpc_verify.proofs.xi._graphs import exact_basis
-from gpc_verify.proofs.xi._setups import make_setup
+from ._graphs import exact_basis
+from ._setups import make_setup
 
 
 @dataclass

@@ -32,7 +32,8 @@ from typing import Any, Self, overload
 import sympy as sp
 
 from gpc_verify.core.verdict import Outcome
-from gpc_verify.proofs.xi._outcomes import general_outcome
+
+from ._outcomes import general_outcome
 
 Word = tuple[str, ...]
 Repl = list[tuple[Any, Word]]

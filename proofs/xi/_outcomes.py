@@ -18,7 +18,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict, conjoin, verdict_from_counts
-from gpc_verify.proofs.xi._exact import residual, witness
+
+from ._exact import residual, witness
 
 _RANK = {Verdict.REFUTED: 0, Verdict.INCONCLUSIVE: 1, Verdict.HOLDS: 2, Verdict.PROVED: 3}
 

@@ -23,21 +23,22 @@ import sympy as sp
 
 from gpc_verify.core.verdict import Outcome, conjoin
 from gpc_verify.inputs.model import laplacian
-from gpc_verify.proofs.xi import _general as GP
-from gpc_verify.proofs.xi import _index as IX
-from gpc_verify.proofs.xi._graphs import K3, P3, S4, graph_families, random_network, spec_basis
-from gpc_verify.proofs.xi._kron import Algebra, KronIdentity, Vec, Witness, deriv, dot, op, prove, quad, vec
-from gpc_verify.proofs.xi._numeric import construct_A, rand_spd
-from gpc_verify.proofs.xi._outcomes import (
+
+from . import _general as GP
+from . import _index as IX
+from ._graphs import K3, P3, S4, graph_families, random_network, spec_basis
+from ._kron import Algebra, KronIdentity, Vec, Witness, deriv, dot, op, prove, quad, vec
+from ._numeric import construct_A, rand_spd
+from ._outcomes import (
     IdentityCase,
     general_outcome,
     identity_outcome,
     numeric_outcome,
     rescope_general,
 )
-from gpc_verify.proofs.xi._setups import make_setup
-from gpc_verify.proofs.xi._symbolic import kron, scalar, sym_symmetric
-from gpc_verify.proofs.xi._symbolic_n import _I, _K, _P, _Q, B_FORM, N_SYM
+from ._setups import make_setup
+from ._symbolic import kron, scalar, sym_symmetric
+from ._symbolic_n import _I, _K, _P, _Q, B_FORM, N_SYM
 
 
 def repair_parts(ctx: Any, nonlinear: bool) -> dict[str, Outcome]:
@@ -449,7 +450,7 @@ def rbbr_general(P: str = "R", lam_b_factor: bool = True) -> Outcome:
     BB^T``, ``G G = eps I - P``, ``H H = P`` (they exist by the hypotheses; ``H`` commutes with ``P``).
     ``lam_b_factor=False`` drops ``lambda_max(BB^T)`` from the left side (the corollaries' own step
     ``eps^2 BB^T >= P BB^T P`` needs ``lambda_max(BB^T) <= 1``; for tests)."""
-    from gpc_verify.proofs.xi._kron import Rules
+    from ._kron import Rules
 
     lb, eps = LAMBDA_B, GP.EPS
     d = Rules(symmetric={P, "Q", "C", "G", "H"})

@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 
 import sympy as sp
 
-from gpc_verify.proofs.xi._graphs import Edge, ExactBasis, exact_basis, graph_families, laplacian_exact
-from gpc_verify.proofs.xi._symbolic import block_vec, kron, scalar, sym_matrix, sym_symmetric
+from ._graphs import Edge, ExactBasis, exact_basis, graph_families, laplacian_exact
+from ._symbolic import block_vec, kron, scalar, sym_matrix, sym_symmetric
 
 
 @dataclass

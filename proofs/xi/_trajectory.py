@@ -29,11 +29,12 @@ from gpc_verify.claims.ledger import Context
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict, jsonable, verdict_from_counts
 from gpc_verify.inputs.resources import KINDS, locator, package_dir
 from gpc_verify.inputs.spec import dump_spec, loads_spec
-from gpc_verify.proofs.xi._outcomes import combine
 from gpc_verify.run import pipeline
 from gpc_verify.run.simulate import SimResult, simulate_spec
 from gpc_verify.search import falsify as F
 from gpc_verify.search.reproducible import controlled, settings_for
+
+from ._outcomes import combine
 
 PKG = package_dir()
 COUNTEREXAMPLES = PKG / KINDS["counterexample"]

@@ -11,8 +11,9 @@ import sympy as sp
 
 from gpc_verify.claims.ledger import Context, decides
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict
-from gpc_verify.proofs.xi._corollary_claims import LemmaClaims, register_lemma_deciders
-from gpc_verify.proofs.xi._exact import is_nd_exact, is_psd_exact
+
+from ._corollary_claims import LemmaClaims, register_lemma_deciders
+from ._exact import is_nd_exact, is_psd_exact
 
 THEOREM = "corollary1"
 
@@ -52,8 +53,8 @@ def check_eps_eig(ctx: Context) -> Outcome:
 # Stored counterexamples gpc_verify/counterexamples/corollary1_jstar.toml (found by the falsifier) and
 # corollary1_consensus.toml (edge-disjoint spanning trees, eps = 0.3). Shared code: proofs/xi/_trajectory.py.
 
-from gpc_verify.proofs.xi import _trajectory as TR  # noqa: E402  (trajectory section)
-from gpc_verify.proofs.xi._deciders import decides_once  # noqa: E402
+from . import _trajectory as TR  # noqa: E402  (trajectory section)
+from ._deciders import decides_once  # noqa: E402
 
 
 def jstar_cor_outcome(ctx: Context, stored_name: str, random_part: tuple[str, Outcome]) -> Outcome:
@@ -87,7 +88,8 @@ def check_c1_statement(ctx: Context) -> Outcome:
 
 from gpc_verify.design.methods import design_corollary1  # noqa: E402
 from gpc_verify.exact.certificates import certify_design  # noqa: E402
-from gpc_verify.proofs.xi import _certs as CE  # noqa: E402
+
+from . import _certs as CE  # noqa: E402
 
 
 @decides("C1.cert")
@@ -107,7 +109,7 @@ def check_c1_cert(ctx: Context) -> Outcome:
 # ======================================================================================
 
 
-from gpc_verify.proofs.xi import _convergence as CV  # noqa: E402
+from . import _convergence as CV  # noqa: E402
 
 
 @decides("C1.convergence")

@@ -8,7 +8,8 @@ from __future__ import annotations
 
 from gpc_verify.claims.ledger import Context, decides
 from gpc_verify.core.verdict import Outcome
-from gpc_verify.proofs.xi._corollary_claims import LemmaClaims, register_lemma_deciders
+
+from ._corollary_claims import LemmaClaims, register_lemma_deciders
 
 THEOREM = "corollary2"
 
@@ -28,10 +29,11 @@ register_lemma_deciders(LemmaClaims.of_corollary(2, rbbr="PBBP"), nonlinear=True
 # Stored counterexamples gpc_verify/counterexamples/corollary2_jstar.toml (the Corollary 1 counterexample
 # with f = (0, 0.01 sin(x1))) and corollary2_consensus.toml. Shared code: proofs/xi/_trajectory.py.
 
-from gpc_verify.proofs.xi import _trajectory as TR  # noqa: E402
-from gpc_verify.proofs.xi._deciders import decides_once  # noqa: E402
-from gpc_verify.proofs.xi.corollary1 import corollary_statement, jstar_cor_outcome  # noqa: E402
 from gpc_verify.search import falsify as F  # noqa: E402  (trajectory section)
+
+from . import _trajectory as TR  # noqa: E402
+from ._deciders import decides_once  # noqa: E402
+from .corollary1 import corollary_statement, jstar_cor_outcome  # noqa: E402
 
 
 @decides_once("C2.traj.Jx<=Jstar-cor")
@@ -51,7 +53,7 @@ def check_c2_statement(ctx: Context) -> Outcome:
 # exact certificates
 # ======================================================================================
 
-from gpc_verify.proofs.xi import _certs as CE  # noqa: E402
+from . import _certs as CE  # noqa: E402
 
 
 @decides("C2.cert")
@@ -69,7 +71,7 @@ def check_c2_cert(ctx: Context) -> Outcome:
 # ======================================================================================
 
 
-from gpc_verify.proofs.xi import _convergence as CV  # noqa: E402
+from . import _convergence as CV  # noqa: E402
 
 
 @decides("C2.convergence")

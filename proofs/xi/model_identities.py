@@ -21,9 +21,10 @@ import sympy as sp
 from gpc_verify.claims.ledger import Context, decides
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict
 from gpc_verify.inputs.model import laplacian
-from gpc_verify.proofs.xi import _general as GP
-from gpc_verify.proofs.xi._graphs import CUBIC_EXCLUDED, L_N, exact_basis, graph_families, laplacian_exact
-from gpc_verify.proofs.xi._outcomes import (
+
+from . import _general as GP
+from ._graphs import CUBIC_EXCLUDED, L_N, exact_basis, graph_families, laplacian_exact
+from ._outcomes import (
     IdentityCase,
     general_with_instances,
     identity_outcome,
@@ -31,9 +32,9 @@ from gpc_verify.proofs.xi._outcomes import (
     numeric_outcome,
     rescope_general,
 )
-from gpc_verify.proofs.xi._setups import make_setup, model_setups
-from gpc_verify.proofs.xi._symbolic import block_vec, kron, scalar, sym_matrix, sym_symmetric
-from gpc_verify.proofs.xi._symbolic_n import (
+from ._setups import make_setup, model_setups
+from ._symbolic import block_vec, kron, scalar, sym_matrix, sym_symmetric
+from ._symbolic_n import (
     _I,
     _K,
     B_FORM,

@@ -28,15 +28,6 @@ from gpc_verify.claims.ledger import Context, decides
 from gpc_verify.core.budget import work_budget
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict, jsonable
 from gpc_verify.inputs.spec import dump_spec, load_spec, parse_spec
-from gpc_verify.proofs.xi import _repair_argument as RA
-from gpc_verify.proofs.xi import _trajectory as TR
-from gpc_verify.proofs.xi._exact import is_psd_exact
-from gpc_verify.proofs.xi._graphs import L_N as L_N_exact
-from gpc_verify.proofs.xi._graphs import P3, S4, edges_path, exact_basis, laplacian_exact
-from gpc_verify.proofs.xi._numeric import rand_spd, riccati_R, stabilizable_pair, sym_eigmin
-from gpc_verify.proofs.xi._outcomes import IdentityCase, combine, identity_outcome, merge_outcomes, numeric_outcome
-from gpc_verify.proofs.xi._setups import make_setup
-from gpc_verify.proofs.xi._symbolic import kron, scalar, sym_matrix, sym_symmetric
 from gpc_verify.run.simulate import simulate
 from gpc_verify.search import falsify as F
 from gpc_verify.search.boundary import (
@@ -47,6 +38,16 @@ from gpc_verify.search.boundary import (
     boundary,
     threshold_table,
 )
+
+from . import _repair_argument as RA
+from . import _trajectory as TR
+from ._exact import is_psd_exact
+from ._graphs import L_N as L_N_exact
+from ._graphs import P3, S4, edges_path, exact_basis, laplacian_exact
+from ._numeric import rand_spd, riccati_R, stabilizable_pair, sym_eigmin
+from ._outcomes import IdentityCase, combine, identity_outcome, merge_outcomes, numeric_outcome
+from ._setups import make_setup
+from ._symbolic import kron, scalar, sym_matrix, sym_symmetric
 
 CONSENSUS_STORED = ("consensus_resets", "corollary1_consensus", "theorem2_consensus", "corollary2_consensus")
 JSTAR_STORED = ("corollary1_jstar", "corollary2_jstar")
@@ -867,7 +868,7 @@ __all__ = [
 
 @decides("R.barbalat")
 def check_barbalat(ctx: Context) -> Outcome:
-    from gpc_verify.proofs.xi import _convergence as CV
+    from . import _convergence as CV
 
     def run() -> Outcome:
         out = CV.barbalat_runs(ctx)

@@ -20,10 +20,12 @@ import sympy as sp
 from gpc_verify.claims.ledger import Context, decides
 from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict
 from gpc_verify.design.methods import theorem1_lhs
-from gpc_verify.proofs.xi import _general as GP
-from gpc_verify.proofs.xi import _trajectory as TR
-from gpc_verify.proofs.xi._deciders import decides_once
-from gpc_verify.proofs.xi._graphs import (
+from gpc_verify.search import falsify as F
+
+from . import _general as GP
+from . import _trajectory as TR
+from ._deciders import decides_once
+from ._graphs import (
     K3,
     L_N,
     P3,
@@ -34,8 +36,8 @@ from gpc_verify.proofs.xi._graphs import (
     graph_families,
     spec_basis,
 )
-from gpc_verify.proofs.xi._integrator_pair import integrator_pair, integrator_pair_numeric, pair_example, pair_lyapunov
-from gpc_verify.proofs.xi._numeric import (
+from ._integrator_pair import integrator_pair, integrator_pair_numeric, pair_example, pair_lyapunov
+from ._numeric import (
     construct_A,
     hamiltonian_solutions,
     rand_spd,
@@ -44,7 +46,7 @@ from gpc_verify.proofs.xi._numeric import (
     sym_eigmax,
     sym_eigmin,
 )
-from gpc_verify.proofs.xi._outcomes import (
+from ._outcomes import (
     IdentityCase,
     combine,
     general_with_instances,
@@ -52,11 +54,10 @@ from gpc_verify.proofs.xi._outcomes import (
     merge_outcomes,
     numeric_outcome,
 )
-from gpc_verify.proofs.xi._repair_argument import repair_numeric, repair_parts
-from gpc_verify.proofs.xi._setups import AdaptiveSetup, make_setup
-from gpc_verify.proofs.xi._symbolic import kron, scalar, sym_matrix, sym_symmetric
-from gpc_verify.proofs.xi.model_identities import pair_sum_quadratic, state_vector
-from gpc_verify.search import falsify as F
+from ._repair_argument import repair_numeric, repair_parts
+from ._setups import AdaptiveSetup, make_setup
+from ._symbolic import kron, scalar, sym_matrix, sym_symmetric
+from .model_identities import pair_sum_quadratic, state_vector
 
 THEOREM = "theorem1"
 
@@ -900,7 +901,7 @@ def check_t1_statement(ctx: Context) -> Outcome:
 # ======================================================================================
 
 
-from gpc_verify.proofs.xi import _certs as CE  # noqa: E402
+from . import _certs as CE  # noqa: E402
 
 
 @decides("T1.cert.riccati")
@@ -929,7 +930,7 @@ def check_t1_cert_published(ctx: Context) -> Outcome:
 # ======================================================================================
 
 
-from gpc_verify.proofs.xi import _convergence as CV  # noqa: E402
+from . import _convergence as CV  # noqa: E402
 
 
 @decides("T1.convergence")

@@ -19,8 +19,9 @@ from gpc_verify.claims.ledger import Context, decides
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict
 from gpc_verify.design.methods import theorem2_lhs
 from gpc_verify.inputs.model import Nonlinearity, laplacian
-from gpc_verify.proofs.xi import _general as GP
-from gpc_verify.proofs.xi._graphs import (
+
+from . import _general as GP
+from ._graphs import (
     K3,
     P3,
     S4,
@@ -30,20 +31,20 @@ from gpc_verify.proofs.xi._graphs import (
     random_network,
     spec_basis,
 )
-from gpc_verify.proofs.xi._integrator_pair import integrator_pair_numeric, pair_example, pair_lyapunov
-from gpc_verify.proofs.xi._numeric import construct_A, rand_spd, sym_eigmax, sym_eigmin
-from gpc_verify.proofs.xi._outcomes import (
+from ._integrator_pair import integrator_pair_numeric, pair_example, pair_lyapunov
+from ._numeric import construct_A, rand_spd, sym_eigmax, sym_eigmin
+from ._outcomes import (
     IdentityCase,
     general_with_instances,
     identity_outcome,
     merge_outcomes,
     numeric_outcome,
 )
-from gpc_verify.proofs.xi._repair_argument import repair_numeric, repair_parts
-from gpc_verify.proofs.xi._setups import AdaptiveSetup, make_setup, model_setups
-from gpc_verify.proofs.xi._symbolic import kron, scalar, sym_matrix, sym_symmetric
-from gpc_verify.proofs.xi._symbolic_n import _I, _K, B_FORM, N_SYM, quad_pair, symbolic_N_outcome
-from gpc_verify.proofs.xi.model_identities import pair_sum_quadratic, state_vector
+from ._repair_argument import repair_numeric, repair_parts
+from ._setups import AdaptiveSetup, make_setup, model_setups
+from ._symbolic import kron, scalar, sym_matrix, sym_symmetric
+from ._symbolic_n import _I, _K, B_FORM, N_SYM, quad_pair, symbolic_N_outcome
+from .model_identities import pair_sum_quadratic, state_vector
 
 THEOREM = "theorem2"
 _DELTA_METHOD = "sympy: coefficient of every b[p,q], Kronecker-delta sums evaluated exactly"
@@ -375,10 +376,11 @@ def check_repair2(ctx: Context) -> Outcome:
 
 from dataclasses import replace  # noqa: E402  (trajectory section)
 
-from gpc_verify.proofs.xi import _trajectory as TR  # noqa: E402
-from gpc_verify.proofs.xi._deciders import decides_once  # noqa: E402
 from gpc_verify.search import falsify as F  # noqa: E402
 from gpc_verify.search import strategies as gs  # noqa: E402
+
+from . import _trajectory as TR  # noqa: E402
+from ._deciders import decides_once  # noqa: E402
 
 T2_STORED = "theorem2_consensus"
 
@@ -437,7 +439,8 @@ def check_t2_statement(ctx: Context) -> Outcome:
 # ======================================================================================
 
 from gpc_verify.exact.certificates import certify_theorem2_strict  # noqa: E402
-from gpc_verify.proofs.xi import _certs as CE  # noqa: E402
+
+from . import _certs as CE  # noqa: E402
 
 
 @decides("T2.cert.strict")
@@ -461,7 +464,7 @@ def check_t2_cert_published(ctx: Context) -> Outcome:
 # ======================================================================================
 
 
-from gpc_verify.proofs.xi import _convergence as CV  # noqa: E402
+from . import _convergence as CV  # noqa: E402
 
 
 @decides("T2.convergence")
