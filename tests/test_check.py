@@ -286,7 +286,8 @@ def test_set_overrides_and_version(tmp_path: Path, capsys: pytest.CaptureFixture
 # --------------------------------------------------------------------------------------
 
 
-_SCHEMA = json.loads((Path(__file__).parents[1] / "gpc_verify" / "schemas" / "report.schema.json").read_text())
+_SCHEMA_FILE = Path(__file__).parents[1] / "gpc_verify" / "report" / "schemas" / "report.schema.json"
+_SCHEMA = json.loads(_SCHEMA_FILE.read_text())
 SPEC_ENTRY_SCHEMA = {"$defs": _SCHEMA["$defs"], "$ref": "#/$defs/specEntry"}
 
 

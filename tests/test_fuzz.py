@@ -34,7 +34,7 @@ LIMIT_FLAGS = ["--max-intervals", "400", "--max-steps", "200000", "--max-agents"
 DRIVER = r"""
 import contextlib, io, json, resource, signal, sys
 resource.setrlimit(resource.RLIMIT_AS, ({mem}, {mem}))
-from gpc_verify.cli import main
+from gpc_verify.cli.main import main
 codes = []
 for cmd in ("design", "simulate"):
     signal.alarm({t})              # SIGALRM ends the process: reported as a time-out

@@ -25,7 +25,7 @@ NUMERIC = ("numpy", "scipy")
 
 _RUN_CLI = """
 import contextlib, io, json, sys
-from gpc_verify.cli import main
+from gpc_verify.cli.main import main
 with contextlib.redirect_stdout(io.StringIO()):
     try:
         rc = main({args!r})
@@ -84,7 +84,7 @@ def test_python_control_care_is_the_packages_own() -> None:
     ``control.mateqn`` is used."""
     code = """
 import json, numpy as np
-from gpc_verify.riccati import python_control_mateqn
+from gpc_verify.design.riccati import python_control_mateqn
 light = python_control_mateqn()
 A = np.array([[0.0, 1.0], [-2.0, 0.5]]); B = np.array([[0.0], [1.0]]); Q = np.diag([2.0, 1.0])
 X_light = light.care(A, B, Q, np.eye(1) / 3.0)[0]

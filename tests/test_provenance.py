@@ -35,6 +35,8 @@ def _copy_package(dst: Path) -> Path:
     pkg = dst / "site-packages" / "gpc_verify"
     shutil.copytree(REPO / "gpc_verify", pkg, symlinks=False,
                     ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    # the checkout's top-level proofs/ folder installs as gpc_verify.proofs
+    shutil.copytree(REPO / "proofs", pkg / "proofs", ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     return pkg
 
 
@@ -51,7 +53,7 @@ def test_an_installed_copy_identical_to_the_checkout_names_its_commit(tmp_path: 
 @needs_checkout
 def test_an_installed_copy_that_differs_from_the_checkout_names_no_commit(tmp_path: Path) -> None:
     pkg = _copy_package(tmp_path)
-    (pkg / "provenance.py").write_text("# changed after the install\n", encoding="utf-8")
+    (pkg / "report" / "provenance.py").write_text("# changed after the install\n", encoding="utf-8")
     state = P.source_state(pkg, cwd=REPO)
     assert state["git_commit"] == "unknown" and state["git_dirty"] is None
     assert "differ" in state["git_source"]

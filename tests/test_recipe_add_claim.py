@@ -25,9 +25,9 @@ TOY_MODULE = '''
 
 import sympy as sp
 
-from gpc_verify.falsify import falsifiable
-from gpc_verify.ledger import Context, decides
-from gpc_verify.verdict import Evidence, Outcome, Verdict
+from gpc_verify.search.falsify import falsifiable
+from gpc_verify.claims.ledger import Context, decides
+from gpc_verify.core.verdict import Evidence, Outcome, Verdict
 
 
 @decides("TOY.square")

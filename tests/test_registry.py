@@ -9,7 +9,7 @@ from gpc_verify.claims import ledger
 from gpc_verify.claims.registry import ROLES, registry, schema_enums
 from gpc_verify.search import falsify as F
 
-SCHEMA = Path(ledger.__file__).parent / "schemas" / "report.schema.json"
+SCHEMA = Path(ledger.__file__).parents[1] / "report" / "schemas" / "report.schema.json"
 
 
 def test_bundled_registry_is_complete() -> None:

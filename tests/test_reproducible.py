@@ -111,8 +111,8 @@ def regular_install(tmp_path_factory: pytest.TempPathFactory) -> Path:
     r = subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(target), str(REPO)],
                        capture_output=True, text=True, timeout=600, check=False)
     assert r.returncode == 0, r.stderr[-2000:]
-    assert (target / "gpc_verify" / "proofs" / "theorem1.py").exists()
-    assert (target / "gpc_verify" / "papers" / "xi.toml").exists()          # the claim registry's data
+    assert (target / "gpc_verify" / "proofs" / "xi" / "theorem1.py").exists()
+    assert (target / "gpc_verify" / "proofs" / "xi" / "claims.toml").exists()   # the claim registry's data
     return target
 
 

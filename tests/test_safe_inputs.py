@@ -18,7 +18,7 @@ from gpc_verify.exact.certificates import check_certificate
 from gpc_verify.exact.rational import decide, fmat, short
 from gpc_verify.inputs.resources import resolve_spec_argument  # noqa: F401  (the package's resources load)
 
-CERT = Path(CC.__file__).parent / "counterexamples" / "consensus_resets.cert.json"
+CERT = Path(CC.__file__).parents[1] / "counterexamples" / "consensus_resets.cert.json"
 
 
 def test_duplicate_keys_nesting_constants_and_long_numbers_are_refused() -> None:

@@ -469,6 +469,8 @@ def _prepare(work: Path) -> dict[str, str]:
     # the top-level "proofs" folder would be importable, which a packaging test rules out
     site = work / "_site"
     site.mkdir()
+    # in the copy only, the top-level proofs/ folder is linked in where an install puts it (gpc_verify.proofs)
+    (work / "gpc_verify" / "proofs").symlink_to(Path("..") / "proofs", target_is_directory=True)
     (site / "gpc_verify").symlink_to(work / "gpc_verify", target_is_directory=True)
     (site / "gpc_mutation_plugin.py").symlink_to(work / "gpc_mutation_plugin.py")
     env = {**os.environ, "PYTHONPATH": str(site), "OPENBLAS_NUM_THREADS": "1",
