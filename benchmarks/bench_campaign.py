@@ -20,8 +20,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from gpc_verify.claims.ledger import load_obligations
-from gpc_verify.claims.parallel import dask_client, run_obligations_parallel
+from gpc_verify.claims.ledger import load_obligations, run_obligations_parallel
+from gpc_verify.claims.parallel import dask_client
 from gpc_verify.search.campaign import run_campaign
 
 

@@ -263,7 +263,7 @@ def test_docs_state_the_default_limits() -> None:
 def test_limit_estimate_matches_the_simulation() -> None:
     from gpc_verify.inputs.limits import estimate
     from gpc_verify.inputs.spec import loads_spec
-    from gpc_verify.run.simulate import simulate_spec
+    from gpc_verify.run.pipeline import simulate_spec
 
     spec = loads_spec(EXAMPLES["example1.toml"].read_text().replace("horizon = 20.0", "horizon = 2.3"))
     est = estimate(spec)

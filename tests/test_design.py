@@ -484,9 +484,10 @@ def test_design_for_spec_bundled_examples(name: str) -> None:
 def test_design_methods_table_drives_the_dispatch() -> None:
     from dataclasses import replace
 
-    from gpc_verify.inputs.spec import design_methods
+    from gpc_verify.inputs.spec import METHOD_NAMES, design_methods
 
-    assert tuple(dz.DESIGN_METHODS) == design_methods()  # the spec accepts exactly the table's methods
+    # the spec files (a layer below the designs) accept exactly the table's methods, in its order
+    assert tuple(dz.DESIGN_METHODS) == METHOD_NAMES == design_methods()
     for name, m in dz.DESIGN_METHODS.items():
         assert m.name == name and m.requires and m.result
         assert (m.solve is None) == (name == "given")

@@ -28,6 +28,7 @@ from pylatexenc.latexwalker import (
     LatexWalker,
 )
 
+from gpc_verify.report import html as report
 from gpc_verify.report import referee as R
 
 # --------------------------------------------------------------------------------------
@@ -335,17 +336,18 @@ def test_referee_runs_only_when_no_matching_report(data: dict[str, Any], tmp_pat
 
     seed = data["meta"]["seed"]
     err = io.StringIO()
-    assert R.obtain_report(None, "ci", seed, default=tmp_path / "none.json", run=run, stream=err) is data
+    read = report.read_report_json
+    assert R.obtain_report(None, "ci", seed, default=tmp_path / "none.json", run=run, read=read, stream=err) is data
     assert calls == [("ci", seed)] and "running the ledger" in err.getvalue()
     other = tmp_path / "report.json"
     tool, commit = R.current_version()  # only the seed differs
     other.write_text(json.dumps({**data, "meta": {**data["meta"], "seed": seed + 1, "tool_version": tool},
                                  "provenance": {**data["provenance"], "git_commit": commit}}), encoding="utf-8")
     err = io.StringIO()
-    R.obtain_report(None, "ci", seed, default=other, run=run, stream=err)
+    R.obtain_report(None, "ci", seed, default=other, run=run, read=read, stream=err)
     assert len(calls) == 2 and f"seed {seed + 1}, not {seed}" in err.getvalue()
     # --from is used as given, whatever its seed; the default file is not even looked at
-    R.obtain_report(other, "ci", seed, default=tmp_path / "none.json", run=run, stream=io.StringIO())
+    R.obtain_report(other, "ci", seed, default=tmp_path / "none.json", run=run, read=read, stream=io.StringIO())
     assert len(calls) == 2
 
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 import importlib
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -217,13 +217,11 @@ def run_ledger(profile: str = "ci", seed: int = 20261214, only: str | None = Non
     """Run every obligation of the registry (or those whose id starts with ``only``).
 
     With ``workers`` (or a Dask ``scheduler`` address) the obligations run as independent tasks
-    on Dask distributed (:func:`gpc_verify.claims.parallel.run_obligations_parallel`): same verdicts
+    on Dask distributed (:func:`run_obligations_parallel`): same verdicts
     and evidence as the serial run, in ledger order.
     """
     selected = [ob for ob in load_obligations(reg) if not only or ob.id.startswith(only)]
     if workers is not None or scheduler is not None:
-        from gpc_verify.claims.parallel import run_obligations_parallel
-
         return run_obligations_parallel(selected, profile, seed, workers=2 if workers is None else workers,
                                         scheduler=scheduler, progress=progress)
     ctx = Context(profile=profile, seed=seed)
@@ -251,3 +249,64 @@ def summarize(results: list[ObligationResult]) -> dict[str, dict[str, int]]:
                 general = r.outcome.resolved_scope() == Scope.GENERAL
                 row["proved_general" if general else "proved_instances"] += 1
     return out
+
+
+# --------------------------------------------------------------------------------------
+# the parallel ledger (the Dask machinery is gpc_verify.claims.parallel's)
+# --------------------------------------------------------------------------------------
+
+_WORKER_CONTEXTS: dict[tuple[str, int], Any] = {}
+"""One ledger Context per (profile, seed) in each worker process, so that checks run on the same
+worker share cached simulations as they do in a serial run (the cache holds deterministic values
+only, so sharing it or not changes no result)."""
+
+
+def _run_obligations_by_id(ids: Sequence[str], profile: str, seed: int) -> list[tuple[str, Any, float]]:
+    """Worker side: run ledger obligations by id, in order; ``[(id, outcome, seconds), ...]``."""
+    import warnings
+
+    # the worker's own threads (heartbeats) draw from the global ``random`` module while hypothesis
+    # generates, which hypothesis reports as a strategy using ``random``; the draws are unaffected
+    warnings.filterwarnings("ignore", message="Do not use the `random` module inside strategies")
+    ctx = _WORKER_CONTEXTS.setdefault((profile, seed), Context(profile=profile, seed=seed))
+    by_id = {o.id: o for o in load_obligations()}
+    out = []
+    for oid in ids:
+        r = run_obligation(by_id[oid], ctx)
+        out.append((oid, r.outcome, r.seconds))
+    return out
+
+
+def run_obligations_parallel(obligations: Sequence[Obligation], profile: str, seed: int, *, workers: int = 2,
+                             scheduler: str | None = None, progress: Callable[[str], None] | None = None,
+                             client: Any = None) -> list[ObligationResult]:
+    """Run ledger obligations as independent Dask tasks (one per theorem); ``ObligationResult`` s in
+    the given order.
+
+    Each obligation is sent by id (the check functions are looked up in the worker), with the
+    run's profile and seed, so every verdict and its evidence equal those of the serial run.
+    ``client`` (an existing ``distributed.Client``) replaces ``workers``/``scheduler``.
+    """
+    from gpc_verify.claims.parallel import dask_client, map_tasks
+
+    obs = list(obligations)
+    by_id = {ob.id: ob for ob in obs}
+    # one task per theorem: checks of one theorem share cached simulations and random cases, so
+    # keeping them on one worker avoids computing those twice
+    groups: dict[str, list[str]] = {}
+    for ob in obs:
+        groups.setdefault(ob.theorem, []).append(ob.id)
+
+    def done(_i: int, res: list[tuple[str, Any, float]]) -> None:
+        if progress is not None:
+            for oid, _, _ in res:
+                progress(oid)
+
+    args = [(ids, profile, seed) for ids in groups.values()]
+    if client is not None:
+        raw = map_tasks(_run_obligations_by_id, args, client=client, label="ledger", progress=False, on_result=done)
+    else:
+        with dask_client(workers, scheduler) as cl:
+            raw = map_tasks(_run_obligations_by_id, args, client=cl, label="ledger", progress=False, on_result=done)
+    got = {oid: (outcome, seconds) for chunk in raw for oid, outcome, seconds in chunk}
+    return [ObligationResult(by_id[ob.id], *got[ob.id]) for ob in obs]

@@ -1,7 +1,7 @@
 """Running independent tasks on Dask distributed: an embedded ``LocalCluster`` or an existing cluster.
 
 Used by falsification campaigns (:mod:`gpc_verify.search.campaign`) and by the parallel ledger
-(:func:`run_obligations_parallel`). Every task is a pure function of its arguments (seeds are
+(:func:`gpc_verify.claims.ledger.run_obligations_parallel`). Every task is a pure function of its arguments (seeds are
 arguments, never wall clock), so results do not depend on the number of workers, on which worker
 ran what, or on the order in which results come back: results are returned in submission order.
 
@@ -20,7 +20,7 @@ from typing import Any
 
 from gpc_verify.core.errors import SpecError
 
-__all__ = ["WORKER_ENV", "dask_client", "map_tasks", "run_obligations_parallel"]
+__all__ = ["WORKER_ENV", "dask_client", "map_tasks"]
 
 WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 """Environment of every worker process of an embedded cluster."""
@@ -107,66 +107,3 @@ def _progress(label: str, total: int, show: bool) -> Iterator[Callable[[], None]
                   console=Console(stderr=True), transient=False) as prog:
         task = prog.add_task(label, total=total)
         yield lambda: prog.advance(task)
-
-
-# --------------------------------------------------------------------------------------
-# the parallel ledger
-# --------------------------------------------------------------------------------------
-
-_WORKER_CONTEXTS: dict[tuple[str, int], Any] = {}
-"""One ledger Context per (profile, seed) in each worker process, so that checks run on the same
-worker share cached simulations as they do in a serial run (the cache holds deterministic values
-only, so sharing it or not changes no result)."""
-
-
-def _run_obligations_by_id(ids: Sequence[str], profile: str, seed: int) -> list[tuple[str, Any, float]]:
-    """Worker side: run ledger obligations by id, in order; ``[(id, outcome, seconds), ...]``."""
-    import warnings
-
-    from gpc_verify.claims.ledger import Context, load_obligations, run_obligation
-
-    # the worker's own threads (heartbeats) draw from the global ``random`` module while hypothesis
-    # generates, which hypothesis reports as a strategy using ``random``; the draws are unaffected
-    warnings.filterwarnings("ignore", message="Do not use the `random` module inside strategies")
-    ctx = _WORKER_CONTEXTS.setdefault((profile, seed), Context(profile=profile, seed=seed))
-    by_id = {o.id: o for o in load_obligations()}
-    out = []
-    for oid in ids:
-        r = run_obligation(by_id[oid], ctx)
-        out.append((oid, r.outcome, r.seconds))
-    return out
-
-
-def run_obligations_parallel(obligations: Sequence[Any], profile: str, seed: int, *, workers: int = 2,
-                             scheduler: str | None = None, progress: Callable[[str], None] | None = None,
-                             client: Any = None) -> list[Any]:
-    """Run ledger obligations as independent Dask tasks (one per theorem); ``ObligationResult`` s in
-    the given order.
-
-    Each obligation is sent by id (the check functions are looked up in the worker), with the
-    run's profile and seed, so every verdict and its evidence equal those of the serial run.
-    ``client`` (an existing ``distributed.Client``) replaces ``workers``/``scheduler``.
-    """
-    from gpc_verify.claims.ledger import ObligationResult
-
-    obs = list(obligations)
-    by_id = {ob.id: ob for ob in obs}
-    # one task per theorem: checks of one theorem share cached simulations and random cases, so
-    # keeping them on one worker avoids computing those twice
-    groups: dict[str, list[str]] = {}
-    for ob in obs:
-        groups.setdefault(ob.theorem, []).append(ob.id)
-
-    def done(_i: int, res: list[tuple[str, Any, float]]) -> None:
-        if progress is not None:
-            for oid, _, _ in res:
-                progress(oid)
-
-    args = [(ids, profile, seed) for ids in groups.values()]
-    if client is not None:
-        raw = map_tasks(_run_obligations_by_id, args, client=client, label="ledger", progress=False, on_result=done)
-    else:
-        with dask_client(workers, scheduler) as cl:
-            raw = map_tasks(_run_obligations_by_id, args, client=cl, label="ledger", progress=False, on_result=done)
-    got = {oid: (outcome, seconds) for chunk in raw for oid, outcome, seconds in chunk}
-    return [ObligationResult(by_id[ob.id], *got[ob.id]) for ob in obs]

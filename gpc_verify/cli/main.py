@@ -377,10 +377,12 @@ def cmd_explain(args: argparse.Namespace) -> int:
 
 
 def cmd_referee(args: argparse.Namespace) -> int:
+    from gpc_verify.report.html import read_report_json, run_for_referee
     from gpc_verify.report.referee import cli_referee
 
     return cli_referee(Path(args.out) if args.out else None, Path(args.report) if args.report else None,
-                       args.profile, args.seed, args.format, force=args.force)
+                       args.profile, args.seed, args.format, force=args.force, run=run_for_referee,
+                       read=read_report_json)
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:

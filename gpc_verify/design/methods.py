@@ -582,7 +582,9 @@ DESIGN_METHODS: dict[str, MethodSpec] = {
                    "audit: some R > 0 with B^T R = K_u satisfies the theorem's inequality", _run_given),
     )
 }
-"""The design methods by name, in the paper's order; :func:`design_for_spec` dispatches on it."""
+"""The design methods by name, in the paper's order (the names of
+:data:`gpc_verify.inputs.spec.METHOD_NAMES`, which the spec validation accepts); :func:`design_for_spec`
+dispatches on it."""
 
 
 def design_for_spec(spec: Spec) -> Design:

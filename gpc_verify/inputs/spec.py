@@ -33,13 +33,15 @@ from gpc_verify.inputs.model import (
     require_spd,
 )
 
+METHOD_NAMES = ("theorem1", "theorem2", "corollary1", "corollary2", "given")
+"""The accepted ``design.method`` names, in the paper's order: the keys of the method table
+:data:`gpc_verify.design.methods.DESIGN_METHODS` (a layer above the spec files; a test asserts
+that the two agree)."""
+
 
 def design_methods() -> tuple[str, ...]:
-    """The accepted ``design.method`` names: the keys of the one method table,
-    :data:`gpc_verify.design.methods.DESIGN_METHODS` (imported on first validation)."""
-    from gpc_verify.design.methods import DESIGN_METHODS
-
-    return tuple(DESIGN_METHODS)
+    """The accepted ``design.method`` names (:data:`METHOD_NAMES`)."""
+    return METHOD_NAMES
 
 
 RESET_RULES = ("one", "keep", "hold")

@@ -27,7 +27,7 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Protocol, TextIO
 
 import jinja2
 import jsonschema
@@ -328,7 +328,7 @@ def find_paper_results(out_dir: Path, profile: str, seed: int, *, report_json: P
     stream = stream or sys.stderr
     if report_json is not None:
         try:
-            data = _read(Path(report_json))
+            data = _read(Path(report_json), read_report_json)
         except ReportUnreadable as exc:
             raise SpecError("--from", str(exc)) from None
         found = PaperResults(data, str(report_json), reuse_problem(data, profile, seed))
@@ -345,7 +345,7 @@ def find_paper_results(out_dir: Path, profile: str, seed: int, *, report_json: P
             why.append(f"no {candidate}")
             continue
         try:
-            data = _read(candidate)
+            data = _read(candidate, read_report_json)
         except ReportUnreadable as exc:
             why.append(str(exc))
             continue
@@ -1031,6 +1031,29 @@ class _RichSink:
             done = next(t.completed for t in self._bar.tasks if t.id == self._task)
             self._bar.update(self._task, total=max(done, 1), completed=max(done, 1),
                              description=self._name)
+
+
+def run_for_referee(profile: str, seed: int, out_dir: Path | None, stream: TextIO) -> dict[str, Any]:
+    """A new run of the ledger and the Section V reproduction for ``gpc-verify referee``: its progress
+    on ``stream`` (a bar on a terminal, plain lines otherwise), the counterexample spec files in
+    ``out_dir`` (:func:`gpc_verify.report.referee.obtain_report`'s ``run``)."""
+    from gpc_verify.report.referee import _Lines
+
+    if stream.isatty():
+        from rich.console import Console
+        from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
+        from rich.progress import Progress as RichBar
+
+        with RichBar(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                     console=Console(file=stream)) as bar:
+            sink = _RichSink(bar)
+            data = collect_report_data(None, profile, seed, sink, out_dir=out_dir)
+            sink.close()
+    else:
+        data = collect_report_data(None, profile, seed, _Lines(stream), out_dir=out_dir)
+    if out_dir is not None:
+        render_spec_files(data, out_dir)
+    return data
 
 
 def main_report(specs: Sequence[Path] | None, out_dir: Path, profile: str = "ci", seed: int = 20261214,

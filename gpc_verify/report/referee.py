@@ -116,47 +116,32 @@ class _Lines:
         print(f"referee: {self._stage} {self._done}{of}: {item}", file=self._stream, flush=True)
 
 
-def _run(profile: str, seed: int, out_dir: Path | None, stream: TextIO) -> dict[str, Any]:
-    from gpc_verify.report.html import collect_report_data, render_spec_files
-
-    if stream.isatty():
-        from rich.console import Console
-        from rich.progress import BarColumn, MofNCompleteColumn, TextColumn, TimeElapsedColumn
-        from rich.progress import Progress as RichBar
-
-        from gpc_verify.report.html import _RichSink
-
-        with RichBar(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-                     console=Console(file=stream)) as bar:
-            sink = _RichSink(bar)
-            data = collect_report_data(None, profile, seed, sink, out_dir=out_dir)
-            sink.close()
-    else:
-        data = collect_report_data(None, profile, seed, _Lines(stream), out_dir=out_dir)
-    if out_dir is not None:
-        render_spec_files(data, out_dir)
-    return data
-
-
 class ReportUnreadable(Exception):
     """The report.json named by ``--from`` cannot be read (the message says why)."""
 
 
-def _read(path: Path) -> dict[str, Any]:
-    """A report.json read strictly (:func:`gpc_verify.report.html.read_report_json`: a regular file of
-    bounded size, strict JSON, valid against the report schema)."""
+ReadJson = Callable[[Path, str], dict[str, Any]]
+"""``read(path, field) -> data``: a report.json read strictly (:func:`gpc_verify.report.html.read_report_json`),
+raising :class:`gpc_verify.core.errors.SpecError` naming ``field``."""
+RunReport = Callable[[str, int, Path | None, TextIO], dict[str, Any]]
+"""``run(profile, seed, out_dir, stream) -> data``: a new run of the ledger and the reproduction
+(:func:`gpc_verify.report.html.run_for_referee`)."""
+
+
+def _read(path: Path, read: ReadJson) -> dict[str, Any]:
+    """A report.json read strictly by ``read`` (a regular file of bounded size, strict JSON, valid
+    against the report schema), a failure as :class:`ReportUnreadable`."""
     from gpc_verify.core.errors import SpecError
-    from gpc_verify.report.html import read_report_json
 
     try:
-        return read_report_json(path, "--from")
+        return read(path, "--from")
     except SpecError as exc:
         raise ReportUnreadable(f"--from: {exc.problem}") from None
 
 
-def obtain_report(report_json: Path | None, profile: str, seed: int, *, default: Path = DEFAULT_REPORT,
-                  out_dir: Path | None = None, stream: TextIO | None = None,
-                  run: Callable[[str, int, Path | None, TextIO], dict[str, Any]] | None = None) -> dict[str, Any]:
+def obtain_report(report_json: Path | None, profile: str, seed: int, *, run: RunReport, read: ReadJson,
+                  default: Path = DEFAULT_REPORT, out_dir: Path | None = None,
+                  stream: TextIO | None = None) -> dict[str, Any]:
     """The report data the referee report is built from, running the ledger only when needed.
 
     Parameters
@@ -172,8 +157,13 @@ def obtain_report(report_json: Path | None, profile: str, seed: int, *, default:
     stream : text stream, optional
         Where what happens is said (default ``sys.stderr``): which file is used, or why a new run
         is needed, and the run's progress (a bar on a terminal, plain lines otherwise).
-    run : callable, optional
-        ``run(profile, seed, out_dir, stream) -> data`` (default: the full ledger and reproduction).
+    run : callable
+        ``run(profile, seed, out_dir, stream) -> data``: the full ledger and reproduction
+        (:func:`gpc_verify.report.html.run_for_referee`, passed in by the caller: the report
+        machinery is a layer above this module).
+    read : callable
+        ``read(path, field) -> data``: a report.json read strictly
+        (:func:`gpc_verify.report.html.read_report_json`).
 
     Raises
     ------
@@ -182,12 +172,12 @@ def obtain_report(report_json: Path | None, profile: str, seed: int, *, default:
     """
     stream = stream or sys.stderr
     if report_json is not None:
-        return _read(report_json)
+        return _read(report_json, read)
     default = Path(default)
     why = f"no {default} here"
     if default.is_file():
         try:
-            data = _read(default)
+            data = _read(default, read)
         except ReportUnreadable as exc:
             why = str(exc)
         else:
@@ -201,7 +191,7 @@ def obtain_report(report_json: Path | None, profile: str, seed: int, *, default:
     print(f"referee: {why}; running the ledger and the Section V reproduction (profile {profile}, seed {seed}; "
           "several minutes). `gpc-verify report` writes a report.json that later runs reuse, as does "
           "--from FILE.", file=stream, flush=True)
-    return (run or _run)(profile, seed, out_dir, stream)
+    return run(profile, seed, out_dir, stream)
 
 
 # --------------------------------------------------------------------------------------
@@ -1068,8 +1058,10 @@ def write_whole(path: Path, text: str) -> None:
 
 
 def cli_referee(out: Path | None, report_json: Path | None, profile: str, seed: int, fmt: str = "md",
-                force: bool = False) -> int:
+                force: bool = False, *, run: RunReport, read: ReadJson) -> int:
     """``gpc-verify referee [--out FILE [--force]] [--from REPORT_JSON] [--format md|tex]``.
+
+    ``run`` and ``read`` are those of :func:`obtain_report` (the CLI passes the report's).
 
     Without ``--from``, ``reports/report.json`` is reused when it was made by this version with the
     same profile and seed (:func:`reuse_problem`); otherwise the ledger runs (stderr says which).
@@ -1091,7 +1083,7 @@ def cli_referee(out: Path | None, report_json: Path | None, profile: str, seed: 
         check_destination(out, "--out", force=force)
     out_dir = Path(out).resolve().parent if out is not None else None
     try:
-        data = obtain_report(report_json, profile, seed, out_dir=out_dir)
+        data = obtain_report(report_json, profile, seed, out_dir=out_dir, run=run, read=read)
     except ReportUnreadable as exc:   # bad input: the message names --from and the entry
         print(f"gpc-verify referee: error: {exc}", file=sys.stderr)
         return 2

@@ -144,3 +144,17 @@ def clear() -> None:
     """Forget every cached run (tests that edit bundled files use this)."""
     with _RUNS_LOCK:
         _RUNS.clear()
+
+
+def simulate_spec(spec: Any, *, pair_weights: bool = False) -> tuple[Any, SimResult]:
+    """Design and simulate a validated spec exactly as ``gpc-verify simulate`` does.
+
+    ``design_for_spec`` (Theorem 1/2, Corollary 1/2 or the audit of given gains), then
+    :func:`simulate` with the spec's ``[simulation]`` tolerances when given (the one pipeline,
+    :class:`SpecRun`). ``pair_weights=True`` tracks every pair's weight (the
+    per-pair reference mode of :func:`simulate`; the CLI uses the default). Returns
+    ``(design, result)``. Raises :class:`SpecError` naming the first missing section.
+    """
+    spec.require_simulation()
+    run = SpecRun("<spec>", "", spec)
+    return run.design, (run.simulate(pair_weights=True) if pair_weights else run.simulation)

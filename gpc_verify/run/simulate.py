@@ -1254,19 +1254,3 @@ def simulate_dense_reference(agent: Agent, Q: Any, design: Any, topology: Topolo
     W_all = Y[:, N * d:N * d + N * N].reshape(len(t), N, N)
     return DenseReference(t=t, x=Y[:, :N * d].reshape(len(t), N, d), w=W_all[:, I, K], J_x=Y[:, -1],
                           n_rhs=n_rhs[0])
-
-
-def simulate_spec(spec: Any, *, pair_weights: bool = False) -> tuple[Any, SimResult]:
-    """Design and simulate a validated spec exactly as ``gpc-verify simulate`` does.
-
-    ``design_for_spec`` (Theorem 1/2, Corollary 1/2 or the audit of given gains), then
-    :func:`simulate` with the spec's ``[simulation]`` tolerances when given (the one pipeline
-    of :mod:`gpc_verify.run.pipeline`). ``pair_weights=True`` tracks every pair's weight (the
-    per-pair reference mode of :func:`simulate`; the CLI uses the default). Returns
-    ``(design, result)``. Raises :class:`SpecError` naming the first missing section.
-    """
-    from gpc_verify.run.pipeline import SpecRun
-
-    spec.require_simulation()
-    run = SpecRun("<spec>", "", spec)
-    return run.design, (run.simulate(pair_weights=True) if pair_weights else run.simulation)

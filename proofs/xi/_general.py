@@ -34,7 +34,7 @@ from ._kron import (
     vec,
 )
 from ._outcomes import general_outcome
-from ._symbolic_n import _I, _K, _P, _Q, B_FORM, N_SYM
+from ._symbolic_n import _I, _K, _P, _Q, B_FORM, N_SYM, eq14_symbolic_N
 
 GAMMA = sp.Symbol("gamma", positive=True)
 MU = sp.Symbol("mu", positive=True)
@@ -323,8 +323,6 @@ def gram_general(only: str = "") -> Outcome:
 def jxh_general() -> Outcome:
     """``(1/N) sum_{i,k} (x_k - x_i)^T Q (x_k - x_i) = sum_{i>=2} 2 x~_i^T Q x~_i``: (14) in
     general (double sums) and (15) in general (Kronecker algebra)."""
-    from .model_identities import eq14_symbolic_N
-
     e14 = eq14_symbolic_N()
     e14.evidence.cases = None  # a general proof counts no cases; the instances are counted by the caller
     return conjoin({"(14)": e14, "(15)": quad_zeta_general("(15)", "Q", "x^T (L_N (x) Q) x = "

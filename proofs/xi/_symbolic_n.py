@@ -173,3 +173,18 @@ def nc_reduce(expr: sp.Expr, rel: dict[sp.Expr, sp.Expr], rounds: int = 6) -> sp
             break
         e = e2
     return e
+
+
+DELTA_METHOD = "sympy: coefficient of every b[p,q], Kronecker-delta sums evaluated exactly"
+"""The method of the symbolic-N identities decided coefficient by coefficient."""
+
+
+def eq14_symbolic_N(coef: sp.Expr = 1 / N_SYM) -> Outcome:
+    """(14) for symbolic ``N``, written with ``b_ik = x_i^T Q x_k`` (any ``d``, any ``Q``):
+    ``(1/N) sum_{i,k} (b_kk + b_ii - b_ik - b_ki) = 2 sum_{i,k} (delta_ik - coef) b_ik``;
+    the paper's statement is ``coef = 1/N`` (a test passes ``1/(N-1)``)."""
+    i, k = _I, _K
+    lhs = [(quad_pair(i, k) / N_SYM, [(i, 1, N_SYM), (k, 1, N_SYM)])]
+    rhs = [(2 * (sp.KroneckerDelta(i, k) - coef) * B_FORM[i, k], [(i, 1, N_SYM), (k, 1, N_SYM)])]
+    return symbolic_N_outcome(lhs, rhs, DELTA_METHOD,
+                              "symbolic N and d, b_ik = x_i^T Q x_k")

@@ -30,7 +30,8 @@ from gpc_verify.core.verdict import Evidence, Outcome, Verdict, jsonable, verdic
 from gpc_verify.inputs.resources import KINDS, locator, package_dir
 from gpc_verify.inputs.spec import dump_spec, loads_spec
 from gpc_verify.run import pipeline
-from gpc_verify.run.simulate import SimResult, simulate_spec
+from gpc_verify.run.pipeline import simulate_spec
+from gpc_verify.run.simulate import SimResult
 from gpc_verify.search import falsify as F
 from gpc_verify.search.reproducible import controlled, settings_for
 

@@ -40,6 +40,7 @@ from ._symbolic_n import (
     B_FORM,
     N_SYM,
     _in_range,
+    eq14_symbolic_N,
     nc_reduce,
     nc_symbols,
     quad_pair,
@@ -86,17 +87,6 @@ def eq14_cases(Ns: Iterable[int], ds: Iterable[int],
             rhs = scalar(X.T * kron(2 * LN_fn(n), Q) * X)
             cases.append(IdentityCase(f"N={n}, d={d}", lhs, rhs))
     return cases
-
-
-def eq14_symbolic_N(coef: sp.Expr = 1 / N_SYM) -> Outcome:
-    """(14) for symbolic ``N``, written with ``b_ik = x_i^T Q x_k`` (any ``d``, any ``Q``):
-    ``(1/N) sum_{i,k} (b_kk + b_ii - b_ik - b_ki) = 2 sum_{i,k} (delta_ik - coef) b_ik``;
-    the paper's statement is ``coef = 1/N`` (a test passes ``1/(N-1)``)."""
-    i, k = _I, _K
-    lhs = [(quad_pair(i, k) / N_SYM, [(i, 1, N_SYM), (k, 1, N_SYM)])]
-    rhs = [(2 * (sp.KroneckerDelta(i, k) - coef) * B_FORM[i, k], [(i, 1, N_SYM), (k, 1, N_SYM)])]
-    return symbolic_N_outcome(lhs, rhs, _DELTA_METHOD,
-                              "symbolic N and d, b_ik = x_i^T Q x_k")
 
 
 # ======================================================================================
