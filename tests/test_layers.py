@@ -200,42 +200,43 @@ def planted(tmp_path: Path) -> Path:
     return _tree(tmp_path, {
         "gpc_verify/__init__.py": "",
         "gpc_verify/core/__init__.py": "",
-        "gpc_verify/core/low.py": "def f():\n    from gpc_verify.report import high\n    return high\n",
-        "gpc_verify/core/fine.py": "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from .low import f\n",
+        "gpc_verify/core/verdict.py": "def f():\n    from gpc_verify.report import findings\n    return findings\n",
+        "gpc_verify/core/errors.py": ("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n"
+                                      "    from .verdict import f\n"),
         "gpc_verify/report/__init__.py": "",
-        "gpc_verify/report/high.py": "from gpc_verify.core import low\nfrom . import other\n",
-        "gpc_verify/report/other.py": "import gpc_verify.report.high\n",
+        "gpc_verify/report/findings.py": "from gpc_verify.core import verdict\nfrom . import referee\n",
+        "gpc_verify/report/referee.py": "import gpc_verify.report.findings\n",
         "gpc_verify/run/__init__.py": "",
-        "gpc_verify/run/sim.py": ("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n"
-                                  "    from gpc_verify.search.x import Y\n"),
+        "gpc_verify/run/simulate.py": ("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n"
+                                       "    from gpc_verify.search.falsify import Y\n"),
         "gpc_verify/search/__init__.py": "",
-        "gpc_verify/search/x.py": "from gpc_verify.proofs.xi import t\n",
+        "gpc_verify/search/falsify.py": "from gpc_verify.proofs.xi import theorem1\n",
         "proofs/__init__.py": "",
         "proofs/xi/__init__.py": "",
-        "proofs/xi/t.py": "from ..xi import u\n",
-        "proofs/xi/u.py": "def g():\n    from gpc_verify.core import fine\n",
+        "proofs/xi/theorem1.py": "from ..xi import _kron\n",
+        "proofs/xi/_kron.py": "def g():\n    from gpc_verify.core import errors\n",
     })
 
 
 def test_the_layer_check_names_each_upward_import(planted: Path) -> None:
     bad = layer_violations(import_graph(planted))
     assert bad == [
-        "gpc_verify.core.low:2: from gpc_verify.report import high  (core imports report)",
-        "gpc_verify.run.sim:3: from gpc_verify.search.x import Y  (run imports search)",
-        "gpc_verify.search.x:1: from gpc_verify.proofs.xi import t  (search imports proofs)",
+        "gpc_verify.core.verdict:2: from gpc_verify.report import findings  (core imports report)",
+        "gpc_verify.run.simulate:3: from gpc_verify.search.falsify import Y  (run imports search)",
+        "gpc_verify.search.falsify:1: from gpc_verify.proofs.xi import theorem1  (search imports proofs)",
     ]
 
 
 def test_the_circle_check_finds_circles_through_function_level_imports(planted: Path) -> None:
     assert cycles(import_graph(planted)) == [
-        ["gpc_verify.core.low", "gpc_verify.report.high"] + ["gpc_verify.report.other"],
+        ["gpc_verify.core.verdict", "gpc_verify.report.findings", "gpc_verify.report.referee"],
     ]
-    (planted / "gpc_verify/report/other.py").write_text("x = 1\n", encoding="utf-8")
-    (planted / "gpc_verify/core/low.py").write_text("y = 1\n", encoding="utf-8")
+    (planted / "gpc_verify/report/referee.py").write_text("x = 1\n", encoding="utf-8")
+    (planted / "gpc_verify/core/verdict.py").write_text("y = 1\n", encoding="utf-8")
     assert cycles(import_graph(planted)) == []
 
 
 def test_the_length_check_counts_lines(planted: Path) -> None:
     assert too_long(planted) == set()
-    (planted / "proofs/xi/u.py").write_text("x = 1\n" * (MAX_LINES + 1), encoding="utf-8")
-    assert too_long(planted) == {"proofs/xi/u.py"}
+    (planted / "proofs/xi/_kron.py").write_text("x = 1\n" * (MAX_LINES + 1), encoding="utf-8")
+    assert too_long(planted) == {"proofs/xi/_kron.py"}

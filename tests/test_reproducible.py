@@ -136,8 +136,8 @@ def test_ledger_under_the_test_profile_equals_the_cli(editable_cli: dict) -> Non
     derandomized) gives what the CLI gives: the ledger's draws ignore the loaded profile. It runs
     in a fresh interpreter, so that nothing an earlier test left in this process takes part."""
     code = ("import json, tests.conftest\n"
-            "from gpc_verify.ledger import run_ledger\n"
-            "from gpc_verify.verdict import jsonable\n"
+            "from gpc_verify.claims.ledger import run_ledger\n"
+            "from gpc_verify.core.verdict import jsonable\n"
             f"out = [jsonable(r.to_json()) for r in run_ledger(profile='ci', seed={SEED}, only={OBLIGATION!r})]\n"
             "print(json.dumps(out))\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600, cwd=REPO,
