@@ -7,11 +7,12 @@ cheap: the solvers are imported only when a design or a simulation is asked for)
 and are reached through the module (``gpc_verify.run.simulate.simulate``): a package attribute of
 the same name would be replaced by the module as soon as it is imported.
 
-Homes of the ideas: ``registry`` (the paper's claims as data), ``model`` (agents, graphs,
-switching), ``spec`` (TOML spec files), ``design`` (Theorems 1-2, Corollaries 1-2, audit of given
-gains), ``simulate`` (protocol (2)), ``pipeline`` (spec -> design -> run -> certificate, once),
-``ledger`` + ``gpc_verify.proofs`` (the proof obligations), ``certificates`` (exact rational
-certificates), ``strategies``/``falsify`` (hypothesis), ``reproduce`` (Section V), ``report``.
+Homes of the ideas, one subpackage per layer (low to high): ``core`` (verdicts, errors, validation,
+tolerances), ``claims`` (the paper's claims as data, the ledger), ``inputs`` (model, spec files),
+``design`` (Theorems 1-2, Corollaries 1-2, audit of given gains), ``exact`` (exact rational
+certificates), ``run`` (protocol (2), the pipeline spec -> design -> run -> certificate),
+``search`` (hypothesis, the falsifier), ``gpc_verify.proofs`` (the deciders, one folder per paper),
+``report`` (findings, referee, HTML/JSON, Section V) and ``cli``.
 """
 
 from __future__ import annotations
