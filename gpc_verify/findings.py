@@ -133,8 +133,15 @@ def serves(entries: Sequence[dict[str, Any]], claim_id: str) -> list[str]:
 
 
 def used_by_counts(entries: Sequence[dict[str, Any]]) -> dict[str, int]:
-    """``id -> number of claims whose argument uses it directly`` (the graph's "used by N")."""
-    return {i: len(set(v)) for i, v in dependents(entries).items()}
+    """``id -> number of claims whose argument uses it directly`` (the graph's "used by N"): the
+    ``depends_on`` edges only; a repair replaces the claim it repairs, it does not use it."""
+    known = {e["id"] for e in entries}
+    users: dict[str, set[str]] = {e["id"]: set() for e in entries}
+    for e in entries:
+        for d in e.get("depends_on", ()):
+            if d in known:
+                users[d].add(e["id"])
+    return {i: len(v) for i, v in users.items()}
 
 
 # --------------------------------------------------------------------------------------

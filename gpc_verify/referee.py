@@ -313,9 +313,18 @@ class Ids:
 
 
 def place(entry: dict[str, Any]) -> str:
-    """Where a claim sits in the paper, from its ``location`` (the part before a colon)."""
+    """Where a claim sits in the paper, from its ``location`` (the part before a colon outside
+    parentheses: a colon inside a parenthesis explains a quoted word and stays with it)."""
     loc = re.sub(r"\s+", " ", entry.get("location") or "").strip()
-    return loc.split(": ", 1)[0].strip() if ": " in loc else loc
+    depth = 0
+    for k, ch in enumerate(loc):
+        if ch in "([":
+            depth += 1
+        elif ch in ")]":
+            depth = max(depth - 1, 0)
+        elif depth == 0 and loc.startswith(": ", k):
+            return loc[:k].strip()
+    return loc
 
 
 def plain(text: str, ids: Ids) -> str:
