@@ -43,8 +43,9 @@ if TYPE_CHECKING:
     from .pipeline import SpecRun
     from .spec import Spec
 
-__all__ = ["GUARANTEED", "NOT_GUARANTEED", "VIOLATED", "CheckResult", "Guarantee", "brief", "check_run",
-           "check_spec", "run_verdicts", "summary_line"]
+__all__ = ["GUARANTEED", "NOT_GUARANTEED", "VIOLATED", "CheckResult", "Guarantee", "StatementVerdict", "brief",
+           "check_run", "check_spec", "forget_statement_verdicts", "remember_ledger", "run_verdicts",
+           "statement_verdict", "summary_line"]
 
 GUARANTEED, NOT_GUARANTEED, VIOLATED = "guaranteed", "not-guaranteed", "violated"
 STATUSES = (GUARANTEED, NOT_GUARANTEED, VIOLATED)
@@ -75,8 +76,77 @@ _HOLD = ("R.consensus-hold: with reset = 'hold' (only current edges adapt; a rem
 _SMALL = ("R1.small-gamma: if R satisfies Theorem 1's Riccati inequality and gamma <= 2 min_sigma "
           "lambda_2(L_sigma,0), then for every switching signal and reset rule 'one' or 'keep' "
           "W = x^T(L_N (x) R)x has W' <= -2x^T(L_N (x) Q)x: exponential consensus and J_x(h) <= J*_x(0)")
-_LEDGER = ("the suite's ledger decides it proved (re-decide: gpc-verify ledger --id {id}); the claim is the "
-           "suite's repair, not the paper's statement")
+_LEDGER = ("the suite's ledger decides it {label} ({source}; re-decide: gpc-verify ledger --id {id}); the claim "
+           "is the suite's repair, not the paper's statement")
+_LEDGER_COST = ("the suite's ledger decides it proved (re-decide: gpc-verify ledger --id {id}); the claim is the "
+                "suite's repair, not the paper's statement")
+
+
+@dataclass(frozen=True)
+class StatementVerdict:
+    """The ledger's verdict of one suite statement that ``check`` rests a guarantee on.
+
+    ``proved`` is true only for a general proof (symbolic in everything the statement
+    quantifies over): a statement proved on instances, or one that holds numerically, covers no
+    user's system. ``source`` says where the verdict comes from (this process's ledger run, or
+    the report's ledger).
+    """
+
+    id: str
+    verdict: str
+    scope: str | None
+    label: str
+    summary: str
+    source: str
+
+    @property
+    def proved(self) -> bool:
+        return self.verdict == "proved" and self.scope == "general"
+
+
+_STATEMENTS: dict[str, StatementVerdict] = {}
+"""Verdicts of the statements ``check`` rests on, decided once per process (:func:`statement_verdict`)."""
+
+
+def statement_verdict(claim_id: str) -> StatementVerdict:
+    """The ledger's verdict of the suite statement ``claim_id`` (``R.consensus-hold``,
+    ``R1.small-gamma``), decided at run time through the ledger's public API (its decider, run by
+    :func:`gpc_verify.ledger.run_obligation` with the ci profile) once per process, or taken from a
+    ledger run of the same process (:func:`remember_ledger`). A statement the registry in use
+    does not have is ``inconclusive``: it covers nothing.
+    """
+    if claim_id not in _STATEMENTS:
+        from .ledger import Context, load_obligations, run_obligation
+
+        obs = [ob for ob in load_obligations() if ob.id == claim_id]
+        if not obs:
+            _STATEMENTS[claim_id] = StatementVerdict(claim_id, "inconclusive", None, "inconclusive",
+                                                     "not a claim of the paper file in use", "registry")
+        else:
+            out = run_obligation(obs[0], Context()).outcome
+            scope = out.resolved_scope()
+            _STATEMENTS[claim_id] = StatementVerdict(claim_id, out.verdict.value,
+                                                     None if scope is None else scope.value, out.label(),
+                                                     out.summary, "decided on this run")
+    return _STATEMENTS[claim_id]
+
+
+def remember_ledger(entries: list[dict[str, Any]], source: str = "the report's ledger run") -> None:
+    """Take the verdicts of the statements ``check`` rests on from ledger entries
+    (``ObligationResult.to_json()``) of this process's run, instead of deciding them again."""
+    for e in entries:
+        if e.get("id") in ("R.consensus-hold", "R1.small-gamma") and isinstance(e.get("verdict"), str):
+            scope = e.get("scope")
+            label = e["verdict"]
+            if e["verdict"] == "proved" and scope != "general":
+                label = "proved on instances"
+            _STATEMENTS[e["id"]] = StatementVerdict(e["id"], e["verdict"], scope, label, str(e.get("summary", "")),
+                                                    source)
+
+
+def forget_statement_verdicts() -> None:
+    """Drop the verdicts :func:`statement_verdict` remembers (the next call decides again)."""
+    _STATEMENTS.clear()
 
 
 @dataclass
@@ -447,13 +517,25 @@ def _consensus(spec: Any, design: Any, hyp: Guarantee, sim: Any, sim_error: str 
     elif bnote:
         evidence["boundary"] = bnote
     covered, basis = None, ""
+    candidate = None
     if hyp.status == GUARANTEED and family:
         if reset == "hold":
-            covered, basis = "R.consensus-hold", _HOLD + "; " + _LEDGER.format(id="R.consensus-hold")
+            candidate = "R.consensus-hold"
         elif lam2 is not None and gamma is not None and gamma <= 2 * lam2:
-            covered, basis = "R1.small-gamma", (_SMALL + f"; here gamma = {gamma:.6g} <= 2 min lambda_2 = "
-                                                f"{2 * lam2:.6g} over the spec's {len(spec.topology.graphs)} "
-                                                "graphs; " + _LEDGER.format(id="R1.small-gamma"))
+            candidate = "R1.small-gamma"
+    unproved: StatementVerdict | None = None
+    if candidate is not None:
+        sv = statement_verdict(candidate)
+        evidence[f"ledger verdict of {candidate}"] = f"{sv.label} ({sv.source})"
+        ledger_text = _LEDGER.format(id=candidate, label=sv.label, source=sv.source)
+        if not sv.proved:
+            unproved = sv
+        elif candidate == "R.consensus-hold":
+            covered, basis = candidate, _HOLD + "; " + ledger_text
+        else:
+            covered, basis = candidate, (_SMALL + f"; here gamma = {gamma:.6g} <= 2 min lambda_2 = "
+                                         f"{2 * lam2:.6g} over the spec's {len(spec.topology.graphs)} "  # type: ignore[operator]
+                                         "graphs; " + ledger_text)
     fix = _consensus_fix(spec, design, family, lam2, hyp)
     if violated:
         basis_v = "; ".join(violated)
@@ -468,12 +550,18 @@ def _consensus(spec: Any, design: Any, hyp: Guarantee, sim: Any, sim_error: str 
     paper = PAPER_CONSENSUS.get(design.method, "T1.consensus")
     reasons = [f"only the paper's {paper} would cover it, and the suite refutes it (counterexample:"
                f"{'consensus_resets' if design.method in ('theorem1', 'given') else _stored(design.method)})"]
+    if unproved is not None:
+        reasons.append(f"{unproved.id} would cover it, but the suite's ledger decides it {unproved.label}, not "
+                       f"proved in general ({unproved.source}: {unproved.summary[:200]}; re-decide: gpc-verify "
+                       f"ledger --id {unproved.id})")
     if hyp.status != GUARANTEED:
         reasons.append("the theorem's hypotheses are not guaranteed")
     elif not family:
         reasons.append(why)
     elif reset != "hold":
-        if gamma is not None and lam2 is not None:
+        if unproved is not None and unproved.id == "R1.small-gamma":
+            pass
+        elif gamma is not None and lam2 is not None:
             reasons.append(f"R1.small-gamma needs gamma <= 2 min lambda_2 = {2 * lam2:.6g}, the design has "
                            f"gamma = {gamma:.6g}")
         elif lam2 is None:
@@ -481,7 +569,7 @@ def _consensus(spec: Any, design: Any, hyp: Guarantee, sim: Any, sim_error: str 
         reasons.append("R.consensus-hold needs reset = 'hold'")
     if reset == "keep":
         reasons.append("R.consensus-keep (reset 'keep') is checked by the suite, not proved")
-    head = "no proved statement covers it"
+    head = "no proved statement covers it" if unproved is None else f"{unproved.id} is {unproved.label}, not proved"
     if bres is not None and bres.threshold is not None:
         head += f"; {bres.parameter}* = {bres.threshold:.4g} ({bres.side}), radius now {bres.radius_in_spec:.4g}"
     return Guarantee("consensus", NOT_GUARANTEED, "; ".join(reasons), evidence, margin or None, fix, head)
@@ -564,7 +652,7 @@ def _cost(spec: Any, design: Any, hyp: Guarantee, sim: Any, cons: Guarantee) -> 
                          f"{hyp.status}", evidence, margin or None,
                          {"diff": None, "basis": "", "note": "first make the hypotheses guaranteed"},
                          "hypotheses not guaranteed")
-    basis = statement + "; " + _LEDGER.format(id=repair)
+    basis = statement + "; " + _LEDGER_COST.format(id=repair)
     head = f"J_x <= J* ({repair})"
     if "J*_x(0) = x(0)^T(L_N (x) R)x(0)" in evidence:
         head += f", J*_x(0) = {evidence['J*_x(0) = x(0)^T(L_N (x) R)x(0)']:.4g}"

@@ -85,10 +85,11 @@ class Check:
         }
 
 
-def _within_tolerance_only(detail: str, excess: float) -> str:
-    """The detail of a check that passes only thanks to its tolerance (the inequality itself fails)."""
-    note = (f"passes within tolerance only: the inequality itself fails by {excess:.3g} "
-            "(an exact check of this value would fail)")
+def _within_tolerance_only(detail: str, excess: float, tolerance: float) -> str:
+    """The detail of a check that passes only thanks to its tolerance (the inequality itself fails
+    by ``excess``, at most ``tolerance``)."""
+    note = (f"passes within tolerance only: the inequality itself fails by {excess:.3g}, within the tolerance "
+            f"{tolerance:.3g} (an exact check of this value would fail)")
     return f"{detail}; {note}" if detail else note
 
 
@@ -103,7 +104,7 @@ def check_le(name: str, value: float, bound: float, tolerance: float, detail: st
     v = float(value)
     ok = math.isfinite(v) and v <= bound + tolerance
     if ok and v > bound and not error_measure:
-        detail = _within_tolerance_only(detail, v - bound)
+        detail = _within_tolerance_only(detail, v - bound, tolerance)
     return Check(name, v, tolerance, ok, detail)
 
 
@@ -119,7 +120,7 @@ def check_ge(name: str, value: float, bound: float, tolerance: float, detail: st
     v = float(value)
     ok = math.isfinite(v) and v >= bound - tolerance
     if ok and v < bound:
-        detail = _within_tolerance_only(detail, bound - v)
+        detail = _within_tolerance_only(detail, bound - v, tolerance)
     return Check(name, v, tolerance, ok, detail)
 
 
