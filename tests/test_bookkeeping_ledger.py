@@ -8,6 +8,7 @@ fresh for each test, so the bundled paper's registrations are untouched.
 from __future__ import annotations
 
 import importlib.machinery
+import json
 import sys
 import types
 from collections.abc import Callable, Iterator
@@ -176,6 +177,11 @@ def test_cli_refuses_an_only_prefix_that_selects_nothing(capsys: pytest.CaptureF
     assert "--only: no obligation id starts with 'ZZ.nothing'" in err and "Traceback" not in err
     assert main(["ledger", "--id", "T1.no-such-step"]) == 2
     assert "--id: unknown obligation 'T1.no-such-step'" in capsys.readouterr().err
+    # the near miss: a prefix that selects one obligation runs it
+    assert main(["ledger", "--only", "M.LN", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [o["id"] for o in out["obligations"]] == ["M.LN"]
+    assert out["summary"]["total"]["proved"] + out["summary"]["total"]["holds"] == 1
 
 
 def test_summarize_counts_each_verdict_and_splits_proved_by_scope(toy: None) -> None:
