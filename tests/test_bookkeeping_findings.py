@@ -2,7 +2,7 @@
 
 Each test builds a handful of entries whose expected findings (members, name, severity) are written
 out by hand, and changes one thing (a verdict, a role, an origin, an edge) to cross a boundary of
-:data:`gpc_verify.findings.SEVERITY_RULE`.
+:data:`gpc_verify.report.findings.SEVERITY_RULE`.
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 
-from gpc_verify import findings as F
+from gpc_verify.report import findings as F
 
 from .test_bookkeeping_graph import entry, hand_graph
 

@@ -18,8 +18,8 @@ from __future__ import annotations
 import re
 from typing import Any
 
-from gpc_verify import findings as F
-from gpc_verify import proofgraph as G
+from gpc_verify.report import findings as F
+from gpc_verify.report import proofgraph as G
 
 
 def entry(cid: str, verdict: str, role: str = "step", theorem: str = "t", **kw: Any) -> dict[str, Any]:
@@ -96,8 +96,8 @@ def test_theorem_graph_of_one_part() -> None:
 
 def test_registry_used_by_agrees_with_the_findings_count() -> None:
     """The registry's ``used_by`` and the findings' count read the same edges."""
-    from gpc_verify.registry import Claim, Paper, Registry, Theorem
-    from gpc_verify.verdict import Kind
+    from gpc_verify.claims.registry import Claim, Paper, Registry, Theorem
+    from gpc_verify.core.verdict import Kind
 
     claims = tuple(Claim(e["id"], e["theorem"], e["role"], e["origin"], Kind(e["kind"]), e["location"],
                          e["statement_text"], "", "m", tuple(e["depends_on"]), tuple(e["repairs"]))

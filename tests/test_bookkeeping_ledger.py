@@ -1,6 +1,6 @@
 """Every refusal of the proof ledger, each with its near miss accepted.
 
-A toy paper is built in code (:class:`gpc_verify.registry.Registry`) whose one decider module is a
+A toy paper is built in code (:class:`gpc_verify.claims.registry.Registry`) whose one decider module is a
 module object registered under the suite's decider package; the ledger's tables of deciders are
 fresh for each test, so the bundled paper's registrations are untouched.
 """
@@ -15,14 +15,14 @@ from collections.abc import Callable, Iterator
 
 import pytest
 
-from gpc_verify import ledger
-from gpc_verify.cli import main
-from gpc_verify.errors import SimulationDiverged
-from gpc_verify.registry import Claim, Paper, Registry, RegistryError, Theorem
-from gpc_verify.verdict import Evidence, Kind, Outcome, Scope, Verdict
+from gpc_verify.claims import ledger
+from gpc_verify.cli.main import main
+from gpc_verify.core.errors import SimulationDiverged
+from gpc_verify.claims.registry import Claim, Paper, Registry, RegistryError, Theorem
+from gpc_verify.core.verdict import Evidence, Kind, Outcome, Scope, Verdict
 
-MOD = "gpc_verify.proofs._toy_ledger_deciders"
-OTHER = "gpc_verify.proofs._toy_other_deciders"
+MOD = "gpc_verify.proofs.xi._toy_ledger_deciders"
+OTHER = "gpc_verify.proofs.xi._toy_other_deciders"
 
 
 @pytest.fixture

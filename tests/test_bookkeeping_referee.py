@@ -9,7 +9,7 @@ from typing import Any
 
 import pytest
 
-from gpc_verify import referee as R
+from gpc_verify.report import referee as R
 
 
 @pytest.mark.parametrize("location, expected", [
@@ -57,8 +57,8 @@ def test_every_line_of_the_markdown_report_has_balanced_parentheses(report_run: 
 
 
 def _toy(ledger: list[dict[str, Any]], counts: dict[str, int]) -> dict[str, Any]:
-    from gpc_verify import findings as F
-    from gpc_verify.commands import reproduction_commands
+    from gpc_verify.report import findings as F
+    from gpc_verify.report.commands import reproduction_commands
 
     labels = {"theorem1": "Theorem 1"}
     commands, _ = reproduction_commands(ledger, None, 1, "ci")

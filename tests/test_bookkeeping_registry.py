@@ -1,7 +1,7 @@
 """Near misses of the claim registry's validation: every field of a paper file, each on both sides.
 
 A small, valid paper file (no ``extends``, no decider modules) is loaded through the public loader
-:func:`gpc_verify.registry.load_registry`; each test changes one field of it and expects either the
+:func:`gpc_verify.claims.registry.load_registry`; each test changes one field of it and expects either the
 file accepted with exactly the value written, or a :class:`RegistryError` whose message names the
 claim (or table) and the field.
 """
@@ -14,8 +14,8 @@ from typing import Any
 
 import pytest
 
-from gpc_verify import registry as R
-from gpc_verify.verdict import Kind
+from gpc_verify.claims import registry as R
+from gpc_verify.core.verdict import Kind
 
 PAPER: dict[str, Any] = {"key": "toy", "title": "A toy paper", "authors": ["A. Author"], "short": "Author",
                          "modules": []}
@@ -228,9 +228,9 @@ PAPER_CASES = [
     ({"authors": "A. Author"}, r"paper\.authors: must be a list of strings, got 'A\. Author'"),
     ({"short": None}, r"paper\.short: must be a non-empty string"),
     ({"source": 3}, r"paper\.source: must be a non-empty string, got 3"),
-    ({"modules": "gpc_verify.proofs.theorem1"}, r"paper\.modules: must be a list of strings"),
+    ({"modules": "gpc_verify.proofs.xi.theorem1"}, r"paper\.modules: must be a list of strings"),
     ({"modules": ["os"]}, r"paper\.modules\[0\]: 'os' is not a decider module"),
-    ({"modules": ["gpc_verify.proofs.no_such_module"]}, r"paper\.modules\[0\]: no module named"),
+    ({"modules": ["gpc_verify.proofs.xi.no_such_module"]}, r"paper\.modules\[0\]: no module named"),
     ({"extends": "no_such_paper"}, r"paper\.extends: must name a bundled paper \(xi[^)]*\), got 'no_such_paper'"),
     ({"extends": ""}, r"paper\.extends: must name a bundled paper"),
     ({"colour": 1}, r"toy\.toml: paper: unknown field\(s\) \['colour'\]"),
@@ -251,8 +251,8 @@ def test_one_paper_field_wrong_is_refused_naming_it(tmp_path: Path, changes: dic
 
 
 def test_paper_near_misses_are_accepted(tmp_path: Path) -> None:
-    reg = _load(tmp_path, paper={**PAPER, "source": "doi:1", "modules": ["gpc_verify.proofs.theorem1"]})
-    assert (reg.paper.source, reg.paper.modules) == ("doi:1", ("gpc_verify.proofs.theorem1",))
+    reg = _load(tmp_path, paper={**PAPER, "source": "doi:1", "modules": ["gpc_verify.proofs.xi.theorem1"]})
+    assert (reg.paper.source, reg.paper.modules) == ("doi:1", ("gpc_verify.proofs.xi.theorem1",))
     # extends the bundled paper: its claims, theorems and modules first, then the toy's
     xi = R.registry("xi")
     ext = _load(tmp_path, paper={"extends": "xi", "modules": []})

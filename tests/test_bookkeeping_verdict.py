@@ -8,7 +8,7 @@ import re
 
 import pytest
 
-from gpc_verify.verdict import (
+from gpc_verify.core.verdict import (
     Evidence,
     Outcome,
     Scope,

@@ -210,7 +210,7 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
         results = _ledger.run_ledger(profile=profile, seed=seed, progress=prog.step, workers=workers,
                                      scheduler=scheduler)  # obligations on Dask when workers/scheduler is given
         ledger_entries = [r.to_json() for r in results]
-    from .check import remember_ledger
+    from gpc_verify.report.system_check import remember_ledger
 
     # "Your systems" rests its consensus guarantees on this run's verdicts of the suite's repairs
     remember_ledger(ledger_entries, "the report's ledger run" if paper is None else "the reused report's ledger")

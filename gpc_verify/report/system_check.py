@@ -111,12 +111,12 @@ _STATEMENTS: dict[str, StatementVerdict] = {}
 def statement_verdict(claim_id: str) -> StatementVerdict:
     """The ledger's verdict of the suite statement ``claim_id`` (``R.consensus-hold``,
     ``R1.small-gamma``), decided at run time through the ledger's public API (its decider, run by
-    :func:`gpc_verify.ledger.run_obligation` with the ci profile) once per process, or taken from a
+    :func:`gpc_verify.claims.ledger.run_obligation` with the ci profile) once per process, or taken from a
     ledger run of the same process (:func:`remember_ledger`). A statement the registry in use
     does not have is ``inconclusive``: it covers nothing.
     """
     if claim_id not in _STATEMENTS:
-        from .ledger import Context, load_obligations, run_obligation
+        from gpc_verify.claims.ledger import Context, load_obligations, run_obligation
 
         obs = [ob for ob in load_obligations() if ob.id == claim_id]
         if not obs:
