@@ -654,19 +654,21 @@ def check_gamma_Jstar(ctx: Context) -> Outcome:
     r_g = sp.sqrt(2 / g)
     J_g = r_g * 2 + g * (sp.sqrt(1 + 2 * r_g) - 1) / 2  # J*(gamma) for q = 1, z0^2 = 2 (closed form above)
     lim_J = sp.limit(J_g, g, sp.oo)
-    same = all(sp.simplify(J_g.subs(g, r_["gamma"]) - r_["J*"]) == 0 for r_ in rows)
-    refuted = checks_ok and bool(increases)
+    disagree = jstar_table_disagreements(J_g, g, rows)
+    same = not disagree
+    verdict, reason = jstar_verdict(checks_ok, same, bool(increases))
+    refuted = verdict == Verdict.REFUTED
     cex = None
     if refuted:
         r1, r2 = increases[0]
         cex = {"A": [[0]], "B": [[1]], "Q": [[1]], "N": 2, "edges": [[1, 2]], "x(0)": [1, -1],
                "gamma_1": str(r1["gamma"]), "J*(gamma_1)": str(r1["J*"]), "gamma_2": str(r2["gamma"]),
                "J*(gamma_2)": str(r2["J*"]), "floats": [float(r1["J*"]), float(r2["J*"])]}
-    verdict = Verdict.REFUTED if refuted else (Verdict.HOLDS if checks_ok else Verdict.INCONCLUSIVE)
     ev = Evidence(method="exact closed form; integral cross-checked with solve_ivp (DOP853, rtol 1e-11)",
-                  cases=len(rows), failures=len(increases), tolerance=tol, counterexample=cex,
+                  cases=len(rows), failures=len(increases) if refuted else 0, tolerance=tol, counterexample=cex,
                   details={"J*(gamma)": table, "max |int_numeric - int_exact|": num_err,
                            "J*(gamma) closed form": str(J_g), "agrees with the table": same,
+                           "closed form disagrees at gamma": disagree,
                            "lim_{gamma -> oo} J*(gamma)": str(lim_J),
                            "what holds": "J*_x(0) = r z0^2 decreases (T1.gamma.R); J*_x(t) increases"})
     grid = "J*(gamma): " + ", ".join(f"{k}: {v['J*_float']:.4f}" for k, v in table.items())
@@ -675,7 +677,31 @@ def check_gamma_Jstar(ctx: Context) -> Outcome:
         grid = (f"J* increases with gamma: J*(gamma = {r1['gamma']}) = {float(r1['J*']):.4g} < "
                 f"J*(gamma = {r2['gamma']}) = {float(r2['J*']):.4g} (two integrator agents, A = 0, B = Q = 1, "
                 f"x(0) = (1, -1); J* -> {lim_J} as gamma -> oo); {grid}")
+    if reason:
+        ev.details["inconclusive because"] = reason
+        grid = f"{reason}; {grid}"
     return Outcome(verdict, ev, grid)
+
+
+def jstar_table_disagreements(J_g: sp.Expr, g: sp.Symbol, rows: list[dict[str, Any]]) -> list[str]:
+    """The gammas of ``rows`` whose exact ``J*`` differs from the closed form ``J_g(gamma)``.
+
+    Cross-check of T1.gamma.Jstar: the table of ``J* = J*_x(0) + J*_x(t)`` (built from the
+    integrator pair's exact trajectory) against ``J*(gamma)`` in closed form (Theorem 1's cost)."""
+    return [str(r["gamma"]) for r in rows if sp.simplify(J_g.subs(g, r["gamma"]) - r["J*"]) != 0]
+
+
+def jstar_verdict(checks_ok: bool, table_agrees: bool, increases: bool) -> tuple[Verdict, str]:
+    """Verdict of T1.gamma.Jstar and, when inconclusive, the reason.
+
+    ``checks_ok``: the exact trajectory's checks and the numeric integral agree; ``table_agrees``:
+    the table of ``J*`` agrees with its closed form; ``increases``: ``J*`` increases between two
+    consecutive gammas of the table. A failed cross-check leaves the verdict inconclusive."""
+    if not checks_ok:
+        return Verdict.INCONCLUSIVE, "the exact trajectory's checks or the numeric integral disagree"
+    if not table_agrees:
+        return Verdict.INCONCLUSIVE, "the table of J*(gamma) disagrees with its closed form"
+    return (Verdict.REFUTED if increases else Verdict.HOLDS), ""
 
 
 @decides("T1.gamma.exists")
