@@ -1,0 +1,243 @@
+"""Near-miss tests of every tolerance and limit: a case just inside and one just outside each.
+
+Each test builds the quantity a tolerance or limit is compared with (a matrix whose smallest
+eigenvalue is half or twice the margin, a run whose robustness margin is half or twice the
+claim's tolerance, a spec at its limit and one past it) and asserts that the decision flips.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+import pytest
+
+import gpc_verify
+from gpc_verify import falsify as F
+from gpc_verify import limits as LIM
+from gpc_verify import tolerances as TOL
+from gpc_verify.budget import work_budget
+from gpc_verify.errors import SpecError
+from gpc_verify.lipschitz import check_declared
+from gpc_verify.model import Nonlinearity
+from gpc_verify.numeric import hurwitz_check, inequality_check, positive_check, symmetrize
+from gpc_verify.riccati import accept_checks, riccati_residual
+from gpc_verify.spec import dump_spec, load_spec, loads_spec
+from tests.test_falsify_units import _case, _design
+
+CEX = Path(gpc_verify.__file__).resolve().parent / "counterexamples"
+
+# ------------------------------------------------------------------ a-posteriori checks
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e4])
+def test_positive_check_flips_at_its_margin(scale: float) -> None:
+    margin = TOL.POS_RTOL * scale            # POS_RTOL * max(1, ||R||_2)
+    assert positive_check(np.diag([scale, 2 * margin]), "R").passed
+    assert not positive_check(np.diag([scale, margin / 2]), "R").passed
+
+
+@pytest.mark.parametrize("scale", [1.0, 100.0])
+def test_hurwitz_check_flips_at_its_margin(scale: float) -> None:
+    margin = TOL.HURWITZ_RTOL * scale
+    assert hurwitz_check(np.diag([-scale, -2 * margin]), "A", "").passed
+    assert not hurwitz_check(np.diag([-scale, -margin / 2]), "A", "").passed
+
+
+def test_symmetry_check_flips_at_its_tolerance() -> None:
+    R = np.array([[50.0, 1.0], [1.0, 50.0]])     # max|R| = 50: tolerance SYM_RTOL * 50
+    for factor, ok in ((0.5, True), (2.0, False)):
+        Rp = R.copy()
+        Rp[0, 1] += factor * TOL.SYM_RTOL * 50.0
+        _, c = symmetrize(Rp, "R")
+        assert c.passed is ok, (factor, c)
+
+
+def test_inequality_check_flips_and_says_when_it_passes_within_tolerance_only() -> None:
+    tol = 1e-6
+    inside = inequality_check(np.diag([tol / 2, -1.0]), "T", tol, "d")
+    outside = inequality_check(np.diag([2 * tol, -1.0]), "T", tol, "d")
+    strict = inequality_check(np.diag([-tol / 2, -1.0]), "T", tol, "d")
+    assert inside.passed and not outside.passed and strict.passed
+    assert "passes within tolerance only" in inside.detail and "5e-07" in inside.detail
+    # the note is absent on the near miss below 0, and on the failure
+    assert "within tolerance only" not in strict.detail and strict.detail == "d"
+    assert "within tolerance only" not in outside.detail
+
+
+def _scalar_riccati(a: float, g: float, qc: float) -> float:
+    """The stabilizing root of ``2 a p - g p^2 + qc = 0``."""
+    return (a + math.sqrt(a * a + g * qc)) / g
+
+
+@pytest.mark.parametrize("factor,ok", [(0.5, True), (2.0, False)])
+def test_riccati_residual_check_flips_at_its_tolerance(factor: float, ok: bool) -> None:
+    a, g, qc = 0.5, 2.0, 3.0
+    p = _scalar_riccati(a, g, qc)
+    A, G, Qc = (np.array([[v]]) for v in (a, g, qc))
+    denom = max(1.0, qc, abs(p * a))
+    slope = abs(2 * a - 2 * g * p)               # d(residual)/dp at the root
+    P = np.array([[p + factor * TOL.RESIDUAL_RTOL * denom / slope]])
+    rel = float(np.linalg.norm(riccati_residual(P, A, G, Qc))) / denom
+    assert (rel <= TOL.RESIDUAL_RTOL) is ok      # the perturbation lands on the intended side
+    _, checks = accept_checks(P, A, G, Qc, "R")
+    res = next(c for c in checks if c.name.startswith("Riccati residual"))
+    assert res.passed is ok and all(c.passed for c in checks if c is not res)
+
+
+def test_riccati_stabilizing_check_rejects_the_antistabilizing_root() -> None:
+    a, g, qc = 0.5, 2.0, 3.0
+    bad = (a - math.sqrt(a * a + g * qc)) / g     # the other root: residual zero, A - G P unstable
+    _, checks = accept_checks(np.array([[bad]]), *(np.array([[v]]) for v in (a, g, qc)), "R")
+    by = {c.name.split(":")[0]: c.passed for c in checks}
+    assert by["Riccati residual"] is True
+    assert not all(by.values())
+
+
+# ------------------------------------------------------------------ falsifier tolerances
+
+
+def _jt(m: float) -> dict[str, Any]:
+    """A run whose J-type margin ``(J* - J_x) / J*`` is ``m`` (J* = 1 at the worst time)."""
+    return dict(t=np.array([0.0, 1.0]), J_x=np.array([0.0, 1.0 - m]), disagreement=np.array([1.0, 1e-6]))
+
+
+def _run_with_margin(name: str, m: float) -> tuple[Any, Any]:
+    """(design, sim) on which the claim ``name``'s margin is ``m`` (hand-built trajectories)."""
+    ones = np.ones(2)
+    if name in ("jx_le_jstar", "jx_le_jstar_corollary"):
+        sim = SimpleNamespace(**_jt(m), J_star=ones, J_star_corollary=ones)
+    elif name == "jx_le_jx0_small_gamma":
+        sim = SimpleNamespace(**_jt(m), J_star_x0=1.0)
+    elif name == "jx_le_jstar_corollary_repaired":
+        sim = SimpleNamespace(**_jt(m), J_star_xt=ones, e=np.zeros((2, 2, 1)))
+        return _design(epsilon=0.5), sim
+    elif name == "v_nonincreasing":
+        sim = SimpleNamespace(t=np.array([0.0, 1.0]), V=np.array([1.0, 1.0 - m]), V_jumps=[],
+                              max_increase_between_switches=0.0)
+    elif name == "vdot_nonpositive":
+        sim = SimpleNamespace(t=np.array([0.0, 1.0]), vdot_actual=np.array([-1.0, -m]))
+    elif name == "vdot_identity":
+        sim = SimpleNamespace(t=np.array([0.0, 1.0]), vdot_actual=np.array([-1.0, -1.0]),
+                              vdot_formula=np.array([-1.0, -1.0 + abs(m)]))
+    elif name == "weights_bounded":
+        sim = SimpleNamespace(max_weight=F.WEIGHT_CAP * (1.0 - m))
+    elif name.startswith("consensus"):
+        # a final disagreement of threshold - m, with a flat envelope (decided either way)
+        r = F.CONSENSUS_THRESHOLD - m
+        sim = SimpleNamespace(t=np.linspace(0.0, 4.0, 9), disagreement=np.array([1.0] * 4 + [r] * 5),
+                              max_weight=1.0)
+    else:
+        raise KeyError(name)
+    return _design(), sim
+
+
+@pytest.mark.parametrize("name", sorted(F.CLAIMS))
+def test_every_falsifier_tolerance_flips_the_outcome(name: str) -> None:
+    tol = F.CLAIMS[name].tolerance
+    # a zero tolerance: the bound itself holds, the smallest resolved violation fails
+    inside, outside = (-tol / 2, -2 * tol) if tol > 0 else (0.0, -1e-6)
+    outcomes = {}
+    for label, m in (("inside", inside), ("outside", outside)):
+        design, sim = _run_with_margin(name, m)
+        ev = F.score(name, _case(), design, sim)
+        assert ev.decided and ev.tolerance == tol
+        assert ev.margin == pytest.approx(m, rel=1e-6, abs=1e-12)
+        outcomes[label] = F.outcome_of(ev)
+    assert outcomes == {"inside": "passed", "outside": "failed"}
+
+
+def test_the_near_miss_runs_cover_every_falsifier_claim() -> None:
+    for name in F.CLAIMS:
+        _run_with_margin(name, 0.0)
+
+
+# ------------------------------------------------------------------ resource limits
+
+
+@pytest.fixture(scope="module")
+def spec() -> Any:
+    return load_spec(CEX / "consensus_resets.toml")     # 4 agents, d = 1, 2 graphs
+
+
+def test_agents_dim_and_graphs_at_the_limit_and_one_past(spec: Any) -> None:
+    N, d = int(spec.x0.shape[0]), int(spec.agent.d)
+    LIM.check_simulation(spec, LIM.DEFAULT.updated(max_agents=N, max_dim=d))
+    with pytest.raises(SpecError, match="4 agents exceed the limit 3") as e:
+        LIM.check_simulation(spec, LIM.DEFAULT.updated(max_agents=N - 1))
+    assert e.value.field == "initial.x0"
+    with pytest.raises(SpecError, match="exceeds the limit 0") as e:
+        LIM.check_design(spec, LIM.DEFAULT.updated(max_dim=d - 1))
+    assert e.value.field == "agent.A"
+    n_graphs = len(spec.topology.graphs)
+    text = dump_spec(dict(spec.raw))
+    loads_spec(text, limits=LIM.DEFAULT.updated(max_graphs=n_graphs))
+    with pytest.raises(SpecError, match="2 graphs exceed the limit of 1") as e:
+        loads_spec(text, limits=LIM.DEFAULT.updated(max_graphs=n_graphs - 1))
+    assert e.value.field == "topology.graphs"
+
+
+def test_interval_count_at_the_limit_and_one_past() -> None:
+    assert LIM.check_interval_count(10.0, 1.0, LIM.Limits(max_intervals=10)) == 10
+    with pytest.raises(SpecError, match="exceed the limit 9") as e:
+        LIM.check_interval_count(10.0, 1.0, LIM.Limits(max_intervals=9))
+    assert e.value.field == "simulation.horizon"
+    # a ratio that is an integer up to round-off is that integer; a visible excess is one interval more
+    assert LIM.n_intervals(10.0 * (1 + 1e-14), 1.0) == 10
+    assert LIM.n_intervals(10.0 * (1 + 1e-9), 1.0) == 11
+
+
+def test_memory_and_steps_at_the_limit_and_one_past(spec: Any) -> None:
+    est = LIM.estimate(spec)
+    LIM.check_simulation(spec, LIM.DEFAULT.updated(max_memory=est.memory_bytes, max_steps=est.steps))
+    with pytest.raises(SpecError, match="over the limit") as e:
+        LIM.check_simulation(spec, LIM.DEFAULT.updated(max_memory=est.memory_bytes - 1))
+    assert e.value.field == "simulation.horizon"
+    with pytest.raises(SpecError, match="integrator steps") as e:
+        LIM.check_simulation(spec, LIM.DEFAULT.updated(max_steps=est.steps - 1))
+    assert e.value.field == "simulation.horizon"
+
+
+def test_spec_file_size_at_the_limit_and_one_past(tmp_path: Path, spec: Any) -> None:
+    body = dump_spec(dict(spec.raw)).encode()
+    pad = LIM.MAX_SPEC_BYTES - len(body) - 2       # a comment line fills the file to the limit
+    at = tmp_path / "at.toml"
+    at.write_bytes(body + b"\n#" + b"x" * pad)
+    assert at.stat().st_size == LIM.MAX_SPEC_BYTES
+    load_spec(at)
+    past = tmp_path / "past.toml"
+    past.write_bytes(at.read_bytes() + b"x")
+    with pytest.raises(SpecError):
+        load_spec(past)
+
+
+def test_work_budget_at_the_runs_need_and_one_below() -> None:
+    case = _case(horizon=2.0)
+    with work_budget(None):
+        design, sim = F.run_case(case, time_limit=None)
+    need = int(sim.n_rhs)
+    with work_budget(need):
+        assert not isinstance(F.run_case(case), F.Evaluation)
+    with work_budget(need - 1):
+        ev = F.run_case(case)
+    assert isinstance(ev, F.Evaluation) and ev.status == "timeout" and ev.details["max_rhs"] == need - 1
+
+
+# ------------------------------------------------------------------ Lipschitz attack
+
+
+@pytest.mark.parametrize("expr,status", [("0.5*tanh(x1)", "proved"), ("0.5*x1/(1+x1*x1)", "not refuted")])
+def test_lipschitz_attack_flips_at_the_declared_constant(expr: str, status: str) -> None:
+    # both have Lipschitz constant exactly 0.5 (their slope at 0); the first is bounded
+    # symbolically, the second only by the sampled and locally optimised pairs
+    rep = check_declared(Nonlinearity.parse((expr,), 0.5, 1))
+    assert rep.status == status
+    if status == "not refuted":
+        assert rep.best_ratio is not None and rep.best_ratio <= 0.5 * (1 + rep.details["tolerance"])
+    # 1e-4 below the true constant: a violation, confirmed in 50 digits
+    with pytest.raises(SpecError, match="declared Lipschitz constant 0.49995 is violated") as e:
+        check_declared(Nonlinearity.parse((expr,), 0.5 * (1 - 1e-4), 1))
+    assert e.value.field == "agent.lipschitz"
