@@ -332,11 +332,17 @@ def audit_given(A: ArrayLike, B: ArrayLike, Q: ArrayLike, K_u: ArrayLike, gamma:
     checks: list[Check] = []
     if K_w_given is not None:
         kw_diff = float(np.max(np.abs(K_w_given - K_w_theorem)))
-        checks.append(check_le("given K_w = K_u^T K_u: max abs difference (informational)", kw_diff, 0.0,
-                               rtol * max(1.0, float(np.max(np.abs(K_w_theorem)))),
-                               "the theorem's K_w = R B B^T R = K_u^T K_u; the design uses K_u^T K_u",
-                               error_measure=True))
-        notes.append(f"given K_w differs from K_u^T K_u by at most {kw_diff:.3g} (abs)")
+        kw_check = check_le("given K_w = K_u^T K_u: max abs difference (informational)", kw_diff, 0.0,
+                            rtol * max(1.0, float(np.max(np.abs(K_w_theorem)))),
+                            "the theorem's K_w = R B B^T R = K_u^T K_u; the design uses K_u^T K_u",
+                            error_measure=True)
+        checks.append(kw_check)
+        if kw_check.passed:
+            notes.append(f"given K_w agrees with K_u^T K_u (max abs difference {kw_diff:.3g}, "
+                         f"tolerance {kw_check.tolerance:.3g})")
+        else:
+            notes.append(f"given K_w differs from K_u^T K_u = R B B^T R by {kw_diff:.3g} (max abs, tolerance "
+                         f"{kw_check.tolerance:.3g}); the design uses K_u^T K_u")
     KB = K_u @ B
     if np.max(np.abs(KB - KB.T)) > 1e-9 * max(1.0, float(np.max(np.abs(KB)))) or lmin(KB) <= 0:
         notes.append("K_u B is not symmetric positive definite, so no R = R^T > 0 has B^T R = K_u "
