@@ -241,3 +241,68 @@ def test_lipschitz_attack_flips_at_the_declared_constant(expr: str, status: str)
     with pytest.raises(SpecError, match="declared Lipschitz constant 0.49995 is violated") as e:
         check_declared(Nonlinearity.parse((expr,), 0.5 * (1 - 1e-4), 1))
     assert e.value.field == "agent.lipschitz"
+
+
+# ------------------------------------------------------------------ boundary precision and side checks
+
+
+def _hand_radius(gamma: float) -> float:
+    """Radius of consensus_resets' period map at ``gamma``, from the scalar Riccati root by hand.
+
+    Theorem 1 with ``a = b = 1``, ``q = 0.05``: ``2 a r - gamma r^2 + 2 q = 0``, ``K_u = r``; the
+    period map is ``expm((a I - K_u L_1) T) expm((a I - K_u L_0) T)`` on the disagreement subspace."""
+    import scipy.linalg as sla
+
+    a, q, T = 1.0, 0.05, 0.2
+    r = (a + math.sqrt(a * a + 2 * q * gamma)) / gamma
+    graphs = [[(0, 1), (1, 2), (2, 3)], [(0, 2), (0, 3), (1, 3)]]
+    M = np.eye(4)
+    for g in graphs:
+        L = np.zeros((4, 4))
+        for i, k in g:
+            L[i, i] += 1
+            L[k, k] += 1
+            L[i, k] -= 1
+            L[k, i] -= 1
+        M = sla.expm((a * np.eye(4) - r * L) * T) @ M
+    Pn = np.eye(4) - np.ones((4, 4)) / 4
+    return float(np.max(np.abs(np.linalg.eigvals(Pn @ M @ Pn))))
+
+
+@pytest.fixture(scope="module")
+def gamma_star() -> float:
+    from scipy.optimize import brentq
+
+    return float(brentq(lambda g: _hand_radius(g) - 1.0, 1.0, 20.0, xtol=1e-14, rtol=1e-14))
+
+
+@pytest.mark.parametrize("tolerance", [1e-3, 1e-6])
+def test_boundary_threshold_is_within_its_precision_of_the_hand_threshold(spec: Any, gamma_star: float,
+                                                                          tolerance: float) -> None:
+    from gpc_verify.boundary import boundary
+
+    res = boundary(spec, "gamma", tolerance=tolerance, n_grid=8)
+    assert res.side == "below" and res.threshold is not None
+    assert abs(res.threshold / gamma_star - 1.0) <= tolerance
+    # the decision flips across the precision: consensus just below, none just above (hand radius)
+    assert _hand_radius(res.threshold * (1 - 2 * tolerance)) < 1.0 < _hand_radius(res.threshold * (1 + 2 * tolerance))
+
+
+def test_boundary_default_precision_is_what_the_search_reaches(spec: Any, gamma_star: float) -> None:
+    from gpc_verify.boundary import DEFAULT_TOLERANCE, boundary
+
+    res = boundary(spec, "gamma", n_grid=8)
+    assert res.tolerance == DEFAULT_TOLERANCE
+    assert abs(res.threshold / gamma_star - 1.0) <= DEFAULT_TOLERANCE
+
+
+@pytest.mark.parametrize("factor,trend", [(1.2, "growth"), (0.8, "decay")])
+def test_side_checks_at_a_wrong_threshold_contradict_it(spec: Any, gamma_star: float, factor: float,
+                                                        trend: str) -> None:
+    from gpc_verify.boundary import CHECK_OFFSET, check_sides
+
+    # 20 % off the true threshold both side values (-/+ 2 %) lie on the same side of it
+    chk = check_sides(spec, "gamma", gamma_star * factor, "below")
+    assert chk["offset"] == CHECK_OFFSET
+    assert chk["inside"]["trend"] == trend and chk["outside"]["trend"] == trend
+    assert chk["agree"] is False and chk["contradicts"] is True
