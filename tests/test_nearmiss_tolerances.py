@@ -19,6 +19,7 @@ import gpc_verify
 from gpc_verify import falsify as F
 from gpc_verify import limits as LIM
 from gpc_verify import tolerances as TOL
+from gpc_verify.audit import audit_given
 from gpc_verify.budget import work_budget
 from gpc_verify.errors import SpecError
 from gpc_verify.lipschitz import check_declared
@@ -306,3 +307,62 @@ def test_side_checks_at_a_wrong_threshold_contradict_it(spec: Any, gamma_star: f
     assert chk["offset"] == CHECK_OFFSET
     assert chk["inside"]["trend"] == trend and chk["outside"]["trend"] == trend
     assert chk["agree"] is False and chk["contradicts"] is True
+
+
+# ------------------------------------------------------------------ audit, Hamiltonian, corollary hypothesis
+
+
+def _scalar_audit_data() -> tuple[np.ndarray, ...]:
+    """a = b = k = 1, q = 1/2: B^T R = K_u fixes R = 1, Theorem 1's lhs is 3 - gamma."""
+    return np.array([[1.0]]), np.array([[1.0]]), np.array([[0.5]]), np.array([[1.0]])
+
+
+@pytest.mark.parametrize("factor,ok", [(0.5, True), (2.0, False)])
+def test_audit_certificate_check_flips_at_audit_rtol(factor: float, ok: bool) -> None:
+    from gpc_verify.audit import _certificate_checks
+
+    A, B, Q, K = _scalar_audit_data()
+    tol = TOL.AUDIT_RTOL * 3.0                  # AUDIT_RTOL * max(1, ||RA||, ||gamma K^T K||, ||2Q||) at gamma ~ 3
+    gamma = 3.0 - factor * tol                  # lhs = factor * tol > 0: the inequality itself fails
+    checks, margin = _certificate_checks(np.eye(1), A, B, Q, K, gamma, 0.0, "theorem1", None, TOL.AUDIT_RTOL)
+    ineq = checks[0]
+    assert margin == pytest.approx(-factor * tol, rel=1e-3)
+    assert ineq.passed is ok
+    assert ("passes within tolerance only" in ineq.detail) is ok
+
+
+def test_audit_smallest_gamma_is_within_the_bisection_accuracy_of_the_exact_one() -> None:
+    A, B, Q, K = _scalar_audit_data()
+    au = audit_given(A, B, Q, K, None)
+    assert au.certificate_exists and au.gamma is not None
+    # exact smallest gamma: 3 (the certificate may pass at 3 minus the audit tolerance)
+    assert 3.0 * (1 - 1e-6) <= au.gamma <= 3.0 * (1 + TOL.GAMMA_BISECT_RTOL)
+    assert any(f"to {TOL.GAMMA_BISECT_RTOL:g} relative" in n for n in au.notes)
+    # the decision flips across it: 1 % below no certificate, 1 % above one
+    assert not audit_given(A, B, Q, K, 3.0 * 0.99).certificate_exists
+    assert audit_given(A, B, Q, K, 3.0 * 1.01).certificate_exists
+
+
+@pytest.mark.parametrize("factor,found", [(2.0, True), (0.5, False)])
+def test_hamiltonian_imaginary_axis_tolerance(factor: float, found: bool) -> None:
+    from gpc_verify.riccati import stabilizing_solution
+
+    # H = [[a, 0], [-qc, -a]] has eigenvalues +-a exactly; ||H||_2 ~ 1
+    tol = TOL.HAMILTONIAN_RTOL
+    a = -factor * tol
+    P, info = stabilizing_solution(np.array([[a]]), np.zeros((1, 1)), np.array([[1e-20]]))
+    assert (P is not None) is found
+    assert ("imaginary axis" in info.get("reason", "")) is (not found)
+
+
+@pytest.mark.parametrize("excess,ok", [(0.5, True), (2.0, False)])
+def test_corollary_hypothesis_bbt_flips_at_its_tolerance(excess: float, ok: bool) -> None:
+    from gpc_verify.design import design_corollary1
+
+    b = math.sqrt(1.0 + excess * TOL.BBT_TOL)   # lambda_max(B B^T) = 1 + excess * BBT_TOL (to round-off)
+    D = design_corollary1(np.array([[-1.0]]), np.array([[b]]), np.array([[1.0]]), 2.0)
+    hyp = next(c for c in D.checks if c.name.startswith("hypothesis lambda_max(B B^T)"))
+    assert hyp.passed is ok
+    assert ("passes within tolerance only" in hyp.detail) is ok
+    noted = any("hypothesis lambda_max(B B^T) <= 1 fails" in n for n in D.notes)
+    assert noted is (not ok)
