@@ -708,16 +708,23 @@ def jstar_verdict(checks_ok: bool, table_agrees: bool, increases: bool) -> tuple
 def check_gamma_exists(ctx: Context) -> Outcome:
     r1 = ctx.cached("pairJ.2", lambda: _pair_Jstar(ctx, sp.Integer(2)))
     r2 = ctx.cached("pairJ.8", lambda: _pair_Jstar(ctx, sp.Integer(8)))
-    ok = bool((r2["r"] < r1["r"]) and (r2["J*"] - r1["J*"]).is_negative
-              and all(r1["checks"].values()) and all(r2["checks"].values()))
+    checks_ok = all(r1["checks"].values()) and all(r2["checks"].values())
+    ok = bool((r2["r"] < r1["r"]) and (r2["J*"] - r1["J*"]).is_negative and checks_ok)
     ev = Evidence(method="exact witness", cases=1, failures=0, tolerance=0.0,
                   details={"witness": {"A": [[0]], "B": [[1]], "Q": [[1]], "x(0)": [1, -1], "N": 2,
                                        "gamma=2": {"K_u": str(r1["r"]), "J*": str(r1["J*"])},
                                        "gamma=8": {"K_u": str(r2["r"]), "J*": str(r2["J*"])}}})
     ev.details["scope"] = "existential claim: one exact witness proves it"
-    return Outcome(Verdict.PROVED if ok else Verdict.REFUTED, ev,
-                   f"gamma 2 -> 8: K_u {r1['r']} -> {r2['r']}, J* {float(r1['J*']):.4f} -> {float(r2['J*']):.4f}",
-                   scope=Scope.GENERAL if ok else Scope.INSTANCES)
+    if not checks_ok:
+        # the witness's exact trajectory failed its own checks: it neither proves nor refutes
+        ev.details["inconclusive because"] = "the integrator pair's exact trajectory fails its checks"
+        return Outcome(Verdict.INCONCLUSIVE, ev, "witness not established: the exact trajectory fails its checks")
+    text = f"gamma 2 -> 8: K_u {r1['r']} -> {r2['r']}, J* {float(r1['J*']):.4f} -> {float(r2['J*']):.4f}"
+    if not ok:
+        # one witness that fails does not refute an existential claim
+        ev.details["inconclusive because"] = "the witness gamma 2 -> 8 does not decrease both K_u and J*"
+        return Outcome(Verdict.INCONCLUSIVE, ev, "witness fails: " + text)
+    return Outcome(Verdict.PROVED, ev, text, scope=Scope.GENERAL)
 
 
 @decides("T1.repair")

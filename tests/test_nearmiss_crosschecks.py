@@ -62,3 +62,51 @@ def test_a_refuted_cross_check_of_a_proved_part_makes_the_conjunction_inconclusi
     # and an optional part is reported only: refuted, it changes nothing
     parts["instances"] = _o(Verdict.REFUTED)
     assert conjoin(parts, "m", optional=("instances",)).verdict == Verdict.PROVED
+
+
+def _ctx_with_row(gamma: int, **change: object) -> Context:
+    """A ledger context whose cached integrator-pair row at ``gamma`` is altered by ``change``."""
+    ctx = Context(profile="ci")
+    row = dict(T1._pair_Jstar(ctx, sp.Integer(gamma)))
+    row.update(change)
+    ctx.cached(f"pairJ.{gamma}", lambda: row)
+    return ctx
+
+
+def test_jstar_decider_is_inconclusive_when_the_table_disagrees_with_the_closed_form() -> None:
+    ctx = _ctx_with_row(8, **{"J*": T1._pair_Jstar(Context(profile="ci"), sp.Integer(8))["J*"] + 1})
+    out = T1.check_gamma_Jstar(ctx)
+    assert out.verdict == Verdict.INCONCLUSIVE and out.evidence.counterexample is None
+    d = out.evidence.details
+    assert d["agrees with the table"] is False and d["closed form disagrees at gamma"] == ["8"]
+    assert "closed form" in d["inconclusive because"] and "closed form" in out.summary
+
+
+def test_jstar_decider_is_inconclusive_when_the_exact_trajectory_fails_its_checks() -> None:
+    row = T1._pair_Jstar(Context(profile="ci"), sp.Integer(2))
+    ctx = _ctx_with_row(2, checks={**row["checks"], next(iter(row["checks"])): False})
+    out = T1.check_gamma_Jstar(ctx)
+    assert out.verdict == Verdict.INCONCLUSIVE and "numeric integral" in out.evidence.details["inconclusive because"]
+
+
+def test_gamma_exists_witness_decides_only_when_its_checks_pass() -> None:
+    assert T1.check_gamma_exists(Context(profile="ci")).verdict == Verdict.PROVED
+    row = T1._pair_Jstar(Context(profile="ci"), sp.Integer(8))
+    bad_checks = _ctx_with_row(8, checks={**row["checks"], next(iter(row["checks"])): False})
+    out = T1.check_gamma_exists(bad_checks)
+    assert out.verdict == Verdict.INCONCLUSIVE and "fails its checks" in out.evidence.details["inconclusive because"]
+    # a witness whose J* does not decrease proves nothing, and one instance refutes no existence claim
+    no_decrease = _ctx_with_row(8, **{"J*": row["J*"] + 10})
+    out = T1.check_gamma_exists(no_decrease)
+    assert out.verdict == Verdict.INCONCLUSIVE and "does not decrease" in out.evidence.details["inconclusive because"]
+
+
+def test_k_w_relation_row_flips_at_the_propagated_rounding_bound() -> None:
+    from gpc_verify.reproduce import CONTRADICTED, REPRODUCED, _kw_relation_row
+
+    # K_u = 0.5 printed to 0.1 (h = 0.05): |K_u^T K_u - K_w| may reach 0.05 + 0.0025 + 0.005 = 0.0575
+    inside = _kw_relation_row("E", {"K_u": [[0.5]], "K_w": [[0.29]]})
+    outside = _kw_relation_row("E", {"K_u": [[0.5]], "K_w": [[0.31]]})
+    assert inside.verdict == REPRODUCED and outside.verdict == CONTRADICTED
+    assert "largest excess over the rounding bound: -0.0175" in inside.note
+    assert "largest excess over the rounding bound: 0.0025" in outside.note
