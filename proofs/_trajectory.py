@@ -517,14 +517,20 @@ def multi_run_outcome(runs: Sequence[dict[str, Any]], fn: Callable[[dict[str, An
                       tolerance: float, method: str, what: str, seed: int | None = None,
                       worst_key: str | None = None) -> Outcome:
     """Check ``fn(run) -> (status, violated, numbers)`` on every run; status ``"skip"`` excludes a run
-    (the reason is recorded). The counterexample is the failing run with the most negative
-    ``numbers[worst_key]`` (or the first failing run)."""
+    outside the claim's hypotheses (the reason is recorded), status ``"inaccurate"`` records a run
+    whose own cross-check failed: it is not counted as a case and makes a verdict that would hold
+    inconclusive (:func:`gpc_verify.verdict.verdict_from_counts`). The counterexample is the
+    failing run with the most negative ``numbers[worst_key]`` (or the first failing run)."""
     cases, fails, skipped, rows = 0, [], [], []
+    inaccurate: list[dict[str, Any]] = []
     for run in runs:
         status, bad, nums = fn(run)
         label = run["path"] or (run["case"].title or "random case")
         if status == "skip":
             skipped.append({"run": label, **jsonable(nums)})
+            continue
+        if status == "inaccurate":
+            inaccurate.append({"run": label, **jsonable(nums)})
             continue
         cases += 1
         rows.append({"run": label, "violated": bad, **jsonable(nums)})
@@ -536,7 +542,9 @@ def multi_run_outcome(runs: Sequence[dict[str, Any]], fn: Callable[[dict[str, An
         run, nums = min(fails, key=key) if worst_key else fails[0]
         cex = cex_record(run, **nums)
     ev = Evidence(method=method, cases=cases, failures=len(fails), tolerance=tolerance, seed=seed, counterexample=cex,
-                  details={"runs": rows[:12], "skipped": skipped[:12], "n_skipped": len(skipped)})
-    v = verdict_from_counts(cases, len(fails))
+                  details={"runs": rows[:12], "skipped": skipped[:12], "n_skipped": len(skipped),
+                           **({"inaccurate": inaccurate[:12], "n_inaccurate": len(inaccurate)} if inaccurate else {})})
+    v = verdict_from_counts(cases, len(fails), len(inaccurate))
     return Outcome(v, ev, f"{what}: {len(fails)} of {cases} run(s) violate it (tol {tolerance:g})"
-                          + (f", {len(skipped)} excluded" if skipped else ""))
+                          + (f", {len(skipped)} excluded" if skipped else "")
+                          + (f", {len(inaccurate)} failed their cross-check" if inaccurate else ""))

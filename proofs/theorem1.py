@@ -851,21 +851,32 @@ def check_eq19(ctx: Context) -> Outcome:
 
 
 EQ20_TOL = 1e-6
+EQ20_CROSS_CHECK_RTOL = 1e-5
+"""The two computations of ``sum int w'`` (from the weights, and from the accumulator of J*_x(t))
+must agree to this relative error; a run where they do not is inaccurate."""
+
+
+def eq20_record(sd: dict[str, Any], ratio: float) -> RunRecord:
+    """One converged run's check of (20) from :func:`proofs._trajectory.eq20_sides`.
+
+    ``"inaccurate"`` when the cross-check of ``sum int w'`` against ``2N J*_x(t) / gamma`` fails
+    (the run then leaves a holding verdict inconclusive), else ``"ok"`` with the relative
+    difference of the two sides of (20) compared with ``EQ20_TOL``."""
+    scale = max(1.0, abs(sd["rhs_sum_int_wdot_from_weights"]))
+    acc = sd["rhs_2N_int_xLKx_from_Jstar_xt"]
+    sd = {**sd, "cross_check_relative_error": (None if acc is None else
+                                               abs(acc - sd["rhs_sum_int_wdot_from_weights"]) / scale)}
+    if acc is not None and sd["cross_check_relative_error"] > EQ20_CROSS_CHECK_RTOL:
+        return "inaccurate", False, {"reason": "the two computations of sum int w' disagree", **sd}
+    rel = sd["difference_rhs_minus_lhs"] / scale
+    return "ok", abs(rel) > EQ20_TOL, {**sd, "relative_difference": rel, "neg_rel": -abs(rel),
+                                       "disagreement_ratio": ratio}
 
 
 @decides_once("T1.eq20")
 def check_eq20(ctx: Context) -> Outcome:
     def check(r: dict, ratio: float) -> RunRecord:
-        sd = TR.eq20_sides(r["case"], r["design"], r["sim"])
-        scale = max(1.0, abs(sd["rhs_sum_int_wdot_from_weights"]))
-        acc = sd["rhs_2N_int_xLKx_from_Jstar_xt"]
-        sd["cross_check_relative_error"] = (None if acc is None else
-                                            abs(acc - sd["rhs_sum_int_wdot_from_weights"]) / scale)
-        if acc is not None and sd["cross_check_relative_error"] > 1e-5:
-            return "skip", False, {"reason": "the two computations of sum int w' disagree", **sd}
-        rel = sd["difference_rhs_minus_lhs"] / scale
-        return "ok", abs(rel) > EQ20_TOL, {**sd, "relative_difference": rel, "neg_rel": -abs(rel),
-                                           "disagreement_ratio": ratio}
+        return eq20_record(TR.eq20_sides(r["case"], r["design"], r["sim"]), ratio)
     return _converged_runs_outcome(ctx, check, EQ20_TOL, "both sides of (20) over ordered pairs, converged runs",
                                    "(20)", "neg_rel")
 

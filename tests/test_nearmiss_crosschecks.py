@@ -110,3 +110,50 @@ def test_k_w_relation_row_flips_at_the_propagated_rounding_bound() -> None:
     assert inside.verdict == REPRODUCED and outside.verdict == CONTRADICTED
     assert "largest excess over the rounding bound: -0.0175" in inside.note
     assert "largest excess over the rounding bound: 0.0025" in outside.note
+
+
+def _eq20_sides(acc_rel: float | None, diff_rel: float) -> dict:
+    rhs = 100.0
+    return {"lhs_sum_gamma_minus_w0": rhs - diff_rel * rhs, "rhs_sum_int_wdot_from_weights": rhs,
+            "rhs_2N_int_xLKx_from_Jstar_xt": None if acc_rel is None else rhs * (1 + acc_rel),
+            "RBB^TR == K_w": acc_rel is not None, "difference_rhs_minus_lhs": diff_rel * rhs}
+
+
+def test_eq20_cross_check_and_tolerance_flip_the_run_record() -> None:
+    cc, tol = T1.EQ20_CROSS_CHECK_RTOL, T1.EQ20_TOL
+    assert T1.eq20_record(_eq20_sides(cc / 2, 0.0), 1e-6)[0] == "ok"
+    status, bad, nums = T1.eq20_record(_eq20_sides(2 * cc, 0.0), 1e-6)
+    assert status == "inaccurate" and not bad and "disagree" in nums["reason"]
+    # no accumulator (R B B^T R != K_w): nothing to cross-check
+    assert T1.eq20_record(_eq20_sides(None, 0.0), 1e-6)[0] == "ok"
+    # (20) itself: half the tolerance holds, twice it is a violation
+    assert T1.eq20_record(_eq20_sides(0.0, tol / 2), 1e-6)[1] is False
+    assert T1.eq20_record(_eq20_sides(0.0, 2 * tol), 1e-6)[1] is True
+
+
+def test_a_run_whose_cross_check_fails_leaves_a_holding_verdict_inconclusive() -> None:
+    from types import SimpleNamespace
+
+    from proofs import _trajectory as TR
+
+    design = SimpleNamespace(method="theorem1", gamma=1.0, epsilon=None, ok=True)
+    runs = [{"path": f"run{i}", "case": None, "toml": "", "command": None, "design": design} for i in range(3)]
+
+    def fn_of(records: dict) -> object:
+        return lambda run: records[run["path"]]
+
+    ok = ("ok", False, {"neg_rel": 0.0})
+    holds = TR.multi_run_outcome(runs, fn_of({"run0": ok, "run1": ok, "run2": ok}), 1e-6, "m", "w")
+    assert holds.verdict == Verdict.HOLDS
+    inacc = T1.eq20_record(_eq20_sides(1e-3, 0.0), 1e-6)
+    out = TR.multi_run_outcome(runs, fn_of({"run0": ok, "run1": inacc, "run2": ok}), 1e-6, "m", "w")
+    assert out.verdict == Verdict.INCONCLUSIVE and out.evidence.cases == 2
+    assert out.evidence.details["n_inaccurate"] == 1 and "failed their cross-check" in out.summary
+    # a skipped run (outside the hypotheses) does not
+    skip = ("skip", False, {"reason": "not converged"})
+    assert TR.multi_run_outcome(runs, fn_of({"run0": ok, "run1": skip, "run2": ok}), 1e-6, "m", "w").verdict \
+        == Verdict.HOLDS
+    # a violation still refutes
+    bad = ("ok", True, {"neg_rel": -1.0})
+    assert TR.multi_run_outcome(runs, fn_of({"run0": bad, "run1": inacc, "run2": ok}), 1e-6, "m", "w").verdict \
+        == Verdict.REFUTED
