@@ -366,3 +366,28 @@ def test_corollary_hypothesis_bbt_flips_at_its_tolerance(excess: float, ok: bool
     assert ("passes within tolerance only" in hyp.detail) is ok
     noted = any("hypothesis lambda_max(B B^T) <= 1 fails" in n for n in D.notes)
     assert noted is (not ok)
+
+
+def _x1_cond(eps: float) -> float:
+    """cond(X1) of the stable subspace of H for A = diag(-1, 1), G = diag(1, eps), Qc = I, by hand.
+
+    The two modes decouple; mode j's stable eigenvector of ``[[a, -g], [-q, -a]]`` at
+    ``lambda = -sqrt(a^2 + g q)`` is ``(g, a - lambda)``, and X1 is diagonal in the orthonormal basis."""
+    def x1(a: float, g: float) -> float:
+        x2 = a + math.sqrt(a * a + g)
+        return g / math.hypot(g, x2)
+    return x1(-1.0, 1.0) / x1(1.0, eps)
+
+
+@pytest.mark.parametrize("factor,found", [(0.5, True), (2.0, False)])
+def test_stable_subspace_conditioning_limit(factor: float, found: bool) -> None:
+    from scipy.optimize import brentq
+
+    from gpc_verify.riccati import stabilizing_solution
+
+    target = factor * TOL.X1_COND_MAX
+    eps = math.exp(brentq(lambda le: math.log(_x1_cond(math.exp(le))) - math.log(target), -40.0, 0.0))
+    P, info = stabilizing_solution(np.diag([-1.0, 1.0]), np.diag([1.0, eps]), np.eye(2))
+    assert info["cond_X1"] == pytest.approx(target, rel=1e-2)
+    assert (P is not None) is found
+    assert ("singular" in info.get("reason", "")) is (not found)
