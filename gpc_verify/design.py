@@ -123,6 +123,20 @@ def _require_stabilizable(A: np.ndarray, B: np.ndarray) -> None:
 # --------------------------------------------------------------------------------------
 
 
+def solver_agreement_checks(X_ctrl: np.ndarray, X_scipy: np.ndarray,
+                            X_schur: np.ndarray | None) -> tuple[dict[str, float], list[Check]]:
+    """Theorem 1's three Riccati solutions (python-control, scipy, ordered Schur) agree to
+    ``CARE_AGREE_RTOL`` (max-abs difference relative to ``max(1, max|R|)``, ``R`` the symmetric
+    part of python-control's). A missing Schur solution is a failed cross-check. Returns the
+    relative differences and their checks."""
+    ref = max(1.0, float(np.max(np.abs((X_ctrl + X_ctrl.T) / 2))))
+    diffs = {"control_vs_scipy": float(np.max(np.abs(X_ctrl - X_scipy))) / ref}
+    # None cannot happen for stabilizable (A, B) and Q > 0: flag it as a failed cross-check
+    diffs["control_vs_schur"] = math.inf if X_schur is None else float(np.max(np.abs(X_ctrl - X_schur))) / ref
+    return diffs, [check_le(f"Riccati solvers agree ({k}): max-abs difference / max(1, max|R|)", v, 0.0,
+                            CARE_AGREE_RTOL, error_measure=True) for k, v in diffs.items()]
+
+
 def design_theorem1(A: ArrayLike, B: ArrayLike, Q: ArrayLike, gamma: float) -> Design:
     """Theorem 1 with the stabilizing solution of ``RA + A^T R - gamma R B B^T R + 2Q = 0``.
 
@@ -166,12 +180,7 @@ def design_theorem1(A: ArrayLike, B: ArrayLike, Q: ArrayLike, gamma: float) -> D
     X_ctrl, X_scipy = np.asarray(X_ctrl, float), np.asarray(X_scipy, float)
     X_schur, schur_info = stabilizing_solution(A, G, Qc)
     R, sym = symmetrize(X_ctrl, "R")
-    ref = max(1.0, float(np.max(np.abs(R))))
-    diffs = {"control_vs_scipy": float(np.max(np.abs(X_ctrl - X_scipy))) / ref}
-    if X_schur is not None:
-        diffs["control_vs_schur"] = float(np.max(np.abs(X_ctrl - X_schur))) / ref
-    else:  # cannot happen for stabilizable (A, B) and Q > 0: flag it as a failed cross-check
-        diffs["control_vs_schur"] = math.inf
+    diffs, agreement = solver_agreement_checks(X_ctrl, X_scipy, X_schur)
     lhs = theorem1_lhs(R, A, B, Q, gamma)
     tol = INEQ_RTOL * scale_of(R @ A, G, Qc)
     checks = [
@@ -180,8 +189,7 @@ def design_theorem1(A: ArrayLike, B: ArrayLike, Q: ArrayLike, gamma: float) -> D
                           "INEQ_RTOL * max(1, ||RA||, ||gamma BB^T||, ||2Q||)"),
         positive_check(R, "R"),
         sym,
-        *[check_le(f"Riccati solvers agree ({k}): max-abs difference / max(1, max|R|)", v, 0.0,
-                   CARE_AGREE_RTOL, error_measure=True) for k, v in diffs.items()],
+        *agreement,
     ]
     K_u, K_w = gains(R, B)
     care_method = "slycot" if control.slycot_check() else "scipy"

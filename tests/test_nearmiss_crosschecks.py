@@ -7,6 +7,7 @@ evidence), and an agreeing input must leave the verdict to the claim itself.
 
 from __future__ import annotations
 
+import pytest
 import sympy as sp
 
 from gpc_verify.ledger import Context
@@ -157,3 +158,25 @@ def test_a_run_whose_cross_check_fails_leaves_a_holding_verdict_inconclusive() -
     bad = ("ok", True, {"neg_rel": -1.0})
     assert TR.multi_run_outcome(runs, fn_of({"run0": bad, "run1": inacc, "run2": ok}), 1e-6, "m", "w").verdict \
         == Verdict.REFUTED
+
+
+def test_riccati_solver_agreement_is_decisive_for_the_design() -> None:
+    import numpy as np
+
+    from gpc_verify.design import design_theorem1, solver_agreement_checks
+    from gpc_verify.tolerances import CARE_AGREE_RTOL
+
+    R = np.array([[2.0, 0.5], [0.5, 1.0]])          # max|R| = 2: differences relative to 2
+    for factor, ok in ((0.5, True), (2.0, False)):
+        off = R.copy()
+        off[0, 0] += factor * CARE_AGREE_RTOL * 2.0
+        diffs, checks = solver_agreement_checks(R, off, R)
+        assert diffs["control_vs_scipy"] == pytest.approx(factor * CARE_AGREE_RTOL, rel=1e-6)
+        assert [c.passed for c in checks] == [ok, True]
+    # a missing ordered-Schur solution is a failed cross-check
+    _, checks = solver_agreement_checks(R, R, None)
+    assert [c.passed for c in checks] == [True, False]
+    # the checks are the design's: it is ok only when every one passes
+    D = design_theorem1(np.array([[1.0]]), np.array([[1.0]]), np.array([[0.05]]), 5.0)
+    names = [c.name for c in D.checks if c.name.startswith("Riccati solvers agree")]
+    assert len(names) == 2 and D.ok
