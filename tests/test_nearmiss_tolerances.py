@@ -391,3 +391,19 @@ def test_stable_subspace_conditioning_limit(factor: float, found: bool) -> None:
     assert info["cond_X1"] == pytest.approx(target, rel=1e-2)
     assert (P is not None) is found
     assert ("singular" in info.get("reason", "")) is (not found)
+
+
+@pytest.mark.parametrize("factor,ok", [(2.0, True), (0.5, False)])
+def test_strict_lmi_posteriori_margin_scales_with_the_data(factor: float, ok: bool) -> None:
+    from gpc_verify.numeric import lmi_margin
+    from gpc_verify.verdict import check_lt
+
+    A = np.diag([-100.0, 1.0])                 # ||A||_2 = 100 dominates ||B B^T|| = 4 and ||Q|| = 1
+    delta = lmi_margin(A, np.array([[2.0], [0.0]]), np.eye(2))
+    assert delta == pytest.approx(TOL.MARGIN_RTOL * 100.0)
+    # the a-posteriori strictness test of every strict LMI: lambda_max <= -POSTERIORI_FRACTION delta
+    lam = -factor * TOL.POSTERIORI_FRACTION * delta
+    assert check_lt("Xi < 0", lam, 0.0, TOL.POSTERIORI_FRACTION * delta).passed is ok
+    # at the unscaled margin (as if ||A|| were ignored) the near miss would pass
+    assert check_lt("Xi < 0", -0.5 * TOL.POSTERIORI_FRACTION * delta, 0.0,
+                    TOL.POSTERIORI_FRACTION * TOL.MARGIN_RTOL).passed
