@@ -180,3 +180,35 @@ def test_riccati_solver_agreement_is_decisive_for_the_design() -> None:
     D = design_theorem1(np.array([[1.0]]), np.array([[1.0]]), np.array([[0.05]]), 5.0)
     names = [c.name for c in D.checks if c.name.startswith("Riccati solvers agree")]
     assert len(names) == 2 and D.ok
+
+
+def _stored_certificate(R: str | None = None) -> object:
+    """consensus_resets' stored certificate as a proved Certificate, optionally with another R."""
+    import json
+    from pathlib import Path
+    from types import SimpleNamespace
+
+    import gpc_verify
+
+    path = Path(gpc_verify.__file__).resolve().parent / "counterexamples" / "consensus_resets.cert.json"
+    doc = json.loads(path.read_text())
+    if R is not None:
+        doc["variables"]["R"] = [[R]]
+    return SimpleNamespace(outcome=SimpleNamespace(verdict=Verdict.PROVED), reason="", to_json=lambda: doc)
+
+
+def test_certificate_rows_need_the_exact_recheck() -> None:
+    from proofs._certs import certify_rows
+
+    def run(good: object, other: object, need: list[str]) -> Outcome:
+        return certify_rows(Context(profile="ci"), [("a", lambda: good), ("b", lambda: other)], need, "claim")
+
+    ok, bad = _stored_certificate(), _stored_certificate("-1")
+    assert run(ok, ok, ["a", "b"]).verdict == Verdict.PROVED
+    out = run(ok, bad, ["a", "b"])
+    assert out.verdict == Verdict.INCONCLUSIVE
+    rows = {r["row"]: r for r in out.evidence.details["rows"]}
+    assert rows["a"]["exact_recheck"] == "proved" and rows["b"]["exact_recheck"] != "proved"
+    # an optional row's failed re-check is reported only
+    opt = run(ok, bad, ["a"])
+    assert opt.verdict == Verdict.PROVED and "b (optional, does not affect the verdict)" in opt.summary
