@@ -752,6 +752,24 @@ def check_eps_feasible(ctx: Context) -> Outcome:
 BOUNDARY_TOL = 1e-6
 
 
+def boundary_status(res: Any) -> str:
+    """How one stored counterexample's boundary counts in R1.boundary.
+
+    ``"failed"``: no threshold with radius 1 within the bracket's radius spread, the spec's own
+    radius not above 1, or side checks that contradict the reported side; ``"undecided"``: side
+    checks that do not establish the side, or a threshold that depends on ``x0``; else ``"ok"``."""
+    chk = res.checks or {}
+    radius_ok = (res.threshold is not None and res.side is not None and res.radius_tolerance is not None
+                 and res.radius_at_threshold is not None
+                 and abs(res.radius_at_threshold - 1.0) <= max(res.radius_tolerance, 1e-12)
+                 and res.radius_in_spec > 1.0)
+    if not radius_ok or chk.get("contradicts"):
+        return "failed"
+    if not chk.get("agree") or res.x0_dependent:
+        return "undecided"
+    return "ok"
+
+
 @decides("R1.boundary")
 def check_boundary(ctx: Context) -> Outcome:
     """Each stored consensus counterexample's threshold, decided by simulations of the adaptive system
@@ -766,10 +784,6 @@ def check_boundary(ctx: Context) -> Outcome:
             spec = load_spec(TR.COUNTEREXAMPLES / f"{name}.toml")
             res = boundary(spec, par, tolerance=BOUNDARY_TOL, n_grid=15, check=True, check_offset=CHECK_OFFSET)
             chk: dict = res.checks
-            radius_ok = (res.threshold is not None and res.side is not None and res.radius_tolerance is not None
-                         and res.radius_at_threshold is not None
-                         and abs(res.radius_at_threshold - 1.0) <= max(res.radius_tolerance, 1e-12)
-                         and res.radius_in_spec > 1.0)
             row = {"spec": f"gpc_verify/counterexamples/{name}.toml", "parameter": par,
                    "value_in_spec": res.value_in_spec, "linearization": res.linearization,
                    "synchronous_trajectory": res.synchronous.get("trajectory"), "x0_dependent": res.x0_dependent,
@@ -779,9 +793,10 @@ def check_boundary(ctx: Context) -> Outcome:
                                              f"--parameter {par} --check --json"}
             rows.append(row)
             linearizations.append((name, res.linearization))
-            if not radius_ok or chk.get("contradicts"):
+            status = boundary_status(res)
+            if status == "failed":
                 fails.append(row)
-            elif not chk.get("agree") or res.x0_dependent:
+            elif status == "undecided":
                 undecided.append(row)
         spec = load_spec(TR.COUNTEREXAMPLES / "consensus_resets.toml")
         table = threshold_table(spec, TABLE_DWELLS, TABLE_TOPOLOGIES, lo=0.05, hi=500.0)

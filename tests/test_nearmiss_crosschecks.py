@@ -212,3 +212,28 @@ def test_certificate_rows_need_the_exact_recheck() -> None:
     # an optional row's failed re-check is reported only
     opt = run(ok, bad, ["a"])
     assert opt.verdict == Verdict.PROVED and "b (optional, does not affect the verdict)" in opt.summary
+
+
+def _boundary_result(**kw: object) -> object:
+    from types import SimpleNamespace
+
+    base = dict(threshold=4.4, side="below", radius_tolerance=1e-5, radius_at_threshold=1.0 + 5e-6,
+                radius_in_spec=1.2, x0_dependent=False, checks={"agree": True, "contradicts": False})
+    base.update(kw)
+    return SimpleNamespace(**base)
+
+
+def test_boundary_status_needs_the_radius_and_the_side_checks() -> None:
+    from proofs.repairs import boundary_status
+
+    assert boundary_status(_boundary_result()) == "ok"
+    # the radius at the threshold: within the bracket's spread, or not
+    assert boundary_status(_boundary_result(radius_at_threshold=1.0 + 2e-5)) == "failed"
+    assert boundary_status(_boundary_result(radius_at_threshold=1.0 - 5e-6)) == "ok"
+    # the stored spec must be a counterexample (radius > 1)
+    assert boundary_status(_boundary_result(radius_in_spec=1.0)) == "failed"
+    assert boundary_status(_boundary_result(threshold=None)) == "failed"
+    # side checks: contradicting refutes, not establishing leaves it undecided
+    assert boundary_status(_boundary_result(checks={"agree": False, "contradicts": True})) == "failed"
+    assert boundary_status(_boundary_result(checks={"agree": False, "contradicts": False})) == "undecided"
+    assert boundary_status(_boundary_result(x0_dependent=True)) == "undecided"
