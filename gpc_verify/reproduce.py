@@ -488,7 +488,9 @@ def _n_independence_row(spec: Spec, design: Any) -> Row:
                "independent of N", {"N=6": design.K_u, "N=60": d_big.K_u}, diff,
                "the design routine takes (A, B, Q, gamma) only; recomputed with N = 60 agents",
                REPRODUCED if diff == 0.0 else CONTRADICTED,
-               "identical gains; the design never sees N or the topologies")
+               "identical gains; the design never sees N or the topologies" if diff == 0.0 else
+               f"the gains with N = 60 differ from those with N = {spec.x0.shape[0]} (max abs difference "
+               f"{diff:.3g})")
 
 
 def _reconstructions(n: int, seed: int, cases: dict[str, _Case], published: dict[str, float]

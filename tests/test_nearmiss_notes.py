@@ -135,3 +135,18 @@ def test_paper_form_refuted_detail_needs_a_converged_run_and_a_final_violation()
     assert det(1 + 2 * tol, conv / 2)["paper_form_refuted"] is True
     assert det(1 + tol / 2, conv / 2)["paper_form_refuted"] is False        # within the tolerance
     assert det(1 + 2 * tol, conv * 2)["paper_form_refuted"] is False        # not converged
+
+
+def test_n_independence_note_follows_the_comparison() -> None:
+    from types import SimpleNamespace
+
+    from gpc_verify.reproduce import CONTRADICTED, REPRODUCED, _example, _n_independence_row, _pipeline
+
+    spec = _example("example1.toml")
+    design = _pipeline("example1.toml").design
+    same = _n_independence_row(spec, design)
+    assert same.verdict == REPRODUCED and same.note.startswith("identical gains")
+    # a design that is not the one the routine recomputes: the note says they differ
+    other = SimpleNamespace(K_u=np.asarray(design.K_u) * (1 + 1e-6), K_w=np.asarray(design.K_w))
+    row = _n_independence_row(spec, other)
+    assert row.verdict == CONTRADICTED and "identical" not in row.note and "differ" in row.note
