@@ -644,6 +644,21 @@ def _search(rho: Callable[[float], float], value: float, lo: float, hi: float, t
     return out
 
 
+SAME_RADIUS_RTOL = 1e-6
+"""Two radii of constant or limit linearizations within this relative distance are the same attractor's."""
+
+
+def same_attractor(r_other: float, r_run: float, kind_run: str, kind_other: str) -> bool:
+    """Whether a shifted start's radius ``r_other`` is the simulated run's ``r_run`` (same attractor).
+
+    Relative distance at most :data:`ALONG_AGREEMENT` when either linearization is the
+    finite-horizon along-trajectory estimate, else :data:`SAME_RADIUS_RTOL`; a non-finite
+    radius is never the same."""
+    rel = ALONG_AGREEMENT if "along-trajectory" in (kind_run, kind_other) else SAME_RADIUS_RTOL
+    return (math.isfinite(r_other) and math.isfinite(r_run)
+            and abs(r_other - r_run) <= rel * max(abs(r_run), 1e-300))
+
+
 def boundary(spec: Any, parameter: str, lo: float | None = None, hi: float | None = None, *,
              tolerance: float = DEFAULT_TOLERANCE, n_grid: int = DEFAULT_GRID, persistent_weight: float = 1.0,
              check: bool = False, check_offset: float = CHECK_OFFSET) -> BoundaryResult:
@@ -715,8 +730,7 @@ def boundary(spec: Any, parameter: str, lo: float | None = None, hi: float | Non
             continue
         rho_k = _rho_for(case, parameter, other, persistent_weight, random_signal)
         r_k = rho_k(value)
-        rel = ALONG_AGREEMENT if "along-trajectory" in (lin.kind, other.kind) else 1e-6
-        same = math.isfinite(r_k) and math.isfinite(r_spec) and abs(r_k - r_spec) <= rel * max(abs(r_spec), 1e-300)
+        same = same_attractor(r_k, r_spec, lin.kind, other.kind)
         entry: dict[str, Any] = {"start": other.details.get("start"), "linearization": other.kind,
                                  "trajectory": other.details.get("trajectory"),
                                  "Df_limit": other.details.get("Df_limit"), "radius_in_spec": r_k,

@@ -407,3 +407,17 @@ def test_strict_lmi_posteriori_margin_scales_with_the_data(factor: float, ok: bo
     # at the unscaled margin (as if ||A|| were ignored) the near miss would pass
     assert check_lt("Xi < 0", -0.5 * TOL.POSTERIORI_FRACTION * delta, 0.0,
                     TOL.POSTERIORI_FRACTION * TOL.MARGIN_RTOL).passed
+
+
+@pytest.mark.parametrize("kinds,rel", [(("constant", "limit"), "SAME_RADIUS_RTOL"),
+                                       (("limit", "along-trajectory"), "ALONG_AGREEMENT"),
+                                       (("along-trajectory", "limit"), "ALONG_AGREEMENT")])
+def test_x0_samples_count_as_the_same_attractor_within_their_tolerance(kinds: tuple[str, str], rel: str) -> None:
+    import gpc_verify.boundary as BD
+
+    tol = getattr(BD, rel)
+    r = 1.3
+    assert BD.same_attractor(r * (1 + tol / 2), r, *kinds)
+    assert BD.same_attractor(r * (1 - tol / 2), r, *kinds)
+    assert not BD.same_attractor(r * (1 + 2 * tol), r, *kinds)
+    assert not BD.same_attractor(math.nan, r, *kinds) and not BD.same_attractor(r, math.inf, *kinds)
