@@ -421,3 +421,22 @@ def test_x0_samples_count_as_the_same_attractor_within_their_tolerance(kinds: tu
     assert BD.same_attractor(r * (1 - tol / 2), r, *kinds)
     assert not BD.same_attractor(r * (1 + 2 * tol), r, *kinds)
     assert not BD.same_attractor(math.nan, r, *kinds) and not BD.same_attractor(r, math.inf, *kinds)
+
+
+def test_spec_reading_limits_at_the_limit_and_one_past(spec: Any) -> None:
+    text = dump_spec(dict(spec.raw))                 # 4 agents, d = 1, horizon / dwell intervals
+    loads_spec(text, limits=LIM.DEFAULT.updated(max_agents=4, max_dim=1))
+    with pytest.raises(SpecError, match="4 agents exceed the limit of 3") as e:
+        loads_spec(text, limits=LIM.DEFAULT.updated(max_agents=3))
+    assert e.value.field == "topology.graphs"
+    with pytest.raises(SpecError, match="state dimension 1 exceeds the limit 0") as e:
+        loads_spec(text, limits=LIM.DEFAULT.updated(max_dim=0))
+    assert e.value.field == "agent.A"
+    # a random signal is drawn when the spec is read: its length is bounded there
+    doc = dict(spec.raw)
+    doc["topology"] = {**doc["topology"], "signal": "random", "seed": 1}
+    doc["simulation"] = {**doc.get("simulation", {}), "horizon": 2.0}   # dwell 0.2: 10 intervals
+    rtext = dump_spec(doc)
+    loads_spec(rtext, limits=LIM.DEFAULT.updated(max_intervals=10))
+    with pytest.raises(SpecError, match="exceed the limit 9"):
+        loads_spec(rtext, limits=LIM.DEFAULT.updated(max_intervals=9))
