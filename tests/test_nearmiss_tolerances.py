@@ -440,3 +440,40 @@ def test_spec_reading_limits_at_the_limit_and_one_past(spec: Any) -> None:
     loads_spec(rtext, limits=LIM.DEFAULT.updated(max_intervals=10))
     with pytest.raises(SpecError, match="exceed the limit 9"):
         loads_spec(rtext, limits=LIM.DEFAULT.updated(max_intervals=9))
+
+
+# ------------------------------------------------------------------ reproduction's run summaries
+
+
+def _summary_sim(jx_final: float, dis_final: float, jx_q: float = 10.0) -> SimpleNamespace:
+    """A run with J* = 10 throughout, J_x reaching ``jx_q`` at 3/4 of the horizon, ``jx_final`` at its end."""
+    t = np.linspace(0.0, 4.0, 5)
+    return SimpleNamespace(t=t, J_x=np.array([0.0, 5.0, 8.0, jx_q, jx_final]), J_star=np.full(5, 10.0),
+                           J_star_corollary=None, J_star_x0=1.0, disagreement=np.array([1.0, .5, .1, .01, dis_final]),
+                           V_jumps=[], w_tracked=np.ones((5, 1)), x=None)
+
+
+def test_reproduction_summary_tolerances_on_both_sides() -> None:
+    from gpc_verify.reproduce import CONSENSUS_RATIO, CONVERGENCE_RTOL, _summary
+
+    # J_x <= J* with the allowance J* (1 + 1e-9) + 1e-9 (here 1.1e-8)
+    assert _summary(_summary_sim(10.0 + 0.5e-8, 1e-4, 10.0))["Jx_le_Jstar"] is True
+    assert _summary(_summary_sim(10.0 + 2.2e-8, 1e-4, 10.0))["Jx_le_Jstar"] is False
+    # consensus: final disagreement at most CONSENSUS_RATIO of the initial
+    assert _summary(_summary_sim(9.0, CONSENSUS_RATIO, 9.0))["consensus"] is True
+    assert _summary(_summary_sim(9.0, 1.01 * CONSENSUS_RATIO, 9.0))["consensus"] is False
+    # J_x converged: relative increase over the last quarter at most CONVERGENCE_RTOL
+    assert _summary(_summary_sim(9.0, 1e-4, 9.0 * (1 - CONVERGENCE_RTOL / 2)))["J_x_converged"] is True
+    assert _summary(_summary_sim(9.0, 1e-4, 9.0 * (1 - 2 * CONVERGENCE_RTOL)))["J_x_converged"] is False
+
+
+@pytest.mark.parametrize("excess,contradicted", [(1e-13, False), (1e-9, True)])
+def test_jstar_row_lower_bound_contradicts_only_past_round_off(excess: float, contradicted: bool) -> None:
+    from gpc_verify.reproduce import CONTRADICTED, NOT_REPRODUCIBLE, _jstar_row
+
+    published = 5.0
+    audit = SimpleNamespace(J_star_x0=published * (1 + excess), epsilon=None)
+    row = _jstar_row("E", published, audit, _summary_sim(9.0, 1e-4, 9.0), "theorem")
+    assert row.verdict == (CONTRADICTED if contradicted else NOT_REPRODUCIBLE)
+    assert ("exceeds the published J*" in row.note) is contradicted
+    assert ("<= published" in row.note) is (not contradicted)
