@@ -150,3 +150,19 @@ def test_n_independence_note_follows_the_comparison() -> None:
     other = SimpleNamespace(K_u=np.asarray(design.K_u) * (1 + 1e-6), K_w=np.asarray(design.K_w))
     row = _n_independence_row(spec, other)
     assert row.verdict == CONTRADICTED and "identical" not in row.note and "differ" in row.note
+
+
+@pytest.mark.parametrize("factor,family", [(0.5, True), (2.0, False)])
+def test_check_given_gain_match_and_its_note(factor: float, family: bool) -> None:
+    from types import SimpleNamespace
+
+    from gpc_verify.check import GAIN_MATCH_RTOL, _riccati_family
+
+    spec = SimpleNamespace(agent=SimpleNamespace(f=None, B=np.array([[1.0]])))
+    # B^T R = 2; K_u off by factor * GAIN_MATCH_RTOL relative
+    K_u = np.array([[2.0 * (1 + factor * GAIN_MATCH_RTOL)]])
+    design = SimpleNamespace(method="given", R=np.array([[2.0]]), K_u=K_u)
+    ok, why = _riccati_family(spec, design)
+    assert ok is family
+    assert ("B^T R = K_u and Theorem 1's inequality" in why) is family
+    assert ("B^T R differs from K_u by" in why) is (not family)
