@@ -477,3 +477,27 @@ def test_jstar_row_lower_bound_contradicts_only_past_round_off(excess: float, co
     assert row.verdict == (CONTRADICTED if contradicted else NOT_REPRODUCIBLE)
     assert ("exceeds the published J*" in row.note) is contradicted
     assert ("<= published" in row.note) is (not contradicted)
+
+
+@pytest.mark.parametrize("direction", ["decay", "growth"])
+@pytest.mark.parametrize("factor,decided", [(1.1, True), (0.9, False)])
+def test_side_check_trend_flips_at_the_trend_factor(direction: str, factor: float, decided: bool) -> None:
+    from gpc_verify.boundary import TREND_FACTOR, _trend
+
+    n = 12                                        # periods of length 1 in the window
+    G = (factor * TREND_FACTOR) if direction == "growth" else 1.0 / (factor * TREND_FACTOR)
+    r = G ** (1.0 / (n - 1))                      # envelope r^k per period: last / first = G
+    t = np.linspace(0.0, float(n), 20 * n + 1)
+    out = _trend(t, r ** t, 0.0, 1.0)
+    assert out["periods"] == n and out["window_factor"] == pytest.approx(G, rel=1e-9)
+    assert out["trend"] == (direction if decided else "undecided")
+
+
+def test_side_check_trend_needs_eight_periods() -> None:
+    from gpc_verify.boundary import _trend
+
+    for n, trend in ((8, "decay"), (7, "undecided")):
+        t = np.linspace(0.0, float(n), 20 * n + 1)
+        out = _trend(t, 0.01 ** t, 0.0, 1.0)
+        assert out["periods"] == n and out["trend"] == trend
+    assert "fewer than 8 periods" in out["reason"]
