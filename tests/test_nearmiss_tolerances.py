@@ -501,3 +501,12 @@ def test_side_check_trend_needs_eight_periods() -> None:
         out = _trend(t, 0.01 ** t, 0.0, 1.0)
         assert out["periods"] == n and out["trend"] == trend
     assert "fewer than 8 periods" in out["reason"]
+
+
+def test_reproduction_summary_counts_v_jumps_past_round_off_only() -> None:
+    from gpc_verify.reproduce import _summary
+
+    sim = _summary_sim(9.0, 1e-4, 9.0)
+    for after, ups in ((1.0 + 0.5e-9, 0), (1.0 + 2e-9, 1), (None, 0)):
+        sim.V_jumps = [{"before": 1.0, "after": after}]
+        assert _summary(sim)["V_increasing_jumps"] == ups
