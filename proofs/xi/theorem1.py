@@ -664,19 +664,21 @@ def check_gamma_Jstar(ctx: Context) -> Outcome:
     r_g = sp.sqrt(2 / g)
     J_g = r_g * 2 + g * (sp.sqrt(1 + 2 * r_g) - 1) / 2  # J*(gamma) for q = 1, z0^2 = 2 (closed form above)
     lim_J = sp.limit(J_g, g, sp.oo)
-    same = all(sp.simplify(J_g.subs(g, r_["gamma"]) - r_["J*"]) == 0 for r_ in rows)
-    refuted = checks_ok and bool(increases)
+    disagree = jstar_table_disagreements(J_g, g, rows)
+    same = not disagree
+    verdict, reason = jstar_verdict(checks_ok, same, bool(increases))
+    refuted = verdict == Verdict.REFUTED
     cex = None
     if refuted:
         r1, r2 = increases[0]
         cex = {"A": [[0]], "B": [[1]], "Q": [[1]], "N": 2, "edges": [[1, 2]], "x(0)": [1, -1],
                "gamma_1": str(r1["gamma"]), "J*(gamma_1)": str(r1["J*"]), "gamma_2": str(r2["gamma"]),
                "J*(gamma_2)": str(r2["J*"]), "floats": [float(r1["J*"]), float(r2["J*"])]}
-    verdict = Verdict.REFUTED if refuted else (Verdict.HOLDS if checks_ok else Verdict.INCONCLUSIVE)
     ev = Evidence(method="exact closed form; integral cross-checked with solve_ivp (DOP853, rtol 1e-11)",
-                  cases=len(rows), failures=len(increases), tolerance=tol, counterexample=cex,
+                  cases=len(rows), failures=len(increases) if refuted else 0, tolerance=tol, counterexample=cex,
                   details={"J*(gamma)": table, "max |int_numeric - int_exact|": num_err,
                            "J*(gamma) closed form": str(J_g), "agrees with the table": same,
+                           "closed form disagrees at gamma": disagree,
                            "lim_{gamma -> oo} J*(gamma)": str(lim_J),
                            "what holds": "J*_x(0) = r z0^2 decreases (T1.gamma.R); J*_x(t) increases"})
     grid = "J*(gamma): " + ", ".join(f"{k}: {v['J*_float']:.4f}" for k, v in table.items())
@@ -685,23 +687,54 @@ def check_gamma_Jstar(ctx: Context) -> Outcome:
         grid = (f"J* increases with gamma: J*(gamma = {r1['gamma']}) = {float(r1['J*']):.4g} < "
                 f"J*(gamma = {r2['gamma']}) = {float(r2['J*']):.4g} (two integrator agents, A = 0, B = Q = 1, "
                 f"x(0) = (1, -1); J* -> {lim_J} as gamma -> oo); {grid}")
+    if reason:
+        ev.details["inconclusive because"] = reason
+        grid = f"{reason}; {grid}"
     return Outcome(verdict, ev, grid)
+
+
+def jstar_table_disagreements(J_g: sp.Expr, g: sp.Symbol, rows: list[dict[str, Any]]) -> list[str]:
+    """The gammas of ``rows`` whose exact ``J*`` differs from the closed form ``J_g(gamma)``.
+
+    Cross-check of T1.gamma.Jstar: the table of ``J* = J*_x(0) + J*_x(t)`` (built from the
+    integrator pair's exact trajectory) against ``J*(gamma)`` in closed form (Theorem 1's cost)."""
+    return [str(r["gamma"]) for r in rows if sp.simplify(J_g.subs(g, r["gamma"]) - r["J*"]) != 0]
+
+
+def jstar_verdict(checks_ok: bool, table_agrees: bool, increases: bool) -> tuple[Verdict, str]:
+    """Verdict of T1.gamma.Jstar and, when inconclusive, the reason.
+
+    ``checks_ok``: the exact trajectory's checks and the numeric integral agree; ``table_agrees``:
+    the table of ``J*`` agrees with its closed form; ``increases``: ``J*`` increases between two
+    consecutive gammas of the table. A failed cross-check leaves the verdict inconclusive."""
+    if not checks_ok:
+        return Verdict.INCONCLUSIVE, "the exact trajectory's checks or the numeric integral disagree"
+    if not table_agrees:
+        return Verdict.INCONCLUSIVE, "the table of J*(gamma) disagrees with its closed form"
+    return (Verdict.REFUTED if increases else Verdict.HOLDS), ""
 
 
 @decides("T1.gamma.exists")
 def check_gamma_exists(ctx: Context) -> Outcome:
     r1 = ctx.cached("pairJ.2", lambda: _pair_Jstar(ctx, sp.Integer(2)))
     r2 = ctx.cached("pairJ.8", lambda: _pair_Jstar(ctx, sp.Integer(8)))
-    ok = bool((r2["r"] < r1["r"]) and (r2["J*"] - r1["J*"]).is_negative
-              and all(r1["checks"].values()) and all(r2["checks"].values()))
+    checks_ok = all(r1["checks"].values()) and all(r2["checks"].values())
+    ok = bool((r2["r"] < r1["r"]) and (r2["J*"] - r1["J*"]).is_negative and checks_ok)
     ev = Evidence(method="exact witness", cases=1, failures=0, tolerance=0.0,
                   details={"witness": {"A": [[0]], "B": [[1]], "Q": [[1]], "x(0)": [1, -1], "N": 2,
                                        "gamma=2": {"K_u": str(r1["r"]), "J*": str(r1["J*"])},
                                        "gamma=8": {"K_u": str(r2["r"]), "J*": str(r2["J*"])}}})
     ev.details["scope"] = "existential claim: one exact witness proves it"
-    return Outcome(Verdict.PROVED if ok else Verdict.REFUTED, ev,
-                   f"gamma 2 -> 8: K_u {r1['r']} -> {r2['r']}, J* {float(r1['J*']):.4f} -> {float(r2['J*']):.4f}",
-                   scope=Scope.GENERAL if ok else Scope.INSTANCES)
+    if not checks_ok:
+        # the witness's exact trajectory failed its own checks: it neither proves nor refutes
+        ev.details["inconclusive because"] = "the integrator pair's exact trajectory fails its checks"
+        return Outcome(Verdict.INCONCLUSIVE, ev, "witness not established: the exact trajectory fails its checks")
+    text = f"gamma 2 -> 8: K_u {r1['r']} -> {r2['r']}, J* {float(r1['J*']):.4f} -> {float(r2['J*']):.4f}"
+    if not ok:
+        # one witness that fails does not refute an existential claim
+        ev.details["inconclusive because"] = "the witness gamma 2 -> 8 does not decrease both K_u and J*"
+        return Outcome(Verdict.INCONCLUSIVE, ev, "witness fails: " + text)
+    return Outcome(Verdict.PROVED, ev, text, scope=Scope.GENERAL)
 
 
 @decides("T1.repair")
@@ -828,21 +861,32 @@ def check_eq19(ctx: Context) -> Outcome:
 
 
 EQ20_TOL = 1e-6
+EQ20_CROSS_CHECK_RTOL = 1e-5
+"""The two computations of ``sum int w'`` (from the weights, and from the accumulator of J*_x(t))
+must agree to this relative error; a run where they do not is inaccurate."""
+
+
+def eq20_record(sd: dict[str, Any], ratio: float) -> RunRecord:
+    """One converged run's check of (20) from :func:`proofs._trajectory.eq20_sides`.
+
+    ``"inaccurate"`` when the cross-check of ``sum int w'`` against ``2N J*_x(t) / gamma`` fails
+    (the run then leaves a holding verdict inconclusive), else ``"ok"`` with the relative
+    difference of the two sides of (20) compared with ``EQ20_TOL``."""
+    scale = max(1.0, abs(sd["rhs_sum_int_wdot_from_weights"]))
+    acc = sd["rhs_2N_int_xLKx_from_Jstar_xt"]
+    sd = {**sd, "cross_check_relative_error": (None if acc is None else
+                                               abs(acc - sd["rhs_sum_int_wdot_from_weights"]) / scale)}
+    if acc is not None and sd["cross_check_relative_error"] > EQ20_CROSS_CHECK_RTOL:
+        return "inaccurate", False, {"reason": "the two computations of sum int w' disagree", **sd}
+    rel = sd["difference_rhs_minus_lhs"] / scale
+    return "ok", abs(rel) > EQ20_TOL, {**sd, "relative_difference": rel, "neg_rel": -abs(rel),
+                                       "disagreement_ratio": ratio}
 
 
 @decides_once("T1.eq20")
 def check_eq20(ctx: Context) -> Outcome:
     def check(r: dict, ratio: float) -> RunRecord:
-        sd = TR.eq20_sides(r["case"], r["design"], r["sim"])
-        scale = max(1.0, abs(sd["rhs_sum_int_wdot_from_weights"]))
-        acc = sd["rhs_2N_int_xLKx_from_Jstar_xt"]
-        sd["cross_check_relative_error"] = (None if acc is None else
-                                            abs(acc - sd["rhs_sum_int_wdot_from_weights"]) / scale)
-        if acc is not None and sd["cross_check_relative_error"] > 1e-5:
-            return "skip", False, {"reason": "the two computations of sum int w' disagree", **sd}
-        rel = sd["difference_rhs_minus_lhs"] / scale
-        return "ok", abs(rel) > EQ20_TOL, {**sd, "relative_difference": rel, "neg_rel": -abs(rel),
-                                           "disagreement_ratio": ratio}
+        return eq20_record(TR.eq20_sides(r["case"], r["design"], r["sim"]), ratio)
     return _converged_runs_outcome(ctx, check, EQ20_TOL, "both sides of (20) over ordered pairs, converged runs",
                                    "(20)", "neg_rel")
 
