@@ -10,8 +10,8 @@ from __future__ import annotations
 import pytest
 import sympy as sp
 
-from gpc_verify.ledger import Context
-from gpc_verify.verdict import Evidence, Outcome, Scope, Verdict, conjoin
+from gpc_verify.claims.ledger import Context
+from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict, conjoin
 from proofs import theorem1 as T1
 
 
@@ -103,7 +103,7 @@ def test_gamma_exists_witness_decides_only_when_its_checks_pass() -> None:
 
 
 def test_k_w_relation_row_flips_at_the_propagated_rounding_bound() -> None:
-    from gpc_verify.reproduce import CONTRADICTED, REPRODUCED, _kw_relation_row
+    from gpc_verify.report.reproduce import CONTRADICTED, REPRODUCED, _kw_relation_row
 
     # K_u = 0.5 printed to 0.1 (h = 0.05): |K_u^T K_u - K_w| may reach 0.05 + 0.0025 + 0.005 = 0.0575
     inside = _kw_relation_row("E", {"K_u": [[0.5]], "K_w": [[0.29]]})
@@ -163,8 +163,8 @@ def test_a_run_whose_cross_check_fails_leaves_a_holding_verdict_inconclusive() -
 def test_riccati_solver_agreement_is_decisive_for_the_design() -> None:
     import numpy as np
 
-    from gpc_verify.design import design_theorem1, solver_agreement_checks
-    from gpc_verify.tolerances import CARE_AGREE_RTOL
+    from gpc_verify.design.methods import design_theorem1, solver_agreement_checks
+    from gpc_verify.core.tolerances import CARE_AGREE_RTOL
 
     R = np.array([[2.0, 0.5], [0.5, 1.0]])          # max|R| = 2: differences relative to 2
     for factor, ok in ((0.5, True), (2.0, False)):

@@ -12,15 +12,15 @@ import numpy as np
 import pytest
 
 import gpc_verify
-from gpc_verify import falsify as F
-from gpc_verify.audit import audit_given
-from gpc_verify.boundary import _search, boundary
-from gpc_verify.design import design_theorem1
-from gpc_verify.design_result import Design
-from gpc_verify.simulate import simulate
-from gpc_verify.spec import load_spec
-from gpc_verify.tolerances import AUDIT_RTOL
-from gpc_verify.verdict import check_ge, check_le
+from gpc_verify.search import falsify as F
+from gpc_verify.design.audit import audit_given
+from gpc_verify.search.boundary import _search, boundary
+from gpc_verify.design.methods import design_theorem1
+from gpc_verify.design.result import Design
+from gpc_verify.run.simulate import simulate
+from gpc_verify.inputs.spec import load_spec
+from gpc_verify.core.tolerances import AUDIT_RTOL
+from gpc_verify.core.verdict import check_ge, check_le
 from tests.test_falsify_units import _case
 
 CEX = Path(gpc_verify.__file__).resolve().parent / "counterexamples"
@@ -140,7 +140,7 @@ def test_paper_form_refuted_detail_needs_a_converged_run_and_a_final_violation()
 def test_n_independence_note_follows_the_comparison() -> None:
     from types import SimpleNamespace
 
-    from gpc_verify.reproduce import CONTRADICTED, REPRODUCED, _example, _n_independence_row, _pipeline
+    from gpc_verify.report.reproduce import CONTRADICTED, REPRODUCED, _example, _n_independence_row, _pipeline
 
     spec = _example("example1.toml")
     design = _pipeline("example1.toml").design
@@ -156,7 +156,7 @@ def test_n_independence_note_follows_the_comparison() -> None:
 def test_check_given_gain_match_and_its_note(factor: float, family: bool) -> None:
     from types import SimpleNamespace
 
-    from gpc_verify.check import GAIN_MATCH_RTOL, _riccati_family
+    from gpc_verify.report.system_check import GAIN_MATCH_RTOL, _riccati_family
 
     spec = SimpleNamespace(agent=SimpleNamespace(f=None, B=np.array([[1.0]])))
     # B^T R = 2; K_u off by factor * GAIN_MATCH_RTOL relative

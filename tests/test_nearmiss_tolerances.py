@@ -16,17 +16,17 @@ import numpy as np
 import pytest
 
 import gpc_verify
-from gpc_verify import falsify as F
-from gpc_verify import limits as LIM
-from gpc_verify import tolerances as TOL
-from gpc_verify.audit import audit_given
-from gpc_verify.budget import work_budget
-from gpc_verify.errors import SpecError
-from gpc_verify.lipschitz import check_declared
-from gpc_verify.model import Nonlinearity
-from gpc_verify.numeric import hurwitz_check, inequality_check, positive_check, symmetrize
-from gpc_verify.riccati import accept_checks, riccati_residual
-from gpc_verify.spec import dump_spec, load_spec, loads_spec
+from gpc_verify.search import falsify as F
+from gpc_verify.inputs import limits as LIM
+from gpc_verify.core import tolerances as TOL
+from gpc_verify.design.audit import audit_given
+from gpc_verify.core.budget import work_budget
+from gpc_verify.core.errors import SpecError
+from gpc_verify.inputs.lipschitz import check_declared
+from gpc_verify.inputs.model import Nonlinearity
+from gpc_verify.design.numeric import hurwitz_check, inequality_check, positive_check, symmetrize
+from gpc_verify.design.riccati import accept_checks, riccati_residual
+from gpc_verify.inputs.spec import dump_spec, load_spec, loads_spec
 from tests.test_falsify_units import _case, _design
 
 CEX = Path(gpc_verify.__file__).resolve().parent / "counterexamples"
@@ -280,7 +280,7 @@ def gamma_star() -> float:
 @pytest.mark.parametrize("tolerance", [1e-3, 1e-6])
 def test_boundary_threshold_is_within_its_precision_of_the_hand_threshold(spec: Any, gamma_star: float,
                                                                           tolerance: float) -> None:
-    from gpc_verify.boundary import boundary
+    from gpc_verify.search.boundary import boundary
 
     res = boundary(spec, "gamma", tolerance=tolerance, n_grid=8)
     assert res.side == "below" and res.threshold is not None
@@ -290,7 +290,7 @@ def test_boundary_threshold_is_within_its_precision_of_the_hand_threshold(spec: 
 
 
 def test_boundary_default_precision_is_what_the_search_reaches(spec: Any, gamma_star: float) -> None:
-    from gpc_verify.boundary import DEFAULT_TOLERANCE, boundary
+    from gpc_verify.search.boundary import DEFAULT_TOLERANCE, boundary
 
     res = boundary(spec, "gamma", n_grid=8)
     assert res.tolerance == DEFAULT_TOLERANCE
@@ -300,7 +300,7 @@ def test_boundary_default_precision_is_what_the_search_reaches(spec: Any, gamma_
 @pytest.mark.parametrize("factor,trend", [(1.2, "growth"), (0.8, "decay")])
 def test_side_checks_at_a_wrong_threshold_contradict_it(spec: Any, gamma_star: float, factor: float,
                                                         trend: str) -> None:
-    from gpc_verify.boundary import CHECK_OFFSET, check_sides
+    from gpc_verify.search.boundary import CHECK_OFFSET, check_sides
 
     # 20 % off the true threshold both side values (-/+ 2 %) lie on the same side of it
     chk = check_sides(spec, "gamma", gamma_star * factor, "below")
@@ -319,7 +319,7 @@ def _scalar_audit_data() -> tuple[np.ndarray, ...]:
 
 @pytest.mark.parametrize("factor,ok", [(0.5, True), (2.0, False)])
 def test_audit_certificate_check_flips_at_audit_rtol(factor: float, ok: bool) -> None:
-    from gpc_verify.audit import _certificate_checks
+    from gpc_verify.design.audit import _certificate_checks
 
     A, B, Q, K = _scalar_audit_data()
     tol = TOL.AUDIT_RTOL * 3.0                  # AUDIT_RTOL * max(1, ||RA||, ||gamma K^T K||, ||2Q||) at gamma ~ 3
@@ -345,7 +345,7 @@ def test_audit_smallest_gamma_is_within_the_bisection_accuracy_of_the_exact_one(
 
 @pytest.mark.parametrize("factor,found", [(2.0, True), (0.5, False)])
 def test_hamiltonian_imaginary_axis_tolerance(factor: float, found: bool) -> None:
-    from gpc_verify.riccati import stabilizing_solution
+    from gpc_verify.design.riccati import stabilizing_solution
 
     # H = [[a, 0], [-qc, -a]] has eigenvalues +-a exactly; ||H||_2 ~ 1
     tol = TOL.HAMILTONIAN_RTOL
@@ -357,7 +357,7 @@ def test_hamiltonian_imaginary_axis_tolerance(factor: float, found: bool) -> Non
 
 @pytest.mark.parametrize("excess,ok", [(0.5, True), (2.0, False)])
 def test_corollary_hypothesis_bbt_flips_at_its_tolerance(excess: float, ok: bool) -> None:
-    from gpc_verify.design import design_corollary1
+    from gpc_verify.design.methods import design_corollary1
 
     b = math.sqrt(1.0 + excess * TOL.BBT_TOL)   # lambda_max(B B^T) = 1 + excess * BBT_TOL (to round-off)
     D = design_corollary1(np.array([[-1.0]]), np.array([[b]]), np.array([[1.0]]), 2.0)
@@ -383,7 +383,7 @@ def _x1_cond(eps: float) -> float:
 def test_stable_subspace_conditioning_limit(factor: float, found: bool) -> None:
     from scipy.optimize import brentq
 
-    from gpc_verify.riccati import stabilizing_solution
+    from gpc_verify.design.riccati import stabilizing_solution
 
     target = factor * TOL.X1_COND_MAX
     eps = math.exp(brentq(lambda le: math.log(_x1_cond(math.exp(le))) - math.log(target), -40.0, 0.0))
@@ -395,8 +395,8 @@ def test_stable_subspace_conditioning_limit(factor: float, found: bool) -> None:
 
 @pytest.mark.parametrize("factor,ok", [(2.0, True), (0.5, False)])
 def test_strict_lmi_posteriori_margin_scales_with_the_data(factor: float, ok: bool) -> None:
-    from gpc_verify.numeric import lmi_margin
-    from gpc_verify.verdict import check_lt
+    from gpc_verify.design.numeric import lmi_margin
+    from gpc_verify.core.verdict import check_lt
 
     A = np.diag([-100.0, 1.0])                 # ||A||_2 = 100 dominates ||B B^T|| = 4 and ||Q|| = 1
     delta = lmi_margin(A, np.array([[2.0], [0.0]]), np.eye(2))
@@ -413,7 +413,7 @@ def test_strict_lmi_posteriori_margin_scales_with_the_data(factor: float, ok: bo
                                        (("limit", "along-trajectory"), "ALONG_AGREEMENT"),
                                        (("along-trajectory", "limit"), "ALONG_AGREEMENT")])
 def test_x0_samples_count_as_the_same_attractor_within_their_tolerance(kinds: tuple[str, str], rel: str) -> None:
-    import gpc_verify.boundary as BD
+    import gpc_verify.search.boundary as BD
 
     tol = getattr(BD, rel)
     r = 1.3
@@ -454,7 +454,7 @@ def _summary_sim(jx_final: float, dis_final: float, jx_q: float = 10.0) -> Simpl
 
 
 def test_reproduction_summary_tolerances_on_both_sides() -> None:
-    from gpc_verify.reproduce import CONSENSUS_RATIO, CONVERGENCE_RTOL, _summary
+    from gpc_verify.report.reproduce import CONSENSUS_RATIO, CONVERGENCE_RTOL, _summary
 
     # J_x <= J* with the allowance J* (1 + 1e-9) + 1e-9 (here 1.1e-8)
     assert _summary(_summary_sim(10.0 + 0.5e-8, 1e-4, 10.0))["Jx_le_Jstar"] is True
@@ -469,7 +469,7 @@ def test_reproduction_summary_tolerances_on_both_sides() -> None:
 
 @pytest.mark.parametrize("excess,contradicted", [(1e-13, False), (1e-9, True)])
 def test_jstar_row_lower_bound_contradicts_only_past_round_off(excess: float, contradicted: bool) -> None:
-    from gpc_verify.reproduce import CONTRADICTED, NOT_REPRODUCIBLE, _jstar_row
+    from gpc_verify.report.reproduce import CONTRADICTED, NOT_REPRODUCIBLE, _jstar_row
 
     published = 5.0
     audit = SimpleNamespace(J_star_x0=published * (1 + excess), epsilon=None)
@@ -482,7 +482,7 @@ def test_jstar_row_lower_bound_contradicts_only_past_round_off(excess: float, co
 @pytest.mark.parametrize("direction", ["decay", "growth"])
 @pytest.mark.parametrize("factor,decided", [(1.1, True), (0.9, False)])
 def test_side_check_trend_flips_at_the_trend_factor(direction: str, factor: float, decided: bool) -> None:
-    from gpc_verify.boundary import TREND_FACTOR, _trend
+    from gpc_verify.search.boundary import TREND_FACTOR, _trend
 
     n = 12                                        # periods of length 1 in the window
     G = (factor * TREND_FACTOR) if direction == "growth" else 1.0 / (factor * TREND_FACTOR)
@@ -494,7 +494,7 @@ def test_side_check_trend_flips_at_the_trend_factor(direction: str, factor: floa
 
 
 def test_side_check_trend_needs_eight_periods() -> None:
-    from gpc_verify.boundary import _trend
+    from gpc_verify.search.boundary import _trend
 
     for n, trend in ((8, "decay"), (7, "undecided")):
         t = np.linspace(0.0, float(n), 20 * n + 1)
@@ -504,7 +504,7 @@ def test_side_check_trend_needs_eight_periods() -> None:
 
 
 def test_reproduction_summary_counts_v_jumps_past_round_off_only() -> None:
-    from gpc_verify.reproduce import _summary
+    from gpc_verify.report.reproduce import _summary
 
     sim = _summary_sim(9.0, 1e-4, 9.0)
     for after, ups in ((1.0 + 0.5e-9, 0), (1.0 + 2e-9, 1), (None, 0)):

@@ -520,7 +520,7 @@ def multi_run_outcome(runs: Sequence[dict[str, Any]], fn: Callable[[dict[str, An
     """Check ``fn(run) -> (status, violated, numbers)`` on every run; status ``"skip"`` excludes a run
     outside the claim's hypotheses (the reason is recorded), status ``"inaccurate"`` records a run
     whose own cross-check failed: it is not counted as a case and makes a verdict that would hold
-    inconclusive (:func:`gpc_verify.verdict.verdict_from_counts`). The counterexample is the
+    inconclusive (:func:`gpc_verify.core.verdict.verdict_from_counts`). The counterexample is the
     failing run with the most negative ``numbers[worst_key]`` (or the first failing run)."""
     cases, fails, skipped, rows = 0, [], [], []
     inaccurate: list[dict[str, Any]] = []
