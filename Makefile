@@ -31,5 +31,6 @@ test-thorough: $(VENV)/.installed
 bench: $(VENV)/.installed
 	$(PY) benchmarks/bench_simulate.py
 
-mutation: $(VENV)/.installed   ## seeded sample of planted bugs in the core modules; prints the score
-	$(PY) tools/mutation.py --n $(or $(MUTANTS),40) --seed $(or $(MUTATION_SEED),14) --jobs $(or $(MUTATION_JOBS),1)
+mutation: $(VENV)/.installed   ## planted bugs in every module, 3 fresh seeds; prints the mean score and its spread
+	$(PY) tools/mutation.py --seeds 3 --n $(or $(MUTANTS),24) --jobs $(or $(MUTATION_JOBS),2) \
+		$(if $(MUTATION_SEEDS),--seed-list $(MUTATION_SEEDS)) --markdown bench_out/mutation.md

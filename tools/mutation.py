@@ -1,27 +1,50 @@
-"""A small seeded mutation sampler: does the default test run kill planted bugs?
+"""A seeded mutation sampler over every module: does the default test run kill planted bugs?
 
-Each mutant changes one operator or constant in one core module (a comparison ``<`` -> ``<=``,
-``+`` -> ``-``, ``and`` -> ``or``, a dropped ``not``, ``True`` -> ``False``, a numeric
-constant scaled). A seeded sample of the possible mutants is run, one at a time, in a temporary
-copy of the checkout, in two phases:
+Each mutant changes one token in one module of the package or of the deciders (``proofs/``): a
+comparison ``<`` -> ``<=``, ``+`` -> ``-``, ``and`` -> ``or``, a dropped ``not``, ``True`` ->
+``False``, a numeric constant scaled, a status literal or dict key changed (``"ok"`` ->
+``"ok_"``), ``return x`` -> ``return not x`` in a function declared to return ``bool``, a dropped
+``continue`` or ``break`` (-> ``pass``), ``min`` <-> ``max``.
 
-1. against the module's own test files and the near-miss tests (``TARGETS``; seconds);
+The modules are found by walking ``gpc_verify/**/*.py`` and ``proofs/**/*.py``, and each is put
+in one group by its file stem (``GROUPS``; an ``__init__.py`` by its folder, ``DIR_GROUPS``;
+everything under ``proofs/`` is a decider), so the sampler does not depend on the package's
+layout. A module no group names stops the tool (a unit test checks that none is left out). The
+sample is stratified: every group gets an equal share of the ``n`` mutants of a seed (the
+remainder to groups drawn by the seed), and within a group the mutation sites are drawn
+uniformly, so every group has mutants in every seed once ``n`` is at least the number of groups.
+
+Each mutant runs, in a temporary copy of the checkout, in two phases:
+
+1. against the test files that import its module (static analysis of the tests' imports, a
+   test's own helper modules followed; ``TARGETS`` adds near-miss test files for a module), the
+   tests that reach every module through the command line (those importing the CLI) last, with
+   ``-x``;
 2. a mutant that survives them is run against the whole default test run (``pytest`` with the
-   project's selection, as ``make test`` runs it), so the score is that of the default run. The
-   few tests marked ``wallclock`` (hang guards with a wall-clock bound) are left out of both
-   phases: with several copies side by side they fail from load alone, and a mutant that makes a
-   run hang is caught by the phase's time-out.
+   project's selection, as ``make test`` runs it), so the score is that of the default run (when
+   phase 1 already held every test file, it was the default run and phase 2 is skipped). The few
+   tests marked ``wallclock`` (hang guards with a wall-clock bound) are left out of both phases:
+   with several copies side by side they fail from load alone, and a mutant that makes a run
+   hang is caught by the phase's time-out.
 
 A mutant is *killed* when a test fails in either phase (or a phase exceeds its time limit: a
 planted bug that makes the tests hang is caught too). Mutants judged *equivalent* (no
 observable behaviour differs, so no test can kill them) are listed in ``EQUIVALENT`` with the
 reason, and are left out of the score's denominator; a listed mutant that is killed all the same
-is reported, since then the judgement was wrong. The score is killed / (run - equivalent).
+is reported, since then the judgement was wrong. A seed's score is killed / (run - equivalent -
+flaky).
+
+Several fresh seeds are drawn (``--seeds K``, from ``secrets``; ``--seed-list`` names them
+instead), the baseline default run happens once for all of them, and the report gives each seed's
+score, each group's killed / non-equivalent per seed, the **mean over the seeds** and its spread
+(min-max and sample standard deviation), with the commit and the date: never the best seed.
 
 Usage::
 
-    python tools/mutation.py [--n 40] [--seed 14] [--jobs 1] [--own-only] [--only MODULE:INDEX]
-                             [--timeout 300] [--full-timeout 1800] [--json bench_out/mutation.json]
+    python tools/mutation.py [--seeds 3 | --seed-list 11,12,13] [--n 24] [--jobs 2] [--own-only]
+                             [--group GROUP] [--module PATH] [--only PATH:INDEX]
+                             [--timeout S] [--full-timeout S] [--json bench_out/mutation.json]
+                             [--markdown FILE]
 
 Before any mutant, the default test run must pass on the unmutated copy (the copy imports the
 package alone, as an install does). A kill is confirmed: the first failing test must fail again
@@ -36,15 +59,20 @@ import json
 import os
 import queue
 import random
+import re
+import secrets
 import shutil
+import statistics
 import subprocess
 import sys
 import tempfile
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
+from datetime import UTC, datetime
 from pathlib import Path
+from typing import Any
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -184,6 +212,7 @@ class Mutant:
     returncode: int | None = None
     killed_by: str | None = None    # the first failing test
     equivalent: str | None = None   # why no test can kill it, if judged so (``EQUIVALENT``)
+    group: str = ""                 # the module's group (``GROUPS``)
 
 
 def _docstring_ids(tree: ast.AST) -> set[int]:
@@ -209,9 +238,55 @@ def _in_fstring_or_annotation(tree: ast.AST) -> set[int]:
     return skip
 
 
+_LITERAL = re.compile(r"^[A-Za-z_][A-Za-z0-9_.\\-]{0,40}$")
+"""A string constant that reads as a key or a status (``"ok"``, ``"too_short"``, ``"used_by"``),
+not a message: only these are mutated."""
+
+_SWAP_NAME = {"min": "max", "max": "min"}
+
+
+def _bool_returns(tree: ast.AST) -> set[int]:
+    """The ``return`` statements (with a value other than a constant) of functions annotated
+    ``-> bool``, nested functions' own returns aside."""
+    out: set[int] = set()
+
+    def own_returns(node: ast.AST) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda, ast.ClassDef)):
+                continue
+            if isinstance(child, ast.Return) and child.value is not None \
+                    and not isinstance(child.value, ast.Constant):
+                out.add(id(child))
+            own_returns(child)
+
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            r = node.returns
+            if (isinstance(r, ast.Name) and r.id == "bool") or (isinstance(r, ast.Constant) and r.value == "bool"):
+                own_returns(node)
+    return out
+
+
+def _literal_site(node: ast.Constant, parents: dict[int, ast.AST]) -> bool:
+    """A key-like string constant compared, used as a dict key or subscript, or returned."""
+    if not (isinstance(node.value, str) and _LITERAL.match(node.value)):
+        return False
+    up = parents.get(id(node))
+    if isinstance(up, (ast.Tuple, ast.List, ast.Set)):
+        up = parents.get(id(up))
+        return isinstance(up, ast.Compare)
+    if isinstance(up, ast.Dict):
+        return any(k is node for k in up.keys)
+    if isinstance(up, ast.Subscript):
+        return up.slice is node
+    return isinstance(up, (ast.Compare, ast.Return))
+
+
 def sites(tree: ast.AST) -> list[tuple[ast.AST, str]]:
     """Mutable sites in ``ast.walk`` order: (node, kind)."""
     skip = _docstring_ids(tree) | _in_fstring_or_annotation(tree)
+    parents = _parents(tree)
+    bool_returns = _bool_returns(tree)
     out: list[tuple[ast.AST, str]] = []
     for node in ast.walk(tree):
         if id(node) in skip:
@@ -230,6 +305,14 @@ def sites(tree: ast.AST) -> list[tuple[ast.AST, str]]:
         elif (isinstance(node, ast.Constant) and isinstance(node.value, (int, float))
               and not isinstance(node.value, bool)):
             out.append((node, "number"))
+        elif isinstance(node, ast.Constant) and _literal_site(node, parents):
+            out.append((node, "string"))
+        elif isinstance(node, ast.Return) and id(node) in bool_returns:
+            out.append((node, "return"))
+        elif isinstance(node, (ast.Continue, ast.Break)):
+            out.append((node, "jump"))
+        elif isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in _SWAP_NAME:
+            out.append((node, "minmax"))
     return out
 
 
@@ -266,11 +349,12 @@ def mutate(source: str, index: int) -> tuple[str, int, str, str, str]:
     precedence around it cannot change."""
     tree = ast.parse(source)
     node, kind = sites(tree)[index]
-    parents = _parents(tree) if kind in ("number", "bool") else {}
+    parents = _parents(tree) if kind in ("number", "bool", "string") else {}
     return _mutation(source, node, kind, parents)
 
 
-_MUTATED_FIELD = {"compare": "ops", "binop": "op", "boolop": "op", "bool": "value", "number": "value"}
+_MUTATED_FIELD = {"compare": "ops", "binop": "op", "boolop": "op", "bool": "value", "number": "value",
+                  "string": "value"}
 """The field of a site's node that its mutation changes."""
 
 
@@ -281,7 +365,7 @@ def _mutation(source: str, node: ast.AST, kind: str, parents: dict[int, ast.AST]
     # a constant is shown in its expression (``arr[:, 1]``, ``-1``), so that two constants on
     # one line are told apart
     shown = node
-    if kind in ("number", "bool"):
+    if kind in ("number", "bool", "string"):
         up = parents.get(id(node))
         while isinstance(up, (ast.Tuple, ast.Slice, ast.keyword)):
             up = parents.get(id(up))
@@ -294,6 +378,22 @@ def _mutation(source: str, node: ast.AST, kind: str, parents: dict[int, ast.AST]
         segment = ast.get_source_segment(source, operand) or ast.unparse(operand)
         new = _splice(source, node, f"({segment})")
         return new, line, kind, before, ast.unparse(operand)[:80]
+    if kind == "return":
+        value = node.value  # type: ignore[attr-defined]
+        segment = ast.get_source_segment(source, value) or ast.unparse(value)
+        new = _splice(source, value, f"not ({segment})")
+        return new, line, kind, before, f"return not ({ast.unparse(value)})"[:80]
+    if kind == "jump":
+        return _splice(source, node, "pass"), line, kind, before, "pass"
+    if kind == "minmax":
+        func = node.func  # type: ignore[attr-defined]
+        name = func.id
+        func.id = _SWAP_NAME[name]
+        try:
+            after = ast.unparse(node)[:80]
+        finally:
+            func.id = name
+        return _splice(source, func, _SWAP_NAME[name]), line, kind, before, after
     field = _MUTATED_FIELD[kind]
     original = getattr(node, field)
     try:
@@ -307,8 +407,10 @@ def _mutation(source: str, node: ast.AST, kind: str, parents: dict[int, ast.AST]
             node.value = not node.value  # type: ignore[attr-defined]
         elif kind == "number":
             node.value = _mutate_number(node.value)  # type: ignore[attr-defined]
+        elif kind == "string":
+            node.value = node.value + "_"  # type: ignore[attr-defined]
         after = ast.unparse(shown)[:80]
-        text = repr(node.value) if kind in ("number", "bool") else f"({ast.unparse(node)})"  # type: ignore[attr-defined]
+        text = repr(node.value) if kind in ("number", "bool", "string") else f"({ast.unparse(node)})"  # type: ignore[attr-defined]
         return _splice(source, node, text), line, kind, before, after
     finally:
         setattr(node, field, original)
@@ -361,7 +463,7 @@ _PARSED: dict[str, _Parsed] = {}
 
 def _parsed(source: str) -> _Parsed:
     if source not in _PARSED:
-        if len(_PARSED) >= 32:
+        if len(_PARSED) >= 256:
             _PARSED.clear()
         tree = ast.parse(source)
         _PARSED[source] = _Parsed(sites(tree), _parents(tree), _scopes(tree))
@@ -383,15 +485,227 @@ def find(module: str, function: str, text: str, before: str, after: str) -> list
     return out
 
 
-def sample(n: int, seed: int, modules: list[str] | None = None) -> list[Mutant]:
-    """A seeded sample of ``n`` mutants, spread over the target modules (or ``modules``) in
-    proportion to their sites."""
+GROUPS: dict[str, tuple[str, ...]] = {
+    "design": ("design", "riccati", "sdp", "numeric", "conditions", "audit", "design_result", "methods", "result"),
+    "inputs": ("model", "spec", "limits", "lipschitz", "resources", "validate"),
+    "run": ("simulate", "pipeline"),
+    "certificates": ("exact", "projection", "cert_kinds", "cert_check", "certificates", "design_certificate",
+                     "rational", "kinds", "checker"),
+    "search": ("falsify", "strategies", "attack", "campaign", "reproducible", "refutes"),
+    "boundary": ("boundary",),
+    "bookkeeping": ("registry", "ledger", "parallel", "findings", "verdict", "proofgraph"),
+    "report": ("report", "referee", "reproduce", "check", "commands", "provenance", "figures", "htmlfilters",
+               "evidence_view", "export", "html", "system_check"),
+    "cli": ("cli", "console", "explain", "cli_help", "main", "help", "__main__"),
+    "core": ("errors", "outputs", "safe_io", "safe_json", "budget", "solverlog", "tolerances"),
+}
+"""Group -> the file stems of its modules (a module's place in the package does not matter, so the
+table holds both the flat names and the names inside subpackages). Every module under
+``proofs/`` is in the group ``deciders``."""
+
+DECIDERS = "deciders"
+
+DIR_GROUPS: dict[str, str] = {
+    "gpc_verify": "core", "core": "core", "claims": "bookkeeping", "inputs": "inputs", "design": "design",
+    "exact": "certificates", "run": "run", "search": "search", "report": "report", "cli": "cli",
+}
+"""Folder -> the group of its ``__init__.py``."""
+
+_STEM_GROUP = {stem: g for g, stems in GROUPS.items() for stem in stems}
+
+
+def discover_modules(root: Path = REPO) -> list[str]:
+    """Every module of the package and of the deciders: ``gpc_verify/**/*.py`` and
+    ``proofs/**/*.py`` relative to ``root``, sorted (symbolic links are not followed, so the
+    package's link to ``proofs`` does not count its modules twice)."""
+    out: set[str] = set()
+    for top in ("gpc_verify", "proofs"):
+        for dirpath, dirnames, filenames in os.walk(root / top):
+            dirnames[:] = sorted(d for d in dirnames if d != "__pycache__" and not d.startswith("."))
+            for f in filenames:
+                path = Path(dirpath) / f
+                if f.endswith(".py") and not path.is_symlink():
+                    out.add(path.relative_to(root).as_posix())
+    return sorted(out)
+
+
+def group_of(module: str) -> str | None:
+    """The group of ``module`` (a path relative to the checkout), or None if no group names it."""
+    parts = Path(module).parts
+    if parts and parts[0] == "proofs":
+        return DECIDERS
+    stem = Path(module).stem
+    if stem == "__init__":
+        return DIR_GROUPS.get(parts[-2]) if len(parts) >= 2 else None
+    return _STEM_GROUP.get(stem)
+
+
+def assign_groups(modules: list[str]) -> dict[str, str]:
+    """Module -> group for every module; a module no group names is an error (a new module must
+    be placed in a group, not silently left out of the sample)."""
+    out: dict[str, str] = {}
+    missing = []
+    for m in modules:
+        g = group_of(m)
+        if g is None:
+            missing.append(m)
+        else:
+            out[m] = g
+    if missing:
+        raise ValueError(f"modules in no group (add their stems to GROUPS in tools/mutation.py): {', '.join(missing)}")
+    return out
+
+
+def module_name(path: str) -> str:
+    """The import name of a module file: ``gpc_verify/search/falsify.py`` ->
+    ``gpc_verify.search.falsify``; ``proofs/theorem1.py`` -> ``gpc_verify.proofs.theorem1`` (the
+    package reaches the deciders through its ``proofs`` link); a package's ``__init__.py`` is the
+    package."""
+    parts = list(Path(path).with_suffix("").parts)
+    if parts and parts[0] == "proofs":
+        parts = ["gpc_verify", *parts]
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(parts)
+
+
+_CLI_MODULES = ("gpc_verify.cli", "gpc_verify.__main__")
+"""Modules whose import reaches every module (the command line dispatches to all of them)."""
+
+
+def _imports(path: Path, tests_root: Path, seen: set[Path] | None = None) -> tuple[set[str], bool]:
+    """The ``gpc_verify`` module names a test file imports (its own helper modules under
+    ``tests_root`` followed, a ``from P import X`` giving both ``P`` and ``P.X``), and whether it
+    reaches the command line (imports the CLI, or runs ``python -m gpc_verify`` in a subprocess)."""
+    seen = set() if seen is None else seen
+    if path in seen or not path.is_file():
+        return set(), False
+    seen.add(path)
+    tree = ast.parse(path.read_text())
+    names: set[str] = set()
+    cli = False
+    for node in ast.walk(tree):
+        found: list[str] = []
+        local: list[Path] = []
+        if isinstance(node, ast.Import):
+            found = [a.name for a in node.names]
+            local = [tests_root.parent / (a.name.replace(".", "/") + ".py") for a in node.names
+                     if a.name.split(".")[0] == tests_root.name]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = path.parent
+                for _ in range(node.level - 1):
+                    base = base.parent
+                mod = base / (node.module or "").replace(".", "/")
+                local = [mod.with_suffix(".py")] if node.module else [base / (a.name + ".py") for a in node.names]
+            elif node.module:
+                found = [node.module, *(f"{node.module}.{a.name}" for a in node.names)]
+                if node.module.split(".")[0] == tests_root.name:
+                    mod = tests_root.parent / node.module.replace(".", "/")
+                    local = [mod.with_suffix(".py"), *(mod / (a.name + ".py") for a in node.names)]
+        elif isinstance(node, (ast.List, ast.Tuple)):
+            items = [e.value if isinstance(e, ast.Constant) else None for e in node.elts]
+            if any(a == "-m" and b == "gpc_verify" for a, b in zip(items, items[1:])):
+                cli = True                        # a subprocess runs ``python -m gpc_verify``
+        for name in found:
+            if name == "gpc_verify" or name.startswith("gpc_verify."):
+                names.add(name)
+                if any(name == c or name.startswith(c + ".") for c in _CLI_MODULES):
+                    cli = True
+        for helper in local:
+            sub, sub_cli = _imports(helper, tests_root, seen)
+            names |= sub
+            cli = cli or sub_cli
+    return names, cli
+
+
+@dataclass
+class ImportIndex:
+    """Which test files import which modules."""
+
+    files: list[str]                  # every test file of the default run, relative to the checkout
+    imports: dict[str, set[str]]      # test file -> module paths it imports (parent packages included)
+    cli: set[str]                     # test files that reach the command line
+
+
+def index_tests(root: Path = REPO, modules: list[str] | None = None) -> ImportIndex:
+    """Parse every ``tests/**/test_*.py`` under ``root`` (the mutation tool's own tests aside)."""
+    tests_root = root / "tests"
+    modules = discover_modules(root) if modules is None else modules
+    by_name = {module_name(m): m for m in modules}
+    files = sorted(p.relative_to(root).as_posix() for p in tests_root.rglob("test_*.py")
+                   if "__pycache__" not in p.parts and p.name != "test_mutation_tool.py")
+    imports: dict[str, set[str]] = {}
+    cli: set[str] = set()
+    for f in files:
+        names, reaches_cli = _imports(root / f, tests_root)
+        paths: set[str] = set()
+        for name in names:
+            parts = name.split(".")
+            for k in range(1, len(parts) + 1):        # importing a.b.c runs a and a.b too
+                hit = by_name.get(".".join(parts[:k]))
+                if hit:
+                    paths.add(hit)
+        imports[f] = paths
+        if reaches_cli:
+            cli.add(f)
+    return ImportIndex(files, imports, cli)
+
+
+def select_tests(module: str, index: ImportIndex) -> list[str]:
+    """Phase 1's test files for ``module``: its near-miss files (``TARGETS``), the files that
+    import it, then those that reach it only through the command line."""
+    direct = [f for f in index.files if module in index.imports[f]]
+    via_cli = [f for f in index.files if f in index.cli and f not in direct]
+    out: list[str] = []
+    for f in [*TARGETS.get(module, []), *direct, *via_cli]:
+        if f in index.files and f not in out:
+            out.append(f)
+    return out
+
+
+def allocate(n: int, sizes: dict[str, int], rng: random.Random) -> dict[str, int]:
+    """Split ``n`` mutants over the groups: equal shares (capped by a group's sites, the excess
+    shared by the others), the remainder to groups drawn by ``rng``."""
+    groups = sorted(g for g, k in sizes.items() if k > 0)
+    alloc = dict.fromkeys(groups, 0)
+    left = n
+    while left > 0:
+        open_ = [g for g in groups if alloc[g] < sizes[g]]
+        if not open_:
+            break
+        if left >= len(open_):
+            share = left // len(open_)
+            for g in open_:
+                add = min(share, sizes[g] - alloc[g])
+                alloc[g] += add
+                left -= add
+        else:
+            for g in rng.sample(open_, left):
+                alloc[g] += 1
+            left = 0
+    return alloc
+
+
+def sample(n: int, seed: int, modules: list[str] | None = None, groups: dict[str, str] | None = None) -> list[Mutant]:
+    """A seeded sample of ``n`` mutants of ``modules`` (every module by default), stratified by
+    group: each group gets an equal share (:func:`allocate`), drawn uniformly from its sites."""
+    modules = discover_modules() if modules is None else sorted(modules)
+    groups = assign_groups(modules) if groups is None else groups
     rng = random.Random(seed)
-    pool: list[tuple[str, int]] = []
-    for mod in modules or TARGETS:
-        pool += [(mod, i) for i in range(len(_parsed((REPO / mod).read_text()).sites))]
-    chosen = rng.sample(pool, min(n, len(pool)))
-    return [make_mutant(mod, i) for mod, i in chosen]
+    pools: dict[str, list[tuple[str, int]]] = {}
+    for mod in modules:
+        g = groups[mod]
+        pools.setdefault(g, [])
+        pools[g] += [(mod, i) for i in range(len(_parsed((REPO / mod).read_text()).sites))]
+    alloc = allocate(n, {g: len(p) for g, p in pools.items()}, rng)
+    out = []
+    for g in sorted(alloc):
+        for mod, i in rng.sample(pools[g], alloc[g]):
+            m = make_mutant(mod, i)
+            m.group = g
+            out.append(m)
+    return out
 
 
 def make_mutant(module: str, index: int) -> Mutant:
@@ -401,7 +715,7 @@ def make_mutant(module: str, index: int) -> Mutant:
     node, kind = parsed.sites[index]
     _, line, kind, before, after = _mutation(src, node, kind, parsed.parents)
     fn = _enclosing(parsed.scopes, line)
-    m = Mutant(module, index, line, kind, before, after, function=fn)
+    m = Mutant(module, index, line, kind, before, after, function=fn, group=group_of(module) or "")
     text = src.splitlines()[line - 1].strip() if line else ""
     m.equivalent = EQUIVALENT.get((module, fn, text, before, after))
     return m
@@ -417,11 +731,10 @@ def _copy_checkout(dest: Path) -> None:
             os.symlink(os.readlink(src), d)
         elif src.is_file():
             shutil.copy2(src, d)
-    for f in (REPO / "gpc_verify").rglob("*.py"):     # uncommitted new modules of a working tree
-        rel = f.relative_to(REPO)
-        if not (dest / rel).exists() and "proofs" not in rel.parts:
+    for rel in discover_modules(REPO):               # uncommitted new modules of a working tree
+        if not (dest / rel).exists():
             (dest / rel).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(f, dest / rel)
+            shutil.copy2(REPO / rel, dest / rel)
 
 
 _PLUGIN = """
@@ -482,18 +795,25 @@ def _prepare(work: Path) -> dict[str, str]:
     return env
 
 
-def _run_one(work: Path, env: dict[str, str], m: Mutant, timeout: float, full_timeout: float | None) -> None:
+def _run_one(work: Path, env: dict[str, str], m: Mutant, tests: list[str], every_file: bool, timeout: float,
+             full_timeout: float | None) -> None:
+    """Run one mutant: phase 1 on ``tests`` (its module's test files), then, for a survivor not
+    judged equivalent, the default run (unless ``full_timeout`` is None, or ``every_file`` says
+    phase 1 already ran every test file)."""
     path = work / m.module
     original = path.read_text()
     mutated = mutate(original, m.index)[0]
     path.write_text(mutated)
     t0 = time.monotonic()
     try:
-        m.status, m.returncode, m.killed_by = _pytest(work, env, TARGETS[m.module], timeout)
+        if tests:
+            m.status, m.returncode, m.killed_by = _pytest(work, env, tests, timeout)
+        else:
+            m.status, m.returncode, m.killed_by = "survived", None, None
         m.phase = "own" if m.status != "survived" else ""
         if m.status == "survived" and m.equivalent:
             m.status = "equivalent"
-        elif m.status == "survived" and full_timeout is not None:
+        elif m.status == "survived" and full_timeout is not None and not every_file:
             m.status, m.returncode, m.killed_by = _pytest(work, env, [], full_timeout)
             m.phase = "full" if m.status != "survived" else ""
         if m.status == "killed" and m.killed_by:
@@ -511,23 +831,44 @@ def _run_one(work: Path, env: dict[str, str], m: Mutant, timeout: float, full_ti
     m.seconds = round(time.monotonic() - t0, 1)
 
 
-def run(mutants: list[Mutant], timeout: float, full_timeout: float | None, jobs: int = 1) -> None:
-    """Run each mutant: its module's tests first, then (unless ``full_timeout`` is None, or the
-    mutant is judged equivalent) the whole default test run for a survivor. ``jobs`` copies of
-    the checkout run mutants side by side."""
+def run(mutants: list[Mutant], timeout: float | None, full_timeout: float | None, jobs: int = 1,
+        index: ImportIndex | None = None, full: bool = True) -> float | None:
+    """Run each mutant: the test files that import its module first (:func:`select_tests`), then
+    (if ``full``, and unless the mutant is judged equivalent) the whole default test run for a
+    survivor. ``jobs`` copies of the checkout run mutants side by side. With ``full`` the default
+    run must first pass on the unmutated copy; a time limit left None is then three times that
+    run's duration (at least 600 s), else 1800 s. Returns the baseline's seconds (None without
+    ``full``)."""
+    index = index_tests() if index is None else index
     done = 0
     lock = threading.Lock()
+    baseline: float | None = None
     with tempfile.TemporaryDirectory(prefix="gpc-mutation-") as tmp:
         copies: queue.Queue[tuple[Path, dict[str, str]]] = queue.Queue()
         for j in range(max(1, jobs)):
             work = Path(tmp) / f"copy{j}"
             copies.put((work, _prepare(work)))
+        if full:
+            # the default run must pass on the unmutated copy, or phase 2 would count the
+            # copy's own failures as kills
+            work, env = copies.get()
+            t0 = time.monotonic()
+            status, _, failed = _pytest(work, env, [], full_timeout or 3600)
+            baseline = time.monotonic() - t0
+            copies.put((work, env))
+            print(f"[baseline] default test run on the unmutated copy: {status} ({baseline:.0f} s)", flush=True)
+            if status != "survived":
+                raise SystemExit(f"the default test run fails without any mutant ({failed or status}); aborting")
+        default_limit = max(600.0, 3 * baseline) if baseline is not None else 1800.0
+        limit = timeout if timeout is not None else default_limit
+        full_limit = (full_timeout if full_timeout is not None else default_limit) if full else None
 
         def task(m: Mutant) -> None:
             nonlocal done
+            tests = select_tests(m.module, index)
             work, env = copies.get()
             try:
-                _run_one(work, env, m, timeout, full_timeout)
+                _run_one(work, env, m, tests, set(tests) >= set(index.files), limit, full_limit)
             finally:
                 copies.put((work, env))
             with lock:
@@ -536,19 +877,9 @@ def run(mutants: list[Mutant], timeout: float, full_timeout: float | None, jobs:
                 print(f"[{done:>3}/{len(mutants)}] {m.status:<10} {m.module}:{m.line} {m.function}() {m.kind}: "
                       f"{m.before!r} -> {m.after!r} ({m.seconds} s){where}", flush=True)
 
-        if full_timeout is not None:
-            # the default run must pass on the unmutated copy, or phase 2 would count the
-            # copy's own failures as kills
-            work, env = copies.get()
-            t0 = time.monotonic()
-            status, _, failed = _pytest(work, env, [], full_timeout)
-            copies.put((work, env))
-            print(f"[baseline] default test run on the unmutated copy: {status} ({time.monotonic() - t0:.0f} s)",
-                  flush=True)
-            if status != "survived":
-                raise SystemExit(f"the default test run fails without any mutant ({failed or status}); aborting")
         with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
             list(pool.map(task, mutants))
+    return baseline
 
 
 def score(mutants: list[Mutant]) -> tuple[int, int]:
@@ -558,57 +889,197 @@ def score(mutants: list[Mutant]) -> tuple[int, int]:
     return killed, sum(m.status not in ("equivalent", "flaky") for m in mutants)
 
 
-def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, default=40, help="mutants sampled (default 40)")
-    ap.add_argument("--seed", type=int, default=14)
+def _spread(values: list[float]) -> dict[str, float | None]:
+    """Mean, min, max and sample standard deviation (None for fewer than two values)."""
+    if not values:
+        return {"mean": None, "min": None, "max": None, "std": None}
+    return {"mean": statistics.fmean(values), "min": min(values), "max": max(values),
+            "std": statistics.stdev(values) if len(values) >= 2 else None}
+
+
+def aggregate(results: list[tuple[int | None, list[Mutant]]]) -> dict[str, Any]:
+    """The summary of several seeds' results, ``[(seed, mutants), ...]``: per seed its score and
+    each group's killed / scored; the mean over the seeds of their scores and its spread; per
+    group the mean over the seeds in which it had scored mutants, and its pooled counts. The
+    best seed is never singled out."""
+    groups = sorted({m.group for _, ms in results for m in ms})
+    per_seed: list[dict[str, Any]] = []
+    for seed, ms in results:
+        k, sc = score(ms)
+        per_group = {}
+        for g in groups:
+            gk, gs = score([m for m in ms if m.group == g])
+            per_group[g] = {"killed": gk, "scored": gs}
+        per_seed.append({"seed": seed, "n": len(ms), "killed": k, "scored": sc, "score": k / sc if sc else None,
+                         "equivalent": sum(m.status == "equivalent" for m in ms),
+                         "flaky": sum(m.status == "flaky" for m in ms), "groups": per_group})
+    scores = [p["score"] for p in per_seed if p["score"] is not None]
+    by_group = {}
+    for g in groups:
+        cells = [p["groups"][g] for p in per_seed]
+        ratios = [c["killed"] / c["scored"] for c in cells if c["scored"]]
+        by_group[g] = {**_spread(ratios), "killed": sum(c["killed"] for c in cells),
+                       "scored": sum(c["scored"] for c in cells)}
+    return {"per_seed": per_seed, **_spread(scores), "groups": by_group}
+
+
+def _pct(x: float | None) -> str:
+    return "n/a" if x is None else f"{100 * x:.0f} %"
+
+
+def markdown(summary: dict[str, Any], meta: dict[str, Any]) -> str:
+    """The Markdown table of :func:`aggregate`'s summary: a row per group, a column per seed
+    (killed / non-equivalent), the mean over the seeds and its min-max; the header gives the
+    commit, the date, the seeds and n per seed."""
+    per_seed: list[dict[str, Any]] = summary["per_seed"]
+    groups: dict[str, dict[str, Any]] = summary["groups"]
+    seeds = [str(p["seed"]) for p in per_seed]
+    std = summary["std"]
+    lines = [
+        f"Mutation score of the default test run: commit `{meta['commit']}`, {meta['date']}, seeds "
+        f"{', '.join(seeds)}, {meta['n']} mutants per seed, against {meta['against']}.",
+        "",
+        "| group | " + " | ".join(f"seed {s}" for s in seeds) + " | mean over seeds | min-max |",
+        "|---|" + "---|" * len(seeds) + "---|---|",
+    ]
+    for g, row in groups.items():
+        cells = [f"{p['groups'][g]['killed']} / {p['groups'][g]['scored']}" for p in per_seed]
+        span = "n/a" if row["min"] is None else f"{_pct(row['min'])} - {_pct(row['max'])}"
+        lines.append(f"| {g} | " + " | ".join(cells) + f" | {_pct(row['mean'])} | {span} |")
+    cells = [f"{p['killed']} / {p['scored']} ({_pct(p['score'])})" for p in per_seed]
+    span = "n/a" if summary["min"] is None else f"{_pct(summary['min'])} - {_pct(summary['max'])}"
+    lines.append("| **all** | " + " | ".join(cells) + f" | **{_pct(summary['mean'])}** | {span} |")
+    lines += ["", f"Mean over {len(seeds)} seeds: {_pct(summary['mean'])}"
+              + ("" if std is None else f", standard deviation {100 * std:.1f} points")
+              + f" (spread {span}); equivalent mutants and flaky kills are left out of each denominator."]
+    return "\n".join(lines) + "\n"
+
+
+def commit_id(root: Path = REPO) -> str:
+    """``git rev-parse HEAD`` of ``root``, with ``+dirty`` when the working tree has changes."""
+    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=root, capture_output=True, text=True,
+                          check=False).stdout.strip() or "unknown"
+    dirty = subprocess.run(["git", "status", "--porcelain"], cwd=root, capture_output=True, text=True,
+                           check=False).stdout.strip()
+    return head + ("+dirty" if dirty else "")
+
+
+def fresh_seeds(k: int) -> list[int]:
+    """``k`` distinct seeds no one chose (``secrets``)."""
+    out: list[int] = []
+    while len(out) < k:
+        s = secrets.randbelow(10**6)
+        if s not in out:
+            out.append(s)
+    return out
+
+
+def _seed_list(text: str) -> list[int]:
+    try:
+        seeds = [int(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"--seed-list {text!r}: expected integers separated by commas") from None
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise argparse.ArgumentTypeError(f"--seed-list {text!r}: expected distinct integers separated by commas")
+    return seeds
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    ap.add_argument("--n", type=int, default=24, help="mutants sampled per seed (default 24)")
+    ap.add_argument("--seeds", type=int, default=3, help="fresh seeds drawn (default 3)")
+    ap.add_argument("--seed-list", type=_seed_list, default=None, metavar="A,B,C",
+                    help="these seeds instead of fresh ones")
     ap.add_argument("--only", action="append", default=[], metavar="MODULE:INDEX",
                     help="run these mutants instead of a sample (repeatable), e.g. gpc_verify/simulate.py:100")
-    ap.add_argument("--module", action="append", default=[], choices=list(TARGETS),
+    ap.add_argument("--module", action="append", default=[], metavar="PATH",
                     help="sample from these modules only (repeatable)")
+    ap.add_argument("--group", action="append", default=[], choices=[*GROUPS, DECIDERS],
+                    help="sample from these groups only (repeatable)")
     ap.add_argument("--own-only", action="store_true",
-                    help="run each mutant against its module's tests only (a lower bound on the score)")
-    ap.add_argument("--timeout", type=float, default=300, help="seconds per run of a module's tests")
-    ap.add_argument("--full-timeout", type=float, default=1800, help="seconds per default test run")
+                    help="run each mutant against its module's test files only (a lower bound on the score)")
+    ap.add_argument("--timeout", type=float, default=None,
+                    help="seconds per run of a module's test files (default: 3 x the baseline run, at least 600)")
+    ap.add_argument("--full-timeout", type=float, default=None,
+                    help="seconds per default test run (default: 3 x the baseline run, at least 600)")
     ap.add_argument("--jobs", type=int, default=1, help="mutants run side by side, each in its own copy (default 1)")
     ap.add_argument("--json", type=Path, default=REPO / "bench_out" / "mutation.json")
-    args = ap.parse_args()
+    ap.add_argument("--markdown", type=Path, default=None, metavar="FILE", help="also write the table here")
+    args = ap.parse_args(argv)
+    modules = discover_modules()
+    try:
+        groups = assign_groups(modules)
+    except ValueError as exc:
+        print(f"mutation: {exc}", file=sys.stderr)
+        return 2
+    for mod in args.module:
+        if mod not in groups:
+            ap.error(f"--module {mod!r}: not a module of the package or the deciders")
+    if args.n < 1 or args.seeds < 1 or args.jobs < 1:
+        ap.error("--n, --seeds and --jobs must be at least 1")
+    pool = sorted(set(args.module) | {m for m, g in groups.items() if g in args.group}) or modules
+    seeds: list[int | None]
     if args.only:
         mutants = []
         for spec in args.only:
             mod, _, idx = spec.rpartition(":")
-            if mod not in TARGETS or not idx.isdigit():
-                ap.error(f"--only {spec!r}: expected MODULE:INDEX with MODULE one of {', '.join(TARGETS)}")
+            if mod not in groups or not idx.isdigit():
+                ap.error(f"--only {spec!r}: expected MODULE:INDEX with MODULE a module path, e.g. {modules[0]}:0")
+            if int(idx) >= len(_parsed((REPO / mod).read_text()).sites):
+                ap.error(f"--only {spec!r}: {mod} has fewer sites")
             mutants.append(make_mutant(mod, int(idx)))
+        seeds = [None]
+        samples: dict[int | None, list[Mutant]] = {None: mutants}
     else:
-        mutants = sample(args.n, args.seed, args.module or None)
-    run(mutants, args.timeout, None if args.own_only else args.full_timeout, args.jobs)
-    killed, scored = score(mutants)
-    pct = f"{100 * killed / scored:.0f} %" if scored else "n/a"
-    against = "the modules' own tests only" if args.own_only else "the default test run"
-    print(f"\nmutation score: {killed}/{scored} non-equivalent mutants killed = {pct} (seed {args.seed}; "
-          f"{len(mutants) - scored} judged equivalent; against {against})")
-    for m in mutants:
+        seeds = list(args.seed_list or fresh_seeds(args.seeds))
+        samples = {s: sample(args.n, s or 0, pool, groups) for s in seeds}
+    # a mutant drawn by two seeds runs once
+    unique: dict[tuple[str, int], Mutant] = {}
+    for ms in samples.values():
+        for m in ms:
+            unique.setdefault((m.module, m.index), m)
+    print(f"seeds {', '.join(map(str, seeds))}: {sum(map(len, samples.values()))} mutants "
+          f"({len(unique)} distinct) over {len(pool)} modules", flush=True)
+    run(list(unique.values()), args.timeout, args.full_timeout, args.jobs, full=not args.own_only)
+    results = [(s, [replace(unique[(m.module, m.index)], group=m.group) for m in samples[s]]) for s in seeds]
+    summary = aggregate(results)
+    against = "the modules' own test files only" if args.own_only else "the default test run"
+    meta: dict[str, Any] = {"commit": commit_id(), "date": datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
+            "seeds": seeds, "n": args.n if not args.only else len(args.only), "against": against}
+    table = markdown(summary, meta)
+    print()
+    print(table)
+    ran = list(unique.values())
+    for m in ran:
         if m.status == "flaky":
             print(f"  not scored (flaky): {m.killed_by} did not fail reproducibly with {m.module}:{m.line} alone")
-    wrong = [m for m in mutants if m.equivalent and m.status in ("killed", "timeout")]
-    for m in wrong:
-        print(f"  judged equivalent but killed (the judgement is wrong): {m.module}:{m.line} {m.function}()")
-    survivors = [m for m in mutants if m.status == "survived"]
+    for m in ran:
+        if m.equivalent and m.status in ("killed", "timeout"):
+            print(f"  judged equivalent but killed (the judgement is wrong): {m.module}:{m.line} {m.function}()")
+    survivors = [m for m in ran if m.status == "survived"]
     if survivors:
         print("survivors (gaps in the tests, or equivalent mutants still to be judged):")
         for m in survivors:
             print(f"  {m.module}:{m.line} [{m.index}] {m.function}() {m.kind}: {m.before!r} -> {m.after!r}")
-    equivalent = [m for m in mutants if m.status == "equivalent"]
+    equivalent = [m for m in ran if m.status == "equivalent"]
     if equivalent:
         print("judged equivalent:")
         for m in equivalent:
             print(f"  {m.module}:{m.line} {m.function}() {m.before!r} -> {m.after!r}: {m.equivalent}")
-    args.json.parent.mkdir(parents=True, exist_ok=True)
-    args.json.write_text(json.dumps({"seed": args.seed, "n": len(mutants), "killed": killed, "scored": scored,
-                                     "score": killed / scored if scored else None, "against": against,
-                                     "mutants": [asdict(m) for m in mutants]}, indent=1))
+    out = {**meta, "summary": summary,
+           "samples": [{"seed": s, "mutants": [asdict(m) for m in ms]} for s, ms in results]}
+    _write_whole(args.json, json.dumps(out, indent=1))
+    if args.markdown:
+        _write_whole(args.markdown, table)
     return 0
+
+
+def _write_whole(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` whole or not at all (a temporary file renamed into place)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    os.replace(tmp, path)
 
 
 if __name__ == "__main__":
