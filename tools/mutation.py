@@ -282,10 +282,11 @@ def _literal_site(node: ast.Constant, parents: dict[int, ast.AST]) -> bool:
     return isinstance(up, (ast.Compare, ast.Return))
 
 
-def sites(tree: ast.AST) -> list[tuple[ast.AST, str]]:
-    """Mutable sites in ``ast.walk`` order: (node, kind)."""
+def sites(tree: ast.AST, parents: dict[int, ast.AST] | None = None) -> list[tuple[ast.AST, str]]:
+    """Mutable sites in ``ast.walk`` order: (node, kind). ``parents`` is :func:`_parents` of
+    ``tree`` if the caller has it."""
     skip = _docstring_ids(tree) | _in_fstring_or_annotation(tree)
-    parents = _parents(tree)
+    parents = _parents(tree) if parents is None else parents
     bool_returns = _bool_returns(tree)
     out: list[tuple[ast.AST, str]] = []
     for node in ast.walk(tree):
@@ -466,7 +467,8 @@ def _parsed(source: str) -> _Parsed:
         if len(_PARSED) >= 256:
             _PARSED.clear()
         tree = ast.parse(source)
-        _PARSED[source] = _Parsed(sites(tree), _parents(tree), _scopes(tree))
+        parents = _parents(tree)
+        _PARSED[source] = _Parsed(sites(tree, parents), parents, _scopes(tree))
     return _PARSED[source]
 
 
