@@ -186,7 +186,7 @@ def _tree(root: Path, files: dict[str, str]) -> None:
 def test_test_files_are_selected_by_their_imports(M: ModuleType, tmp_path: Path) -> None:
     _tree(tmp_path, {
         "gpc_verify/__init__.py": "", "gpc_verify/errors.py": "", "gpc_verify/cli.py": "",
-        "gpc_verify/search/__init__.py": "", "gpc_verify/search/falsify.py": "",
+        "gpc_verify/search/__init__.py": "", "gpc_verify/search/falsify.py": "def f():\n    from ..errors import E\n",
         "proofs/__init__.py": "", "proofs/theorem1.py": "",
         "tests/__init__.py": "", "tests/helper.py": "from gpc_verify.proofs import theorem1\n",
         "tests/conftest.py": "from gpc_verify import errors\n",
@@ -201,8 +201,10 @@ def test_test_files_are_selected_by_their_imports(M: ModuleType, tmp_path: Path)
     idx = M.index_tests(tmp_path)
     assert idx.files == [f"tests/test_{c}.py" for c in "abcdef"]
     assert idx.cli == {"tests/test_d.py", "tests/test_e.py"}
-    # the importers first (a test importing it and the CLI among them), the CLI's tests last
-    assert M.select_tests("gpc_verify/errors.py", idx) == ["tests/test_a.py", "tests/test_e.py", "tests/test_d.py"]
+    # the importers first (a test importing it and the CLI among them), then a test importing a
+    # module that imports it, the CLI's tests last
+    assert M.select_tests("gpc_verify/errors.py", idx) == ["tests/test_a.py", "tests/test_e.py", "tests/test_b.py",
+                                                           "tests/test_d.py"]
     assert M.select_tests("gpc_verify/search/falsify.py", idx) == ["tests/test_b.py", "tests/test_d.py",
                                                                    "tests/test_e.py"]
     # a parent package runs when a submodule is imported; a helper's imports count

@@ -17,9 +17,9 @@ uniformly, so every group has mutants in every seed once ``n`` is at least the n
 Each mutant runs, in a temporary copy of the checkout, in two phases:
 
 1. against the test files that import its module (static analysis of the tests' imports, a
-   test's own helper modules followed; ``TARGETS`` adds near-miss test files for a module), the
-   tests that reach every module through the command line (those importing the CLI) last, with
-   ``-x``;
+   test's own helper modules followed; ``TARGETS`` adds near-miss test files for a module), then
+   those importing a module that imports it, the tests that reach every module through the
+   command line (those importing the CLI or running ``python -m gpc_verify``) last, with ``-x``;
 2. a mutant that survives them is run against the whole default test run (``pytest`` with the
    project's selection, as ``make test`` runs it), so the score is that of the default run (when
    phase 1 already held every test file, it was the default run and phase 2 is skipped). The few
@@ -69,7 +69,7 @@ import tempfile
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass, field, replace
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -395,8 +395,8 @@ def _mutation(source: str, node: ast.AST, kind: str, parents: dict[int, ast.AST]
         finally:
             func.id = name
         return _splice(source, func, _SWAP_NAME[name]), line, kind, before, after
-    field = _MUTATED_FIELD[kind]
-    original = getattr(node, field)
+    attr = _MUTATED_FIELD[kind]
+    original = getattr(node, attr)
     try:
         if kind == "compare":
             node.ops = [_CMP_SWAP[type(node.ops[0])]()]  # type: ignore[attr-defined]
@@ -414,7 +414,7 @@ def _mutation(source: str, node: ast.AST, kind: str, parents: dict[int, ast.AST]
         text = repr(node.value) if kind in ("number", "bool", "string") else f"({ast.unparse(node)})"  # type: ignore[attr-defined]
         return _splice(source, node, text), line, kind, before, after
     finally:
-        setattr(node, field, original)
+        setattr(node, attr, original)
 
 
 def enclosing_function(source: str, line: int) -> str:
@@ -621,6 +621,39 @@ def _imports(path: Path, tests_root: Path, seen: set[Path] | None = None) -> tup
     return names, cli
 
 
+def _module_imports(root: Path, path: str) -> set[str]:
+    """The module names a module of the package imports (relative imports resolved, a ``from P
+    import X`` giving both ``P`` and ``P.X``; imports inside functions included)."""
+    name = module_name(path)
+    package = name if Path(path).name == "__init__.py" else name.rpartition(".")[0]
+    out: set[str] = set()
+    for node in ast.walk(ast.parse((root / path).read_text())):
+        if isinstance(node, ast.Import):
+            out |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                parts = package.split(".")
+                parts = parts[:len(parts) - (node.level - 1)]
+                base = ".".join([*parts, *([node.module] if node.module else [])])
+            else:
+                base = node.module or ""
+            out.add(base)
+            out |= {f"{base}.{a.name}" for a in node.names}
+    return out
+
+
+def _resolve(names: set[str], by_name: dict[str, str]) -> set[str]:
+    """The module paths of ``names`` (importing ``a.b.c`` runs ``a`` and ``a.b`` too)."""
+    paths: set[str] = set()
+    for name in names:
+        parts = name.split(".")
+        for k in range(1, len(parts) + 1):
+            hit = by_name.get(".".join(parts[:k]))
+            if hit:
+                paths.add(hit)
+    return paths
+
+
 @dataclass
 class ImportIndex:
     """Which test files import which modules."""
@@ -628,6 +661,7 @@ class ImportIndex:
     files: list[str]                  # every test file of the default run, relative to the checkout
     imports: dict[str, set[str]]      # test file -> module paths it imports (parent packages included)
     cli: set[str]                     # test files that reach the command line
+    reaches: dict[str, set[str]] = field(default_factory=dict)   # test file -> modules its imports import, transitively
 
 
 def index_tests(root: Path = REPO, modules: list[str] | None = None) -> ImportIndex:
@@ -637,30 +671,36 @@ def index_tests(root: Path = REPO, modules: list[str] | None = None) -> ImportIn
     by_name = {module_name(m): m for m in modules}
     files = sorted(p.relative_to(root).as_posix() for p in tests_root.rglob("test_*.py")
                    if "__pycache__" not in p.parts and p.name != "test_mutation_tool.py")
+    graph = {m: _resolve(_module_imports(root, m), by_name) for m in modules}
     imports: dict[str, set[str]] = {}
+    reaches: dict[str, set[str]] = {}
     cli: set[str] = set()
     for f in files:
         names, reaches_cli = _imports(root / f, tests_root)
-        paths: set[str] = set()
-        for name in names:
-            parts = name.split(".")
-            for k in range(1, len(parts) + 1):        # importing a.b.c runs a and a.b too
-                hit = by_name.get(".".join(parts[:k]))
-                if hit:
-                    paths.add(hit)
-        imports[f] = paths
+        imports[f] = _resolve(names, by_name)
+        seen = set(imports[f])
+        todo = list(seen)
+        while todo:
+            for dep in graph.get(todo.pop(), ()):
+                if dep not in seen:
+                    seen.add(dep)
+                    todo.append(dep)
+        reaches[f] = seen
         if reaches_cli:
             cli.add(f)
-    return ImportIndex(files, imports, cli)
+    return ImportIndex(files, imports, cli, reaches)
 
 
 def select_tests(module: str, index: ImportIndex) -> list[str]:
     """Phase 1's test files for ``module``: its near-miss files (``TARGETS``), the files that
-    import it, then those that reach it only through the command line."""
+    import it, those that import a module importing it (transitively), then those that reach it
+    only through the command line."""
     direct = [f for f in index.files if module in index.imports[f]]
+    indirect = [f for f in index.files if f not in direct and f not in index.cli
+                and module in index.reaches.get(f, ())]
     via_cli = [f for f in index.files if f in index.cli and f not in direct]
     out: list[str] = []
-    for f in [*TARGETS.get(module, []), *direct, *via_cli]:
+    for f in [*TARGETS.get(module, []), *direct, *indirect, *via_cli]:
         if f in index.files and f not in out:
             out.append(f)
     return out
