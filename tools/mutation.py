@@ -20,9 +20,9 @@ Each mutant runs, in a temporary copy of the checkout, in two phases:
    test's own helper modules followed; ``TARGETS`` adds near-miss test files for a module), then
    those importing a module that imports it, the tests that reach every module through the
    command line (those importing the CLI or running ``python -m gpc_verify``) last, with ``-x``;
-2. a mutant that survives them is run against the whole default test run (``pytest`` with the
-   project's selection, as ``make test`` runs it), so the score is that of the default run (when
-   phase 1 already held every test file, it was the default run and phase 2 is skipped). The few
+2. a mutant that survives them is run against the rest of the default test run (``pytest`` with
+   the project's selection, as ``make test`` runs it, on the test files phase 1 did not run), so
+   the two phases together are the whole default run and the score is that of the default run. The few
    tests marked ``wallclock`` (hang guards with a wall-clock bound) are left out of both phases:
    with several copies side by side they fail from load alone, and a mutant that makes a run
    hang is caught by the phase's time-out.
@@ -665,11 +665,13 @@ class ImportIndex:
 
 
 def index_tests(root: Path = REPO, modules: list[str] | None = None) -> ImportIndex:
-    """Parse every ``tests/**/test_*.py`` under ``root`` (the mutation tool's own tests aside)."""
+    """Parse every test file (``tests/**/test_*.py``, ``tests/**/*_test.py``) under ``root``, the
+    mutation tool's own tests aside."""
     tests_root = root / "tests"
     modules = discover_modules(root) if modules is None else modules
     by_name = {module_name(m): m for m in modules}
-    files = sorted(p.relative_to(root).as_posix() for p in tests_root.rglob("test_*.py")
+    found = {*tests_root.rglob("test_*.py"), *tests_root.rglob("*_test.py")}     # pytest's default names
+    files = sorted(p.relative_to(root).as_posix() for p in found
                    if "__pycache__" not in p.parts and p.name != "test_mutation_tool.py")
     graph = {m: _resolve(_module_imports(root, m), by_name) for m in modules}
     imports: dict[str, set[str]] = {}
@@ -837,11 +839,11 @@ def _prepare(work: Path) -> dict[str, str]:
     return env
 
 
-def _run_one(work: Path, env: dict[str, str], m: Mutant, tests: list[str], every_file: bool, timeout: float,
+def _run_one(work: Path, env: dict[str, str], m: Mutant, tests: list[str], rest: list[str], timeout: float,
              full_timeout: float | None) -> None:
     """Run one mutant: phase 1 on ``tests`` (its module's test files), then, for a survivor not
-    judged equivalent, the default run (unless ``full_timeout`` is None, or ``every_file`` says
-    phase 1 already ran every test file)."""
+    judged equivalent, phase 2 on ``rest``, the default run's other test files (unless
+    ``full_timeout`` is None): the two phases together are the whole default run."""
     path = work / m.module
     original = path.read_text()
     mutated = mutate(original, m.index)[0]
@@ -855,8 +857,8 @@ def _run_one(work: Path, env: dict[str, str], m: Mutant, tests: list[str], every
         m.phase = "own" if m.status != "survived" else ""
         if m.status == "survived" and m.equivalent:
             m.status = "equivalent"
-        elif m.status == "survived" and full_timeout is not None and not every_file:
-            m.status, m.returncode, m.killed_by = _pytest(work, env, [], full_timeout)
+        elif m.status == "survived" and full_timeout is not None and rest:
+            m.status, m.returncode, m.killed_by = _pytest(work, env, rest, full_timeout)
             m.phase = "full" if m.status != "survived" else ""
         if m.status == "killed" and m.killed_by:
             # a kill is confirmed: the failing test fails again with the mutant and passes
@@ -876,8 +878,8 @@ def _run_one(work: Path, env: dict[str, str], m: Mutant, tests: list[str], every
 def run(mutants: list[Mutant], timeout: float | None, full_timeout: float | None, jobs: int = 1,
         index: ImportIndex | None = None, full: bool = True) -> float | None:
     """Run each mutant: the test files that import its module first (:func:`select_tests`), then
-    (if ``full``, and unless the mutant is judged equivalent) the whole default test run for a
-    survivor. ``jobs`` copies of the checkout run mutants side by side. With ``full`` the default
+    (if ``full``, and unless the mutant is judged equivalent) the rest of the default test run for
+    a survivor. ``jobs`` copies of the checkout run mutants side by side. With ``full`` the default
     run must first pass on the unmutated copy; a time limit left None is then three times that
     run's duration (at least 600 s), else 1800 s. Returns the baseline's seconds (None without
     ``full``)."""
@@ -910,7 +912,8 @@ def run(mutants: list[Mutant], timeout: float | None, full_timeout: float | None
             tests = select_tests(m.module, index)
             work, env = copies.get()
             try:
-                _run_one(work, env, m, tests, set(tests) >= set(index.files), limit, full_limit)
+                rest = [f for f in index.files if f not in tests]
+                _run_one(work, env, m, tests, rest, limit, full_limit)
             finally:
                 copies.put((work, env))
             with lock:
