@@ -215,9 +215,23 @@ class Mutant:
     group: str = ""                 # the module's group (``GROUPS``)
 
 
-def _docstring_ids(tree: ast.AST) -> set[int]:
+def _walk(tree: ast.AST) -> tuple[list[ast.AST], dict[int, ast.AST]]:
+    """Every node of ``tree`` in ``ast.walk`` order (breadth first) and node id -> parent, in one pass."""
+    nodes = [tree]
+    parents: dict[int, ast.AST] = {}
+    i = 0
+    while i < len(nodes):
+        p = nodes[i]
+        i += 1
+        for c in ast.iter_child_nodes(p):
+            parents[id(c)] = p
+            nodes.append(c)
+    return nodes, parents
+
+
+def _docstring_ids(nodes: list[ast.AST]) -> set[int]:
     ids = set()
-    for node in ast.walk(tree):
+    for node in nodes:
         if isinstance(node, (ast.Module, ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
             body = getattr(node, "body", [])
             if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant) \
@@ -226,9 +240,9 @@ def _docstring_ids(tree: ast.AST) -> set[int]:
     return ids
 
 
-def _in_fstring_or_annotation(tree: ast.AST) -> set[int]:
+def _in_fstring_or_annotation(nodes: list[ast.AST]) -> set[int]:
     skip: set[int] = set()
-    for node in ast.walk(tree):
+    for node in nodes:
         if isinstance(node, ast.JoinedStr):
             skip.update(id(n) for n in ast.walk(node))
         for ann in ("annotation", "returns"):
@@ -238,14 +252,14 @@ def _in_fstring_or_annotation(tree: ast.AST) -> set[int]:
     return skip
 
 
-_LITERAL = re.compile(r"^[A-Za-z_][A-Za-z0-9_.\\-]{0,40}$")
+_LITERAL = re.compile(r"^[A-Za-z_][A-Za-z0-9_.-]{0,40}$")
 """A string constant that reads as a key or a status (``"ok"``, ``"too_short"``, ``"used_by"``),
 not a message: only these are mutated."""
 
 _SWAP_NAME = {"min": "max", "max": "min"}
 
 
-def _bool_returns(tree: ast.AST) -> set[int]:
+def _bool_returns(nodes: list[ast.AST]) -> set[int]:
     """The ``return`` statements (with a value other than a constant) of functions annotated
     ``-> bool``, nested functions' own returns aside."""
     out: set[int] = set()
@@ -259,7 +273,7 @@ def _bool_returns(tree: ast.AST) -> set[int]:
                 out.add(id(child))
             own_returns(child)
 
-    for node in ast.walk(tree):
+    for node in nodes:
         if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
             r = node.returns
             if (isinstance(r, ast.Name) and r.id == "bool") or (isinstance(r, ast.Constant) and r.value == "bool"):
@@ -282,14 +296,14 @@ def _literal_site(node: ast.Constant, parents: dict[int, ast.AST]) -> bool:
     return isinstance(up, (ast.Compare, ast.Return))
 
 
-def sites(tree: ast.AST, parents: dict[int, ast.AST] | None = None) -> list[tuple[ast.AST, str]]:
-    """Mutable sites in ``ast.walk`` order: (node, kind). ``parents`` is :func:`_parents` of
-    ``tree`` if the caller has it."""
-    skip = _docstring_ids(tree) | _in_fstring_or_annotation(tree)
-    parents = _parents(tree) if parents is None else parents
-    bool_returns = _bool_returns(tree)
+def sites(tree: ast.AST, walked: tuple[list[ast.AST], dict[int, ast.AST]] | None = None) -> list[tuple[ast.AST, str]]:
+    """Mutable sites in ``ast.walk`` order: (node, kind). ``walked`` is :func:`_walk` of ``tree``
+    if the caller has it."""
+    nodes, parents = _walk(tree) if walked is None else walked
+    skip = _docstring_ids(nodes) | _in_fstring_or_annotation(nodes)
+    bool_returns = _bool_returns(nodes)
     out: list[tuple[ast.AST, str]] = []
-    for node in ast.walk(tree):
+    for node in nodes:
         if id(node) in skip:
             continue
         if isinstance(node, ast.Compare) and len(node.ops) == 1 and type(node.ops[0]) in _CMP_SWAP:
@@ -467,8 +481,8 @@ def _parsed(source: str) -> _Parsed:
         if len(_PARSED) >= 256:
             _PARSED.clear()
         tree = ast.parse(source)
-        parents = _parents(tree)
-        _PARSED[source] = _Parsed(sites(tree, parents), parents, _scopes(tree))
+        walked = _walk(tree)
+        _PARSED[source] = _Parsed(sites(tree, walked), walked[1], _scopes(tree))
     return _PARSED[source]
 
 
