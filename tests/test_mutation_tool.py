@@ -239,3 +239,28 @@ def test_aggregation_gives_the_mean_over_seeds_and_its_spread(M: ModuleType) -> 
     assert "abc+dirty" in table and "seeds 1, 2, 3" in table
     one = M.aggregate([(5, [mk("a", "equivalent")])])
     assert one["mean"] is None and one["std"] is None
+
+
+def test_seeds_commit_and_arguments(M: ModuleType, tmp_path: Path) -> None:
+    import argparse
+    import subprocess
+
+    seeds = M.fresh_seeds(5)
+    assert len(set(seeds)) == 5
+    assert M._seed_list("3,1,2") == [3, 1, 2]
+    for bad in ("1,1", "a,b", ""):
+        with pytest.raises(argparse.ArgumentTypeError, match="--seed-list"):
+            M._seed_list(bad)
+    with pytest.raises(SystemExit) as exc:
+        M.main(["--module", "gpc_verify/no_such_module.py", "--own-only"])
+    assert exc.value.code == 2
+    git = ["git", "-c", "user.name=t", "-c", "user.email=t@t", "-c", "commit.gpgsign=false"]
+    subprocess.run([*git, "init", "-q"], cwd=tmp_path, check=True)
+    (tmp_path / "a.txt").write_text("a\n")
+    subprocess.run([*git, "add", "a.txt"], cwd=tmp_path, check=True)
+    subprocess.run([*git, "commit", "-qm", "a"], cwd=tmp_path, check=True)
+    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=tmp_path, capture_output=True, text=True,
+                          check=True).stdout.strip()
+    assert M.commit_id(tmp_path) == head
+    (tmp_path / "a.txt").write_text("b\n")
+    assert M.commit_id(tmp_path) == head + "+dirty"
