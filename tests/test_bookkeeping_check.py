@@ -14,10 +14,10 @@ from typing import Any
 
 import pytest
 
-from gpc_verify.report import system_check as C
 from gpc_verify.claims import ledger
-from gpc_verify.inputs.spec import parse_spec
 from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict
+from gpc_verify.inputs.spec import parse_spec
+from gpc_verify.report import system_check as C
 
 from .test_check import SMALL_GAMMA, _resets_doc
 

@@ -16,9 +16,9 @@ from collections.abc import Callable, Iterator
 import pytest
 
 from gpc_verify.claims import ledger
+from gpc_verify.claims.registry import Claim, Paper, Registry, RegistryError, Theorem
 from gpc_verify.cli.main import main
 from gpc_verify.core.errors import SimulationDiverged
-from gpc_verify.claims.registry import Claim, Paper, Registry, RegistryError, Theorem
 from gpc_verify.core.verdict import Evidence, Kind, Outcome, Scope, Verdict
 
 MOD = "gpc_verify.proofs.xi._toy_ledger_deciders"

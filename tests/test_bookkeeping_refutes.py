@@ -13,11 +13,11 @@ from typing import Any
 
 import pytest
 
+from gpc_verify.core.errors import SpecError
+from gpc_verify.inputs.spec import parse_spec
+from gpc_verify.run.pipeline import SpecRun
 from gpc_verify.search import falsify as F
 from gpc_verify.search import refutes as RF
-from gpc_verify.core.errors import SpecError
-from gpc_verify.run.pipeline import SpecRun
-from gpc_verify.inputs.spec import parse_spec
 
 from .test_check import SMALL_GAMMA
 

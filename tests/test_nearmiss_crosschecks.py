@@ -163,8 +163,8 @@ def test_a_run_whose_cross_check_fails_leaves_a_holding_verdict_inconclusive() -
 def test_riccati_solver_agreement_is_decisive_for_the_design() -> None:
     import numpy as np
 
-    from gpc_verify.design.methods import design_theorem1, solver_agreement_checks
     from gpc_verify.core.tolerances import CARE_AGREE_RTOL
+    from gpc_verify.design.methods import design_theorem1, solver_agreement_checks
 
     R = np.array([[2.0, 0.5], [0.5, 1.0]])          # max|R| = 2: differences relative to 2
     for factor, ok in ((0.5, True), (2.0, False)):

@@ -12,15 +12,15 @@ import numpy as np
 import pytest
 
 import gpc_verify
-from gpc_verify.search import falsify as F
-from gpc_verify.design.audit import audit_given
-from gpc_verify.search.boundary import _search, boundary
-from gpc_verify.design.methods import design_theorem1
-from gpc_verify.design.result import Design
-from gpc_verify.run.simulate import simulate
-from gpc_verify.inputs.spec import load_spec
 from gpc_verify.core.tolerances import AUDIT_RTOL
 from gpc_verify.core.verdict import check_ge, check_le
+from gpc_verify.design.audit import audit_given
+from gpc_verify.design.methods import design_theorem1
+from gpc_verify.design.result import Design
+from gpc_verify.inputs.spec import load_spec
+from gpc_verify.run.simulate import simulate
+from gpc_verify.search import falsify as F
+from gpc_verify.search.boundary import _search, boundary
 from tests.test_falsify_units import _case
 
 CEX = Path(gpc_verify.__file__).resolve().parent / "counterexamples"

@@ -16,17 +16,17 @@ import numpy as np
 import pytest
 
 import gpc_verify
-from gpc_verify.search import falsify as F
-from gpc_verify.inputs import limits as LIM
 from gpc_verify.core import tolerances as TOL
-from gpc_verify.design.audit import audit_given
 from gpc_verify.core.budget import work_budget
 from gpc_verify.core.errors import SpecError
-from gpc_verify.inputs.lipschitz import check_declared
-from gpc_verify.inputs.model import Nonlinearity
+from gpc_verify.design.audit import audit_given
 from gpc_verify.design.numeric import hurwitz_check, inequality_check, positive_check, symmetrize
 from gpc_verify.design.riccati import accept_checks, riccati_residual
+from gpc_verify.inputs import limits as LIM
+from gpc_verify.inputs.lipschitz import check_declared
+from gpc_verify.inputs.model import Nonlinearity
 from gpc_verify.inputs.spec import dump_spec, load_spec, loads_spec
+from gpc_verify.search import falsify as F
 from tests.test_falsify_units import _case, _design
 
 CEX = Path(gpc_verify.__file__).resolve().parent / "counterexamples"
@@ -395,8 +395,8 @@ def test_stable_subspace_conditioning_limit(factor: float, found: bool) -> None:
 
 @pytest.mark.parametrize("factor,ok", [(2.0, True), (0.5, False)])
 def test_strict_lmi_posteriori_margin_scales_with_the_data(factor: float, ok: bool) -> None:
-    from gpc_verify.design.numeric import lmi_margin
     from gpc_verify.core.verdict import check_lt
+    from gpc_verify.design.numeric import lmi_margin
 
     A = np.diag([-100.0, 1.0])                 # ||A||_2 = 100 dominates ||B B^T|| = 4 and ||Q|| = 1
     delta = lmi_margin(A, np.array([[2.0], [0.0]]), np.eye(2))
