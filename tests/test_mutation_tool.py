@@ -94,7 +94,7 @@ def test_every_module_found_is_in_exactly_one_group(M: ModuleType) -> None:
     """A new module cannot be left out of the sample: every .py file of the package and the
     deciders has a group, and every group has modules."""
     modules = M.discover_modules()
-    assert "gpc_verify/claims/registry.py" in modules or any(m.endswith("/registry.py") for m in modules)
+    assert "gpc_verify/registry.py" in modules or any(m.endswith("/registry.py") for m in modules)
     assert any(m.startswith("proofs/") for m in modules)
     groups = M.assign_groups(modules)
     assert set(groups) == set(modules)
@@ -104,12 +104,12 @@ def test_every_module_found_is_in_exactly_one_group(M: ModuleType) -> None:
 
 
 def test_groups_do_not_depend_on_the_layout(M: ModuleType, tmp_path: Path) -> None:
-    for flat, nested in [("gpc_verify/search/falsify.py", "gpc_verify/search/falsify.py"),
-                         ("gpc_verify/claims/ledger.py", "gpc_verify/claims/ledger.py"),
-                         ("gpc_verify/design/methods.py", "gpc_verify/design/methods.py"),
-                         ("gpc_verify/cli/main.py", "gpc_verify/cli/main.py"),
-                         ("gpc_verify/exact/rational.py", "gpc_verify/exact/rational.py"),
-                         ("proofs/xi/theorem1.py", "proofs/xi/theorem1.py")]:
+    for flat, nested in [("gpc_verify/falsify.py", "gpc_verify/search/falsify.py"),
+                         ("gpc_verify/ledger.py", "gpc_verify/claims/ledger.py"),
+                         ("gpc_verify/design.py", "gpc_verify/design/methods.py"),
+                         ("gpc_verify/cli.py", "gpc_verify/cli/main.py"),
+                         ("gpc_verify/exact.py", "gpc_verify/exact/rational.py"),
+                         ("proofs/theorem1.py", "proofs/xi/theorem1.py")]:
         assert M.group_of(flat) == M.group_of(nested) is not None, (flat, nested)
     assert M.group_of("gpc_verify/claims/__init__.py") == "bookkeeping"
     assert M.module_name("proofs/xi/theorem1.py") == "gpc_verify.proofs.xi.theorem1"
@@ -118,7 +118,7 @@ def test_groups_do_not_depend_on_the_layout(M: ModuleType, tmp_path: Path) -> No
     for name in ("__init__.py", "errors.py", "brand_new_module.py"):
         (tmp_path / "gpc_verify" / name).write_text("X = 1\n")
     found = M.discover_modules(tmp_path)
-    assert found == ["gpc_verify/__init__.py", "gpc_verify/brand_new_module.py", "gpc_verify/core/errors.py"]
+    assert found == ["gpc_verify/__init__.py", "gpc_verify/brand_new_module.py", "gpc_verify/errors.py"]
     with pytest.raises(ValueError, match="brand_new_module"):
         M.assign_groups(found)
 
@@ -185,17 +185,17 @@ def _tree(root: Path, files: dict[str, str]) -> None:
 
 def test_test_files_are_selected_by_their_imports(M: ModuleType, tmp_path: Path) -> None:
     _tree(tmp_path, {
-        "gpc_verify/__init__.py": "", "gpc_verify/core/errors.py": "", "gpc_verify/cli/main.py": "",
+        "gpc_verify/__init__.py": "", "gpc_verify/errors.py": "", "gpc_verify/cli.py": "",
         "gpc_verify/search/__init__.py": "", "gpc_verify/search/falsify.py": "def f():\n    from ..errors import E\n",
-        "proofs/__init__.py": "", "proofs/xi/theorem1.py": "",
-        "tests/__init__.py": "", "tests/helper.py": "from gpc_verify.proofs.xi import theorem1\n",
-        "tests/conftest.py": "from gpc_verify.core import errors\n",
-        "tests/test_a.py": "from gpc_verify.core import errors\n",
+        "proofs/__init__.py": "", "proofs/theorem1.py": "",
+        "tests/__init__.py": "", "tests/helper.py": "from gpc_verify.proofs import theorem1\n",
+        "tests/conftest.py": "from gpc_verify import errors\n",
+        "tests/test_a.py": "from gpc_verify import errors\n",
         "tests/test_b.py": "def test():\n    from gpc_verify.search.falsify import f\n",
         "tests/test_c.py": "from .helper import theorem1\n",
         "tests/test_d.py": "import subprocess, sys\n"
                            "subprocess.run([sys.executable, '-m', 'gpc_verify', 'design'])\n",
-        "tests/test_e.py": "from gpc_verify.cli.main import main\nfrom gpc_verify import errors\n",
+        "tests/test_e.py": "from gpc_verify.cli import main\nfrom gpc_verify import errors\n",
         "tests/test_f.py": "import json\n",
     })
     idx = M.index_tests(tmp_path)
@@ -203,14 +203,14 @@ def test_test_files_are_selected_by_their_imports(M: ModuleType, tmp_path: Path)
     assert idx.cli == {"tests/test_d.py", "tests/test_e.py"}
     # the importers first (a test importing it and the CLI among them), then a test importing a
     # module that imports it, the CLI's tests last
-    assert M.select_tests("gpc_verify/core/errors.py", idx) == ["tests/test_a.py", "tests/test_e.py", "tests/test_b.py",
+    assert M.select_tests("gpc_verify/errors.py", idx) == ["tests/test_a.py", "tests/test_e.py", "tests/test_b.py",
                                                            "tests/test_d.py"]
     assert M.select_tests("gpc_verify/search/falsify.py", idx) == ["tests/test_b.py", "tests/test_d.py",
                                                                    "tests/test_e.py"]
     # a parent package runs when a submodule is imported; a helper's imports count
     assert M.select_tests("gpc_verify/search/__init__.py", idx)[0] == "tests/test_b.py"
-    assert M.select_tests("proofs/xi/theorem1.py", idx) == ["tests/test_c.py", "tests/test_d.py", "tests/test_e.py"]
-    assert "tests/test_f.py" not in {f for m in ("gpc_verify/core/errors.py", "proofs/xi/theorem1.py")
+    assert M.select_tests("proofs/theorem1.py", idx) == ["tests/test_c.py", "tests/test_d.py", "tests/test_e.py"]
+    assert "tests/test_f.py" not in {f for m in ("gpc_verify/errors.py", "proofs/theorem1.py")
                                      for f in M.select_tests(m, idx)}
 
 

@@ -12,7 +12,7 @@ import sympy as sp
 
 from gpc_verify.claims.ledger import Context
 from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict, conjoin
-from proofs import theorem1 as T1
+from gpc_verify.proofs.xi import theorem1 as T1
 
 
 def _jstar_rows() -> tuple[sp.Expr, sp.Symbol, list[dict]]:
@@ -135,7 +135,7 @@ def test_eq20_cross_check_and_tolerance_flip_the_run_record() -> None:
 def test_a_run_whose_cross_check_fails_leaves_a_holding_verdict_inconclusive() -> None:
     from types import SimpleNamespace
 
-    from proofs import _trajectory as TR
+    from gpc_verify.proofs.xi import _trajectory as TR
 
     design = SimpleNamespace(method="theorem1", gamma=1.0, epsilon=None, ok=True)
     runs = [{"path": f"run{i}", "case": None, "toml": "", "command": None, "design": design} for i in range(3)]
@@ -198,7 +198,7 @@ def _stored_certificate(R: str | None = None) -> object:
 
 
 def test_certificate_rows_need_the_exact_recheck() -> None:
-    from proofs._certs import certify_rows
+    from gpc_verify.proofs.xi._certs import certify_rows
 
     def run(good: object, other: object, need: list[str]) -> Outcome:
         return certify_rows(Context(profile="ci"), [("a", lambda: good), ("b", lambda: other)], need, "claim")
@@ -224,7 +224,7 @@ def _boundary_result(**kw: object) -> object:
 
 
 def test_boundary_status_needs_the_radius_and_the_side_checks() -> None:
-    from proofs.repairs import boundary_status
+    from gpc_verify.proofs.xi.repairs import boundary_status
 
     assert boundary_status(_boundary_result()) == "ok"
     # the radius at the threshold: within the bracket's spread, or not
