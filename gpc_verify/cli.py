@@ -268,7 +268,7 @@ def _guarantees(spec: Any, design: Any) -> dict[str, Any] | None:
 
 
 def cmd_ledger(args: argparse.Namespace) -> int:
-    from .ledger import load_obligations, run_ledger, summarize
+    from .ledger import default_workers, load_obligations, run_ledger, summarize
 
     progress = None
     if sys.stderr.isatty():
@@ -289,8 +289,11 @@ def cmd_ledger(args: argparse.Namespace) -> int:
         results = [r for i in wanted for r in run_ledger(profile=args.profile, seed=args.seed, only=i,
                                                          progress=progress) if r.obligation.id == i]
     else:
+        workers = args.workers
+        if workers is None and args.scheduler is None:
+            workers = default_workers(args.only)  # the available cores, 1 (serial) on one core
         results = run_ledger(profile=args.profile, seed=args.seed, only=args.only, progress=progress,
-                             workers=args.workers, scheduler=args.scheduler)
+                             workers=workers, scheduler=args.scheduler)
     if args.json:
         _emit_json({"profile": args.profile, "seed": args.seed,
                     "obligations": [r.to_json() for r in results],
@@ -426,10 +429,13 @@ def _campaign_spec(args: argparse.Namespace) -> str | None:
 
 
 def _add_dask_options(sp: argparse.ArgumentParser, default_workers: int | None) -> None:
-    """``--workers K`` / ``--scheduler ADDRESS``: run independent tasks on Dask distributed."""
+    """``--workers K`` / ``--scheduler ADDRESS``: run independent tasks on Dask distributed. Without a
+    default (``None``) the command picks the available cores, capped at its number of tasks."""
     sp.add_argument("--workers", type=int, default=default_workers, metavar="K",
                     help="worker processes of an embedded Dask LocalCluster"
-                         + ("" if default_workers is None else f" (default {default_workers})"))
+                         + (" (default: the available cores, capped at the number of independent tasks; "
+                            "1 runs everything in this process)" if default_workers is None
+                            else f" (default {default_workers})"))
     sp.add_argument("--scheduler", metavar="ADDRESS", default=None,
                     help="address of an existing Dask scheduler (e.g. tcp://host:8786) instead of a LocalCluster")
 

@@ -213,19 +213,23 @@ def run_obligation(ob: Obligation, ctx: Context) -> ObligationResult:
 
 def run_ledger(profile: str = "ci", seed: int = 20261214, only: str | None = None,
                progress: Callable[[str], None] | None = None, reg: Registry | None = None, *,
-               workers: int | None = None, scheduler: str | None = None) -> list[ObligationResult]:
+               workers: int | None = None, scheduler: str | None = None,
+               client: Any = None) -> list[ObligationResult]:
     """Run every obligation of the registry (or those whose id starts with ``only``).
 
-    With ``workers`` (or a Dask ``scheduler`` address) the obligations run as independent tasks
+    With ``workers`` > 1 (or a Dask ``scheduler`` address) the obligations run as independent tasks
     on Dask distributed (:func:`gpc_verify.parallel.run_obligations_parallel`): same verdicts
-    and evidence as the serial run, in ledger order.
+    and evidence as the serial run, in ledger order. ``workers`` None or 1 runs them here, one
+    after the other (:func:`default_workers` gives the commands' default); so does a custom
+    registry ``reg``, which the worker processes would not see. ``client`` (an existing
+    ``distributed.Client``) runs them on its cluster.
     """
     selected = [ob for ob in load_obligations(reg) if not only or ob.id.startswith(only)]
-    if workers is not None or scheduler is not None:
+    if client is not None or scheduler is not None or (workers is not None and workers != 1 and reg is None):
         from .parallel import run_obligations_parallel
 
         return run_obligations_parallel(selected, profile, seed, workers=2 if workers is None else workers,
-                                        scheduler=scheduler, progress=progress)
+                                        scheduler=scheduler, progress=progress, client=client)
     ctx = Context(profile=profile, seed=seed)
     results = []
     for ob in selected:
@@ -233,6 +237,19 @@ def run_ledger(profile: str = "ci", seed: int = 20261214, only: str | None = Non
             progress(ob.id)
         results.append(run_obligation(ob, ctx))
     return results
+
+
+def default_workers(only: str | None = None) -> int:
+    """Worker processes of a ledger run by default (``gpc-verify ledger`` and ``report`` without
+    ``--workers``): the available cores, capped at the number of independent tasks of the selected
+    obligations (:func:`gpc_verify.parallel.ledger_tasks`); 1 (the serial run) on one core."""
+    from .parallel import available_cores, ledger_tasks
+    from .parallel import default_workers as _default
+
+    if available_cores() < 2:
+        return 1
+    selected = [ob for ob in load_obligations() if not only or ob.id.startswith(only)]
+    return _default(len(ledger_tasks(selected)))
 
 
 def summarize(results: list[ObligationResult]) -> dict[str, dict[str, int]]:

@@ -20,10 +20,25 @@ from typing import Any
 
 from .errors import SpecError
 
-__all__ = ["WORKER_ENV", "dask_client", "map_tasks", "run_obligations_parallel"]
+__all__ = ["WORKER_ENV", "available_cores", "dask_client", "default_workers", "ledger_tasks", "map_tasks",
+           "run_obligations_parallel"]
 
 WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 """Environment of every worker process of an embedded cluster."""
+
+
+def available_cores() -> int:
+    """The number of CPU cores this process may run on (its affinity mask where the platform has one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def default_workers(n_tasks: int) -> int:
+    """Workers of a run of ``n_tasks`` independent tasks by default: the available cores, capped at
+    the number of tasks (a worker without a task would only cost its start-up); at least 1."""
+    return max(1, min(available_cores(), int(n_tasks)))
 
 
 @contextlib.contextmanager
@@ -137,11 +152,32 @@ def _run_obligations_by_id(ids: Sequence[str], profile: str, seed: int) -> list[
     return out
 
 
+OWN_TASK = frozenset({"R1.boundary"})
+"""Obligations that run as a task of their own: each costs about a third of the ci ledger's CPU and
+shares no cached value with another obligation, so it would only hold up the rest of its group."""
+
+
+def ledger_tasks(obligations: Sequence[Any]) -> list[list[str]]:
+    """The ledger's obligations as independent tasks, ids in ledger order within each task.
+
+    One task per theorem and role class (the paper's claims, the suite's repairs), since checks of
+    one theorem and class share cached simulations and random cases and keeping them on one worker
+    avoids computing those twice; the obligations of :data:`OWN_TASK` alone. Tasks come longest
+    first (own tasks, then by the number of obligations), so that workers taking the next task as
+    they become free finish at about the same time. Which worker runs what changes no result.
+    """
+    groups: dict[tuple[str, str], list[str]] = {}
+    for ob in obligations:
+        key = ("", ob.id) if ob.id in OWN_TASK else (ob.theorem, "repair" if ob.role == "repair" else "paper")
+        groups.setdefault(key, []).append(ob.id)
+    return sorted(groups.values(), key=lambda ids: (ids[0] not in OWN_TASK, -len(ids)))
+
+
 def run_obligations_parallel(obligations: Sequence[Any], profile: str, seed: int, *, workers: int = 2,
                              scheduler: str | None = None, progress: Callable[[str], None] | None = None,
                              client: Any = None) -> list[Any]:
-    """Run ledger obligations as independent Dask tasks (one per theorem); ``ObligationResult`` s in
-    the given order.
+    """Run ledger obligations as independent Dask tasks (:func:`ledger_tasks`); ``ObligationResult`` s
+    in the given order.
 
     Each obligation is sent by id (the check functions are looked up in the worker), with the
     run's profile and seed, so every verdict and its evidence equal those of the serial run.
@@ -151,18 +187,13 @@ def run_obligations_parallel(obligations: Sequence[Any], profile: str, seed: int
 
     obs = list(obligations)
     by_id = {ob.id: ob for ob in obs}
-    # one task per theorem: checks of one theorem share cached simulations and random cases, so
-    # keeping them on one worker avoids computing those twice
-    groups: dict[str, list[str]] = {}
-    for ob in obs:
-        groups.setdefault(ob.theorem, []).append(ob.id)
 
     def done(_i: int, res: list[tuple[str, Any, float]]) -> None:
         if progress is not None:
             for oid, _, _ in res:
                 progress(oid)
 
-    args = [(ids, profile, seed) for ids in groups.values()]
+    args = [(ids, profile, seed) for ids in ledger_tasks(obs)]
     if client is not None:
         raw = map_tasks(_run_obligations_by_id, args, client=client, label="ledger", progress=False, on_result=done)
     else:

@@ -129,6 +129,13 @@ class CallbackProgress:
 # --------------------------------------------------------------------------------------
 
 
+def _reproduction_json(profile: str, seed: int) -> dict[str, Any]:
+    """Section V's reproduction as the report stores it (JSON values); also a task on Dask."""
+    from .reproduce import reproduce
+
+    return jsonable(reproduce(profile=profile, seed=seed).to_json())
+
+
 def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
                         progress: Progress | Callable[[str], None] | None = None, *,
                         workers: int | None = None, scheduler: str | None = None,
@@ -198,12 +205,24 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
             raise SpecError(exc.field, f"{exc.problem} (in {path})") from None
 
     # imported on use, after the specs are read: rendering a report does not need them
-    from . import reproduce as _reproduce
     from .spec import bundled_examples
 
     if paper is not None:
         ledger_entries, reproduction = paper.data["ledger"], paper.data["reproduction"]
         profile, seed = paper.data["meta"]["profile"], int(paper.data["meta"]["seed"])
+    on_dask = scheduler is not None or (workers is not None and workers != 1)
+    if ledger_entries is None and reproduction is None and on_dask:
+        # the ledger's tasks and Section V's reproduction on one cluster: the reproduction is one more
+        # independent task (a pure function of profile and seed), run beside the obligations
+        from .parallel import dask_client
+
+        with dask_client(2 if workers is None else workers, scheduler) as client:
+            pending = client.submit(_reproduction_json, profile, seed, pure=False)
+            prog.stage("ledger", len(_ledger.load_obligations()))
+            results = _ledger.run_ledger(profile=profile, seed=seed, progress=prog.step, client=client)
+            prog.stage("reproduction (Section V)", None)
+            reproduction = pending.result()
+        ledger_entries = [r.to_json() for r in results]
     if ledger_entries is None:
         n_obligations = len(_ledger.load_obligations())
         prog.stage("ledger", n_obligations)
@@ -213,7 +232,7 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
 
     if reproduction is None:
         prog.stage("reproduction (Section V)", None)
-        reproduction = jsonable(_reproduce.reproduce(profile=profile, seed=seed).to_json())
+        reproduction = _reproduction_json(profile, seed)
 
     certificates: list[dict[str, Any]] = []
     if paper is not None:
@@ -1046,6 +1065,9 @@ def main_report(specs: Sequence[Path] | None, out_dir: Path, profile: str = "ci"
         Output directory (``index.html``, ``report.json``).
     profile : {"ci", "thorough"}
     seed : int
+    workers, scheduler : optional
+        The ledger's worker processes or a Dask scheduler address; by default the available cores
+        (:func:`gpc_verify.ledger.default_workers`; the serial run on one core).
     report_json : Path, optional
         ``--from``: reuse the paper's results of this report.json (:func:`find_paper_results`).
     rerun : bool
@@ -1076,6 +1098,10 @@ def main_report(specs: Sequence[Path] | None, out_dir: Path, profile: str = "ci"
         except SpecError as exc:
             _fail(str(exc))
             return 2
+    if workers is None and scheduler is None and paper is None:
+        from .ledger import default_workers
+
+        workers = default_workers()  # the ledger on the available cores (serial on one core)
     try:
         with _console_progress(sys.stdout.isatty()) as prog:
             data = collect_report_data(list(specs) if specs else None, profile, seed, prog, workers=workers,

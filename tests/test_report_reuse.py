@@ -92,12 +92,15 @@ def test_report_spec_runs_the_ledger_when_no_report_json_matches(default_report:
     monkeypatch.chdir(tmp_path)  # no reports/report.json here
     before = (out / "report.json").read_bytes()
     # another seed: the report.json in the output dir does not stand for this run, so the ledger runs
-    assert main(["report", str(spec), "--out", str(out), "--seed", str(paper["meta"]["seed"] + 1)]) == 1
+    # (one worker: the ledger would run in this process, where its stand-in stops it)
+    assert main(["report", str(spec), "--out", str(out), "--seed", str(paper["meta"]["seed"] + 1),
+                 "--workers", "1"]) == 1
     err = capsys.readouterr().err
     assert "does not match this run" in err and "running the ledger" in err
     assert (out / "report.json").read_bytes() == before  # nothing written when the report fails
     # --rerun asks for the run even when the report.json matches; a bad --from is bad input
-    assert main(["report", str(spec), "--out", str(out), "--rerun", "--seed", str(paper["meta"]["seed"])]) == 1
+    assert main(["report", str(spec), "--out", str(out), "--rerun", "--seed", str(paper["meta"]["seed"]),
+                 "--workers", "1"]) == 1
     assert "reusing" not in capsys.readouterr().err
     assert main(["report", str(spec), "--out", str(out), "--from", str(tmp_path / "none.json")]) == 2
     assert "--from" in capsys.readouterr().err
