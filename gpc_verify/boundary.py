@@ -330,6 +330,60 @@ def _simulated_mean(case: Any) -> tuple[np.ndarray, float, dict[str, Any]]:
     raise SpecError("agent.f", f"the networked run could not be simulated to read its synchronous trajectory: {last}")
 
 
+_MAIN_LINEARIZATIONS: dict[tuple, tuple[tuple[str, Any], Any]] = {}
+"""The main linearization (or the error that ends it) of each case seen in this process, keyed by
+the case's content (:func:`_case_key`): the boundary and the period map of one spec ask for it
+twice, and it costs a simulated networked run plus a long agent trajectory."""
+_MAIN_LINEARIZATIONS_MAX = 64
+
+
+def _case_key(case: Any) -> tuple | None:
+    """Everything :func:`_main_linearization` reads from a case (None: not cacheable)."""
+    if getattr(case, "design_factory", None) is not None:
+        return None
+    from .falsify import _key
+
+    return _key(case.A, case.B, case.Q, case.method, tuple(case.graphs), float(case.dwell), tuple(case.signal),
+                np.asarray(case.x0, float), float(case.horizon), case.gamma, case.epsilon, case.objective, case.f,
+                case.K_u, case.R, case.reset)
+
+
+def _main_linearization(case: Any, A: np.ndarray, fn: Callable[[np.ndarray], np.ndarray],
+                        T_ext: float) -> Linearization:
+    """The linearization along the mean of the simulated run, continued by the agent's flow; cached
+    per case content with its solver runs replayed on reuse (:func:`gpc_verify.solverlog.cached`),
+    a ``SpecError`` / ``DesignError`` as well (raised again on reuse)."""
+    from . import solverlog
+
+    def compute() -> tuple[str, Any]:
+        try:
+            hist, t_sim, src = _simulated_mean(case)
+            main = _classify(A, fn, hist[-1], T_ext, history=hist)
+        except (SpecError, DesignError) as exc:
+            return ("error", exc)
+        phase = int(math.floor(t_sim / float(case.dwell) + 1e-9)) % len(case.signal)
+        source = ("mean of the simulated networked run (protocol (2), reset 'one', the spec's x0), continued by "
+                  "s' = A s + f(s)")
+        lin = _make_linearization(A, main, phase, {"source": source, **src})
+        if lin.kind == "undetermined":
+            return ("error", SpecError("agent.f", f"{lin.description} (mean of the simulated run at t = {t_sim:g}: "
+                                                  f"{src['mean_at_horizon']}, continued to "
+                                                  f"{np.asarray(main['s_end']).tolist()}); "
+                                                  f"the consensus boundary is not decided"))
+        return ("ok", lin)
+
+    key = _case_key(case)
+    if key is None:
+        status, value = compute()
+    else:
+        if key not in _MAIN_LINEARIZATIONS and len(_MAIN_LINEARIZATIONS) >= _MAIN_LINEARIZATIONS_MAX:
+            _MAIN_LINEARIZATIONS.clear()
+        status, value = solverlog.cached(_MAIN_LINEARIZATIONS, key, compute)
+    if status == "error":
+        raise value
+    return value
+
+
 def consensus_linearization(case: Any, *, x0_samples: bool = True) -> tuple[Linearization, list[Linearization]]:
     """The linearization that governs consensus (module docstring) and those of the ``x0`` samples.
 
@@ -349,16 +403,7 @@ def consensus_linearization(case: Any, *, x0_samples: bool = True) -> tuple[Line
     fn = case.f.numpy()
     period = float(case.dwell) * len(case.signal)
     T_ext = max(float(case.horizon), 50.0 * period)
-    hist, t_sim, src = _simulated_mean(case)
-    main = _classify(A, fn, hist[-1], T_ext, history=hist)
-    phase = int(math.floor(t_sim / float(case.dwell) + 1e-9)) % len(case.signal)
-    lin = _make_linearization(A, main, phase, {"source": "mean of the simulated networked run (protocol (2), reset "
-                                                          "'one', the spec's x0), continued by s' = A s + f(s)",
-                                               **src})
-    if lin.kind == "undetermined":
-        raise SpecError("agent.f", f"{lin.description} (mean of the simulated run at t = {t_sim:g}: "
-                                   f"{src['mean_at_horizon']}, continued to {np.asarray(main['s_end']).tolist()}); "
-                                   f"the consensus boundary is not decided")
+    lin = _main_linearization(case, A, fn, T_ext)
     samples: list[Linearization] = []
     if x0_samples:
         x0 = np.asarray(case.x0, float)

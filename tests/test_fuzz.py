@@ -106,7 +106,15 @@ def text_mutations(draw: st.DrawFn) -> bytes:
 documents = st.one_of(st.just(BASE_TEXT.encode()), near_valid_docs(), text_mutations(), st.binary(max_size=400))
 
 
+_CODES: dict[bytes, list[int]] = {}
+"""Exit codes of the documents already run in this session: a document is a pure input (the commands
+read nothing else), so one that comes back (the unmodified base, which the fuzzer also draws) is
+not run again."""
+
+
 def run_document(data: bytes, tmp: Path) -> list[int]:
+    if data in _CODES:
+        return _CODES[data]
     spec = tmp / "fuzz.toml"
     spec.write_bytes(data)
     out = tmp / "codes.json"
@@ -122,6 +130,7 @@ def run_document(data: bytes, tmp: Path) -> list[int]:
     assert all(c in (0, 1, 2) for c in codes), (data[:300], codes, r.stderr[-1000:])
     if codes and 2 in codes:
         assert "error:" in r.stderr     # bad input is explained
+    _CODES[data] = codes
     return codes
 
 
