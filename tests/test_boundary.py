@@ -78,6 +78,30 @@ def _assert_sides_agree(chk: dict, side_offset: float = 0.02) -> None:
     assert chk["agree"] and not chk["contradicts"]
 
 
+@pytest.mark.parametrize("name,parameter,side", STORED)
+def test_ledger_boundaries_agree_with_simulations_at_2_percent(ci_ledger, name, parameter, side):
+    """The side checks at -/+ 2 % of the four stored boundaries, read from the shared ci ledger run
+    (``R1.boundary`` runs ``boundary(..., check=True)`` on each; the direct runs are the thorough
+    tests below)."""
+    ob = next(r for r in ci_ledger if r.obligation.id == "R1.boundary")
+    row = next(b for b in ob.outcome.evidence.details["boundaries"] if b["spec"].endswith(f"/{name}.toml"))
+    spec = load_spec(CEX / f"{name}.toml")
+    assert row["parameter"] == parameter and row["side"] == side and not row["x0_dependent"]
+    assert row["linearization"] == ("constant" if spec.agent.f is None else "limit")
+    assert abs(row["radius_at_threshold"] - 1.0) <= row["radius_tolerance"] < 1e-4
+    _assert_sides_agree(row["checks"])
+    for label in ("inside", "outside"):  # the measured growth per period is the predicted radius's
+        run = row["checks"][label]
+        assert abs(math.log(run["rho_sim"]) - math.log(run["radius"])) < 0.2 * abs(math.log(run["radius"]))
+    if name == "theorem2_consensus":
+        # the run's mean leaves every compact set (Df -> 0); the linearization at the point mean(x0)
+        # gives another threshold: the one the old criterion reported
+        assert row["synchronous_trajectory"] == "leaves every compact set"
+        case = F.case_from_spec(spec)
+        assert boundary_with_constant(spec, np.asarray(case.A) + 0.05) < row["threshold"] * 0.98
+
+
+@pytest.mark.thorough
 def test_theorem2_gamma_boundary_agrees_with_simulations_at_2_percent():
     # Lipschitz agents, mean(x0) = 0 is an unstable equilibrium of x' = x + 0.05 tanh(x): the simulated
     # run's mean leaves every compact set, Df -> 0, and the linear part is A, not A + Df(0)
