@@ -42,9 +42,13 @@ def default_workers(n_tasks: int) -> int:
 
 
 @contextlib.contextmanager
-def dask_client(workers: int = 2, scheduler: str | None = None) -> Iterator[Any]:
+def dask_client(workers: int = 2, scheduler: str | None = None, *, one_task_at_a_time: bool = False) -> Iterator[Any]:
     """A ``distributed.Client``: connected to ``scheduler`` when given, else to an embedded
     ``LocalCluster`` of ``workers`` single-threaded worker processes (no dashboard).
+
+    ``one_task_at_a_time``: the embedded scheduler hands a worker its next task only when it is
+    free (worker saturation 1), so that long tasks submitted longest first are spread as a list
+    schedule; by default a worker may hold a second task in reserve, which suits many short tasks.
 
     Raises
     ------
@@ -67,8 +71,12 @@ def dask_client(workers: int = 2, scheduler: str | None = None) -> Iterator[Any]
         finally:
             client.close()
         return
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                           silence_logs=logging.ERROR, env=dict(WORKER_ENV))
+    import dask
+
+    config = {"distributed.scheduler.worker-saturation": 1.0} if one_task_at_a_time else {}
+    with dask.config.set(config):
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                               silence_logs=logging.ERROR, env=dict(WORKER_ENV))
     client = Client(cluster)
     try:
         yield client
@@ -160,15 +168,16 @@ shares no cached value with another obligation, so it would only hold up the res
 def ledger_tasks(obligations: Sequence[Any]) -> list[list[str]]:
     """The ledger's obligations as independent tasks, ids in ledger order within each task.
 
-    One task per theorem and role class (the paper's claims, the suite's repairs), since checks of
-    one theorem and class share cached simulations and random cases and keeping them on one worker
-    avoids computing those twice; the obligations of :data:`OWN_TASK` alone. Tasks come longest
-    first (own tasks, then by the number of obligations), so that workers taking the next task as
-    they become free finish at about the same time. Which worker runs what changes no result.
+    One task per theorem, since checks of one theorem share cached simulations and random cases
+    and keeping them on one worker avoids computing those twice (a split of a theorem's paper
+    claims from its repairs cost more CPU in duplicates than it gained in balance); the obligations
+    of :data:`OWN_TASK` alone. Tasks come longest first (own tasks, then by the number of
+    obligations), so that workers taking the next task as they become free finish at about the
+    same time. Which worker runs what changes no result.
     """
     groups: dict[tuple[str, str], list[str]] = {}
     for ob in obligations:
-        key = ("", ob.id) if ob.id in OWN_TASK else (ob.theorem, "repair" if ob.role == "repair" else "paper")
+        key = ("obligation", ob.id) if ob.id in OWN_TASK else ("theorem", ob.theorem)
         groups.setdefault(key, []).append(ob.id)
     return sorted(groups.values(), key=lambda ids: (ids[0] not in OWN_TASK, -len(ids)))
 
@@ -197,7 +206,7 @@ def run_obligations_parallel(obligations: Sequence[Any], profile: str, seed: int
     if client is not None:
         raw = map_tasks(_run_obligations_by_id, args, client=client, label="ledger", progress=False, on_result=done)
     else:
-        with dask_client(workers, scheduler) as cl:
+        with dask_client(workers, scheduler, one_task_at_a_time=True) as cl:
             raw = map_tasks(_run_obligations_by_id, args, client=cl, label="ledger", progress=False, on_result=done)
     got = {oid: (outcome, seconds) for chunk in raw for oid, outcome, seconds in chunk}
     return [ObligationResult(by_id[ob.id], *got[ob.id]) for ob in obs]

@@ -216,7 +216,7 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
         # independent task (a pure function of profile and seed), run beside the obligations
         from .parallel import dask_client
 
-        with dask_client(2 if workers is None else workers, scheduler) as client:
+        with dask_client(2 if workers is None else workers, scheduler, one_task_at_a_time=True) as client:
             pending = client.submit(_reproduction_json, profile, seed, pure=False)
             prog.stage("ledger", len(_ledger.load_obligations()))
             results = _ledger.run_ledger(profile=profile, seed=seed, progress=prog.step, client=client)

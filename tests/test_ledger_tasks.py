@@ -20,7 +20,9 @@ def test_tasks_partition_the_obligations_in_ledger_order() -> None:
     for t in tasks:
         assert [pos[i] for i in t] == sorted(pos[i] for i in t)  # ledger order inside a task
         assert len({by_id[i].theorem for i in t}) == 1  # a task never mixes theorems
-        assert len({by_id[i].role == "repair" for i in t}) == 1  # nor the paper's claims with repairs
+    # one task per theorem besides the obligations that run alone
+    assert len(tasks) == len({ob.theorem for ob in obs if ob.id not in parallel.OWN_TASK}) + len(
+        parallel.OWN_TASK & set(pos))
     for oid in parallel.OWN_TASK & set(pos):
         assert [oid] in tasks
     own = [k for k, t in enumerate(tasks) if t[0] in parallel.OWN_TASK]
