@@ -213,17 +213,21 @@ def run_obligation(ob: Obligation, ctx: Context) -> ObligationResult:
 
 def run_ledger(profile: str = "ci", seed: int = 20261214, only: str | None = None,
                progress: Callable[[str], None] | None = None, reg: Registry | None = None, *,
-               workers: int | None = None, scheduler: str | None = None) -> list[ObligationResult]:
+               workers: int | None = None, scheduler: str | None = None,
+               client: Any = None) -> list[ObligationResult]:
     """Run every obligation of the registry (or those whose id starts with ``only``).
 
-    With ``workers`` (or a Dask ``scheduler`` address) the obligations run as independent tasks
+    With ``workers`` > 1 (or a Dask ``scheduler`` address) the obligations run as independent tasks
     on Dask distributed (:func:`run_obligations_parallel`): same verdicts
-    and evidence as the serial run, in ledger order.
+    and evidence as the serial run, in ledger order. ``workers`` None or 1 runs them here, one
+    after the other (:func:`default_workers` gives the commands' default); so does a custom
+    registry ``reg``, which the worker processes would not see. ``client`` (an existing
+    ``distributed.Client``) runs them on its cluster.
     """
     selected = [ob for ob in load_obligations(reg) if not only or ob.id.startswith(only)]
-    if workers is not None or scheduler is not None:
+    if client is not None or scheduler is not None or (workers is not None and workers != 1 and reg is None):
         return run_obligations_parallel(selected, profile, seed, workers=2 if workers is None else workers,
-                                        scheduler=scheduler, progress=progress)
+                                        scheduler=scheduler, progress=progress, client=client)
     ctx = Context(profile=profile, seed=seed)
     results = []
     for ob in selected:
@@ -231,6 +235,19 @@ def run_ledger(profile: str = "ci", seed: int = 20261214, only: str | None = Non
             progress(ob.id)
         results.append(run_obligation(ob, ctx))
     return results
+
+
+def default_workers(only: str | None = None) -> int:
+    """Worker processes of a ledger run by default (``gpc-verify ledger`` and ``report`` without
+    ``--workers``): the available cores, capped at the number of independent tasks of the selected
+    obligations (:func:`ledger_tasks`); 1 (the serial run) on one core."""
+    from gpc_verify.claims.parallel import available_cores
+    from gpc_verify.claims.parallel import default_workers as _default
+
+    if available_cores() < 2:
+        return 1
+    selected = [ob for ob in load_obligations() if not only or ob.id.startswith(only)]
+    return _default(len(ledger_tasks(selected)))
 
 
 def summarize(results: list[ObligationResult]) -> dict[str, dict[str, int]]:
@@ -277,11 +294,33 @@ def _run_obligations_by_id(ids: Sequence[str], profile: str, seed: int) -> list[
     return out
 
 
+OWN_TASK = frozenset({"R1.boundary"})
+"""Obligations that run as a task of their own: each costs about a third of the ci ledger's CPU and
+shares no cached value with another obligation, so it would only hold up the rest of its group."""
+
+
+def ledger_tasks(obligations: Sequence[Obligation]) -> list[list[str]]:
+    """The ledger's obligations as independent tasks, ids in ledger order within each task.
+
+    One task per theorem, since checks of one theorem share cached simulations and random cases
+    and keeping them on one worker avoids computing those twice (a split of a theorem's paper
+    claims from its repairs cost more CPU in duplicates than it gained in balance); the obligations
+    of :data:`OWN_TASK` alone. Tasks come longest first (own tasks, then by the number of
+    obligations), so that workers taking the next task as they become free finish at about the
+    same time. Which worker runs what changes no result.
+    """
+    groups: dict[tuple[str, str], list[str]] = {}
+    for ob in obligations:
+        key = ("obligation", ob.id) if ob.id in OWN_TASK else ("theorem", ob.theorem)
+        groups.setdefault(key, []).append(ob.id)
+    return sorted(groups.values(), key=lambda ids: (ids[0] not in OWN_TASK, -len(ids)))
+
+
 def run_obligations_parallel(obligations: Sequence[Obligation], profile: str, seed: int, *, workers: int = 2,
                              scheduler: str | None = None, progress: Callable[[str], None] | None = None,
                              client: Any = None) -> list[ObligationResult]:
-    """Run ledger obligations as independent Dask tasks (one per theorem); ``ObligationResult`` s in
-    the given order.
+    """Run ledger obligations as independent Dask tasks (:func:`ledger_tasks`); ``ObligationResult`` s
+    in the given order.
 
     Each obligation is sent by id (the check functions are looked up in the worker), with the
     run's profile and seed, so every verdict and its evidence equal those of the serial run.
@@ -291,22 +330,17 @@ def run_obligations_parallel(obligations: Sequence[Obligation], profile: str, se
 
     obs = list(obligations)
     by_id = {ob.id: ob for ob in obs}
-    # one task per theorem: checks of one theorem share cached simulations and random cases, so
-    # keeping them on one worker avoids computing those twice
-    groups: dict[str, list[str]] = {}
-    for ob in obs:
-        groups.setdefault(ob.theorem, []).append(ob.id)
 
     def done(_i: int, res: list[tuple[str, Any, float]]) -> None:
         if progress is not None:
             for oid, _, _ in res:
                 progress(oid)
 
-    args = [(ids, profile, seed) for ids in groups.values()]
+    args = [(ids, profile, seed) for ids in ledger_tasks(obs)]
     if client is not None:
         raw = map_tasks(_run_obligations_by_id, args, client=client, label="ledger", progress=False, on_result=done)
     else:
-        with dask_client(workers, scheduler) as cl:
+        with dask_client(workers, scheduler, one_task_at_a_time=True) as cl:
             raw = map_tasks(_run_obligations_by_id, args, client=cl, label="ledger", progress=False, on_result=done)
     got = {oid: (outcome, seconds) for chunk in raw for oid, outcome, seconds in chunk}
     return [ObligationResult(by_id[ob.id], *got[ob.id]) for ob in obs]
