@@ -36,7 +36,10 @@ import scipy
 from gpc_verify.design.methods import design_theorem1
 from gpc_verify.inputs.model import Edge, Topology
 from gpc_verify.inputs.spec import load_spec
-from gpc_verify.run.simulate import _Dynamics, _validate, _weights, simulate
+from gpc_verify.run.dynamics import _Dynamics
+from gpc_verify.run.sim_inputs import _validate
+from gpc_verify.run.simulate import simulate
+from gpc_verify.run.weights import _weights
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "gpc_verify" / "examples"
 DWELL = 0.5

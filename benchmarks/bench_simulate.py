@@ -38,7 +38,8 @@ import scipy
 
 from gpc_verify.design.methods import design_theorem1
 from gpc_verify.inputs.model import Agent, Edge, Topology
-from gpc_verify.run.simulate import simulate, simulate_dense_reference
+from gpc_verify.run.dense import simulate_dense_reference
+from gpc_verify.run.simulate import simulate
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "gpc_verify" / "examples"
 DWELL = 0.5

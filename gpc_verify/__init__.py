@@ -38,7 +38,7 @@ _EXPORTS: dict[str, str] = {
     "design_corollary1": "design.methods", "design_corollary2": "design.methods", "audit_given": "design.methods",
     "design_for_spec": "design.methods",
     # simulation of protocol (2) and the one pipeline
-    "SimResult": "run.simulate", "SpecRun": "run.pipeline", "run_file": "run.pipeline",
+    "SimResult": "run.sim_result", "SpecRun": "run.pipeline", "run_file": "run.pipeline",
     # the ledger
     "run_ledger": "claims.ledger", "load_obligations": "claims.ledger", "decides": "claims.ledger",
     "Context": "claims.ledger",

@@ -23,15 +23,14 @@ from gpc_verify.cli.main import main
 from gpc_verify.core.errors import SpecError
 from gpc_verify.inputs.spec import dump_spec, load_spec, loads_spec
 from gpc_verify.search import falsify as F
-from gpc_verify.search.boundary import (
-    boundary,
-    check_sides,
+from gpc_verify.search.boundary import boundary, threshold_table
+from gpc_verify.search.linearization import (
     consensus_linearization,
     period_radius,
     persistent_edges,
     radius_function,
-    threshold_table,
 )
+from gpc_verify.search.side_checks import check_sides
 
 CEX = Path(gpc_verify.__file__).resolve().parent / "counterexamples"
 STORED = [("consensus_resets", "gamma", "below"), ("corollary1_consensus", "epsilon", "above"),

@@ -300,7 +300,7 @@ def test_boundary_default_precision_is_what_the_search_reaches(spec: Any, gamma_
 @pytest.mark.parametrize("factor,trend", [(1.2, "growth"), (0.8, "decay")])
 def test_side_checks_at_a_wrong_threshold_contradict_it(spec: Any, gamma_star: float, factor: float,
                                                         trend: str) -> None:
-    from gpc_verify.search.boundary import CHECK_OFFSET, check_sides
+    from gpc_verify.search.side_checks import CHECK_OFFSET, check_sides
 
     # 20 % off the true threshold both side values (-/+ 2 %) lie on the same side of it
     chk = check_sides(spec, "gamma", gamma_star * factor, "below")
@@ -482,7 +482,7 @@ def test_jstar_row_lower_bound_contradicts_only_past_round_off(excess: float, co
 @pytest.mark.parametrize("direction", ["decay", "growth"])
 @pytest.mark.parametrize("factor,decided", [(1.1, True), (0.9, False)])
 def test_side_check_trend_flips_at_the_trend_factor(direction: str, factor: float, decided: bool) -> None:
-    from gpc_verify.search.boundary import TREND_FACTOR, _trend
+    from gpc_verify.search.side_checks import TREND_FACTOR, _trend
 
     n = 12                                        # periods of length 1 in the window
     G = (factor * TREND_FACTOR) if direction == "growth" else 1.0 / (factor * TREND_FACTOR)
@@ -494,7 +494,7 @@ def test_side_check_trend_flips_at_the_trend_factor(direction: str, factor: floa
 
 
 def test_side_check_trend_needs_eight_periods() -> None:
-    from gpc_verify.search.boundary import _trend
+    from gpc_verify.search.side_checks import _trend
 
     for n, trend in ((8, "decay"), (7, "undecided")):
         t = np.linspace(0.0, float(n), 20 * n + 1)

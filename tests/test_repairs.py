@@ -33,7 +33,8 @@ from gpc_verify.proofs.xi._exact import is_psd_exact, is_zero
 from gpc_verify.proofs.xi._graphs import L_N, laplacian_exact
 from gpc_verify.proofs.xi._outcomes import IdentityCase, identity_outcome
 from gpc_verify.run.pipeline import simulate_spec
-from gpc_verify.run.simulate import pair_index, simulate
+from gpc_verify.run.sim_result import pair_index
+from gpc_verify.run.simulate import simulate
 from gpc_verify.search import falsify as F
 
 CEX = Path(gpc_verify.__file__).resolve().parent / "counterexamples"

@@ -20,13 +20,9 @@ from scipy.linalg import expm
 from gpc_verify.core.errors import SpecError
 from gpc_verify.design.methods import Design, design_theorem1
 from gpc_verify.inputs.model import Agent, Nonlinearity, Topology, laplacian
-from gpc_verify.run.simulate import (
-    pair_arrays,
-    pair_index,
-    pair_position,
-    simulate,
-    simulate_dense_reference,
-)
+from gpc_verify.run.dense import simulate_dense_reference
+from gpc_verify.run.sim_result import pair_arrays, pair_index, pair_position
+from gpc_verify.run.simulate import simulate
 
 # Example 1 of Section V (A, B, Q, gamma = 5)
 A1 = np.array([[-3.375, -4.500, -4.125, -3.250],
@@ -335,7 +331,7 @@ def test_aggregate_V_equals_per_pair_V(seed: int, reset: str) -> None:
 
 def test_reset_added_edges_only_touches_added() -> None:
     """The reset rule of Section II in one place: newly added edges restart from 1, others keep."""
-    from gpc_verify.run.simulate import reset_added_edges
+    from gpc_verify.run.weights import reset_added_edges
 
     W = np.array([1.5, 2.0, 3.0, 4.0])
     reset_added_edges(W, np.array([1, 3], np.intp))
@@ -393,7 +389,7 @@ def test_recording_is_decimated_with_exact_bookkeeping(example1: tuple[Agent, De
 def test_recording_plan_stays_within_max_samples(n_iv: int, spi: int, max_samples: int) -> None:
     """Stored samples exceed ``max_samples`` by at most 3 (the last interval's two ends, always
     kept, and one for an odd cap), and every stored interval keeps both of its ends."""
-    from gpc_verify.run.simulate import _recording_plan
+    from gpc_verify.run.integrate import _recording_plan
 
     keep, stride, k = _recording_plan(n_iv, spi, ny=3, max_samples=max_samples)
     kept = [m for m in range(n_iv) if m % stride == 0 or m == n_iv - 1]
@@ -429,7 +425,7 @@ def test_pair_tracking_limits_are_inclusive(monkeypatch: pytest.MonkeyPatch) -> 
     """``pair_weights=True`` tracks up to the pair limit and refuses one graph size more, naming the
     field; an indefinite K_w switches to tracking every pair up to its own limit and beyond it says
     that V uses the final weights. Limits are lowered so that the boundary is a few agents."""
-    import gpc_verify.run.simulate as S
+    import gpc_verify.run.weights as S
 
     monkeypatch.setattr(S, "_PAIRS_MAX", 15)       # N = 6 has 15 pairs, N = 7 has 21
     monkeypatch.setattr(S, "_AUTO_PAIRS_MAX", 15)
@@ -594,7 +590,7 @@ def test_vdot_formula_branches_agree(example1_run, example1, monkeypatch: pytest
     """The paper's V' after eq. (13) by the eigenbasis of L_sigma,0 (N <= 1000) and by the
     edge identity sum_i lambda_i xt_i^T K xt_i = sum_edges (e_i - e_k)^T K (e_i - e_k) (larger N):
     the same numbers on the same trajectory, with the edge branch forced on a small N."""
-    from gpc_verify.run import simulate as S
+    from gpc_verify.run import bookkeeping as S
 
     res = example1_run
     agent, des, top = example1

@@ -79,6 +79,12 @@ REPO = Path(__file__).resolve().parents[1]
 TARGETS: dict[str, list[str]] = {
     "gpc_verify/design/methods.py": ["tests/test_design.py", "tests/test_hardening.py"],
     "gpc_verify/run/simulate.py": ["tests/test_simulate.py", "tests/test_budget.py"],
+    "gpc_verify/run/sim_inputs.py": ["tests/test_simulate.py", "tests/test_budget.py"],
+    "gpc_verify/run/weights.py": ["tests/test_simulate.py", "tests/test_budget.py"],
+    "gpc_verify/run/dynamics.py": ["tests/test_simulate.py", "tests/test_budget.py"],
+    "gpc_verify/run/integrate.py": ["tests/test_simulate.py", "tests/test_budget.py"],
+    "gpc_verify/run/bookkeeping.py": ["tests/test_simulate.py", "tests/test_budget.py"],
+    "gpc_verify/run/sim_result.py": ["tests/test_simulate.py", "tests/test_budget.py"],
     "gpc_verify/exact/certificates.py": ["tests/test_certificates.py", "tests/test_hardening.py",
                                    "tests/test_counterexamples_exact.py"],
     "gpc_verify/inputs/model.py": ["tests/test_spec.py"],
@@ -111,10 +117,10 @@ _INCONCLUSIVE_IS_NEGATIVE = ("the run is inconclusive only when margin < 0 (marg
                              "the comparison adds nothing to 'not conclusive'")
 
 EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
-    ("gpc_verify/run/simulate.py", "_recording_plan",
+    ("gpc_verify/run/integrate.py", "_recording_plan",
      "cap = max(2, min(int(max_samples), int(_MAX_STORED_ENTRIES // max(ny, 1))))", "max(ny, 1)", "max(ny, 2)"):
         "the state size ny = d + N d + P + accumulators is at least 7",
-    ("gpc_verify/run/simulate.py", "_weights.positions",
+    ("gpc_verify/run/weights.py", "_weights.positions",
      "return np.asarray(pair_position(N, arr[:, 0], arr[:, 1]), np.intp).reshape(-1)", "-1", "-2"):
         "numpy's reshape takes any negative size as the one inferred dimension",
     ("gpc_verify/inputs/lipschitz.py", "_abs_upper", "if not val.is_finite or not val.is_real:",
@@ -504,11 +510,12 @@ def find(module: str, function: str, text: str, before: str, after: str) -> list
 GROUPS: dict[str, tuple[str, ...]] = {
     "design": ("design", "riccati", "sdp", "numeric", "conditions", "audit", "design_result", "methods", "result"),
     "inputs": ("model", "spec", "limits", "lipschitz", "resources", "validate"),
-    "run": ("simulate", "pipeline"),
+    "run": ("simulate", "pipeline", "sim_result", "sim_inputs", "weights", "dynamics", "integrate",
+            "bookkeeping", "dense"),
     "certificates": ("exact", "projection", "cert_kinds", "cert_check", "certificates", "design_certificate",
                      "rational", "kinds", "checker"),
     "search": ("falsify", "strategies", "attack", "campaign", "reproducible", "refutes"),
-    "boundary": ("boundary",),
+    "boundary": ("boundary", "linearization", "side_checks"),
     "bookkeeping": ("registry", "ledger", "parallel", "findings", "verdict", "proofgraph"),
     "report": ("report", "referee", "reproduce", "check", "commands", "provenance", "figures", "htmlfilters",
                "evidence_view", "export", "html", "system_check"),

@@ -70,7 +70,7 @@ def _add_limit_flags(p: argparse.ArgumentParser) -> None:
 
 
 CSV_FILES = ("trajectory.csv", "weights.csv", "lyapunov_jumps.csv")
-"""The files ``simulate --csv DIR`` writes (:meth:`gpc_verify.run.simulate.SimResult.write_csv`)."""
+"""The files ``simulate --csv DIR`` writes (:meth:`gpc_verify.run.sim_result.SimResult.write_csv`)."""
 
 
 def _check_new_output(path: Path, option: str, *, directory: bool = False) -> None:

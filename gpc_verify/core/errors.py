@@ -36,3 +36,7 @@ class SimulationDiverged(GpcError):
 
     The message says which and at what time (``non-finite state at t = ...``).
     """
+
+
+class SimulationError(GpcError):
+    """The integrator failed (``solve_ivp`` status < 0) on some switching interval of a simulation."""

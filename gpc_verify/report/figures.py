@@ -1,6 +1,6 @@
 """Figures redrawn from the suite's own runs (the paper's Figs. 2-7), as SVG and PNG.
 
-Each figure function takes a :class:`gpc_verify.run.simulate.SimResult` and returns a
+Each figure function takes a :class:`gpc_verify.run.sim_result.SimResult` and returns a
 :class:`Figure` holding the SVG text (inline-able in the HTML report) and a PNG byte string.
 Captions name the paper's figure a plot redraws (Figs. 2-7); the topology reconstruction (Fig. 1
 is not in the paper's source) is stated once by whoever shows a group of figures.

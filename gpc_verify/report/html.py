@@ -611,7 +611,7 @@ def empirical_checks(sim: Any, rtol: float = 1e-6) -> list[Check]:
 
     Parameters
     ----------
-    sim : gpc_verify.run.simulate.SimResult
+    sim : gpc_verify.run.sim_result.SimResult
     rtol : float
         Relative tolerance of the comparisons.
     """

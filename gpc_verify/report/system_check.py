@@ -446,8 +446,8 @@ def _period_map(spec: Any, design: Any, bres: Any) -> dict[str, Any] | None:
     periodic signal, every edge reset once per period)."""
     if getattr(spec, "reset", "one") != "one" or not spec.can_simulate or _too_big(spec):
         return None
-    from gpc_verify.search.boundary import period_radius, persistent_edges
     from gpc_verify.search.falsify import case_from_spec
+    from gpc_verify.search.linearization import period_radius, persistent_edges
 
     case = case_from_spec(spec)
     persistent = persistent_edges(case)

@@ -24,7 +24,7 @@ from gpc_verify.inputs.spec import Spec, load_spec, loads_spec
 if TYPE_CHECKING:
     from gpc_verify.design.methods import Design
     from gpc_verify.exact.certificates import Certificate
-    from gpc_verify.run.simulate import SimResult
+    from gpc_verify.run.sim_result import SimResult
 
 
 @dataclass(eq=False)

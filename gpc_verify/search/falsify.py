@@ -53,11 +53,18 @@ import scipy.linalg as sla
 from gpc_verify.claims.registry import registry
 from gpc_verify.core import solverlog
 from gpc_verify.core.budget import current_budget
-from gpc_verify.core.errors import DesignError, SimulationBudgetExceeded, SpecError
+from gpc_verify.core.errors import (
+    DesignError,
+    SimulationBudgetExceeded,
+    SimulationDiverged,
+    SimulationError,
+    SpecError,
+)
 from gpc_verify.core.verdict import Check, Verdict, jsonable, verdict_from_counts
 from gpc_verify.design.methods import DESIGN_METHODS, Design
 from gpc_verify.inputs.model import Agent, Edge, Nonlinearity, PairDims, Topology, laplacian
-from gpc_verify.run.simulate import SimResult, SimulationDiverged, SimulationError, simulate
+from gpc_verify.run.sim_result import SimResult
+from gpc_verify.run.simulate import simulate
 
 
 class _LazyModule:

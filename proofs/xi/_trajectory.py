@@ -31,7 +31,7 @@ from gpc_verify.inputs.resources import KINDS, locator, package_dir
 from gpc_verify.inputs.spec import dump_spec, loads_spec
 from gpc_verify.run import pipeline
 from gpc_verify.run.pipeline import simulate_spec
-from gpc_verify.run.simulate import SimResult
+from gpc_verify.run.sim_result import SimResult
 from gpc_verify.search import falsify as F
 from gpc_verify.search.reproducible import controlled, settings_for
 

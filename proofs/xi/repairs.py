@@ -30,14 +30,8 @@ from gpc_verify.core.verdict import Evidence, Outcome, Verdict, jsonable
 from gpc_verify.inputs.spec import dump_spec, load_spec, parse_spec
 from gpc_verify.run.simulate import simulate
 from gpc_verify.search import falsify as F
-from gpc_verify.search.boundary import (
-    CHECK_CRITERION,
-    CHECK_OFFSET,
-    TABLE_DWELLS,
-    TABLE_TOPOLOGIES,
-    boundary,
-    threshold_table,
-)
+from gpc_verify.search.boundary import TABLE_DWELLS, TABLE_TOPOLOGIES, boundary, threshold_table
+from gpc_verify.search.side_checks import CHECK_CRITERION, CHECK_OFFSET
 
 from . import _repair_argument as RA
 from . import _trajectory as TR
@@ -774,7 +768,7 @@ def boundary_status(res: Any) -> str:
 def check_boundary(ctx: Context) -> Outcome:
     """Each stored consensus counterexample's threshold, decided by simulations of the adaptive system
     at ``threshold x (1 -/+ CHECK_OFFSET)``: a side that contradicts the reported side refutes the
-    claim, a side whose trend is not established (:data:`gpc_verify.search.boundary.CHECK_CRITERION`) makes
+    claim, a side whose trend is not established (:data:`gpc_verify.search.side_checks.CHECK_CRITERION`) makes
     it inconclusive; plus the threshold table over topologies and dwell times."""
     def run() -> Outcome:
         rows, fails, undecided = [], [], []

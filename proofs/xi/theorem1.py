@@ -1004,7 +1004,8 @@ def _distributed_spec(spec: Any, graphs: Any, dwell: float) -> Any:
 @decides("T1.distributed")
 def check_t1_distributed(ctx: Context) -> Outcome:
     from gpc_verify.inputs.spec import load_spec
-    from gpc_verify.search.boundary import TABLE_TOPOLOGIES, radius_function, threshold_table
+    from gpc_verify.search.boundary import TABLE_TOPOLOGIES, threshold_table
+    from gpc_verify.search.linearization import radius_function
 
     def run() -> Outcome:
         spec = load_spec(TR.COUNTEREXAMPLES / f"{T1_STORED}.toml")

@@ -1,0 +1,206 @@
+"""Step 3 of a simulation: the right-hand side of the centred closed loop with its accumulators.
+
+The state is ``(xbar, E, w, accumulators)`` with rows ``e_i = x_i - xbar`` of ``E`` (see
+:mod:`gpc_verify.run.simulate`): eq. (1)/(22) under protocol (2), the adaptation law
+``w_ik' = (x_k - x_i)^T K_w (x_k - x_i)`` of the tracked weights, and the integrands of ``J_x``
+(eq. (2), identity (14)), ``J*_{x(t)}`` (Theorem 1) and Corollary 1. The right-hand side stops
+the run on a non-finite or divergent state.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from gpc_verify.core.errors import SimulationBudgetExceeded
+from gpc_verify.run.sim_inputs import _Inputs
+from gpc_verify.run.weights import _Graph, _Weights
+
+
+class _Stop(Exception):
+    """Raised inside the right-hand side to end the integration of a non-finite or divergent state."""
+
+    def __init__(self, t: float, what: str) -> None:
+        super().__init__(what)
+        self.t = t
+        self.what = what
+
+
+def _factor_kw(Kws: np.ndarray, K_u: np.ndarray) -> tuple[np.ndarray, np.ndarray, bool]:
+    """``(F, s, shared)`` with ``K_w = F^T diag(s) F`` for the adaptation law of protocol (2).
+
+    When ``K_w = K_u^T K_u`` to round-off (``8 eps`` relative; every design of the suite has
+    ``K_u = B^T R``, ``K_w = R B B^T R``), ``F = K_u`` and ``s = 1``: ``shared``, the same ``p``
+    numbers per agent give the weights' rates and the feedback. Otherwise ``F`` holds the
+    eigenvectors of ``K_w`` and ``s`` its eigenvalues (all ``d`` of them, so nothing is dropped).
+    """
+    KtK = K_u.T @ K_u
+    scale = max(float(np.max(np.abs(Kws))), float(np.max(np.abs(KtK))), np.finfo(float).tiny)
+    if float(np.max(np.abs(Kws - KtK))) <= 8.0 * np.finfo(float).eps * scale:
+        return np.ascontiguousarray(K_u, dtype=float), np.ones(K_u.shape[0]), True
+    s, V = np.linalg.eigh(Kws)
+    return np.ascontiguousarray(V.T), s, False
+
+
+class _Dynamics:
+    """Right-hand side of the centred closed loop (module docstring) with the accumulators.
+
+    State layout: ``xbar`` (d), ``E`` (N d), tracked weights (M), then the accumulators
+    ``int sum e^T Q e``, ``int sum e^T M_xt e``, ``int sum ||B^T e||^2`` and, in aggregate mode,
+    ``int (sum over untracked pairs of w')``: the sum over all unordered pairs,
+    ``N sum_i e_i^T K_w e_i``, less the tracked pairs' rates.
+    """
+
+    def __init__(self, inp: _Inputs, w: _Weights, divergence_bound: float, max_rhs: int | None = None) -> None:
+        self.inp, self.w = inp, w
+        self.max_rhs = max_rhs
+        self.n_rhs = 0
+        d, N = inp.d, inp.N
+        self.oE, self.oW = d, d + N * d
+        self.oA = self.oW + w.M
+        self.n_acc = 4 if w.mode == "aggregate" else 3
+        self.ny = self.oA + self.n_acc
+        self.bound = divergence_bound
+        self.Fw, self.sw, self.shared = _factor_kw(inp.Kws, inp.K_u)
+        r = self.Fw.shape[0]
+        # work arrays reused by every evaluation (the returned derivative is always a new array)
+        self._DZ = np.empty((r, w.M))
+        self._DZk = np.empty((r, w.M))
+        self._BT = inp.B.T.copy()
+        # the accumulators are traces against the Gram matrix E^T E: (Q, M_xt, B B^T, K_w)
+        self._acc_mats = np.stack([inp.Qs, inp.M_xt, inp.B @ inp.B.T, inp.Kws]).reshape(4, d * d)
+
+    def parts(self, y: np.ndarray, G: _Graph,
+              out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Derivatives of (xbar, E, tracked w, accumulators) (eq. (1)/(22) under protocol (2)).
+
+        Written into ``out`` (a new array of the state's size when None) and returned as views of
+        it. Cost ``O(N d^2 + M r + m p)`` for ``M`` tracked weights, ``m`` edges of the current
+        graph, ``K_w = F^T diag(s) F`` with ``F`` of ``r`` rows (``F = K_u``, ``r = p``, for
+        Theorem-1 gains ``K_w = K_u^T K_u``) and ``p`` inputs:
+
+        * ``w_ik' = (e_i - e_k)^T K_w (e_i - e_k) = sum_j s_j ((F e_i)_j - (F e_k)_j)^2``, from
+          the ``r`` numbers ``F e_i`` per agent gathered over the tracked pairs;
+        * ``B u_i = -B K_u (L_{sigma,w} E)_i = -B (L_{sigma,w} Y)_i`` with ``Y = E K_u^T``
+          (``p`` numbers per agent): one sparse product with the incidence of the current graph;
+        * the four accumulators are traces against the ``d x d`` Gram matrix ``E^T E``.
+        """
+        inp, d, N = self.inp, self.inp.d, self.inp.N
+        if out is None:
+            out = np.empty(self.ny)
+        xdot = out[:d]
+        Edot = out[self.oE:self.oW].reshape(N, d)
+        wdot = out[self.oW:self.oA]
+        acc = out[self.oA:]
+        xbar = y[:d]
+        E = y[self.oE:self.oW].reshape(N, d)
+        W = y[self.oW:self.oA]
+        ET = E.T
+        ZT = self.Fw @ ET                            # (r, N): F e_i for every agent
+        DZ = self._DZ
+        np.take(ZT, self.w.I_tr, axis=1, out=DZ)
+        np.subtract(DZ, np.take(ZT, self.w.K_tr, axis=1, out=self._DZk), out=DZ)   # F (e_i - e_k), i < k
+        if DZ.shape[0] == 1:
+            np.multiply(DZ[0], DZ[0], out=wdot)      # w_ik' = (x_k - x_i)^T K_w (x_k - x_i), eq. (2)
+            if self.sw[0] != 1.0:
+                wdot *= self.sw[0]
+        else:
+            np.multiply(DZ, DZ, out=self._DZk)
+            np.matmul(self.sw, self._DZk, out=wdot)
+        if G.mask is not None:
+            wdot *= G.mask                           # reset "hold": absent edges do not adapt
+        if self.shared:
+            DY = np.take(DZ, G.pos, axis=1)          # K_u (e_i - e_k) on the graph's edges
+        else:
+            YT = inp.K_u @ ET
+            DY = np.take(YT, G.I, axis=1)
+            DY -= np.take(YT, G.K, axis=1)
+        DY *= np.take(W, G.pos)
+        LY = G.inc_T @ (DY[0] if DY.shape[0] == 1 else DY.T)   # L_{sigma,w} E K_u^T
+        np.matmul(E, inp.AT, out=Edot)
+        Edot -= LY.reshape(N, -1) @ self._BT         # e_i' = A e_i + B u_i, u_i = -K_u (L_w E)_i
+        if inp.F is not None:
+            FX = inp.F(xbar[None, :] + E)
+            mF = FX.mean(axis=0)
+            Edot += FX - mF
+            xdot[:] = inp.A @ xbar + mF
+        else:
+            xdot[:] = inp.A @ xbar
+        gram = (ET @ E).reshape(d * d)
+        np.matmul(self._acc_mats[:self.n_acc], gram, out=acc)   # sum_i e_i^T M e_i = trace(M E^T E)
+        if self.n_acc == 4:
+            # untracked pairs are never edges: under "hold" they do not adapt at all
+            acc[3] = 0.0 if G.mask is not None else N * acc[3] - wdot.sum()
+        return xdot, Edot, wdot, acc
+
+    def segment_rates(self, Ys: np.ndarray, G: _Graph) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """At the samples ``Ys`` (S, ny) of one interval on graph ``G``: ``E'`` (S, N, d), the rates
+        ``w'`` of the graph's edges (S, m) and ``sum over all pairs of w'`` (S,), as :meth:`parts`
+        computes them, vectorized over the samples (for ``V'`` of eq. (11)).
+
+        The sum over all unordered pairs is ``N sum_i e_i^T K_w e_i - s^T K_w s`` with
+        ``s = sum_i e_i`` (an identity; ``s = 0`` up to round-off, and the aggregate mode drops it
+        as the integrated accumulator does); under ``reset = "hold"`` only the edges adapt.
+        """
+        inp, d, N = self.inp, self.inp.d, self.inp.N
+        S = Ys.shape[0]
+        xbar = Ys[:, :d]
+        E = Ys[:, self.oE:self.oW].reshape(S, N, d)
+        W = Ys[:, self.oW:self.oA]
+        Z = E @ self.Fw.T                            # (S, N, r)
+        DZ = Z[:, G.I] - Z[:, G.K]
+        wdot_g = (DZ * DZ) @ self.sw                 # (S, m)
+        Y = Z if self.shared else E @ inp.K_u.T      # (S, N, p)
+        DY = (Y[:, G.I] - Y[:, G.K]) * W[:, G.pos][:, :, None]
+        m, p = DY.shape[1], DY.shape[2]
+        LY = (G.inc_T @ DY.transpose(1, 0, 2).reshape(m, S * p)).reshape(N, S, p).transpose(1, 0, 2)
+        Edot = E @ inp.AT - LY @ self._BT
+        if inp.F is not None:
+            FX = inp.F((xbar[:, None, :] + E).reshape(S * N, d)).reshape(S, N, d)
+            Edot += FX - FX.mean(axis=1, keepdims=True)
+        if inp.reset == "hold":
+            sum_pairs = wdot_g.sum(axis=1)
+        else:
+            sum_pairs = N * _qsum(E, inp.Kws, axes=(1, 2))
+            if self.w.mode == "pairs":
+                s_ = E.sum(axis=1)
+                sum_pairs = sum_pairs - ((s_ @ inp.Kws) * s_).sum(axis=1)
+        return Edot, wdot_g, sum_pairs
+
+
+    def rhs(self, G: _Graph) -> Callable[[float, np.ndarray], np.ndarray]:
+        """``y' = rhs(t, y)`` on one graph; stops on a non-finite or divergent state."""
+        oE, oA, ny, bound = self.oE, self.oA, self.ny, self.bound
+
+        def rhs(t: float, y: np.ndarray) -> np.ndarray:
+            self.n_rhs += 1
+            if self.max_rhs is not None and self.n_rhs > self.max_rhs:
+                raise SimulationBudgetExceeded(f"the run needs more than {self.max_rhs} right-hand-side "
+                                               f"evaluations (stopped at t = {t:.6g})")
+            out = np.empty(ny)
+            self.parts(y, G, out)
+            if not np.isfinite(out).all():
+                raise _Stop(t, "non-finite state")
+            body = y[oE:oA]
+            size = max(float(body.max()), -float(body.min())) if body.size else 0.0
+            if size > bound:
+                raise _Stop(t, f"state past the divergence bound {bound:.0e} (max |e_i|, |w_ik| = {size:.3e})")
+            return out
+        return rhs
+
+
+def _qsum(X: np.ndarray, M: np.ndarray, axes: tuple[int, ...] | None = None) -> Any:
+    """Sum of the quadratic forms ``x^T M x`` over the rows ``x`` (last axis) of ``X``.
+
+    ``axes=None`` sums everything (a float); otherwise sums over the given axes. A sum over the
+    last two axes (rows and components) is taken as ``trace(M^T X^T X)`` through the ``d x d``
+    Gram matrix of the rows (no temporary of the size of ``X``).
+    """
+    if X.ndim == 2 and axes is None:
+        return float(np.sum((X.T @ X) * M))
+    if X.ndim == 3 and axes == (1, 2):
+        return (np.matmul(X.transpose(0, 2, 1), X) * M).sum(axis=(1, 2))
+    v = (X @ M) * X
+    return float(v.sum()) if axes is None else v.sum(axis=axes)
