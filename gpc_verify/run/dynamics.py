@@ -45,7 +45,7 @@ def _factor_kw(Kws: np.ndarray, K_u: np.ndarray) -> tuple[np.ndarray, np.ndarray
 
 
 class _Dynamics:
-    """Right-hand side of the centred closed loop (module docstring) with the accumulators.
+    """Right-hand side of the centred closed loop (:mod:`gpc_verify.run.simulate`) with the accumulators.
 
     State layout: ``xbar`` (d), ``E`` (N d), tracked weights (M), then the accumulators
     ``int sum e^T Q e``, ``int sum e^T M_xt e``, ``int sum ||B^T e||^2`` and, in aggregate mode,

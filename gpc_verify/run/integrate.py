@@ -28,7 +28,7 @@ _MAX_STORED_ENTRIES = 5e7
 @dataclass
 class _Run:
     """Output of :func:`_integrate`: the stored samples and the per-interval quantities that
-    :func:`_bookkeeping` needs exactly even when the stored samples are decimated."""
+    :func:`~gpc_verify.run.bookkeeping._bookkeeping` needs exactly even when the stored samples are decimated."""
 
     t: np.ndarray
     Y: np.ndarray                    # (T, ny) stored samples

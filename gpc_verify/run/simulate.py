@@ -120,13 +120,13 @@ def simulate(agent: Agent, Q: Any, design: Any, topology: Topology, x0: Any, hor
         ``J*`` are the same at ``O(|E_union| d + N d^2)`` per evaluation.
     reset : {"one", "keep", "hold"}
         What a newly added edge's weight does at a switching instant: ``"one"`` is the rule
-        of Section II (``w = 1``, :func:`reset_added_edges`); ``"keep"`` continues from its
+        of Section II (``w = 1``, :func:`~gpc_verify.run.weights.reset_added_edges`); ``"keep"`` continues from its
         virtual weight (no jump of any weight; every pair adapts by protocol (2), as with
         ``"one"``); ``"hold"`` continues too, but only the current edges adapt (a removed edge
         holds its weight).
     max_samples : int
         Cap on stored samples (also capped so that the stored state holds at most
-        ``_MAX_STORED_ENTRIES`` numbers); beyond it the recording is decimated (see
+        ``gpc_verify.run.integrate._MAX_STORED_ENTRIES`` numbers); beyond it the recording is decimated (see
         :func:`~gpc_verify.run.integrate._recording_plan`).
     divergence_bound : float
         The run stops with :class:`SimulationDiverged` when some ``|e_i|`` component or weight
