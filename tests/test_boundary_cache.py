@@ -15,7 +15,7 @@ import pytest
 import gpc_verify
 from gpc_verify.core.errors import SpecError
 from gpc_verify.inputs.spec import load_spec
-from gpc_verify.search import boundary as BD
+from gpc_verify.search import linearization as BD
 from gpc_verify.search import falsify as F
 
 CEX = Path(gpc_verify.__file__).resolve().parent / "counterexamples"
