@@ -15,8 +15,8 @@ import pytest
 import gpc_verify
 from gpc_verify.core.errors import SpecError
 from gpc_verify.inputs.spec import load_spec
-from gpc_verify.search import linearization as BD
 from gpc_verify.search import falsify as F
+from gpc_verify.search import linearization as BD
 
 CEX = Path(gpc_verify.__file__).resolve().parent / "counterexamples"
 
