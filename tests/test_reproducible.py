@@ -14,6 +14,7 @@ import json
 import os
 import subprocess
 import sys
+import types
 from pathlib import Path
 
 import pytest
@@ -81,6 +82,32 @@ def test_controlled_draws_ignore_local_constants() -> None:
         providers._local_constants = saved
         providers._sys_modules_len = None
         providers.CONSTANTS_CACHE.cache.clear()
+
+
+def test_the_patched_hypothesis_internals_exist() -> None:
+    """``controlled`` replaces ``providers._get_local_constants``: a hypothesis without it must fail
+    here by name, not silently draw local constants again."""
+    problems = R.hypothesis_internals_problems()
+    assert not problems, ("hypothesis internals patched by gpc_verify.search.reproducible changed: "
+                          + "; ".join(problems) + f" (tested range hypothesis{R.HYPOTHESIS_RANGE})")
+    assert callable(providers._get_local_constants)
+
+
+def test_a_missing_or_uncallable_internal_is_named(monkeypatch: pytest.MonkeyPatch) -> None:
+    fake = types.ModuleType("fake_providers")
+    fake.Constants = providers.Constants                  # type: ignore[attr-defined]
+    fake.CONSTANTS_CACHE = providers.CONSTANTS_CACHE      # type: ignore[attr-defined]
+    assert R.hypothesis_internals_problems(fake) == ["fake_providers._get_local_constants is missing or not callable"]
+    fake._get_local_constants = 3                         # type: ignore[attr-defined]
+    assert "fake_providers._get_local_constants is missing or not callable" in R.hypothesis_internals_problems(fake)
+
+
+def test_the_pinned_range_is_the_tested_one() -> None:
+    text = (REPO / "pyproject.toml").read_text(encoding="utf-8")
+    assert f'"hypothesis{R.HYPOTHESIS_RANGE}"' in text
+    pinned = next(line.split("==")[1].strip() for line in (REPO / "constraints.txt").read_text().splitlines()
+                  if line.startswith("hypothesis=="))
+    assert pinned.split(".")[0] == "6" and tuple(map(int, pinned.split(".")[:2])) >= (6, 100)
 
 
 def test_settings_do_not_inherit_the_loaded_profile() -> None:

@@ -38,6 +38,41 @@ from hypothesis.internal.conjecture import providers as _providers
 
 T = TypeVar("T")
 
+HYPOTHESIS_RANGE = ">=6.100,<7"
+"""The hypothesis versions whose internals :func:`controlled` relies on (pinned in pyproject.toml)."""
+
+
+def hypothesis_internals_problems(module: Any = _providers) -> list[str]:
+    """What is missing from the hypothesis internals that :func:`controlled` patches or reads.
+
+    Parameters
+    ----------
+    module : module, optional
+        ``hypothesis.internal.conjecture.providers`` (a parameter for tests).
+
+    Returns
+    -------
+    list of str
+        One sentence per missing or unusable attribute; empty when everything is in place.
+    """
+    problems = []
+    for name in ("_get_local_constants", "Constants"):
+        if not callable(getattr(module, name, None)):
+            problems.append(f"{module.__name__}.{name} is missing or not callable")
+    cache = getattr(getattr(module, "CONSTANTS_CACHE", None), "cache", None)
+    if not callable(getattr(cache, "clear", None)):
+        problems.append(f"{module.__name__}.CONSTANTS_CACHE.cache.clear is missing or not callable")
+    return problems
+
+
+_problems = hypothesis_internals_problems()
+if _problems:
+    import hypothesis
+
+    raise ImportError("gpc_verify.search.reproducible controls hypothesis draws through its internals, which "
+                      f"hypothesis {hypothesis.__version__} does not have: " + "; ".join(_problems)
+                      + f". Install hypothesis{HYPOTHESIS_RANGE} (the range pinned in pyproject.toml).")
+
 _EMPTY = _providers.Constants()
 _lock = threading.RLock()
 _depth = 0
