@@ -18,9 +18,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from gpc_verify.core.tolerances import STRICT_GAIN_RTOL
 from gpc_verify.design.methods import design_for_spec
 from gpc_verify.exact.certificates import check_certificate
-from gpc_verify.exact.design_certificate import GAIN_RTOL, certify_spec_design
+from gpc_verify.exact.design_certificate import certify_spec_design
 from gpc_verify.inputs.spec import load_spec
 
 ROOT = Path(str(resources.files("gpc_verify") / "counterexamples"))
@@ -89,7 +90,7 @@ def test_stored_exact_certificate_of_the_hypotheses(name: str) -> None:
         X = np.linalg.inv(X)
     B = np.asarray(spec.agent.B, float)
     K0 = np.asarray(design.K_u, float)
-    assert np.max(np.abs(B.T @ X - K0)) <= GAIN_RTOL * np.max(np.abs(K0))
+    assert np.max(np.abs(B.T @ X - K0)) <= STRICT_GAIN_RTOL * np.max(np.abs(K0))
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -11,6 +11,7 @@ import pytest
 import sympy as sp
 
 from gpc_verify.claims.ledger import Context
+from gpc_verify.core import tolerances as TOL
 from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict, conjoin
 from gpc_verify.proofs.xi import theorem1 as T1
 
@@ -121,7 +122,7 @@ def _eq20_sides(acc_rel: float | None, diff_rel: float) -> dict:
 
 
 def test_eq20_cross_check_and_tolerance_flip_the_run_record() -> None:
-    cc, tol = T1.EQ20_CROSS_CHECK_RTOL, T1.EQ20_TOL
+    cc, tol = TOL.EQ20_CROSS_CHECK_RTOL, TOL.EQ20_TOL
     assert T1.eq20_record(_eq20_sides(cc / 2, 0.0), 1e-6)[0] == "ok"
     status, bad, nums = T1.eq20_record(_eq20_sides(2 * cc, 0.0), 1e-6)
     assert status == "inaccurate" and not bad and "disagree" in nums["reason"]

@@ -156,7 +156,8 @@ def test_n_independence_note_follows_the_comparison() -> None:
 def test_check_given_gain_match_and_its_note(factor: float, family: bool) -> None:
     from types import SimpleNamespace
 
-    from gpc_verify.report.system_check import GAIN_MATCH_RTOL, _riccati_family
+    from gpc_verify.core.tolerances import GAIN_MATCH_RTOL
+    from gpc_verify.report.system_check import _riccati_family
 
     spec = SimpleNamespace(agent=SimpleNamespace(f=None, B=np.array([[1.0]])))
     # B^T R = 2; K_u off by factor * GAIN_MATCH_RTOL relative

@@ -290,11 +290,11 @@ def test_boundary_threshold_is_within_its_precision_of_the_hand_threshold(spec: 
 
 
 def test_boundary_default_precision_is_what_the_search_reaches(spec: Any, gamma_star: float) -> None:
-    from gpc_verify.search.boundary import DEFAULT_TOLERANCE, boundary
+    from gpc_verify.search.boundary import boundary
 
     res = boundary(spec, "gamma", n_grid=8)
-    assert res.tolerance == DEFAULT_TOLERANCE
-    assert abs(res.threshold / gamma_star - 1.0) <= DEFAULT_TOLERANCE
+    assert res.tolerance == TOL.BOUNDARY_BRACKET_RTOL
+    assert abs(res.threshold / gamma_star - 1.0) <= TOL.BOUNDARY_BRACKET_RTOL
 
 
 @pytest.mark.parametrize("factor,trend", [(1.2, "growth"), (0.8, "decay")])
@@ -415,7 +415,7 @@ def test_strict_lmi_posteriori_margin_scales_with_the_data(factor: float, ok: bo
 def test_x0_samples_count_as_the_same_attractor_within_their_tolerance(kinds: tuple[str, str], rel: str) -> None:
     import gpc_verify.search.boundary as BD
 
-    tol = getattr(BD, rel)
+    tol = getattr(TOL, rel)
     r = 1.3
     assert BD.same_attractor(r * (1 + tol / 2), r, *kinds)
     assert BD.same_attractor(r * (1 - tol / 2), r, *kinds)
@@ -454,7 +454,8 @@ def _summary_sim(jx_final: float, dis_final: float, jx_q: float = 10.0) -> Simpl
 
 
 def test_reproduction_summary_tolerances_on_both_sides() -> None:
-    from gpc_verify.report.reproduce import CONSENSUS_RATIO, CONVERGENCE_RTOL, _summary
+    from gpc_verify.core.tolerances import CONSENSUS_RATIO, CONVERGENCE_RTOL
+    from gpc_verify.report.reproduce import _summary
 
     # J_x <= J* with the allowance J* (1 + 1e-9) + 1e-9 (here 1.1e-8)
     assert _summary(_summary_sim(10.0 + 0.5e-8, 1e-4, 10.0))["Jx_le_Jstar"] is True

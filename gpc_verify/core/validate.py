@@ -25,9 +25,9 @@ from typing import Any
 import numpy as np
 
 from gpc_verify.core.errors import SpecError
+from gpc_verify.core.tolerances import INPUT_SYMMETRY_RTOL
 
 __all__ = [
-    "SYMMETRY_RTOL",
     "as_matrix",
     "check_number",
     "check_positive",
@@ -39,8 +39,6 @@ __all__ = [
     "shape_of",
 ]
 
-SYMMETRY_RTOL = 1e-12
-"""A float matrix is symmetric when ``max|M - M^T| <= SYMMETRY_RTOL * max(1, max|M|)``."""
 
 
 def shape_of(M: Any) -> tuple[int, int]:
@@ -111,7 +109,7 @@ def as_matrix(name: str, value: object, rows: int | None = None, cols: int | Non
     return arr
 
 
-def check_symmetric(name: str, M: np.ndarray, *, rtol: float = SYMMETRY_RTOL) -> np.ndarray:
+def check_symmetric(name: str, M: np.ndarray, *, rtol: float = INPUT_SYMMETRY_RTOL) -> np.ndarray:
     """Require ``M = M^T`` (float matrices to ``rtol * max(1, max|M|)``, exact ones exactly);
     returns the symmetric part ``(M + M^T) / 2``."""
     check_square(name, M)
@@ -126,7 +124,7 @@ def check_symmetric(name: str, M: np.ndarray, *, rtol: float = SYMMETRY_RTOL) ->
     return (M + M.T) / 2
 
 
-def check_spd(name: str, M: np.ndarray, *, rtol: float = SYMMETRY_RTOL) -> np.ndarray:
+def check_spd(name: str, M: np.ndarray, *, rtol: float = INPUT_SYMMETRY_RTOL) -> np.ndarray:
     """Require a float matrix ``M = M^T > 0`` (symmetric to ``rtol``, smallest eigenvalue of the
     symmetric part ``> 0``); returns the symmetric part."""
     S = check_symmetric(name, M, rtol=rtol)

@@ -63,6 +63,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from gpc_verify.core.errors import SpecError
+from gpc_verify.core.tolerances import TIGHT_MARGIN_RTOL
 from gpc_verify.core.validate import check_system
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict
 from gpc_verify.design.riccati import solve_stabilizing
@@ -121,8 +122,6 @@ __all__ = [
     "ProjectionInfeasible",
 ]
 
-# A numeric margin below this (relative to the size of the matrix) counts as "no strict margin".
-_TIGHT = 1e-9
 
 
 class DesignLike(Protocol):
@@ -241,7 +240,7 @@ def _evaluate(claims: Iterable[Claim]) -> list[tuple[Claim, str | None, str]]:
 def _numeric_margin(c: Claim) -> tuple[float, float]:
     """(signed margin, scale) from floating-point eigenvalues of the exact matrix: margin > 0
     means the claim holds strictly with that much room; ``scale = max(1, max |M_ij|)`` is what a
-    margin is compared with (a claim is *tight* when ``|margin| <= _TIGHT * scale``).
+    margin is compared with (a claim is *tight* when ``|margin| <= TIGHT_MARGIN_RTOL * scale``).
     Diagnostics only, never a verdict."""
     M = to_floats(c.matrix)
     scale = max(1.0, float(np.max(np.abs(M))))      # claim matrices are never empty
@@ -381,7 +380,7 @@ def certify(kind: str, inputs: Mapping[str, Any], variables: Mapping[str, Any], 
         raw_claims = spec.variable_claims(inp, _round_vars(raw, None))
         margins0 = {c.name: _numeric_margin(c)[0] for c in raw_claims if c.relation != ZERO}
         tight0 = [c.name for c in raw_claims if c.relation != ZERO
-                  and abs(_numeric_margin(c)[0]) <= _TIGHT * _numeric_margin(c)[1]]
+                  and abs(_numeric_margin(c)[0]) <= TIGHT_MARGIN_RTOL * _numeric_margin(c)[1]]
     except ZeroDivisionError:  # pragma: no cover - excluded by the input claims
         margins0, tight0 = {}, []
 
@@ -446,12 +445,12 @@ def certify(kind: str, inputs: Mapping[str, Any], variables: Mapping[str, Any], 
     codes = []
     for c in failing_claims:
         m, scale = _numeric_margin(c)
-        if m < -_TIGHT * scale:
+        if m < -TIGHT_MARGIN_RTOL * scale:
             codes.append("violated")
             diag.append(f"'{c.name}' is violated by the numeric solution (numeric margin {m:.3e}: "
                         f"{'largest eigenvalue' if c.relation in (ND, NSD) else 'smallest eigenvalue'} "
                         f"{-m if c.relation in (ND, NSD) else m:+.3e})")
-        elif m <= _TIGHT * scale:
+        elif m <= TIGHT_MARGIN_RTOL * scale:
             codes.append("no_strict_margin")
             diag.append(f"'{c.name}' is tight (numeric margin {m:.1e} at scale {scale:.1e})")
         else:

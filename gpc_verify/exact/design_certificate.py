@@ -5,14 +5,14 @@ arithmetic (:mod:`gpc_verify.exact.certificates`, re-checked by ``gpc-verify che
 
 * Corollary 1 / Corollary 2 designs (LMI solutions) and audits of given gains: the design's own
   variables, rounded (Corollaries: from 10 digits on) and projected. A proof for a rounded point
-  whose gain ``K_u`` is more than :data:`GAIN_RTOL` (relative) from the design's does not count:
+  whose gain ``K_u`` is more than :data:`STRICT_GAIN_RTOL` (relative) from the design's does not count:
   the status is then ``inconclusive`` and the reason says how far the point is.
 * Theorem 1 / Theorem 2 designs solve the Riccati *equation* (the stabilizing solution): the
   inequality of the theorem holds with equality, which no rounding can prove. A **strict
   variant** is certified instead: the stabilizing solution of the same equation with ``2Q``
   replaced by ``2(1 + delta) Q`` (so the theorem's left-hand side is ``-2 delta Q < 0``), with
   ``delta`` decreased from ``1e-9`` until the certified gain ``K_u = B^T R`` is within
-  :data:`GAIN_RTOL` (relative, max-abs) of the design's gain. The certificate's notes and the
+  :data:`STRICT_GAIN_RTOL` (relative, max-abs) of the design's gain. The certificate's notes and the
   ``certificate`` entry of ``design --json`` say so and give the distance.
 """
 
@@ -23,8 +23,8 @@ from typing import Any
 
 import numpy as np
 
-GAIN_RTOL = 1e-8
-"""Largest relative distance ``max|K_cert - K_design| / max|K_design|`` of a strict variant's gain."""
+from gpc_verify.core.tolerances import STRICT_GAIN_RTOL
+
 STRICT_DELTAS = (1e-9, 1e-10, 1e-11, 1e-12)
 """The ``delta`` of ``2(1 + delta) Q`` tried in turn for Riccati-equation designs."""
 
@@ -63,9 +63,9 @@ def certify_spec_design(spec: Any, design: Any, *, max_digits: int = 40) -> tupl
         Kc = np.array([[float(v) for v in row] for row in cert.derived["K_u"]])
         K0 = np.asarray(design.K_u, float)
         variant["gain_distance_relative"] = float(np.max(np.abs(Kc - K0)) / max(float(np.max(np.abs(K0))), 1e-300))
-        variant["gain_rtol"] = GAIN_RTOL
+        variant["gain_rtol"] = STRICT_GAIN_RTOL
     status = "proved" if cert.proved else "inconclusive"
-    far = status == "proved" and variant.get("gain_distance_relative", 0.0) > GAIN_RTOL
+    far = status == "proved" and variant.get("gain_distance_relative", 0.0) > STRICT_GAIN_RTOL
     if far:
         # a proof for a point whose gain is not the design's gain does not certify the design
         status = "inconclusive"
@@ -77,7 +77,7 @@ def certify_spec_design(spec: Any, design: Any, *, max_digits: int = 40) -> tupl
     if far:
         dist = variant["gain_distance_relative"]
         summary["reason"] = (f"the certified point's gain is {dist:.2e} (relative) from the "
-                             f"design's, more than {GAIN_RTOL:g}: " + "; ".join(cert.notes))
+                             f"design's, more than {STRICT_GAIN_RTOL:g}: " + "; ".join(cert.notes))
     elif status != "proved":
         summary["reason"] = cert.reason or cert.outcome.summary
     return cert, summary
@@ -89,7 +89,7 @@ def _strict_riccati(spec: Any, design: Any, max_digits: int) -> tuple[Any, dict[
     ``X`` solves ``X A + A^T X - X G X + Qc(delta) = 0`` with ``G = gamma B B^T`` (Theorem 1) or
     ``gamma B B^T - I`` (Theorem 2) and ``Qc(delta) = 2(1 + delta) Q`` (``+ mu^2 I`` for Theorem 2),
     so the theorem's left-hand side at ``X`` is ``-2 delta Q``; the rounding starts at 12 digits
-    so that the certified gain stays within :data:`GAIN_RTOL` of the design's.
+    so that the certified gain stays within :data:`STRICT_GAIN_RTOL` of the design's.
     """
     from gpc_verify.design.riccati import solve_stabilizing
     from gpc_verify.exact.certificates import certify
@@ -115,8 +115,8 @@ def _strict_riccati(spec: Any, design: Any, max_digits: int) -> tuple[Any, dict[
         variant = {"strict_variant": f"stabilizing solution of the Riccati equation of {design.method} with 2Q "
                                      f"replaced by 2(1 + delta) Q, delta = {delta:g}: the theorem's left-hand "
                                      "side is -2 delta Q < 0 before rounding",
-                   "delta": delta, "gain_distance_relative": rel, "gain_rtol": GAIN_RTOL}
-        if cert.proved and rel <= GAIN_RTOL:
+                   "delta": delta, "gain_distance_relative": rel, "gain_rtol": STRICT_GAIN_RTOL}
+        if cert.proved and rel <= STRICT_GAIN_RTOL:
             break
     assert cert is not None
     cert.notes.append(str(variant["strict_variant"]))

@@ -34,13 +34,10 @@ import numpy as np
 import sympy as sp
 
 from gpc_verify.core.errors import SpecError
+from gpc_verify.core.tolerances import LIPSCHITZ_RATIO_ATOL, LIPSCHITZ_RATIO_RTOL
 from gpc_verify.inputs.model import Nonlinearity
 
 _ONE_LIPSCHITZ = {"sin", "cos", "tanh", "atan", "abs", "sat"}
-RATIO_RTOL = 1e-6
-"""A sampled ratio counts as a violation when it exceeds ``mu (1 + RATIO_RTOL) + RATIO_ATOL`` in
-floating point and the excess is confirmed in 50-digit arithmetic."""
-RATIO_ATOL = 1e-9
 SEED = 0
 """Seed of the attack (fixed, so a spec is accepted or refused the same way on every run)."""
 
@@ -250,7 +247,7 @@ def check_declared(f: Nonlinearity, *, n_pairs: int = 3000, n_local: int = 4, se
     best = float(np.max(r))
     witness = (X[int(np.argmax(r))], Y[int(np.argmax(r))])
     # one acceptance threshold for the sampled pairs, the local searches and the verdict
-    threshold = mu * (1 + RATIO_RTOL) + RATIO_ATOL
+    threshold = mu * (1 + LIPSCHITZ_RATIO_RTOL) + LIPSCHITZ_RATIO_ATOL
     local_searches = 0
     if best <= threshold:
         # local optimisation from the best sampled pairs
@@ -284,4 +281,5 @@ def check_declared(f: Nonlinearity, *, n_pairs: int = 3000, n_local: int = 4, se
     status = "not refuted"
     return LipschitzReport(mu, status, bound, best, pairs, seed,
                            {"method": f"{pairs} sampled and locally optimised pairs (seed {seed})",
-                            "tolerance": RATIO_RTOL, "sampled_pairs": sampled, "local_searches": local_searches})
+                            "tolerance": LIPSCHITZ_RATIO_RTOL, "sampled_pairs": sampled,
+                            "local_searches": local_searches})

@@ -21,6 +21,8 @@ from typing import Any
 
 import matplotlib
 
+from gpc_verify.core.tolerances import SIMPLIFY_TOL
+
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
@@ -103,8 +105,6 @@ MAX_POINTS = 400
 """Samples per curve after :func:`thin` (about two per horizontal pixel of a report figure)."""
 
 
-SIMPLIFY_TOL = 4e-3
-"""Largest distance, as a fraction of the plot's width and height, a simplified curve may move."""
 
 
 def _rdp_keep(x: np.ndarray, y: np.ndarray, tol: float) -> np.ndarray:

@@ -30,6 +30,7 @@ import numpy as np
 
 from gpc_verify.core.errors import SpecError
 from gpc_verify.core.solverlog import capture, describe, summarize
+from gpc_verify.core.tolerances import CONSENSUS_RATIO, CONVERGENCE_RTOL
 from gpc_verify.core.verdict import jsonable
 from gpc_verify.design.methods import audit_given, design_for_spec, xi_hat
 from gpc_verify.inputs.model import Topology, is_connected
@@ -42,10 +43,6 @@ from gpc_verify.run.simulate import simulate
 REPRODUCED, CONSISTENT, NOT_REPRODUCIBLE, CONTRADICTED = (
     "reproduced", "consistent", "not reproducible", "contradicted")
 
-#: consensus threshold: final disagreement / initial disagreement
-CONSENSUS_RATIO = 1e-3
-#: J_x(t) is "converged" when its relative increase over the last quarter of the horizon is below
-CONVERGENCE_RTOL = 1e-3
 #: horizon of the audit runs (long enough for J* integrals to settle on the examples)
 AUDIT_HORIZON = 30.0
 

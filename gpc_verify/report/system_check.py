@@ -7,7 +7,7 @@ the suite knows about the paper (Xi et al., Theorems 1-2, Corollaries 1-2):
     The theorem's matrix condition for the designed gains (Theorem 1's Riccati inequality
     ``RA + A^T R - gamma R B B^T R + 2Q <= 0``, Theorem 2's, or the corollaries' LMIs), decided by
     the exact certificate of :mod:`gpc_verify.exact.design_certificate` (for Riccati-equation designs, the
-    strict variant ``2Q -> 2(1 + delta) Q`` whose gain is within ``GAIN_RTOL`` of the design's).
+    strict variant ``2Q -> 2(1 + delta) Q`` whose gain is within ``STRICT_GAIN_RTOL`` of the design's).
 ``consensus``
     ``lim (x_i - x_k) = 0`` under the spec's ``[protocol] reset`` rule. ``guaranteed`` only when a
     statement the suite proves covers the system: ``R.consensus-hold`` (reset ``hold``, Theorem 1's
@@ -38,6 +38,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from gpc_verify.core.errors import GpcError, SimulationDiverged, SpecError
+from gpc_verify.core.tolerances import CHECK_BOUNDARY_RTOL, GAIN_MATCH_RTOL, PERIOD_MAP_RADIUS_TOL
 
 if TYPE_CHECKING:
     from gpc_verify.inputs.spec import Spec
@@ -50,16 +51,10 @@ __all__ = ["GUARANTEED", "NOT_GUARANTEED", "VIOLATED", "CheckResult", "Guarantee
 GUARANTEED, NOT_GUARANTEED, VIOLATED = "guaranteed", "not-guaranteed", "violated"
 STATUSES = (GUARANTEED, NOT_GUARANTEED, VIOLATED)
 
-BOUNDARY_TOLERANCE = 1e-4
-"""Relative width of the boundary's final bracket in ``check`` (the margin is reported to this width)."""
 BOUNDARY_GRID = 15
-RADIUS_TOL = 1e-9
-"""A period-map radius above ``1 + RADIUS_TOL`` is evidence that consensus is unstable."""
 MAX_PERIOD_MAP_DIM = 400
 """The period map is computed only when ``N d`` is at most this (its matrix exponentials are
 ``N d x N d``); above it the boundary is left to ``gpc-verify boundary``."""
-GAIN_MATCH_RTOL = 1e-8
-"""``K_u = B^T R`` for given gains: relative max-abs distance accepted."""
 
 #: the paper's consensus conclusion of each design method (all refuted by the suite)
 PAPER_CONSENSUS = {"theorem1": "T1.consensus", "theorem2": "T2.consensus", "corollary1": "C1.statement",
@@ -262,14 +257,14 @@ def summary_line(res: CheckResult) -> str:
 # --------------------------------------------------------------------------------------
 
 
-def check_spec(spec: Spec, *, simulate: bool = True, boundary_tolerance: float = BOUNDARY_TOLERANCE) -> CheckResult:
+def check_spec(spec: Spec, *, simulate: bool = True, boundary_tolerance: float = CHECK_BOUNDARY_RTOL) -> CheckResult:
     """The guarantees of a validated spec (see :func:`check_run`)."""
     from gpc_verify.run.pipeline import SpecRun
 
     return check_run(SpecRun(str(spec.source), "", spec), simulate=simulate, boundary_tolerance=boundary_tolerance)
 
 
-def check_run(run: SpecRun, *, simulate: bool = True, boundary_tolerance: float = BOUNDARY_TOLERANCE,
+def check_run(run: SpecRun, *, simulate: bool = True, boundary_tolerance: float = CHECK_BOUNDARY_RTOL,
               design: Any = None, sim: Any = None) -> CheckResult:
     """Decide ``hypotheses``, ``consensus`` and ``cost_bound`` for the spec of ``run``.
 
@@ -485,7 +480,7 @@ def _consensus(spec: Any, design: Any, hyp: Guarantee, sim: Any, sim_error: str 
     if pm is not None:
         evidence["period map"] = pm
         margin["radius now"] = pm["radius"]
-        if pm["criterion"] and pm["radius"] > 1 + RADIUS_TOL:
+        if pm["criterion"] and pm["radius"] > 1 + PERIOD_MAP_RADIUS_TOL:
             violated.append(f"the linearized period map at consensus has radius {pm['radius']:.6g} > 1")
     if sim is not None:
         from gpc_verify.search import falsify as F

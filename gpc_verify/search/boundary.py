@@ -100,6 +100,14 @@ import scipy.linalg as sla
 from scipy.integrate import solve_ivp
 
 from gpc_verify.core.errors import DesignError, SimulationBudgetExceeded, SimulationDiverged, SpecError
+from gpc_verify.core.tolerances import (
+    ALONG_AGREEMENT,
+    BOUNDARY_BRACKET_RTOL,
+    SAME_RADIUS_RTOL,
+    SETTLE_CHECK_TOL,
+    SETTLE_TOL,
+    TREND_FACTOR,
+)
 
 if TYPE_CHECKING:
     from gpc_verify.search.falsify import Case
@@ -123,29 +131,19 @@ __all__ = [
 
 PARAMETERS = ("gamma", "dwell", "epsilon")
 LINEARIZATIONS = ("constant", "along-trajectory", "limit")
-DEFAULT_TOLERANCE = 1e-6
-"""Relative width of the final bracket of the threshold (``hi / lo - 1``)."""
 DEFAULT_GRID = 25
 CHECK_OFFSET = 0.02
 """The side checks simulate at ``threshold * (1 -/+ CHECK_OFFSET)``."""
 CHECK_SCALE = 1e-3
 """The side checks start from the spec's mean plus ``CHECK_SCALE`` times its disagreement (local criterion)."""
-TREND_FACTOR = 10.0
-"""Growth (decay) of the disagreement envelope over the window that establishes the trend."""
 WINDOW_FACTOR = 100.0
 """The window lasts the periods in which the predicted factor ``rho^n`` reaches ``WINDOW_FACTOR`` (its inverse)."""
-SETTLE_TOL = 1e-8
-"""``Df`` has settled on the synchronous trajectory when it moves by at most this (relative to ``max(1, |A|)``)."""
-SETTLE_CHECK_TOL = 1e-6
-"""A side check's window starts when ``|Df(xbar(t)) - J_inf|`` stays below this (relative to ``max(1, |A|)``)."""
 ESCAPE = 1e12
 """A synchronous trajectory with ``max |s| >= ESCAPE`` has left every compact set of interest."""
 _MAX_CHECK_INTERVALS = 20000
 _MAX_MEAN_EXPONENT = 600.0
 """A side check's horizon keeps ``(max Re lambda(A) + mu) h`` below this, so that the mean stays finite."""
 _ALONG_SUBSTEPS = 8
-ALONG_AGREEMENT = 0.02
-"""Two finite-horizon (along-trajectory) radii within this relative distance count as the same attractor."""
 _AGENT_FLOW_RHS = 200_000
 """Work budget (right-hand-side evaluations) of one continuation ``s' = A s + f(s)``."""
 _MEAN_RUN_RHS_PER_INTERVAL = 200
@@ -644,8 +642,6 @@ def _search(rho: Callable[[float], float], value: float, lo: float, hi: float, t
     return out
 
 
-SAME_RADIUS_RTOL = 1e-6
-"""Two radii of constant or limit linearizations within this relative distance are the same attractor's."""
 
 
 def same_attractor(r_other: float, r_run: float, kind_run: str, kind_other: str) -> bool:
@@ -660,7 +656,7 @@ def same_attractor(r_other: float, r_run: float, kind_run: str, kind_other: str)
 
 
 def boundary(spec: Any, parameter: str, lo: float | None = None, hi: float | None = None, *,
-             tolerance: float = DEFAULT_TOLERANCE, n_grid: int = DEFAULT_GRID, persistent_weight: float = 1.0,
+             tolerance: float = BOUNDARY_BRACKET_RTOL, n_grid: int = DEFAULT_GRID, persistent_weight: float = 1.0,
              check: bool = False, check_offset: float = CHECK_OFFSET) -> BoundaryResult:
     """The threshold of ``parameter`` where the consensus criterion crosses 1 (Theorems 1-2 fail beyond it).
 

@@ -23,6 +23,7 @@ import numpy as np
 import sympy as sp
 
 from gpc_verify.claims.ledger import Context
+from gpc_verify.core.tolerances import BARBALAT_TOL
 from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict
 from gpc_verify.search import falsify as F
 
@@ -91,8 +92,6 @@ def inherited_gap(ctx: Context, source: str, how: str) -> Outcome:
     return Outcome(base.verdict, ev, f"{how}: {base.summary}", scope=base.scope, instances=list(base.instances))
 
 
-BARBALAT_TOL = 1e-6
-"""Relative tolerance (of V(0)) of the integral inequality c int_0^t ||zeta||^2 <= V(0) - V(t)."""
 
 
 BARBALAT_GRAPHS = (((0, 1), (1, 2)), ((0, 1), (1, 2), (0, 2)), ((0, 1), (0, 2), (0, 3)))

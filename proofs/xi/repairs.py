@@ -26,6 +26,7 @@ import sympy as sp
 
 from gpc_verify.claims.ledger import Context, decides
 from gpc_verify.core.budget import work_budget
+from gpc_verify.core.tolerances import JUMP_TOL, REPAIR_BOUNDARY_RTOL
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict, jsonable
 from gpc_verify.inputs.spec import dump_spec, load_spec, parse_spec
 from gpc_verify.run.simulate import simulate
@@ -51,8 +52,6 @@ from ._symbolic import kron, scalar, sym_matrix, sym_symmetric
 
 CONSENSUS_STORED = ("consensus_resets", "corollary1_consensus", "theorem2_consensus", "corollary2_consensus")
 JSTAR_STORED = ("corollary1_jstar", "corollary2_jstar")
-JUMP_TOL = 1e-9
-"""Relative tolerance (of V(0)) of a continuity check of U at simulated switching instants."""
 CROSS_CHECK_MAX_RHS = 40_000
 """Right-hand-side evaluations allowed per simulated case of a repair's falsifier cross-check (a
 deterministic budget, :mod:`gpc_verify.core.budget`): every decided case of these searches needs under
@@ -749,7 +748,6 @@ def check_eps_feasible(ctx: Context) -> Outcome:
 # ======================================================================================
 
 
-BOUNDARY_TOL = 1e-6
 
 
 def boundary_status(res: Any) -> str:
@@ -782,7 +780,7 @@ def check_boundary(ctx: Context) -> Outcome:
         for name, par in (("consensus_resets", "gamma"), ("corollary1_consensus", "epsilon"),
                           ("theorem2_consensus", "gamma"), ("corollary2_consensus", "epsilon")):
             spec = load_spec(TR.COUNTEREXAMPLES / f"{name}.toml")
-            res = boundary(spec, par, tolerance=BOUNDARY_TOL, n_grid=15, check=True, check_offset=CHECK_OFFSET)
+            res = boundary(spec, par, tolerance=REPAIR_BOUNDARY_RTOL, n_grid=15, check=True, check_offset=CHECK_OFFSET)
             chk: dict = res.checks
             row = {"spec": f"gpc_verify/counterexamples/{name}.toml", "parameter": par,
                    "value_in_spec": res.value_in_spec, "linearization": res.linearization,
@@ -807,10 +805,11 @@ def check_boundary(ctx: Context) -> Outcome:
                 by_topo.setdefault(r["topology"], []).append(r["threshold"])
         dwell_dep = any(max(v) / min(v) - 1 > 1e-3 for v in by_topo.values())
         topo_dep = bool(thr) and max(thr) / min(thr) - 1 > 1e-3
-        num = numeric_outcome(len(rows), fails, BOUNDARY_TOL,
+        num = numeric_outcome(len(rows), fails, REPAIR_BOUNDARY_RTOL,
                               "boundary(): radius of the period map linearized along the synchronous trajectory "
                               "of the simulated run (constant for linear agents, limit of Df for Lipschitz ones), "
-                              f"log-bisection to relative width {BOUNDARY_TOL:g}; radius at the threshold = 1 within "
+                              f"log-bisection to relative width {REPAIR_BOUNDARY_RTOL:g}; radius at the threshold = 1 "
+                              "within "
                               "the bracket's radius spread; nonlinear adaptive simulations at threshold x "
                               f"(1 -/+ {CHECK_OFFSET:g}) from a small disagreement decide the side: "
                               f"{CHECK_CRITERION}", ctx.seed,

@@ -18,6 +18,7 @@ import numpy as np
 import sympy as sp
 
 from gpc_verify.claims.ledger import Context, decides
+from gpc_verify.core.tolerances import DISTRIBUTED_TOL, EQ19_TOL, EQ20_CROSS_CHECK_RTOL, EQ20_TOL, JX_GROWTH_TOL
 from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict
 from gpc_verify.design.methods import theorem1_lhs
 from gpc_verify.search import falsify as F
@@ -844,7 +845,6 @@ def _converged_runs_outcome(ctx: Context, check: Callable[[dict, float], RunReco
                                 seed=rr["seed"], worst_key=worst_key)
 
 
-EQ19_TOL = 1e-6
 
 
 @decides_once("T1.eq19")
@@ -860,10 +860,6 @@ def check_eq19(ctx: Context) -> Outcome:
                                    "(19)", "neg_gap")
 
 
-EQ20_TOL = 1e-6
-EQ20_CROSS_CHECK_RTOL = 1e-5
-"""The two computations of ``sum int w'`` (from the weights, and from the accumulator of J*_x(t))
-must agree to this relative error; a run where they do not is inaccurate."""
 
 
 def eq20_record(sd: dict[str, Any], ratio: float) -> RunRecord:
@@ -891,7 +887,6 @@ def check_eq20(ctx: Context) -> Outcome:
                                    "(20)", "neg_rel")
 
 
-GROWTH_TOL = 1e-3
 
 
 @decides_once("T1.assump-bounded")
@@ -901,8 +896,8 @@ def check_assump_bounded(ctx: Context) -> Outcome:
 
     def fn(r: dict) -> tuple[str, bool, dict]:
         g = TR.weight_growth(r["sim"])
-        return "ok", g["relative_growth_last_quarter"] > GROWTH_TOL, g
-    growth = TR.multi_run_outcome(TR.as_runs(ctx, [T1_EXAMPLE], [T1_STORED], rr), fn, GROWTH_TOL,
+        return "ok", g["relative_growth_last_quarter"] > JX_GROWTH_TOL, g
+    growth = TR.multi_run_outcome(TR.as_runs(ctx, [T1_EXAMPLE], [T1_STORED], rr), fn, JX_GROWTH_TOL,
                                   "growth of the largest weight over the last quarter of the horizon",
                                   "weights growing at the horizon", seed=rr["seed"])
     parts = {"property weights_bounded": prop, "growth over the last quarter": growth}
@@ -983,8 +978,6 @@ def check_t1_convergence(ctx: Context) -> Outcome:
 
 
 DISTRIBUTED_DWELLS = [0.2, 1.0]
-DISTRIBUTED_TOL = 1e-4
-"""Relative width of the threshold bracket; thresholds that differ by more than 10x it differ."""
 
 
 def _distributed_spec(spec: Any, graphs: Any, dwell: float) -> Any:
