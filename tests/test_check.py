@@ -315,6 +315,27 @@ def test_report_spec_entry_agrees_with_simulate_for_every_reset_rule(
     assert finals["one"] > 100 * min(finals["keep"], finals["hold"])
 
 
+def test_a_pipeline_run_on_another_horizon_keeps_the_spec_reset_rule_and_tolerances(tmp_path: Path) -> None:
+    """Section V's runs on other signals go through SpecRun.simulate(topology=, horizon=): the spec's
+    reset rule and [simulation] tolerances stay, only the signal or the horizon changes."""
+    import numpy as np
+
+    from gpc_verify.inputs.spec import load_spec
+    from gpc_verify.run.pipeline import SpecRun
+    from gpc_verify.run.simulate import simulate
+
+    p = tmp_path / "resets_keep.toml"
+    p.write_text(dump_spec(_resets_doc(protocol__reset="keep", simulation__horizon=20.0,
+                                       simulation__rtol=1e-7, simulation__atol=1e-9)))
+    run = SpecRun(str(p), "", load_spec(p))
+    short = run.simulate(horizon=3.0)
+    spec = run.spec
+    kept = simulate(spec.agent, spec.Q, run.design, spec.topology, spec.x0, 3.0, reset="keep", rtol=1e-7, atol=1e-9)
+    one = simulate(spec.agent, spec.Q, run.design, spec.topology, spec.x0, 3.0, reset="one", rtol=1e-7, atol=1e-9)
+    assert short.t[-1] == 3.0 and np.array_equal(short.e, kept.e)
+    assert not np.array_equal(short.e, one.e)
+
+
 # --------------------------------------------------------------------------------------
 # falsify --spec: attack the user's own system
 # --------------------------------------------------------------------------------------

@@ -484,7 +484,8 @@ def test_design_for_spec_bundled_examples(name: str) -> None:
 def test_design_methods_table_drives_the_dispatch() -> None:
     from dataclasses import replace
 
-    from gpc_verify.inputs.spec import METHOD_NAMES, design_methods
+    from gpc_verify.inputs.method import METHOD_NAMES
+    from gpc_verify.inputs.spec import design_methods
 
     # the spec files (a layer below the designs) accept exactly the table's methods, in its order
     assert tuple(dz.DESIGN_METHODS) == METHOD_NAMES == design_methods()

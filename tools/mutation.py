@@ -83,6 +83,7 @@ TARGETS: dict[str, list[str]] = {
                                    "tests/test_counterexamples_exact.py"],
     "gpc_verify/inputs/model.py": ["tests/test_spec.py"],
     "gpc_verify/inputs/spec.py": ["tests/test_spec.py"],
+    "gpc_verify/inputs/method.py": ["tests/test_spec.py"],
     "gpc_verify/inputs/lipschitz.py": ["tests/test_spec.py"],
     "gpc_verify/inputs/limits.py": ["tests/test_cli.py"],
     "gpc_verify/search/falsify.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
@@ -503,7 +504,7 @@ def find(module: str, function: str, text: str, before: str, after: str) -> list
 
 GROUPS: dict[str, tuple[str, ...]] = {
     "design": ("design", "riccati", "sdp", "numeric", "conditions", "audit", "design_result", "methods", "result"),
-    "inputs": ("model", "spec", "limits", "lipschitz", "resources", "validate"),
+    "inputs": ("model", "spec", "method", "limits", "lipschitz", "resources", "validate"),
     "run": ("simulate", "pipeline"),
     "certificates": ("exact", "projection", "cert_kinds", "cert_check", "certificates", "design_certificate",
                      "rational", "kinds", "checker"),

@@ -23,7 +23,16 @@ from typing import Any
 
 import numpy as np
 
-from gpc_verify.claims.registry import Claim, Registry, RegistryError, check_modules, registry, trusted_sys_path
+from gpc_verify.claims.registry import (
+    Claim,
+    Origin,
+    Registry,
+    RegistryError,
+    Role,
+    check_modules,
+    registry,
+    trusted_sys_path,
+)
 from gpc_verify.core import solverlog
 from gpc_verify.core.budget import work_budget
 from gpc_verify.core.errors import SimulationBudgetExceeded, SimulationDiverged
@@ -84,8 +93,8 @@ class Obligation:
     method: str
     check: Callable[[Context], Outcome]
     order: int = 0
-    role: str = "step"
-    origin: str = "paper"
+    role: str = Role.STEP.value
+    origin: str = Origin.PAPER.value
     depends_on: tuple[str, ...] = ()
     repairs: tuple[str, ...] = ()
     property: str | None = None

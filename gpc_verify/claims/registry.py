@@ -24,6 +24,7 @@ import tomllib
 from collections import Counter
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from enum import Enum
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -32,11 +33,40 @@ from typing import Any
 from gpc_verify.core.errors import GpcError
 from gpc_verify.core.verdict import Kind
 
-ROLES = ("conclusion", "hypothesis", "step", "lemma", "assumption", "remark", "repair", "reproduction")
-"""What a claim is in the paper's argument (the report's severity rule reads it)."""
 
-ORIGINS = ("paper", "suite")
-"""``paper``: the paper claims it. ``suite``: the suite's own statement, never shown as the paper's."""
+class Role(str, Enum):
+    """What a claim is in the paper's argument (the report's severity rule reads it). A member equals
+    its value, so claims and JSON output hold the plain names of the paper file."""
+
+    CONCLUSION = "conclusion"
+    HYPOTHESIS = "hypothesis"
+    STEP = "step"
+    LEMMA = "lemma"
+    ASSUMPTION = "assumption"
+    REMARK = "remark"
+    REPAIR = "repair"
+    REPRODUCTION = "reproduction"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+class Origin(str, Enum):
+    """Who states a claim: ``paper``, the paper claims it; ``suite``, the suite's own statement (a
+    repair), never shown as the paper's."""
+
+    PAPER = "paper"
+    SUITE = "suite"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+ROLES = tuple(r.value for r in Role)
+"""The accepted ``role`` names of a ``[[claim]]``, in :class:`Role`'s order."""
+
+ORIGINS = tuple(o.value for o in Origin)
+"""The accepted ``origin`` names of a ``[[claim]]``."""
 
 DEFAULT_PAPER = "xi"
 ENV_VAR = "GPC_VERIFY_PAPER"
@@ -187,7 +217,7 @@ class Registry:
                 if user not in seen:
                     seen.add(user)
                     stack.append(user)
-        return tuple(c.id for c in self.claims if c.id in seen and c.role == "conclusion")
+        return tuple(c.id for c in self.claims if c.id in seen and c.role == Role.CONCLUSION)
 
     def property_of(self, name: str) -> Property:
         if name not in self.properties:
@@ -280,7 +310,7 @@ def _parse_claim(where: str, d: dict[str, Any]) -> Claim:
     role = _str(where, d, "role")
     if role not in ROLES:
         raise RegistryError(f"{where}.role: must be one of {list(ROLES)}, got {_short(role)}")
-    origin = _str(where, d, "origin", "paper")
+    origin = _str(where, d, "origin", Origin.PAPER.value)
     if origin not in ORIGINS:
         raise RegistryError(f"{where}.origin: must be one of {list(ORIGINS)}, got {_short(origin)}")
     kind = _str(where, d, "kind")
@@ -517,7 +547,7 @@ def validate(reg: Registry) -> None:
             bad = [r for r in refs if r not in known]
             if bad:
                 raise RegistryError(f"{w}.{ref_field}: unknown claim(s) {bad[:10]}")
-        if c.repairs and c.origin != "suite":
+        if c.repairs and c.origin != Origin.SUITE:
             raise RegistryError(f"{w}.repairs: only a suite statement (origin = \"suite\") repairs a claim")
         if c.id in c.corrected_by:
             raise RegistryError(f"{w}.corrected_by: a claim cannot be its own correction")

@@ -16,6 +16,8 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
+from gpc_verify.inputs.method import Method
+
 VERDICT_STYLE = {"proved": "bold green", "proved on instances": "green", "holds": "blue", "refuted": "bold red",
                  "inconclusive": "yellow",
                  "not refuted": "green", "undecided": "yellow", "pass": "green", "FAIL": "bold red",
@@ -90,8 +92,8 @@ def checks_table(checks: Sequence[Any], title: str = "checks") -> Table:
 
 def print_design(out: Console, spec: Any, design: Any) -> None:
     """``gpc-verify design``: the method, the gains, the certificate and the checks."""
-    label = {"theorem1": "R", "theorem2": "P", "corollary1": "Rt^-1", "corollary2": "Pt^-1",
-             "given": "certificate R"}.get(design.method, "R")
+    label = {Method.THEOREM1: "R", Method.THEOREM2: "P", Method.COROLLARY1: "Rt^-1", Method.COROLLARY2: "Pt^-1",
+             Method.GIVEN: "certificate R"}.get(design.method, "R")
     from gpc_verify.core.solverlog import describe
 
     sv = describe(design.solver) or {}

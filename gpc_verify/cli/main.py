@@ -17,6 +17,7 @@ from typing import Any
 
 from gpc_verify.core.errors import DesignError, GpcError, SpecError
 from gpc_verify.core.outputs import default_output_dir
+from gpc_verify.inputs.method import Method
 
 DEFAULT_SEED = 20261214
 
@@ -189,7 +190,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     out = res.to_json()
     checked = _check_result(spec, design, res)
     out["design_method"] = design.method
-    if design.method == "given":
+    if design.method == Method.GIVEN:
         out["certificate_note"] = ("J*_{x(0)} uses the audit's certificate R" if design.R is not None
                                    else "no certificate R exists: J*_{x(0)} and V are not available")
     refutations = decide_refutations(spec, design, res)

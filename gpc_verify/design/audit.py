@@ -32,6 +32,7 @@ from gpc_verify.design.conditions import audit_lhs, theorem1_lhs, theorem2_lhs
 from gpc_verify.design.numeric import inequality_check, lmax, lmin, norm2, positive_check, scale_of, symmetrize
 from gpc_verify.design.result import Design
 from gpc_verify.design.sdp import solve_sdp
+from gpc_verify.inputs.method import RICCATI_METHODS, Method
 from gpc_verify.inputs.model import is_stabilizable
 
 __all__ = ["Audit", "AuditVariant", "audit_given"]
@@ -128,9 +129,9 @@ def _certificate_checks(R: np.ndarray, A: np.ndarray, B: np.ndarray, Q: np.ndarr
                         rtol: float) -> tuple[list[Check], float]:
     """A-posteriori checks that ``R`` certifies ``K_u`` for the theorem's (non-strict) inequality."""
     R, sym = symmetrize(R, "R")
-    lhs = theorem1_lhs(R, A, B, Q, gamma) if form == "theorem1" else theorem2_lhs(R, A, B, Q, gamma, mu)
-    tol = rtol * scale_of(R @ A, gamma * K_u.T @ K_u, 2 * Q, R @ R if form == "theorem2" else Q)
-    thm = "Theorem 1" if form == "theorem1" else "Theorem 2"
+    lhs = theorem1_lhs(R, A, B, Q, gamma) if form == Method.THEOREM1 else theorem2_lhs(R, A, B, Q, gamma, mu)
+    tol = rtol * scale_of(R @ A, gamma * K_u.T @ K_u, 2 * Q, R @ R if form == Method.THEOREM2 else Q)
+    thm = "Theorem 1" if form == Method.THEOREM1 else "Theorem 2"
     checks = [
         inequality_check(lhs, thm, tol, f"non-strict (the theorem's <= 0); tol = {rtol:g} * scale"),
         check_le("B^T R = K_u: max|B^T R - K_u|", float(np.max(np.abs(B.T @ R - K_u))), 0.0,
@@ -315,8 +316,8 @@ def audit_given(A: ArrayLike, B: ArrayLike, Q: ArrayLike, K_u: ArrayLike, gamma:
     gamma = None if gamma is None else check_positive("design.gamma", gamma)
     mu = check_positive("agent.lipschitz", mu, allow_zero=True)
     epsilon = None if epsilon is None else check_positive("design.epsilon", epsilon)
-    form = form or ("theorem2" if mu > 0 else "theorem1")
-    if form not in ("theorem1", "theorem2"):
+    form = form or (Method.THEOREM2.value if mu > 0 else Method.THEOREM1.value)
+    if form not in RICCATI_METHODS:
         raise SpecError("design.form", f"must be 'theorem1' or 'theorem2', got {form!r}")
     R_given = None if R is None else as_matrix("design.R", R, d, d)
     K_w_given = None if K_w is None else as_matrix("design.K_w", K_w, d, d)
@@ -392,7 +393,7 @@ def audit_given(A: ArrayLike, B: ArrayLike, Q: ArrayLike, K_u: ArrayLike, gamma:
     solver = {"name": "cvxpy + CLARABEL", "audit_form": form, "certificate_variant": chosen.name if chosen else None,
               "status": basis.status, "margin": main.margin, "posteriori_margin": main.posteriori_margin,
               "objective": basis.objective, "solve_time": basis.solve_time, **settings}
-    design = Design("given", basis.gamma if chosen else gamma_used, epsilon, chosen.R if chosen else None,
+    design = Design(Method.GIVEN.value, basis.gamma if chosen else gamma_used, epsilon, chosen.R if chosen else None,
                     K_u, K_w_theorem, list(basis.checks), solver, list(notes), mu=mu)
     for v in variants:
         checks += [Check(f"[{v.name}] {c.name}", c.value, c.tolerance, c.passed, c.detail) for c in v.checks]

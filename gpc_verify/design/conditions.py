@@ -22,6 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from gpc_verify.inputs.method import RICCATI_METHODS, Method
+
 __all__ = ["audit_lhs", "theorem1_lhs", "theorem2_lhs", "xi_hat", "xi_tilde"]
 
 
@@ -108,11 +110,11 @@ def audit_lhs(form: str, A: Any, Q: Any, K_u: Any, R: Any, gamma: Any, mu: Any =
     complement form of Theorem 2, since ``P(gamma BB^T - I)P = gamma K_u^T K_u - PP`` when
     ``B^T P = K_u``.
     """
-    if form not in ("theorem1", "theorem2"):
+    if form not in RICCATI_METHODS:
         raise ValueError(f"audit_lhs: form must be 'theorem1' or 'theorem2', got {form!r}")
     d = A.shape[0]
     top = R @ A + A.T @ R - gamma * (K_u.T @ K_u) + 2 * Q
-    if form == "theorem1":
+    if form == Method.THEOREM1:
         return _assemble([[top]])
     I = _eye(d, A, Q, K_u, R)
     return _assemble([[top + mu**2 * I, R], [R, -I]])

@@ -69,6 +69,7 @@ from gpc_verify.design.numeric import (
 from gpc_verify.design.result import Design
 from gpc_verify.design.riccati import python_control_mateqn, riccati_checks, stabilizing_solution
 from gpc_verify.design.sdp import SdpResult, solve_sdp, status_words
+from gpc_verify.inputs.method import Method
 from gpc_verify.inputs.model import is_stabilizable
 
 if TYPE_CHECKING:
@@ -210,7 +211,7 @@ def design_theorem1(A: ArrayLike, B: ArrayLike, Q: ArrayLike, gamma: float) -> D
     solver = {"name": "python-control care", "care_method": care_method, "route": "riccati",
               "R_control": X_ctrl, "R_scipy": X_scipy, "R_schur": X_schur, "differences": diffs,
               "hamiltonian": schur_info, "tolerance": tol}
-    return Design("theorem1", gamma, None, R, K_u, K_w, checks, solver, notes)
+    return Design(Method.THEOREM1.value, gamma, None, R, K_u, K_w, checks, solver, notes)
 
 
 
@@ -309,7 +310,7 @@ def design_theorem2(A: ArrayLike, B: ArrayLike, Q: ArrayLike, gamma: float, mu: 
                 K_u, K_w = gains(P, B)
                 solver: dict[str, Any] = {"name": "ordered Schur (scipy.linalg.schur, sort='lhp')", "route": "riccati",
                           "hamiltonian": riccati_info}
-                return Design("theorem2", gamma, None, P, K_u, K_w, checks, solver, notes, mu=mu)
+                return Design(Method.THEOREM2.value, gamma, None, P, K_u, K_w, checks, solver, notes, mu=mu)
             riccati_info["reason"] = "Riccati solution fails: " + "; ".join(
                 c.name for c in checks if not c.passed)
         if route == "riccati":
@@ -327,7 +328,7 @@ def design_theorem2(A: ArrayLike, B: ArrayLike, Q: ArrayLike, gamma: float, mu: 
     K_u, K_w = gains(P, B)
     solver = {**sdp.info(), "route": "lmi", "margin": delta,
               "objective": "minimize trace(Pt^{-1}) = trace(P)", "riccati_attempt": riccati_info}
-    return Design("theorem2", gamma, None, P, K_u, K_w, checks, solver, notes + sdp.notes, Rtilde=Pt, mu=mu)
+    return Design(Method.THEOREM2.value, gamma, None, P, K_u, K_w, checks, solver, notes + sdp.notes, Rtilde=Pt, mu=mu)
 
 
 
@@ -354,7 +355,7 @@ def _design_corollary(which: str, A: ArrayLike, B: ArrayLike, Q: ArrayLike, epsi
     delta = lmi_margin(A, B, Q)
     Rt = cp.Variable((d, d), symmetric=True)
     g = cp.Variable()
-    cor2 = which == "corollary2"
+    cor2 = which == Method.COROLLARY2
     Xi = xi_hat(Rt, A, B, Q, g, mu) if cor2 else xi_tilde(Rt, A, B, Q, g)
     n = Xi.shape[0]
     # Rt >= I/eps is imposed with the relative margin MARGIN_RTOL: at the optimum this constraint is
@@ -457,7 +458,7 @@ def design_corollary1(A: ArrayLike, B: ArrayLike, Q: ArrayLike, epsilon: float, 
     DesignError
         The LMI has no solution.
     """
-    return _design_corollary("corollary1", A, B, Q, epsilon, 0.0, objective, gamma_max)
+    return _design_corollary(Method.COROLLARY1.value, A, B, Q, epsilon, 0.0, objective, gamma_max)
 
 
 def design_corollary2(A: ArrayLike, B: ArrayLike, Q: ArrayLike, epsilon: float, mu: float,
@@ -467,7 +468,7 @@ def design_corollary2(A: ArrayLike, B: ArrayLike, Q: ArrayLike, epsilon: float, 
     As :func:`design_corollary1` with Corollary 2's ``Xi^`` (Lipschitz constant ``mu``);
     ``P = Pt^{-1}`` satisfies Theorem 2's inequality strictly (Schur complement).
     """
-    return _design_corollary("corollary2", A, B, Q, epsilon, mu, objective, gamma_max)
+    return _design_corollary(Method.COROLLARY2.value, A, B, Q, epsilon, mu, objective, gamma_max)
 
 
 
@@ -569,24 +570,24 @@ def _run_corollary2(spec: Spec) -> Design:
 
 def _run_given(spec: Spec) -> Design:
     ds, ag = spec.design, spec.agent
-    form = "theorem2" if ag.f is not None else "theorem1"
+    form = Method.THEOREM2.value if ag.f is not None else Method.THEOREM1.value
     return audit_given(ag.A, ag.B, spec.Q, _need(spec, "K_u"), ds.gamma, ag.mu, ds.epsilon, ds.R,
                        spec.x0, K_w=ds.K_w, form=form).design
 
 
 DESIGN_METHODS: dict[str, MethodSpec] = {
     m.name: m for m in (
-        MethodSpec("theorem1", "Theorem 1", ("gamma",), False,
+        MethodSpec(Method.THEOREM1.value, "Theorem 1", ("gamma",), False,
                    "stabilizing solution of RA + A^T R - gamma R B B^T R + 2Q = 0", _run_theorem1,
                    _solve_theorem1),
-        MethodSpec("theorem2", "Theorem 2", ("gamma",), True,
+        MethodSpec(Method.THEOREM2.value, "Theorem 2", ("gamma",), True,
                    "P > 0 with PA + A^T P - P(gamma BB^T - I)P + 2Q + mu^2 I <= 0 (Riccati, else LMI)",
                    _run_theorem2, _solve_theorem2),
-        MethodSpec("corollary1", "Corollary 1", ("epsilon",), False,
+        MethodSpec(Method.COROLLARY1.value, "Corollary 1", ("epsilon",), False,
                    "LMI Xi~ < 0 in (gamma, Rt), Rt >= I/epsilon", _run_corollary1, _solve_corollary1),
-        MethodSpec("corollary2", "Corollary 2", ("epsilon",), True,
+        MethodSpec(Method.COROLLARY2.value, "Corollary 2", ("epsilon",), True,
                    "LMI Xi^ < 0 in (gamma, Pt), Pt >= I/epsilon", _run_corollary2, _solve_corollary2),
-        MethodSpec("given", "Theorem 1 / Theorem 2 (audit of given gains)", ("K_u",), False,
+        MethodSpec(Method.GIVEN.value, "Theorem 1 / Theorem 2 (audit of given gains)", ("K_u",), False,
                    "audit: some R > 0 with B^T R = K_u satisfies the theorem's inequality", _run_given),
     )
 }

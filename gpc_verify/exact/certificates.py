@@ -98,6 +98,7 @@ from gpc_verify.exact.rational import (
     to_fraction,
     to_fraction_matrix,
 )
+from gpc_verify.inputs.method import RICCATI_METHODS, Method
 
 __all__ = [
     "FORMAT",
@@ -466,8 +467,8 @@ def certify(kind: str, inputs: Mapping[str, Any], variables: Mapping[str, Any], 
     if code == "no_strict_margin":
         if context:
             reason += f"; {context}"
-        elif spec.name in ("theorem1", "theorem2"):
-            fn = "certify_theorem1_strict" if spec.name == "theorem1" else "certify_theorem2_strict"
+        elif spec.name in RICCATI_METHODS:
+            fn = "certify_theorem1_strict" if spec.name == Method.THEOREM1 else "certify_theorem2_strict"
             reason += ("; a stabilizing solution of the Riccati equation (the " + spec.source + " design) makes "
                        "the inequality an equality, which rounding cannot prove; " + fn + " proves the "
                        "hypothesis for a nearby strict solution")
@@ -498,16 +499,16 @@ def _strict_common(which: str, A: object, B: object, Q: object, gamma: object, m
     gf, df = float(g), float(d)
     n = Af.shape[0]
     inputs: dict[str, Any] = {"A": Am, "B": Bm, "Q": Qm, "gamma": g}
-    if which == "theorem1":
+    if which == Method.THEOREM1:
         G = gf * Bf @ Bf.T
         Qc0 = 2 * Qf
-        var_name, kind, fn = "R", "theorem1", "certify_theorem1_strict"
+        var_name, kind, fn = "R", Method.THEOREM1.value, "certify_theorem1_strict"
     else:
         mf = float(to_fraction(mu if mu is not None else 0, "mu"))
         inputs["mu"] = to_fraction(mu if mu is not None else 0, "mu")
         G = gf * Bf @ Bf.T - np.eye(n)
         Qc0 = 2 * Qf + mf**2 * np.eye(n)
-        var_name, kind, fn = "P", "theorem2", "certify_theorem2_strict"
+        var_name, kind, fn = "P", Method.THEOREM2.value, "certify_theorem2_strict"
     Qd = Qc0 + (2 * df * Qf if mode == "scale" else df * np.eye(n))
     X0 = solve_stabilizing(Af, G, Qc0, f"{kind} design (delta = 0)")
     Xd = solve_stabilizing(Af, G, Qd, f"{kind} strict variant (delta = {delta})")
@@ -565,7 +566,7 @@ def certify_theorem1_strict(A: object, B: object, Q: object, gamma: object, delt
     DesignError
         If the Riccati equation has no stabilizing positive definite solution.
     """
-    return _strict_common("theorem1", A, B, Q, gamma, None, delta, mode, max_digits)
+    return _strict_common(Method.THEOREM1, A, B, Q, gamma, None, delta, mode, max_digits)
 
 
 def certify_theorem2_strict(A: object, B: object, Q: object, gamma: object, mu: object, delta: float = 1e-3, *,
@@ -582,7 +583,7 @@ def certify_theorem2_strict(A: object, B: object, Q: object, gamma: object, mu: 
     DesignError
         If the (indefinite) Riccati equation has no stabilizing positive definite solution.
     """
-    return _strict_common("theorem2", A, B, Q, gamma, mu, delta, mode, max_digits)
+    return _strict_common(Method.THEOREM2, A, B, Q, gamma, mu, delta, mode, max_digits)
 
 
 def certify_design(design: DesignLike, A: object, B: object, Q: object, mu: float | None = None, *,
@@ -623,19 +624,19 @@ def certify_design(design: DesignLike, A: object, B: object, Q: object, mu: floa
     base = {"A": A, "B": B, "Q": Q}
     eq_ctx = ("the design solves the Riccati equation (the stabilizing solution), so the inequality holds "
               "with equality and rounding cannot prove it; use {fn} for a strict variant")
-    if method == "theorem1":
-        return certify("theorem1", {**base, "gamma": need("gamma")}, {"R": need("R")}, max_digits=max_digits,
+    if method == Method.THEOREM1:
+        return certify(Method.THEOREM1.value, {**base, "gamma": need("gamma")}, {"R": need("R")}, max_digits=max_digits,
                        context=eq_ctx.format(fn="certify_theorem1_strict"))
-    if method == "theorem2":
-        return certify("theorem2", {**base, "gamma": need("gamma"), "mu": m}, {"P": need("R")},
+    if method == Method.THEOREM2:
+        return certify(Method.THEOREM2.value, {**base, "gamma": need("gamma"), "mu": m}, {"P": need("R")},
                        max_digits=max_digits, context=eq_ctx.format(fn="certify_theorem2_strict"))
-    if method == "corollary1":
-        return certify("corollary1", {**base, "epsilon": need("epsilon")},
+    if method == Method.COROLLARY1:
+        return certify(Method.COROLLARY1.value, {**base, "epsilon": need("epsilon")},
                        {"Rt": need("Rtilde"), "gamma": need("gamma")}, max_digits=max_digits)
-    if method == "corollary2":
-        return certify("corollary2", {**base, "epsilon": need("epsilon"), "mu": m},
+    if method == Method.COROLLARY2:
+        return certify(Method.COROLLARY2.value, {**base, "epsilon": need("epsilon"), "mu": m},
                        {"Pt": need("Rtilde"), "gamma": need("gamma")}, max_digits=max_digits)
-    if method == "given":
+    if method == Method.GIVEN:
         if to_fraction(m, "mu") == 0:
             inp = {**base, "gamma": need("gamma"), "K_u": need("K_u")}
             if getattr(design, "epsilon", None) is not None:

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 
 from gpc_verify.core.tolerances import STRICT_GAIN_RTOL
+from gpc_verify.inputs.method import COROLLARY_METHODS, RICCATI_METHODS, Method
 
 STRICT_DELTAS = (1e-9, 1e-10, 1e-11, 1e-12)
 """The ``delta`` of ``2(1 + delta) Q`` tried in turn for Riccati-equation designs."""
@@ -42,14 +43,14 @@ def certify_spec_design(spec: Any, design: Any, *, max_digits: int = 40) -> tupl
     mu = float(spec.agent.mu)
     method = design.method
     variant: dict[str, Any]
-    if method in ("theorem1", "theorem2"):
+    if method in RICCATI_METHODS:
         cert, variant = _strict_riccati(spec, design, max_digits)
-    elif method in ("corollary1", "corollary2"):
+    elif method in COROLLARY_METHODS:
         from gpc_verify.exact.certificates import certify
 
         inputs: dict[str, Any] = {"A": A, "B": B, "Q": Q, "epsilon": design.epsilon}
         name = "Rt"
-        if method == "corollary2":
+        if method == Method.COROLLARY2:
             inputs["mu"] = spec.agent.mu
             name = "Pt"
         # rounding from 10 digits on: the certified point is the design's own, not a coarse neighbour
@@ -97,7 +98,7 @@ def _strict_riccati(spec: Any, design: Any, max_digits: int) -> tuple[Any, dict[
     A, B, Q = (np.asarray(M, float) for M in (spec.agent.A, spec.agent.B, spec.Q))
     gamma, mu = float(design.gamma), float(spec.agent.mu)
     n = A.shape[0]
-    thm2 = design.method == "theorem2"
+    thm2 = design.method == Method.THEOREM2
     G = gamma * B @ B.T - (np.eye(n) if thm2 else 0.0)
     K0 = np.asarray(design.K_u, float)
     inputs: dict[str, Any] = {"A": spec.agent.A, "B": spec.agent.B, "Q": spec.Q, "gamma": design.gamma}

@@ -35,6 +35,7 @@ from gpc_verify.core.errors import SpecError
 from gpc_verify.core.validate import check_shape, check_square
 from gpc_verify.design.conditions import audit_lhs, theorem1_lhs, theorem2_lhs, xi_hat, xi_tilde
 from gpc_verify.exact.rational import ND, NSD, PD, PSD, ZERO, FMat, eye, fmat, inverse, to_fraction, to_fraction_matrix
+from gpc_verify.inputs.method import Method
 
 __all__ = ["CREATED_BY", "FORMAT", "KINDS", "SCALARS", "Claim", "KindSpec", "check_shapes", "kind",
            "parse_inputs", "parse_variables"]
@@ -170,7 +171,7 @@ def _var_a1(inp: Inputs, var: Inputs) -> list[Claim]:
     out = _audit_common(inp, R, "Theorem 1")
     out.append(Claim("audit Riccati inequality (Theorem 1)", "R A + A^T R - gamma K_u^T K_u + 2 Q", NSD,
                      "Theorem 1 with K_u = B^T R: R A + A^T R - gamma R B B^T R + 2Q <= 0",
-                     audit_lhs("theorem1", A, Q, K, R, g), False))
+                     audit_lhs(Method.THEOREM1, A, Q, K, R, g), False))
     if "epsilon" in inp:
         out.append(Claim("R <= eps I", "epsilon I - R", PSD, "Section III: R <= epsilon I",
                          eye(n, inp["epsilon"]) - R, False))
@@ -187,7 +188,7 @@ def _var_a2(inp: Inputs, var: Inputs) -> list[Claim]:
     out.append(Claim("audit block inequality (Theorem 2)",
                      "[[R A + A^T R - gamma K_u^T K_u + 2 Q + mu^2 I, R], [R, -I]]", NSD,
                      "Theorem 2 with K_u = B^T R, by the Schur complement of -I",
-                     audit_lhs("theorem2", A, Q, K, R, g, mu), False))
+                     audit_lhs(Method.THEOREM2, A, Q, K, R, g, mu), False))
     return out
 
 
@@ -219,21 +220,21 @@ class KindSpec:
     derived: Callable[[Inputs, Inputs], dict[str, FMat]] | None = None
 
 
-KINDS: dict[str, KindSpec] = {
-    "theorem1": KindSpec("theorem1", "Theorem 1", ("A", "B", "Q", "gamma"), (), ("R",), _in_t1, _var_t1,
+KINDS: dict[str, KindSpec] = {k.name: k for k in (
+    KindSpec(Method.THEOREM1.value, "Theorem 1", ("A", "B", "Q", "gamma"), (), ("R",), _in_t1, _var_t1,
                           derived=_derived_gain_R("R")),
-    "theorem2": KindSpec("theorem2", "Theorem 2", ("A", "B", "Q", "gamma", "mu"), (), ("P",), _in_t2, _var_t2,
+    KindSpec(Method.THEOREM2.value, "Theorem 2", ("A", "B", "Q", "gamma", "mu"), (), ("P",), _in_t2, _var_t2,
                           derived=_derived_gain_R("P")),
-    "corollary1": KindSpec("corollary1", "Corollary 1", ("A", "B", "Q", "epsilon"), (), ("Rt", "gamma"),
+    KindSpec(Method.COROLLARY1.value, "Corollary 1", ("A", "B", "Q", "epsilon"), (), ("Rt", "gamma"),
                             _in_c1, _var_c1, shift=("Rt", "Rt - eps^-1 I >= 0"), derived=_derived_gain_inv("Rt")),
-    "corollary2": KindSpec("corollary2", "Corollary 2", ("A", "B", "Q", "epsilon", "mu"), (), ("Pt", "gamma"),
+    KindSpec(Method.COROLLARY2.value, "Corollary 2", ("A", "B", "Q", "epsilon", "mu"), (), ("Pt", "gamma"),
                             _in_c2, _var_c2, shift=("Pt", "Pt - eps^-1 I >= 0"), derived=_derived_gain_inv("Pt")),
-    "audit_theorem1": KindSpec("audit_theorem1", "Theorem 1 (audit of a given K_u)", ("A", "B", "Q", "gamma", "K_u"),
+    KindSpec("audit_" + Method.THEOREM1.value, "Theorem 1 (audit of a given K_u)", ("A", "B", "Q", "gamma", "K_u"),
                                 ("epsilon",), ("R",), _in_a1, _var_a1, gain_projection="R"),
-    "audit_theorem2": KindSpec("audit_theorem2", "Theorem 2 (audit of a given K_u)",
+    KindSpec("audit_" + Method.THEOREM2.value, "Theorem 2 (audit of a given K_u)",
                                 ("A", "B", "Q", "gamma", "mu", "K_u"), (), ("R",), _in_a2, _var_a2,
                                 gain_projection="R"),
-}
+)}
 """The certificate kinds and the paper's results they certify."""
 
 

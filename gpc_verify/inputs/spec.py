@@ -23,6 +23,7 @@ import numpy as np
 
 from gpc_verify.core.errors import SpecError
 from gpc_verify.inputs import limits as _limits
+from gpc_verify.inputs.method import COROLLARY_METHODS, LIPSCHITZ_METHODS, METHOD_NAMES, RICCATI_METHODS, Method
 from gpc_verify.inputs.model import (
     Agent,
     Nonlinearity,
@@ -32,11 +33,6 @@ from gpc_verify.inputs.model import (
     normalize_graph,
     require_spd,
 )
-
-METHOD_NAMES = ("theorem1", "theorem2", "corollary1", "corollary2", "given")
-"""The accepted ``design.method`` names, in the paper's order: the keys of the method table
-:data:`gpc_verify.design.methods.DESIGN_METHODS` (a layer above the spec files; a test asserts
-that the two agree)."""
 
 
 def design_methods() -> tuple[str, ...]:
@@ -209,28 +205,28 @@ def parse_spec(doc: dict[str, Any], source: str = "<string>", *, limits: _limits
         gamma = _number(ds["gamma"], "design.gamma", positive=True)
     if "epsilon" in ds:
         epsilon = _number(ds["epsilon"], "design.epsilon", positive=True)
-    if method in ("theorem1", "theorem2") and gamma is None:
+    if method in RICCATI_METHODS and gamma is None:
         raise SpecError("design.gamma", f"is required for method {method!r} (translation factor > 0)")
     # method "given" without gamma: the audit searches gamma > 0 jointly with R (the LMI is
     # linear in (R, gamma) once K_u is fixed).
-    if method in ("corollary1", "corollary2") and epsilon is None:
+    if method in COROLLARY_METHODS and epsilon is None:
         raise SpecError("design.epsilon", f"is required for method {method!r} (gain factor > 0)")
-    if method in ("theorem2", "corollary2") and f is None:
+    if method in LIPSCHITZ_METHODS and f is None:
         raise SpecError("agent.f", f"method {method!r} is the Lipschitz case: give agent.f and agent.lipschitz")
     K_u = K_w = R = None
     p = B.shape[1]
     if "K_u" in ds:
-        if method != "given":
+        if method != Method.GIVEN:
             raise SpecError("design.K_u", "only allowed with method = 'given'")
         K_u = as_matrix(ds["K_u"], "design.K_u", (p, d))
-    elif method == "given":
+    elif method == Method.GIVEN:
         raise SpecError("design.K_u", "is required for method 'given'")
     if "K_w" in ds:
-        if method != "given":
+        if method != Method.GIVEN:
             raise SpecError("design.K_w", "only allowed with method = 'given'")
         K_w = as_matrix(ds["K_w"], "design.K_w", (d, d))
     if "R" in ds:
-        if method != "given":
+        if method != Method.GIVEN:
             raise SpecError("design.R", "only allowed with method = 'given'")
         R = as_matrix(ds["R"], "design.R", (d, d))
         require_spd(R, "design.R", rtol=1e-9)

@@ -41,6 +41,8 @@ import re
 from collections.abc import Iterable, Sequence
 from typing import Any
 
+from gpc_verify.claims.registry import Origin, Role
+
 SEVERITIES = ("conclusion-false", "proof-gap", "wrong-remark", "slip")
 """Most severe first; ``report.json`` lists the findings in this order."""
 
@@ -77,7 +79,7 @@ LIMIT_KINDS = (CANDIDATE_REFUTED, "candidate, undecided", "suite reading, refute
 
 def is_paper(entry: dict[str, Any]) -> bool:
     """Whether the claim is the paper's (``origin = "paper"``, the default) and not the suite's."""
-    return entry.get("origin", "paper") == "paper"
+    return entry.get("origin", Origin.PAPER) == Origin.PAPER
 
 
 def paper_flagged(entries: Sequence[dict[str, Any]]) -> list[str]:
@@ -129,7 +131,7 @@ def ancestors(entries: Sequence[dict[str, Any]]) -> dict[str, set[str]]:
 def serves(entries: Sequence[dict[str, Any]], claim_id: str) -> list[str]:
     """Conclusions whose argument uses ``claim_id`` (directly or through other claims)."""
     anc = ancestors(entries)
-    return [e["id"] for e in entries if e.get("role") == "conclusion" and claim_id in anc[e["id"]]]
+    return [e["id"] for e in entries if e.get("role") == Role.CONCLUSION and claim_id in anc[e["id"]]]
 
 
 def used_by_counts(entries: Sequence[dict[str, Any]]) -> dict[str, int]:
@@ -210,12 +212,12 @@ def root_cause_groups(entries: Sequence[dict[str, Any]]) -> list[tuple[str, list
     # one sentence of the paper, one finding
     for k, r in enumerate(roots):
         e = by_id[r]
-        if e.get("role") != "remark" or r in has_children or not e.get("depends_on"):
+        if e.get("role") != Role.REMARK or r in has_children or not e.get("depends_on"):
             continue
         key = (e["theorem"], tuple(sorted(e["depends_on"])))
         for r2 in roots[:k]:
             e2 = by_id[r2]
-            if (r2 not in has_children and e2.get("role") == "remark"
+            if (r2 not in has_children and e2.get("role") == Role.REMARK
                     and (e2["theorem"], tuple(sorted(e2.get("depends_on", ())))) == key):
                 join(r, r2)
                 break
@@ -251,7 +253,7 @@ def _corrected(entries: Sequence[dict[str, Any]], e: dict[str, Any]) -> bool:
     that only holds numerically is evidence, not a proof that the correction is right)."""
     if any(c["verdict"] == "proved" for c in corrections_of(entries, e["id"])):
         return True
-    return e.get("role") != "remark" and any(r["verdict"] == "proved" for r in repairs_of(entries, e["id"]))
+    return e.get("role") != Role.REMARK and any(r["verdict"] == "proved" for r in repairs_of(entries, e["id"]))
 
 
 def severity(entries: Sequence[dict[str, Any]], members: Iterable[str]) -> str:
@@ -262,11 +264,11 @@ def severity(entries: Sequence[dict[str, Any]], members: Iterable[str]) -> str:
     paper = [e for e in flagged if is_paper(e)]
     if not paper:
         raise ValueError(f"a finding needs a flagged claim of the paper, got {list(members)}")
-    if any(e.get("role") == "conclusion" for e in paper):
+    if any(e.get("role") == Role.CONCLUSION for e in paper):
         return "conclusion-false"
     if all(_corrected(entries, e) for e in paper):
         return "slip"
-    if all(e.get("role") == "remark" for e in paper):
+    if all(e.get("role") == Role.REMARK for e in paper):
         return "wrong-remark"
     return "proof-gap"
 
@@ -345,7 +347,7 @@ def build_findings(entries: Sequence[dict[str, Any]], labels: dict[str, str],
     out: list[dict[str, Any]] = []
     for root, members in root_cause_groups(entries):
         r = by_id[root]
-        conclusions = [m for m in members if by_id[m].get("role") == "conclusion"]
+        conclusions = [m for m in members if by_id[m].get("role") == Role.CONCLUSION]
         preferred = [*conclusions, root, *[m for m in members if m not in conclusions and m != root]]
         cmd = next((c for m in preferred for c in commands.get(m, [])), None)
         with_ce = [m for m in preferred if (by_id[m].get("evidence") or {}).get("counterexample")]
@@ -405,9 +407,9 @@ def build_findings(entries: Sequence[dict[str, Any]], labels: dict[str, str],
 def limit_kind(entry: dict[str, Any]) -> str:
     """What a flagged suite statement is, in the words of :data:`LIMIT_KINDS`."""
     refuted = entry["verdict"] == "refuted"
-    if entry.get("role") == "repair":
+    if entry.get("role") == Role.REPAIR:
         return CANDIDATE_REFUTED if refuted else "candidate, undecided"
-    if entry.get("role") == "remark" and refuted:
+    if entry.get("role") == Role.REMARK and refuted:
         return "suite reading, refuted"  # a reading of the paper's text the suite adds, not the paper's claim
     return "suite check, refuted" if refuted else "suite check, undecided"
 
@@ -430,7 +432,7 @@ def audit_limits(entries: Sequence[dict[str, Any]], labels: dict[str, str]) -> l
         if e["verdict"] not in FLAGGED or is_paper(e):
             continue
         out.append({"id": e["id"], "theorem": e["theorem"], "label": labels.get(e["theorem"], e["theorem"]),
-                    "verdict": e["verdict"], "kind": limit_kind(e), "role": e.get("role", "step"),
+                    "verdict": e["verdict"], "kind": limit_kind(e), "role": e.get("role", Role.STEP.value),
                     "location": e.get("location", ""), "text": _one_line(e.get("statement_text", ""), 300),
                     "summary": _one_line(e.get("summary", ""), 300), "about": list(e.get("repairs", ())),
                     "anchor": f"limit-{re.sub(r'[^A-Za-z0-9_-]', '-', e['id'])}"})
@@ -453,7 +455,7 @@ def theorem_verdicts(entries: Sequence[dict[str, Any]], findings: Sequence[dict[
     out: list[dict[str, Any]] = []
     for key, label in labels.items():
         own = [e for e in entries if e["theorem"] == key]
-        concl = [e for e in own if e.get("role") == "conclusion"]
+        concl = [e for e in own if e.get("role") == Role.CONCLUSION]
         if not concl:
             continue
         top = [c for c in concl if not any(c["id"] in anc[o["id"]] for o in concl if o is not c)] or concl

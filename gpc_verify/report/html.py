@@ -37,6 +37,7 @@ from markupsafe import Markup
 from gpc_verify.claims import ledger as _ledger
 from gpc_verify.claims.registry import registry, schema_enums
 from gpc_verify.core.verdict import Check, Verdict, check_le, jsonable
+from gpc_verify.inputs.method import RICCATI_METHODS, Method
 from gpc_verify.report import findings as _findings
 from gpc_verify.report.htmlfilters import (
     VERDICT_MARKS,
@@ -577,11 +578,11 @@ def certificate_rows(row_id: str, subject: str, source: str, spec: Any, design: 
     attempts: list[tuple[str, Callable[[], Any]]] = [
         ("design", (lambda: run.certificate) if run is not None else lambda: certify_design(design, A, B, Q, mu))]
     strict = "strict variant (2(1 + 1e-3) Q)"  # the default delta of both strict variants
-    if run is not None and design.method in ("theorem1", "theorem2"):
+    if run is not None and design.method in RICCATI_METHODS:
         attempts.append((strict, lambda: run.strict_certificate))
-    elif design.method == "theorem1":
+    elif design.method == Method.THEOREM1:
         attempts.append((strict, lambda: certify_theorem1_strict(A, B, Q, design.gamma)))
-    elif design.method == "theorem2":
+    elif design.method == Method.THEOREM2:
         attempts.append((strict, lambda: certify_theorem2_strict(A, B, Q, design.gamma, mu)))
     rows = []
     for i, (variant, attempt) in enumerate(attempts):

@@ -21,6 +21,8 @@ import re
 from collections.abc import Sequence
 from typing import Any
 
+from gpc_verify.claims.registry import Origin, Role
+
 FILL = {"proved": "#cdeccf", "holds": "#d3e8fb", "refuted": "#f8c9c4", "inconclusive": "#fbe7a8"}
 STROKE = {"proved": "#1a7f37", "holds": "#0b5cad", "refuted": "#b3261e", "inconclusive": "#8a5a00"}
 SHAPES = {"identity": "rectangle", "inequality": "rounded rectangle", "implication": "hexagon",
@@ -40,10 +42,10 @@ MAX_WIDTH = 1080.0
 graph up to this width shows its labels at 10-11 px. Connected components wrap onto a new row at
 this width, and a theorem whose graph is wider is split by :data:`PARTS`."""
 
-PARTS = (("proof", "the proof", ("conclusion", "hypothesis", "step", "lemma", "assumption")),
-         ("remarks", "the remarks", ("remark",)),
-         ("repairs", "the suite's repairs", ("repair",)),
-         ("reproduction", "the Section V certificates", ("reproduction",)))
+PARTS = (("proof", "the proof", (Role.CONCLUSION, Role.HYPOTHESIS, Role.STEP, Role.LEMMA, Role.ASSUMPTION)),
+         ("remarks", "the remarks", (Role.REMARK,)),
+         ("repairs", "the suite's repairs", (Role.REPAIR,)),
+         ("reproduction", "the Section V certificates", (Role.REPRODUCTION,)))
 """Parts of a theorem's argument, ``(key, label, roles)``; a claim of origin ``suite`` belongs to
 the repairs whatever its role."""
 
@@ -207,7 +209,7 @@ def _shape(kind: str, x: float, y: float, w: float, h: float, cls: str, width: f
 
 def part_of(entry: dict[str, Any]) -> str:
     """The key of the part of :data:`PARTS` a claim belongs to (by its origin and role)."""
-    if entry.get("origin") == "suite":
+    if entry.get("origin") == Origin.SUITE:
         return "repairs"
     role = entry.get("role")
     return next((key for key, _, roles in PARTS if role in roles), "proof")
@@ -280,9 +282,9 @@ def theorem_graph(entries: Sequence[dict[str, Any]], theorem: str, label: str,
         x, y = pos[i][0] - min_x, pos[i][1] - min_y
         w = widths[i]
         v = e["verdict"]
-        conclusion = e.get("role") == "conclusion" and i in own
+        conclusion = e.get("role") == Role.CONCLUSION and i in own
         dash = ' stroke-dasharray="4 3"' if i in ext else (' stroke-dasharray="1.5 2"'
-                                                          if e.get("origin") == "suite" else "")
+                                                          if e.get("origin") == Origin.SUITE else "")
         # the tooltip names role and kind; the statement is one click away, in the ledger entry
         out.append(f'<a href="#{anchor(i)}"><title>{e.get("role", "")}, {e.get("kind", "")}</title>')
         out.append(_shape(e.get("kind", "identity"), x, y, w, _H, f"pg-{v if v in FILL else 'other'}",

@@ -38,7 +38,6 @@ from gpc_verify.inputs.resources import bundled_path
 from gpc_verify.inputs.spec import Spec
 from gpc_verify.report.figures import PAPER_FIGURES, Figure, fig_histograms, simulation_figures
 from gpc_verify.run import pipeline
-from gpc_verify.run.simulate import simulate
 
 REPRODUCED, CONSISTENT, NOT_REPRODUCIBLE, CONTRADICTED = (
     "reproduced", "consistent", "not reproducible", "contradicted")
@@ -184,14 +183,13 @@ def random_reconstruction(rng: np.random.Generator, n: int = 6, m: int = 4, p: f
 @dataclass
 class _Case:
     label: str
-    spec: Spec
-    design: Any
+    run: pipeline.SpecRun   # the example's pipeline: its spec, its design, its tolerances and reset rule
     bound: str = "J_star"   # which J* the paper publishes for this case: "J_star" or "J_star_corollary"
 
 
 def _run(case: _Case, topology: Topology, horizon: float) -> Any:
-    return simulate(case.spec.agent, case.spec.Q, case.design, topology, case.spec.x0, horizon,
-                    pair_weights=True)
+    """The example's run on ``topology`` up to ``horizon``, through its pipeline (every pair's weight tracked)."""
+    return case.run.simulate(topology=topology, horizon=horizon, pair_weights=True)
 
 
 def _summary(sim: Any) -> dict[str, Any]:
@@ -270,11 +268,11 @@ def _reproduce(profile: str = "ci", seed: int = 20261214, figures_dir: Path | No
     bundled_topo = Topology.random_signal(topo.n, topo.graphs, topo.dwell, H, topo.seed or 1,
                                           topo.reconstruction_note)
     sims = {
-        "ex1": _run(_Case("ex1", ex1, d1), bundled_topo, H),
-        "ex1p": _run(_Case("ex1p", ex1p, a1.design), bundled_topo, H),
-        "ex25": _run(_Case("ex25", ex25, d25), bundled_topo, H),
-        "ex25p": _run(_Case("ex25p", ex25p, a25.design), bundled_topo, H),
-        "ex210p": _run(_Case("ex210p", ex210p, a210.design), bundled_topo, H),
+        "ex1": _run(_Case("ex1", _pipeline("example1.toml")), bundled_topo, H),
+        "ex1p": _run(_Case("ex1p", _pipeline("example1_published.toml")), bundled_topo, H),
+        "ex25": _run(_Case("ex25", _pipeline("example2_eps5.toml")), bundled_topo, H),
+        "ex25p": _run(_Case("ex25p", _pipeline("example2_eps5_published.toml")), bundled_topo, H),
+        "ex210p": _run(_Case("ex210p", _pipeline("example2_eps10_published.toml")), bundled_topo, H),
     }
 
     # ---------------- Example 1
@@ -305,10 +303,12 @@ def _reproduce(profile: str = "ci", seed: int = 20261214, figures_dir: Path | No
     # ---------------- reconstructions of Fig. 1
     n_rec = n_reconstructions or (100 if profile == "thorough" else 8)
     dist, conclusions, hist = _reconstructions(n_rec, seed, {
-        "Example 1, Theorem 1 design": _Case("ex1", ex1, d1),
-        "Example 1, published gains": _Case("ex1p", ex1p, a1.design),
-        "Example 2 eps=5, published gains": _Case("ex25p", ex25p, a25.design, "J_star_corollary"),
-        "Example 2 eps=10, published gains": _Case("ex210p", ex210p, a210.design, "J_star_corollary"),
+        "Example 1, Theorem 1 design": _Case("ex1", _pipeline("example1.toml")),
+        "Example 1, published gains": _Case("ex1p", _pipeline("example1_published.toml")),
+        "Example 2 eps=5, published gains": _Case("ex25p", _pipeline("example2_eps5_published.toml"),
+                                                   "J_star_corollary"),
+        "Example 2 eps=10, published gains": _Case("ex210p", _pipeline("example2_eps10_published.toml"),
+                                                    "J_star_corollary"),
     }, {"Example 1": pub1["J_star"], "Example 2 eps=5": pub25["J_star"], "Example 2 eps=10": pub210["J_star"]})
     rows.append(_consensus_row(E1, dist))
 

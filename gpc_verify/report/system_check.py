@@ -39,6 +39,7 @@ import numpy as np
 
 from gpc_verify.core.errors import GpcError, SimulationDiverged, SpecError
 from gpc_verify.core.tolerances import CHECK_BOUNDARY_RTOL, GAIN_MATCH_RTOL, PERIOD_MAP_RADIUS_TOL
+from gpc_verify.inputs.method import RICCATI_METHODS, Method
 
 if TYPE_CHECKING:
     from gpc_verify.inputs.spec import Spec
@@ -57,12 +58,13 @@ MAX_PERIOD_MAP_DIM = 400
 ``N d x N d``); above it the boundary is left to ``gpc-verify boundary``."""
 
 #: the paper's consensus conclusion of each design method (all refuted by the suite)
-PAPER_CONSENSUS = {"theorem1": "T1.consensus", "theorem2": "T2.consensus", "corollary1": "C1.statement",
-                   "corollary2": "C2.statement", "given": "T1.consensus"}
+PAPER_CONSENSUS: dict[str, str] = {Method.THEOREM1: "T1.consensus", Method.THEOREM2: "T2.consensus",
+                                   Method.COROLLARY1: "C1.statement", Method.COROLLARY2: "C2.statement",
+                                   Method.GIVEN: "T1.consensus"}
 #: the suite's proved cost argument per method
-COST_REPAIR = {"theorem1": "T1.repair", "corollary1": "T1.repair", "given": "T1.repair",
-               "theorem2": "T2.repair", "corollary2": "T2.repair"}
-COROLLARY_REPAIR = {"corollary1": "R-C1.Jstar", "corollary2": "R-C2.Jstar"}
+COST_REPAIR: dict[str, str] = {Method.THEOREM1: "T1.repair", Method.COROLLARY1: "T1.repair", Method.GIVEN: "T1.repair",
+               Method.THEOREM2: "T2.repair", Method.COROLLARY2: "T2.repair"}
+COROLLARY_REPAIR: dict[str, str] = {Method.COROLLARY1: "R-C1.Jstar", Method.COROLLARY2: "R-C2.Jstar"}
 
 _HOLD = ("R.consensus-hold: with reset = 'hold' (only current edges adapt; a removed edge holds its "
          "weight) and K_u = B^T R, K_w = R B B^T R from Theorem 1's Riccati inequality, consensus holds "
@@ -328,11 +330,11 @@ def _hypotheses(spec: Any, design: Any) -> tuple[Guarantee, dict[str, Any]]:
         _, summary = certify_spec_design(spec, design)
     except GpcError as exc:
         summary = {"status": "inconclusive", "claims": [], "reason": str(exc)}
-    thm = {"theorem1": "Theorem 1's Riccati inequality RA + A^T R - gamma R B B^T R + 2Q <= 0",
-           "theorem2": "Theorem 2's Riccati inequality (with the Lipschitz terms of (25)-(26))",
-           "corollary1": "Corollary 1's LMI Xi~ < 0 with Rt >= I/eps",
-           "corollary2": "Corollary 2's LMI Xi^ < 0 with Pt >= I/eps",
-           "given": "Theorem 1's Riccati inequality for the audit's certificate R with B^T R = K_u"}[design.method]
+    thm = {Method.THEOREM1: "Theorem 1's Riccati inequality RA + A^T R - gamma R B B^T R + 2Q <= 0",
+           Method.THEOREM2: "Theorem 2's Riccati inequality (with the Lipschitz terms of (25)-(26))",
+           Method.COROLLARY1: "Corollary 1's LMI Xi~ < 0 with Rt >= I/eps",
+           Method.COROLLARY2: "Corollary 2's LMI Xi^ < 0 with Pt >= I/eps",
+           Method.GIVEN: "Theorem 1's Riccati inequality for the audit's certificate R with B^T R = K_u"}[design.method]
     evidence: dict[str, Any] = {"condition": thm,
                                 "numeric checks": f"{len(design.checks) - len(failed)} of {len(design.checks)} pass"}
     variant = summary.get("variant") or {}
@@ -342,7 +344,7 @@ def _hypotheses(spec: Any, design: Any) -> tuple[Guarantee, dict[str, Any]]:
                       evidence, None, None, f"{len(failed)} design check(s) fail")
         return g, summary
     if tol_only:
-        riccati = design.method in ("theorem1", "theorem2")
+        riccati = design.method in RICCATI_METHODS
         evidence["within tolerance only"] = [
             {"check": t["check"], "meaning": (
                 "the design's R solves the Riccati equation, so the theorem's inequality is tight (= 0) and "
@@ -375,12 +377,12 @@ def _riccati_family(spec: Any, design: Any) -> tuple[bool, str]:
         return False, ("the agents are Lipschitz agents (22): R.consensus-hold and R1.small-gamma are stated for "
                        "Theorem 1's linear agents (1); no proved consensus statement covers Theorem 2 / "
                        "Corollary 2 designs")
-    if design.method == "theorem1":
+    if design.method == Method.THEOREM1:
         return True, "Theorem 1 design: R solves Theorem 1's Riccati equation"
-    if design.method == "corollary1":
+    if design.method == Method.COROLLARY1:
         return True, ("Corollary 1 design: R = Rt^-1 satisfies Theorem 1's Riccati inequality strictly (Schur "
                       "complement, C1.schur)")
-    if design.method == "given" and design.R is not None and design.K_u is not None:
+    if design.method == Method.GIVEN and design.R is not None and design.K_u is not None:
         B = np.asarray(spec.agent.B, float)
         K = np.asarray(design.K_u, float)
         dist = float(np.max(np.abs(B.T @ np.asarray(design.R, float) - K)) / max(float(np.max(np.abs(K))), 1e-300))
@@ -412,11 +414,11 @@ def _boundary(spec: Any, design: Any, tol: float) -> tuple[Any, str | None]:
                       "(run gpc-verify boundary SPEC --parameter ...)")
     if not spec.can_simulate:
         return None, "no boundary: the spec has no [topology] / [initial] / [simulation]"
-    if design.method == "given":
+    if design.method == Method.GIVEN:
         return None, "no boundary: given gains have no design parameter (the period map at the spec is reported)"
     from gpc_verify.search.boundary import boundary
 
-    par = "gamma" if design.method in ("theorem1", "theorem2") else "epsilon"
+    par = "gamma" if design.method in RICCATI_METHODS else "epsilon"
     try:
         return boundary(spec, par, tolerance=tol, n_grid=BOUNDARY_GRID), None
     except SpecError as exc:
@@ -544,7 +546,7 @@ def _consensus(spec: Any, design: Any, hyp: Guarantee, sim: Any, sim_error: str 
         return Guarantee("consensus", GUARANTEED, basis, evidence, margin or None, None, head)
     paper = PAPER_CONSENSUS.get(design.method, "T1.consensus")
     reasons = [f"only the paper's {paper} would cover it, and the suite refutes it (counterexample:"
-               f"{'consensus_resets' if design.method in ('theorem1', 'given') else _stored(design.method)})"]
+               f"{'consensus_resets' if design.method in (Method.THEOREM1, Method.GIVEN) else _stored(design.method)})"]
     if unproved is not None:
         reasons.append(f"{unproved.id} would cover it, but the suite's ledger decides it {unproved.label}, not "
                        f"proved in general ({unproved.source}: {unproved.summary[:200]}; re-decide: gpc-verify "
@@ -571,8 +573,9 @@ def _consensus(spec: Any, design: Any, hyp: Guarantee, sim: Any, sim_error: str 
 
 
 def _stored(method: str) -> str:
-    return {"theorem2": "theorem2_consensus", "corollary1": "corollary1_consensus",
-            "corollary2": "corollary2_consensus"}.get(method, "consensus_resets")
+    stored: dict[str, str] = {Method.THEOREM2: "theorem2_consensus", Method.COROLLARY1: "corollary1_consensus",
+                              Method.COROLLARY2: "corollary2_consensus"}
+    return stored.get(method, "consensus_resets")
 
 
 def _consensus_fix(spec: Any, design: Any, family: bool, lam2: float | None, hyp: Guarantee) -> dict[str, Any] | None:
@@ -594,7 +597,7 @@ def _consensus_fix(spec: Any, design: Any, family: bool, lam2: float | None, hyp
             diff = '+[protocol]\n+reset = "hold"'
         out = {"diff": diff, "basis": "R.consensus-hold (keeps the gains; any gamma)"}
     g_new = 0.0 if lam2 is None else math.floor(2 * lam2 * 1e6) / 1e6
-    if design.method == "theorem1" and lam2 is not None and g_new > 0 and design.gamma is not None:
+    if design.method == Method.THEOREM1 and lam2 is not None and g_new > 0 and design.gamma is not None:
         alt = {"diff": f"[design]\n-gamma = {float(design.gamma):g}\n+gamma = {g_new}",
                "basis": f"R1.small-gamma (gamma <= 2 min lambda_2 = {2 * lam2:.6g} of the spec's graphs; keeps "
                         f"reset {reset!r}; changes the gains)"}
@@ -662,7 +665,7 @@ def _corollary_bounds(design: Any, sim: Any, method: str) -> dict[str, Any]:
     out: dict[str, Any] = {
         "corollary bounds": {
             "paper": "J*_cor = sum_i (eps ||x~_i(0)||^2 + gamma eps^2 int ||B^T x~_i||^2): refuted by the suite "
-                     "(counterexample:" + ("corollary1_jstar" if method == "corollary1" else "corollary2_jstar")
+                     "(counterexample:" + ("corollary1_jstar" if method == Method.COROLLARY1 else "corollary2_jstar")
                      + "), so it is not guaranteed",
             "corrected": f"{rep}: J_x <= sum_i (eps ||x~_i(0)||^2 + gamma int ||B^T R x~_i||^2), from the proved "
                          "cost argument and R <= eps I (Rt >= I/eps, in the exact certificate): guaranteed",
@@ -690,8 +693,8 @@ def _corollary_paper_bound(spec: Any, design: Any, hyp: Guarantee, sim: Any) -> 
     """
     from gpc_verify.search.falsify import J_TOL
 
-    paper = "C1.traj.Jx<=Jstar-cor" if design.method == "corollary1" else "C2.traj.Jx<=Jstar-cor"
-    stored = "corollary1_jstar" if design.method == "corollary1" else "corollary2_jstar"
+    paper = "C1.traj.Jx<=Jstar-cor" if design.method == Method.COROLLARY1 else "C2.traj.Jx<=Jstar-cor"
+    stored = "corollary1_jstar" if design.method == Method.COROLLARY1 else "corollary2_jstar"
     evidence: dict[str, Any] = {"paper's statement": f"{paper}: J_x <= J*_cor = sum_i (eps ||x~_i(0)||^2 + gamma "
                                                      f"eps^2 int ||B^T x~_i||^2), refuted by the suite "
                                                      f"(counterexample:{stored})"}

@@ -19,11 +19,13 @@ from typing import TYPE_CHECKING, Any
 
 from gpc_verify.core import solverlog
 from gpc_verify.core.errors import SpecError
+from gpc_verify.inputs.method import Method
 from gpc_verify.inputs.spec import Spec, load_spec, loads_spec
 
 if TYPE_CHECKING:
     from gpc_verify.design.methods import Design
     from gpc_verify.exact.certificates import Certificate
+    from gpc_verify.inputs.model import Topology
     from gpc_verify.run.simulate import SimResult
 
 
@@ -65,9 +67,18 @@ class SpecRun:
         """The run of protocol (2) exactly as ``gpc-verify simulate`` does it."""
         return self._part("simulation", self.simulate)
 
-    def simulate(self, *, pair_weights: bool = False) -> SimResult:
-        """A run of protocol (2) with the spec's tolerances and reset rule (not cached);
-        ``pair_weights=True`` is the simulator's per-pair reference mode."""
+    def simulate(self, *, pair_weights: bool = False, topology: Topology | None = None,
+                 horizon: float | None = None) -> SimResult:
+        """A run of protocol (2) of the spec's design with the spec's tolerances and reset rule (not cached).
+
+        Parameters
+        ----------
+        pair_weights : bool
+            The simulator's per-pair reference mode.
+        topology, horizon : optional
+            Another switching signal or horizon than the spec's (Section V's audit runs of the
+            examples on other reconstructions of Fig. 1); everything else is the spec's.
+        """
         import numpy as np
 
         from gpc_verify.run.simulate import simulate
@@ -80,7 +91,8 @@ class SpecRun:
         if spec.atol is not None:
             kw["atol"] = spec.atol
         kw["reset"] = getattr(spec, "reset", "one")
-        topology, horizon = spec.topology, spec.horizon
+        topology = spec.topology if topology is None else topology
+        horizon = spec.horizon if horizon is None else horizon
         if topology is None or horizon is None:  # require_simulation has said which section is missing
             raise SpecError("topology" if topology is None else "simulation.horizon", "is required to simulate")
         with np.errstate(all="ignore"):
@@ -104,9 +116,9 @@ class SpecRun:
 
         def make() -> Certificate | None:
             s, d = self.spec, self.design
-            if d.method == "theorem1":
+            if d.method == Method.THEOREM1:
                 return certify_theorem1_strict(s.agent.A, s.agent.B, s.Q, d.gamma)
-            if d.method == "theorem2":
+            if d.method == Method.THEOREM2:
                 return certify_theorem2_strict(s.agent.A, s.agent.B, s.Q, d.gamma, s.agent.mu)
             return None
         return self._part("strict_certificate", make)

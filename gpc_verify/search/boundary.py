@@ -108,6 +108,7 @@ from gpc_verify.core.tolerances import (
     SETTLE_TOL,
     TREND_FACTOR,
 )
+from gpc_verify.inputs.method import COROLLARY_METHODS, RICCATI_METHODS, Method
 
 if TYPE_CHECKING:
     from gpc_verify.search.falsify import Case
@@ -512,13 +513,13 @@ def _validated_case(spec: Any, parameter: str) -> Any:
         raise SpecError("protocol.reset", "boundary is computed for the reset rule 'one' (Section II); under "
                                           "'keep' the consensus states form a continuum of frozen weights")
     case = case_from_spec(spec)
-    if case.method == "given":
+    if case.method == Method.GIVEN:
         raise SpecError("design.method", "boundary needs a design method with a parameter (theorem1/2, "
                                          "corollary1/2), got 'given'")
-    if parameter == "gamma" and case.method not in ("theorem1", "theorem2"):
+    if parameter == "gamma" and case.method not in RICCATI_METHODS:
         raise SpecError("design.gamma", f"parameter gamma needs method theorem1 or theorem2 (for {case.method!r} "
                                         f"gamma is an output of the LMI); use epsilon")
-    if parameter == "epsilon" and case.method not in ("corollary1", "corollary2"):
+    if parameter == "epsilon" and case.method not in COROLLARY_METHODS:
         raise SpecError("design.epsilon", f"parameter epsilon needs method corollary1 or corollary2, got "
                                           f"{case.method!r}")
     if len(case.graphs) < 1 or len(case.signal) < 1:
@@ -913,7 +914,7 @@ def threshold_table(spec: Any, dwells: list[float], graph_sets: list[tuple[str, 
     """
     from gpc_verify.inputs.spec import parse_spec
 
-    parameter = "gamma" if spec.design.method in ("theorem1", "theorem2") else "epsilon"
+    parameter = "gamma" if spec.design.method in RICCATI_METHODS else "epsilon"
     rows = []
     d = int(spec.agent.A.shape[0])
     for name, graphs in (graph_sets or [("spec", None)]):

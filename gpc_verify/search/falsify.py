@@ -56,6 +56,7 @@ from gpc_verify.core.budget import current_budget
 from gpc_verify.core.errors import DesignError, SimulationBudgetExceeded, SpecError
 from gpc_verify.core.verdict import Check, Verdict, jsonable, verdict_from_counts
 from gpc_verify.design.methods import DESIGN_METHODS, Design
+from gpc_verify.inputs.method import COROLLARY_METHODS, LIPSCHITZ_METHODS, RICCATI_METHODS
 from gpc_verify.inputs.model import Agent, Edge, Nonlinearity, PairDims, Topology, laplacian
 from gpc_verify.run.simulate import SimResult, SimulationDiverged, SimulationError, simulate
 
@@ -686,8 +687,8 @@ def _m_weights(case: Case, design: Design, sim: SimResult) -> tuple[float, bool,
     return 1.0 - mw / WEIGHT_CAP, True, {"max_weight": mw, "cap": WEIGHT_CAP}
 
 
-_THM = ("theorem1", "theorem2")
-_COR = ("corollary1", "corollary2")
+_THM = tuple(m.value for m in RICCATI_METHODS)
+_COR = tuple(m.value for m in COROLLARY_METHODS)
 _ALL = _THM + _COR
 
 # ------------------------------------------------------------------ repaired statements
@@ -827,7 +828,7 @@ def generic_cases(draw: st.DrawFn, methods: Sequence[str] = ("theorem1",), min_n
     """Random cases of the paper's family (small N and d, short horizons)."""
     method = draw(st.sampled_from(tuple(methods)))
     cor = method in _COR
-    lip = method in ("theorem2", "corollary2")
+    lip = method in LIPSCHITZ_METHODS
     s = draw(gs.systems(max_d=max_d, max_p=2, kinds=kinds, bb_norm_le_one=cor))
     Q = draw(gs.spd_matrices(s.d, max_cond=10.0))
     f = draw(gs.lipschitz_nonlinearities(s.d, max_coef=0.5)) if lip else None

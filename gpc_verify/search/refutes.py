@@ -13,6 +13,7 @@ import math
 from typing import Any
 
 from gpc_verify.core.errors import SpecError
+from gpc_verify.inputs.method import Method
 
 REFUTED, NOT_REFUTED, UNDECIDED = "refuted", "not refuted", "undecided"
 
@@ -56,8 +57,9 @@ def decide_refutations(spec: Any, design: Any, sim: Any) -> list[dict[str, Any]]
     return out
 
 
-_THEOREM_OF_METHOD = {"theorem1": "theorem1", "corollary1": "corollary1", "theorem2": "theorem2",
-                      "corollary2": "corollary2"}
+# the registry's theorem key of a design method is the method's own name
+_THEOREM_OF_METHOD: dict[str, str] = {m: m.value for m in (Method.THEOREM1, Method.COROLLARY1, Method.THEOREM2,
+                                                           Method.COROLLARY2)}
 
 
 def _paper_claims(prop: str, method: str) -> list[str]:
