@@ -68,7 +68,7 @@ class SpecRun:
         return self._part("simulation", self.simulate)
 
     def simulate(self, *, pair_weights: bool = False, topology: Topology | None = None,
-                 horizon: float | None = None) -> SimResult:
+                 horizon: float | None = None, Q: Any = None) -> SimResult:
         """A run of protocol (2) of the spec's design with the spec's tolerances and reset rule (not cached).
 
         Parameters
@@ -78,6 +78,9 @@ class SpecRun:
         topology, horizon : optional
             Another switching signal or horizon than the spec's (Section V's audit runs of the
             examples on other reconstructions of Fig. 1); everything else is the spec's.
+        Q : array, optional
+            Another weight of the cost ``J_x`` (eq. (2)) than the spec's (``Q = I`` integrates
+            ``||x~||^2`` along the same trajectory); the design stays the spec's.
         """
         import numpy as np
 
@@ -96,7 +99,7 @@ class SpecRun:
         if topology is None or horizon is None:  # require_simulation has said which section is missing
             raise SpecError("topology" if topology is None else "simulation.horizon", "is required to simulate")
         with np.errstate(all="ignore"):
-            return simulate(spec.agent, spec.Q, self.design, topology, spec.x0, horizon,
+            return simulate(spec.agent, spec.Q if Q is None else Q, self.design, topology, spec.x0, horizon,
                             pair_weights=pair_weights, **kw)
 
     @property

@@ -29,7 +29,7 @@ from gpc_verify.core.budget import work_budget
 from gpc_verify.core.tolerances import JUMP_TOL, REPAIR_BOUNDARY_RTOL
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict, jsonable
 from gpc_verify.inputs.spec import dump_spec, load_spec, parse_spec
-from gpc_verify.run.simulate import simulate
+from gpc_verify.run import pipeline
 from gpc_verify.search import falsify as F
 from gpc_verify.search.boundary import (
     CHECK_CRITERION,
@@ -584,7 +584,7 @@ def _jstar_form_a(ctx: Context, name: str) -> dict[str, Any]:
     eps = float(design.epsilon)
     gamma = float(design.gamma)
     d = spec.agent.A.shape[0]
-    simI = simulate(spec.agent, np.eye(d), design, spec.topology, spec.x0, spec.horizon)
+    simI = pipeline.run_file(TR.COUNTEREXAMPLES / f"{name}.toml").simulate(Q=np.eye(d))
     int_x2 = simI.J_x / 2.0
     lam_b = float(np.max(np.linalg.eigvalsh(spec.agent.B @ spec.agent.B.T)))
     e0 = eps * float(np.sum(sim.e[0] ** 2))
