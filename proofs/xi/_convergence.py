@@ -25,6 +25,7 @@ import sympy as sp
 from gpc_verify.claims.ledger import Context
 from gpc_verify.core.tolerances import BARBALAT_TOL
 from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict
+from gpc_verify.inputs.method import Method
 from gpc_verify.search import falsify as F
 
 from . import _trajectory as TR
@@ -114,12 +115,12 @@ def _fixed_graph_cases(ctx: Context, n: int) -> list[F.Case]:
         N = 1 + max(max(e) for e in graph)
         x0 = rng.uniform(-2.0, 2.0, size=(N, d))
         if j % 2 == 0:
-            out.append(F.Case(A, B, Q, "theorem1", (graph,), 1.0, (0,), x0, 6.0,
+            out.append(F.Case(A, B, Q, Method.THEOREM1.value, (graph,), 1.0, (0,), x0, 6.0,
                               gamma=float(rng.uniform(0.5, 5.0)), title="fixed graph, theorem1"))
         else:
             mu = 0.2
             f = Nonlinearity.parse([f"{mu}*sin(x{d})" if k == d - 1 else "0" for k in range(d)], mu, d)
-            out.append(F.Case(A, B, Q, "theorem2", (graph,), 1.0, (0,), x0, 6.0,
+            out.append(F.Case(A, B, Q, Method.THEOREM2.value, (graph,), 1.0, (0,), x0, 6.0,
                               gamma=min(float(rng.uniform(2.0, 8.0)) / max(float(B[0, 0]) ** 2, 0.05), 20.0), f=f,
                               title="fixed graph, theorem2"))
     return out

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from gpc_verify.claims.ledger import Context, decides
 from gpc_verify.core.verdict import Outcome
+from gpc_verify.inputs.method import Method
 
 from ._corollary_claims import LemmaClaims, register_lemma_deciders
 
@@ -38,7 +39,7 @@ from .corollary1 import corollary_statement, jstar_cor_outcome  # noqa: E402
 
 @decides_once("C2.traj.Jx<=Jstar-cor")
 def check_c2_traj_jstar(ctx: Context) -> Outcome:
-    rr = TR.random_runs(ctx, "c2", lambda: F.generic_cases(methods=("corollary2",), horizon=2.0),
+    rr = TR.random_runs(ctx, "c2", lambda: F.generic_cases(methods=(Method.COROLLARY2.value,), horizon=2.0),
                         ctx.n_cases(4, 60), TR.seed_for(ctx, "c2.random"))
     return jstar_cor_outcome(ctx, "corollary2_jstar",
                              ("random Corollary 2 cases", TR.counts_part("jx_le_jstar_corollary", rr, "corollary2")))

@@ -18,6 +18,7 @@ import sympy as sp
 from gpc_verify.claims.ledger import Context, decides
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict
 from gpc_verify.design.methods import theorem2_lhs
+from gpc_verify.inputs.method import Method
 from gpc_verify.inputs.model import Nonlinearity, laplacian
 
 from . import _general as GP
@@ -387,7 +388,7 @@ T2_STORED = "theorem2_consensus"
 
 def _t2_random(ctx: Context) -> dict:
     """Random Theorem 2 runs (Lipschitz agents (22), design of Theorem 2), simulated once per ledger run."""
-    return TR.random_runs(ctx, "t2", lambda: F.generic_cases(methods=("theorem2",), horizon=3.0),
+    return TR.random_runs(ctx, "t2", lambda: F.generic_cases(methods=(Method.THEOREM2.value,), horizon=3.0),
                           ctx.n_cases(6, 60), TR.seed_for(ctx, "t2.random"))
 
 
@@ -395,7 +396,7 @@ def _t2_switching(ctx: Context) -> dict:
     """Random switching cases (edge-disjoint spanning trees often) with a random Lipschitz f and the Theorem 2
     design."""
     def strategy():
-        return F.switching_cases(methods=("theorem2",), horizon_intervals=4).flatmap(
+        return F.switching_cases(methods=(Method.THEOREM2.value,), horizon_intervals=4).flatmap(
             lambda c: gs.lipschitz_nonlinearities(c.d, max_coef=0.5).map(lambda f: replace(c, f=f)))
     return TR.random_runs(ctx, "t2.switching", strategy, ctx.n_cases(6, 60), TR.seed_for(ctx, "t2.switching"))
 
@@ -417,7 +418,7 @@ def check_t2_traj_jx(ctx: Context) -> Outcome:
     return TR.merge({"random Theorem 2 cases": TR.counts_part("jx_le_jstar", _t2_random(ctx), "theorem2"),
                      "falsify (Theorem 2 cases)": TR.falsify_part(
                          ctx, "jx_le_jstar", 8, 60, "T2.traj.Jx<=Jstar",
-                         space=F.generic_cases(methods=("theorem2",), horizon=4.0)),
+                         space=F.generic_cases(methods=(Method.THEOREM2.value,), horizon=4.0)),
                      "theorem2_consensus": TR.jstar_stored_part(ctx, T2_STORED, "theorem")},
                     "J_x <= J* (Theorem 2 form) on simulated trajectories", "J_x <= J*: ")
 
