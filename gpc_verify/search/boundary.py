@@ -30,6 +30,8 @@ from typing import Any
 import numpy as np
 
 from gpc_verify.core.errors import SpecError
+from gpc_verify.core.tolerances import ALONG_AGREEMENT, BOUNDARY_BRACKET_RTOL, SAME_RADIUS_RTOL
+from gpc_verify.inputs.method import RICCATI_METHODS
 from gpc_verify.search.linearization import (
     _rho_for,
     _validated_case,
@@ -48,11 +50,7 @@ __all__ = [
     "threshold_table",
 ]
 
-DEFAULT_TOLERANCE = 1e-6
-"""Relative width of the final bracket of the threshold (``hi / lo - 1``)."""
 DEFAULT_GRID = 25
-ALONG_AGREEMENT = 0.02
-"""Two finite-horizon (along-trajectory) radii within this relative distance count as the same attractor."""
 
 
 @dataclass
@@ -144,8 +142,6 @@ def _search(rho: Callable[[float], float], value: float, lo: float, hi: float, t
     return out
 
 
-SAME_RADIUS_RTOL = 1e-6
-"""Two radii of constant or limit linearizations within this relative distance are the same attractor's."""
 
 
 def same_attractor(r_other: float, r_run: float, kind_run: str, kind_other: str) -> bool:
@@ -160,7 +156,7 @@ def same_attractor(r_other: float, r_run: float, kind_run: str, kind_other: str)
 
 
 def boundary(spec: Any, parameter: str, lo: float | None = None, hi: float | None = None, *,
-             tolerance: float = DEFAULT_TOLERANCE, n_grid: int = DEFAULT_GRID, persistent_weight: float = 1.0,
+             tolerance: float = BOUNDARY_BRACKET_RTOL, n_grid: int = DEFAULT_GRID, persistent_weight: float = 1.0,
              check: bool = False, check_offset: float = CHECK_OFFSET) -> BoundaryResult:
     """The threshold of ``parameter`` where the consensus criterion crosses 1 (Theorems 1-2 fail beyond it).
 
@@ -291,7 +287,7 @@ def threshold_table(spec: Any, dwells: list[float], graph_sets: list[tuple[str, 
     """
     from gpc_verify.inputs.spec import parse_spec
 
-    parameter = "gamma" if spec.design.method in ("theorem1", "theorem2") else "epsilon"
+    parameter = "gamma" if spec.design.method in RICCATI_METHODS else "epsilon"
     rows = []
     d = int(spec.agent.A.shape[0])
     for name, graphs in (graph_sets or [("spec", None)]):
