@@ -3,13 +3,20 @@
 from __future__ import annotations
 
 import json
+import tomllib
 from pathlib import Path
 
 from gpc_verify.claims import ledger
-from gpc_verify.claims.registry import ROLES, registry, schema_enums
+from gpc_verify.claims.registry import ROLES, bundled_paper_path, registry, schema_enums
 from gpc_verify.search import falsify as F
 
 SCHEMA = Path(ledger.__file__).parents[1] / "report" / "schemas" / "report.schema.json"
+
+
+def claims_file_theorems() -> list[dict[str, str]]:
+    """The ``[[theorem]]`` tables of the bundled claims file, read as plain TOML (not through the
+    registry), so that a theorem added to the file is checked without editing this test."""
+    return tomllib.loads(bundled_paper_path("xi").read_text(encoding="utf-8"))["theorem"]
 
 
 def test_bundled_registry_is_complete() -> None:
@@ -17,9 +24,12 @@ def test_bundled_registry_is_complete() -> None:
     obs = ledger.load_obligations(reg)
     assert [o.id for o in obs] == [c.id for c in reg.claims]
     assert reg.paper.title.startswith("Completely Distributed Guaranteed-performance Consensualization")
-    assert reg.theorem_keys == ("model", "theorem1", "corollary1", "theorem2", "corollary2")
+    tables = claims_file_theorems()
+    assert reg.theorem_keys == tuple(t["key"] for t in tables)
+    assert {"theorem1", "corollary1", "theorem2", "corollary2"} <= set(reg.theorem_keys)
+    # every theorem and corollary states a conclusion; the shared model identities do not
     conclusions = {c.theorem for c in reg.claims if c.role == "conclusion"}
-    assert conclusions == {"theorem1", "corollary1", "theorem2", "corollary2"}
+    assert conclusions == {t["key"] for t in tables if t.get("kind", "theorem") != "model"}
 
 
 def test_suite_statements_are_labelled_and_repair_paper_claims() -> None:

@@ -408,7 +408,9 @@ def test_graphs_cover_every_theorem_readably(data: dict[str, Any], report_run: d
 
     by_id = {e["id"]: e for e in data["ledger"]}
     keys = list(dict.fromkeys(g["theorem"] for g in data["graphs"]))
-    assert keys == ["theorem1", "corollary1", "theorem2", "corollary2"]
+    theorems = [t.key for t in registry().theorems if t.kind != "model"]   # the claims file's order
+    assert {"theorem1", "corollary1", "theorem2", "corollary2"} <= set(theorems)
+    assert keys == theorems
     assert len({g["id"] for g in data["graphs"]}) == len(data["graphs"])
     whole_t1 = proofgraph.theorem_graph(data["ledger"], "theorem1", "Theorem 1")
     assert whole_t1["width"] > proofgraph.MAX_WIDTH  # the case the split exists for
