@@ -117,7 +117,9 @@ def test_the_minimal_paper_file_is_accepted_with_every_field_as_written(tmp_path
 
 @pytest.mark.parametrize("role", R.ROLES)
 def test_every_role_is_accepted(tmp_path: Path, role: str) -> None:
-    assert _load(tmp_path, claims=_with(0, role=role)).claim("A.lemma").role == role
+    # a repair is the suite's statement naming the paper claim it repairs
+    extra: dict[str, Any] = {"origin": "suite", "repairs": ["A.concl"]} if role == "repair" else {}
+    assert _load(tmp_path, claims=_with(0, role=role, **extra)).claim("A.lemma").role == role
 
 
 @pytest.mark.parametrize("kind", [k.value for k in Kind])
@@ -159,6 +161,9 @@ CLAIM_CASES = [
     (4, {"repairs": ["A.nope"]}, r"claim S\.fix\.repairs: unknown claim\(s\) \['A\.nope'\]"),
     (4, {"origin": None}, r"claim S\.fix\.repairs: only a suite statement \(origin = \"suite\"\) repairs a claim"),
     (4, {"origin": "paper"}, r"claim S\.fix\.repairs: only a suite statement"),
+    (4, {"repairs": None}, r"claim S\.fix\.repairs: a repair must name the claim\(s\) of the paper it repairs"),
+    (4, {"repairs": []}, r"claim S\.fix\.repairs: a repair must name the claim\(s\) of the paper it repairs"),
+    (4, {"repairs": ["A.step", "S.fix"]}, r"claim S\.fix\.repairs: \['S\.fix'\] are not claims of the paper"),
     (1, {"corrected_by": "A.lemma"}, r"\(A\.step\)\.corrected_by: must be a list of strings"),
     (1, {"corrected_by": ["A.nope"]}, r"claim A\.step\.corrected_by: unknown claim\(s\) \['A\.nope'\]"),
     (1, {"corrected_by": ["A.step"]}, r"claim A\.step\.corrected_by: a claim cannot be its own correction"),

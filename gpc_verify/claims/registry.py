@@ -496,7 +496,11 @@ def _build(path: Path, doc: dict[str, Any], base: Registry | None) -> Registry:
 
 
 def validate(reg: Registry) -> None:
-    """Cross-field checks: unique ids, known theorems and references, an acyclic argument (linear time)."""
+    """Cross-field checks: unique ids, known theorems and references, an acyclic argument (linear time).
+
+    A suite repair (``role = "repair"``) must be the suite's statement and name in ``repairs`` the
+    paper's claims it repairs; only a suite statement may repair, and only claims of the paper.
+    """
     keys = reg.theorem_keys
     dup_keys = sorted(k for k, n in Counter(keys).items() if n > 1)
     if dup_keys:
@@ -507,6 +511,7 @@ def validate(reg: Registry) -> None:
         raise RegistryError(f"{reg.path}: duplicate claim ids {dup[:10]}" + (f" and {len(dup) - 10} more"
                                                                             if len(dup) > 10 else ""))
     known = set(ids)
+    by_id = {c.id: c for c in reg.claims}
     key_set = set(keys)
     for c in reg.claims:
         w = f"{reg.path}: claim {c.id}"
@@ -519,6 +524,11 @@ def validate(reg: Registry) -> None:
                 raise RegistryError(f"{w}.{ref_field}: unknown claim(s) {bad[:10]}")
         if c.repairs and c.origin != "suite":
             raise RegistryError(f"{w}.repairs: only a suite statement (origin = \"suite\") repairs a claim")
+        if c.role == "repair" and not c.repairs:
+            raise RegistryError(f"{w}.repairs: a repair must name the claim(s) of the paper it repairs")
+        not_paper = [r for r in c.repairs if r in known and by_id[r].origin != "paper"]
+        if not_paper:
+            raise RegistryError(f"{w}.repairs: {not_paper[:10]} are not claims of the paper (origin = \"paper\")")
         if c.id in c.corrected_by:
             raise RegistryError(f"{w}.corrected_by: a claim cannot be its own correction")
         if c.part_of == c.id or (c.part_of and reg.claim(c.part_of).part_of):
