@@ -20,6 +20,8 @@ from gpc_verify.claims import ledger
 from gpc_verify.claims import registry as R
 from gpc_verify.cli.main import main
 
+from .plugin_fixture import install_plugin
+
 TOY_MODULE = '''
 """A toy decider: (1 + x)^2 = 1 + 2x + x^2, by sympy."""
 
@@ -70,11 +72,7 @@ latex = '(1 + x)^2 = 1 + 2x + x^2'
 def install_toy_plugin(where: Path) -> None:
     """The toy decider module as an installed plugin: the module and its distribution metadata
     with an entry point of group ``gpc_verify.papers`` (what ``pip install`` of a plugin leaves)."""
-    (where / "toy_decider_module.py").write_text(textwrap.dedent(TOY_MODULE))
-    meta = where / "toy_plugin-0.1.dist-info"
-    meta.mkdir()
-    (meta / "METADATA").write_text("Metadata-Version: 2.1\nName: toy-plugin\nVersion: 0.1\n")
-    (meta / "entry_points.txt").write_text("[gpc_verify.papers]\ntoy = toy_decider_module\n")
+    install_plugin(where, "toy-plugin", {"toy": "toy_decider_module"}, {"toy_decider_module.py": TOY_MODULE})
 
 
 @pytest.fixture

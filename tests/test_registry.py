@@ -52,6 +52,8 @@ def test_stored_schema_enums_match_the_registry() -> None:
     schema = json.loads(SCHEMA.read_text())
     enums = schema_enums(registry("xi"))
     assert schema["$defs"]["theorem"]["enum"] == enums["theorem"]
+    counts = schema["$defs"]["summary"]["properties"]["counts"]
+    assert counts["required"] == list(counts["properties"]) == [*enums["theorem"], "total"]
     entry = schema["$defs"]["ledgerEntry"]["properties"]
     assert entry["kind"]["enum"] == enums["kind"]
     assert entry["role"]["enum"] == list(ROLES) == enums["role"]

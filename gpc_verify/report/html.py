@@ -662,11 +662,15 @@ def _last(x: Any) -> float:
 
 
 def load_schema() -> dict[str, Any]:
-    """The report's JSON Schema (draft 2020-12), its enumerations of theorems and claim kinds
-    taken from the claim registry in use (the stored file lists those of the bundled paper)."""
+    """The report's JSON Schema (draft 2020-12), its enumerations of theorems and claim kinds and
+    the theorem keys of the summary's counts taken from the claim registry in use (the stored file
+    lists those of the bundled paper)."""
     schema: dict[str, Any] = json.loads(SCHEMA_PATH.read_text(encoding="utf-8"))
     enums = schema_enums()
     schema["$defs"]["theorem"]["enum"] = enums["theorem"]
+    counts = schema["$defs"]["summary"]["properties"]["counts"]
+    counts["required"] = [*enums["theorem"], "total"]
+    counts["properties"] = {k: {"$ref": "#/$defs/verdictCounts"} for k in counts["required"]}
     entry = schema["$defs"]["ledgerEntry"]["properties"]
     for key in ("kind", "role", "origin"):
         entry[key]["enum"] = enums[key]
