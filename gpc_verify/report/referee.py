@@ -409,18 +409,34 @@ def C(s: str) -> Span:
 
 
 def load_quotes(paper_key: str | None = None) -> dict[str, Any]:
-    """``{"claims": str, "quote": {id: text}, "location": {phrase: text}}`` of the paper, or empty."""
+    """``{"claims": str, "quote": {id: text}, "location": {phrase: text}}`` of the paper, or empty.
+
+    The quotes are ``quotes.toml`` beside the paper's claims file: the bundled paper's
+    (``proofs/<key>/quotes.toml``), then, for the paper file in use (a plugin's, or one extending a
+    bundled paper), the one in its own folder, whose entries win.
+    """
 
     from gpc_verify.claims.registry import bundled_paper_path, registry
 
-    key = paper_key or registry().paper.key
-    try:
-        text = (bundled_paper_path(key).parent / "quotes.toml").read_text(encoding="utf-8")
-    except (FileNotFoundError, OSError):
-        return {"claims": "", "quote": {}, "location": {}}
-    doc = tomllib.loads(text)
-    return {"claims": (doc.get("paper") or {}).get("claims", ""), "quote": doc.get("quote", {}),
-            "location": doc.get("location", {})}
+    files = []
+    if paper_key:
+        files.append(bundled_paper_path(paper_key).parent / "quotes.toml")
+    else:
+        reg = registry()
+        files.append(bundled_paper_path(reg.paper.key).parent / "quotes.toml")
+        if reg.path:
+            files.append(Path(reg.path).parent / "quotes.toml")
+    out: dict[str, Any] = {"claims": "", "quote": {}, "location": {}}
+    for path in dict.fromkeys(files):
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (FileNotFoundError, OSError):
+            continue
+        doc = tomllib.loads(text)
+        out["claims"] = (doc.get("paper") or {}).get("claims", "") or out["claims"]
+        out["quote"] = {**out["quote"], **doc.get("quote", {})}
+        out["location"] = {**out["location"], **doc.get("location", {})}
+    return out
 
 
 def quote_of(entry: dict[str, Any], quotes: dict[str, Any]) -> str | None:
