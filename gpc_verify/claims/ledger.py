@@ -30,14 +30,6 @@ from gpc_verify.core.errors import SimulationBudgetExceeded, SimulationDiverged
 from gpc_verify.core.verdict import Evidence, Kind, Outcome, Scope, Verdict
 
 
-def _theorems() -> tuple[str, ...]:
-    return registry().theorem_keys
-
-
-THEOREMS = _theorems()
-"""Theorem keys of the paper in use, in ledger order (from the claim registry)."""
-
-
 @dataclass
 class Context:
     """What a check may use: the profile, a seed, and a cache shared by checks of one run.
