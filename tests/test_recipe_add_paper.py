@@ -148,7 +148,7 @@ def test_toy_paper_runs_through_the_ledger_and_the_report(toy_paper: Path, tmp_p
     entries = [r.to_json() for r in results]
     assert entries[-1]["repairs"] == ["TP.statement"] and entries[-1]["origin"] == "suite"
 
-    assert main(["ledger", "--json"]) == 0   # the command line reads the same paper
+    assert main(["ledger", "--json", "--workers", "1"]) == 0   # the command line reads the same paper
     out = json.loads(capsys.readouterr().out)
     assert {e["id"]: e["verdict"] for e in out["obligations"]} == verdicts
 
