@@ -28,22 +28,23 @@ from gpc_verify.inputs.spec import bundled_examples
 
 EXAMPLES = {p.name: p for p in bundled_examples()}
 MEMORY_LIMIT = 2 * 2**30          # bytes of address space of one fuzz run
-TIME_LIMIT = 90                   # seconds per command (a hang guard; runs take ~1 s)
+CPU_LIMIT = 240                   # CPU seconds of one document (both commands): a hang guard that the
+                                  # machine's load does not trip (a Lipschitz design takes ~20 s of CPU)
+WALL_LIMIT = 1800                 # wall seconds: the last resort for a run that hangs without using CPU
 LIMIT_FLAGS = ["--max-intervals", "400", "--max-steps", "200000", "--max-agents", "40", "--max-dim", "8"]
 
 DRIVER = r"""
-import contextlib, io, json, resource, signal, sys
+import contextlib, io, json, resource, sys
 resource.setrlimit(resource.RLIMIT_AS, ({mem}, {mem}))
+resource.setrlimit(resource.RLIMIT_CPU, ({cpu}, {cpu}))   # SIGXCPU ends the process: reported as a time-out
 from gpc_verify.cli.main import main
 codes = []
 for cmd in ("design", "simulate"):
-    signal.alarm({t})              # SIGALRM ends the process: reported as a time-out
     with contextlib.redirect_stdout(io.StringIO()):
         try:
             codes.append(main([cmd, sys.argv[1], "--json", *sys.argv[3:]]))
         except SystemExit as exc:  # argparse
             codes.append(exc.code)
-    signal.alarm(0)
 with open(sys.argv[2], "w") as fh:
     json.dump(codes, fh)
 """
@@ -120,12 +121,12 @@ def run_document(data: bytes, tmp: Path) -> list[int]:
     out = tmp / "codes.json"
     if out.exists():
         out.unlink()
-    driver = DRIVER.format(mem=MEMORY_LIMIT, t=TIME_LIMIT)
+    driver = DRIVER.format(mem=MEMORY_LIMIT, cpu=CPU_LIMIT)
     r = subprocess.run([sys.executable, "-c", driver, str(spec), str(out), *LIMIT_FLAGS],
-                       capture_output=True, text=True, timeout=3 * TIME_LIMIT, check=False,
+                       capture_output=True, text=True, timeout=WALL_LIMIT, check=False,
                        env={"OPENBLAS_NUM_THREADS": "1", "PATH": "/usr/bin:/bin", "HOME": str(tmp)})
     assert "Traceback" not in r.stderr, (data[:300], r.stderr[-3000:])
-    assert r.returncode == 0, (data[:300], r.returncode, r.stderr[-2000:])   # -14: time-out, -9/MemoryError
+    assert r.returncode == 0, (data[:300], r.returncode, r.stderr[-2000:])   # -24 (SIGXCPU): time-out, -9/MemoryError
     codes = json.loads(out.read_text())
     assert all(c in (0, 1, 2) for c in codes), (data[:300], codes, r.stderr[-1000:])
     if codes and 2 in codes:
