@@ -47,7 +47,7 @@ _EXPORTS: dict[str, str] = {
     "falsifiable": "search.falsify", "run_property": "search.falsify",
     "certify_design": "exact.certificates", "check_certificate": "exact.certificates",
     # the report
-    "main_report": "report.html",
+    "main_report": "report.build",
 }
 
 __all__ = sorted(_EXPORTS) + ["__version__"]

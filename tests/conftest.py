@@ -88,7 +88,7 @@ def report_run(ci_ledger: list, tmp_path_factory: pytest.TempPathFactory) -> dic
     """The report of the shared ci ledger run, with the Section V reproduction and two user specs
     (one simulated, one without a design), written to a temporary directory once per session."""
     from gpc_verify.core.verdict import jsonable
-    from gpc_verify.report import html as report
+    from gpc_verify.report import collect, render
     from gpc_verify.report.reproduce import reproduce
 
     specs = tmp_path_factory.mktemp("report-specs")
@@ -98,9 +98,9 @@ def report_run(ci_ledger: list, tmp_path_factory: pytest.TempPathFactory) -> dic
     out = tmp_path_factory.mktemp("report") / "out"
     seed = 20261214  # the ledger's default seed, that of ci_ledger
     rep = jsonable(reproduce(profile="ci", seed=seed).to_json())
-    data = report.collect_report_data([small, bad], "ci", seed, out_dir=out,
+    data = collect.collect_report_data([small, bad], "ci", seed, out_dir=out,
                                       ledger_entries=[r.to_json() for r in ci_ledger], reproduction=rep)
-    html_path, json_path = report.render_report(data, out)
+    html_path, json_path = render.render_report(data, out)
     return {"data": data, "out": out, "html": html_path, "json": json_path, "seed": seed}
 
 
@@ -108,13 +108,13 @@ def report_run(ci_ledger: list, tmp_path_factory: pytest.TempPathFactory) -> dic
 def default_report(report_run: dict, tmp_path_factory: pytest.TempPathFactory) -> dict:
     """The report as ``gpc-verify report`` writes it by default (the paper only, no user spec),
     from the same ledger run and reproduction as ``report_run``."""
-    from gpc_verify.report import html as report
+    from gpc_verify.report import collect, render
 
     base = report_run["data"]
     out = tmp_path_factory.mktemp("report-default") / "out"
-    data = report.collect_report_data(None, "ci", report_run["seed"], out_dir=out, ledger_entries=base["ledger"],
+    data = collect.collect_report_data(None, "ci", report_run["seed"], out_dir=out, ledger_entries=base["ledger"],
                                       reproduction=base["reproduction"])
-    html_path, json_path = report.render_report(data, out)
+    html_path, json_path = render.render_report(data, out)
     return {"data": data, "out": out, "html": html_path, "json": json_path, "seed": report_run["seed"]}
 
 

@@ -240,7 +240,7 @@ def test_equality_solution_points_to_its_own_strict_variant():
 def test_strict_variants_share_the_default_delta_the_report_states():
     """Both strict variants, called with their defaults, perturb 2Q by the same delta = 1e-3 that
     the report's row label "strict variant (2(1 + 1e-3) Q)" states."""
-    from gpc_verify.report.html import certificate_rows
+    from gpc_verify.report.collect import certificate_rows
 
     R = _ex1_equation_R()
     P = _ex2_equation_P()

@@ -294,7 +294,7 @@ SPEC_ENTRY_SCHEMA = {"$defs": _SCHEMA["$defs"], "$ref": "#/$defs/specEntry"}
 def test_report_spec_entry_agrees_with_simulate_for_every_reset_rule(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     from gpc_verify.inputs.spec import load_spec
-    from gpc_verify.report.html import spec_entry
+    from gpc_verify.report.collect import spec_entry
     from gpc_verify.run.pipeline import SpecRun
 
     finals = {}

@@ -104,13 +104,13 @@ def test_toy_claim_reaches_ledger_falsifier_and_report(toy_paper: Path, tmp_path
     listed = capsys.readouterr().out
     assert "toy_square_margin" in listed and "a toy property attacking the toy claim" in listed
 
-    from gpc_verify.report import html as report
+    from gpc_verify.report import assemble, render
 
     entries = [r.to_json() for r in results]
     reproduction = {"rows": [], "reconstruction": "none", "distribution": {"runs": 0},
                     "conclusions": [], "figures": []}
-    data = report.assemble_report_data(entries, reproduction, [], [], profile="ci", seed=1, run_seconds=0.0)
-    _, json_path = report.render_report(data, tmp_path / "out")
+    data = assemble.assemble_report_data(entries, reproduction, [], [], profile="ci", seed=1, run_seconds=0.0)
+    _, json_path = render.render_report(data, tmp_path / "out")
     written = json.loads(Path(json_path).read_text())
     ids = [e["id"] for e in written["ledger"]]
     assert ids == ["TOY.square"]

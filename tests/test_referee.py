@@ -28,7 +28,7 @@ from pylatexenc.latexwalker import (
     LatexWalker,
 )
 
-from gpc_verify.report import html as report
+from gpc_verify.report import assemble
 from gpc_verify.report import referee as R
 
 # --------------------------------------------------------------------------------------
@@ -312,13 +312,13 @@ def test_referee_reuses_reports_report_json(report_run: dict[str, Any], tmp_path
                                             capsys: pytest.CaptureFixture[str]) -> None:
     from gpc_verify.claims import ledger
     from gpc_verify.cli.main import main
-    from gpc_verify.report import html as report
+    from gpc_verify.report import build
 
     (tmp_path / "reports").mkdir()
     shutil.copy(report_run["json"], tmp_path / "reports" / "report.json")
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(ledger, "run_ledger", _no_run)
-    monkeypatch.setattr(report, "collect_report_data", _no_run)
+    monkeypatch.setattr(build, "collect_report_data", _no_run)
     assert main(["referee", "--out", "referee.md"]) == 0
     err = capsys.readouterr().err
     assert "using reports/report.json" in err and "no new ledger run" in err
@@ -336,7 +336,7 @@ def test_referee_runs_only_when_no_matching_report(data: dict[str, Any], tmp_pat
 
     seed = data["meta"]["seed"]
     err = io.StringIO()
-    read = report.read_report_json
+    read = assemble.read_report_json
     assert R.obtain_report(None, "ci", seed, default=tmp_path / "none.json", run=run, read=read, stream=err) is data
     assert calls == [("ci", seed)] and "running the ledger" in err.getvalue()
     other = tmp_path / "report.json"

@@ -23,8 +23,8 @@ import numpy as np
 import pytest
 
 from gpc_verify.claims.registry import registry
+from gpc_verify.report import assemble, build, collect, htmlfilters, render, sections
 from gpc_verify.report import findings as F
-from gpc_verify.report import html as report
 from gpc_verify.report.evidence_view import MAX_ROWS, MAX_TEXT, compact_toml, evidence_rows, value_text
 from gpc_verify.report.referee import SECTIONS, referee_markdown
 
@@ -252,10 +252,10 @@ def test_a_part_joins_its_whole_and_the_decisive_member_names_the_finding() -> N
 def test_report_json_is_the_data_and_valid(report_run: dict[str, Any]) -> None:
     loaded = json.loads(report_run["json"].read_text(encoding="utf-8"))
     assert loaded == report_run["data"]
-    schema = report.load_schema()
+    schema = assemble.load_schema()
     jsonschema.Draft202012Validator.check_schema(schema)
     jsonschema.Draft202012Validator(schema).validate(loaded)
-    report.validate_report_data(loaded)
+    assemble.validate_report_data(loaded)
 
 
 def test_findings_ordered_by_severity(data: dict[str, Any]) -> None:
@@ -267,7 +267,7 @@ def test_findings_ordered_by_severity(data: dict[str, Any]) -> None:
     bad = copy.deepcopy(data)
     bad["findings"].reverse()
     with pytest.raises(ValueError, match="severity"):
-        report.validate_report_data(bad)
+        assemble.validate_report_data(bad)
 
 
 def test_every_flagged_obligation_in_exactly_one_finding(data: dict[str, Any]) -> None:
@@ -279,11 +279,11 @@ def test_every_flagged_obligation_in_exactly_one_finding(data: dict[str, Any]) -
     bad = copy.deepcopy(data)
     bad["findings"][0]["obligations"].append(bad["findings"][-1]["obligations"][0])
     with pytest.raises(ValueError, match="exactly one finding"):
-        report.validate_report_data(bad)
+        assemble.validate_report_data(bad)
     bad = copy.deepcopy(data)
     bad["limits"].pop()
     with pytest.raises(ValueError, match="limits of the audit"):
-        report.validate_report_data(bad)
+        assemble.validate_report_data(bad)
 
 
 def test_findings_are_the_papers_and_the_suites_flags_are_limits(data: dict[str, Any], page: str) -> None:
@@ -422,7 +422,7 @@ def test_graphs_cover_every_theorem_readably(data: dict[str, Any], report_run: d
         assert set(g["own"]) <= set(g["nodes"])
         for a, b in g["edges"]:
             assert a in by_id[b]["depends_on"] or a in by_id[b]["repairs"]
-        svg = str(report.inline_svg(g["svg"]))  # no script, no external reference
+        svg = str(htmlfilters.inline_svg(g["svg"]))  # no script, no external reference
         assert svg.count("<a href=\"#ob-") == len(g["nodes"]) and "used by" in svg
         for i in g["nodes"]:
             assert f">{html.escape(i)}</text>" in svg
@@ -438,7 +438,7 @@ def test_graphs_cover_every_theorem_readably(data: dict[str, Any], report_run: d
 def test_figures_are_numbered_in_page_order(data: dict[str, Any], page: str) -> None:
     """Captions start "Figure N." in the order the page shows the figures, and the page refers to
     figures by number, never by their internal ids."""
-    numbers = report.figure_numbers(data)
+    numbers = render.figure_numbers(data)
     order = re.findall(r'<figure[^>]*\bid="([^"]+)"', page)
     assert [numbers[i] for i in order] == list(range(1, len(order) + 1))
     captions = re.findall(r"<figcaption><b>(.*?)</b>", page)
@@ -463,14 +463,14 @@ def test_provenance_names_version_and_commit(data: dict[str, Any]) -> None:
 
 def test_html_has_every_section_and_anchor(data: dict[str, Any], page: str) -> None:
     doc = parse_html(page)
-    for sid in report.SECTION_IDS:
+    for sid in sections.section_ids():
         assert sid in doc.ids, f"section #{sid} missing"
     for e in data["ledger"]:
-        assert report.obligation_anchor(e["id"]) in doc.ids
+        assert htmlfilters.obligation_anchor(e["id"]) in doc.ids
     for f in data["findings"]:
         assert f["anchor"] in doc.ids
         for o in f["obligations"]:
-            assert f'href="#{report.obligation_anchor(o)}"' in page
+            assert f'href="#{htmlfilters.obligation_anchor(o)}"' in page
     for fig in data["reproduction"]["figures"] + [x for s in data["specs"] for x in s["figures"]]:
         assert f"fig-{fig['id']}" in doc.ids
     for c in data["certificates"]:
@@ -496,7 +496,7 @@ def test_figures_name_the_papers_figures_and_the_reconstruction_once(data: dict[
     for k in range(2, 8):
         assert f"Fig. {k}." in captions
     text = html.unescape(page)
-    assert text.count(report.RECONSTRUCTION_NOTICE) == 1
+    assert text.count(render.RECONSTRUCTION_NOTICE) == 1
     assert "reconstruction" not in " ".join(f["caption"] for f in data["reproduction"]["figures"][:6]).lower()
 
 
@@ -559,7 +559,7 @@ def test_spec_files_written_next_to_the_report(data: dict[str, Any], report_run:
     bad = copy.deepcopy(data)
     bad["spec_files"] = [{"path": "../outside.toml", "toml": "x = 1\n", "obligation": "X"}]
     with pytest.raises(ValueError, match="outside"):
-        report.render_spec_files(bad, report_run["out"])
+        render.render_spec_files(bad, report_run["out"])
 
 
 def test_explain_an_obligation_and_a_finding(report_run: dict[str, Any], capsys: pytest.CaptureFixture[str]) -> None:
@@ -584,32 +584,32 @@ def test_schema_violation_raises_and_writes_nothing(data: dict[str, Any], tmp_pa
     bad = copy.deepcopy(data)
     bad["ledger"][0]["verdict"] = "probably"
     with pytest.raises(jsonschema.ValidationError):
-        report.render_report(bad, tmp_path)
+        render.render_report(bad, tmp_path)
     bad = copy.deepcopy(data)
     bad["findings"][0]["severity"] = "serious"
     with pytest.raises(jsonschema.ValidationError):
-        report.render_report(bad, tmp_path)
+        render.render_report(bad, tmp_path)
     bad = copy.deepcopy(data)
     dropped = bad["findings"].pop()
     with pytest.raises(ValueError, match=re.escape(dropped["obligations"][0])):
-        report.render_report(bad, tmp_path)
+        render.render_report(bad, tmp_path)
     assert list(tmp_path.iterdir()) == []
 
 
 def test_failed_render_leaves_previous_report(data: dict[str, Any], tmp_path: Path) -> None:
-    html_path, json_path = report.render_report(data, tmp_path)
+    html_path, json_path = render.render_report(data, tmp_path)
     old_html, old_json = html_path.read_bytes(), json_path.read_bytes()
     bad = copy.deepcopy(data)
     bad["meta"]["seed"] = 8
     # a figure with a script passes the schema but makes the template raise midway
     bad["specs"][0]["figures"][-1]["svg"] = '<svg xmlns="http://www.w3.org/2000/svg"><script>x()</script></svg>'
     with pytest.raises(ValueError, match="script"):
-        report.render_report(bad, tmp_path)
+        render.render_report(bad, tmp_path)
     assert html_path.read_bytes() == old_html and json_path.read_bytes() == old_json
 
 
 def test_failed_replace_rolls_back(data: dict[str, Any], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    html_path, json_path = report.render_report(data, tmp_path)
+    html_path, json_path = render.render_report(data, tmp_path)
     old_html, old_json = html_path.read_bytes(), json_path.read_bytes()
     real_replace = os.replace
     calls = {"n": 0}
@@ -624,7 +624,7 @@ def test_failed_replace_rolls_back(data: dict[str, Any], tmp_path: Path, monkeyp
     new = copy.deepcopy(data)
     new["meta"]["seed"] = 9
     with pytest.raises(OSError):
-        report.render_report(new, tmp_path)
+        render.render_report(new, tmp_path)
     monkeypatch.setattr(os, "replace", real_replace)
     assert html_path.read_bytes() == old_html and json_path.read_bytes() == old_json
 
@@ -647,7 +647,7 @@ def test_user_specs_in_the_report(data: dict[str, Any], page: str) -> None:
 def test_main_report_unwritable_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     blocker = tmp_path / "a-file"
     blocker.write_text("not a directory")
-    code = report.main_report(None, blocker / "report", "ci", 1)
+    code = build.main_report(None, blocker / "report", "ci", 1)
     err = capsys.readouterr().err
     assert code == 1
     assert "cannot write the report" in err and "Traceback" not in err
@@ -657,7 +657,7 @@ def test_main_report_unwritable_output(tmp_path: Path, capsys: pytest.CaptureFix
 def test_main_report_bad_spec_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     bad = tmp_path / "bad.toml"
     bad.write_text('title = "x"\n[agent]\nA = [[1, 2]]\nB = [[1]]\n')
-    code = report.main_report([bad], tmp_path / "out", "ci", 1)
+    code = build.main_report([bad], tmp_path / "out", "ci", 1)
     err = capsys.readouterr().err
     assert code == 2
     assert "agent.A" in err and str(bad) in err and "Traceback" not in err
@@ -704,39 +704,39 @@ def test_thinned_curves_keep_extremes_and_jumps() -> None:
 # ------------------------------------------------------------------ filters
 
 def test_mathml_is_sanitized() -> None:
-    out = str(report.mathml(r"\text{<script>alert(1)</script>} x"))
+    out = str(htmlfilters.mathml(r"\text{<script>alert(1)</script>} x"))
     assert "<script" not in out and "latex-fallback" in out
     assert "&lt;script&gt;" in out
-    out = str(report.mathml(r"x & y"))  # the converter emits a bare '&'
+    out = str(htmlfilters.mathml(r"x & y"))  # the converter emits a bare '&'
     assert out.startswith("<math") and "&amp;" in out
-    out = str(report.mathml(r"\left( x"))  # the converter raises
+    out = str(htmlfilters.mathml(r"\left( x"))  # the converter raises
     assert "latex-fallback" in out and r"\left( x" in out
-    out = str(report.mathml(r"\foo{x} + 1"))  # unknown command: rendered, and flagged
+    out = str(htmlfilters.mathml(r"\foo{x} + 1"))  # unknown command: rendered, and flagged
     assert out.startswith("<math") and "unconverted" in out
-    assert str(report.mathml("")) == ""
+    assert str(htmlfilters.mathml("")) == ""
 
 
 def test_inline_svg_refuses_scripts_and_external_references() -> None:
-    ok = report.inline_svg('<?xml version="1.0"?>\n<!DOCTYPE svg PUBLIC "-//W3C//DTD SVG 1.1//EN" '
+    ok = htmlfilters.inline_svg('<?xml version="1.0"?>\n<!DOCTYPE svg PUBLIC "-//W3C//DTD SVG 1.1//EN" '
                            '"http://www.w3.org/Graphics/SVG/1.1/DTD/svg11.dtd">\n<svg xmlns="http://www.w3.org/2000/svg">'
                            '<metadata><a href="http://x">x</a></metadata><use xlink:href="#a"/></svg>')
     assert str(ok).startswith("<svg") and "metadata" not in str(ok)
     for bad in ('<svg><script>1</script></svg>', '<svg onload="x()"></svg>',
                 '<svg><image href="https://example.org/a.png"/></svg>', "<div>not svg</div>"):
         with pytest.raises(ValueError):
-            report.inline_svg(bad)
+            htmlfilters.inline_svg(bad)
 
 
 def test_number_formatting() -> None:
-    assert report.fmt_num(None) == "—"
-    assert report.fmt_num(267.9357) == "267.936"
-    assert report.fmt_num(41478.0) == "41478"
-    assert report.fmt_num(1.2e-9) == "1.2e-09"
-    assert report.solver_label({"name": "cvxpy + CLARABEL", "status": "optimal"}) == "cvxpy + CLARABEL (optimal)"
-    assert report.fmt_num(True) == "yes"
-    assert report.is_matrix([[1.0, 2.0], [3.0, 4.0]]) and report.is_matrix([1, 2])
-    assert not report.is_matrix([[1.0], [2.0, 3.0]]) and not report.is_matrix(list(range(40)))
-    assert str(report.matrix_mathml([[1.0, 2.5e-7]])).count("<mtd>") == 2
+    assert htmlfilters.fmt_num(None) == "—"
+    assert htmlfilters.fmt_num(267.9357) == "267.936"
+    assert htmlfilters.fmt_num(41478.0) == "41478"
+    assert htmlfilters.fmt_num(1.2e-9) == "1.2e-09"
+    assert htmlfilters.solver_label({"name": "cvxpy + CLARABEL", "status": "optimal"}) == "cvxpy + CLARABEL (optimal)"
+    assert htmlfilters.fmt_num(True) == "yes"
+    assert htmlfilters.is_matrix([[1.0, 2.0], [3.0, 4.0]]) and htmlfilters.is_matrix([1, 2])
+    assert not htmlfilters.is_matrix([[1.0], [2.0, 3.0]]) and not htmlfilters.is_matrix(list(range(40)))
+    assert str(htmlfilters.matrix_mathml([[1.0, 2.5e-7]])).count("<mtd>") == 2
 
 
 def test_console_progress_sink() -> None:
@@ -747,7 +747,7 @@ def test_console_progress_sink() -> None:
 
     buf = io.StringIO()
     with RichBar(console=Console(file=buf, force_terminal=True, width=100)) as bar:
-        sink = report._RichSink(bar)
+        sink = build._RichSink(bar)
         sink.stage("ledger", 2)
         sink.step("M.a")
         sink.step("M.b")
@@ -755,6 +755,6 @@ def test_console_progress_sink() -> None:
         sink.close()
         assert [t.completed for t in bar.tasks] == [2, 1] and all(t.finished for t in bar.tasks)
     assert "ledger" in buf.getvalue()
-    null = report.NullProgress()
+    null = collect.NullProgress()
     null.stage("x", 1)
     null.step("y")

@@ -37,7 +37,7 @@ from typing import Any
 
 import pytest
 
-from gpc_verify.report import html as report
+from gpc_verify.report import htmlfilters, render, sections
 
 pytestmark = pytest.mark.browser
 
@@ -248,9 +248,9 @@ def test_sections_figures_and_math_are_laid_out(browser: DevTools, page: dict[st
         document.querySelectorAll('details').forEach(d => { d.open = false; });
         return out;
     })()""")
-    assert info["sections"] == list(report.SECTION_IDS)
+    assert info["sections"] == list(sections.section_ids())
     want = ([f"fig-{f['id']}" for f in data["findings"] for f in f.get("figures", [])]
-            + [report.graph_id(g) for g in data["graphs"]]
+            + [render.graph_id(g) for g in data["graphs"]]
             + [f"fig-{f['id']}" for f in data["reproduction"]["figures"]])
     assert [f["id"] for f in info["figures"]] == want
     for f in info["figures"]:
@@ -264,7 +264,7 @@ def test_sections_figures_and_math_are_laid_out(browser: DevTools, page: dict[st
 
 def test_a_link_to_a_collapsed_entry_opens_it(browser: DevTools, page: dict[str, Any]) -> None:
     s = page["session"]
-    target = report.obligation_anchor(page["data"]["findings"][0]["root"])
+    target = htmlfilters.obligation_anchor(page["data"]["findings"][0]["root"])
     opened = browser.evaluate(s, f"""(async () => {{
         location.hash = '#{target}';
         await new Promise(r => setTimeout(r, 200));
@@ -332,7 +332,7 @@ def test_proof_graph_labels_readable_at_page_width(browser: DevTools, page: dict
         return {id: f.id, n: sizes.length, min: Math.min(...sizes),
                 svg: svg.getBoundingClientRect().width, box: box.clientWidth, scroll: box.scrollWidth};
     }))()""")
-    assert [g["id"] for g in info] == [report.graph_id(g) for g in page["data"]["graphs"]]
+    assert [g["id"] for g in info] == [render.graph_id(g) for g in page["data"]["graphs"]]
     for g in info:
         assert g["n"] >= 2 and g["min"] >= MIN_LABEL_PX, g
         assert g["svg"] <= g["box"] + 1 and g["scroll"] <= g["box"] + 1, g  # fits: no sideways scrolling

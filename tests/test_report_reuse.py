@@ -16,7 +16,7 @@ import pytest
 
 from gpc_verify.claims import ledger
 from gpc_verify.cli.main import main
-from gpc_verify.report import html as report
+from gpc_verify.report import assemble, collect
 from gpc_verify.report import reproduce as reproduce_module
 
 from .conftest import SMALL_SPEC
@@ -30,7 +30,7 @@ def _no_run(*args: Any, **kwargs: Any) -> Any:
 def nothing_runs(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(ledger, "run_ledger", _no_run)
     monkeypatch.setattr(reproduce_module, "reproduce", _no_run)
-    monkeypatch.setattr(report, "attach_finding_figures", _no_run)
+    monkeypatch.setattr(collect, "attach_finding_figures", _no_run)
 
 
 def _setup(default_report: dict[str, Any], tmp_path: Path, where: str = "out") -> tuple[Path, Path, dict[str, Any]]:
@@ -52,7 +52,7 @@ def test_report_spec_reuses_the_report_json_in_the_output_dir(default_report: di
     err = capsys.readouterr().err
     assert f"reusing the paper's results of {out / 'report.json'}" in err and "not run again" in err
     data = json.loads((out / "report.json").read_text(encoding="utf-8"))
-    report.validate_report_data(data)
+    assemble.validate_report_data(data)
     assert data["ledger"] == paper["ledger"] and data["reproduction"] == paper["reproduction"]
     assert [f["figures"] for f in data["findings"]] == [f["figures"] for f in paper["findings"]]
     reused = data["meta"]["reused"]
@@ -80,7 +80,7 @@ def test_report_from_names_a_mismatching_report_and_takes_its_profile_and_seed(
     assert f"reusing the paper's results of {source}" in err
     assert f"seed {paper['meta']['seed']}, not {other_seed}" in err
     data = json.loads((out / "report.json").read_text(encoding="utf-8"))
-    report.validate_report_data(data)
+    assemble.validate_report_data(data)
     assert data["meta"]["seed"] == paper["meta"]["seed"]  # the seed of the ledger shown, not the one asked for
     assert data["meta"]["reused"]["matches_this_run"] is False and "seed" in data["meta"]["reused"]["problem"]
 

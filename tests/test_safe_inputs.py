@@ -99,15 +99,15 @@ def test_report_json_read_back_strictly(tmp_path: Path, text: str, problem: str,
 def test_a_report_json_of_the_suite_is_read_back(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """The strict reader accepts what the report writes (a one-obligation report)."""
     from gpc_verify.claims import ledger
-    from gpc_verify.report import html as report
+    from gpc_verify.report import assemble, render
 
     results = [r for r in ledger.run_ledger(profile="ci", only="M.LN") if r.obligation.id == "M.LN"]
     reproduction = {"rows": [], "reconstruction": "none", "distribution": {"runs": 0},
                     "conclusions": [], "figures": []}
-    data = report.assemble_report_data([r.to_json() for r in results], reproduction, [], [], profile="ci", seed=1,
+    data = assemble.assemble_report_data([r.to_json() for r in results], reproduction, [], [], profile="ci", seed=1,
                                        run_seconds=0.0)
-    _, json_path = report.render_report(data, tmp_path / "out")
-    assert report.read_report_json(json_path)["ledger"][0]["id"] == "M.LN"
+    _, json_path = render.render_report(data, tmp_path / "out")
+    assert assemble.read_report_json(json_path)["ledger"][0]["id"] == "M.LN"
     out = tmp_path / "referee.md"
     assert main(["referee", "--from", str(json_path), "--out", str(out)]) == 0
     assert out.read_text().startswith("# Referee report on ")
@@ -123,11 +123,11 @@ def test_an_interrupt_waits_until_the_report_pair_is_in_place() -> None:
     import os
     import signal
 
-    from gpc_verify.report import html as report
+    from gpc_verify.report import render
 
     reached = []
     with pytest.raises(KeyboardInterrupt):
-        with report._signals_held():
+        with render._signals_held():
             os.kill(os.getpid(), signal.SIGINT)
             reached.append("both renames")
     assert reached == ["both renames"]

@@ -10,7 +10,7 @@ from gpc_verify.core.errors import SpecError
 
 
 def _from_report(path: Path) -> dict[str, Any]:
-    from gpc_verify.report.html import read_report_json
+    from gpc_verify.report.assemble import read_report_json
 
     return read_report_json(path, "--from")
 

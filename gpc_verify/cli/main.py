@@ -377,7 +377,8 @@ def cmd_explain(args: argparse.Namespace) -> int:
 
 
 def cmd_referee(args: argparse.Namespace) -> int:
-    from gpc_verify.report.html import read_report_json, run_for_referee
+    from gpc_verify.report.assemble import read_report_json
+    from gpc_verify.report.build import run_for_referee
     from gpc_verify.report.referee import cli_referee
 
     return cli_referee(Path(args.out) if args.out else None, Path(args.report) if args.report else None,
@@ -397,7 +398,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
-    from gpc_verify.report.html import main_report
+    from gpc_verify.report.build import main_report
 
     specs = [Path(s) for s in args.spec] or None
     return main_report(specs, Path(args.out), args.profile, args.seed, workers=args.workers,

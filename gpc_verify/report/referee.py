@@ -121,11 +121,11 @@ class ReportUnreadable(Exception):
 
 
 ReadJson = Callable[[Path, str], dict[str, Any]]
-"""``read(path, field) -> data``: a report.json read strictly (:func:`gpc_verify.report.html.read_report_json`),
+"""``read(path, field) -> data``: a report.json read strictly (:func:`gpc_verify.report.assemble.read_report_json`),
 raising :class:`gpc_verify.core.errors.SpecError` naming ``field``."""
 RunReport = Callable[[str, int, Path | None, TextIO], dict[str, Any]]
 """``run(profile, seed, out_dir, stream) -> data``: a new run of the ledger and the reproduction
-(:func:`gpc_verify.report.html.run_for_referee`)."""
+(:func:`gpc_verify.report.build.run_for_referee`)."""
 
 
 def _read(path: Path, read: ReadJson) -> dict[str, Any]:
@@ -159,11 +159,11 @@ def obtain_report(report_json: Path | None, profile: str, seed: int, *, run: Run
         is needed, and the run's progress (a bar on a terminal, plain lines otherwise).
     run : callable
         ``run(profile, seed, out_dir, stream) -> data``: the full ledger and reproduction
-        (:func:`gpc_verify.report.html.run_for_referee`, passed in by the caller: the report
+        (:func:`gpc_verify.report.build.run_for_referee`, passed in by the caller: the report
         machinery is a layer above this module).
     read : callable
         ``read(path, field) -> data``: a report.json read strictly
-        (:func:`gpc_verify.report.html.read_report_json`).
+        (:func:`gpc_verify.report.assemble.read_report_json`).
 
     Raises
     ------
