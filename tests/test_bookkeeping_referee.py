@@ -10,6 +10,8 @@ from typing import Any
 import pytest
 
 from gpc_verify.report import referee as R
+from gpc_verify.report import referee_render as RR
+from gpc_verify.report import referee_text as RT
 
 
 @pytest.mark.parametrize("location, expected", [
@@ -21,7 +23,7 @@ from gpc_verify.report import referee as R
     ("text [x: y] after: more", "text [x: y] after"),
 ])
 def test_place_cuts_at_a_colon_outside_parentheses(location: str, expected: str) -> None:
-    assert R.place({"location": location}) == expected
+    assert RT.place({"location": location}) == expected
 
 
 def _unbalanced(line: str) -> bool:
@@ -44,7 +46,7 @@ def test_the_balance_check_sees_an_unbalanced_line() -> None:
 
 def test_every_line_of_the_markdown_report_has_balanced_parentheses(report_run: dict[str, Any]) -> None:
     data = json.loads(Path(report_run["json"]).read_text(encoding="utf-8"))
-    md = R.referee_markdown(data)
+    md = RR.referee_markdown(data)
     bad = [ln for ln in md.splitlines() if _unbalanced(ln)]
     assert bad == []
     # the consequences of the 'completely distributed' finding name the remark whole
@@ -94,7 +96,7 @@ def test_the_summary_states_the_runs_counts_and_issue_counts() -> None:
     assert s[3] == ("In addition, two further steps of the proofs are not justified (Theorem 1, eq. (21); Theorem 1, "
                     "eq. (22)), and one remark is wrong as stated (Theorem 1, Remark 3).")
     assert s[4] == "The conclusions may survive, but a revision must replace the failing arguments."
-    md = R.referee_markdown(_toy(ledger, counts))
+    md = RR.referee_markdown(_toy(ledger, counts))
     assert "7 claims proved, 5 hold numerically, 3 refuted, 2 inconclusive." in md
     assert [ln for ln in md.splitlines() if _unbalanced(ln)] == []
 

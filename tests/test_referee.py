@@ -30,6 +30,8 @@ from pylatexenc.latexwalker import (
 
 from gpc_verify.report import assemble
 from gpc_verify.report import referee as R
+from gpc_verify.report import referee_render as RR
+from gpc_verify.report import referee_text as RT
 
 # --------------------------------------------------------------------------------------
 # fixtures
@@ -44,12 +46,12 @@ def data(report_run: dict[str, Any]) -> dict[str, Any]:
 
 @pytest.fixture(scope="module")
 def md(data: dict[str, Any]) -> str:
-    return R.referee_markdown(data)
+    return RR.referee_markdown(data)
 
 
 @pytest.fixture(scope="module")
 def tex(data: dict[str, Any]) -> str:
-    return R.referee_latex(data)
+    return RR.referee_latex(data)
 
 
 # --------------------------------------------------------------------------------------
@@ -159,11 +161,11 @@ def test_only_the_papers_claims_are_issues(data: dict[str, Any]) -> None:
 def test_issues_quote_whole_statements(data: dict[str, Any], md: str) -> None:
     """No truncation: every sentence of each issue's claim statement is in the report, whole."""
     r = R.referee_data(data)
-    ids = R.Ids(data["ledger"], data["findings"])
+    ids = RT.Ids(data["ledger"], data["findings"])
     by = {e["id"]: e for e in data["ledger"]}
     for i in r["major"] + r["minor"]:
         root = next(f for f in data["findings"] if f["id"] == i["id"])["root"]
-        text = R.plain(by[root]["statement_text"], ids)
+        text = RT.plain(by[root]["statement_text"], ids)
         issue_text = " ".join([i["title"], i["why"]]).lower()  # a clause may open a sentence of its own
         for piece in re.split(r"(?<=[.;]) ", text):
             assert piece.rstrip(".;").strip().lower() in issue_text, piece
@@ -456,11 +458,11 @@ def test_any_findings_list_gives_a_clean_report() -> None:
     assert not any(f["root"] == "T9.own" for f in data["findings"])
     data["findings"].append({**data["findings"][0], "id": "F-T9.own", "root": "T9.own", "obligations": ["T9.own"],
                              "conclusions": [], "severity": "proof-gap"})
-    md_text = R.referee_markdown(data)
+    md_text = RR.referee_markdown(data)
     assert lint(md_text, data) == []
     r = R.referee_data(data)
     assert [i["obligations"] for i in r["major"]] == [["T9.step", "T9.concl"]]
     assert [i["obligations"] for i in r["minor"]] == [["T9.remark"]]
     assert r["major"][0]["repairs"][0]["id"] == "T9.fix" and "0.1235" in md_text and "[1, 0.5; 0.5, 2]" in md_text
     assert "2 times the suite's" in md_text and "a different R" in md_text
-    assert latex_problems(R.referee_latex(data)) == []
+    assert latex_problems(RR.referee_latex(data)) == []

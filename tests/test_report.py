@@ -26,7 +26,8 @@ from gpc_verify.claims.registry import registry
 from gpc_verify.report import assemble, build, collect, htmlfilters, render, sections
 from gpc_verify.report import findings as F
 from gpc_verify.report.evidence_view import MAX_ROWS, MAX_TEXT, compact_toml, evidence_rows, value_text
-from gpc_verify.report.referee import SECTIONS, referee_markdown
+from gpc_verify.report.referee import SECTIONS
+from gpc_verify.report.referee_render import referee_markdown
 
 
 @pytest.fixture

@@ -379,7 +379,7 @@ def cmd_explain(args: argparse.Namespace) -> int:
 def cmd_referee(args: argparse.Namespace) -> int:
     from gpc_verify.report.assemble import read_report_json
     from gpc_verify.report.build import run_for_referee
-    from gpc_verify.report.referee import cli_referee
+    from gpc_verify.report.referee_render import cli_referee
 
     return cli_referee(Path(args.out) if args.out else None, Path(args.report) if args.report else None,
                        args.profile, args.seed, args.format, force=args.force, run=run_for_referee,
