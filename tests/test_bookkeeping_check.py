@@ -17,18 +17,20 @@ import pytest
 from gpc_verify.claims import ledger
 from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict
 from gpc_verify.inputs.spec import parse_spec
+from gpc_verify.report import check_result as CR
+from gpc_verify.report import check_statements as CS
 from gpc_verify.report import system_check as C
 
 from .test_check import SMALL_GAMMA, _resets_doc
 
 
 @pytest.fixture
-def fresh(monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str, C.StatementVerdict]]:
+def fresh(monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str, CS.StatementVerdict]]:
     """An empty per-process cache of statement verdicts for the test (the session's is kept), with
     the decider modules imported (so that a decider replaced by the test stays replaced)."""
     ledger.load_obligations()
-    cache: dict[str, C.StatementVerdict] = {}
-    monkeypatch.setattr(C, "_STATEMENTS", cache)
+    cache: dict[str, CS.StatementVerdict] = {}
+    monkeypatch.setattr(CS, "_STATEMENTS", cache)
     yield cache
 
 
@@ -56,7 +58,7 @@ def test_an_unproved_hold_repair_never_guarantees_consensus(monkeypatch: pytest.
                                                             verdict: Verdict, scope: Scope | None, label: str) -> None:
     monkeypatch.setitem(ledger._DECIDERS, "R.consensus-hold", _decider(verdict, scope))
     cons = C.check_spec(_hold(), simulate=False).guarantee("consensus")
-    assert cons.status == C.NOT_GUARANTEED
+    assert cons.status == CR.NOT_GUARANTEED
     assert f"R.consensus-hold would cover it, but the suite's ledger decides it {label}, not proved" in cons.basis
     assert cons.headline == f"R.consensus-hold is {label}, not proved"
     assert cons.evidence["ledger verdict of R.consensus-hold"] == f"{label} (decided on this run)"
@@ -69,7 +71,7 @@ def test_a_general_proof_from_the_ledger_guarantees_consensus(monkeypatch: pytes
     monkeypatch.setitem(ledger._DECIDERS, "R.consensus-hold", _decider(Verdict.PROVED, Scope.GENERAL))
     res = C.check_spec(_hold(), simulate=False)
     cons = res.guarantee("consensus")
-    assert cons.status == C.GUARANTEED
+    assert cons.status == CR.GUARANTEED
     assert "the suite's ledger decides it proved (decided on this run; re-decide: gpc-verify ledger --id " \
            "R.consensus-hold)" in cons.basis
     assert res.exit_code == 0
@@ -81,12 +83,12 @@ def test_an_unproved_small_gamma_repair_never_guarantees_consensus(monkeypatch: 
     monkeypatch.setitem(ledger._DECIDERS, "R1.small-gamma", _decider(Verdict.REFUTED, Scope.INSTANCES))
     res = C.check_spec(_small(), simulate=False)
     cons = res.guarantee("consensus")
-    assert cons.status == C.NOT_GUARANTEED and res.exit_code == 1
+    assert cons.status == CR.NOT_GUARANTEED and res.exit_code == 1
     assert "R1.small-gamma would cover it, but the suite's ledger decides it refuted" in cons.basis
     assert "R1.small-gamma needs gamma <=" not in cons.basis     # the system meets the condition
     monkeypatch.setitem(ledger._DECIDERS, "R1.small-gamma", _decider(Verdict.PROVED, Scope.GENERAL))
-    C.forget_statement_verdicts()
-    assert C.check_spec(_small(), simulate=False).guarantee("consensus").status == C.GUARANTEED
+    CS.forget_statement_verdicts()
+    assert C.check_spec(_small(), simulate=False).guarantee("consensus").status == CR.GUARANTEED
 
 
 def test_the_verdict_is_decided_once_per_process(monkeypatch: pytest.MonkeyPatch, fresh: dict[str, Any]) -> None:
@@ -98,7 +100,7 @@ def test_the_verdict_is_decided_once_per_process(monkeypatch: pytest.MonkeyPatch
         return proved(ctx)
     monkeypatch.setitem(ledger._DECIDERS, "R.consensus-hold", counted)
     for _ in range(2):
-        assert C.check_spec(_hold(), simulate=False).guarantee("consensus").status == C.GUARANTEED
+        assert C.check_spec(_hold(), simulate=False).guarantee("consensus").status == CR.GUARANTEED
     assert len(calls) == 1
 
 
@@ -108,7 +110,7 @@ def test_a_crashing_decider_is_inconclusive_and_covers_nothing(monkeypatch: pyte
         raise RuntimeError("boom")
     monkeypatch.setitem(ledger._DECIDERS, "R.consensus-hold", crash)
     cons = C.check_spec(_hold(), simulate=False).guarantee("consensus")
-    assert cons.status == C.NOT_GUARANTEED and "decides it inconclusive" in cons.basis
+    assert cons.status == CR.NOT_GUARANTEED and "decides it inconclusive" in cons.basis
 
 
 def test_the_report_ledger_run_is_reused(monkeypatch: pytest.MonkeyPatch, fresh: dict[str, Any]) -> None:
@@ -116,20 +118,20 @@ def test_the_report_ledger_run_is_reused(monkeypatch: pytest.MonkeyPatch, fresh:
     def never(ctx: ledger.Context) -> Outcome:
         raise AssertionError("decided again")
     monkeypatch.setitem(ledger._DECIDERS, "R.consensus-hold", never)
-    C.remember_ledger([{"id": "R.consensus-hold", "verdict": "refuted", "scope": "instances", "summary": "cex"},
+    CS.remember_ledger([{"id": "R.consensus-hold", "verdict": "refuted", "scope": "instances", "summary": "cex"},
                        {"id": "T1.eq12", "verdict": "proved", "scope": "general"}])
     assert set(fresh) == {"R.consensus-hold"}
     cons = C.check_spec(_hold(), simulate=False).guarantee("consensus")
-    assert cons.status == C.NOT_GUARANTEED
+    assert cons.status == CR.NOT_GUARANTEED
     assert "decides it refuted, not proved in general (the report's ledger run: cex" in cons.basis
-    C.remember_ledger([{"id": "R.consensus-hold", "verdict": "proved", "scope": "instances"}])
-    assert C.check_spec(_hold(), simulate=False).guarantee("consensus").status == C.NOT_GUARANTEED
-    C.remember_ledger([{"id": "R.consensus-hold", "verdict": "proved", "scope": "general"}])
-    assert C.check_spec(_hold(), simulate=False).guarantee("consensus").status == C.GUARANTEED
+    CS.remember_ledger([{"id": "R.consensus-hold", "verdict": "proved", "scope": "instances"}])
+    assert C.check_spec(_hold(), simulate=False).guarantee("consensus").status == CR.NOT_GUARANTEED
+    CS.remember_ledger([{"id": "R.consensus-hold", "verdict": "proved", "scope": "general"}])
+    assert C.check_spec(_hold(), simulate=False).guarantee("consensus").status == CR.GUARANTEED
 
 
 def test_the_real_ledger_proves_the_hold_repair(fresh: dict[str, Any]) -> None:
     """With the suite's own decider: proved in general, so the hold variant is guaranteed."""
-    sv = C.statement_verdict("R.consensus-hold")
+    sv = CS.statement_verdict("R.consensus-hold")
     assert (sv.verdict, sv.scope, sv.proved) == ("proved", "general", True)
-    assert C.check_spec(_hold(), simulate=False).guarantee("consensus").status == C.GUARANTEED
+    assert C.check_spec(_hold(), simulate=False).guarantee("consensus").status == CR.GUARANTEED

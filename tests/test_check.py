@@ -13,7 +13,8 @@ import pytest
 from gpc_verify.cli.main import main
 from gpc_verify.inputs.resources import bundled_path
 from gpc_verify.inputs.spec import dump_spec, parse_spec
-from gpc_verify.report.system_check import GUARANTEED, NOT_GUARANTEED, VIOLATED, check_spec
+from gpc_verify.report.check_result import GUARANTEED, NOT_GUARANTEED, VIOLATED
+from gpc_verify.report.system_check import check_spec
 
 SMALL_GAMMA = """
 title = "double integrators on a path and a cycle"

@@ -512,7 +512,8 @@ GROUPS: dict[str, tuple[str, ...]] = {
     "bookkeeping": ("registry", "ledger", "parallel", "findings", "verdict", "proofgraph"),
     "report": ("report", "referee", "reproduce", "check", "commands", "provenance", "figures", "htmlfilters",
                "evidence_view", "export", "html", "referee_text", "referee_render", "collect", "assemble",
-               "render", "build", "sections", "system_check"),
+               "render", "build", "sections", "system_check", "check_result",
+               "check_statements"),
     "cli": ("cli", "console", "explain", "cli_help", "main", "help", "__main__"),
     "core": ("errors", "outputs", "safe_io", "safe_json", "budget", "solverlog", "tolerances"),
 }

@@ -201,7 +201,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                           "(--allow-failed-design): J*, V and the theorem's guarantees do not apply")
     verdict_lines: list[str] = []
     if checked is not None:
-        from gpc_verify.report.system_check import brief, run_verdicts, run_verdicts_text
+        from gpc_verify.report.check_result import brief, run_verdicts, run_verdicts_text
 
         out["verdicts"] = run_verdicts(checked)
         out["guarantees"] = brief(checked)
@@ -255,8 +255,8 @@ def _check_result(spec: Any, design: Any, sim: Any = None) -> Any:
 
 
 def _guarantees(spec: Any, design: Any) -> dict[str, Any] | None:
-    """The guarantee summary of ``design`` (:func:`gpc_verify.report.system_check.brief`), without simulating."""
-    from gpc_verify.report.system_check import brief
+    """The guarantee summary of ``design`` (:func:`gpc_verify.report.check_result.brief`), without simulating."""
+    from gpc_verify.report.check_result import brief
 
     res = _check_result(spec, design)
     return None if res is None else brief(res)

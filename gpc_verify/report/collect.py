@@ -160,7 +160,7 @@ def collect_report_data(specs: Sequence[Path] | None, profile: str, seed: int,
         results = _ledger.run_ledger(profile=profile, seed=seed, progress=prog.step, workers=workers,
                                      scheduler=scheduler)  # obligations on Dask when workers/scheduler is given
         ledger_entries = [r.to_json() for r in results]
-    from gpc_verify.report.system_check import remember_ledger
+    from gpc_verify.report.check_statements import remember_ledger
 
     # "Your systems" rests its consensus guarantees on this run's verdicts of the suite's repairs
     remember_ledger(ledger_entries, "the report's ledger run" if paper is None else "the reused report's ledger")
@@ -348,7 +348,8 @@ def spec_entry(run: pipeline.SpecRun, sid: str, path: Path) -> tuple[dict[str, A
         entry["figures"] = [f.to_json() for f in simulation_figures(sim, sid, title, note)]
         entry["checks"] = [c.to_json() for c in empirical_checks(sim)]
     from gpc_verify.core.errors import GpcError
-    from gpc_verify.report.system_check import brief, check_run
+    from gpc_verify.report.check_result import brief
+    from gpc_verify.report.system_check import check_run
 
     try:
         res = check_run(run, simulate=sim is not None, design=design, sim=sim)

@@ -27,28 +27,28 @@ the suite knows about the paper (Xi et al., Theorems 1-2, Corollaries 1-2):
 
 Every ``not-guaranteed`` or ``violated`` verdict carries the smallest spec change the suite knows
 that makes it ``guaranteed``, as a spec diff.
+
+This module decides the guarantees (:func:`check_run`); :mod:`gpc_verify.report.check_result`
+holds the ratings and their summaries, :mod:`gpc_verify.report.check_statements` the ledger's
+verdicts of the repairs the consensus guarantee rests on.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from gpc_verify.core.errors import GpcError, SimulationDiverged, SpecError
+from gpc_verify.report.check_result import GUARANTEED, NOT_GUARANTEED, VIOLATED, CheckResult, Guarantee
+from gpc_verify.report.check_statements import StatementVerdict, statement_verdict
 
 if TYPE_CHECKING:
     from gpc_verify.inputs.spec import Spec
     from gpc_verify.run.pipeline import SpecRun
 
-__all__ = ["GUARANTEED", "NOT_GUARANTEED", "VIOLATED", "CheckResult", "Guarantee", "StatementVerdict", "brief",
-           "check_run", "check_spec", "forget_statement_verdicts", "remember_ledger", "run_verdicts",
-           "statement_verdict", "summary_line"]
-
-GUARANTEED, NOT_GUARANTEED, VIOLATED = "guaranteed", "not-guaranteed", "violated"
-STATUSES = (GUARANTEED, NOT_GUARANTEED, VIOLATED)
+__all__ = ["BOUNDARY_TOLERANCE", "check_run", "check_spec"]
 
 BOUNDARY_TOLERANCE = 1e-4
 """Relative width of the boundary's final bracket in ``check`` (the margin is reported to this width)."""
@@ -80,181 +80,6 @@ _LEDGER = ("the suite's ledger decides it {label} ({source}; re-decide: gpc-veri
            "is the suite's repair, not the paper's statement")
 _LEDGER_COST = ("the suite's ledger decides it proved (re-decide: gpc-verify ledger --id {id}); the claim is the "
                 "suite's repair, not the paper's statement")
-
-
-@dataclass(frozen=True)
-class StatementVerdict:
-    """The ledger's verdict of one suite statement that ``check`` rests a guarantee on.
-
-    ``proved`` is true only for a general proof (symbolic in everything the statement
-    quantifies over): a statement proved on instances, or one that holds numerically, covers no
-    user's system. ``source`` says where the verdict comes from (this process's ledger run, or
-    the report's ledger).
-    """
-
-    id: str
-    verdict: str
-    scope: str | None
-    label: str
-    summary: str
-    source: str
-
-    @property
-    def proved(self) -> bool:
-        return self.verdict == "proved" and self.scope == "general"
-
-
-_STATEMENTS: dict[str, StatementVerdict] = {}
-"""Verdicts of the statements ``check`` rests on, decided once per process (:func:`statement_verdict`)."""
-
-
-def statement_verdict(claim_id: str) -> StatementVerdict:
-    """The ledger's verdict of the suite statement ``claim_id`` (``R.consensus-hold``,
-    ``R1.small-gamma``), decided at run time through the ledger's public API (its decider, run by
-    :func:`gpc_verify.claims.ledger.run_obligation` with the ci profile) once per process, or taken from a
-    ledger run of the same process (:func:`remember_ledger`). A statement the registry in use
-    does not have is ``inconclusive``: it covers nothing.
-    """
-    if claim_id not in _STATEMENTS:
-        from gpc_verify.claims.ledger import Context, load_obligations, run_obligation
-
-        obs = [ob for ob in load_obligations() if ob.id == claim_id]
-        if not obs:
-            _STATEMENTS[claim_id] = StatementVerdict(claim_id, "inconclusive", None, "inconclusive",
-                                                     "not a claim of the paper file in use", "registry")
-        else:
-            out = run_obligation(obs[0], Context()).outcome
-            scope = out.resolved_scope()
-            _STATEMENTS[claim_id] = StatementVerdict(claim_id, out.verdict.value,
-                                                     None if scope is None else scope.value, out.label(),
-                                                     out.summary, "decided on this run")
-    return _STATEMENTS[claim_id]
-
-
-def remember_ledger(entries: list[dict[str, Any]], source: str = "the report's ledger run") -> None:
-    """Take the verdicts of the statements ``check`` rests on from ledger entries
-    (``ObligationResult.to_json()``) of this process's run, instead of deciding them again."""
-    for e in entries:
-        if e.get("id") in ("R.consensus-hold", "R1.small-gamma") and isinstance(e.get("verdict"), str):
-            scope = e.get("scope")
-            label = e["verdict"]
-            if e["verdict"] == "proved" and scope != "general":
-                label = "proved on instances"
-            _STATEMENTS[e["id"]] = StatementVerdict(e["id"], e["verdict"], scope, label, str(e.get("summary", "")),
-                                                    source)
-
-
-def forget_statement_verdicts() -> None:
-    """Drop the verdicts :func:`statement_verdict` remembers (the next call decides again)."""
-    _STATEMENTS.clear()
-
-
-@dataclass
-class Guarantee:
-    """One guarantee of the system: ``property``, ``status`` (guaranteed | not-guaranteed |
-    violated), the statement it rests on (``basis``), the ``evidence`` computed for this spec,
-    the ``margin`` to the statement's condition and the ``fix`` (a spec diff) when not guaranteed."""
-
-    property: str
-    status: str
-    basis: str
-    evidence: dict[str, Any] = field(default_factory=dict)
-    margin: dict[str, Any] | None = None
-    fix: dict[str, Any] | None = None
-    headline: str = ""
-
-    def to_json(self) -> dict[str, Any]:
-        from gpc_verify.core.verdict import jsonable
-
-        return jsonable({"property": self.property, "status": self.status, "basis": self.basis,
-                         "evidence": self.evidence, "margin": self.margin, "fix": self.fix,
-                         "headline": self.headline})
-
-
-@dataclass
-class CheckResult:
-    """The guarantees of one spec (:func:`check_run`)."""
-
-    spec: str
-    title: str
-    design: dict[str, Any]
-    guarantees: list[Guarantee]
-    boundary: dict[str, Any] | None = None
-    notes: list[str] = field(default_factory=list)
-
-    def guarantee(self, prop: str) -> Guarantee:
-        return next(g for g in self.guarantees if g.property == prop)
-
-    @property
-    def all_guaranteed(self) -> bool:
-        return all(g.status == GUARANTEED for g in self.guarantees)
-
-    @property
-    def exit_code(self) -> int:
-        """0 when every guarantee is ``guaranteed``, else 1 (the CLI's contract)."""
-        return 0 if self.all_guaranteed else 1
-
-    def summary(self) -> str:
-        """The one-line guarantee summary (also carried by ``design`` and ``simulate``)."""
-        return summary_line(self)
-
-    def to_json(self) -> dict[str, Any]:
-        from gpc_verify.core.verdict import jsonable
-
-        return jsonable({"spec": self.spec, "title": self.title, "design": self.design,
-                         "guarantees": [g.to_json() for g in self.guarantees], "boundary": self.boundary,
-                         "summary": self.summary(), "notes": self.notes})
-
-    def text(self) -> str:
-        """One line per guarantee, then the details."""
-        lines = [f"check: {self.title or self.spec}", f"  spec: {self.spec}"]
-        for g in self.guarantees:
-            lines.append(f"  {g.property:<11} {g.status.upper():<15} {g.headline}")
-        lines.append("")
-        lines.append(f"summary: {self.summary()}")
-        for g in self.guarantees:
-            lines.append("")
-            lines.append(f"{g.property}: {g.status}")
-            lines.append(f"  basis: {g.basis}")
-            for k, v in g.evidence.items():
-                lines.append(f"  {k}: {_short(v)}")
-            if g.margin:
-                lines.append("  margin: " + ", ".join(f"{k} = {_short(v)}" for k, v in g.margin.items()))
-            if g.fix:
-                lines.append(f"  fix ({g.fix.get('basis', '')}):")
-                for ln in str(g.fix.get("diff", "")).splitlines():
-                    lines.append(f"    {ln}")
-                for alt in g.fix.get("alternatives", []):
-                    lines.append(f"  or ({alt.get('basis', '')}):")
-                    for ln in str(alt.get("diff", "")).splitlines():
-                        lines.append(f"    {ln}")
-                if g.fix.get("note"):
-                    lines.append(f"  note: {g.fix['note']}")
-        for n in self.notes:
-            lines.append(f"note: {n}")
-        return "\n".join(lines)
-
-
-def _short(v: Any) -> str:
-    if isinstance(v, float):
-        return f"{v:.6g}"
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{k}: {_short(x)}" for k, x in v.items()) + "}"
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_short(x) for x in v) + "]"
-    return str(v)
-
-
-def summary_line(res: CheckResult) -> str:
-    """``hypotheses guaranteed; consensus (reset 'one') NOT GUARANTEED (...); cost_bound guaranteed (...)``."""
-    parts = []
-    for g in res.guarantees:
-        word = g.status if g.status == GUARANTEED else g.status.upper()
-        label = g.property
-        if g.property == "consensus":
-            label = f"consensus (reset {res.design.get('reset', 'one')!r})"
-        parts.append(f"{label} {word}" + (f" ({g.headline})" if g.headline else ""))
-    return "; ".join(parts)
 
 
 # --------------------------------------------------------------------------------------
@@ -735,54 +560,3 @@ def _corollary_paper_bound(spec: Any, design: Any, hyp: Guarantee, sim: Any) -> 
     return Guarantee("cost_bound_corollary", NOT_GUARANTEED,
                      f"only the paper's refuted {paper} gives J*_cor, and R B B^T R <= eps^2 B B^T does not hold "
                      "for this design", evidence, margin or None, fix, "the paper's J*_cor is not guaranteed")
-
-
-def run_verdicts(res: CheckResult) -> dict[str, Any]:
-    """The verdicts of the simulated run behind ``res`` (what ``gpc-verify simulate`` states):
-    ``consensus_reached`` (disagreement at the horizon <= the falsifier's threshold times the initial
-    one; ``None`` when the run cannot decide it) and ``jx_le_jstar`` (``J_x(h) <= J*(h)`` at every
-    sample, relative tolerance ``J_TOL``; ``None`` without J*)."""
-    from gpc_verify.search.falsify import J_TOL
-
-    cons = res.guarantee("consensus").evidence.get("simulation") or {}
-    cost = res.guarantee("cost_bound").margin or {}
-    m = cost.get("min over the run of (J* - J_x) / J*")
-    out: dict[str, Any] = {
-        "consensus_reached": (cons.get("reached") if cons.get("decided") else None),
-        "disagreement_ratio_final": cons.get("disagreement_ratio_final"),
-        "consensus_threshold": cons.get("threshold"),
-        "jx_le_jstar": None if m is None else bool(m >= -J_TOL),
-        "jx_le_jstar_margin": m, "tolerance": J_TOL,
-    }
-    if "cost_bound_corollary" in [g.property for g in res.guarantees]:
-        cm = (res.guarantee("cost_bound_corollary").margin or {}).get("min over the run of (J*_cor - J_x) / J*_cor")
-        out["jx_le_jstar_corollary"] = None if cm is None else bool(cm >= -J_TOL)
-    return out
-
-
-def run_verdicts_text(v: dict[str, Any]) -> list[str]:
-    """``this run: ...`` lines for the text output of ``simulate``."""
-    lines = []
-    c = v.get("consensus_reached")
-    ratio = v.get("disagreement_ratio_final")
-    if c is None:
-        lines.append("this run: consensus not decided on the horizon")
-    else:
-        lines.append(f"this run: consensus {'reached' if c else 'NOT reached'} (disagreement at h / initial = "
-                     f"{ratio:.3g}, threshold {v.get('consensus_threshold'):g})")
-    j = v.get("jx_le_jstar")
-    if j is not None:
-        lines.append(f"this run: J_x <= J* {'holds' if j else 'FAILS'} at every sample (worst relative margin "
-                     f"{v['jx_le_jstar_margin']:.3g}, tolerance {v['tolerance']:g})")
-    jc = v.get("jx_le_jstar_corollary")
-    if jc is not None:
-        lines.append(f"this run: the paper's J_x <= J*_cor {'holds' if jc else 'FAILS'}")
-    return lines
-
-
-def brief(res: CheckResult) -> dict[str, Any]:
-    """The guarantee summary carried by ``design --json`` and ``simulate --json``:
-    ``{"summary", "statuses", "all_guaranteed", "command"}``."""
-    return {"summary": res.summary(), "statuses": {g.property: g.status for g in res.guarantees},
-            "all_guaranteed": res.all_guaranteed,
-            "command": "gpc-verify check SPEC (details, evidence and fixes)"}
