@@ -45,7 +45,7 @@ from gpc_verify.report.htmlfilters import (
     to_json_text,
     verdict_class,
 )
-from gpc_verify.report.sections import SECTIONS, template_dirs
+from gpc_verify.report.sections import page_sections, template_dirs
 
 RECONSTRUCTION_NOTICE = ("Fig. 1 is not in the paper's source; the topologies used are a documented "
                          "reconstruction.")
@@ -104,7 +104,7 @@ def render_html(data: dict[str, Any]) -> str:
     by_theorem = {t: [e for e in data["ledger"] if e["theorem"] == t] for t in registry().theorem_keys}
     graph_of = {i: graph_id(g) for g in data["graphs"] for i in g.get("own", g["nodes"])}
     return _environment().get_template("report.html.j2").render(d=data, by_theorem=by_theorem,
-                                                                 sections=list(SECTIONS), css=_css(),
+                                                                 sections=page_sections(), css=_css(),
                                                                  fig_no=figure_numbers(data), graph_of=graph_of)
 
 

@@ -73,6 +73,11 @@ SECTIONS: list[Section] = [
 (docs/ARCHITECTURE.md, "Add a report section")."""
 
 
+def page_sections() -> list[Section]:
+    """The sections of the page, in order (the table as it is now: read at every render)."""
+    return list(SECTIONS)
+
+
 def section_ids() -> tuple[str, ...]:
     """The ``id`` of every top-level section of ``index.html``, in page order (the tests look for each)."""
     return tuple(s.id for s in SECTIONS)
