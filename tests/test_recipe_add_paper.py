@@ -152,12 +152,13 @@ def test_toy_paper_runs_through_the_ledger_and_the_report(toy_paper: Path, tmp_p
     out = json.loads(capsys.readouterr().out)
     assert {e["id"]: e["verdict"] for e in out["obligations"]} == verdicts
 
-    from gpc_verify.report import html as report
+    from gpc_verify.report.assemble import assemble_report_data
+    from gpc_verify.report.render import render_report
 
     reproduction = {"rows": [], "reconstruction": "none", "distribution": {"runs": 0},
                     "conclusions": [], "figures": []}
-    data = report.assemble_report_data(entries, reproduction, [], [], profile="ci", seed=1, run_seconds=0.0)
-    _, json_path = report.render_report(data, tmp_path / "out")   # validated against the schema
+    data = assemble_report_data(entries, reproduction, [], [], profile="ci", seed=1, run_seconds=0.0)
+    _, json_path = render_report(data, tmp_path / "out")   # validated against the schema
     written = json.loads(Path(json_path).read_text())
     assert written["meta"]["paper"] == 'Author: "A Toy Paper on Squares"'
     assert [(v["theorem"], v["verdict"]) for v in written["verdicts"]] == [("thm1", "conclusion-false")]

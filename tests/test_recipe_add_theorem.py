@@ -91,12 +91,13 @@ def test_toy_theorem_reaches_ledger_and_report_json(toy_theorem: Path, tmp_path:
     assert (entry["theorem"], entry["role"], entry["verdict"], entry["scope"]) == (
         "toy_theorem", "conclusion", "proved", "general")
 
-    from gpc_verify.report import html as report
+    from gpc_verify.report.assemble import assemble_report_data
+    from gpc_verify.report.render import render_report
 
     reproduction = {"rows": [], "reconstruction": "none", "distribution": {"runs": 0},
                     "conclusions": [], "figures": []}
-    data = report.assemble_report_data([entry], reproduction, [], [], profile="ci", seed=1, run_seconds=0.0)
-    _, json_path = report.render_report(data, tmp_path / "out")   # validated against the schema
+    data = assemble_report_data([entry], reproduction, [], [], profile="ci", seed=1, run_seconds=0.0)
+    _, json_path = render_report(data, tmp_path / "out")   # validated against the schema
     written = json.loads(Path(json_path).read_text())
     assert [e["id"] for e in written["ledger"]] == ["TT.statement"]
     verdicts = {v["theorem"]: v for v in written["verdicts"]}

@@ -28,8 +28,10 @@ from pylatexenc.latexwalker import (
     LatexWalker,
 )
 
-from gpc_verify.report import html as report
+from gpc_verify.report import assemble
 from gpc_verify.report import referee as R
+from gpc_verify.report import referee_render as RR
+from gpc_verify.report import referee_text as RT
 
 # --------------------------------------------------------------------------------------
 # fixtures
@@ -44,12 +46,12 @@ def data(report_run: dict[str, Any]) -> dict[str, Any]:
 
 @pytest.fixture(scope="module")
 def md(data: dict[str, Any]) -> str:
-    return R.referee_markdown(data)
+    return RR.referee_markdown(data)
 
 
 @pytest.fixture(scope="module")
 def tex(data: dict[str, Any]) -> str:
-    return R.referee_latex(data)
+    return RR.referee_latex(data)
 
 
 # --------------------------------------------------------------------------------------
@@ -159,11 +161,11 @@ def test_only_the_papers_claims_are_issues(data: dict[str, Any]) -> None:
 def test_issues_quote_whole_statements(data: dict[str, Any], md: str) -> None:
     """No truncation: every sentence of each issue's claim statement is in the report, whole."""
     r = R.referee_data(data)
-    ids = R.Ids(data["ledger"], data["findings"])
+    ids = RT.Ids(data["ledger"], data["findings"])
     by = {e["id"]: e for e in data["ledger"]}
     for i in r["major"] + r["minor"]:
         root = next(f for f in data["findings"] if f["id"] == i["id"])["root"]
-        text = R.plain(by[root]["statement_text"], ids)
+        text = RT.plain(by[root]["statement_text"], ids)
         issue_text = " ".join([i["title"], i["why"]]).lower()  # a clause may open a sentence of its own
         for piece in re.split(r"(?<=[.;]) ", text):
             assert piece.rstrip(".;").strip().lower() in issue_text, piece
@@ -312,13 +314,13 @@ def test_referee_reuses_reports_report_json(report_run: dict[str, Any], tmp_path
                                             capsys: pytest.CaptureFixture[str]) -> None:
     from gpc_verify.claims import ledger
     from gpc_verify.cli.main import main
-    from gpc_verify.report import html as report
+    from gpc_verify.report import build
 
     (tmp_path / "reports").mkdir()
     shutil.copy(report_run["json"], tmp_path / "reports" / "report.json")
     monkeypatch.chdir(tmp_path)
     monkeypatch.setattr(ledger, "run_ledger", _no_run)
-    monkeypatch.setattr(report, "collect_report_data", _no_run)
+    monkeypatch.setattr(build, "collect_report_data", _no_run)
     assert main(["referee", "--out", "referee.md"]) == 0
     err = capsys.readouterr().err
     assert "using reports/report.json" in err and "no new ledger run" in err
@@ -336,7 +338,7 @@ def test_referee_runs_only_when_no_matching_report(data: dict[str, Any], tmp_pat
 
     seed = data["meta"]["seed"]
     err = io.StringIO()
-    read = report.read_report_json
+    read = assemble.read_report_json
     assert R.obtain_report(None, "ci", seed, default=tmp_path / "none.json", run=run, read=read, stream=err) is data
     assert calls == [("ci", seed)] and "running the ledger" in err.getvalue()
     other = tmp_path / "report.json"
@@ -456,11 +458,11 @@ def test_any_findings_list_gives_a_clean_report() -> None:
     assert not any(f["root"] == "T9.own" for f in data["findings"])
     data["findings"].append({**data["findings"][0], "id": "F-T9.own", "root": "T9.own", "obligations": ["T9.own"],
                              "conclusions": [], "severity": "proof-gap"})
-    md_text = R.referee_markdown(data)
+    md_text = RR.referee_markdown(data)
     assert lint(md_text, data) == []
     r = R.referee_data(data)
     assert [i["obligations"] for i in r["major"]] == [["T9.step", "T9.concl"]]
     assert [i["obligations"] for i in r["minor"]] == [["T9.remark"]]
     assert r["major"][0]["repairs"][0]["id"] == "T9.fix" and "0.1235" in md_text and "[1, 0.5; 0.5, 2]" in md_text
     assert "2 times the suite's" in md_text and "a different R" in md_text
-    assert latex_problems(R.referee_latex(data)) == []
+    assert latex_problems(RR.referee_latex(data)) == []

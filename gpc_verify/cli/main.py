@@ -202,7 +202,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
                           "(--allow-failed-design): J*, V and the theorem's guarantees do not apply")
     verdict_lines: list[str] = []
     if checked is not None:
-        from gpc_verify.report.system_check import brief, run_verdicts, run_verdicts_text
+        from gpc_verify.report.check_result import brief, run_verdicts, run_verdicts_text
 
         out["verdicts"] = run_verdicts(checked)
         out["guarantees"] = brief(checked)
@@ -256,8 +256,8 @@ def _check_result(spec: Any, design: Any, sim: Any = None) -> Any:
 
 
 def _guarantees(spec: Any, design: Any) -> dict[str, Any] | None:
-    """The guarantee summary of ``design`` (:func:`gpc_verify.report.system_check.brief`), without simulating."""
-    from gpc_verify.report.system_check import brief
+    """The guarantee summary of ``design`` (:func:`gpc_verify.report.check_result.brief`), without simulating."""
+    from gpc_verify.report.check_result import brief
 
     res = _check_result(spec, design)
     return None if res is None else brief(res)
@@ -381,8 +381,9 @@ def cmd_explain(args: argparse.Namespace) -> int:
 
 
 def cmd_referee(args: argparse.Namespace) -> int:
-    from gpc_verify.report.html import read_report_json, run_for_referee
-    from gpc_verify.report.referee import cli_referee
+    from gpc_verify.report.assemble import read_report_json
+    from gpc_verify.report.build import run_for_referee
+    from gpc_verify.report.referee_render import cli_referee
 
     return cli_referee(Path(args.out) if args.out else None, Path(args.report) if args.report else None,
                        args.profile, args.seed, args.format, force=args.force, run=run_for_referee,
@@ -401,7 +402,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
-    from gpc_verify.report.html import main_report
+    from gpc_verify.report.build import main_report
 
     specs = [Path(s) for s in args.spec] or None
     return main_report(specs, Path(args.out), args.profile, args.seed, workers=args.workers,
