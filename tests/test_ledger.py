@@ -22,6 +22,7 @@ from gpc_verify.design.methods import theorem1_lhs
 from gpc_verify.proofs.xi import _corollary_lemmas as LEMMAS
 from gpc_verify.proofs.xi import model_identities as M
 from gpc_verify.proofs.xi import theorem1 as T1
+from gpc_verify.proofs.xi import theorem1_runs as T1R
 from gpc_verify.proofs.xi._corollary_lemmas import (
     bound_correct,
     bound_paper,
@@ -40,6 +41,7 @@ from .conftest import ci_results_for
 from .ledger_checks import assert_sound_outcome
 
 MY_MODULES = ("gpc_verify.proofs.xi.model_identities", "gpc_verify.proofs.xi.theorem1",
+              "gpc_verify.proofs.xi.theorem1_gamma", "gpc_verify.proofs.xi.theorem1_runs",
               "gpc_verify.proofs.xi.corollary1", "gpc_verify.proofs.xi.theorem2",
               "gpc_verify.proofs.xi.corollary2")
 
@@ -203,9 +205,12 @@ def test_every_obligation_is_well_formed():
 def test_modules_have_static_and_trajectory_sections():
     import inspect
 
-    for mod in (T1, __import__("gpc_verify.proofs.xi.theorem2", fromlist=["x"])):
-        src = inspect.getsource(mod)
-        assert src.index("# static obligations") < src.index("# trajectory obligations (simulation)")
+    # Theorem 2 in one module, static obligations first; Theorem 1's trajectory obligations have
+    # their own module
+    src = inspect.getsource(__import__("gpc_verify.proofs.xi.theorem2", fromlist=["x"]))
+    assert src.index("# static obligations") < src.index("# trajectory obligations (simulation)")
+    assert "# static obligations" in inspect.getsource(T1)
+    assert "# trajectory obligations (simulation)" in inspect.getsource(T1R)
 
 
 def test_repair_statement_says_it_is_not_the_papers():

@@ -12,7 +12,8 @@ import sympy as sp
 
 from gpc_verify.claims.ledger import Context
 from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict, conjoin
-from gpc_verify.proofs.xi import theorem1 as T1
+from gpc_verify.proofs.xi import theorem1_gamma as T1G
+from gpc_verify.proofs.xi import theorem1_runs as T1R
 
 
 def _jstar_rows() -> tuple[sp.Expr, sp.Symbol, list[dict]]:
@@ -20,29 +21,29 @@ def _jstar_rows() -> tuple[sp.Expr, sp.Symbol, list[dict]]:
     g = sp.Symbol("gamma", positive=True)
     r_g = sp.sqrt(2 / g)
     J_g = r_g * 2 + g * (sp.sqrt(1 + 2 * r_g) - 1) / 2
-    rows = [T1._pair_Jstar(Context(profile="ci"), sp.Integer(v)) for v in (2, 8)]
+    rows = [T1G._pair_Jstar(Context(profile="ci"), sp.Integer(v)) for v in (2, 8)]
     return J_g, g, rows
 
 
 def test_jstar_table_cross_check_flags_a_disagreeing_row() -> None:
     J_g, g, rows = _jstar_rows()
-    assert T1.jstar_table_disagreements(J_g, g, rows) == []
+    assert T1G.jstar_table_disagreements(J_g, g, rows) == []
     # one row off by a rational 1/1000: the closed form no longer agrees at that gamma only
     bad = [dict(rows[0]), {**rows[1], "J*": rows[1]["J*"] + sp.Rational(1, 1000)}]
-    assert T1.jstar_table_disagreements(J_g, g, bad) == ["8"]
+    assert T1G.jstar_table_disagreements(J_g, g, bad) == ["8"]
 
 
 def test_jstar_verdict_is_decided_by_the_cross_checks() -> None:
-    assert T1.jstar_verdict(True, True, True) == (Verdict.REFUTED, "")
-    assert T1.jstar_verdict(True, True, False) == (Verdict.HOLDS, "")
-    v, why = T1.jstar_verdict(True, False, True)
+    assert T1G.jstar_verdict(True, True, True) == (Verdict.REFUTED, "")
+    assert T1G.jstar_verdict(True, True, False) == (Verdict.HOLDS, "")
+    v, why = T1G.jstar_verdict(True, False, True)
     assert v == Verdict.INCONCLUSIVE and "closed form" in why
-    v, why = T1.jstar_verdict(False, True, True)
+    v, why = T1G.jstar_verdict(False, True, True)
     assert v == Verdict.INCONCLUSIVE and "numeric integral" in why
 
 
 def test_jstar_decider_states_the_agreement_it_rests_on() -> None:
-    out = T1.check_gamma_Jstar(Context(profile="ci"))
+    out = T1G.check_gamma_Jstar(Context(profile="ci"))
     d = out.evidence.details
     assert out.verdict == Verdict.REFUTED
     assert d["agrees with the table"] is True and d["closed form disagrees at gamma"] == []
@@ -68,15 +69,15 @@ def test_a_refuted_cross_check_of_a_proved_part_makes_the_conjunction_inconclusi
 def _ctx_with_row(gamma: int, **change: object) -> Context:
     """A ledger context whose cached integrator-pair row at ``gamma`` is altered by ``change``."""
     ctx = Context(profile="ci")
-    row = dict(T1._pair_Jstar(ctx, sp.Integer(gamma)))
+    row = dict(T1G._pair_Jstar(ctx, sp.Integer(gamma)))
     row.update(change)
     ctx.cached(f"pairJ.{gamma}", lambda: row)
     return ctx
 
 
 def test_jstar_decider_is_inconclusive_when_the_table_disagrees_with_the_closed_form() -> None:
-    ctx = _ctx_with_row(8, **{"J*": T1._pair_Jstar(Context(profile="ci"), sp.Integer(8))["J*"] + 1})
-    out = T1.check_gamma_Jstar(ctx)
+    ctx = _ctx_with_row(8, **{"J*": T1G._pair_Jstar(Context(profile="ci"), sp.Integer(8))["J*"] + 1})
+    out = T1G.check_gamma_Jstar(ctx)
     assert out.verdict == Verdict.INCONCLUSIVE and out.evidence.counterexample is None
     d = out.evidence.details
     assert d["agrees with the table"] is False and d["closed form disagrees at gamma"] == ["8"]
@@ -84,21 +85,21 @@ def test_jstar_decider_is_inconclusive_when_the_table_disagrees_with_the_closed_
 
 
 def test_jstar_decider_is_inconclusive_when_the_exact_trajectory_fails_its_checks() -> None:
-    row = T1._pair_Jstar(Context(profile="ci"), sp.Integer(2))
+    row = T1G._pair_Jstar(Context(profile="ci"), sp.Integer(2))
     ctx = _ctx_with_row(2, checks={**row["checks"], next(iter(row["checks"])): False})
-    out = T1.check_gamma_Jstar(ctx)
+    out = T1G.check_gamma_Jstar(ctx)
     assert out.verdict == Verdict.INCONCLUSIVE and "numeric integral" in out.evidence.details["inconclusive because"]
 
 
 def test_gamma_exists_witness_decides_only_when_its_checks_pass() -> None:
-    assert T1.check_gamma_exists(Context(profile="ci")).verdict == Verdict.PROVED
-    row = T1._pair_Jstar(Context(profile="ci"), sp.Integer(8))
+    assert T1G.check_gamma_exists(Context(profile="ci")).verdict == Verdict.PROVED
+    row = T1G._pair_Jstar(Context(profile="ci"), sp.Integer(8))
     bad_checks = _ctx_with_row(8, checks={**row["checks"], next(iter(row["checks"])): False})
-    out = T1.check_gamma_exists(bad_checks)
+    out = T1G.check_gamma_exists(bad_checks)
     assert out.verdict == Verdict.INCONCLUSIVE and "fails its checks" in out.evidence.details["inconclusive because"]
     # a witness whose J* does not decrease proves nothing, and one instance refutes no existence claim
     no_decrease = _ctx_with_row(8, **{"J*": row["J*"] + 10})
-    out = T1.check_gamma_exists(no_decrease)
+    out = T1G.check_gamma_exists(no_decrease)
     assert out.verdict == Verdict.INCONCLUSIVE and "does not decrease" in out.evidence.details["inconclusive because"]
 
 
@@ -121,15 +122,15 @@ def _eq20_sides(acc_rel: float | None, diff_rel: float) -> dict:
 
 
 def test_eq20_cross_check_and_tolerance_flip_the_run_record() -> None:
-    cc, tol = T1.EQ20_CROSS_CHECK_RTOL, T1.EQ20_TOL
-    assert T1.eq20_record(_eq20_sides(cc / 2, 0.0), 1e-6)[0] == "ok"
-    status, bad, nums = T1.eq20_record(_eq20_sides(2 * cc, 0.0), 1e-6)
+    cc, tol = T1R.EQ20_CROSS_CHECK_RTOL, T1R.EQ20_TOL
+    assert T1R.eq20_record(_eq20_sides(cc / 2, 0.0), 1e-6)[0] == "ok"
+    status, bad, nums = T1R.eq20_record(_eq20_sides(2 * cc, 0.0), 1e-6)
     assert status == "inaccurate" and not bad and "disagree" in nums["reason"]
     # no accumulator (R B B^T R != K_w): nothing to cross-check
-    assert T1.eq20_record(_eq20_sides(None, 0.0), 1e-6)[0] == "ok"
+    assert T1R.eq20_record(_eq20_sides(None, 0.0), 1e-6)[0] == "ok"
     # (20) itself: half the tolerance holds, twice it is a violation
-    assert T1.eq20_record(_eq20_sides(0.0, tol / 2), 1e-6)[1] is False
-    assert T1.eq20_record(_eq20_sides(0.0, 2 * tol), 1e-6)[1] is True
+    assert T1R.eq20_record(_eq20_sides(0.0, tol / 2), 1e-6)[1] is False
+    assert T1R.eq20_record(_eq20_sides(0.0, 2 * tol), 1e-6)[1] is True
 
 
 def test_a_run_whose_cross_check_fails_leaves_a_holding_verdict_inconclusive() -> None:
@@ -146,7 +147,7 @@ def test_a_run_whose_cross_check_fails_leaves_a_holding_verdict_inconclusive() -
     ok = ("ok", False, {"neg_rel": 0.0})
     holds = TR.multi_run_outcome(runs, fn_of({"run0": ok, "run1": ok, "run2": ok}), 1e-6, "m", "w")
     assert holds.verdict == Verdict.HOLDS
-    inacc = T1.eq20_record(_eq20_sides(1e-3, 0.0), 1e-6)
+    inacc = T1R.eq20_record(_eq20_sides(1e-3, 0.0), 1e-6)
     out = TR.multi_run_outcome(runs, fn_of({"run0": ok, "run1": inacc, "run2": ok}), 1e-6, "m", "w")
     assert out.verdict == Verdict.INCONCLUSIVE and out.evidence.cases == 2
     assert out.evidence.details["n_inaccurate"] == 1 and "failed their cross-check" in out.summary

@@ -1,5 +1,5 @@
 """Tests of the protocol variant ``[protocol] reset`` and of the repaired statements
-(gpc_verify.proofs.xi.repairs).
+(gpc_verify.proofs.xi.repairs, repairs_keep, repairs_cost).
 
 * the spec option is validated with a field-named error and reaches the simulator;
 * with ``reset = "keep"`` no weight jumps; ``U = V - V2`` is continuous at switching instants,
@@ -29,6 +29,8 @@ from gpc_verify.core.verdict import Verdict
 from gpc_verify.inputs.spec import load_spec, loads_spec
 from gpc_verify.proofs.xi import _repair_argument as RA
 from gpc_verify.proofs.xi import repairs as RP
+from gpc_verify.proofs.xi import repairs_cost as RC
+from gpc_verify.proofs.xi import repairs_keep as RK
 from gpc_verify.proofs.xi._exact import is_psd_exact, is_zero
 from gpc_verify.proofs.xi._graphs import L_N, laplacian_exact
 from gpc_verify.proofs.xi._outcomes import IdentityCase, identity_outcome
@@ -105,10 +107,10 @@ def test_case_round_trip_keeps_the_variant():
 
 
 def test_u_is_continuous_under_keep_exactly_and_v_jumps_by_the_edge_term():
-    cases_u, _ = RP._keep_switch_cases("U")
+    cases_u, _ = RK._keep_switch_cases("U")
     out_u = identity_outcome(cases_u, "sympy", "test")
     assert out_u.verdict == Verdict.PROVED and out_u.evidence.cases == 2
-    cases_v, formulas = RP._keep_switch_cases("V")
+    cases_v, formulas = RK._keep_switch_cases("V")
     out_v = identity_outcome(cases_v, "sympy", "test")
     assert out_v.verdict == Verdict.PROVED  # the jump formula is exact ...
     assert all(f != "0" for f in formulas.values())
@@ -124,7 +126,7 @@ def test_u_is_continuous_and_v_jumps_as_predicted_on_simulated_keep_runs():
     _design, sim = simulate_spec(spec, pair_weights=True)
     idx = pair_index(4)
     scale = float(sim.V[0])
-    jumps_u = RP._u_jumps(sim)
+    jumps_u = RK._u_jumps(sim)
     assert len(jumps_u) == 14
     assert max(abs(j) for j in jumps_u) <= 1e-12 * scale
     starts = np.flatnonzero(np.diff(sim.t) == 0)
@@ -283,8 +285,8 @@ def ctx():
 
 
 def test_feasible_set_restatements_are_proved(ctx):
-    assert RP.check_gamma_feasible(ctx).verdict == Verdict.PROVED
-    assert RP.check_eps_feasible(ctx).verdict == Verdict.PROVED
+    assert RC.check_gamma_feasible(ctx).verdict == Verdict.PROVED
+    assert RC.check_eps_feasible(ctx).verdict == Verdict.PROVED
 
 
 def test_every_repair_verdict_in_the_ci_ledger(ci_ledger):

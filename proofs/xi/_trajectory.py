@@ -1,6 +1,6 @@
 """Shared machinery of the *trajectory obligations* (simulation-based) of the proof ledger.
 
-Every trajectory obligation of ``proofs/xi/theorem1.py``, ``theorem2.py``, ``corollary1.py`` and
+Every trajectory obligation of ``proofs/xi/theorem1_runs.py``, ``theorem2.py``, ``corollary1.py`` and
 ``corollary2.py`` is built from the functions here:
 
 * stored counterexamples (``gpc_verify/counterexamples/*.toml``) and bundled examples are

@@ -9,26 +9,28 @@ checked; in every case it is attacked by the falsifier (:mod:`gpc_verify.search.
 ``jx_le_jstar_corollary_repaired``) and the stored counterexamples of the original claim are
 re-simulated under the repair. A candidate repair that is false comes out refuted.
 
+The repairs live in three modules, one per part of the argument: this one (consensus: R1.small-gamma,
+R.consensus-hold, R.consensus-keep, R1.boundary, R.barbalat), :mod:`.repairs_keep` (the Lyapunov
+function under reset = "keep": R.V-keep, R.U-keep, R1.eq16) and :mod:`.repairs_cost` (the corollaries' cost
+bounds and the remarks on gamma and epsilon: R-C1.Jstar, R-C2.Jstar, R1.gamma-feasible,
+R-C1.eps-feasible); the
+stored runs and falsifier cross-checks they share are in :mod:`._repair_runs`.
+
 Notation: ``W = x^T (L_N (x) R) x = zeta^T (I (x) R) zeta`` (the first term ``V1`` of (10));
 ``V2`` the edge term and ``V3`` the translation term of (10); ``U = V1 + V3 = V - V2``.
 """
 
 from __future__ import annotations
 
-import math
-import tomllib
 from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
-import numpy as np
 import sympy as sp
 
 from gpc_verify.claims.ledger import Context, decides
-from gpc_verify.core.budget import work_budget
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict, jsonable
-from gpc_verify.inputs.spec import dump_spec, load_spec, parse_spec
-from gpc_verify.run.simulate import simulate
+from gpc_verify.inputs.spec import load_spec, parse_spec
 from gpc_verify.search import falsify as F
 from gpc_verify.search.boundary import (
     CHECK_CRITERION,
@@ -43,20 +45,18 @@ from . import _repair_argument as RA
 from . import _trajectory as TR
 from ._exact import is_psd_exact
 from ._graphs import L_N as L_N_exact
-from ._graphs import P3, S4, edges_path, exact_basis, laplacian_exact
-from ._numeric import rand_spd, riccati_R, stabilizable_pair, sym_eigmin
+from ._graphs import P3, S4, edges_path, laplacian_exact
 from ._outcomes import IdentityCase, combine, identity_outcome, merge_outcomes, numeric_outcome
-from ._setups import make_setup
+from ._repair_runs import (
+    CONSENSUS_STORED,
+    consensus_stored_outcome,
+    falsify_cross_check,
+    once,
+    stored_consensus_under,
+    with_reset,
+)
 from ._symbolic import kron, scalar, sym_matrix, sym_symmetric
 
-CONSENSUS_STORED = ("consensus_resets", "corollary1_consensus", "theorem2_consensus", "corollary2_consensus")
-JSTAR_STORED = ("corollary1_jstar", "corollary2_jstar")
-JUMP_TOL = 1e-9
-"""Relative tolerance (of V(0)) of a continuity check of U at simulated switching instants."""
-CROSS_CHECK_MAX_RHS = 40_000
-"""Right-hand-side evaluations allowed per simulated case of a repair's falsifier cross-check (a
-deterministic budget, :mod:`gpc_verify.core.budget`): every decided case of these searches needs under
-30 000; a stiff case beyond it is cut and counted as a time-out instead of costing a minute."""
 SMALL_GAMMA_HORIZON = 10.0
 """Horizon (s) of the stored counterexamples re-run under R1.small-gamma and of its falsifier cases:
 the repair's consensus is exponential (the stored runs are below 1e-11 of their initial disagreement
@@ -78,25 +78,6 @@ _HOLD_ARGUMENT = (
     "so (w - alpha)^2 <= V_alpha(0) (weights bounded), int x~^T Q x~ < oo and x~' bounded: x~ -> 0 "
     '(Barbalat). alpha appears in the proof only.'
 )
-_RBBR_ARGUMENT = (
-    'v^T R B B^T R v = ||B^T R v||^2 <= lambda_max(BB^T) ||R v||^2 <= lambda_max(BB^T) eps^2 ||v||^2 '
-    'since 0 < R <= eps I'
-)
-_GAMMA_FOLLOWS = (
-    'min over the feasible set of J*_x(0) = x(0)^T(L_N (x) R)x(0) is non-increasing in gamma; the '
-    'integral term J*_x(t) and K_w are not monotone (T1.gamma.Jstar, T1.gamma.Kw stay refuted)'
-)
-_EPS_FOLLOWS = (
-    'the feasible set grows with eps, so gamma*(eps) = min gamma is non-increasing; every feasible R = '
-    'Rt^-1 has lambda_max(R) <= eps, and the least admissible eps equals inf over Xi~ < 0 of '
-    "lambda_max(Rt^-1) (eps is an upper bound on R's eigenvalues, equal to the largest only at that "
-    'optimum)'
-)
-
-
-def _once(ctx: Context, key: str, fn: Callable[[], Outcome]) -> Outcome:
-    return ctx.cached(f"outcome.{key}", fn)
-
 
 # ======================================================================================
 # shared pieces
@@ -153,55 +134,6 @@ def _lambda2_lemma(graphs: list[tuple[str, int, list[tuple[int, int]]]]) -> Outc
                    f"L_0 - lambda_2 L_N >= 0 on {len(rows)} graphs")
 
 
-def _stored_consensus_under(ctx: Context, name: str, mutate: Callable[[dict[str, Any]], dict[str, Any] | None],
-                            label: str) -> dict[str, Any]:
-    """Re-simulate the stored counterexample ``name`` through the CLI path, its document changed by
-    ``mutate(doc)`` (a copy; None: the repair does not apply to this spec)."""
-    def run() -> dict[str, Any]:
-        text = (TR.COUNTEREXAMPLES / f"{name}.toml").read_text()
-        doc = mutate(tomllib.loads(text))
-        if doc is None:
-            return {"name": name, "skipped": True}
-        spec2 = parse_spec(doc, f"{name}.toml ({label})")
-        design, sim = TR._simulate_spec(spec2)
-        return {"name": name, "path": f"gpc_verify/counterexamples/{name}.toml ({label})", "spec": spec2,
-                "design": design, "sim": sim, "case": F.case_from_spec(spec2), "toml": dump_spec(doc),
-                "command": f"gpc-verify simulate <{name}.toml with {label}> --json", "skipped": False}
-    return ctx.cached(f"repairs.stored.{name}.{label}", run)
-
-
-def _consensus_stored_outcome(runs: list[dict[str, Any]], what: str) -> Outcome:
-    """Consensus on re-simulated stored counterexamples (falsifier's consensus claim and envelopes)."""
-    rows, fails, undecided = [], [], 0
-    for r in runs:
-        if r.get("skipped"):
-            rows.append({"spec": r["name"], "status": "out of the repair's scope"})
-            continue
-        sc = F.score("consensus", r["case"], r["design"], r["sim"])
-        row = {"spec": r["path"], "margin": sc.margin, "decided": sc.decided, "violated": sc.violated,
-               "disagreement_ratio_final": sc.details.get("disagreement_ratio_final"),
-               "envelope_trend": sc.details.get("envelope_trend"), "max_weight": r["sim"].max_weight}
-        rows.append(row)
-        if not sc.decided:
-            undecided += 1
-        elif sc.violated:
-            fails.append({**row, "spec_toml": r["toml"], "command": r["command"]})
-    n = sum(1 for r in rows if "margin" in r)
-    v = Verdict.REFUTED if fails else (Verdict.HOLDS if n and not undecided else Verdict.INCONCLUSIVE)
-    ev = Evidence(method=f"re-simulate the stored consensus counterexamples {what} (CLI path); consensus margin "
-                         f"(disagreement at h <= {F.CONSENSUS_THRESHOLD:g} x initial)", cases=n,
-                  failures=len(fails), tolerance=F.CONSENSUS_THRESHOLD, counterexample=fails[0] if fails else None,
-                  details={"runs": jsonable(rows)})
-    return Outcome(v, ev, f"{n - len(fails)} of {n} stored counterexamples reach consensus {what}")
-
-
-def _with_reset(reset: str) -> Callable[[dict[str, Any]], dict[str, Any]]:
-    def mutate(doc: dict[str, Any]) -> dict[str, Any]:
-        doc["protocol"] = {"reset": reset}
-        return doc
-    return mutate
-
-
 # ======================================================================================
 # R1.small-gamma: consensus and J_x <= J*_x(0) when gamma <= 2 min lambda_2 (any reset rule)
 # ======================================================================================
@@ -226,15 +158,6 @@ def _cap_horizon(doc: dict[str, Any], horizon: float | None) -> dict[str, Any]:
     return doc
 
 
-def _falsify_cross_check(ctx: Context, claim: str, budget_ci: int, budget_thorough: int, salt: str,
-                         space: Any = None) -> Outcome:
-    """A repair's falsifier search as a cross-check, each simulated case cut at
-    :data:`CROSS_CHECK_MAX_RHS` right-hand-side evaluations (``space`` replaces the claim's search space)."""
-    with work_budget(CROSS_CHECK_MAX_RHS):
-        out = TR.falsify_part(ctx, claim, budget_ci, budget_thorough, salt, space=space)
-    out.evidence.details["max_rhs_per_case"] = CROSS_CHECK_MAX_RHS
-    return out
-
 
 def _small_gamma_space(horizon: float) -> Any:
     """The falsifier's space of the small-gamma claims (disjoint spanning trees switched periodically,
@@ -257,13 +180,13 @@ def check_small_gamma(ctx: Context) -> Outcome:
         ident = identity_outcome([_small_gamma_identity(3, list(P3[2]), 1, P3[0])],
                                  "sympy exact (symbolic A, B, R, Q, gamma, lambda, edge weights)", "graph P_3, d = 1")
         lemma = _lambda2_lemma([(P3[0], 3, list(P3[2])), ("edge-disjoint P_4 {13,14,24}", 4, [(0, 2), (0, 3), (1, 3)])])
-        stored = _consensus_stored_outcome(
-            [_stored_consensus_under(ctx, nm, _small_gamma(rr, SMALL_GAMMA_HORIZON),
+        stored = consensus_stored_outcome(
+            [stored_consensus_under(ctx, nm, _small_gamma(rr, SMALL_GAMMA_HORIZON),
                                      f"gamma = 2 min lambda_2, reset {rr}, horizon <= {SMALL_GAMMA_HORIZON:g} s")
              for nm in CONSENSUS_STORED for rr in ("one", "keep")], "with gamma = 2 min lambda_2")
-        fz_c = _falsify_cross_check(ctx, "consensus_small_gamma", 10, 100, "R1.small-gamma.consensus",
+        fz_c = falsify_cross_check(ctx, "consensus_small_gamma", 10, 100, "R1.small-gamma.consensus",
                                     _small_gamma_space(SMALL_GAMMA_HORIZON))
-        fz_j = _falsify_cross_check(ctx, "jx_le_jx0_small_gamma", 10, 100, "R1.small-gamma.J",
+        fz_j = falsify_cross_check(ctx, "jx_le_jx0_small_gamma", 10, 100, "R1.small-gamma.J",
                                     _small_gamma_space(SMALL_GAMMA_HORIZON))
         parts = {"general proof (Kronecker algebra, index calculus, sign steps)": general,
                  "W' identity on an instance (sympy)": ident, "L_0 >= lambda_2 L_N on instances (exact)": lemma,
@@ -276,7 +199,7 @@ def check_small_gamma(ctx: Context) -> Outcome:
                               extra={"argument": _SMALL_GAMMA_ARGUMENT,
                                      "not the paper's statement": True,
                                      "distributed?": "no: the condition uses min lambda_2 of the switching set"})
-    return _once(ctx, "R1.small-gamma", run)
+    return once(ctx, "R1.small-gamma", run)
 
 
 # ======================================================================================
@@ -326,11 +249,11 @@ def check_consensus_hold(ctx: Context) -> Outcome:
         lemma = _lambda2_lemma([(S4[0], 4, list(S4[2])), ("path P_4", 4, edges_path(4))])
 
         def hold(doc: dict[str, Any]) -> dict[str, Any]:
-            return _cap_horizon(_with_reset("hold")(doc), HOLD_HORIZON)
-        stored = _consensus_stored_outcome([_stored_consensus_under(ctx, nm, hold,
+            return _cap_horizon(with_reset("hold")(doc), HOLD_HORIZON)
+        stored = consensus_stored_outcome([stored_consensus_under(ctx, nm, hold,
                                                                     f"reset hold, horizon <= {HOLD_HORIZON:g} s")
                                             for nm in CONSENSUS_STORED], "under reset = 'hold'")
-        fz = _falsify_cross_check(ctx, "consensus_hold", 10, 100, "R.consensus-hold")
+        fz = falsify_cross_check(ctx, "consensus_hold", 10, 100, "R.consensus-hold")
         parts = {"general proof (Kronecker algebra, index calculus, sign steps, Barbalat)": general,
                  "V_alpha' identity on an instance (sympy)": ident, "L_0 >= lambda_2 L_N on instances (exact)": lemma,
                  "stored counterexamples re-run under reset hold": stored, "falsify consensus_hold": fz}
@@ -341,7 +264,7 @@ def check_consensus_hold(ctx: Context) -> Outcome:
                               extra={"argument": _HOLD_ARGUMENT,
                                      "not the paper's statement": True,
                                      "distributed?": "yes: the protocol and the design do not use the graphs"})
-    return _once(ctx, "R.consensus-hold", run)
+    return once(ctx, "R.consensus-hold", run)
 
 
 # ======================================================================================
@@ -352,9 +275,9 @@ def check_consensus_hold(ctx: Context) -> Outcome:
 @decides("R.consensus-keep")
 def check_consensus_keep(ctx: Context) -> Outcome:
     def run() -> Outcome:
-        stored = _consensus_stored_outcome([_stored_consensus_under(ctx, nm, _with_reset("keep"), "reset keep")
+        stored = consensus_stored_outcome([stored_consensus_under(ctx, nm, with_reset("keep"), "reset keep")
                                             for nm in CONSENSUS_STORED], "under reset = 'keep'")
-        fz = _falsify_cross_check(ctx, "consensus_keep", 10, 100, "R.consensus-keep")
+        fz = falsify_cross_check(ctx, "consensus_keep", 10, 100, "R.consensus-keep")
         cond = "general proof IF the weights are bounded (the missing step: not proved)"
         return merge_outcomes({"stored counterexamples re-run under reset keep": stored, "falsify consensus_keep": fz,
                                cond: RA.keep_bounded_general()},
@@ -364,384 +287,7 @@ def check_consensus_keep(ctx: Context) -> Outcome:
                               extra={"not the paper's statement": True, "missing": RA.KEEP_MISSING,
                                      "limitation": "checked on finite horizons only; proved in general only under "
                                                    "the unproved premise of bounded weights"})
-    return _once(ctx, "R.consensus-keep", run)
-
-
-# ======================================================================================
-# R.V-keep (candidate repair, false) and R.U-keep (what is continuous under keep)
-# ======================================================================================
-
-
-def _keep_switch_cases(which: str) -> tuple[list[IdentityCase], dict[str, str]]:
-    """V (``which = 'V'``) or U = V - V2 (``'U'``) after minus before a symbolic switch without reset."""
-    G1 = exact_basis(3, tuple(edges_path(3)), "path P_3")
-    before = make_setup(G1, 2, 1, gains="theorem")
-    cases, formulas = [], {}
-    for G, added, removed in ((exact_basis(3, ((0, 1), (1, 2), (0, 2)), "complete K_3"), [(0, 2)], []),
-                              (exact_basis(3, ((0, 1), (0, 2)), "star centred at 1"), [(0, 2)], [(1, 2)])):
-        after = make_setup(G, 2, 1, gains="theorem")
-        if which == "V":
-            jump = after.V() - before.V()
-            formula = (sum(((before.w[e] - 1) ** 2 for e in added), sp.Integer(0))
-                       - sum(((before.w[e] - 1) ** 2 for e in removed), sp.Integer(0)))
-        else:
-            ta, tb = after.V_terms(), before.V_terms()
-            jump = (ta[0] + ta[2]) - (tb[0] + tb[2])
-            formula = sp.Integer(0)
-        label = f"P_3 -> {G.name}, no reset: added {[(a + 1, b + 1) for a, b in added]}, " \
-                f"removed {[(a + 1, b + 1) for a, b in removed]}"
-        cases.append(IdentityCase(label, jump, formula))
-        formulas[label] = str(formula)
-    return cases, formulas
-
-
-def _keep_runs(ctx: Context) -> list[dict[str, Any]]:
-    """Stored switching counterexamples and a few random switching cases, simulated with reset 'keep'."""
-    runs = [_stored_consensus_under(ctx, nm, _with_reset("keep"), "reset keep") for nm in CONSENSUS_STORED]
-    rr = TR.random_runs(ctx, "repairs.keep", lambda: F.switching_cases(methods=("theorem1",), horizon_intervals=6).map(
-        lambda c: replace(c, reset="keep")), ctx.n_cases(4, 30), TR.seed_for(ctx, "repairs.keep"))
-    for case, design, sim in rr["runs"]:
-        runs.append({"name": "random", "path": "random switching case (reset keep)", "case": case, "design": design,
-                     "sim": sim, "toml": dump_spec(case.spec_dict()), "skipped": False,
-                     "command": "gpc-verify simulate <spec_toml written to a file> --json"})
-    return [r for r in runs if not r.get("skipped") and r["sim"].V is not None]
-
-
-def _u_jumps(sim: Any) -> list[float]:
-    """Jumps of U = V1 + V3 at the simulated switching instants (duplicated sample times)."""
-    U = sim.V_terms[:, 0] + sim.V_terms[:, 2]
-    idx = np.flatnonzero(np.diff(sim.t) == 0)
-    return [float(U[j + 1] - U[j]) for j in idx]
-
-
-@decides("R.V-keep")
-def check_v_keep(ctx: Context) -> Outcome:
-    def run() -> Outcome:
-        cases, formulas = _keep_switch_cases("V")
-        exact = identity_outcome(cases, "sympy exact (d = 2, symbolic states, weights, R, B, gamma, gamma_ik)",
-                                 "N = 3 switches without reset")
-        wv = sp.Symbol("w13", positive=True)
-        val = (wv - 1) ** 2
-        witness = {"switch": "P_3 -> K_3 (edge 13 added, no reset)", "w_13(t_m^-)": 3,
-                   "V(t_m^+) - V(t_m^-)": str(val.subs(wv, 3))}
-        rows, ups = [], 0
-        for r in _keep_runs(ctx):
-            jumps = [j["after"] - j["before"] for j in r["sim"].V_jumps]
-            mx = max(jumps, default=0.0)
-            scale = max(float(r["sim"].V[0]), 1e-300)
-            ups += int(mx > JUMP_TOL * scale)
-            rows.append({"spec": r["path"], "max_jump_of_V": mx, "relative": mx / scale})
-        jump_formula_ok = exact.verdict == Verdict.PROVED
-        refuted = jump_formula_ok and val.subs(wv, 3) != 0
-        v = Verdict.REFUTED if refuted else (Verdict.INCONCLUSIVE if not jump_formula_ok else Verdict.HOLDS)
-        ev = Evidence(method="sympy: V of (10) before and after a switch without reset; simulated runs with reset "
-                             "'keep' (jumps of V at the duplicated switching samples)",
-                      cases=len(cases) + len(rows), failures=int(refuted) + ups, tolerance=JUMP_TOL,
-                      counterexample=witness if refuted else None,
-                      details={"jump formula (keep)": formulas, "simulated runs": jsonable(rows),
-                               "runs with an upward jump": ups,
-                               "why": "the edge term V2 = sum over the CURRENT edges of (w - 1)^2 gains (w - 1)^2 for "
-                                      "every added edge whose virtual weight grew, and loses it for removed edges",
-                               "what is continuous": "U = V1 + V3 (R.U-keep)"})
-        return Outcome(v, ev, "candidate repair 'V continuous under keep' is false: exact jump "
-                              "sum_added (w-1)^2 - sum_removed (w-1)^2; "
-                              f"{ups} of {len(rows)} simulated keep runs jump up")
-    return _once(ctx, "R.V-keep", run)
-
-
-@decides("R.U-keep")
-def check_u_keep(ctx: Context) -> Outcome:
-    def run() -> Outcome:
-        cases, _ = _keep_switch_cases("U")
-        exact = identity_outcome(cases, "sympy exact (d = 2, symbolic states, weights, R, B, gamma, gamma_ik)",
-                                 "N = 3 switches without reset: U(t_m^+) - U(t_m^-) = 0")
-        # U' = W' - 2 gamma x^T(L_N (x) K)x <= -2 x^T(L_N (x) Q)x - gamma x^T(L_N (x) K)x between switches
-        rows, fails = [], []
-        for r in _keep_runs(ctx):
-            sim = r["sim"]
-            scale = max(float(sim.V[0]), 1e-300)
-            jumps = _u_jumps(sim)
-            mx = max((abs(j) for j in jumps), default=0.0) / scale
-            U = sim.V_terms[:, 0] + sim.V_terms[:, 2]
-            inc = float(np.max(np.diff(U))) / scale if len(U) > 1 else 0.0
-            row = {"spec": r["path"], "max_abs_jump_relative": mx, "max_increase_relative": inc,
-                   "switching_instants": len(jumps)}
-            rows.append(row)
-            if mx > JUMP_TOL or inc > F.V_TOL:
-                fails.append({**row, "spec_toml": r["toml"], "command": r["command"]})
-        sim_out = numeric_outcome(len(rows), fails, JUMP_TOL,
-                                  "simulated runs with reset 'keep': |U(t_m^+) - U(t_m^-)| / V(0) at every switching "
-                                  f"instant (tolerance {JUMP_TOL:g}) and U non-increasing over the run (tolerance "
-                                  f"{F.V_TOL:g} of V(0))", ctx.seed, {"runs": jsonable(rows)},
-                                  what="U continuous and non-increasing")
-        return merge_outcomes({"exact switch (sympy)": exact, "simulated runs": sim_out},
-                              "sympy exact + simulation", corroboration=("simulated runs",),
-                              extra={"not the paper's statement": True,
-                                     "argument": "no weight jumps under 'keep', V1 depends on x only: U is continuous; "
-                                                 "U' = sum x~^T(RA + A^T R - 2 gamma K)x~ - 2 x^T(L_w (x) K)x <= "
-                                                 "-2 sum x~^T Q x~ - gamma sum x~^T K x~ (T1.strict, L_w >= 0)"})
-    return _once(ctx, "R.U-keep", run)
-
-
-# ======================================================================================
-# R1.eq16: (16) with the integral up to h, V replaced by U, under reset = "keep"
-# ======================================================================================
-
-
-def _eq16_u_margin(sim: Any) -> dict[str, Any] | None:
-    if sim.V_terms is None or sim.J_star_xt is None:
-        return None
-    U = sim.V_terms[:, 0] + sim.V_terms[:, 2]
-    rhs = -sim.J_star_xt + U[0] - U
-    scale = max(float(U[0]), float(np.max(np.abs(sim.J_x))), 1e-300)
-    gap = (rhs - sim.J_x) / scale
-    k = int(np.argmin(gap))
-    return {"relative": float(gap[k]), "t": float(sim.t[k]), "J_xh": float(sim.J_x[k]), "rhs": float(rhs[k])}
-
-
-def _eq16_v_margin(sim: Any) -> dict[str, Any] | None:
-    if sim.V is None or sim.J_star_xt is None:
-        return None
-    rhs = -sim.J_star_xt + sim.V[0] - sim.V
-    scale = max(float(sim.V[0]), float(np.max(np.abs(sim.J_x))), 1e-300)
-    gap = (rhs - sim.J_x) / scale
-    k = int(np.argmin(gap))
-    return {"relative": float(gap[k]), "t": float(sim.t[k])}
-
-
-@decides("R1.eq16")
-def check_eq16_keep(ctx: Context) -> Outcome:
-    def run() -> Outcome:
-        rows, fails, with_v = [], [], []
-        for r in _keep_runs(ctx):
-            m = _eq16_u_margin(r["sim"])
-            if m is None:
-                continue
-            mv = _eq16_v_margin(r["sim"])
-            rows.append({"spec": r["path"], **m})
-            with_v.append({"spec": r["path"], "relative_margin_with_V_of_(10)": None if mv is None else mv["relative"]})
-            if m["relative"] < -F.J_TOL:
-                fails.append({**m, "spec": r["path"], "spec_toml": r["toml"], "command": r["command"]})
-        sim_out = numeric_outcome(len(rows), fails, F.J_TOL,
-                                  "J_xh <= -gamma int_0^h x~^T RBB^TR x~ + U(0) - U(h) at every sample of simulated "
-                                  "runs with reset 'keep' (relative tolerance of max(U(0), J_x))", ctx.seed,
-                                  {"runs": jsonable(rows),
-                                   "same with V of (10) (edge term included)": jsonable(with_v)},
-                                  what="corrected (16) with U")
-        neg_v = sum(1 for w in with_v if w["relative_margin_with_V_of_(10)"] is not None
-                    and w["relative_margin_with_V_of_(10)"] < -F.J_TOL)
-        sim_out.evidence.details["runs where (16) up to h with V itself fails under keep"] = neg_v
-        cont = check_u_keep(ctx)
-        return merge_outcomes({"U continuous and non-increasing (R.U-keep)": cont, "simulated runs": sim_out},
-                              "proof: integrate U' <= -2 x~^T Q x~ - gamma x~^T K x~ over [0, h] (U continuous under "
-                              "keep); simulation corroborates", corroboration=("simulated runs",),
-                              extra={"not the paper's statement": True})
-    return _once(ctx, "R1.eq16", run)
-
-
-# ======================================================================================
-# R-C1.Jstar / R-C2.Jstar: a corollary J* that follows from R <= eps I and lambda_max(BB^T) <= 1
-# ======================================================================================
-
-
-def _rbbr_lemma_exact(rng: np.random.Generator, cases: int) -> Outcome:
-    """``lambda_max(BB^T) eps^2 I - R B B^T R >= 0`` for ``0 < R <= eps I``, exact rational instances
-    (d = 2, 3; p = 1, 2), including R on the boundary ``lambda_max(R) = eps``."""
-    fails, done = [], 0
-    for j in range(cases):
-        d = 2 + j % 2
-        p = 1 + (j // 2) % 2
-        G = sp.Matrix(d, d, lambda a, b: sp.Rational(int(rng.integers(-5, 6)), 4))
-        S = G * G.T + sp.eye(d) / 10
-        lam_s = max(float(v) for v in np.linalg.eigvalsh(np.array(S, dtype=float)))
-        eps = sp.Rational(math.ceil(lam_s * 8) + int(rng.integers(0, 3)), 8)
-        v = sp.Matrix(d, 1, lambda a, b: sp.Integer(int(rng.integers(1, 4))))
-        # every third instance on the boundary: lambda_max(R) = eps exactly (R = eps (I - v v^T / (2 v^T v)))
-        R = S if j % 3 else eps * (sp.eye(d) - v * v.T / (2 * (v.T * v)[0, 0]))
-        Bm = sp.Matrix(d, p, lambda a, b: sp.Rational(int(rng.integers(-4, 5)), 4))
-        BB = Bm * Bm.T
-        lam_b = max(BB.eigenvals().keys(), key=lambda v: float(v))
-        hyp = is_psd_exact(sp.simplify(eps * sp.eye(d) - R))
-        if not hyp:
-            continue
-        done += 1
-        M = sp.simplify(lam_b * eps**2 * sp.eye(d) - R * BB * R)
-        if not is_psd_exact(M):
-            fails.append({"R": str(R), "B": str(Bm), "eps": str(eps)})
-    v = Verdict.PROVED if done and not fails else (Verdict.REFUTED if fails else Verdict.INCONCLUSIVE)
-    return Outcome(v, Evidence(method="exact rational instances, Sylvester minors of lambda_max(BB^T) eps^2 I - RBB^TR",
-                               cases=done, failures=len(fails), tolerance=0.0,
-                               counterexample=fails[0] if fails else None,
-                               details={"general argument": _RBBR_ARGUMENT}),
-                   f"lambda_max(BB^T) eps^2 I - RBB^TR >= 0 on {done} exact instances")
-
-
-def _jstar_form_a(ctx: Context, name: str) -> dict[str, Any]:
-    """Both repaired bounds on a stored J* counterexample at its horizon: (b) with int ||B^T R x~||^2
-    (from J*_x(t)) and (a) with lambda_max(BB^T) eps^2 int ||x~||^2 (a second run with Q = I gives
-    int ||x~||^2 = J_x / 2)."""
-    run_ = TR.stored(ctx, name)
-    spec, design, sim = run_["spec"], run_["design"], run_["sim"]
-    eps = float(design.epsilon)
-    gamma = float(design.gamma)
-    d = spec.agent.A.shape[0]
-    simI = simulate(spec.agent, np.eye(d), design, spec.topology, spec.x0, spec.horizon)
-    int_x2 = simI.J_x / 2.0
-    lam_b = float(np.max(np.linalg.eigvalsh(spec.agent.B @ spec.agent.B.T)))
-    e0 = eps * float(np.sum(sim.e[0] ** 2))
-    Jb = e0 + sim.J_star_xt
-    Ja = e0 + gamma * eps**2 * lam_b * int_x2
-    return {"spec": run_["path"], "J_x_final": float(sim.J_x[-1]),
-            "paper_J_star_cor_final": float(sim.J_star_corollary[-1]),
-            "repaired_b_final": float(Jb[-1]), "repaired_a_final": float(Ja[-1]),
-            "margin_b": float(np.min((Jb - sim.J_x) / np.maximum(Jb, 1e-300))),
-            "margin_a": float(np.min((Ja - sim.J_x) / np.maximum(Ja, 1e-300))),
-            "toml": run_["toml"], "command": run_["command"]}
-
-
-def _jstar_repair(ctx: Context, key: str, stored: str) -> Outcome:
-    def run() -> Outcome:
-        general = RA.corollary_jstar_general(nonlinear=key == "R-C2.Jstar")
-        lemma = ctx.cached("repairs.rbbr.lemma", lambda: _rbbr_lemma_exact(ctx.rng("R-C.rbbr"), ctx.n_cases(4, 40)))
-        row = _jstar_form_a(ctx, stored)
-        bad = row["margin_a"] < -F.J_TOL or row["margin_b"] < -F.J_TOL
-        st_out = Outcome(Verdict.REFUTED if bad else Verdict.HOLDS,
-                         Evidence(method=f"re-simulate {row['spec']} (the paper's bound fails there); both repaired "
-                                         f"bounds at every sample, relative tolerance {F.J_TOL:g}", cases=1,
-                                  failures=int(bad), tolerance=F.J_TOL,
-                                  counterexample={k: row[k] for k in ("toml", "command")} if bad else None,
-                                  details=jsonable({k: v for k, v in row.items() if k not in ("toml",)})),
-                         f"{stored}: J_x = {row['J_x_final']:.4g} <= repaired (b) {row['repaired_b_final']:.4g} <= (a) "
-                         f"{row['repaired_a_final']:.4g} (paper's J*_cor {row['paper_J_star_cor_final']:.4g})")
-        fz = _falsify_cross_check(ctx, "jx_le_jstar_corollary_repaired", 60, 200, "R-C.Jstar")
-        parts = {"general proof (Kronecker algebra, index calculus, sign steps)": general,
-                 "R B B^T R <= lambda_max(BB^T) eps^2 I on exact instances": lemma,
-                 "stored counterexample re-run under the repair": st_out,
-                 "falsify jx_le_jstar_corollary_repaired": fz}
-        return merge_outcomes(parts,
-                              "general proof: T1.repair / T2.repair (J_x <= x~(0)^T R x~(0) + gamma int ||B^T R x~||^2 "
-                              "for every switching signal) + R <= eps I (C1.eps-inverse) + lambda_max(BB^T) eps^2 I - "
-                              "RBB^TR as a sum of squares (any d, p); exact instances, simulation and falsifier as "
-                              "cross-checks",
-                              corroboration=tuple(k for k in parts if not k.startswith("general proof")),
-                              extra={"not the paper's statement": True})
-    return _once(ctx, key, run)
-
-
-@decides("R-C1.Jstar")
-def check_c1_jstar(ctx: Context) -> Outcome:
-    return _jstar_repair(ctx, "R-C1.Jstar", "corollary1_jstar")
-
-
-@decides("R-C2.Jstar")
-def check_c2_jstar(ctx: Context) -> Outcome:
-    return _jstar_repair(ctx, "R-C2.Jstar", "corollary2_jstar")
-
-
-# ======================================================================================
-# the gamma and epsilon remarks as properties of feasible sets / optimal values
-# ======================================================================================
-
-
-@decides("R1.gamma-feasible")
-def check_gamma_feasible(ctx: Context) -> Outcome:
-    def run() -> Outcome:
-        d = 2
-        A, B, R, Q = sym_matrix("a", d, d), sym_matrix("b", d, 1), sym_symmetric("r", d), sym_symmetric("q", d)
-        g1, dg = sp.Symbol("gamma_1", positive=True), sp.Symbol("delta", positive=True)
-
-        def lhs(g: sp.Expr) -> sp.Matrix:
-            return R * A + A.T * R - g * R * B * B.T * R + 2 * Q
-        ident = identity_outcome([IdentityCase(f"d = {d}, entry {i}{j}", (lhs(g1 + dg) - lhs(g1))[i, j],
-                                               (-dg * R * B * B.T * R)[i, j]) for i in range(d) for j in range(d)],
-                                 "sympy exact", "Ric(gamma_1 + delta) - Ric(gamma_1) = -delta R B B^T R <= 0")
-        # the ARE solution (the least element of the feasible set) is Loewner non-increasing in gamma
-        rng = ctx.rng("R1.gamma-feasible")
-        n = ctx.n_cases(12, 200)
-        grid = np.geomspace(0.05, 50, 10)
-        fails, cases = [], 0
-        for _ in range(n):
-            dd = int(rng.integers(1, 4))
-            p = int(rng.integers(1, dd + 1))
-            A_, B_ = stabilizable_pair(rng, dd, p)
-            Q_ = rand_spd(rng, dd, 0.05, 2.0)
-            Rs = [riccati_R(A_, B_, Q_, float(g)) for g in grid]
-            for j in range(len(grid) - 1):
-                cases += 1
-                # R(gamma_1) is feasible at gamma_2 (nested sets) and R(gamma_2) <= R(gamma_1)
-                lhs2 = Rs[j] @ A_ + A_.T @ Rs[j] - grid[j + 1] * Rs[j] @ B_ @ B_.T @ Rs[j] + 2 * Q_
-                e_feas = float(np.max(np.linalg.eigvalsh((lhs2 + lhs2.T) / 2)))
-                e_mono = sym_eigmin(Rs[j] - Rs[j + 1])
-                scale = max(1.0, float(np.abs(Rs[j]).max()) ** 2)
-                if e_feas > 1e-8 * scale or e_mono < -1e-8 * max(1.0, float(np.abs(Rs[j]).max())):
-                    fails.append({"A": A_, "B": B_, "Q": Q_, "gamma_1": float(grid[j]), "gamma_2": float(grid[j + 1]),
-                                  "lambda_max Ric(gamma_2) at R(gamma_1)": e_feas, "lambda_min(R1 - R2)": e_mono})
-        num = numeric_outcome(cases, fails, 1e-8, "scipy ARE on a gamma grid (10 points in [0.05, 50]), random "
-                                                  "stabilizable systems", ctx.seed,
-                              {"systems": n}, what="R(gamma_1) feasible at gamma_2 and R(gamma_2) <= R(gamma_1)")
-        return merge_outcomes({"nested feasible sets (sympy)": ident, "ARE solutions (numeric)": num},
-                              "sympy identity (proof of nesting) + numeric corroboration",
-                              corroboration=("ARE solutions (numeric)",),
-                              extra={"what follows": _GAMMA_FOLLOWS,
-                                     "not the paper's statement": True})
-    return _once(ctx, "R1.gamma-feasible", run)
-
-
-@decides("R-C1.eps-feasible")
-def check_eps_feasible(ctx: Context) -> Outcome:
-    def run() -> Outcome:
-        from gpc_verify.design.methods import design_corollary1
-
-        e1, de = sp.Symbol("epsilon_1", positive=True), sp.Symbol("delta", positive=True)
-        nest = sp.simplify(sp.eye(2) / e1 - sp.eye(2) / (e1 + de))
-        exact_ok = all(sp.simplify(v - de / (e1 * (e1 + de))) == 0 for v in (nest[0, 0], nest[1, 1])) and \
-            nest[0, 1] == 0
-        exact = Outcome(Verdict.PROVED if exact_ok else Verdict.REFUTED,
-                        Evidence(method="sympy exact", cases=1, failures=int(not exact_ok), tolerance=0.0,
-                                 details={"I/eps_1 - I/(eps_1 + delta)": str(nest)}),
-                        "Rt >= I/eps_1 implies Rt >= I/eps_2 for eps_2 >= eps_1 (nested feasible sets)")
-        rng = ctx.rng("R-C1.eps-feasible")
-        n = ctx.n_cases(6, 60)
-        grid = [0.2, 0.5, 1.0, 2.0, 5.0, 10.0]
-        fails, cases, skipped = [], 0, 0
-        tol = 1e-6
-        for _ in range(n):
-            dd = int(rng.integers(1, 3))
-            A_, B_ = stabilizable_pair(rng, dd, 1)
-            B_ = B_ / max(1.0, float(np.linalg.norm(B_, 2)))
-            Q_ = rand_spd(rng, dd, 0.05, 2.0)
-            gam: list[float | None] = []
-            lam_ok = True
-            for eps in grid:
-                try:
-                    des = design_corollary1(A_, B_, Q_, eps, "min_gamma")
-                except Exception:  # noqa: BLE001 - an infeasible or failed solve is recorded, not fatal
-                    gam.append(None)
-                    continue
-                if not des.ok or des.gamma is None or des.R is None:
-                    gam.append(None)
-                    continue
-                gam.append(float(des.gamma))
-                lam_ok = lam_ok and float(np.max(np.linalg.eigvalsh(des.R))) <= eps * (1 + 1e-7)
-            for j in range(len(grid) - 1):
-                a, b = gam[j], gam[j + 1]
-                if a is None:
-                    skipped += 1
-                    continue
-                cases += 1
-                if b is None or b > a * (1 + tol) + tol or not lam_ok:
-                    fails.append({"A": A_, "B": B_, "Q": Q_, "eps_1": grid[j], "eps_2": grid[j + 1],
-                                  "gamma*(eps_1)": a, "gamma*(eps_2)": b, "lambda_max(R) <= eps": lam_ok})
-        num = numeric_outcome(cases, fails, tol, "cvxpy/Clarabel: min gamma of Corollary 1's LMI on an eps grid "
-                                                 f"{grid}, random systems with lambda_max(BB^T) <= 1", ctx.seed,
-                              {"systems": n, "pairs with no design at eps_1": skipped},
-                              what="gamma*(eps) non-increasing, lambda_max(R) <= eps")
-        return merge_outcomes({"nested feasible sets (sympy)": exact, "optimal gamma (numeric)": num},
-                              "sympy (proof) + LMI solves (corroboration, solver tolerance)",
-                              corroboration=("optimal gamma (numeric)",),
-                              extra={"what follows": _EPS_FOLLOWS,
-                                     "not the paper's statement": True})
-    return _once(ctx, "R-C1.eps-feasible", run)
+    return once(ctx, "R.consensus-keep", run)
 
 
 # ======================================================================================
@@ -828,7 +374,7 @@ def check_boundary(ctx: Context) -> Outcome:
             "does not survive under the reset rule: the gamma (or eps) that gives consensus depends on the "
             "switching set and the dwell time" if (dwell_dep or topo_dep) else "not decided by this table")
         return num
-    return _once(ctx, "R1.boundary", run)
+    return once(ctx, "R1.boundary", run)
 
 
 def side_by_side(results: list[Any]) -> list[dict[str, Any]]:
@@ -861,16 +407,9 @@ def side_by_side(results: list[Any]) -> list[dict[str, Any]]:
 __all__ = [
     "check_barbalat",
     "check_boundary",
-    "check_c1_jstar",
-    "check_c2_jstar",
     "check_consensus_hold",
     "check_consensus_keep",
-    "check_eps_feasible",
-    "check_eq16_keep",
-    "check_gamma_feasible",
     "check_small_gamma",
-    "check_u_keep",
-    "check_v_keep",
     "combine",
     "side_by_side",
 ]
@@ -898,4 +437,4 @@ def check_barbalat(ctx: Context) -> Outcome:
             "switching instants (T1.V-continuity) and boundedness of the weights for all t is undecided "
             "(T1.assump-bounded)")
         return out
-    return _once(ctx, "R.barbalat", run)
+    return once(ctx, "R.barbalat", run)
