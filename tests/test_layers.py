@@ -24,7 +24,7 @@ TOO_LONG_FOR_NOW = {
     # modules being split along their seams; the list shrinks to empty as each split lands
     "gpc_verify/search/falsify.py", "gpc_verify/report/html.py", "gpc_verify/report/referee.py",
     "gpc_verify/run/simulate.py", "gpc_verify/search/boundary.py", "gpc_verify/search/strategies.py",
-    "gpc_verify/cli/main.py", "gpc_verify/report/system_check.py",
+    "gpc_verify/report/system_check.py",
 }
 
 

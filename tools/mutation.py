@@ -512,7 +512,8 @@ GROUPS: dict[str, tuple[str, ...]] = {
     "bookkeeping": ("registry", "ledger", "parallel", "findings", "verdict", "proofgraph"),
     "report": ("report", "referee", "reproduce", "check", "commands", "provenance", "figures", "htmlfilters",
                "evidence_view", "export", "html", "system_check"),
-    "cli": ("cli", "console", "explain", "cli_help", "main", "help", "__main__"),
+    "cli": ("cli", "console", "explain", "cli_help", "main", "help", "__main__", "options", "run_commands",
+            "audit_commands"),
     "core": ("errors", "outputs", "safe_io", "safe_json", "budget", "solverlog", "tolerances"),
 }
 """Group -> the file stems of its modules (a module's place in the package does not matter, so the
