@@ -158,7 +158,6 @@ def _cap_horizon(doc: dict[str, Any], horizon: float | None) -> dict[str, Any]:
     return doc
 
 
-
 def _small_gamma_space(horizon: float) -> Any:
     """The falsifier's space of the small-gamma claims (disjoint spanning trees switched periodically,
     gamma = u * 2 min lambda_2 with u <= 1, reset 'one' or 'keep') over a shorter horizon: inside the

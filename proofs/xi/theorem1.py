@@ -496,8 +496,6 @@ def check_assembly(ctx: Context) -> Outcome:
 # ======================================================================================
 
 
-
-
 @decides("T1.cert.riccati")
 def check_t1_cert_riccati(ctx: Context) -> Outcome:
     row = "Example 1 design (stabilizing Riccati solution)"

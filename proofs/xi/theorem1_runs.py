@@ -213,12 +213,9 @@ def check_t1_statement(ctx: Context) -> Outcome:
     return TR.statement_outcome(check_t1_consensus(ctx), check_traj_jx(ctx), "Theorem 1")
 
 
-
 # ======================================================================================
 # the convergence step after (13), and "completely distributed" (title, abstract, Remark 2)
 # ======================================================================================
-
-
 
 
 @decides("T1.convergence")
