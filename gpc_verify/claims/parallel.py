@@ -20,16 +20,34 @@ from typing import Any
 
 from gpc_verify.core.errors import SpecError
 
-__all__ = ["WORKER_ENV", "dask_client", "map_tasks"]
+__all__ = ["WORKER_ENV", "available_cores", "dask_client", "default_workers", "map_tasks"]
 
 WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 """Environment of every worker process of an embedded cluster."""
 
 
+def available_cores() -> int:
+    """The number of CPU cores this process may run on (its affinity mask where the platform has one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
+
+
+def default_workers(n_tasks: int) -> int:
+    """Workers of a run of ``n_tasks`` independent tasks by default: the available cores, capped at
+    the number of tasks (a worker without a task would only cost its start-up); at least 1."""
+    return max(1, min(available_cores(), int(n_tasks)))
+
+
 @contextlib.contextmanager
-def dask_client(workers: int = 2, scheduler: str | None = None) -> Iterator[Any]:
+def dask_client(workers: int = 2, scheduler: str | None = None, *, one_task_at_a_time: bool = False) -> Iterator[Any]:
     """A ``distributed.Client``: connected to ``scheduler`` when given, else to an embedded
     ``LocalCluster`` of ``workers`` single-threaded worker processes (no dashboard).
+
+    ``one_task_at_a_time``: the embedded scheduler hands a worker its next task only when it is
+    free (worker saturation 1), so that long tasks submitted longest first are spread as a list
+    schedule; by default a worker may hold a second task in reserve, which suits many short tasks.
 
     Raises
     ------
@@ -52,8 +70,12 @@ def dask_client(workers: int = 2, scheduler: str | None = None) -> Iterator[Any]
         finally:
             client.close()
         return
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                           silence_logs=logging.ERROR, env=dict(WORKER_ENV))
+    import dask
+
+    config = {"distributed.scheduler.worker-saturation": 1.0} if one_task_at_a_time else {}
+    with dask.config.set(config):
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                               silence_logs=logging.ERROR, env=dict(WORKER_ENV))
     client = Client(cluster)
     try:
         yield client

@@ -34,7 +34,7 @@ def ledger_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def cmd_ledger(args: argparse.Namespace) -> int:
-    from gpc_verify.claims.ledger import load_obligations, run_ledger, summarize
+    from gpc_verify.claims.ledger import default_workers, load_obligations, run_ledger, summarize
 
     progress = None
     if sys.stderr.isatty():
@@ -55,8 +55,11 @@ def cmd_ledger(args: argparse.Namespace) -> int:
         results = [r for i in wanted for r in run_ledger(profile=args.profile, seed=args.seed, only=i,
                                                          progress=progress) if r.obligation.id == i]
     else:
+        workers = args.workers
+        if workers is None and args.scheduler is None:
+            workers = default_workers(args.only)  # the available cores, 1 (serial) on one core
         results = run_ledger(profile=args.profile, seed=args.seed, only=args.only, progress=progress,
-                             workers=args.workers, scheduler=args.scheduler)
+                             workers=workers, scheduler=args.scheduler)
     if args.json:
         emit_json({"profile": args.profile, "seed": args.seed,
                     "obligations": [r.to_json() for r in results],

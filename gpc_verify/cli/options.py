@@ -77,16 +77,19 @@ def add_set_flag(p: argparse.ArgumentParser) -> None:
 
 
 def add_dask_options(sp: argparse.ArgumentParser, default_workers: int | None) -> None:
-    """``--workers K`` / ``--scheduler ADDRESS``: run independent tasks on Dask distributed."""
+    """``--workers K`` / ``--scheduler ADDRESS``: run independent tasks on Dask distributed. Without a
+    default (``None``) the command picks the available cores, capped at its number of tasks."""
     sp.add_argument("--workers", type=int, default=default_workers, metavar="K",
                     help="worker processes of an embedded Dask LocalCluster"
-                         + ("" if default_workers is None else f" (default {default_workers})"))
+                         + (" (default: the available cores, capped at the number of independent tasks; "
+                            "1 runs everything in this process)" if default_workers is None
+                            else f" (default {default_workers})"))
     sp.add_argument("--scheduler", metavar="ADDRESS", default=None,
                     help="address of an existing Dask scheduler (e.g. tcp://host:8786) instead of a LocalCluster")
 
 
 CSV_FILES = ("trajectory.csv", "weights.csv", "lyapunov_jumps.csv")
-"""The files ``simulate --csv DIR`` writes (:meth:`gpc_verify.run.simulate.SimResult.write_csv`)."""
+"""The files ``simulate --csv DIR`` writes (:meth:`gpc_verify.run.sim_result.SimResult.write_csv`)."""
 
 
 def check_new_output(path: Path, option: str, *, directory: bool = False) -> None:

@@ -21,6 +21,7 @@ from gpc_verify.cli.options import (
     overrides,
 )
 from gpc_verify.core.errors import GpcError, SpecError
+from gpc_verify.inputs.method import Method
 
 
 def design_arguments(p: argparse.ArgumentParser) -> None:
@@ -167,7 +168,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     out = res.to_json()
     checked = _check_result(spec, design, res)
     out["design_method"] = design.method
-    if design.method == "given":
+    if design.method == Method.GIVEN:
         out["certificate_note"] = ("J*_{x(0)} uses the audit's certificate R" if design.R is not None
                                    else "no certificate R exists: J*_{x(0)} and V are not available")
     refutations = decide_refutations(spec, design, res)

@@ -1,6 +1,6 @@
 """Figures redrawn from the suite's own runs (the paper's Figs. 2-7), as SVG and PNG.
 
-Each figure function takes a :class:`gpc_verify.run.simulate.SimResult` and returns a
+Each figure function takes a :class:`gpc_verify.run.sim_result.SimResult` and returns a
 :class:`Figure` holding the SVG text (inline-able in the HTML report) and a PNG byte string.
 Captions name the paper's figure a plot redraws (Figs. 2-7); the topology reconstruction (Fig. 1
 is not in the paper's source) is stated once by whoever shows a group of figures.
@@ -20,6 +20,8 @@ from pathlib import Path
 from typing import Any
 
 import matplotlib
+
+from gpc_verify.core.tolerances import SIMPLIFY_TOL
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
@@ -103,8 +105,6 @@ MAX_POINTS = 400
 """Samples per curve after :func:`thin` (about two per horizontal pixel of a report figure)."""
 
 
-SIMPLIFY_TOL = 4e-3
-"""Largest distance, as a fraction of the plot's width and height, a simplified curve may move."""
 
 
 def _rdp_keep(x: np.ndarray, y: np.ndarray, tol: float) -> np.ndarray:

@@ -29,17 +29,12 @@ from typing import Any
 import sympy as sp
 
 from gpc_verify.claims.ledger import Context, decides
+from gpc_verify.core.tolerances import REPAIR_BOUNDARY_RTOL
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict, jsonable
 from gpc_verify.inputs.spec import load_spec, parse_spec
 from gpc_verify.search import falsify as F
-from gpc_verify.search.boundary import (
-    CHECK_CRITERION,
-    CHECK_OFFSET,
-    TABLE_DWELLS,
-    TABLE_TOPOLOGIES,
-    boundary,
-    threshold_table,
-)
+from gpc_verify.search.boundary import TABLE_DWELLS, TABLE_TOPOLOGIES, boundary, threshold_table
+from gpc_verify.search.side_checks import CHECK_CRITERION, CHECK_OFFSET
 
 from . import _repair_argument as RA
 from . import _trajectory as TR
@@ -294,9 +289,6 @@ def check_consensus_keep(ctx: Context) -> Outcome:
 # ======================================================================================
 
 
-BOUNDARY_TOL = 1e-6
-
-
 def boundary_status(res: Any) -> str:
     """How one stored counterexample's boundary counts in R1.boundary.
 
@@ -319,7 +311,7 @@ def boundary_status(res: Any) -> str:
 def check_boundary(ctx: Context) -> Outcome:
     """Each stored consensus counterexample's threshold, decided by simulations of the adaptive system
     at ``threshold x (1 -/+ CHECK_OFFSET)``: a side that contradicts the reported side refutes the
-    claim, a side whose trend is not established (:data:`gpc_verify.search.boundary.CHECK_CRITERION`) makes
+    claim, a side whose trend is not established (:data:`gpc_verify.search.side_checks.CHECK_CRITERION`) makes
     it inconclusive; plus the threshold table over topologies and dwell times."""
     def run() -> Outcome:
         rows, fails, undecided = [], [], []
@@ -327,7 +319,7 @@ def check_boundary(ctx: Context) -> Outcome:
         for name, par in (("consensus_resets", "gamma"), ("corollary1_consensus", "epsilon"),
                           ("theorem2_consensus", "gamma"), ("corollary2_consensus", "epsilon")):
             spec = load_spec(TR.COUNTEREXAMPLES / f"{name}.toml")
-            res = boundary(spec, par, tolerance=BOUNDARY_TOL, n_grid=15, check=True, check_offset=CHECK_OFFSET)
+            res = boundary(spec, par, tolerance=REPAIR_BOUNDARY_RTOL, n_grid=15, check=True, check_offset=CHECK_OFFSET)
             chk: dict = res.checks
             row = {"spec": f"gpc_verify/counterexamples/{name}.toml", "parameter": par,
                    "value_in_spec": res.value_in_spec, "linearization": res.linearization,
@@ -352,10 +344,11 @@ def check_boundary(ctx: Context) -> Outcome:
                 by_topo.setdefault(r["topology"], []).append(r["threshold"])
         dwell_dep = any(max(v) / min(v) - 1 > 1e-3 for v in by_topo.values())
         topo_dep = bool(thr) and max(thr) / min(thr) - 1 > 1e-3
-        num = numeric_outcome(len(rows), fails, BOUNDARY_TOL,
+        num = numeric_outcome(len(rows), fails, REPAIR_BOUNDARY_RTOL,
                               "boundary(): radius of the period map linearized along the synchronous trajectory "
                               "of the simulated run (constant for linear agents, limit of Df for Lipschitz ones), "
-                              f"log-bisection to relative width {BOUNDARY_TOL:g}; radius at the threshold = 1 within "
+                              f"log-bisection to relative width {REPAIR_BOUNDARY_RTOL:g}; radius at the threshold = 1 "
+                              "within "
                               "the bracket's radius spread; nonlinear adaptive simulations at threshold x "
                               f"(1 -/+ {CHECK_OFFSET:g}) from a small disagreement decide the side: "
                               f"{CHECK_CRITERION}", ctx.seed,

@@ -15,7 +15,7 @@ import sympy as sp
 
 from gpc_verify.claims.ledger import Context, decides
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict, jsonable
-from gpc_verify.run.simulate import simulate
+from gpc_verify.run import pipeline
 from gpc_verify.search import falsify as F
 
 from . import _repair_argument as RA
@@ -94,7 +94,7 @@ def _jstar_form_a(ctx: Context, name: str) -> dict[str, Any]:
     eps = float(design.epsilon)
     gamma = float(design.gamma)
     d = spec.agent.A.shape[0]
-    simI = simulate(spec.agent, np.eye(d), design, spec.topology, spec.x0, spec.horizon)
+    simI = pipeline.run_file(TR.COUNTEREXAMPLES / f"{name}.toml").simulate(Q=np.eye(d))
     int_x2 = simI.J_x / 2.0
     lam_b = float(np.max(np.linalg.eigvalsh(spec.agent.B @ spec.agent.B.T)))
     e0 = eps * float(np.sum(sim.e[0] ** 2))

@@ -17,6 +17,7 @@ import numpy as np
 import sympy as sp
 
 from gpc_verify.claims.ledger import Context, decides
+from gpc_verify.core.tolerances import JUMP_TOL
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict, jsonable
 from gpc_verify.inputs.spec import dump_spec
 from gpc_verify.search import falsify as F
@@ -31,10 +32,6 @@ from ._repair_runs import (
     with_reset,
 )
 from ._setups import make_setup
-
-JUMP_TOL = 1e-9
-"""Relative tolerance (of V(0)) of a continuity check of U at simulated switching instants."""
-
 
 # ======================================================================================
 # R.V-keep (candidate repair, false) and R.U-keep (what is continuous under keep)

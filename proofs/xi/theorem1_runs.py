@@ -18,6 +18,7 @@ from typing import Any
 import sympy as sp
 
 from gpc_verify.claims.ledger import Context, decides
+from gpc_verify.core.tolerances import DISTRIBUTED_TOL, EQ19_TOL, EQ20_CROSS_CHECK_RTOL, EQ20_TOL, JX_GROWTH_TOL
 from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict
 from gpc_verify.search import falsify as F
 
@@ -117,9 +118,6 @@ def _converged_runs_outcome(ctx: Context, check: Callable[[dict, float], RunReco
                                 seed=rr["seed"], worst_key=worst_key)
 
 
-EQ19_TOL = 1e-6
-
-
 @decides_once("T1.eq19")
 def check_eq19(ctx: Context) -> Outcome:
     def check(r: dict, ratio: float) -> RunRecord:
@@ -131,12 +129,6 @@ def check_eq19(ctx: Context) -> Outcome:
     return _converged_runs_outcome(ctx, check, EQ19_TOL,
                                    "sum over ordered pairs of (sup_t w_ik - w_ik(h)) at the horizon of converged runs",
                                    "(19)", "neg_gap")
-
-
-EQ20_TOL = 1e-6
-EQ20_CROSS_CHECK_RTOL = 1e-5
-"""The two computations of ``sum int w'`` (from the weights, and from the accumulator of J*_x(t))
-must agree to this relative error; a run where they do not is inaccurate."""
 
 
 def eq20_record(sd: dict[str, Any], ratio: float) -> RunRecord:
@@ -164,9 +156,6 @@ def check_eq20(ctx: Context) -> Outcome:
                                    "(20)", "neg_rel")
 
 
-GROWTH_TOL = 1e-3
-
-
 @decides_once("T1.assump-bounded")
 def check_assump_bounded(ctx: Context) -> Outcome:
     rr = _t1_random(ctx)
@@ -174,8 +163,8 @@ def check_assump_bounded(ctx: Context) -> Outcome:
 
     def fn(r: dict) -> tuple[str, bool, dict]:
         g = TR.weight_growth(r["sim"])
-        return "ok", g["relative_growth_last_quarter"] > GROWTH_TOL, g
-    growth = TR.multi_run_outcome(TR.as_runs(ctx, [T1_EXAMPLE], [T1_STORED], rr), fn, GROWTH_TOL,
+        return "ok", g["relative_growth_last_quarter"] > JX_GROWTH_TOL, g
+    growth = TR.multi_run_outcome(TR.as_runs(ctx, [T1_EXAMPLE], [T1_STORED], rr), fn, JX_GROWTH_TOL,
                                   "growth of the largest weight over the last quarter of the horizon",
                                   "weights growing at the horizon", seed=rr["seed"])
     parts = {"property weights_bounded": prop, "growth over the last quarter": growth}
@@ -224,8 +213,6 @@ def check_t1_convergence(ctx: Context) -> Outcome:
 
 
 DISTRIBUTED_DWELLS = [0.2, 1.0]
-DISTRIBUTED_TOL = 1e-4
-"""Relative width of the threshold bracket; thresholds that differ by more than 10x it differ."""
 
 
 def _distributed_spec(spec: Any, graphs: Any, dwell: float) -> Any:
@@ -245,7 +232,8 @@ def _distributed_spec(spec: Any, graphs: Any, dwell: float) -> Any:
 @decides("T1.distributed")
 def check_t1_distributed(ctx: Context) -> Outcome:
     from gpc_verify.inputs.spec import load_spec
-    from gpc_verify.search.boundary import TABLE_TOPOLOGIES, radius_function, threshold_table
+    from gpc_verify.search.boundary import TABLE_TOPOLOGIES, threshold_table
+    from gpc_verify.search.linearization import radius_function
 
     def run() -> Outcome:
         spec = load_spec(TR.COUNTEREXAMPLES / f"{T1_STORED}.toml")
