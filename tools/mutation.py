@@ -522,7 +522,8 @@ GROUPS: dict[str, tuple[str, ...]] = {
                "evidence_view", "export", "html", "referee_text", "referee_render", "collect", "assemble",
                "render", "build", "sections", "system_check", "check_result",
                "check_statements"),
-    "cli": ("cli", "console", "explain", "cli_help", "main", "help", "__main__"),
+    "cli": ("cli", "console", "explain", "cli_help", "main", "help", "__main__", "options", "run_commands",
+            "audit_commands"),
     "core": ("errors", "outputs", "safe_io", "safe_json", "budget", "solverlog", "tolerances"),
 }
 """Group -> the file stems of its modules (a module's place in the package does not matter, so the
