@@ -27,6 +27,18 @@ from hypothesis.database import DirectoryBasedExampleDatabase
 
 from .paper_examples import EXAMPLE1, EXAMPLE2, PaperExample
 
+
+@pytest.fixture(autouse=True)
+def _work_budget_not_wall_clock():
+    """Every falsifier case of a test is cut by work (right-hand-side evaluations), as in the ledger
+    and the campaigns, never by the falsifier's wall-clock limit: a test's outcome must not depend
+    on the machine's load. A test of the wall-clock limit itself lifts the budget with
+    ``work_budget(None)``."""
+    from gpc_verify.core.budget import work_budget
+
+    with work_budget():
+        yield
+
 PROFILE_ENV = "GPC_HYPOTHESIS_PROFILE"
 
 settings.register_profile(

@@ -38,6 +38,11 @@ def test_simulate_stops_at_the_budget_and_only_there() -> None:
 
 
 def test_budget_is_scoped_and_the_ledger_sets_it() -> None:
+    with work_budget(None):     # outside the tests' own budget (conftest)
+        _budget_is_scoped_and_the_ledger_sets_it()
+
+
+def _budget_is_scoped_and_the_ledger_sets_it() -> None:
     assert current_budget() is None
     seen: list[int | None] = []
 

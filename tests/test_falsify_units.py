@@ -1040,7 +1040,8 @@ def test_run_case_failure_statuses() -> None:
     from gpc_verify.core.budget import work_budget
 
     long = _case(x0=np.array([[1.0], [-1.0], [0.3]]), graphs=(PATH3,), horizon=20.0)
-    ev = F.run_case(long, time_limit=1e-3)
+    with work_budget(None):    # no work budget: the wall clock cuts the run
+        ev = F.run_case(long, time_limit=1e-3)
     assert isinstance(ev, F.Evaluation) and ev.status == "timeout" and not ev.conclusive
     assert ev.details == {"time_limit": 1e-3}
     with work_budget(50):      # a work budget replaces the wall clock
