@@ -29,6 +29,7 @@ def _warm() -> None:
     import gpc_verify.claims.ledger
     import gpc_verify.search.campaign
     import gpc_verify.search.falsify
+    import gpc_verify.search.properties
 
     gpc_verify.claims.ledger.load_obligations()
     del gpc_verify

@@ -44,7 +44,7 @@ _EXPORTS: dict[str, str] = {
     "Context": "claims.ledger",
     "Obligation": "claims.ledger", "ObligationResult": "claims.ledger",
     # falsification and exact certificates
-    "falsifiable": "search.falsify", "run_property": "search.falsify",
+    "falsifiable": "search.margins", "run_property": "search.properties",
     "certify_design": "exact.certificates", "check_certificate": "exact.certificates",
     # the report
     "main_report": "report.html",

@@ -16,7 +16,7 @@ import pytest
 from gpc_verify.core.errors import SpecError
 from gpc_verify.inputs.spec import parse_spec
 from gpc_verify.run.pipeline import SpecRun
-from gpc_verify.search import falsify as F
+from gpc_verify.search import margins as FM
 from gpc_verify.search import refutes as RF
 
 from .test_check import SMALL_GAMMA
@@ -37,10 +37,10 @@ def design() -> Any:
 
 
 def _decide(monkeypatch: pytest.MonkeyPatch, design: Any, margin: float, conclusive: bool) -> dict[str, Any]:
-    old = F._MARGINS["consensus"]
+    old = FM._MARGINS["consensus"]
     def fixed(case: Any, design: Any, sim: Any) -> tuple[float, bool, dict[str, Any]]:
         return margin, conclusive, {}
-    monkeypatch.setitem(F._MARGINS, "consensus", F._MarginDef(TOL, old.methods, fixed, old.linear_only,
+    monkeypatch.setitem(FM._MARGINS, "consensus", FM._MarginDef(TOL, old.methods, fixed, old.linear_only,
                                                              old.needs_pair_weights, old.scope))
     (rec,) = RF.decide_refutations(_spec(["consensus"]), design, None)
     return rec
@@ -62,7 +62,7 @@ def test_each_named_claim_is_decided_at_the_tolerance(monkeypatch: pytest.Monkey
     assert rec["verdict"] == verdict
     assert rec["tolerance"] == TOL
     assert rec["margin"] == (None if math.isnan(margin) else margin)
-    assert rec["claim"] == "consensus" and rec["location"] == F.CLAIMS["consensus"].location
+    assert rec["claim"] == "consensus" and rec["location"] == FM.CLAIMS["consensus"].location
     assert rec["paper_claims"] == ["T1.consensus", "T2.consensus", "C1.statement", "C2.statement"]
 
 

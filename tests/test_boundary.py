@@ -22,7 +22,8 @@ import gpc_verify
 from gpc_verify.cli.main import main
 from gpc_verify.core.errors import SpecError
 from gpc_verify.inputs.spec import dump_spec, load_spec, loads_spec
-from gpc_verify.search import falsify as F
+from gpc_verify.search import cases as FC
+from gpc_verify.search import margins as FM
 from gpc_verify.search.boundary import (
     boundary,
     check_sides,
@@ -87,7 +88,7 @@ def test_theorem2_gamma_boundary_agrees_with_simulations_at_2_percent():
     assert res.synchronous["Df_limit"] == [[0.0]]
     assert not res.x0_dependent
     # the linearization at the point mean(x0) gives another threshold: the one the old criterion reported
-    case = F.case_from_spec(spec)
+    case = FC.case_from_spec(spec)
     at_mean = boundary_with_constant(spec, np.asarray(case.A) + 0.05)
     assert at_mean < res.threshold * 0.98
     assert res.side == "below"
@@ -100,11 +101,11 @@ def test_theorem2_gamma_boundary_agrees_with_simulations_at_2_percent():
 
 def boundary_with_constant(spec, A_c) -> float:
     """The gamma threshold of the period map with a fixed linear part ``A_c`` (bisection on rho)."""
-    case = F.case_from_spec(spec)
+    case = FC.case_from_spec(spec)
 
     def rho(g):
         c = replace(case, gamma=g)
-        return period_radius(c, F.case_design(c), A_c=A_c)
+        return period_radius(c, FC.case_design(c), A_c=A_c)
 
     lo, hi = 3.0, 8.0
     assert rho(lo) < 1.0 < rho(hi)
@@ -117,7 +118,7 @@ def boundary_with_constant(spec, A_c) -> float:
 def test_side_checks_contradict_the_linearization_at_mean_x0():
     # the threshold of A + Df(mean(x0)) is contradicted at +2 %: the adaptive system still converges there
     spec = load_spec(CEX / "theorem2_consensus.toml")
-    case = F.case_from_spec(spec)
+    case = FC.case_from_spec(spec)
     wrong = boundary_with_constant(spec, np.asarray(case.A) + 0.05)
     chk = check_sides(spec, "gamma", wrong, "below")
     assert chk["outside"]["trend"] == "decay" and chk["outside"]["converged"], chk["outside"]
@@ -177,8 +178,8 @@ def test_several_attractors_make_the_boundary_x0_dependent():
 
 def test_period_radius_matches_an_independent_product_of_exponentials():
     spec = load_spec(CEX / "consensus_resets.toml")
-    case = F.case_from_spec(spec)
-    des = F.case_design(case)
+    case = FC.case_from_spec(spec)
+    des = FC.case_design(case)
     # independent: full-space product, restricted to the disagreement subspace by projection
     N = case.n
     Pn = np.eye(N) - np.ones((N, N)) / N
@@ -188,7 +189,7 @@ def test_period_radius_matches_an_independent_product_of_exponentials():
         M = sla.expm((float(case.A[0, 0]) * np.eye(N) - float(des.K_u[0, 0]) * L) * case.dwell) @ M
     ref = float(np.max(np.abs(np.linalg.eigvals(Pn @ M @ Pn))))
     assert period_radius(case, des) == pytest.approx(ref, rel=1e-10)
-    assert period_radius(case, des) == pytest.approx(F.consensus_monodromy_radius(case, des), rel=1e-12)
+    assert period_radius(case, des) == pytest.approx(FM.consensus_monodromy_radius(case, des), rel=1e-12)
 
 
 def test_dwell_threshold_where_fast_switching_is_needed():
@@ -227,7 +228,7 @@ def test_threshold_depends_on_dwell_and_topology():
 
 def test_persistent_edges_are_reported():
     spec = load_spec(CEX / "consensus_resets.toml")
-    case = F.case_from_spec(spec)
+    case = FC.case_from_spec(spec)
     assert persistent_edges(case) == []
     shared = replace(case, graphs=(((0, 1), (1, 2), (2, 3)), ((0, 1), (0, 2), (0, 3))))
     assert persistent_edges(shared) == [(0, 1)]
@@ -297,10 +298,10 @@ def test_cli_boundary_json_names_the_limit_linearization(capsys):
 def test_limit_cycle_gives_the_along_trajectory_growth_of_the_variational_flow():
     # x'' = -x + (0.4 tanh(x') - 0.2 x') has a limit cycle: Df(s(t)) is periodic and has no limit
     spec = load_spec(Path(__file__).parent / "fixtures" / "limit_cycle_agent.toml")
-    case = F.case_from_spec(spec)
+    case = FC.case_from_spec(spec)
     lin, _ = consensus_linearization(case, x0_samples=False)
     assert lin.kind == "along-trajectory" and lin.details["trajectory"] == "Df does not settle"
-    des = F.case_design(case)
+    des = FC.case_design(case)
     got = period_radius(case, des, linearization=lin)
     # independent: the variational equation integrated by solve_ivp with the analytic Df on the same window
     N, d = case.n, case.d

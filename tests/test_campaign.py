@@ -17,15 +17,9 @@ from hypothesis import strategies as st
 from gpc_verify.cli.main import main
 from gpc_verify.core.errors import SpecError
 from gpc_verify.search.campaign import CampaignResult, _classify, case_seed, draw_case, evaluate_case, run_campaign
-from gpc_verify.search.falsify import (
-    OUTCOMES,
-    Evaluation,
-    FalsifyResult,
-    PropertyReport,
-    falsify,
-    outcome_of,
-    search_verdict,
-)
+from gpc_verify.search.falsify import FalsifyResult, falsify
+from gpc_verify.search.margins import OUTCOMES, Evaluation, outcome_of, search_verdict
+from gpc_verify.search.properties import PropertyReport
 
 
 def test_case_seed_depends_on_seed_and_index_only() -> None:

@@ -18,18 +18,21 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from gpc_verify.core import tolerances
 from gpc_verify.core.verdict import Check
 from gpc_verify.design.methods import Design, design_for_spec, design_theorem1
 from gpc_verify.inputs.spec import load_spec
 from gpc_verify.run.simulate import simulate
+from gpc_verify.search import cases as FC
 from gpc_verify.search import falsify as F
+from gpc_verify.search import margins as FM
 
 REQUIRED = ("jx_le_jstar", "jx_le_jstar_corollary", "v_nonincreasing", "vdot_nonpositive", "consensus")
 
 
 def test_claim_registry() -> None:
     for name in REQUIRED:
-        c = F.CLAIMS[name]
+        c = FM.CLAIMS[name]
         assert c.name == name and c.description and c.location and callable(c.margin)
         assert c.tolerance >= 0 and c.methods
 
@@ -42,31 +45,31 @@ def _synthetic(R: np.ndarray, K_u: np.ndarray, K_w: np.ndarray, gamma: float, no
                   {"name": note})
 
 
-def _riccati_with_q_over_100(case: F.Case) -> Design:
+def _riccati_with_q_over_100(case: FC.Case) -> Design:
     """R from RA + A^T R - gamma R B B^T R + 2(Q/100) = 0 while J_x uses the real Q."""
     R = design_theorem1(case.A, case.B, case.Q / 100.0, case.gamma).R
     return _synthetic(R, case.B.T @ R, R @ case.B @ case.B.T @ R, case.gamma, "2Q -> Q/100")
 
 
-def _riccati_with_q_not_2q(case: F.Case) -> Design:
+def _riccati_with_q_not_2q(case: FC.Case) -> Design:
     """The subtler bug: 2Q replaced by Q in the Riccati equation."""
     R = design_theorem1(case.A, case.B, case.Q / 2.0, case.gamma).R
     return _synthetic(R, case.B.T @ R, R @ case.B @ case.B.T @ R, case.gamma, "2Q -> Q")
 
 
-def _bound_from_small_r(case: F.Case) -> Design:
+def _bound_from_small_r(case: FC.Case) -> Design:
     """Gains from the right R, but J* computed from 0.01 R."""
     R = design_theorem1(case.A, case.B, case.Q, case.gamma).R
     return _synthetic(0.01 * R, case.B.T @ R, R @ case.B @ case.B.T @ R, case.gamma, "J* from 0.01 R")
 
 
-def _kw_scaled_down(case: F.Case) -> Design:
+def _kw_scaled_down(case: FC.Case) -> Design:
     """K_w -> 0.01 K_w, J* from the design's R (J*_x(t) uses R B B^T R)."""
     R = design_theorem1(case.A, case.B, case.Q, case.gamma).R
     return _synthetic(R, case.B.T @ R, 0.01 * R @ case.B @ case.B.T @ R, case.gamma, "K_w -> 0.01 K_w")
 
 
-def _ku_zero(case: F.Case) -> Design:
+def _ku_zero(case: FC.Case) -> Design:
     R = design_theorem1(case.A, case.B, case.Q, case.gamma).R
     return _synthetic(R, 0.0 * case.B.T, R @ case.B @ case.B.T @ R, case.gamma, "K_u -> 0")
 
@@ -77,7 +80,7 @@ def test_broken_designs_are_caught(factory, tmp_path: Path) -> None:  # noqa: AN
     res = F.falsify("jx_le_jstar", budget=10, seed=0, design_factory=factory, out=tmp_path / "cex.toml",
                     optimizer=False)
     assert res.refuted, res.details
-    assert res.best_margin < -F.J_TOL
+    assert res.best_margin < -tolerances.J_TOL
     assert res.counterexample_spec is not None and res.path is not None and res.path.exists()
     assert res.counterexample_spec["design"]["method"] == "given"
 
@@ -88,7 +91,7 @@ def test_changes_that_keep_the_bound_valid_are_not_refuted(factory) -> None:  # 
     helps), so these modified designs must not be reported as counterexamples."""
     res = F.falsify("jx_le_jstar", budget=10, seed=1, design_factory=factory)
     assert not res.refuted
-    assert math.isnan(res.best_margin) or res.best_margin >= -F.J_TOL
+    assert math.isnan(res.best_margin) or res.best_margin >= -tolerances.J_TOL
 
 
 # ------------------------------------------------------------------ true claims
@@ -116,7 +119,7 @@ def _cli_reproduce(path: Path) -> dict:
 
 def test_finding_a_v_increases_at_switching_instants(tmp_path: Path) -> None:
     res = F.falsify("v_nonincreasing", budget=6, seed=0, out=tmp_path / "v.toml")
-    assert res.refuted and res.best_margin < -F.V_TOL
+    assert res.refuted and res.best_margin < -tolerances.V_TOL
     out = _cli_reproduce(res.path)
     ups = [j for j in out["lyapunov"]["jumps"] if j["after"] > j["before"]]
     assert ups, out["lyapunov"]
@@ -137,7 +140,7 @@ def test_finding_b_consensus_fails_under_resets(tmp_path: Path) -> None:
     out = _cli_reproduce(res.path)
     assert out["disagreement_final"] == pytest.approx(
         det["disagreement_ratio_final"] * float(np.max(np.abs(spec.x0 - spec.x0.mean(axis=0)))), rel=1e-9)
-    assert out["disagreement_final"] > F.CONSENSUS_THRESHOLD * float(np.max(np.abs(spec.x0 - spec.x0.mean(0))))
+    assert out["disagreement_final"] > tolerances.CONSENSUS_THRESHOLD * float(np.max(np.abs(spec.x0 - spec.x0.mean(0))))
 
 
 def test_finding_c_corollary_bound_is_violated(tmp_path: Path) -> None:
@@ -163,8 +166,8 @@ def test_finding_c_corollary_bound_is_violated(tmp_path: Path) -> None:
 def test_counterexample_spec_round_trip_is_exact(tmp_path: Path) -> None:
     res = F.falsify("v_nonincreasing", budget=4, seed=5, out=tmp_path / "v.toml")
     assert res.refuted
-    case = F.case_from_spec(load_spec(res.path))
-    ev = F.evaluate("v_nonincreasing", case)
+    case = FC.case_from_spec(load_spec(res.path))
+    ev = FM.evaluate("v_nonincreasing", case)
     assert ev.margin == res.best_margin
 
 
@@ -208,7 +211,7 @@ def test_unknown_claim() -> None:
 
 
 @pytest.mark.thorough
-@pytest.mark.parametrize("claim", sorted(F.CLAIMS))
+@pytest.mark.parametrize("claim", sorted(FM.CLAIMS))
 def test_falsify_thorough(claim: str, tmp_path: Path) -> None:
     res = F.falsify(claim, budget=120, seed=11, out=tmp_path / f"{claim}.toml")
     if claim in ("jx_le_jstar", "vdot_identity", "vdot_nonpositive", "weights_bounded"):
@@ -216,4 +219,4 @@ def test_falsify_thorough(claim: str, tmp_path: Path) -> None:
     if claim in ("v_nonincreasing", "consensus", "jx_le_jstar_corollary"):
         assert res.refuted, res.details
     if res.refuted:
-        assert F.evaluate(claim, F.case_from_spec(load_spec(res.path))).violated
+        assert FM.evaluate(claim, FC.case_from_spec(load_spec(res.path))).violated

@@ -81,18 +81,18 @@ def test_asymmetric_design_R_is_refused(skew: float, ok: bool) -> None:
 def test_falsifier_given_design_checks(t1) -> None:
     from dataclasses import replace
 
-    from gpc_verify.search import falsify as F
+    from gpc_verify.search import cases as FC
 
-    base = F.Case(A, B, Q, "given", (((0, 1),),), 0.5, (0,), np.array([[1.0, 0.0], [0.0, 1.0]]), 1.0,
+    base = FC.Case(A, B, Q, "given", (((0, 1),),), 0.5, (0,), np.array([[1.0, 0.0], [0.0, 1.0]]), 1.0,
                   gamma=GAMMA, K_u=t1.K_u, R=t1.R)
-    des = F.case_design(base)
+    des = FC.case_design(base)
     assert des.ok and [c.passed for c in des.checks] == [True, True]
     with pytest.raises(SpecError, match="needs K_u, R and gamma"):
-        F.case_design(replace(base, R=None))
-    bad = F.case_design(replace(base, K_u=t1.K_u * (1 + 1e-6)))
+        FC.case_design(replace(base, R=None))
+    bad = FC.case_design(replace(base, K_u=t1.K_u * (1 + 1e-6)))
     assert [c.passed for c in bad.checks] == [True, False]
     # at 0.99 R the left-hand side is 0.01 (2Q + 0.99 gamma R B B^T R) > 0
-    worse = F.case_design(replace(base, R=0.99 * t1.R, K_u=B.T @ (0.99 * t1.R)))
+    worse = FC.case_design(replace(base, R=0.99 * t1.R, K_u=B.T @ (0.99 * t1.R)))
     assert [c.passed for c in worse.checks] == [False, True]
 
 

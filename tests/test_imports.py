@@ -73,7 +73,8 @@ def test_example1_commands_load_no_heavy_library(command: str) -> None:
 def test_falsifier_margins_load_no_hypothesis() -> None:
     """The falsifier's claims, cases and margins (used by ``simulate`` to decide a stored
     counterexample's claims) import hypothesis only when a search or a draw runs."""
-    _, modules = _loaded("import json, sys, gpc_verify.search.falsify as F; F.CLAIMS; "
+    _, modules = _loaded("import json, sys, gpc_verify.search.margins as M; M.CLAIMS; "
+                         "import gpc_verify.search.cases, gpc_verify.search.properties, gpc_verify.search.falsify; "
                          'print(json.dumps({"rc": 0, "modules": sorted(sys.modules)}))')
     assert _roots(modules, ("hypothesis",)) == []
 

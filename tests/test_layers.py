@@ -22,8 +22,8 @@ EXEMPT = {"gpc_verify", "gpc_verify.__main__"}
 MAX_LINES = 700
 TOO_LONG_FOR_NOW = {
     # modules being split along their seams; the list shrinks to empty as each split lands
-    "gpc_verify/search/falsify.py", "gpc_verify/report/html.py", "gpc_verify/report/referee.py",
-    "gpc_verify/run/simulate.py", "gpc_verify/search/boundary.py", "gpc_verify/search/strategies.py",
+    "gpc_verify/report/html.py", "gpc_verify/report/referee.py",
+    "gpc_verify/run/simulate.py", "gpc_verify/search/boundary.py",
     "gpc_verify/cli/main.py", "proofs/xi/theorem1.py", "proofs/xi/repairs.py", "gpc_verify/report/system_check.py",
 }
 

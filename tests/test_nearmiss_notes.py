@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import gpc_verify
+from gpc_verify.core import tolerances
 from gpc_verify.core.tolerances import AUDIT_RTOL
 from gpc_verify.core.verdict import check_ge, check_le
 from gpc_verify.design.audit import audit_given
@@ -19,7 +20,7 @@ from gpc_verify.design.methods import design_theorem1
 from gpc_verify.design.result import Design
 from gpc_verify.inputs.spec import load_spec
 from gpc_verify.run.simulate import simulate
-from gpc_verify.search import falsify as F
+from gpc_verify.search import margins as FM
 from gpc_verify.search.boundary import _search, boundary
 from tests.test_falsify_units import _case
 
@@ -129,9 +130,9 @@ def test_paper_form_refuted_detail_needs_a_converged_run_and_a_final_violation()
 
         sim = SimpleNamespace(t=t, J_x=np.array([0.0, final_jx]), J_star=np.ones(2), J_star_corollary=None,
                               disagreement=np.array([1.0, final_dis]))
-        return F.CLAIMS["jx_le_jstar"].margin(_case(), _given_design(1.0), sim)[2]
+        return FM.CLAIMS["jx_le_jstar"].margin(_case(), _given_design(1.0), sim)[2]
 
-    tol, conv = F.J_TOL, F.CONVERGED_RATIO
+    tol, conv = tolerances.J_TOL, tolerances.CONVERGED_RATIO
     assert det(1 + 2 * tol, conv / 2)["paper_form_refuted"] is True
     assert det(1 + tol / 2, conv / 2)["paper_form_refuted"] is False        # within the tolerance
     assert det(1 + 2 * tol, conv * 2)["paper_form_refuted"] is False        # not converged

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import gpc_verify
+from gpc_verify.core import tolerances
 from gpc_verify.core import tolerances as TOL
 from gpc_verify.core.budget import work_budget
 from gpc_verify.core.errors import SpecError
@@ -26,7 +27,7 @@ from gpc_verify.inputs import limits as LIM
 from gpc_verify.inputs.lipschitz import check_declared
 from gpc_verify.inputs.model import Nonlinearity
 from gpc_verify.inputs.spec import dump_spec, load_spec, loads_spec
-from gpc_verify.search import falsify as F
+from gpc_verify.search import margins as FM
 from tests.test_falsify_units import _case, _design
 
 CEX = Path(gpc_verify.__file__).resolve().parent / "counterexamples"
@@ -125,10 +126,10 @@ def _run_with_margin(name: str, m: float) -> tuple[Any, Any]:
         sim = SimpleNamespace(t=np.array([0.0, 1.0]), vdot_actual=np.array([-1.0, -1.0]),
                               vdot_formula=np.array([-1.0, -1.0 + abs(m)]))
     elif name == "weights_bounded":
-        sim = SimpleNamespace(max_weight=F.WEIGHT_CAP * (1.0 - m))
+        sim = SimpleNamespace(max_weight=tolerances.WEIGHT_CAP * (1.0 - m))
     elif name.startswith("consensus"):
         # a final disagreement of threshold - m, with a flat envelope (decided either way)
-        r = F.CONSENSUS_THRESHOLD - m
+        r = tolerances.CONSENSUS_THRESHOLD - m
         sim = SimpleNamespace(t=np.linspace(0.0, 4.0, 9), disagreement=np.array([1.0] * 4 + [r] * 5),
                               max_weight=1.0)
     else:
@@ -136,23 +137,23 @@ def _run_with_margin(name: str, m: float) -> tuple[Any, Any]:
     return _design(), sim
 
 
-@pytest.mark.parametrize("name", sorted(F.CLAIMS))
+@pytest.mark.parametrize("name", sorted(FM.CLAIMS))
 def test_every_falsifier_tolerance_flips_the_outcome(name: str) -> None:
-    tol = F.CLAIMS[name].tolerance
+    tol = FM.CLAIMS[name].tolerance
     # a zero tolerance: the bound itself holds, the smallest resolved violation fails
     inside, outside = (-tol / 2, -2 * tol) if tol > 0 else (0.0, -1e-6)
     outcomes = {}
     for label, m in (("inside", inside), ("outside", outside)):
         design, sim = _run_with_margin(name, m)
-        ev = F.score(name, _case(), design, sim)
+        ev = FM.score(name, _case(), design, sim)
         assert ev.decided and ev.tolerance == tol
         assert ev.margin == pytest.approx(m, rel=1e-6, abs=1e-12)
-        outcomes[label] = F.outcome_of(ev)
+        outcomes[label] = FM.outcome_of(ev)
     assert outcomes == {"inside": "passed", "outside": "failed"}
 
 
 def test_the_near_miss_runs_cover_every_falsifier_claim() -> None:
-    for name in F.CLAIMS:
+    for name in FM.CLAIMS:
         _run_with_margin(name, 0.0)
 
 
@@ -218,13 +219,13 @@ def test_spec_file_size_at_the_limit_and_one_past(tmp_path: Path, spec: Any) -> 
 def test_work_budget_at_the_runs_need_and_one_below() -> None:
     case = _case(horizon=2.0)
     with work_budget(None):
-        design, sim = F.run_case(case, time_limit=None)
+        design, sim = FM.run_case(case, time_limit=None)
     need = int(sim.n_rhs)
     with work_budget(need):
-        assert not isinstance(F.run_case(case), F.Evaluation)
+        assert not isinstance(FM.run_case(case), FM.Evaluation)
     with work_budget(need - 1):
-        ev = F.run_case(case)
-    assert isinstance(ev, F.Evaluation) and ev.status == "timeout" and ev.details["max_rhs"] == need - 1
+        ev = FM.run_case(case)
+    assert isinstance(ev, FM.Evaluation) and ev.status == "timeout" and ev.details["max_rhs"] == need - 1
 
 
 # ------------------------------------------------------------------ Lipschitz attack

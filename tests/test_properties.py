@@ -1,6 +1,6 @@
 """Property tests of Theorem 1, Theorem 2 and Corollaries 1-2 on generated systems.
 
-The property logic lives in :mod:`gpc_verify.search.falsify` (``run_property``) so that the ledger
+The property logic lives in :mod:`gpc_verify.search.properties` (``run_property``) so that the ledger
 uses the same code and the same counts. A property the paper proves correctly must have no
 failure; where the paper can be wrong (V across switching instants, consensus under the reset
 rule, the Corollary form of J*), the test asserts that the suite computes its verdict
@@ -19,9 +19,12 @@ import numpy as np
 import pytest
 from hypothesis import settings
 
+from gpc_verify.core import tolerances
 from gpc_verify.core.verdict import Verdict, verdict_from_counts
 from gpc_verify.inputs.spec import dump_spec, loads_spec
-from gpc_verify.search import falsify as F
+from gpc_verify.search import cases as FC
+from gpc_verify.search import margins as FM
+from gpc_verify.search import properties as FP
 
 SEED = int(os.environ.get("GPC_PROPERTY_SEED", "20261214"))
 
@@ -31,17 +34,17 @@ def _n(fraction: float = 1.0, cap: int = 200) -> int:
     return max(4, min(cap, int(settings.default.max_examples * fraction)))
 
 
-_REPORTS: dict[tuple[str, int, int], F.PropertyReport] = {}
+_REPORTS: dict[tuple[str, int, int], FP.PropertyReport] = {}
 
 
-def _report(name: str, n: int) -> F.PropertyReport:
+def _report(name: str, n: int) -> FP.PropertyReport:
     key = (name, n, SEED)
     if key not in _REPORTS:
-        _REPORTS[key] = F.run_property(name, n, SEED)
+        _REPORTS[key] = FP.run_property(name, n, SEED)
     return _REPORTS[key]
 
 
-def _check_counts(r: F.PropertyReport, n: int) -> None:
+def _check_counts(r: FP.PropertyReport, n: int) -> None:
     assert r.cases == r.passed + r.failed
     assert r.cases + r.inconclusive + r.skipped == n, r.details["statuses"]
     assert r.verdict == verdict_from_counts(r.cases, r.failed, r.inconclusive)
@@ -55,11 +58,11 @@ def _check_counts(r: F.PropertyReport, n: int) -> None:
         assert math.isnan(r.worst_margin) or r.worst_margin >= -r.tolerance
 
 
-def _replay_counterexample(r: F.PropertyReport, claim: str) -> F.Evaluation:
+def _replay_counterexample(r: FP.PropertyReport, claim: str) -> FM.Evaluation:
     """Re-run the property's counterexample from its spec (what `gpc-verify simulate` reads)."""
     spec = loads_spec(dump_spec(r.counterexample))
-    prop = F.PROPERTIES[r.name]
-    ev = F.evaluate(claim, F.case_from_spec(spec), samples_per_interval=prop.samples_per_interval)
+    prop = FP.PROPERTIES[r.name]
+    ev = FM.evaluate(claim, FC.case_from_spec(spec), samples_per_interval=prop.samples_per_interval)
     return ev
 
 
@@ -72,7 +75,7 @@ def test_vdot_expression_after_13_equals_the_derivative_of_v() -> None:
     r = _report("vdot_identity", n)
     _check_counts(r, n)
     assert r.failed == 0, r.details.get("counterexample_details")
-    assert r.worst_margin >= -F.IDENTITY_TOL
+    assert r.worst_margin >= -tolerances.IDENTITY_TOL
 
 
 def test_vdot_nonpositive_between_switches() -> None:
@@ -132,28 +135,28 @@ def test_v_jump_of_finding_a_equals_the_reset_term() -> None:
     """Finding (a) on the case of finding (b): all edges of the new tree are newly added, so every
     jump is -sum_removed (w-1)^2 + (2 gamma/N) sum_added (w_old - 1), and V increases."""
     case = _case_b(horizon=2.0)
-    design = F.case_design(case)
+    design = FC.case_design(case)
     from gpc_verify.run.simulate import simulate
 
     sim = simulate(case.agent(), case.Q, design, case.topology(), case.x0, case.horizon)
-    exp = F.expected_v_jumps(case, design, sim)
+    exp = FM.expected_v_jumps(case, design, sim)
     got = [j["after"] - j["before"] for j in sim.V_jumps]
     assert len(exp) == len(got) == 9
     for e, g in zip(exp, got):
         assert g == pytest.approx(e["delta"], rel=1e-9, abs=1e-12)
         assert e["reset_term"] > 0
     assert max(got) > 0
-    ev = F.score("v_nonincreasing", case, design, sim)
+    ev = FM.score("v_nonincreasing", case, design, sim)
     assert ev.violated
 
 
 # ------------------------------------------------------------------ consensus
 
 
-def _case_b(horizon: float = 20.0) -> F.Case:
+def _case_b(horizon: float = 20.0) -> FC.Case:
     """Finding (b): A = 1, B = 1, Q = 0.05, gamma = 5, N = 4, alternating edge-disjoint spanning
     trees {12, 23, 34}, {13, 14, 24} (1-based) every 0.2 s, x0 = [1, -1, 0.5, -0.5]."""
-    return F.Case(np.array([[1.0]]), np.array([[1.0]]), np.array([[0.05]]), "theorem1",
+    return FC.Case(np.array([[1.0]]), np.array([[1.0]]), np.array([[0.05]]), "theorem1",
                   (((0, 1), (1, 2), (2, 3)), ((0, 2), (0, 3), (1, 3))), 0.2, (0, 1),
                   np.array([[1.0], [-1.0], [0.5], [-0.5]]), horizon, gamma=5.0)
 
@@ -175,23 +178,23 @@ def test_consensus_fails_on_finding_b() -> None:
     """Under the reset rule consensus fails: the disagreement settles on a nonzero periodic
     orbit, and the linearization at consensus of the period map is unstable."""
     case = _case_b()
-    ev = F.evaluate("consensus", case)
+    ev = FM.evaluate("consensus", case)
     assert ev.violated, ev.details
     assert ev.details["linearization_unstable"] and ev.details["monodromy_radius"] > 1.0
     assert ev.details["non_decaying"]
     assert ev.details["disagreement_ratio_final"] > 1.0
     # Theorem 1's hypotheses hold: the design is the stabilizing Riccati solution
-    design = F.case_design(case)
+    design = FC.case_design(case)
     assert design.ok and design.R[0, 0] == pytest.approx((2 + math.sqrt(6)) / 10, rel=1e-10)
 
 
 def test_monodromy_radius_only_for_disjoint_periodic_switching() -> None:
     case = _case_b()
-    design = F.case_design(case)
-    assert F.consensus_monodromy_radius(case, design) is not None
-    shared = F.Case(case.A, case.B, case.Q, "theorem1", (((0, 1), (1, 2), (2, 3)), ((0, 1), (0, 2), (0, 3))),
+    design = FC.case_design(case)
+    assert FM.consensus_monodromy_radius(case, design) is not None
+    shared = FC.Case(case.A, case.B, case.Q, "theorem1", (((0, 1), (1, 2), (2, 3)), ((0, 1), (0, 2), (0, 3))),
                     0.2, (0, 1), case.x0, 2.0, gamma=5.0)
-    assert F.consensus_monodromy_radius(shared, design) is None
+    assert FM.consensus_monodromy_radius(shared, design) is None
 
 
 # ------------------------------------------------------------------ Corollary form of J*
@@ -223,8 +226,8 @@ def test_published_gains_on_random_topology_sets() -> None:
 
 
 def test_property_reports_are_reproducible() -> None:
-    a = F.run_property("vdot_nonpositive", 5, 7)
-    b = F.run_property("vdot_nonpositive", 5, 7)
+    a = FP.run_property("vdot_nonpositive", 5, 7)
+    b = FP.run_property("vdot_nonpositive", 5, 7)
     assert (a.cases, a.passed, a.failed, a.skipped, a.inconclusive) == (b.cases, b.passed, b.failed, b.skipped,
                                                                         b.inconclusive)
     assert a.worst_margin == b.worst_margin or (math.isnan(a.worst_margin) and math.isnan(b.worst_margin))
@@ -234,14 +237,14 @@ def test_property_reports_are_reproducible() -> None:
 
 def test_unknown_property() -> None:
     with pytest.raises(KeyError):
-        F.run_property("no_such_property", 1, 0)
+        FP.run_property("no_such_property", 1, 0)
 
 
 @pytest.mark.thorough
-@pytest.mark.parametrize("name", sorted(F.PROPERTIES))
+@pytest.mark.parametrize("name", sorted(FP.PROPERTIES))
 def test_properties_thorough(name: str) -> None:
     n = 200
-    r = F.run_property(name, n, SEED + 1)
+    r = FP.run_property(name, n, SEED + 1)
     _check_counts(r, n)
     if name in ("vdot_identity", "vdot_nonpositive", "jx_le_jstar", "v_jumps_bookkeeping", "weights_bounded"):
         assert r.failed == 0, r.details.get("counterexample_details")

@@ -25,7 +25,7 @@ TOY_MODULE = '''
 
 import sympy as sp
 
-from gpc_verify.search.falsify import falsifiable
+from gpc_verify.search.margins import falsifiable
 from gpc_verify.claims.ledger import Context, decides
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict
 

@@ -7,7 +7,8 @@ from pathlib import Path
 
 from gpc_verify.claims import ledger
 from gpc_verify.claims.registry import ROLES, registry, schema_enums
-from gpc_verify.search import falsify as F
+from gpc_verify.search import margins as FM
+from gpc_verify.search import properties as FP
 
 SCHEMA = Path(ledger.__file__).parents[1] / "report" / "schemas" / "report.schema.json"
 
@@ -50,9 +51,9 @@ def test_stored_schema_enums_match_the_registry() -> None:
 
 def test_falsifier_claims_come_from_registry_properties() -> None:
     reg = registry("xi")
-    assert set(F.CLAIMS) == {n for n, p in reg.properties.items() if p.falsifiable}
-    for name, c in F.CLAIMS.items():
+    assert set(FM.CLAIMS) == {n for n, p in reg.properties.items() if p.falsifiable}
+    for name, c in FM.CLAIMS.items():
         assert c.location == reg.properties[name].location
         assert "${" not in c.description
-    for name, p in F.PROPERTIES.items():
-        assert p.description == reg.properties[name].describe(**F._TEXT_VALUES)
+    for name, p in FP.PROPERTIES.items():
+        assert p.description == reg.properties[name].describe(**FM.TEXT_VALUES)

@@ -34,7 +34,9 @@ from gpc_verify.proofs.xi._graphs import L_N, laplacian_exact
 from gpc_verify.proofs.xi._outcomes import IdentityCase, identity_outcome
 from gpc_verify.run.pipeline import simulate_spec
 from gpc_verify.run.simulate import pair_index, simulate
+from gpc_verify.search import cases as FC
 from gpc_verify.search import falsify as F
+from gpc_verify.search import margins as FM
 
 CEX = Path(gpc_verify.__file__).resolve().parent / "counterexamples"
 TEXT = (CEX / "consensus_resets.toml").read_text()
@@ -85,13 +87,13 @@ def test_keep_never_moves_a_weight_at_a_switch_and_one_resets_added_edges():
 
 def test_simulate_rejects_an_unknown_reset_naming_the_field():
     spec = _keep_spec()
-    case = F.case_from_spec(spec)
+    case = FC.case_from_spec(spec)
     with pytest.raises(SpecError, match="protocol.reset"):
-        simulate(spec.agent, spec.Q, F.case_design(case), spec.topology, spec.x0, 1.0, reset="sometimes")
+        simulate(spec.agent, spec.Q, FC.case_design(case), spec.topology, spec.x0, 1.0, reset="sometimes")
 
 
 def test_case_round_trip_keeps_the_variant():
-    case = F.case_from_spec(_keep_spec())
+    case = FC.case_from_spec(_keep_spec())
     assert case.reset == "keep"
     from gpc_verify.inputs.spec import parse_spec
 
@@ -169,8 +171,8 @@ def test_hold_identity_proved_and_fails_when_non_edges_adapt():
 def test_v_alpha_is_non_increasing_on_a_simulated_hold_run():
     spec = replace(_keep_spec(horizon=4.0), reset="hold")
     design, sim = simulate_spec(spec, pair_weights=True)
-    case = F.case_from_spec(spec)
-    alpha = max(1.0, float(design.gamma) / (2 * F.min_lambda2(case)))
+    case = FC.case_from_spec(spec)
+    alpha = max(1.0, float(design.gamma) / (2 * FC.min_lambda2(case)))
     Va = sim.V_terms[:, 0] + np.sum((sim.w - alpha) ** 2, axis=1)
     assert np.max(np.diff(Va)) <= 1e-9 * Va[0]
     # weights of removed edges are held: between switches only current edges move
@@ -233,8 +235,8 @@ def test_lambda2_lemma_detects_a_too_large_translation():
 
 def test_repaired_corollary_bound_holds_where_the_papers_fails():
     spec = load_spec(CEX / "corollary1_jstar.toml")
-    case = F.case_from_spec(spec)
-    des = F.case_design(case)
+    case = FC.case_from_spec(spec)
+    des = FC.case_design(case)
     R, B, eps = des.R, spec.agent.B, float(des.epsilon)
     K = R @ B @ B.T @ R
     lam = float(np.max(np.linalg.eigvalsh(B @ B.T)))
@@ -243,19 +245,19 @@ def test_repaired_corollary_bound_holds_where_the_papers_fails():
 
 
 def test_falsifier_scopes_keep_cases_outside_the_repairs_hypotheses_out():
-    case = F.case_from_spec(load_spec(CEX / "consensus_resets.toml"))
-    ev = F.evaluate("consensus_keep", case)
+    case = FC.case_from_spec(load_spec(CEX / "consensus_resets.toml"))
+    ev = FM.evaluate("consensus_keep", case)
     assert ev.status == "out_of_scope"
-    ev = F.evaluate("consensus_small_gamma", case)       # gamma = 5 > 2 lambda_2 = 1.17
+    ev = FM.evaluate("consensus_small_gamma", case)       # gamma = 5 > 2 lambda_2 = 1.17
     assert ev.status == "out_of_scope" and "lambda_2" in ev.details["reason"]
-    inside = replace(case, gamma=2 * F.min_lambda2(case), horizon=40.0)
-    ev = F.evaluate("consensus_small_gamma", inside)
+    inside = replace(case, gamma=2 * FC.min_lambda2(case), horizon=40.0)
+    ev = FM.evaluate("consensus_small_gamma", inside)
     assert ev.decided and not ev.violated
     keep = replace(case, reset="keep", horizon=120.0)
-    ev = F.evaluate("consensus_keep", keep)
+    ev = FM.evaluate("consensus_keep", keep)
     assert ev.decided and not ev.violated
     # the paper's consensus claim is still violated by the same case under the reset rule
-    assert F.evaluate("consensus", replace(case, horizon=60.0)).violated
+    assert FM.evaluate("consensus", replace(case, horizon=60.0)).violated
 
 
 def test_repair_claims_are_the_suites_and_name_what_they_repair():

@@ -20,16 +20,16 @@ from gpc_verify.core import solverlog
 from gpc_verify.inputs.resources import KINDS, package_dir
 from gpc_verify.inputs.spec import loads_spec
 from gpc_verify.run import pipeline
-from gpc_verify.search import falsify as F
+from gpc_verify.search import cases as FC
 
 from .conftest import SMALL_SPEC
 
 EXAMPLE1 = package_dir() / KINDS["example"] / "example1.toml"
 
 
-def _case(q_scale: float) -> F.Case:
+def _case(q_scale: float) -> FC.Case:
     """The small test spec as a falsifier case, its Q scaled so that its design is its own."""
-    case = F.case_from_spec(loads_spec(SMALL_SPEC))
+    case = FC.case_from_spec(loads_spec(SMALL_SPEC))
     return replace(case, Q=case.Q * q_scale)
 
 
@@ -40,10 +40,10 @@ def _names(runs: list[dict]) -> list[tuple[str, str]]:
 def test_a_cached_design_names_its_solver_run_in_every_capture() -> None:
     case = _case(1.25)
     with solverlog.capture() as first:
-        d1 = F.case_design(case)
+        d1 = FC.case_design(case)
     with solverlog.capture() as second:
-        d2 = F.case_design(case)
-        F.case_design(case)          # a second use in the same capture is not a second solve
+        d2 = FC.case_design(case)
+        FC.case_design(case)          # a second use in the same capture is not a second solve
     assert d2 is d1                  # the design really came from the cache
     assert len(first) == 1 and "care" in first[0]["name"]
     assert _names(second) == _names(first)
@@ -68,15 +68,15 @@ def test_a_value_shared_by_the_checks_of_a_run_names_its_solver_runs_in_each() -
     inner, outer = _case(1.5), _case(1.75)
 
     def both() -> tuple:
-        return F.case_design(inner), F.case_design(outer)
+        return FC.case_design(inner), FC.case_design(outer)
 
     with solverlog.capture() as first:
         ctx.cached("pair", both)
     with solverlog.capture() as second:   # a later check reusing the value
         ctx.cached("pair", both)
-        F.case_design(inner)              # already counted through the shared value
+        FC.case_design(inner)              # already counted through the shared value
     with solverlog.capture() as third:    # the nested design alone, then the value that contains it
-        F.case_design(outer)
+        FC.case_design(outer)
         ctx.cached("pair", both)
     assert len(first) == 2
     assert _names(second) == _names(first) and _names(third) == _names(first)

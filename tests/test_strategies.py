@@ -1,4 +1,4 @@
-"""The strategies generate what they claim (gpc_verify/search/strategies.py).
+"""The strategies generate what they claim (gpc_verify/search/strategies.py, graph_strategies.py).
 
 Graphs are connected and simple (Section II.A); every ``(A, B)`` is stabilizable and of its
 kind; ``Q`` is SPD with the condition-number bound; the Lipschitz constant of each
@@ -18,6 +18,7 @@ from hypothesis import find, given, settings
 from hypothesis import strategies as st
 
 from gpc_verify.inputs.model import Topology, is_stabilizable
+from gpc_verify.search import graph_strategies as gg
 from gpc_verify.search import strategies as gs
 
 # ------------------------------------------------------------------------------ graphs
@@ -36,11 +37,11 @@ def _check_simple_connected(n: int, edges: tuple) -> nx.Graph:
     return g
 
 
-@pytest.mark.parametrize("kind", gs.GRAPH_KINDS)
+@pytest.mark.parametrize("kind", gg.GRAPH_KINDS)
 @given(data=st.data())
 def test_graphs_connected_simple_and_of_their_kind(kind: str, data: st.DataObject) -> None:
-    n = data.draw(gs.node_counts(2, 7), label="n")
-    edges = data.draw(gs.connected_graphs(n=n, kinds=[kind]), label="edges")
+    n = data.draw(gg.node_counts(2, 7), label="n")
+    edges = data.draw(gg.connected_graphs(n=n, kinds=[kind]), label="edges")
     g = _check_simple_connected(n, edges)
     deg = sorted(d for _, d in g.degree())
     if kind in ("tree", "path", "star"):
@@ -55,12 +56,12 @@ def test_graphs_connected_simple_and_of_their_kind(kind: str, data: st.DataObjec
         assert len(edges) == n * (n - 1) // 2
 
 
-@given(gs.random_connected_graphs(n=6, density=1.0))
+@given(gg.random_connected_graphs(n=6, density=1.0))
 def test_random_graph_density_one_is_complete(edges: tuple) -> None:
     assert len(edges) == 15
 
 
-@given(gs.random_connected_graphs(n=6, density=0.0))
+@given(gg.random_connected_graphs(n=6, density=0.0))
 def test_random_graph_density_zero_is_a_tree(edges: tuple) -> None:
     _check_simple_connected(6, edges)
     assert len(edges) == 5
@@ -70,14 +71,14 @@ def test_prufer_decode_is_a_bijection_onto_labelled_trees() -> None:
     n = 5
     seen = set()
     for seq in itertools.product(range(n), repeat=n - 2):
-        t = gs.prufer_decode(seq, n)
+        t = gg.prufer_decode(seq, n)
         _check_simple_connected(n, t)
         assert len(t) == n - 1
         seen.add(t)
     assert len(seen) == n ** (n - 2)  # Cayley's formula
 
 
-@given(gs.graph_sets(min_n=2, max_n=6, min_size=1, max_size=4))
+@given(gg.graph_sets(min_n=2, max_n=6, min_size=1, max_size=4))
 def test_graph_sets_share_the_nodes_and_are_distinct(graphs: tuple) -> None:
     n = 1 + max(k for g in graphs for _, k in g)
     for g in graphs:
@@ -85,7 +86,7 @@ def test_graph_sets_share_the_nodes_and_are_distinct(graphs: tuple) -> None:
     assert len(set(graphs)) == len(graphs)
 
 
-@given(gs.edge_disjoint_spanning_trees(min_n=4, max_n=7))
+@given(gg.edge_disjoint_spanning_trees(min_n=4, max_n=7))
 def test_edge_disjoint_spanning_trees(pair: tuple) -> None:
     t1, t2 = pair
     n = len(t1) + 1
@@ -95,7 +96,7 @@ def test_edge_disjoint_spanning_trees(pair: tuple) -> None:
     assert not set(t1) & set(t2)
 
 
-@given(gs.topologies(min_n=2, max_n=5))
+@given(gg.topologies(min_n=2, max_n=5))
 def test_topologies_are_valid(topo: Topology) -> None:
     assert isinstance(topo, Topology)
     assert topo.dwell > 0
@@ -108,12 +109,12 @@ def test_topologies_are_valid(topo: Topology) -> None:
     assert all(b - a <= topo.dwell + 1e-12 for a, b, _ in iv)
 
 
-@given(gs.topologies(min_n=3, max_n=4, min_graphs=2, max_graphs=3, fast=True))
+@given(gg.topologies(min_n=3, max_n=4, min_graphs=2, max_graphs=3, fast=True))
 def test_fast_switching_has_small_dwell(topo: Topology) -> None:
     assert topo.dwell <= 0.2
 
 
-@given(st.integers(1, 4).flatmap(lambda m: st.tuples(st.just(m), gs.switching_signals(m, style="long_runs"))))
+@given(st.integers(1, 4).flatmap(lambda m: st.tuples(st.just(m), gg.switching_signals(m, style="long_runs"))))
 def test_long_runs_signal(arg: tuple) -> None:
     m, sig = arg
     assert all(0 <= s < m for s in sig)
@@ -121,7 +122,7 @@ def test_long_runs_signal(arg: tuple) -> None:
     assert len(sig) >= 3 and max(runs) >= 3
 
 
-@given(st.integers(1, 4).flatmap(lambda m: st.tuples(st.just(m), gs.switching_signals(m, max_intervals=9))))
+@given(st.integers(1, 4).flatmap(lambda m: st.tuples(st.just(m), gg.switching_signals(m, max_intervals=9))))
 def test_switching_signals_index_the_set(arg: tuple) -> None:
     m, sig = arg
     assert 1 <= len(sig) and all(0 <= s < m for s in sig)
@@ -267,9 +268,9 @@ _FIND = settings(database=None, max_examples=300, derandomize=True)
 
 
 def test_shrinking_gives_small_graphs() -> None:
-    g = find(gs.connected_graphs(min_n=2, max_n=7), lambda e: True, settings=_FIND)
+    g = find(gg.connected_graphs(min_n=2, max_n=7), lambda e: True, settings=_FIND)
     assert g == ((0, 1),)
-    t = find(gs.topologies(min_n=2, max_n=5, min_graphs=2, max_graphs=3),
+    t = find(gg.topologies(min_n=2, max_n=5, min_graphs=2, max_graphs=3),
              lambda tp: len(tp.graphs) >= 2, settings=_FIND)
     assert t.n == 3 and len(t.graphs) == 2 and t.signal in ((0,), (0, 1)) and t.dwell == 0.5
 

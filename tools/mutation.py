@@ -86,10 +86,16 @@ TARGETS: dict[str, list[str]] = {
     "gpc_verify/inputs/lipschitz.py": ["tests/test_spec.py"],
     "gpc_verify/inputs/limits.py": ["tests/test_cli.py"],
     "gpc_verify/search/falsify.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
+    "gpc_verify/search/cases.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
+    "gpc_verify/search/margins.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
+    "gpc_verify/search/properties.py": ["tests/test_falsify_units.py", "tests/test_properties.py"],
 }
 """Module -> the test files run against its mutants (its own tests and the near-miss tests)."""
 
 _FALS = "gpc_verify/search/falsify.py"
+_CASES = "gpc_verify/search/cases.py"
+_MARG = "gpc_verify/search/margins.py"
+_PROPS = "gpc_verify/search/properties.py"
 _DECIDED_AND = "ev.status in ('ok', 'too_short') and math.isfinite(ev.margin)"
 _DECIDED_OR = "ev.status in ('ok', 'too_short') or math.isfinite(ev.margin)"
 _FINITE_IFF_DECIDED = ("every Evaluation that evaluate() returns has a finite margin exactly when its status is "
@@ -141,7 +147,7 @@ EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
     (_FALS, "_params", "sig = list(case.signal) + [case.signal[-1]] * max(0, L - len(case.signal))",
      "L - len(case.signal)", "L + len(case.signal)"):
         _PADDING_UNREAD,
-    (_FALS, "_MarginDef", "linear_only: bool = False", "False", "True"): _UNUSED_DEFAULT,
+    (_MARG, "_MarginDef", "linear_only: bool = False", "False", "True"): _UNUSED_DEFAULT,
     ("gpc_verify/inputs/lipschitz.py", "_abs_lower", "if not val.is_finite or not val.is_real:",
      "not val.is_finite or not val.is_real", "not val.is_finite and (not val.is_real)"): _REAL_WHERE_FINITE,
     ("gpc_verify/exact/certificates.py", "_strict_common", "n = Af.shape[0]", "Af.shape[0]", "Af.shape[1]"):
@@ -156,36 +162,36 @@ EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
     ("gpc_verify/inputs/model.py", "_to_sympy", "if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):",
      "isinstance(node, ast.Call) and isinstance(node.func, ast.Name)",
      "isinstance(node, ast.Call) or isinstance(node.func, ast.Name)"): _ONLY_CALLS_LEFT,
-    (_FALS, "_MarginDef", "needs_pair_weights: bool = False", "False", "True"): _UNUSED_DEFAULT,
-    (_FALS, "PropertyReport", "inconclusive: int = 0", "0", "1"): _UNUSED_DEFAULT,
-    (_FALS, "PropertyReport", "skipped: int = 0", "0", "1"): _UNUSED_DEFAULT,
-    (_FALS, "PropertyReport", "seed: int = 0", "0", "1"): _UNUSED_DEFAULT,
-    (_FALS, "PropertyReport", "tolerance: float = 0.0", "0.0", "0.001"): _UNUSED_DEFAULT,
+    (_MARG, "_MarginDef", "needs_pair_weights: bool = False", "False", "True"): _UNUSED_DEFAULT,
+    (_PROPS, "PropertyReport", "inconclusive: int = 0", "0", "1"): _UNUSED_DEFAULT,
+    (_PROPS, "PropertyReport", "skipped: int = 0", "0", "1"): _UNUSED_DEFAULT,
+    (_PROPS, "PropertyReport", "seed: int = 0", "0", "1"): _UNUSED_DEFAULT,
+    (_PROPS, "PropertyReport", "tolerance: float = 0.0", "0.0", "0.001"): _UNUSED_DEFAULT,
     (_FALS, "FalsifyResult", "refuted: bool = False", "False", "True"): _UNUSED_DEFAULT,
     (_FALS, "FalsifyResult", "tolerance: float = 0.0", "0.0", "0.001"): _UNUSED_DEFAULT,
     (_FALS, "falsify", "if optimizer and remaining > 0 and base is not None:", "remaining > 0", "remaining >= 0"):
         _OPTIMIZER_NEEDS_3,
     (_FALS, "falsify", "if optimizer and remaining > 0 and base is not None:", "remaining > 0", "remaining > 1"):
         _OPTIMIZER_NEEDS_3,
-    (_FALS, "score", 'status = "too_short" if (too_short and not conclusive) else "ok"',
+    (_MARG, "score", 'status = "too_short" if (too_short and not conclusive) else "ok"',
      "too_short and (not conclusive)", "too_short or not conclusive"):
         "only the consensus margin sets too_short (margin < 0 and not conclusive) and it is inconclusive only "
         "when margin < 0; every other margin is conclusive whenever finite: too_short == not conclusive",
-    (_FALS, "_m_consensus", '"too_short": bool(margin < 0 and not conclusive), "max_weight": sim.max_weight,',
+    (_MARG, "_m_consensus", '"too_short": bool(margin < 0 and not conclusive), "max_weight": sim.max_weight,',
      "margin < 0", "margin <= 0"): _INCONCLUSIVE_IS_NEGATIVE,
-    (_FALS, "_m_consensus", '"too_short": bool(margin < 0 and not conclusive), "max_weight": sim.max_weight,',
+    (_MARG, "_m_consensus", '"too_short": bool(margin < 0 and not conclusive), "max_weight": sim.max_weight,',
      "margin < 0", "margin < 1"): _INCONCLUSIVE_IS_NEGATIVE,
-    (_FALS, "_eval_published", 'if ev.status != "ok" or not ev.conclusive:',
+    (_PROPS, "_eval_published", 'if ev.status != "ok" or not ev.conclusive:',
      "ev.status != 'ok' or not ev.conclusive", "ev.status != 'ok' and (not ev.conclusive)"):
         "score() of jx_le_jstar and of consensus has status 'ok' exactly when it is conclusive ('too_short' "
         "and 'nonfinite' are inconclusive), so 'or' and 'and' agree",
-    (_FALS, "consensus_monodromy_radius", "U = sla.null_space(np.ones((1, N)))", "np.ones((1, N))",
+    (_MARG, "consensus_monodromy_radius", "U = sla.null_space(np.ones((1, N)))", "np.ones((1, N))",
      "np.ones((2, N))"):
         "two rows of ones have the same null space; the radius does not depend on its orthonormal basis",
-    (_FALS, "consensus_cases", "Q = q * np.eye(A.shape[0])", "A.shape[0]", "A.shape[1]"): "A is square",
-    (_FALS, "consensus_cases", "x0 = draw(gs.initial_states(n, A.shape[0], bound=2.0))", "A.shape[0]",
+    (_CASES, "consensus_cases", "Q = q * np.eye(A.shape[0])", "A.shape[0]", "A.shape[1]"): "A is square",
+    (_CASES, "consensus_cases", "x0 = draw(gs.initial_states(n, A.shape[0], bound=2.0))", "A.shape[0]",
      "A.shape[1]"): "A is square",
-    (_FALS, "generic_cases", "f = draw(gs.lipschitz_nonlinearities(s.d, max_coef=0.5)) if lip else None",
+    (_CASES, "generic_cases", "f = draw(gs.lipschitz_nonlinearities(s.d, max_coef=0.5)) if lip else None",
      "gs.lipschitz_nonlinearities(s.d, max_coef=0.5)", "gs.lipschitz_nonlinearities(s.d, max_coef=0.75)"):
         "the coefficient grid of lipschitz_nonlinearities has no value with 0.5 < |c| <= 0.75",
 }
@@ -507,7 +513,8 @@ GROUPS: dict[str, tuple[str, ...]] = {
     "run": ("simulate", "pipeline"),
     "certificates": ("exact", "projection", "cert_kinds", "cert_check", "certificates", "design_certificate",
                      "rational", "kinds", "checker"),
-    "search": ("falsify", "strategies", "attack", "campaign", "reproducible", "refutes"),
+    "search": ("falsify", "cases", "margins", "properties", "strategies", "graph_strategies", "attack",
+               "campaign", "reproducible", "refutes"),
     "boundary": ("boundary",),
     "bookkeeping": ("registry", "ledger", "parallel", "findings", "verdict", "proofgraph"),
     "report": ("report", "referee", "reproduce", "check", "commands", "provenance", "figures", "htmlfilters",

@@ -319,7 +319,8 @@ def cmd_falsify(args: argparse.Namespace) -> int:
             raise SpecError("--claim", f"two claims given: {args.claim!r} and {args.claim_opt!r}")
         args.claim = args.claim_opt
     from gpc_verify.cli.console import console, print_claims, print_falsify
-    from gpc_verify.search.falsify import CLAIMS, falsify
+    from gpc_verify.search.falsify import falsify
+    from gpc_verify.search.margins import CLAIMS
 
     if args.list:
         print_claims(console(), CLAIMS.values())
@@ -359,7 +360,7 @@ def cmd_falsify_spec(args: argparse.Namespace) -> int:
     _check_new_output(out, "--out")
     from gpc_verify.cli.console import console, print_falsify
     from gpc_verify.search.attack import falsify_spec
-    from gpc_verify.search.falsify import CLAIMS
+    from gpc_verify.search.margins import CLAIMS
 
     res = falsify_spec(spec, claim, budget=args.budget, seed=args.seed, out=out)
     search = res.details.get("search", {})

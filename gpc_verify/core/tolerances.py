@@ -1,9 +1,11 @@
-"""Tolerances of the numeric designs and their a-posteriori checks (Theorems 1-2, Corollaries 1-2,
-the audit of given gains), each relative to a stated scale.
+"""Tunable constants, one home: the tolerances of the numeric designs and their a-posteriori checks
+(Theorems 1-2, Corollaries 1-2, the audit of given gains) and those of the falsifier's margins and
+searches, each relative to a stated scale.
 
-One home: the designs (:mod:`gpc_verify.design.methods`, :mod:`gpc_verify.design.audit`), the stabilizing Riccati
-solver (:mod:`gpc_verify.design.riccati`) and the checks (:mod:`gpc_verify.design.numeric`) read them from here,
-so that a solution is accepted by the same rule wherever it is computed.
+The designs (:mod:`gpc_verify.design.methods`, :mod:`gpc_verify.design.audit`), the stabilizing
+Riccati solver (:mod:`gpc_verify.design.riccati`) and the checks (:mod:`gpc_verify.design.numeric`)
+read them from here, so that a solution is accepted by the same rule wherever it is computed; the
+margins (:mod:`gpc_verify.search.margins`), property counts and searches read theirs from here too.
 """
 
 from __future__ import annotations
@@ -49,3 +51,33 @@ GAMMA_BISECT_RTOL = 1e-3
 """Audit with gamma not given: relative accuracy of the smallest certified gamma."""
 BBT_TOL = 1e-12
 """Corollaries' hypothesis lambda_max(B B^T) <= 1, to this absolute tolerance."""
+
+# -- the falsifier's margins and searches (gpc_verify.search.margins, .properties, .falsify) ---------
+
+J_TOL = 1e-6
+"""Relative tolerance of the J_x <= J* margins (Theorems 1-2, Corollaries 1-2): the accumulators are
+ODE states integrated with rtol 1e-9, so a relative violation below 1e-6 is not counted."""
+V_TOL = 1e-7
+"""Relative tolerance of V's monotonicity (eq. (10); V is recomputed from the state): of V(0)."""
+V_BOOKKEEPING_TOL = 1e-8
+"""Relative tolerance of the V-jump bookkeeping against the independent formula: of V(0)."""
+VDOT_TOL = 1e-9
+"""Relative tolerance of dV/dt <= 0 (proof of Theorem 1): of max |dV/dt| over the run."""
+IDENTITY_TOL = 1e-8
+"""Relative tolerance of the identity "vdot_formula = vdot_actual" (the expression after (13)):
+of max |dV/dt| over the run."""
+CONSENSUS_THRESHOLD = 1e-2
+"""Consensus: the disagreement at the horizon must be <= CONSENSUS_THRESHOLD * the initial one."""
+NON_DECAY_RATIO = 0.99
+"""Consensus: a run whose disagreement envelope over the last quarter of the horizon is below
+NON_DECAY_RATIO times that over the quarter before is still decaying ("too short" to decide)."""
+WEIGHT_CAP = 1e6
+"""The cap of the claim ``weights_bounded``: the adaptive weights must stay below it."""
+SIM_TIME_LIMIT = 8.0
+"""Wall-clock limit (seconds) of one simulation in a search; stiff cases are abandoned and counted
+inconclusive (a deterministic budget, gpc_verify.core.budget, replaces it when set)."""
+CONVERGED_RATIO = 1e-4
+"""A run is "converged" (the tails of the infinite-horizon integrals negligible) when its
+disagreement at the horizon is below this fraction of the initial one."""
+TINY = 1e-300
+"""Floor of the scales the relative margins divide by (keeps a zero scale from dividing by zero)."""

@@ -447,7 +447,7 @@ def _period_map(spec: Any, design: Any, bres: Any) -> dict[str, Any] | None:
     if getattr(spec, "reset", "one") != "one" or not spec.can_simulate or _too_big(spec):
         return None
     from gpc_verify.search.boundary import period_radius, persistent_edges
-    from gpc_verify.search.falsify import case_from_spec
+    from gpc_verify.search.cases import case_from_spec
 
     case = case_from_spec(spec)
     persistent = persistent_edges(case)
@@ -488,12 +488,14 @@ def _consensus(spec: Any, design: Any, hyp: Guarantee, sim: Any, sim_error: str 
         if pm["criterion"] and pm["radius"] > 1 + RADIUS_TOL:
             violated.append(f"the linearized period map at consensus has radius {pm['radius']:.6g} > 1")
     if sim is not None:
-        from gpc_verify.search import falsify as F
+        from gpc_verify.core import tolerances
+        from gpc_verify.search import cases as FC
+        from gpc_verify.search import margins as FM
 
-        ev = F.score("consensus", F.case_from_spec(spec), design, sim)
+        ev = FM.score("consensus", FC.case_from_spec(spec), design, sim)
         run = {"disagreement_ratio_final": ev.details.get("disagreement_ratio_final"),
                "envelope_trend": ev.details.get("envelope_trend"), "horizon": float(sim.t[-1]),
-               "max_weight": sim.max_weight, "threshold": F.CONSENSUS_THRESHOLD,
+               "max_weight": sim.max_weight, "threshold": tolerances.CONSENSUS_THRESHOLD,
                "decided": ev.decided, "reached": bool(ev.decided and not ev.violated)}
         evidence["simulation"] = run
         if ev.violated:
@@ -634,7 +636,7 @@ def _cost(spec: Any, design: Any, hyp: Guarantee, sim: Any, cons: Guarantee) -> 
         evidence["run"] = {"horizon": float(sim.t[-1]), "J_x(h)": float(Jx[-1]), "J*(h)": float(Js[-1]),
                            "J*_x(t)(h)": None if sim.J_star_xt is None else float(sim.J_star_xt[-1])}
         margin["min over the run of (J* - J_x) / J*"] = float(rel[k])
-        from gpc_verify.search.falsify import J_TOL
+        from gpc_verify.core.tolerances import J_TOL
 
         if rel[k] < -J_TOL:
             violated = f"J_x = {Jx[k]:.6g} > J* = {Js[k]:.6g} at t = {sim.t[k]:g} on the run"
@@ -661,7 +663,7 @@ def _cost(spec: Any, design: Any, hyp: Guarantee, sim: Any, cons: Guarantee) -> 
 
 def _corollary_bounds(design: Any, sim: Any, method: str) -> dict[str, Any]:
     """The paper's J*_cor and the corrected bound of the suite, side by side on the run."""
-    from gpc_verify.search.falsify import J_TOL
+    from gpc_verify.core.tolerances import J_TOL
 
     rep = COROLLARY_REPAIR[method]
     out: dict[str, Any] = {
@@ -693,7 +695,7 @@ def _corollary_paper_bound(spec: Any, design: Any, hyp: Guarantee, sim: Any) -> 
     ``gamma int x~^T R B B^T R x~ <= gamma eps^2 int ||B^T x~||^2``, and ``x~(0)^T R x~(0) <= eps ||x~(0)||^2``
     by ``R <= eps I``): that matrix inequality is checked numerically for the design's R.
     """
-    from gpc_verify.search.falsify import J_TOL
+    from gpc_verify.core.tolerances import J_TOL
 
     paper = "C1.traj.Jx<=Jstar-cor" if design.method == "corollary1" else "C2.traj.Jx<=Jstar-cor"
     stored = "corollary1_jstar" if design.method == "corollary1" else "corollary2_jstar"
@@ -742,7 +744,7 @@ def run_verdicts(res: CheckResult) -> dict[str, Any]:
     ``consensus_reached`` (disagreement at the horizon <= the falsifier's threshold times the initial
     one; ``None`` when the run cannot decide it) and ``jx_le_jstar`` (``J_x(h) <= J*(h)`` at every
     sample, relative tolerance ``J_TOL``; ``None`` without J*)."""
-    from gpc_verify.search.falsify import J_TOL
+    from gpc_verify.core.tolerances import J_TOL
 
     cons = res.guarantee("consensus").evidence.get("simulation") or {}
     cost = res.guarantee("cost_bound").margin or {}

@@ -13,12 +13,15 @@ re-decide.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from hypothesis import strategies as st
 
 from gpc_verify.core.errors import SpecError
+
+if TYPE_CHECKING:
+    from gpc_verify.search.cases import Case
 
 __all__ = ["DEFAULT_HORIZON", "MAX_SIGNAL", "base_case", "check_claim", "falsify_spec", "spec_space"]
 
@@ -32,23 +35,20 @@ DWELL_FACTOR = 4.0
 X0_BOUND = 3.0
 
 
-def base_case(spec: Any) -> Any:
-    """The spec as a falsifier :class:`gpc_verify.search.falsify.Case` (x0, signal and horizon may be
-    absent from the spec: a placeholder x0 is used, the search replaces it)."""
-    from gpc_verify.search.falsify import Case
+def base_case(spec: Any) -> Case:
+    """The spec as a falsifier case (:func:`gpc_verify.search.cases.case_from_spec`); x0, signal and
+    horizon may be absent from the spec: a placeholder x0 and :data:`DEFAULT_HORIZON` are used (the
+    search replaces x0 and the signal)."""
+    from gpc_verify.search.cases import case_from_spec
 
     topo = spec.topology
     if topo is None:
         raise SpecError("topology", "is required: the search keeps the spec's graphs and searches the signal")
-    ds = spec.design
     d = int(spec.agent.A.shape[0])
     x0 = (np.asarray(spec.x0, float) if spec.x0 is not None
           else np.array([[float(i - (topo.n - 1) / 2)] * d for i in range(topo.n)]))
     horizon = float(spec.horizon) if spec.horizon is not None else DEFAULT_HORIZON
-    return Case(np.asarray(spec.agent.A, float), np.asarray(spec.agent.B, float), np.asarray(spec.Q, float),
-                ds.method, tuple(tuple(g) for g in topo.graphs), float(topo.dwell), tuple(topo.signal), x0,
-                horizon, gamma=ds.gamma, epsilon=ds.epsilon, objective=ds.objective, f=spec.agent.f,
-                K_u=ds.K_u, R=ds.R, title=spec.title, reset=getattr(spec, "reset", "one"))
+    return case_from_spec(spec, x0=x0, horizon=horizon)
 
 
 def spec_space(spec: Any) -> st.SearchStrategy[Any]:
@@ -80,7 +80,7 @@ def spec_space(spec: Any) -> st.SearchStrategy[Any]:
 def check_claim(spec: Any, claim: str, option: str = "--claim") -> None:
     """Refuse a falsifier claim that is not made for the spec's system (its design method, or the
     linear agents (1) when the spec has ``f``); names without a falsifier claim pass."""
-    from gpc_verify.search.falsify import CLAIMS
+    from gpc_verify.search.margins import CLAIMS
 
     if spec.topology is None:
         raise SpecError("topology", "is required: the search keeps the spec's graphs and searches the signal")
@@ -117,7 +117,8 @@ def falsify_spec(spec: Any, claim: str, budget: int = 200, seed: int = 0, out: P
     SpecError
         ``--claim``: unknown, or not made for the spec's design method; ``topology``: missing.
     """
-    from gpc_verify.search.falsify import CLAIMS, falsify
+    from gpc_verify.search.falsify import falsify
+    from gpc_verify.search.margins import CLAIMS
 
     if claim not in CLAIMS:
         raise SpecError("--claim", f"unknown claim {claim!r}; known claims: {', '.join(CLAIMS)}")

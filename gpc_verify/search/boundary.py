@@ -102,7 +102,7 @@ from scipy.integrate import solve_ivp
 from gpc_verify.core.errors import DesignError, SimulationBudgetExceeded, SimulationDiverged, SpecError
 
 if TYPE_CHECKING:
-    from gpc_verify.search.falsify import Case
+    from gpc_verify.search.cases import Case
 
 __all__ = [
     "LINEARIZATIONS",
@@ -305,7 +305,7 @@ def _simulated_mean(case: Any) -> tuple[np.ndarray, float, dict[str, Any]]:
     parameters): its samples, the final time and a description. Halves the horizon when the run
     diverges (the mean of an unstable agent can overflow)."""
     from gpc_verify.run.simulate import SimulationError, simulate
-    from gpc_verify.search.falsify import case_design
+    from gpc_verify.search.cases import case_design
 
     des = case_design(case)
     if not des.ok:
@@ -506,7 +506,7 @@ def _along_radius(case: Any, design: Any, lin: Linearization, persistent_weight:
 
 
 def _validated_case(spec: Any, parameter: str) -> Any:
-    from gpc_verify.search.falsify import case_from_spec
+    from gpc_verify.search.cases import case_from_spec
 
     if parameter not in PARAMETERS:
         raise SpecError("--parameter", f"must be one of {list(PARAMETERS)}, got {parameter!r}")
@@ -530,7 +530,7 @@ def _validated_case(spec: Any, parameter: str) -> Any:
 
 def _rho_for(case: Any, parameter: str, lin: Linearization, persistent_weight: float,
              random_signal: bool) -> Callable[[float], float]:
-    from gpc_verify.search.falsify import case_design
+    from gpc_verify.search.cases import case_design
 
     def rho(v: float) -> float:
         c = _with_parameter(case, parameter, float(v))
@@ -811,7 +811,7 @@ def check_sides(spec: Any, parameter: str, threshold: float, side: str, *, offse
     unstable agent stays finite); a capped or too-short window leaves the side ``undecided``.
     """
     from gpc_verify.run.simulate import SimulationError, simulate
-    from gpc_verify.search import falsify as F
+    from gpc_verify.search import cases as FC
 
     case = _validated_case(spec, parameter)
     lin = consensus_linearization(case, x0_samples=False)[0] if linearization is None else linearization
@@ -827,7 +827,7 @@ def check_sides(spec: Any, parameter: str, threshold: float, side: str, *, offse
     for label, v in (("inside", inside), ("outside", outside)):
         c = replace(case, **{parameter: float(v)}, x0=x0)
         r = rho(v)
-        des = F.case_design(c)
+        des = FC.case_design(c)
         period = float(c.dwell) * len(c.signal)
         lr = abs(math.log(r)) if math.isfinite(r) and r > 0 and r != 1 else 1e-3
         n_win = math.ceil(math.log(WINDOW_FACTOR) / lr) + 2
@@ -933,7 +933,7 @@ def threshold_table(spec: Any, dwells: list[float], graph_sets: list[tuple[str, 
                     doc["initial"] = {"x0": [[float(i - (n - 1) / 2)] * d for i in range(n)]}
             s = parse_spec(doc)
             r = boundary(s, parameter, lo, hi, tolerance=tolerance, n_grid=15)
-            from gpc_verify.search.falsify import case_from_spec
+            from gpc_verify.search.cases import case_from_spec
 
             n_agents = s.topology.n if s.topology is not None else n
             rows.append({"topology": name, "n": int(n_agents), "dwell": float(dw), "parameter": parameter,

@@ -1,18 +1,18 @@
 """Falsification campaigns: many random cases of one property, run on Dask distributed.
 
 ``gpc-verify campaign CLAIM --cases N [--workers K] [--scheduler ADDRESS] [--seed S] [--json]``
-draws ``N`` cases of a falsifier claim of :data:`gpc_verify.search.falsify.CLAIMS` (the claims of
+draws ``N`` cases of a falsifier claim of :data:`gpc_verify.search.margins.CLAIMS` (the claims of
 Theorem 1, Theorem 2 and Corollaries 1-2 attacked by the falsifier: ``J_x <= J*`` (16), ``V``
 nonincreasing (10), ``V' <= 0`` after (13), consensus, bounded weights, ..., and the suite's
-repaired statements) or of a property of :data:`gpc_verify.search.falsify.PROPERTIES`, and evaluates
+repaired statements) or of a property of :data:`gpc_verify.search.properties.PROPERTIES`, and evaluates
 each one as a Dask task.
 
 Same evidence, same word
 ------------------------
 A claim's cases come from the space ``falsify`` searches
-(:func:`gpc_verify.search.falsify.search_space`), each case counts as ``falsify`` counts it
-(:func:`gpc_verify.search.falsify.outcome_of`) and the counts map to the verdict word by the one function
-:func:`gpc_verify.search.falsify.search_verdict`: ``campaign consensus`` and ``falsify consensus`` attack
+(:func:`gpc_verify.search.cases.search_space`), each case counts as ``falsify`` counts it
+(:func:`gpc_verify.search.margins.outcome_of`) and the counts map to the verdict word by the one function
+:func:`gpc_verify.search.margins.search_verdict`: ``campaign consensus`` and ``falsify consensus`` attack
 the same cases and cannot say ``holds`` and ``refuted`` for the same evidence.
 
 Determinism
@@ -59,9 +59,10 @@ def case_seed(seed: int, index: int) -> int:
 
 
 def _property(name: str) -> Any:
-    """The falsifier claim (:data:`gpc_verify.search.falsify.CLAIMS`) or the property of
-    :data:`gpc_verify.search.falsify.PROPERTIES` named ``name`` (a claim when it is both)."""
-    from gpc_verify.search.falsify import CLAIMS, PROPERTIES
+    """The falsifier claim (:data:`gpc_verify.search.margins.CLAIMS`) or the property of
+    :data:`gpc_verify.search.properties.PROPERTIES` named ``name`` (a claim when it is both)."""
+    from gpc_verify.search.margins import CLAIMS
+    from gpc_verify.search.properties import PROPERTIES
 
     if name in CLAIMS:
         return CLAIMS[name]
@@ -72,10 +73,12 @@ def _property(name: str) -> Any:
 
 def _space(name: str) -> Any:
     """Where the cases of a campaign on ``name`` come from: for a falsifier claim the space
-    :func:`gpc_verify.search.falsify.falsify` searches (:func:`gpc_verify.search.falsify.search_space`), so that a
+    :func:`gpc_verify.search.falsify.falsify` searches (:func:`gpc_verify.search.cases.search_space`), so that a
     campaign and ``falsify`` of one claim weigh evidence from the same cases; for the other
     properties (``v_jumps_bookkeeping``, ``published_gains``) the property's own space."""
-    from gpc_verify.search.falsify import CLAIMS, PROPERTIES, search_space
+    from gpc_verify.search.cases import search_space
+    from gpc_verify.search.margins import CLAIMS
+    from gpc_verify.search.properties import PROPERTIES
 
     _property(name)
     return search_space(name) if name in CLAIMS else PROPERTIES[name].space()
@@ -99,7 +102,7 @@ def _spec_of(spec_text: str) -> Any:
 
 
 def draw_case(name: str, seed: int, index: int, spec_text: str | None = None) -> Any:
-    """Case ``index`` of property ``name`` under campaign seed ``seed`` (a :class:`~gpc_verify.search.falsify.Case`).
+    """Case ``index`` of property ``name`` under campaign seed ``seed`` (a :class:`~gpc_verify.search.cases.Case`).
 
     Hypothesis' first example of a run is its simplest one, the same for every seed; the case is
     the second example of a generation-only run seeded with :func:`case_seed`. With ``spec_text``
@@ -135,8 +138,9 @@ def draw_case(name: str, seed: int, index: int, spec_text: str | None = None) ->
 
 def _evaluate(name: str, case: Any) -> Any:
     """One case evaluated as the property of that name evaluates it (its evaluator and sampling),
-    or, for a claim without a property, by :func:`gpc_verify.search.falsify.evaluate`."""
-    from gpc_verify.search.falsify import PROPERTIES, evaluate
+    or, for a claim without a property, by :func:`gpc_verify.search.margins.evaluate`."""
+    from gpc_verify.search.margins import evaluate
+    from gpc_verify.search.properties import PROPERTIES
 
     p = PROPERTIES.get(name)
     if p is None:
@@ -147,9 +151,9 @@ def _evaluate(name: str, case: Any) -> Any:
 
 
 def _classify(ev: Any) -> str:
-    """passed / failed / inconclusive / skipped (:func:`gpc_verify.search.falsify.outcome_of`, as
-    :func:`gpc_verify.search.falsify.falsify` and :func:`gpc_verify.search.falsify.run_property` count)."""
-    from gpc_verify.search.falsify import outcome_of
+    """passed / failed / inconclusive / skipped (:func:`gpc_verify.search.margins.outcome_of`, as
+    :func:`gpc_verify.search.falsify.falsify` and :func:`gpc_verify.search.properties.run_property` count)."""
+    from gpc_verify.search.margins import outcome_of
 
     return str(outcome_of(ev))
 
@@ -174,13 +178,13 @@ def shrink_case(name: str, seed: int, index: int, spec_text: str | None = None) 
     """Worker task: shrink failing case ``index``; its spec document and margins before/after.
 
     Steps, each kept only while the case still fails: readable numbers
-    (:func:`gpc_verify.search.falsify._round_case`), the horizon halved (down to one dwell), initial
+    (:func:`gpc_verify.search.falsify.round_case`), the horizon halved (down to one dwell), initial
     states rounded to one decimal.
     """
     import warnings
 
     from gpc_verify.core.budget import work_budget
-    from gpc_verify.search.falsify import _round_case
+    from gpc_verify.search.falsify import round_case
 
     def fails(c: Any) -> tuple[bool, float]:
         ev = _evaluate(name, c)
@@ -193,7 +197,7 @@ def shrink_case(name: str, seed: int, index: int, spec_text: str | None = None) 
         margin = margin0
         steps: list[str] = []
         if ok:
-            steps_try = (("rounded", _round_case), ("x0 to 1 decimal", lambda c: replace(c, x0=np.round(c.x0, 1))))
+            steps_try = (("rounded", round_case), ("x0 to 1 decimal", lambda c: replace(c, x0=np.round(c.x0, 1))))
             for label, make in steps_try:
                 cand = make(case)
                 bad, m = fails(cand)
@@ -238,8 +242,8 @@ class CampaignResult:
     @property
     def verdict(self) -> str:
         """``refuted`` on any failure, ``inconclusive`` on no decided or any undecided case, else ``holds``:
-        :func:`gpc_verify.search.falsify.search_verdict` of the counts, the mapping ``falsify`` uses."""
-        from gpc_verify.search.falsify import search_verdict
+        :func:`gpc_verify.search.margins.search_verdict` of the counts, the mapping ``falsify`` uses."""
+        from gpc_verify.search.margins import search_verdict
 
         return search_verdict({"passed": self.passed, "failed": self.failed,
                                "inconclusive": self.inconclusive, "skipped": self.skipped}).value
@@ -280,7 +284,7 @@ def run_campaign(claim: str, cases: int, *, seed: int = 0, workers: int = 2, sch
     Parameters
     ----------
     claim : str
-        A property of :data:`gpc_verify.search.falsify.PROPERTIES`.
+        A property of :data:`gpc_verify.search.properties.PROPERTIES`.
     cases : int
         Number of cases drawn (``>= 1``).
     seed : int

@@ -3,7 +3,7 @@
 A stored counterexample (``gpc_verify/counterexamples/*.toml``) names the falsifier claims it is a
 counterexample to (``gpc-verify falsify --list``: ``consensus``, ``v_nonincreasing``, ...). Every
 ``gpc-verify simulate`` of such a spec decides each claim on *this* run with the falsifier's own
-margin (:func:`gpc_verify.search.falsify.score`), so a reader sees which claim of the paper the file
+margin (:func:`gpc_verify.search.margins.score`), so a reader sees which claim of the paper the file
 refutes and whether the run just made refutes it -- the file is data, not a verdict.
 """
 
@@ -35,14 +35,15 @@ def decide_refutations(spec: Any, design: Any, sim: Any) -> list[dict[str, Any]]
     """
     if not getattr(spec, "refutes", ()):
         return []
-    from gpc_verify.search import falsify as F
+    from gpc_verify.search import cases as FC
+    from gpc_verify.search import margins as FM
 
     out: list[dict[str, Any]] = []
     for i, name in enumerate(spec.refutes):
-        if name not in F.CLAIMS:
-            raise SpecError(f"refutes[{i}]", f"unknown claim {name!r}; known: {', '.join(F.CLAIMS)}")
-        claim = F.CLAIMS[name]
-        ev = F.score(claim, F.case_from_spec(spec), design, sim)
+        if name not in FM.CLAIMS:
+            raise SpecError(f"refutes[{i}]", f"unknown claim {name!r}; known: {', '.join(FM.CLAIMS)}")
+        claim = FM.CLAIMS[name]
+        ev = FM.score(claim, FC.case_from_spec(spec), design, sim)
         if ev.violated:
             verdict = REFUTED
         elif ev.decided:

@@ -24,7 +24,8 @@ import sympy as sp
 
 from gpc_verify.claims.ledger import Context
 from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict
-from gpc_verify.search import falsify as F
+from gpc_verify.search import cases as FC
+from gpc_verify.search import margins as FM
 
 from . import _trajectory as TR
 from ._numeric import rand_spd, stabilizable_pair, sym_eigmin
@@ -99,7 +100,7 @@ BARBALAT_GRAPHS = (((0, 1), (1, 2)), ((0, 1), (1, 2), (0, 2)), ((0, 1), (0, 2), 
 """Fixed graphs of the runs: the path P_3, the triangle K_3, the star S_4."""
 
 
-def _fixed_graph_cases(ctx: Context, n: int) -> list[F.Case]:
+def _fixed_graph_cases(ctx: Context, n: int) -> list[FC.Case]:
     """Small Theorem 1 (linear) and Theorem 2 (Lipschitz, f = mu sin) cases on one fixed graph
     each (no switching: V of (10) is continuous), drawn from ``ctx.rng``."""
     from gpc_verify.inputs.model import Nonlinearity
@@ -115,18 +116,18 @@ def _fixed_graph_cases(ctx: Context, n: int) -> list[F.Case]:
         N = 1 + max(max(e) for e in graph)
         x0 = rng.uniform(-2.0, 2.0, size=(N, d))
         if j % 2 == 0:
-            out.append(F.Case(A, B, Q, "theorem1", (graph,), 1.0, (0,), x0, 6.0,
+            out.append(FC.Case(A, B, Q, "theorem1", (graph,), 1.0, (0,), x0, 6.0,
                               gamma=float(rng.uniform(0.5, 5.0)), title="fixed graph, theorem1"))
         else:
             mu = 0.2
             f = Nonlinearity.parse([f"{mu}*sin(x{d})" if k == d - 1 else "0" for k in range(d)], mu, d)
-            out.append(F.Case(A, B, Q, "theorem2", (graph,), 1.0, (0,), x0, 6.0,
+            out.append(FC.Case(A, B, Q, "theorem2", (graph,), 1.0, (0,), x0, 6.0,
                               gamma=min(float(rng.uniform(2.0, 8.0)) / max(float(B[0, 0]) ** 2, 0.05), 20.0), f=f,
                               title="fixed graph, theorem2"))
     return out
 
 
-def _integral_record(case: F.Case, design: Any, sim: Any) -> dict[str, Any]:
+def _integral_record(case: FC.Case, design: Any, sim: Any) -> dict[str, Any]:
     c = 2.0 * sym_eigmin(np.asarray(case.Q, dtype=float))
     t = np.asarray(sim.t, dtype=float)
     e = np.asarray(sim.e, dtype=float)
@@ -150,9 +151,9 @@ def barbalat_runs(ctx: Context) -> Outcome:
     fails: list[dict[str, Any]] = []
     skipped: list[dict[str, Any]] = []
     for case in cases:
-        res = F.run_case(case)
-        if isinstance(res, F.Evaluation) or getattr(res[1], "V", None) is None:
-            why = res.details if isinstance(res, F.Evaluation) else {"reason": "no V (design without R)"}
+        res = FM.run_case(case)
+        if isinstance(res, FM.Evaluation) or getattr(res[1], "V", None) is None:
+            why = res.details if isinstance(res, FM.Evaluation) else {"reason": "no V (design without R)"}
             skipped.append({"method": case.method, "n": case.n, **why})
             continue
         design, sim = res

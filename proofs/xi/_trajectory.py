@@ -8,7 +8,7 @@ Every trajectory obligation of ``proofs/xi/theorem1.py``, ``theorem2.py``, ``cor
   ``simulate`` with the spec's tolerances), once per ledger run (``ctx.cached``);
 * random cases are drawn from the falsifier's hypothesis strategies (seeded, recorded) and
   simulated once, so several claims share one simulation;
-* :func:`gpc_verify.search.falsify.run_property` / :func:`gpc_verify.search.falsify.falsify` give counts and
+* :func:`gpc_verify.search.properties.run_property` / :func:`gpc_verify.search.falsify.falsify` give counts and
   best margins that go into the evidence.
 
 No verdict is a literal: every verdict is computed from the runs made here.
@@ -26,13 +26,17 @@ from hypothesis import Phase, given
 from hypothesis import seed as hypothesis_seed
 
 from gpc_verify.claims.ledger import Context
+from gpc_verify.core import tolerances
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict, jsonable, verdict_from_counts
 from gpc_verify.inputs.resources import KINDS, locator, package_dir
 from gpc_verify.inputs.spec import dump_spec, loads_spec
 from gpc_verify.run import pipeline
 from gpc_verify.run.pipeline import simulate_spec
 from gpc_verify.run.simulate import SimResult
+from gpc_verify.search import cases as FC
 from gpc_verify.search import falsify as F
+from gpc_verify.search import margins as FM
+from gpc_verify.search import properties as FP
 from gpc_verify.search.reproducible import controlled, settings_for
 
 from ._outcomes import combine
@@ -65,7 +69,7 @@ def spec_run(ctx: Context, path: Path) -> dict[str, Any]:
         # a bundled file is named by its locator, which works from any directory
         where = locator(path) or str(path)
         return {"path": where, "spec": r.spec, "design": r.design, "sim": r.simulation,
-                "case": F.case_from_spec(r.spec), "toml": r.text, "command": f"gpc-verify simulate {where}"}
+                "case": FC.case_from_spec(r.spec), "toml": r.text, "command": f"gpc-verify simulate {where}"}
     return ctx.cached(f"traj.spec.{path}", run)
 
 
@@ -83,7 +87,7 @@ def spec_text_run(toml_text: str) -> dict[str, Any]:
     """Simulate a spec given as TOML text (e.g. a property's counterexample), through the CLI path."""
     spec = loads_spec(toml_text)
     design, sim = _simulate_spec(spec)
-    return {"path": None, "spec": spec, "design": design, "sim": sim, "case": F.case_from_spec(spec),
+    return {"path": None, "spec": spec, "design": design, "sim": sim, "case": FC.case_from_spec(spec),
             "toml": toml_text, "command": None}
 
 
@@ -100,18 +104,18 @@ def converged_ratio(sim: SimResult) -> float:
 
 
 # ======================================================================================
-# random cases (hypothesis strategies of gpc_verify.search.falsify), simulated once
+# random cases (hypothesis strategies of gpc_verify.search.cases), simulated once
 # ======================================================================================
 
 
-def draw_cases(strategy: Any, n: int, seed: int) -> list[F.Case]:
+def draw_cases(strategy: Any, n: int, seed: int) -> list[FC.Case]:
     """``n`` cases drawn from a hypothesis strategy (generation phase only, seeded, no database)."""
-    out: list[F.Case] = []
+    out: list[FC.Case] = []
 
     @settings_for(n, (Phase.generate,))
     @hypothesis_seed(seed)
     @given(strategy)
-    def run(case: F.Case) -> None:
+    def run(case: FC.Case) -> None:
         out.append(case)
 
     with controlled():   # the draws depend on the seed only (install mode, cwd, pytest)
@@ -123,13 +127,13 @@ def random_runs(ctx: Context, key: str, strategy: Callable[[], Any], n: int, see
     """Draw and simulate ``n`` cases (cached under ``key``). Returns ``runs`` (case, design, sim)
     and ``skipped`` (out of scope / failed runs, with the falsifier's status)."""
     def make() -> dict[str, Any]:
-        runs: list[tuple[F.Case, Any, SimResult]] = []
+        runs: list[tuple[FC.Case, Any, SimResult]] = []
         skipped: dict[str, int] = {}
         for case in draw_cases(strategy(), n, seed):
             # no wall-clock limit here: a time-out would make the case set (and the verdict) depend on
             # the machine's load; the ledger must give the same verdicts for the same seed
-            r = F.run_case(case, samples_per_interval=8, time_limit=None, pair_weights=True)  # per-pair checks below
-            if isinstance(r, F.Evaluation):
+            r = FM.run_case(case, samples_per_interval=8, time_limit=None, pair_weights=True)  # per-pair checks below
+            if isinstance(r, FM.Evaluation):
                 skipped[r.status] = skipped.get(r.status, 0) + 1
                 continue
             runs.append((case, *r))
@@ -141,16 +145,16 @@ def seed_for(ctx: Context, salt: str) -> int:
     return int(ctx.rng(salt).integers(1 << 31))
 
 
-def claim_counts(claim: str, runs: Sequence[tuple[F.Case, Any, SimResult]]) -> dict[str, Any]:
+def claim_counts(claim: str, runs: Sequence[tuple[FC.Case, Any, SimResult]]) -> dict[str, Any]:
     """Score one falsifier claim on already simulated runs: counts, worst margin, worst failing case."""
-    cl = F.CLAIMS[claim]
+    cl = FM.CLAIMS[claim]
     res: dict[str, Any] = {"cases": 0, "failed": 0, "undecided": 0, "out_of_scope": 0, "worst_margin": math.inf,
                            "worst": None}
     for case, design, sim in runs:
         if case.method not in cl.methods or (cl.linear_only and case.f is not None):
             res["out_of_scope"] += 1
             continue
-        ev = F.score(cl, case, design, sim)
+        ev = FM.score(cl, case, design, sim)
         if not ev.decided:
             res["undecided"] += 1
             continue
@@ -169,12 +173,12 @@ def property_part(ctx: Context, name: str, n_ci: int, n_thorough: int, salt: str
     """``falsify.run_property(name, n, seed)`` as an outcome (counts, worst margin, counterexample spec)."""
     seed = seed_for(ctx, salt)
     n = ctx.n_cases(n_ci, n_thorough)
-    rep = ctx.cached(f"traj.prop.{name}.{n}.{seed}", lambda: F.run_property(name, n, seed))
+    rep = ctx.cached(f"traj.prop.{name}.{n}.{seed}", lambda: FP.run_property(name, n, seed))
     cex = None
     if rep.counterexample is not None:
         cex = {"spec_toml": dump_spec(rep.counterexample),
                "command": None,
-               "found_by": f"gpc_verify.search.falsify.run_property({name!r}, {n}, seed={seed})",
+               "found_by": f"gpc_verify.search.properties.run_property({name!r}, {n}, seed={seed})",
                "margin": rep.worst_margin, "details": rep.details.get("counterexample_details")}
     ev = Evidence(method=f"falsify.run_property({name!r}, n_cases={n}, seed={seed}): {rep.description}",
                   cases=rep.cases, failures=rep.failed, tolerance=rep.tolerance, seed=seed, counterexample=cex,
@@ -249,8 +253,8 @@ def merge(parts: dict[str, Outcome], method: str, summary_prefix: str = "",
 
 def run_claim_part(run: dict[str, Any], claim: str) -> Outcome:
     """A falsifier claim's margin on one re-simulated spec run (stored counterexample or example)."""
-    cl = F.CLAIMS[claim]
-    ev = F.score(cl, run["case"], run["design"], run["sim"])
+    cl = FM.CLAIMS[claim]
+    ev = FM.score(cl, run["case"], run["design"], run["sim"])
     if not ev.decided:
         return Outcome(Verdict.INCONCLUSIVE, Evidence(method=f"claim {claim!r} on {run['path']}", cases=0,
                                                       tolerance=cl.tolerance, details=jsonable(ev.details)),
@@ -275,7 +279,7 @@ def single_run_outcome(ok: bool, run: dict[str, Any], tolerance: float, method: 
 # ======================================================================================
 
 
-def v_jumps_recomputed(case: F.Case, design: Any, sim: SimResult) -> list[dict[str, float]]:
+def v_jumps_recomputed(case: FC.Case, design: Any, sim: SimResult) -> list[dict[str, float]]:
     """V's jump at every switching instant from the formula
     ``Delta V = (2 gamma / N) sum_added (w_old - 1) - sum_removed (w - 1)^2`` (reset rule of
     Section II, V of (10) in the simulator's normalization), next to the simulator's jump."""
@@ -310,7 +314,7 @@ def eq16_corrected_margin(sim: SimResult) -> dict[str, Any] | None:
                                    for j in sim.V_jumps if j["t"] <= sim.t[k]))}
 
 
-def weight_reset_record(case: F.Case, sim: SimResult) -> dict[str, Any]:
+def weight_reset_record(case: FC.Case, sim: SimResult) -> dict[str, Any]:
     """Per pair: ``sup w`` over the run (the smallest valid gamma_ik), final w, and the time of the sup;
     the pair with the largest ``sup - final`` and whether it was reset after its peak. Pairs that are
     not tracked individually (the simulator's default) are never reset, so their ``sup - final`` is 0."""
@@ -330,7 +334,7 @@ def weight_reset_record(case: F.Case, sim: SimResult) -> dict[str, Any]:
             "sum_ordered_pairs_sup_minus_final": 2.0 * float(np.sum(gaps))}
 
 
-def eq20_sides(case: F.Case, design: Any, sim: SimResult) -> dict[str, Any]:
+def eq20_sides(case: FC.Case, design: Any, sim: SimResult) -> dict[str, Any]:
     """Both sides of (20) over ordered pairs: ``sum (gamma_ik - w_ik(0))`` with gamma_ik = sup w and
     ``sum int w'`` computed two ways: from the sampled weights (sum of the increments within each
     switching interval, resets excluded) and as ``2N int sum_i e_i^T K_w e_i`` (= 2N J*_x(t)/gamma when
@@ -382,7 +386,7 @@ def consensus_envelopes(run: dict[str, Any]) -> dict[str, Any]:
 
     d0 = float(sim.disagreement[0])
     e1, e2 = env(T / 2), env(T)
-    rho = F.consensus_monodromy_radius(run["case"], run["design"])
+    rho = FM.consensus_monodromy_radius(run["case"], run["design"])
     return {"h": T / 2, "2h": T, "period": period, "envelope_h": e1, "envelope_2h": e2, "ratio": e2 / max(e1, _TINY),
             "initial_disagreement": d0, "envelope_2h_over_initial": e2 / max(d0, _TINY),
             "monodromy_radius": rho, "max_weight": sim.max_weight}
@@ -391,8 +395,8 @@ def consensus_envelopes(run: dict[str, Any]) -> dict[str, Any]:
 def consensus_refuted(env: dict[str, Any]) -> bool:
     """Consensus fails on the run: the disagreement is not near zero at 2h and it does not decay from h to
     2h (ratio >= NON_DECAY_RATIO), or the linearization at consensus of the period map is unstable."""
-    not_small = env["envelope_2h_over_initial"] > F.CONSENSUS_THRESHOLD
-    non_decay = env["ratio"] >= F.NON_DECAY_RATIO
+    not_small = env["envelope_2h_over_initial"] > tolerances.CONSENSUS_THRESHOLD
+    non_decay = env["ratio"] >= tolerances.NON_DECAY_RATIO
     unstable = env["monodromy_radius"] is not None and env["monodromy_radius"] > 1.0 + 1e-9
     return bool(not_small and (non_decay or unstable))
 
@@ -402,10 +406,10 @@ def consensus_stored_part(ctx: Context, name: str) -> Outcome:
     env = consensus_envelopes(run)
     bad = consensus_refuted(env)
     return single_run_outcome(
-        not bad, run, F.NON_DECAY_RATIO,
-        f"re-simulate {run['path']} (CLI path); refuted iff envelope(2h)/initial > {F.CONSENSUS_THRESHOLD:g} and "
-        f"(envelope(2h)/envelope(h) >= {F.NON_DECAY_RATIO} or monodromy radius > 1); envelope = max disagreement "
-        f"over the last switching period",
+        not bad, run, tolerances.NON_DECAY_RATIO,
+        f"re-simulate {run['path']} (CLI path); refuted iff envelope(2h)/initial > "
+        f"{tolerances.CONSENSUS_THRESHOLD:g} and (envelope(2h)/envelope(h) >= {tolerances.NON_DECAY_RATIO} or "
+        f"monodromy radius > 1); envelope = max disagreement over the last switching period",
         (f"{run['path']}: disagreement envelope {env['envelope_h']:.4g} at h={env['h']:g}, {env['envelope_2h']:.4g} at "
          f"2h={env['2h']:g} (ratio {env['ratio']:.4f}), monodromy radius {env['monodromy_radius']}") +
         (" -> consensus fails" if bad else " -> no failure shown"), env)
@@ -421,14 +425,14 @@ def jstar_part(ctx: Context, run: dict[str, Any], which: str) -> Outcome:
     spec run, from the run's arrays (the J accumulators are ODE states)."""
     sim = run["sim"]
     Js = sim.J_star if which == "theorem" else sim.J_star_corollary
-    tol = F.J_TOL
+    tol = tolerances.J_TOL
     diff = (Js - sim.J_x) / np.maximum(np.abs(Js), _TINY)
     k = int(np.argmin(diff))
     ratio = converged_ratio(sim)
     nums: dict[str, Any] = {"J_x_final": float(sim.J_x[-1]), f"J_star_{which}_final": float(Js[-1]),
                             "t_worst": float(sim.t[k]), "J_x_worst": float(sim.J_x[k]), "J_star_worst": float(Js[k]),
                             "relative_margin_worst": float(diff[k]), "relative_margin_final": float(diff[-1]),
-                            "disagreement_ratio_final": ratio, "converged": ratio <= F.CONVERGED_RATIO,
+                            "disagreement_ratio_final": ratio, "converged": ratio <= tolerances.CONVERGED_RATIO,
                             "J_star_theorem_final": None if sim.J_star is None else float(sim.J_star[-1])}
     bad = bool(diff[k] < -tol)
     lbl = "J*" if which == "theorem" else "J*_cor"
@@ -436,7 +440,7 @@ def jstar_part(ctx: Context, run: dict[str, Any], which: str) -> Outcome:
         not bad, run, tol,
         f"re-simulate {run['path']} (CLI path); relative margin (J* - J_x)/J* at every sample, tolerance {tol:g}",
         f"{run['path']}: J_x = {sim.J_x[-1]:.4g} vs {lbl} = {Js[-1]:.4g} at h = {sim.t[-1]:g} (worst relative margin "
-        f"{diff[k]:.3g} at t = {sim.t[k]:g}; converged: {ratio <= F.CONVERGED_RATIO})", nums)
+        f"{diff[k]:.3g} at t = {sim.t[k]:g}; converged: {ratio <= tolerances.CONVERGED_RATIO})", nums)
 
 
 def statement_outcome(consensus: Outcome, jbound: Outcome, name: str) -> Outcome:
@@ -483,15 +487,16 @@ def vmonotone_outcome(ctx: Context, prop: tuple[Outcome, Any] | None, rr: dict[s
         V0 = float(run["sim"].V[0])
         err = max(abs(r["formula"] - r["simulated"]) for r in js) / max(V0, _TINY)
         inc = j["simulated"] / max(V0, _TINY)
-        consistent = err <= F.V_BOOKKEEPING_TOL
-        bad = inc > F.V_TOL and consistent
+        consistent = err <= tolerances.V_BOOKKEEPING_TOL
+        bad = inc > tolerances.V_TOL and consistent
         nums = {"largest_jump": j, "V0": V0, "relative_jump": inc, "jump_formula_max_relative_error": err,
                 "jump_formula": "Delta V = (2 gamma/N) sum_added (w_old - 1) - sum_removed (w - 1)^2",
-                "increasing_jumps": int(sum(r["simulated"] > F.V_TOL * V0 for r in js)), "switching_instants": len(js)}
+                "increasing_jumps": int(sum(r["simulated"] > tolerances.V_TOL * V0 for r in js)),
+                "switching_instants": len(js)}
         parts["largest jump (formula recomputed)"] = single_run_outcome(
-            not bad, run, F.V_TOL,
-            f"largest V jump over the candidate runs, relative to V(0), tolerance {F.V_TOL:g}; jump formula must "
-            f"match the simulator within {F.V_BOOKKEEPING_TOL:g}",
+            not bad, run, tolerances.V_TOL,
+            f"largest V jump over the candidate runs, relative to V(0), tolerance {tolerances.V_TOL:g}; jump "
+            f"formula must match the simulator within {tolerances.V_BOOKKEEPING_TOL:g}",
             f"largest jump +{j['simulated']:.4g} at t = {j['t']:g} (formula {j['formula']:.4g}; V(0) = {V0:.4g})", nums)
         if not consistent:
             parts["largest jump (formula recomputed)"] = Outcome(

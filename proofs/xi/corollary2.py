@@ -29,7 +29,7 @@ register_lemma_deciders(LemmaClaims.of_corollary(2, rbbr="PBBP"), nonlinear=True
 # Stored counterexamples gpc_verify/counterexamples/corollary2_jstar.toml (the Corollary 1 counterexample
 # with f = (0, 0.01 sin(x1))) and corollary2_consensus.toml. Shared code: proofs/xi/_trajectory.py.
 
-from gpc_verify.search import falsify as F  # noqa: E402  (trajectory section)
+from gpc_verify.search import cases as FC  # noqa: E402  (trajectory section)
 
 from . import _trajectory as TR  # noqa: E402
 from ._deciders import decides_once  # noqa: E402
@@ -38,7 +38,7 @@ from .corollary1 import corollary_statement, jstar_cor_outcome  # noqa: E402
 
 @decides_once("C2.traj.Jx<=Jstar-cor")
 def check_c2_traj_jstar(ctx: Context) -> Outcome:
-    rr = TR.random_runs(ctx, "c2", lambda: F.generic_cases(methods=("corollary2",), horizon=2.0),
+    rr = TR.random_runs(ctx, "c2", lambda: FC.generic_cases(methods=("corollary2",), horizon=2.0),
                         ctx.n_cases(4, 60), TR.seed_for(ctx, "c2.random"))
     return jstar_cor_outcome(ctx, "corollary2_jstar",
                              ("random Corollary 2 cases", TR.counts_part("jx_le_jstar_corollary", rr, "corollary2")))

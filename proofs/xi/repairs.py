@@ -4,7 +4,7 @@ Corollaries 1-2, and the boundary of validity of the original ones.
 Every claim decided here is the suite's (``origin = "suite"``, ``role = "repair"`` in the paper
 file, ids ``R...``), never the paper's; ``repairs`` names the paper claims each one replaces.
 Each repair is proved where the structure allows (sympy, exact arithmetic) and otherwise
-checked; in every case it is attacked by the falsifier (:mod:`gpc_verify.search.falsify`, claims
+checked; in every case it is attacked by the falsifier (:mod:`gpc_verify.search.margins`, claims
 ``consensus_keep``, ``consensus_small_gamma``, ``jx_le_jx0_small_gamma``,
 ``jx_le_jstar_corollary_repaired``) and the stored counterexamples of the original claim are
 re-simulated under the repair. A candidate repair that is false comes out refuted.
@@ -25,11 +25,13 @@ import numpy as np
 import sympy as sp
 
 from gpc_verify.claims.ledger import Context, decides
+from gpc_verify.core import tolerances
 from gpc_verify.core.budget import work_budget
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict, jsonable
 from gpc_verify.inputs.spec import dump_spec, load_spec, parse_spec
 from gpc_verify.run.simulate import simulate
-from gpc_verify.search import falsify as F
+from gpc_verify.search import cases as FC
+from gpc_verify.search import margins as FM
 from gpc_verify.search.boundary import (
     CHECK_CRITERION,
     CHECK_OFFSET,
@@ -165,7 +167,7 @@ def _stored_consensus_under(ctx: Context, name: str, mutate: Callable[[dict[str,
         spec2 = parse_spec(doc, f"{name}.toml ({label})")
         design, sim = TR._simulate_spec(spec2)
         return {"name": name, "path": f"gpc_verify/counterexamples/{name}.toml ({label})", "spec": spec2,
-                "design": design, "sim": sim, "case": F.case_from_spec(spec2), "toml": dump_spec(doc),
+                "design": design, "sim": sim, "case": FC.case_from_spec(spec2), "toml": dump_spec(doc),
                 "command": f"gpc-verify simulate <{name}.toml with {label}> --json", "skipped": False}
     return ctx.cached(f"repairs.stored.{name}.{label}", run)
 
@@ -177,7 +179,7 @@ def _consensus_stored_outcome(runs: list[dict[str, Any]], what: str) -> Outcome:
         if r.get("skipped"):
             rows.append({"spec": r["name"], "status": "out of the repair's scope"})
             continue
-        sc = F.score("consensus", r["case"], r["design"], r["sim"])
+        sc = FM.score("consensus", r["case"], r["design"], r["sim"])
         row = {"spec": r["path"], "margin": sc.margin, "decided": sc.decided, "violated": sc.violated,
                "disagreement_ratio_final": sc.details.get("disagreement_ratio_final"),
                "envelope_trend": sc.details.get("envelope_trend"), "max_weight": r["sim"].max_weight}
@@ -189,8 +191,9 @@ def _consensus_stored_outcome(runs: list[dict[str, Any]], what: str) -> Outcome:
     n = sum(1 for r in rows if "margin" in r)
     v = Verdict.REFUTED if fails else (Verdict.HOLDS if n and not undecided else Verdict.INCONCLUSIVE)
     ev = Evidence(method=f"re-simulate the stored consensus counterexamples {what} (CLI path); consensus margin "
-                         f"(disagreement at h <= {F.CONSENSUS_THRESHOLD:g} x initial)", cases=n,
-                  failures=len(fails), tolerance=F.CONSENSUS_THRESHOLD, counterexample=fails[0] if fails else None,
+                         f"(disagreement at h <= {tolerances.CONSENSUS_THRESHOLD:g} x initial)", cases=n,
+                  failures=len(fails), tolerance=tolerances.CONSENSUS_THRESHOLD,
+                  counterexample=fails[0] if fails else None,
                   details={"runs": jsonable(rows)})
     return Outcome(v, ev, f"{n - len(fails)} of {n} stored counterexamples reach consensus {what}")
 
@@ -213,7 +216,7 @@ def _small_gamma(reset: str, horizon: float | None = None) -> Callable[[dict[str
     def mutate(doc: dict[str, Any]) -> dict[str, Any] | None:
         if doc["design"]["method"] not in ("theorem1", "theorem2"):
             return None
-        lam = F.min_lambda2(F.case_from_spec(parse_spec(doc)))
+        lam = FC.min_lambda2(FC.case_from_spec(parse_spec(doc)))
         doc["design"]["gamma"] = float(2.0 * lam)
         doc["protocol"] = {"reset": reset}
         return _cap_horizon(doc, horizon)
@@ -244,9 +247,9 @@ def _small_gamma_space(horizon: float) -> Any:
 
     def inside(t: tuple[Any, float, str]) -> Any:
         c, u, rule = t
-        return replace(c, gamma=float(u * 2.0 * F.min_lambda2(c)), reset=rule,
+        return replace(c, gamma=float(u * 2.0 * FC.min_lambda2(c)), reset=rule,
                        title="consensus, gamma <= 2 min lambda_2")
-    return st.tuples(F.consensus_cases(horizon=horizon), st.sampled_from((1.0, 0.99, 0.9, 0.5, 0.2)),
+    return st.tuples(FC.consensus_cases(horizon=horizon), st.sampled_from((1.0, 0.99, 0.9, 0.5, 0.2)),
                      st.sampled_from(("one", "keep"))).map(inside)
 
 
@@ -398,7 +401,7 @@ def _keep_switch_cases(which: str) -> tuple[list[IdentityCase], dict[str, str]]:
 def _keep_runs(ctx: Context) -> list[dict[str, Any]]:
     """Stored switching counterexamples and a few random switching cases, simulated with reset 'keep'."""
     runs = [_stored_consensus_under(ctx, nm, _with_reset("keep"), "reset keep") for nm in CONSENSUS_STORED]
-    rr = TR.random_runs(ctx, "repairs.keep", lambda: F.switching_cases(methods=("theorem1",), horizon_intervals=6).map(
+    rr = TR.random_runs(ctx, "repairs.keep", lambda: FC.switching_cases(methods=("theorem1",), horizon_intervals=6).map(
         lambda c: replace(c, reset="keep")), ctx.n_cases(4, 30), TR.seed_for(ctx, "repairs.keep"))
     for case, design, sim in rr["runs"]:
         runs.append({"name": "random", "path": "random switching case (reset keep)", "case": case, "design": design,
@@ -467,12 +470,12 @@ def check_u_keep(ctx: Context) -> Outcome:
             row = {"spec": r["path"], "max_abs_jump_relative": mx, "max_increase_relative": inc,
                    "switching_instants": len(jumps)}
             rows.append(row)
-            if mx > JUMP_TOL or inc > F.V_TOL:
+            if mx > JUMP_TOL or inc > tolerances.V_TOL:
                 fails.append({**row, "spec_toml": r["toml"], "command": r["command"]})
         sim_out = numeric_outcome(len(rows), fails, JUMP_TOL,
                                   "simulated runs with reset 'keep': |U(t_m^+) - U(t_m^-)| / V(0) at every switching "
                                   f"instant (tolerance {JUMP_TOL:g}) and U non-increasing over the run (tolerance "
-                                  f"{F.V_TOL:g} of V(0))", ctx.seed, {"runs": jsonable(rows)},
+                                  f"{tolerances.V_TOL:g} of V(0))", ctx.seed, {"runs": jsonable(rows)},
                                   what="U continuous and non-increasing")
         return merge_outcomes({"exact switch (sympy)": exact, "simulated runs": sim_out},
                               "sympy exact + simulation", corroboration=("simulated runs",),
@@ -520,16 +523,16 @@ def check_eq16_keep(ctx: Context) -> Outcome:
             mv = _eq16_v_margin(r["sim"])
             rows.append({"spec": r["path"], **m})
             with_v.append({"spec": r["path"], "relative_margin_with_V_of_(10)": None if mv is None else mv["relative"]})
-            if m["relative"] < -F.J_TOL:
+            if m["relative"] < -tolerances.J_TOL:
                 fails.append({**m, "spec": r["path"], "spec_toml": r["toml"], "command": r["command"]})
-        sim_out = numeric_outcome(len(rows), fails, F.J_TOL,
+        sim_out = numeric_outcome(len(rows), fails, tolerances.J_TOL,
                                   "J_xh <= -gamma int_0^h x~^T RBB^TR x~ + U(0) - U(h) at every sample of simulated "
                                   "runs with reset 'keep' (relative tolerance of max(U(0), J_x))", ctx.seed,
                                   {"runs": jsonable(rows),
                                    "same with V of (10) (edge term included)": jsonable(with_v)},
                                   what="corrected (16) with U")
         neg_v = sum(1 for w in with_v if w["relative_margin_with_V_of_(10)"] is not None
-                    and w["relative_margin_with_V_of_(10)"] < -F.J_TOL)
+                    and w["relative_margin_with_V_of_(10)"] < -tolerances.J_TOL)
         sim_out.evidence.details["runs where (16) up to h with V itself fails under keep"] = neg_v
         cont = check_u_keep(ctx)
         return merge_outcomes({"U continuous and non-increasing (R.U-keep)": cont, "simulated runs": sim_out},
@@ -604,11 +607,11 @@ def _jstar_repair(ctx: Context, key: str, stored: str) -> Outcome:
         general = RA.corollary_jstar_general(nonlinear=key == "R-C2.Jstar")
         lemma = ctx.cached("repairs.rbbr.lemma", lambda: _rbbr_lemma_exact(ctx.rng("R-C.rbbr"), ctx.n_cases(4, 40)))
         row = _jstar_form_a(ctx, stored)
-        bad = row["margin_a"] < -F.J_TOL or row["margin_b"] < -F.J_TOL
+        bad = row["margin_a"] < -tolerances.J_TOL or row["margin_b"] < -tolerances.J_TOL
         st_out = Outcome(Verdict.REFUTED if bad else Verdict.HOLDS,
                          Evidence(method=f"re-simulate {row['spec']} (the paper's bound fails there); both repaired "
-                                         f"bounds at every sample, relative tolerance {F.J_TOL:g}", cases=1,
-                                  failures=int(bad), tolerance=F.J_TOL,
+                                         f"bounds at every sample, relative tolerance {tolerances.J_TOL:g}", cases=1,
+                                  failures=int(bad), tolerance=tolerances.J_TOL,
                                   counterexample={k: row[k] for k in ("toml", "command")} if bad else None,
                                   details=jsonable({k: v for k, v in row.items() if k not in ("toml",)})),
                          f"{stored}: J_x = {row['J_x_final']:.4g} <= repaired (b) {row['repaired_b_final']:.4g} <= (a) "

@@ -18,9 +18,10 @@ import numpy as np
 import sympy as sp
 
 from gpc_verify.claims.ledger import Context, decides
+from gpc_verify.core import tolerances
 from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict
 from gpc_verify.design.methods import theorem1_lhs
-from gpc_verify.search import falsify as F
+from gpc_verify.search import cases as FC
 
 from . import _general as GP
 from . import _trajectory as TR
@@ -763,7 +764,7 @@ T1_EXAMPLE = "example1"
 
 def _t1_random(ctx: Context) -> dict:
     """Random Theorem 1 runs (linear agents, K_u = B^T R, K_w = R B B^T R), simulated once per ledger run."""
-    return TR.random_runs(ctx, "t1", lambda: F.generic_cases(methods=("theorem1",), horizon=6.0),
+    return TR.random_runs(ctx, "t1", lambda: FC.generic_cases(methods=("theorem1",), horizon=6.0),
                           ctx.n_cases(6, 40), TR.seed_for(ctx, "t1.random"))
 
 
@@ -817,8 +818,8 @@ def check_eq16_corrected(ctx: Context) -> Outcome:
         m = TR.eq16_corrected_margin(r["sim"])
         if m is None:
             return "skip", False, {"reason": "V unavailable"}
-        return "ok", m["relative"] < -F.J_TOL, m
-    sim_part = TR.multi_run_outcome(TR.as_runs(ctx, [T1_EXAMPLE], [T1_STORED], rr), fn, F.J_TOL,
+        return "ok", m["relative"] < -tolerances.J_TOL, m
+    sim_part = TR.multi_run_outcome(TR.as_runs(ctx, [T1_EXAMPLE], [T1_STORED], rr), fn, tolerances.J_TOL,
                                     "J_xh vs -J*_x(t)(h) + V(0) - V(h) at every sample of switched runs",
                                     "corrected (16) with switching", seed=rr["seed"], worst_key="relative")
     return TR.merge({"switched trajectories": sim_part, "fixed topology (exact)": _eq16_corrected_static(ctx)},
@@ -837,7 +838,7 @@ def _converged_runs_outcome(ctx: Context, check: Callable[[dict, float], RunReco
 
     def fn(r: dict) -> RunRecord:
         ratio = TR.converged_ratio(r["sim"])
-        if ratio > F.CONVERGED_RATIO:
+        if ratio > tolerances.CONVERGED_RATIO:
             return "skip", False, {"reason": "not converged at the horizon", "disagreement_ratio": ratio}
         return check(r, ratio)
     return TR.multi_run_outcome(TR.as_runs(ctx, [T1_EXAMPLE], [], rr), fn, tol, method, what,

@@ -376,7 +376,7 @@ def check_repair2(ctx: Context) -> Outcome:
 
 from dataclasses import replace  # noqa: E402  (trajectory section)
 
-from gpc_verify.search import falsify as F  # noqa: E402
+from gpc_verify.search import cases as FC  # noqa: E402
 from gpc_verify.search import strategies as gs  # noqa: E402
 
 from . import _trajectory as TR  # noqa: E402
@@ -387,7 +387,7 @@ T2_STORED = "theorem2_consensus"
 
 def _t2_random(ctx: Context) -> dict:
     """Random Theorem 2 runs (Lipschitz agents (22), design of Theorem 2), simulated once per ledger run."""
-    return TR.random_runs(ctx, "t2", lambda: F.generic_cases(methods=("theorem2",), horizon=3.0),
+    return TR.random_runs(ctx, "t2", lambda: FC.generic_cases(methods=("theorem2",), horizon=3.0),
                           ctx.n_cases(6, 60), TR.seed_for(ctx, "t2.random"))
 
 
@@ -395,7 +395,7 @@ def _t2_switching(ctx: Context) -> dict:
     """Random switching cases (edge-disjoint spanning trees often) with a random Lipschitz f and the Theorem 2
     design."""
     def strategy():
-        return F.switching_cases(methods=("theorem2",), horizon_intervals=4).flatmap(
+        return FC.switching_cases(methods=("theorem2",), horizon_intervals=4).flatmap(
             lambda c: gs.lipschitz_nonlinearities(c.d, max_coef=0.5).map(lambda f: replace(c, f=f)))
     return TR.random_runs(ctx, "t2.switching", strategy, ctx.n_cases(6, 60), TR.seed_for(ctx, "t2.switching"))
 
@@ -417,7 +417,7 @@ def check_t2_traj_jx(ctx: Context) -> Outcome:
     return TR.merge({"random Theorem 2 cases": TR.counts_part("jx_le_jstar", _t2_random(ctx), "theorem2"),
                      "falsify (Theorem 2 cases)": TR.falsify_part(
                          ctx, "jx_le_jstar", 8, 60, "T2.traj.Jx<=Jstar",
-                         space=F.generic_cases(methods=("theorem2",), horizon=4.0)),
+                         space=FC.generic_cases(methods=("theorem2",), horizon=4.0)),
                      "theorem2_consensus": TR.jstar_stored_part(ctx, T2_STORED, "theorem")},
                     "J_x <= J* (Theorem 2 form) on simulated trajectories", "J_x <= J*: ")
 
