@@ -379,10 +379,10 @@ def _small_gamma(c: Case, u: float) -> Case:
 
 
 def search_space(claim: str) -> st.SearchStrategy[Case]:
-    """The cases a search attacks ``claim`` on: :func:`falsify` and a campaign of the claim
+    """The cases a search attacks ``claim`` on: :func:`gpc_verify.search.falsify.falsify` and a campaign of the claim
     (:mod:`gpc_verify.search.campaign`) draw from this one space, aimed at where the claim fails (for
     ``consensus``: edge-disjoint spanning trees switched periodically, so every switch resets
-    every weight). :data:`PROPERTIES` keeps the ledger's own count spaces."""
+    every weight). :data:`gpc_verify.search.properties.PROPERTIES` keeps the ledger's own count spaces."""
     return _space(claim)
 
 

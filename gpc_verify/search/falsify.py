@@ -40,9 +40,9 @@ class FalsifyResult:
     ``best_margin`` is the smallest decided margin found (``nan`` if no case was decided);
     ``refuted`` means it is below ``-tolerance``, conclusive, and confirmed by re-simulating
     the written spec with the CLI's settings; then ``counterexample_spec`` reproduces it.
-    ``counts`` tallies the search's evaluations by :func:`outcome_of` and ``confirmed`` says
+    ``counts`` tallies the search's evaluations by :func:`gpc_verify.search.margins.outcome_of` and ``confirmed`` says
     how the worst case's re-simulation came out (``None``: not re-simulated); :attr:`verdict`
-    maps both to the verdict word by :func:`search_verdict`, as a campaign does.
+    maps both to the verdict word by :func:`gpc_verify.search.margins.search_verdict`, as a campaign does.
     """
 
     claim: str
@@ -208,7 +208,7 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
     Parameters
     ----------
     claim : str
-        A key of :data:`CLAIMS`.
+        A key of :data:`gpc_verify.search.margins.CLAIMS`.
     budget : int
         Maximum number of simulations in the search (confirmation runs excluded).
     seed : int

@@ -140,7 +140,8 @@ def outcome_of(ev: Evaluation) -> str:
     failure, consensus not decided within the horizon), ``failed`` (decided, margin below
     ``-tolerance``: the run violates the claim) or ``passed``.
 
-    :func:`run_property`, :func:`falsify` and the campaigns (:mod:`gpc_verify.search.campaign`) count
+    :func:`gpc_verify.search.properties.run_property`, :func:`gpc_verify.search.falsify.falsify` and the
+    campaigns (:mod:`gpc_verify.search.campaign`) count
     their cases with this one function.
     """
     if not ev.in_scope:
@@ -151,8 +152,9 @@ def outcome_of(ev: Evaluation) -> str:
 
 
 def search_verdict(counts: Mapping[str, int], confirmed: bool | None = None) -> Verdict:
-    """The verdict word of a search's evidence: the one mapping used by :func:`falsify`,
-    :func:`run_property` and the campaigns, so the same evidence gives the same word.
+    """The verdict word of a search's evidence: the one mapping used by
+    :func:`gpc_verify.search.falsify.falsify`, :func:`gpc_verify.search.properties.run_property` and the
+    campaigns, so the same evidence gives the same word.
 
     Parameters
     ----------

@@ -73,7 +73,7 @@ class PropertyReport:
     @property
     def verdict(self) -> Verdict:
         """``refuted`` on any failure, ``inconclusive`` on no decided case or any undecided one,
-        else ``holds`` (:func:`search_verdict`)."""
+        else ``holds`` (:func:`gpc_verify.search.margins.search_verdict`)."""
         return search_verdict({"passed": self.cases - self.failed, "failed": self.failed,
                                "inconclusive": self.inconclusive})
 
