@@ -1,4 +1,5 @@
-"""Unit tests of the falsifier's parts (gpc_verify/search/falsify.py), each on a hand-made input.
+"""Unit tests of the falsifier's parts (gpc_verify/search/cases.py, margins.py, properties.py, falsify.py),
+each on a hand-made input.
 
 * the search spaces draw what they are documented to draw (agents, horizons, bounds, the
   Corollary-1 construction of ``corollary_cases``), checked on seeded draws without simulating;
@@ -383,6 +384,26 @@ def test_round_case() -> None:
 # ======================================================================================
 # cases
 # ======================================================================================
+
+
+def test_case_from_spec_takes_x0_and_horizon_in_place_of_missing_sections() -> None:
+    """A spec without [initial] and [simulation] is refused naming the missing field, unless the
+    caller supplies x0 and the horizon (the spec attack's placeholders)."""
+    c = _case(x0=np.array([[1.0], [0.0], [2.0]]), A=np.zeros((1, 1)), B=np.eye(1), Q=np.eye(1), graphs=(PATH3,),
+              signal=(0,), dwell=0.5, horizon=2.0)
+    doc = c.spec_dict()
+    del doc["initial"], doc["simulation"]
+    spec = parse_spec(doc)
+    with pytest.raises(SpecError) as err:
+        FC.case_from_spec(spec)
+    assert err.value.field == "initial.x0"
+    with pytest.raises(SpecError) as err:
+        FC.case_from_spec(spec, x0=np.zeros((3, 1)))
+    assert err.value.field == "simulation.horizon"
+    back = FC.case_from_spec(spec, x0=np.array([[3.0], [1.0], [0.0]]), horizon=7.0)
+    assert back.x0.tolist() == [[3.0], [1.0], [0.0]] and back.horizon == 7.0 and back.graphs == c.graphs
+    # the spec's own values when it has them
+    assert FC.case_from_spec(parse_spec(c.spec_dict())).horizon == 2.0
 
 
 def test_case_basics_and_spec_round_trip(tmp_path) -> None:  # noqa: ANN001
