@@ -38,7 +38,13 @@ import scipy.linalg as sla
 
 from gpc_verify.claims.registry import registry
 from gpc_verify.core.budget import current_budget
-from gpc_verify.core.errors import DesignError, SimulationBudgetExceeded, SpecError
+from gpc_verify.core.errors import (
+    DesignError,
+    SimulationBudgetExceeded,
+    SimulationDiverged,
+    SimulationError,
+    SpecError,
+)
 from gpc_verify.core.tolerances import (
     CONSENSUS_THRESHOLD,
     CONVERGED_RATIO,
@@ -54,7 +60,8 @@ from gpc_verify.core.tolerances import (
 from gpc_verify.core.verdict import Verdict, verdict_from_counts
 from gpc_verify.design.methods import Design
 from gpc_verify.inputs.model import laplacian
-from gpc_verify.run.simulate import SimResult, SimulationDiverged, SimulationError, simulate
+from gpc_verify.run.sim_result import SimResult
+from gpc_verify.run.simulate import simulate
 from gpc_verify.search.cases import (
     ALL_METHODS,
     COROLLARY_METHODS,
