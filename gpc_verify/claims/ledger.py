@@ -23,19 +23,20 @@ from typing import Any
 
 import numpy as np
 
-from gpc_verify.claims.registry import Claim, Registry, RegistryError, check_modules, registry, trusted_sys_path
+from gpc_verify.claims.registry import (
+    Claim,
+    Origin,
+    Registry,
+    RegistryError,
+    Role,
+    check_modules,
+    registry,
+    trusted_sys_path,
+)
 from gpc_verify.core import solverlog
 from gpc_verify.core.budget import work_budget
 from gpc_verify.core.errors import SimulationBudgetExceeded, SimulationDiverged
 from gpc_verify.core.verdict import Evidence, Kind, Outcome, Scope, Verdict
-
-
-def _theorems() -> tuple[str, ...]:
-    return registry().theorem_keys
-
-
-THEOREMS = _theorems()
-"""Theorem keys of the paper in use, in ledger order (from the claim registry)."""
 
 
 @dataclass
@@ -84,8 +85,8 @@ class Obligation:
     method: str
     check: Callable[[Context], Outcome]
     order: int = 0
-    role: str = "step"
-    origin: str = "paper"
+    role: str = Role.STEP.value
+    origin: str = Origin.PAPER.value
     depends_on: tuple[str, ...] = ()
     repairs: tuple[str, ...] = ()
     property: str | None = None

@@ -26,6 +26,8 @@ from gpc_verify.core import solverlog
 from gpc_verify.core.errors import SpecError
 from gpc_verify.core.verdict import Check
 from gpc_verify.design.methods import DESIGN_METHODS, Design
+from gpc_verify.inputs.method import COROLLARY_METHODS as COROLLARY_METHOD_MEMBERS
+from gpc_verify.inputs.method import LIPSCHITZ_METHODS, RICCATI_METHODS
 from gpc_verify.inputs.model import Agent, Edge, Nonlinearity, PairDims, Topology, laplacian
 
 
@@ -73,10 +75,10 @@ __all__ = [
     "as_lists", "THEOREM_METHODS", "COROLLARY_METHODS", "ALL_METHODS",
 ]
 
-THEOREM_METHODS = ("theorem1", "theorem2")
-"""Design methods of Theorems 1 and 2."""
-COROLLARY_METHODS = ("corollary1", "corollary2")
-"""Design methods of Corollaries 1 and 2."""
+THEOREM_METHODS = tuple(m.value for m in RICCATI_METHODS)
+"""Names of the design methods of Theorems 1 and 2."""
+COROLLARY_METHODS = tuple(m.value for m in COROLLARY_METHOD_MEMBERS)
+"""Names of the design methods of Corollaries 1 and 2."""
 ALL_METHODS = THEOREM_METHODS + COROLLARY_METHODS
 
 
@@ -283,7 +285,7 @@ def generic_cases(draw: st.DrawFn, methods: Sequence[str] = ("theorem1",), min_n
     """Random cases of the paper's family (small N and d, short horizons)."""
     method = draw(st.sampled_from(tuple(methods)))
     cor = method in COROLLARY_METHODS
-    lip = method in ("theorem2", "corollary2")
+    lip = method in LIPSCHITZ_METHODS
     s = draw(gs.systems(max_d=max_d, max_p=2, kinds=kinds, bb_norm_le_one=cor))
     Q = draw(gs.spd_matrices(s.d, max_cond=10.0))
     f = draw(gs.lipschitz_nonlinearities(s.d, max_coef=0.5)) if lip else None

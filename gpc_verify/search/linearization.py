@@ -82,6 +82,8 @@ from gpc_verify.core.errors import (
     SimulationError,
     SpecError,
 )
+from gpc_verify.core.tolerances import SETTLE_TOL
+from gpc_verify.inputs.method import COROLLARY_METHODS, RICCATI_METHODS, Method
 
 if TYPE_CHECKING:
     from gpc_verify.search.cases import Case
@@ -99,8 +101,6 @@ __all__ = [
 
 PARAMETERS = ("gamma", "dwell", "epsilon")
 LINEARIZATIONS = ("constant", "along-trajectory", "limit")
-SETTLE_TOL = 1e-8
-"""``Df`` has settled on the synchronous trajectory when it moves by at most this (relative to ``max(1, |A|)``)."""
 ESCAPE = 1e12
 """A synchronous trajectory with ``max |s| >= ESCAPE`` has left every compact set of interest."""
 _ALONG_SUBSTEPS = 8
@@ -473,13 +473,13 @@ def _validated_case(spec: Any, parameter: str) -> Any:
         raise SpecError("protocol.reset", "boundary is computed for the reset rule 'one' (Section II); under "
                                           "'keep' the consensus states form a continuum of frozen weights")
     case = case_from_spec(spec)
-    if case.method == "given":
+    if case.method == Method.GIVEN:
         raise SpecError("design.method", "boundary needs a design method with a parameter (theorem1/2, "
                                          "corollary1/2), got 'given'")
-    if parameter == "gamma" and case.method not in ("theorem1", "theorem2"):
+    if parameter == "gamma" and case.method not in RICCATI_METHODS:
         raise SpecError("design.gamma", f"parameter gamma needs method theorem1 or theorem2 (for {case.method!r} "
                                         f"gamma is an output of the LMI); use epsilon")
-    if parameter == "epsilon" and case.method not in ("corollary1", "corollary2"):
+    if parameter == "epsilon" and case.method not in COROLLARY_METHODS:
         raise SpecError("design.epsilon", f"parameter epsilon needs method corollary1 or corollary2, got "
                                           f"{case.method!r}")
     if len(case.graphs) < 1 or len(case.signal) < 1:

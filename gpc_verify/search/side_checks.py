@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from gpc_verify.core.errors import SimulationBudgetExceeded, SimulationDiverged, SimulationError
+from gpc_verify.core.tolerances import SETTLE_CHECK_TOL, TREND_FACTOR
 from gpc_verify.search.linearization import (
     Linearization,
     _jacobians,
@@ -41,12 +42,8 @@ CHECK_OFFSET = 0.02
 """The side checks simulate at ``threshold * (1 -/+ CHECK_OFFSET)``."""
 CHECK_SCALE = 1e-3
 """The side checks start from the spec's mean plus ``CHECK_SCALE`` times its disagreement (local criterion)."""
-TREND_FACTOR = 10.0
-"""Growth (decay) of the disagreement envelope over the window that establishes the trend."""
 WINDOW_FACTOR = 100.0
 """The window lasts the periods in which the predicted factor ``rho^n`` reaches ``WINDOW_FACTOR`` (its inverse)."""
-SETTLE_CHECK_TOL = 1e-6
-"""A side check's window starts when ``|Df(xbar(t)) - J_inf|`` stays below this (relative to ``max(1, |A|)``)."""
 _MAX_CHECK_INTERVALS = 20000
 _MAX_MEAN_EXPONENT = 600.0
 """A side check's horizon keeps ``(max Re lambda(A) + mu) h`` below this, so that the mean stays finite."""

@@ -23,7 +23,9 @@ import numpy as np
 import sympy as sp
 
 from gpc_verify.claims.ledger import Context
+from gpc_verify.core.tolerances import BARBALAT_TOL
 from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict
+from gpc_verify.inputs.method import Method
 from gpc_verify.search import cases as FC
 from gpc_verify.search import margins as FM
 
@@ -92,8 +94,6 @@ def inherited_gap(ctx: Context, source: str, how: str) -> Outcome:
     return Outcome(base.verdict, ev, f"{how}: {base.summary}", scope=base.scope, instances=list(base.instances))
 
 
-BARBALAT_TOL = 1e-6
-"""Relative tolerance (of V(0)) of the integral inequality c int_0^t ||zeta||^2 <= V(0) - V(t)."""
 
 
 BARBALAT_GRAPHS = (((0, 1), (1, 2)), ((0, 1), (1, 2), (0, 2)), ((0, 1), (0, 2), (0, 3)))
@@ -116,12 +116,12 @@ def _fixed_graph_cases(ctx: Context, n: int) -> list[FC.Case]:
         N = 1 + max(max(e) for e in graph)
         x0 = rng.uniform(-2.0, 2.0, size=(N, d))
         if j % 2 == 0:
-            out.append(FC.Case(A, B, Q, "theorem1", (graph,), 1.0, (0,), x0, 6.0,
+            out.append(FC.Case(A, B, Q, Method.THEOREM1.value, (graph,), 1.0, (0,), x0, 6.0,
                               gamma=float(rng.uniform(0.5, 5.0)), title="fixed graph, theorem1"))
         else:
             mu = 0.2
             f = Nonlinearity.parse([f"{mu}*sin(x{d})" if k == d - 1 else "0" for k in range(d)], mu, d)
-            out.append(FC.Case(A, B, Q, "theorem2", (graph,), 1.0, (0,), x0, 6.0,
+            out.append(FC.Case(A, B, Q, Method.THEOREM2.value, (graph,), 1.0, (0,), x0, 6.0,
                               gamma=min(float(rng.uniform(2.0, 8.0)) / max(float(B[0, 0]) ** 2, 0.05), 20.0), f=f,
                               title="fixed graph, theorem2"))
     return out
