@@ -16,8 +16,8 @@ from gpc_verify.design.methods import DESIGN_METHODS
 from gpc_verify.inputs.method import COROLLARY_METHODS, LIPSCHITZ_METHODS, METHOD_NAMES, RICCATI_METHODS, Method
 
 REPO = Path(__file__).resolve().parents[1]
-# the falsifier's method literals go with the falsifier's own split
-NOT_YET = {"gpc_verify/search/falsify.py"}
+# modules whose method literals are still to be replaced by Method members (none left)
+NOT_YET: set[str] = set()
 
 
 def _literals(path: Path) -> list[str]:

@@ -27,7 +27,7 @@ from gpc_verify.core.errors import SpecError
 from gpc_verify.core.verdict import Check
 from gpc_verify.design.methods import DESIGN_METHODS, Design
 from gpc_verify.inputs.method import COROLLARY_METHODS as COROLLARY_METHOD_MEMBERS
-from gpc_verify.inputs.method import LIPSCHITZ_METHODS, RICCATI_METHODS
+from gpc_verify.inputs.method import LIPSCHITZ_METHODS, RICCATI_METHODS, Method
 from gpc_verify.inputs.model import Agent, Edge, Nonlinearity, PairDims, Topology, laplacian
 
 
@@ -141,7 +141,7 @@ class Case(PairDims):
             design["epsilon"] = float(self.epsilon)
         if self.objective is not None:
             design["objective"] = self.objective
-        if self.method == "given":
+        if self.method == Method.GIVEN.value:
             if self.K_u is not None:
                 design["K_u"] = as_lists(self.K_u)
             if self.R is not None:
@@ -227,7 +227,7 @@ def case_design(case: Case) -> Design:
                case.K_u if case.K_u is not None else None, case.R if case.R is not None else None)
 
     def solve() -> Design:
-        if m == "given":
+        if m == Method.GIVEN.value:
             return _given_design(case)
         entry = DESIGN_METHODS.get(m)
         if entry is None or entry.solve is None:
@@ -265,7 +265,7 @@ def _given_design(case: Case) -> Design:
         checks.append(Check("Rt >= I/epsilon", rmin, 0.0, rmin >= 0))
         lbb = float(np.max(np.linalg.eigvalsh(case.B @ case.B.T)))
         checks.append(Check("lambda_max(BB^T) <= 1", lbb, 1e-12, lbb <= 1 + 1e-12))
-    return Design("given", g, case.epsilon, R, K_u, K_u.T @ K_u, checks, {"name": "given (falsify)"})
+    return Design(Method.GIVEN.value, g, case.epsilon, R, K_u, K_u.T @ K_u, checks, {"name": "given (falsify)"})
 
 
 def min_lambda2(case: Case) -> float:
@@ -278,7 +278,7 @@ _SIM_KINDS = ("controllable", "uncontrollable_stable", "unstable", "marginal", "
 
 
 @_composite
-def generic_cases(draw: st.DrawFn, methods: Sequence[str] = ("theorem1",), min_n: int = 2, max_n: int = 4,
+def generic_cases(draw: st.DrawFn, methods: Sequence[str] = (Method.THEOREM1.value,), min_n: int = 2, max_n: int = 4,
                   max_d: int = 2, min_graphs: int = 1, max_graphs: int = 3, horizon: float = 3.0,
                   kinds: Sequence[str] = _SIM_KINDS, fast: bool | None = None,
                   objectives: Sequence[str | None] = (None,)) -> Case:
@@ -300,7 +300,8 @@ def generic_cases(draw: st.DrawFn, methods: Sequence[str] = ("theorem1",), min_n
 
 
 @_composite
-def switching_cases(draw: st.DrawFn, methods: Sequence[str] = ("theorem1",), horizon_intervals: int = 6) -> Case:
+def switching_cases(draw: st.DrawFn, methods: Sequence[str] = (Method.THEOREM1.value,),
+                    horizon_intervals: int = 6) -> Case:
     """Cases aimed at V across switching instants: two or three graphs, often edge-disjoint
     spanning trees (every switch resets every current weight), large gamma."""
     method = draw(st.sampled_from(tuple(methods)))
@@ -342,7 +343,7 @@ def consensus_cases(draw: st.DrawFn, horizon: float = 20.0) -> Case:
     gamma = draw(st.sampled_from((5.0, 10.0, 20.0, 2.0, 50.0)))
     dwell = draw(st.sampled_from((0.2, 0.1, 0.3, 0.5)))
     x0 = draw(gs.initial_states(n, A.shape[0], bound=2.0))
-    return Case(A, B, Q, "theorem1", tuple(graphs), dwell, (0, 1), x0, horizon, gamma=gamma,
+    return Case(A, B, Q, Method.THEOREM1.value, tuple(graphs), dwell, (0, 1), x0, horizon, gamma=gamma,
                 title="consensus under resets (edge-disjoint spanning trees)")
 
 
@@ -372,7 +373,7 @@ def corollary_cases(draw: st.DrawFn, horizon: float = 40.0) -> Case:
     ang = draw(st.sampled_from((0.0, 0.5, 1.0, 1.5, 2.0, 2.5)))
     x = np.array([math.cos(ang), math.sin(ang)])
     x0 = np.vstack([x, -x])
-    return Case(A, B, Q, "corollary1", (((0, 1),),), horizon, (0,), x0, horizon, epsilon=eps, objective=obj,
+    return Case(A, B, Q, Method.COROLLARY1.value, (((0, 1),),), horizon, (0,), x0, horizon, epsilon=eps, objective=obj,
                 title="Corollary 1 bound with B^T R xt large, B^T xt small")
 
 
@@ -406,11 +407,12 @@ def _space(claim: str) -> st.SearchStrategy[Case]:
     if claim == "v_nonincreasing":
         return switching_cases()
     if claim == "jx_le_jstar":
-        return st.one_of(generic_cases(methods=("theorem1", "theorem1", "theorem2"), horizon=4.0),
+        t1, t2 = Method.THEOREM1.value, Method.THEOREM2.value
+        return st.one_of(generic_cases(methods=(t1, t1, t2), horizon=4.0),
                         corollary_cases(horizon=10.0).map(
-            lambda c: replace(c, method="theorem1", gamma=5.0, epsilon=None, objective=None)))
+            lambda c: replace(c, method=Method.THEOREM1.value, gamma=5.0, epsilon=None, objective=None)))
     if claim == "vdot_identity":
-        return generic_cases(methods=("theorem1", "corollary1"), horizon=2.0)
+        return generic_cases(methods=(Method.THEOREM1.value, Method.COROLLARY1.value), horizon=2.0)
     return generic_cases(methods=ALL_METHODS, horizon=3.0)
 
 
@@ -438,7 +440,7 @@ def published_gain_cases(draw: st.DrawFn, horizon: float = 20.0) -> Case:
     dwell = 0.5
     m = int(math.ceil(horizon / dwell))
     sig = tuple(draw(st.lists(st.integers(0, len(graphs) - 1), min_size=m, max_size=m)))
-    c = Case(spec.agent.A, spec.agent.B, spec.Q, "given", tuple(graphs), dwell, sig, spec.x0, horizon,
+    c = Case(spec.agent.A, spec.agent.B, spec.Q, Method.GIVEN.value, tuple(graphs), dwell, sig, spec.x0, horizon,
              gamma=design.gamma, K_u=design.K_u, R=design.R,
              title="Example 1, published gains (audit certificate R), random switching set")
     return replace(c, design_factory=lambda _c: _example1_published()[1])

@@ -24,6 +24,7 @@ from gpc_verify.core.errors import SpecError
 from gpc_verify.core.tolerances import SIM_TIME_LIMIT
 from gpc_verify.core.verdict import Verdict, jsonable
 from gpc_verify.design.methods import Design
+from gpc_verify.inputs.method import Method
 from gpc_verify.search.cases import COROLLARY_METHODS, THEOREM_METHODS, Case, as_lists, case_design, search_space
 from gpc_verify.search.margins import CLAIMS, OUTCOMES, Evaluation, evaluate, outcome_of, search_verdict
 
@@ -110,7 +111,7 @@ def _params(case: Case, claim: str) -> tuple[list[tuple[float, float]], np.ndarr
 
     for v in case.x0.ravel():
         add(-3.0, 3.0, v)
-    if case.method in THEOREM_METHODS or (case.method == "given" and case.epsilon is None):
+    if case.method in THEOREM_METHODS or (case.method == Method.GIVEN.value and case.epsilon is None):
         add(-1.0, math.log10(50.0), math.log10(case.gamma or 1.0))
     elif case.method in COROLLARY_METHODS:
         add(-1.0, math.log10(20.0), math.log10(case.epsilon or 1.0))
@@ -131,7 +132,7 @@ def _params(case: Case, claim: str) -> tuple[list[tuple[float, float]], np.ndarr
         x0 = np.array(theta[:nx0], float).reshape(N, d)
         j = nx0
         kw: dict[str, Any] = {"x0": x0}
-        if case.method in THEOREM_METHODS or (case.method == "given" and case.epsilon is None):
+        if case.method in THEOREM_METHODS or (case.method == Method.GIVEN.value and case.epsilon is None):
             kw["gamma"] = float(10 ** theta[j])
             j += 1
         elif case.method in COROLLARY_METHODS:
@@ -357,7 +358,7 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
                 spec["notes"] += ("\nThe design was supplied in code (design_factory); the spec records its "
                                   "gains as method 'given', which `simulate` re-audits.")
                 des = case_design(cand)
-                spec["design"] = {"method": "given", "gamma": float(des.gamma) if des.gamma else 1.0,
+                spec["design"] = {"method": Method.GIVEN.value, "gamma": float(des.gamma) if des.gamma else 1.0,
                                   "K_u": as_lists(des.K_u), "K_w": as_lists(des.K_w)}
                 if des.R is not None:
                     spec["design"]["R"] = as_lists(des.R)

@@ -59,6 +59,7 @@ from gpc_verify.core.tolerances import (
 )
 from gpc_verify.core.verdict import Verdict, verdict_from_counts
 from gpc_verify.design.methods import Design
+from gpc_verify.inputs.method import Method
 from gpc_verify.inputs.model import laplacian
 from gpc_verify.run.sim_result import SimResult
 from gpc_verify.run.simulate import simulate
@@ -554,7 +555,8 @@ falsifiable("jx_le_jstar", J_TOL, THEOREM_METHODS)(_m_j("theorem"))
 falsifiable("jx_le_jstar_corollary", J_TOL, COROLLARY_METHODS)(_m_j("corollary"))
 falsifiable("v_nonincreasing", V_TOL, ALL_METHODS, needs_pair_weights=True)(_m_v_nonincreasing)
 falsifiable("vdot_nonpositive", VDOT_TOL, ALL_METHODS)(_m_vdot_nonpositive)
-falsifiable("vdot_identity", IDENTITY_TOL, ("theorem1", "corollary1"), linear_only=True)(_m_vdot_identity)
+falsifiable("vdot_identity", IDENTITY_TOL, (Method.THEOREM1.value, Method.COROLLARY1.value),
+            linear_only=True)(_m_vdot_identity)
 falsifiable("consensus", 0.0, ALL_METHODS)(_m_consensus)
 falsifiable("weights_bounded", 0.0, ALL_METHODS)(_m_weights)
 

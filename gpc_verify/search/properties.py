@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 from gpc_verify.claims.registry import registry
 from gpc_verify.core.tolerances import J_TOL, TINY, V_BOOKKEEPING_TOL, V_TOL
 from gpc_verify.core.verdict import Verdict, jsonable
+from gpc_verify.inputs.method import Method
 from gpc_verify.search.cases import (
     ALL_METHODS,
     COROLLARY_METHODS,
@@ -162,14 +163,15 @@ def _prop(name: str, space: Callable[[], st.SearchStrategy[Case]], **kw: Any) ->
 
 
 PROPERTIES: dict[str, PropertyDef] = {p.name: p for p in (
-    _prop("vdot_identity", lambda: generic_cases(methods=("theorem1", "corollary1"), horizon=2.0)),
+    _prop("vdot_identity",
+          lambda: generic_cases(methods=(Method.THEOREM1.value, Method.COROLLARY1.value), horizon=2.0)),
     _prop("vdot_nonpositive", lambda: generic_cases(methods=ALL_METHODS, horizon=2.0)),
     _prop("v_jumps_bookkeeping", lambda: switching_cases(horizon_intervals=4), evaluator=_eval_v_jumps,
           tolerance=V_BOOKKEEPING_TOL),
     _prop("v_nonincreasing", lambda: switching_cases(horizon_intervals=4), samples_per_interval=4),
     _prop("jx_le_jstar", lambda: generic_cases(methods=THEOREM_METHODS, horizon=4.0)),
     _prop("jx_le_jstar_corollary", lambda: generic_cases(methods=COROLLARY_METHODS, horizon=4.0)),
-    _prop("consensus", lambda: generic_cases(methods=("theorem1",), horizon=10.0, max_n=4),
+    _prop("consensus", lambda: generic_cases(methods=(Method.THEOREM1.value,), horizon=10.0, max_n=4),
           evaluator=_eval_consensus_extending),
     _prop("weights_bounded", lambda: generic_cases(methods=THEOREM_METHODS, horizon=4.0)),
     _prop("published_gains", lambda: published_gain_cases(), evaluator=_eval_published),
