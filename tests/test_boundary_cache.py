@@ -15,7 +15,7 @@ import pytest
 import gpc_verify
 from gpc_verify.core.errors import SpecError
 from gpc_verify.inputs.spec import load_spec
-from gpc_verify.search import falsify as F
+from gpc_verify.search import cases as FC
 from gpc_verify.search import linearization as BD
 
 CEX = Path(gpc_verify.__file__).resolve().parent / "counterexamples"
@@ -43,7 +43,7 @@ def counted(monkeypatch: pytest.MonkeyPatch) -> dict[str, Any]:
 
 
 def _case() -> Any:
-    case = F.case_from_spec(load_spec(CEX / "theorem2_consensus.toml"))
+    case = FC.case_from_spec(load_spec(CEX / "theorem2_consensus.toml"))
     assert case.f is not None
     return case
 
@@ -75,7 +75,7 @@ def test_the_error_that_ends_a_linearization_is_raised_again(counted: dict[str, 
 
 
 def test_a_case_with_a_design_factory_is_not_cached(counted: dict[str, Any]) -> None:
-    case = replace(_case(), design_factory=F.case_design)
+    case = replace(_case(), design_factory=FC.case_design)
     BD.consensus_linearization(case, x0_samples=False)
     BD.consensus_linearization(case, x0_samples=False)
     assert counted["mean"] == 2

@@ -11,7 +11,7 @@ import re
 from pathlib import Path
 
 from gpc_verify.claims import ledger
-from gpc_verify.search import falsify as F
+from gpc_verify.search import margins as FM
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = (ROOT / "docs" / "ARCHITECTURE.md").read_text(encoding="utf-8")
@@ -25,7 +25,7 @@ def _section(title: str) -> str:
 
 def test_the_falsifier_claims_listed_are_the_codes() -> None:
     block = DOC[DOC.index("<!-- falsifier-claims -->"):DOC.index("<!-- /falsifier-claims -->")]
-    assert re.findall(r"`([a-z0-9_]+)`", block) == list(F.CLAIMS)
+    assert re.findall(r"`([a-z0-9_]+)`", block) == list(FM.CLAIMS)
 
 
 def test_every_decorator_shown_exists() -> None:
@@ -34,7 +34,7 @@ def test_every_decorator_shown_exists() -> None:
     shown = set(re.findall(r"^\s*@([A-Za-z_]\w*)\(", DOC, flags=re.M))
     shown |= set(re.findall(r"`@([A-Za-z_]\w*)", DOC))
     assert {"decides", "falsifiable"} <= shown
-    known = {n for mod in (ledger, F, _deciders) for n in dir(mod)}
+    known = {n for mod in (ledger, FM, _deciders) for n in dir(mod)}
     assert shown <= known, sorted(shown - known)
 
 

@@ -20,10 +20,6 @@ REPO = Path(__file__).resolve().parents[1]
 LAYERS = ("core", "claims", "inputs", "design", "exact", "run", "search", "proofs", "report", "cli")
 EXEMPT = {"gpc_verify", "gpc_verify.__main__"}
 MAX_LINES = 700
-TOO_LONG_FOR_NOW = {
-    # modules being split along their seams; the list shrinks to empty as each split lands
-    "gpc_verify/search/falsify.py", "gpc_verify/search/strategies.py",
-}
 
 
 @dataclass(frozen=True)
@@ -177,7 +173,7 @@ def test_no_import_circle() -> None:
 
 
 def test_no_module_is_too_long() -> None:
-    assert too_long(REPO) == TOO_LONG_FOR_NOW
+    assert too_long(REPO) == set()
 
 
 # --------------------------------------------------------------------------------------------

@@ -130,7 +130,7 @@ def run_verdicts(res: CheckResult) -> dict[str, Any]:
     ``consensus_reached`` (disagreement at the horizon <= the falsifier's threshold times the initial
     one; ``None`` when the run cannot decide it) and ``jx_le_jstar`` (``J_x(h) <= J*(h)`` at every
     sample, relative tolerance ``J_TOL``; ``None`` without J*)."""
-    from gpc_verify.search.falsify import J_TOL
+    from gpc_verify.core.tolerances import J_TOL
 
     cons = res.guarantee("consensus").evidence.get("simulation") or {}
     cost = res.guarantee("cost_bound").margin or {}

@@ -268,7 +268,7 @@ def _period_map(spec: Any, design: Any, bres: Any) -> dict[str, Any] | None:
     periodic signal, every edge reset once per period)."""
     if getattr(spec, "reset", "one") != "one" or not spec.can_simulate or _too_big(spec):
         return None
-    from gpc_verify.search.falsify import case_from_spec
+    from gpc_verify.search.cases import case_from_spec
     from gpc_verify.search.linearization import period_radius, persistent_edges
 
     case = case_from_spec(spec)
@@ -310,12 +310,14 @@ def _consensus(spec: Any, design: Any, hyp: Guarantee, sim: Any, sim_error: str 
         if pm["criterion"] and pm["radius"] > 1 + PERIOD_MAP_RADIUS_TOL:
             violated.append(f"the linearized period map at consensus has radius {pm['radius']:.6g} > 1")
     if sim is not None:
-        from gpc_verify.search import falsify as F
+        from gpc_verify.core import tolerances
+        from gpc_verify.search import cases as FC
+        from gpc_verify.search import margins as FM
 
-        ev = F.score("consensus", F.case_from_spec(spec), design, sim)
+        ev = FM.score("consensus", FC.case_from_spec(spec), design, sim)
         run = {"disagreement_ratio_final": ev.details.get("disagreement_ratio_final"),
                "envelope_trend": ev.details.get("envelope_trend"), "horizon": float(sim.t[-1]),
-               "max_weight": sim.max_weight, "threshold": F.CONSENSUS_THRESHOLD,
+               "max_weight": sim.max_weight, "threshold": tolerances.CONSENSUS_THRESHOLD,
                "decided": ev.decided, "reached": bool(ev.decided and not ev.violated)}
         evidence["simulation"] = run
         if ev.violated:
@@ -457,7 +459,7 @@ def _cost(spec: Any, design: Any, hyp: Guarantee, sim: Any, cons: Guarantee) -> 
         evidence["run"] = {"horizon": float(sim.t[-1]), "J_x(h)": float(Jx[-1]), "J*(h)": float(Js[-1]),
                            "J*_x(t)(h)": None if sim.J_star_xt is None else float(sim.J_star_xt[-1])}
         margin["min over the run of (J* - J_x) / J*"] = float(rel[k])
-        from gpc_verify.search.falsify import J_TOL
+        from gpc_verify.core.tolerances import J_TOL
 
         if rel[k] < -J_TOL:
             violated = f"J_x = {Jx[k]:.6g} > J* = {Js[k]:.6g} at t = {sim.t[k]:g} on the run"
@@ -484,7 +486,7 @@ def _cost(spec: Any, design: Any, hyp: Guarantee, sim: Any, cons: Guarantee) -> 
 
 def _corollary_bounds(design: Any, sim: Any, method: str) -> dict[str, Any]:
     """The paper's J*_cor and the corrected bound of the suite, side by side on the run."""
-    from gpc_verify.search.falsify import J_TOL
+    from gpc_verify.core.tolerances import J_TOL
 
     rep = COROLLARY_REPAIR[method]
     out: dict[str, Any] = {
@@ -516,7 +518,7 @@ def _corollary_paper_bound(spec: Any, design: Any, hyp: Guarantee, sim: Any) -> 
     ``gamma int x~^T R B B^T R x~ <= gamma eps^2 int ||B^T x~||^2``, and ``x~(0)^T R x~(0) <= eps ||x~(0)||^2``
     by ``R <= eps I``): that matrix inequality is checked numerically for the design's R.
     """
-    from gpc_verify.search.falsify import J_TOL
+    from gpc_verify.core.tolerances import J_TOL
 
     paper = "C1.traj.Jx<=Jstar-cor" if design.method == Method.COROLLARY1 else "C2.traj.Jx<=Jstar-cor"
     stored = "corollary1_jstar" if design.method == Method.COROLLARY1 else "corollary2_jstar"

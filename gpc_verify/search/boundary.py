@@ -303,7 +303,7 @@ def threshold_table(spec: Any, dwells: list[float], graph_sets: list[tuple[str, 
                     doc["initial"] = {"x0": [[float(i - (n - 1) / 2)] * d for i in range(n)]}
             s = parse_spec(doc)
             r = boundary(s, parameter, lo, hi, tolerance=tolerance, n_grid=15)
-            from gpc_verify.search.falsify import case_from_spec
+            from gpc_verify.search.cases import case_from_spec
 
             n_agents = s.topology.n if s.topology is not None else n
             rows.append({"topology": name, "n": int(n_agents), "dwell": float(dw), "parameter": parameter,

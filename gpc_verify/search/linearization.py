@@ -86,7 +86,7 @@ from gpc_verify.core.tolerances import SETTLE_TOL
 from gpc_verify.inputs.method import COROLLARY_METHODS, RICCATI_METHODS, Method
 
 if TYPE_CHECKING:
-    from gpc_verify.search.falsify import Case
+    from gpc_verify.search.cases import Case
 
 __all__ = [
     "LINEARIZATIONS",
@@ -220,7 +220,7 @@ def _simulated_mean(case: Any) -> tuple[np.ndarray, float, dict[str, Any]]:
     parameters): its samples, the final time and a description. Halves the horizon when the run
     diverges (the mean of an unstable agent can overflow)."""
     from gpc_verify.run.simulate import simulate
-    from gpc_verify.search.falsify import case_design
+    from gpc_verify.search.cases import case_design
 
     des = case_design(case)
     if not des.ok:
@@ -256,7 +256,7 @@ def _case_key(case: Any) -> tuple | None:
     """Everything :func:`_main_linearization` reads from a case (None: not cacheable)."""
     if getattr(case, "design_factory", None) is not None:
         return None
-    from gpc_verify.search.falsify import _key
+    from gpc_verify.search.cases import _key
 
     return _key(case.A, case.B, case.Q, case.method, tuple(case.graphs), float(case.dwell), tuple(case.signal),
                 np.asarray(case.x0, float), float(case.horizon), case.gamma, case.epsilon, case.objective, case.f,
@@ -465,7 +465,7 @@ def _along_radius(case: Any, design: Any, lin: Linearization, persistent_weight:
     return float(math.exp(log_norm / (n_iv // n_sig)))
 
 def _validated_case(spec: Any, parameter: str) -> Any:
-    from gpc_verify.search.falsify import case_from_spec
+    from gpc_verify.search.cases import case_from_spec
 
     if parameter not in PARAMETERS:
         raise SpecError("--parameter", f"must be one of {list(PARAMETERS)}, got {parameter!r}")
@@ -489,7 +489,7 @@ def _validated_case(spec: Any, parameter: str) -> Any:
 
 def _rho_for(case: Any, parameter: str, lin: Linearization, persistent_weight: float,
              random_signal: bool) -> Callable[[float], float]:
-    from gpc_verify.search.falsify import case_design
+    from gpc_verify.search.cases import case_design
 
     def rho(v: float) -> float:
         c = _with_parameter(case, parameter, float(v))

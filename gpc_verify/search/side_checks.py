@@ -110,7 +110,7 @@ def check_sides(spec: Any, parameter: str, threshold: float, side: str, *, offse
     unstable agent stays finite); a capped or too-short window leaves the side ``undecided``.
     """
     from gpc_verify.run.simulate import simulate
-    from gpc_verify.search import falsify as F
+    from gpc_verify.search import cases as FC
 
     case = _validated_case(spec, parameter)
     lin = consensus_linearization(case, x0_samples=False)[0] if linearization is None else linearization
@@ -126,7 +126,7 @@ def check_sides(spec: Any, parameter: str, threshold: float, side: str, *, offse
     for label, v in (("inside", inside), ("outside", outside)):
         c = replace(case, **{parameter: float(v)}, x0=x0)
         r = rho(v)
-        des = F.case_design(c)
+        des = FC.case_design(c)
         period = float(c.dwell) * len(c.signal)
         lr = abs(math.log(r)) if math.isfinite(r) and r > 0 and r != 1 else 1e-3
         n_win = math.ceil(math.log(WINDOW_FACTOR) / lr) + 2

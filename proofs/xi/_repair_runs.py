@@ -12,10 +12,12 @@ from collections.abc import Callable
 from typing import Any
 
 from gpc_verify.claims.ledger import Context
+from gpc_verify.core import tolerances
 from gpc_verify.core.budget import work_budget
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict, jsonable
 from gpc_verify.inputs.spec import dump_spec, parse_spec
-from gpc_verify.search import falsify as F
+from gpc_verify.search import cases as FC
+from gpc_verify.search import margins as FM
 
 from . import _trajectory as TR
 
@@ -44,7 +46,7 @@ def stored_consensus_under(ctx: Context, name: str, mutate: Callable[[dict[str, 
         spec2 = parse_spec(doc, f"{name}.toml ({label})")
         design, sim = TR._simulate_spec(spec2)
         return {"name": name, "path": f"gpc_verify/counterexamples/{name}.toml ({label})", "spec": spec2,
-                "design": design, "sim": sim, "case": F.case_from_spec(spec2), "toml": dump_spec(doc),
+                "design": design, "sim": sim, "case": FC.case_from_spec(spec2), "toml": dump_spec(doc),
                 "command": f"gpc-verify simulate <{name}.toml with {label}> --json", "skipped": False}
     return ctx.cached(f"repairs.stored.{name}.{label}", run)
 
@@ -56,7 +58,7 @@ def consensus_stored_outcome(runs: list[dict[str, Any]], what: str) -> Outcome:
         if r.get("skipped"):
             rows.append({"spec": r["name"], "status": "out of the repair's scope"})
             continue
-        sc = F.score("consensus", r["case"], r["design"], r["sim"])
+        sc = FM.score("consensus", r["case"], r["design"], r["sim"])
         row = {"spec": r["path"], "margin": sc.margin, "decided": sc.decided, "violated": sc.violated,
                "disagreement_ratio_final": sc.details.get("disagreement_ratio_final"),
                "envelope_trend": sc.details.get("envelope_trend"), "max_weight": r["sim"].max_weight}
@@ -68,8 +70,9 @@ def consensus_stored_outcome(runs: list[dict[str, Any]], what: str) -> Outcome:
     n = sum(1 for r in rows if "margin" in r)
     v = Verdict.REFUTED if fails else (Verdict.HOLDS if n and not undecided else Verdict.INCONCLUSIVE)
     ev = Evidence(method=f"re-simulate the stored consensus counterexamples {what} (CLI path); consensus margin "
-                         f"(disagreement at h <= {F.CONSENSUS_THRESHOLD:g} x initial)", cases=n,
-                  failures=len(fails), tolerance=F.CONSENSUS_THRESHOLD, counterexample=fails[0] if fails else None,
+                         f"(disagreement at h <= {tolerances.CONSENSUS_THRESHOLD:g} x initial)", cases=n,
+                  failures=len(fails), tolerance=tolerances.CONSENSUS_THRESHOLD,
+                  counterexample=fails[0] if fails else None,
                   details={"runs": jsonable(rows)})
     return Outcome(v, ev, f"{n - len(fails)} of {n} stored counterexamples reach consensus {what}")
 

@@ -32,7 +32,7 @@ from gpc_verify.claims.ledger import Context, decides
 from gpc_verify.core.tolerances import REPAIR_BOUNDARY_RTOL
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict, jsonable
 from gpc_verify.inputs.spec import load_spec, parse_spec
-from gpc_verify.search import falsify as F
+from gpc_verify.search import cases as FC
 from gpc_verify.search.boundary import TABLE_DWELLS, TABLE_TOPOLOGIES, boundary, threshold_table
 from gpc_verify.search.side_checks import CHECK_CRITERION, CHECK_OFFSET
 
@@ -140,7 +140,7 @@ def _small_gamma(reset: str, horizon: float | None = None) -> Callable[[dict[str
     def mutate(doc: dict[str, Any]) -> dict[str, Any] | None:
         if doc["design"]["method"] not in ("theorem1", "theorem2"):
             return None
-        lam = F.min_lambda2(F.case_from_spec(parse_spec(doc)))
+        lam = FC.min_lambda2(FC.case_from_spec(parse_spec(doc)))
         doc["design"]["gamma"] = float(2.0 * lam)
         doc["protocol"] = {"reset": reset}
         return _cap_horizon(doc, horizon)
@@ -161,9 +161,9 @@ def _small_gamma_space(horizon: float) -> Any:
 
     def inside(t: tuple[Any, float, str]) -> Any:
         c, u, rule = t
-        return replace(c, gamma=float(u * 2.0 * F.min_lambda2(c)), reset=rule,
+        return replace(c, gamma=float(u * 2.0 * FC.min_lambda2(c)), reset=rule,
                        title="consensus, gamma <= 2 min lambda_2")
-    return st.tuples(F.consensus_cases(horizon=horizon), st.sampled_from((1.0, 0.99, 0.9, 0.5, 0.2)),
+    return st.tuples(FC.consensus_cases(horizon=horizon), st.sampled_from((1.0, 0.99, 0.9, 0.5, 0.2)),
                      st.sampled_from(("one", "keep"))).map(inside)
 
 

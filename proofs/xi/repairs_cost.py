@@ -14,9 +14,9 @@ import numpy as np
 import sympy as sp
 
 from gpc_verify.claims.ledger import Context, decides
+from gpc_verify.core import tolerances
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict, jsonable
 from gpc_verify.run import pipeline
-from gpc_verify.search import falsify as F
 
 from . import _repair_argument as RA
 from . import _trajectory as TR
@@ -113,11 +113,11 @@ def _jstar_repair(ctx: Context, key: str, stored: str) -> Outcome:
         general = RA.corollary_jstar_general(nonlinear=key == "R-C2.Jstar")
         lemma = ctx.cached("repairs.rbbr.lemma", lambda: _rbbr_lemma_exact(ctx.rng("R-C.rbbr"), ctx.n_cases(4, 40)))
         row = _jstar_form_a(ctx, stored)
-        bad = row["margin_a"] < -F.J_TOL or row["margin_b"] < -F.J_TOL
+        bad = row["margin_a"] < -tolerances.J_TOL or row["margin_b"] < -tolerances.J_TOL
         st_out = Outcome(Verdict.REFUTED if bad else Verdict.HOLDS,
                          Evidence(method=f"re-simulate {row['spec']} (the paper's bound fails there); both repaired "
-                                         f"bounds at every sample, relative tolerance {F.J_TOL:g}", cases=1,
-                                  failures=int(bad), tolerance=F.J_TOL,
+                                         f"bounds at every sample, relative tolerance {tolerances.J_TOL:g}", cases=1,
+                                  failures=int(bad), tolerance=tolerances.J_TOL,
                                   counterexample={k: row[k] for k in ("toml", "command")} if bad else None,
                                   details=jsonable({k: v for k, v in row.items() if k not in ("toml",)})),
                          f"{stored}: J_x = {row['J_x_final']:.4g} <= repaired (b) {row['repaired_b_final']:.4g} <= (a) "

@@ -17,10 +17,11 @@ import numpy as np
 import sympy as sp
 
 from gpc_verify.claims.ledger import Context, decides
+from gpc_verify.core import tolerances
 from gpc_verify.core.tolerances import JUMP_TOL
 from gpc_verify.core.verdict import Evidence, Outcome, Verdict, jsonable
 from gpc_verify.inputs.spec import dump_spec
-from gpc_verify.search import falsify as F
+from gpc_verify.search import cases as FC
 
 from . import _trajectory as TR
 from ._graphs import edges_path, exact_basis
@@ -64,7 +65,7 @@ def _keep_switch_cases(which: str) -> tuple[list[IdentityCase], dict[str, str]]:
 def _keep_runs(ctx: Context) -> list[dict[str, Any]]:
     """Stored switching counterexamples and a few random switching cases, simulated with reset 'keep'."""
     runs = [stored_consensus_under(ctx, nm, with_reset("keep"), "reset keep") for nm in CONSENSUS_STORED]
-    rr = TR.random_runs(ctx, "repairs.keep", lambda: F.switching_cases(methods=("theorem1",), horizon_intervals=6).map(
+    rr = TR.random_runs(ctx, "repairs.keep", lambda: FC.switching_cases(methods=("theorem1",), horizon_intervals=6).map(
         lambda c: replace(c, reset="keep")), ctx.n_cases(4, 30), TR.seed_for(ctx, "repairs.keep"))
     for case, design, sim in rr["runs"]:
         runs.append({"name": "random", "path": "random switching case (reset keep)", "case": case, "design": design,
@@ -133,12 +134,12 @@ def check_u_keep(ctx: Context) -> Outcome:
             row = {"spec": r["path"], "max_abs_jump_relative": mx, "max_increase_relative": inc,
                    "switching_instants": len(jumps)}
             rows.append(row)
-            if mx > JUMP_TOL or inc > F.V_TOL:
+            if mx > JUMP_TOL or inc > tolerances.V_TOL:
                 fails.append({**row, "spec_toml": r["toml"], "command": r["command"]})
         sim_out = numeric_outcome(len(rows), fails, JUMP_TOL,
                                   "simulated runs with reset 'keep': |U(t_m^+) - U(t_m^-)| / V(0) at every switching "
                                   f"instant (tolerance {JUMP_TOL:g}) and U non-increasing over the run (tolerance "
-                                  f"{F.V_TOL:g} of V(0))", ctx.seed, {"runs": jsonable(rows)},
+                                  f"{tolerances.V_TOL:g} of V(0))", ctx.seed, {"runs": jsonable(rows)},
                                   what="U continuous and non-increasing")
         return merge_outcomes({"exact switch (sympy)": exact, "simulated runs": sim_out},
                               "sympy exact + simulation", corroboration=("simulated runs",),
@@ -186,16 +187,16 @@ def check_eq16_keep(ctx: Context) -> Outcome:
             mv = _eq16_v_margin(r["sim"])
             rows.append({"spec": r["path"], **m})
             with_v.append({"spec": r["path"], "relative_margin_with_V_of_(10)": None if mv is None else mv["relative"]})
-            if m["relative"] < -F.J_TOL:
+            if m["relative"] < -tolerances.J_TOL:
                 fails.append({**m, "spec": r["path"], "spec_toml": r["toml"], "command": r["command"]})
-        sim_out = numeric_outcome(len(rows), fails, F.J_TOL,
+        sim_out = numeric_outcome(len(rows), fails, tolerances.J_TOL,
                                   "J_xh <= -gamma int_0^h x~^T RBB^TR x~ + U(0) - U(h) at every sample of simulated "
                                   "runs with reset 'keep' (relative tolerance of max(U(0), J_x))", ctx.seed,
                                   {"runs": jsonable(rows),
                                    "same with V of (10) (edge term included)": jsonable(with_v)},
                                   what="corrected (16) with U")
         neg_v = sum(1 for w in with_v if w["relative_margin_with_V_of_(10)"] is not None
-                    and w["relative_margin_with_V_of_(10)"] < -F.J_TOL)
+                    and w["relative_margin_with_V_of_(10)"] < -tolerances.J_TOL)
         sim_out.evidence.details["runs where (16) up to h with V itself fails under keep"] = neg_v
         cont = check_u_keep(ctx)
         return merge_outcomes({"U continuous and non-increasing (R.U-keep)": cont, "simulated runs": sim_out},
