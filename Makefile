@@ -10,7 +10,9 @@ SOURCES := pyproject.toml constraints.txt $(shell find gpc_verify proofs -type f
 $(VENV)/.installed: $(SOURCES)
 	test -x $(PY) || python3 -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q -c constraints.txt '.[test]'
+	# editable: the tests run from the checkout, whose source tree keeps the deciders in proofs/
+	# (installed as gpc_verify.proofs by the package-dir mapping, which an editable install maps too)
+	$(PY) -m pip install -q -c constraints.txt -e '.[test]'
 	touch $@
 
 .PHONY: install report referee test test-thorough bench mutation

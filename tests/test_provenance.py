@@ -1,6 +1,6 @@
 """Provenance names the commit of the code that ran, however the package was installed.
 
-``make report`` installs the project non-editable into ``.venv``: the package then lives in
+A plain ``pip install .`` (as the drift step of CI does) installs the project non-editable: the package then lives in
 site-packages, not in a checkout, and git run beside it finds nothing. The commit is then read
 from the checkout the package was installed from (pip's ``direct_url.json``) or from the working
 directory's checkout, but only when the installed files are identical to that checkout's.
