@@ -264,3 +264,25 @@ def test_seeds_commit_and_arguments(M: ModuleType, tmp_path: Path) -> None:
     assert M.commit_id(tmp_path) == head
     (tmp_path / "a.txt").write_text("b\n")
     assert M.commit_id(tmp_path) == head + "+dirty"
+
+
+def test_a_kill_by_a_test_the_mutant_created_is_confirmed(M: ModuleType, tmp_path: Path) -> None:
+    """The clean re-run of the killing test: a missing test id passes, a failing test does not."""
+    import os
+
+    (tmp_path / "gpc_mutation_plugin.py").write_text(M._PLUGIN)
+    tests = tmp_path / "tests"
+    tests.mkdir()
+    (tests / "test_p.py").write_text(
+        "import pytest\n\n@pytest.mark.parametrize('x', [1, 2])\ndef test_p(x):\n    assert x < 2\n")
+    env = {**os.environ, "PYTHONPATH": str(tmp_path), "GPC_MUTATION_FAILED": str(tmp_path / "first.txt")}
+    missing = M._pytest(tmp_path, env, ["tests/test_p.py::test_p[3]"], 120)
+    failing = M._pytest(tmp_path, env, ["tests/test_p.py::test_p[2]"], 120)
+    passing = M._pytest(tmp_path, env, ["tests/test_p.py::test_p[1]"], 120)
+    assert missing[0] == "killed" and missing[1] in (4, 5) and missing[2] is None
+    assert failing[0] == "killed" and failing[2] == "tests/test_p.py::test_p[2]"
+    assert M._passes_without_mutant(*missing)
+    assert M._passes_without_mutant(*passing)
+    assert not M._passes_without_mutant(*failing)
+    assert not M._passes_without_mutant("timeout", None, None)
+    assert not M._passes_without_mutant("killed", 2, None)     # a collection error

@@ -119,8 +119,12 @@ def test_a_report_json_of_the_suite_is_read_back(tmp_path: Path, capsys: pytest.
 
 
 def test_an_interrupt_waits_until_the_report_pair_is_in_place() -> None:
-    """index.html and report.json are renamed with SIGINT held: the interrupt arrives after both."""
-    import os
+    """index.html and report.json are renamed with SIGINT held: the interrupt arrives after both.
+
+    ``signal.raise_signal`` delivers to the calling (main) thread before it returns, so the
+    handler in force is the deferring one whatever the machine's load; ``os.kill`` would direct
+    the signal at the process, whose delivery to some thread may come after the block.
+    """
     import signal
 
     from gpc_verify.report import render
@@ -128,6 +132,6 @@ def test_an_interrupt_waits_until_the_report_pair_is_in_place() -> None:
     reached = []
     with pytest.raises(KeyboardInterrupt):
         with render._signals_held():
-            os.kill(os.getpid(), signal.SIGINT)
+            signal.raise_signal(signal.SIGINT)
             reached.append("both renames")
     assert reached == ["both renames"]

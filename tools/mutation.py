@@ -850,6 +850,18 @@ def _pytest(work: Path, env: dict[str, str], args: list[str], timeout: float) ->
     return ("survived" if r.returncode == 0 else "killed"), r.returncode, failed
 
 
+def _passes_without_mutant(status: str, code: int | None, failed: str | None) -> bool:
+    """Whether the killing test, re-run on the unmutated copy, passes there.
+
+    A test id the mutant itself created (a parametrization over a mutated constant) does not
+    exist without the mutant: pytest then ends with "no tests collected" (5) or "not found" (4)
+    and no failing test or collection report, which counts as passing, not as a flaky kill.
+    """
+    if status == "survived":
+        return True
+    return status == "killed" and code in (4, 5) and failed is None
+
+
 def _prepare(work: Path) -> dict[str, str]:
     """Copy the checkout to ``work`` and return the environment that imports the copy."""
     _copy_checkout(work)
@@ -901,8 +913,8 @@ def _run_one(work: Path, env: dict[str, str], m: Mutant, tests: list[str], rest:
             limit = timeout if m.phase == "own" else full_timeout or timeout
             again, _, _ = _pytest(work, env, [m.killed_by], limit)
             path.write_text(original)
-            clean, _, _ = _pytest(work, env, [m.killed_by], limit)
-            if again == "survived" or clean != "survived":
+            clean, clean_code, clean_failed = _pytest(work, env, [m.killed_by], limit)
+            if again == "survived" or not _passes_without_mutant(clean, clean_code, clean_failed):
                 m.status = "flaky"
     finally:
         path.write_text(original)
