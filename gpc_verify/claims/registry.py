@@ -24,7 +24,7 @@ import tomllib
 from collections import Counter
 from collections.abc import Iterable
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -34,7 +34,7 @@ from gpc_verify.core.errors import GpcError
 from gpc_verify.core.verdict import Kind
 
 
-class Role(str, Enum):
+class Role(StrEnum):
     """What a claim is in the paper's argument (the report's severity rule reads it). A member equals
     its value, so claims and JSON output hold the plain names of the paper file."""
 
@@ -47,19 +47,13 @@ class Role(str, Enum):
     REPAIR = "repair"
     REPRODUCTION = "reproduction"
 
-    def __str__(self) -> str:
-        return self.value
 
-
-class Origin(str, Enum):
+class Origin(StrEnum):
     """Who states a claim: ``paper``, the paper claims it; ``suite``, the suite's own statement (a
     repair), never shown as the paper's."""
 
     PAPER = "paper"
     SUITE = "suite"
-
-    def __str__(self) -> str:
-        return self.value
 
 
 ROLES = tuple(r.value for r in Role)

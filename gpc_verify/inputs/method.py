@@ -9,12 +9,12 @@ and JSON output is unchanged). The method table of the designs,
 
 from __future__ import annotations
 
-from enum import Enum
+from enum import StrEnum
 
 __all__ = ["COROLLARY_METHODS", "LIPSCHITZ_METHODS", "METHOD_NAMES", "RICCATI_METHODS", "Method"]
 
 
-class Method(str, Enum):
+class Method(StrEnum):
     """The design methods of a spec's ``design.method``, in the paper's order: Theorem 1 (linear
     agents (1)), Theorem 2 (Lipschitz agents (22)), Corollaries 1 and 2 (their LMI forms with a gain
     bound ``epsilon``) and ``given`` gains (audited). The one source of these names in the package;
@@ -25,9 +25,6 @@ class Method(str, Enum):
     COROLLARY1 = "corollary1"
     COROLLARY2 = "corollary2"
     GIVEN = "given"
-
-    def __str__(self) -> str:
-        return self.value
 
 
 RICCATI_METHODS = (Method.THEOREM1, Method.THEOREM2)

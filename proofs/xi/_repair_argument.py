@@ -33,6 +33,7 @@ from ._outcomes import (
     IdentityCase,
     general_outcome,
     identity_outcome,
+    merge_outcomes,
     numeric_outcome,
     rescope_general,
 )
@@ -183,6 +184,22 @@ class SignStep:
     expr: sp.Expr
     relation: str
     premises: dict[str, str] = field(default_factory=dict)
+
+
+def repair_outcome(ctx: Any, nonlinear: bool, argument: str) -> Outcome:
+    """The outcome of a Theorem 1 or 2 repair (``T1.repair``, ``T2.repair``): the general proof
+    (Kronecker algebra and index calculus, :func:`_general.repair_general`) decides; the exact
+    identities on instances (:func:`repair_parts`, computed once per ledger run) and the numeric
+    corroboration (:func:`repair_numeric`) are its cross-checks. ``argument`` is the repaired
+    step in the paper's notation, stated in the evidence."""
+    name = "t2" if nonlinear else "t1"
+    parts = ctx.cached(f"{name}.repair.parts", lambda: repair_parts(ctx, nonlinear=nonlinear))
+    num = repair_numeric(ctx, nonlinear=nonlinear, salt=f"{name.upper()}.repair")
+    inst = merge_outcomes(parts, "sympy exact identities on instances")
+    return merge_outcomes({"general": GP.repair_general(nonlinear=nonlinear), "instances": inst, "numeric": num},
+                          "general proof (Kronecker algebra + index calculus); exact instances and numeric "
+                          "corroboration as cross-checks", corroboration=("instances", "numeric"),
+                          extra={"argument": argument, "not the paper's proof": True})
 
 
 def sign_steps(steps: list[SignStep], argument: str) -> Outcome:

@@ -186,14 +186,23 @@ def check_small_gamma(ctx: Context) -> Outcome:
                  "W' identity on an instance (sympy)": ident, "L_0 >= lambda_2 L_N on instances (exact)": lemma,
                  "stored counterexamples re-run under the repair": stored,
                  "falsify consensus_small_gamma": fz_c, "falsify jx_le_jx0_small_gamma": fz_j}
-        return merge_outcomes(parts, "general proof (symbolic N, graph, weights, d, p); an exact instance, the "
-                                     "lambda_2 lemma on instances, stored counterexamples and falsifier as "
-                                     "cross-checks",
-                              corroboration=tuple(k for k in parts if not k.startswith("general proof")),
-                              extra={"argument": _SMALL_GAMMA_ARGUMENT,
-                                     "not the paper's statement": True,
-                                     "distributed?": "no: the condition uses min lambda_2 of the switching set"})
+        return _general_repair(parts, _SMALL_GAMMA_ARGUMENT,
+                               "no: the condition uses min lambda_2 of the switching set")
     return once(ctx, "R1.small-gamma", run)
+
+
+def _general_repair(parts: dict[str, Outcome], argument: str, distributed: str) -> Outcome:
+    """A consensus repair proved in general: the part whose name starts with "general proof"
+    decides, every other part (an exact instance, the lambda_2 lemma on instances, stored
+    counterexamples, falsifier searches) corroborates. ``argument`` is the repair's proof in
+    outline and ``distributed`` whether its condition uses the graphs (Remark 2's "completely
+    distributed"), both stated in the evidence."""
+    return merge_outcomes(parts, "general proof (symbolic N, graph, weights, d, p); an exact instance, the "
+                                 "lambda_2 lemma on instances, stored counterexamples and falsifier as "
+                                 "cross-checks",
+                          corroboration=tuple(k for k in parts if not k.startswith("general proof")),
+                          extra={"argument": argument, "not the paper's statement": True,
+                                 "distributed?": distributed})
 
 
 # ======================================================================================
@@ -251,13 +260,7 @@ def check_consensus_hold(ctx: Context) -> Outcome:
         parts = {"general proof (Kronecker algebra, index calculus, sign steps, Barbalat)": general,
                  "V_alpha' identity on an instance (sympy)": ident, "L_0 >= lambda_2 L_N on instances (exact)": lemma,
                  "stored counterexamples re-run under reset hold": stored, "falsify consensus_hold": fz}
-        return merge_outcomes(parts, "general proof (symbolic N, graph, weights, d, p); an exact instance, the "
-                                     "lambda_2 lemma on instances, stored counterexamples and falsifier as "
-                                     "cross-checks",
-                              corroboration=tuple(k for k in parts if not k.startswith("general proof")),
-                              extra={"argument": _HOLD_ARGUMENT,
-                                     "not the paper's statement": True,
-                                     "distributed?": "yes: the protocol and the design do not use the graphs"})
+        return _general_repair(parts, _HOLD_ARGUMENT, "yes: the protocol and the design do not use the graphs")
     return once(ctx, "R.consensus-hold", run)
 
 

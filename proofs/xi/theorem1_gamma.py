@@ -21,7 +21,6 @@ from gpc_verify.claims.ledger import Context, decides
 from gpc_verify.core.verdict import Evidence, Outcome, Scope, Verdict
 from gpc_verify.design.methods import theorem1_lhs
 
-from . import _general as GP
 from ._integrator_pair import integrator_pair, integrator_pair_numeric
 from ._numeric import (
     hamiltonian_solutions,
@@ -34,7 +33,7 @@ from ._outcomes import (
     merge_outcomes,
     numeric_outcome,
 )
-from ._repair_argument import repair_numeric, repair_parts
+from ._repair_argument import repair_outcome
 
 
 @decides("T1.ARE-unique")
@@ -281,12 +280,6 @@ def check_gamma_exists(ctx: Context) -> Outcome:
 
 @decides("T1.repair")
 def check_repair(ctx: Context) -> Outcome:
-    parts = ctx.cached("t1.repair.parts", lambda: repair_parts(ctx, nonlinear=False))
-    num = repair_numeric(ctx, nonlinear=False, salt="T1.repair")
-    inst = merge_outcomes(parts, "sympy exact identities on instances")
-    return merge_outcomes({"general": GP.repair_general(nonlinear=False), "instances": inst, "numeric": num},
-                          "general proof (Kronecker algebra + index calculus); exact instances and numeric "
-                          "corroboration as cross-checks", corroboration=("instances", "numeric"),
-                          extra={"argument": "W(h) - W(0) <= gamma int_0^h x^T(L_N (x) K_w)x - J_xh, W >= 0, "
-                                             "W(0) = J*_x(0) (M.eq17)",
-                                 "not the paper's proof": True})
+    return repair_outcome(ctx, nonlinear=False,
+                          argument="W(h) - W(0) <= gamma int_0^h x^T(L_N (x) K_w)x - J_xh, W >= 0, "
+                                   "W(0) = J*_x(0) (M.eq17)")

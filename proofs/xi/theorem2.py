@@ -41,7 +41,7 @@ from ._outcomes import (
     merge_outcomes,
     numeric_outcome,
 )
-from ._repair_argument import repair_numeric, repair_parts
+from ._repair_argument import repair_outcome
 from ._setups import AdaptiveSetup, make_setup, model_setups
 from ._symbolic import kron, scalar, sym_matrix, sym_symmetric
 from ._symbolic_n import _I, _K, B_FORM, N_SYM, quad_pair, symbolic_N_outcome
@@ -353,17 +353,10 @@ def check_eq16_analog(ctx: Context) -> Outcome:
 
 @decides("T2.repair")
 def check_repair2(ctx: Context) -> Outcome:
-    parts = ctx.cached("t2.repair.parts", lambda: repair_parts(ctx, nonlinear=True))
-    num = repair_numeric(ctx, nonlinear=True, salt="T2.repair")
-    inst = merge_outcomes(parts, "sympy exact identities on instances")
-    return merge_outcomes({"general": GP.repair_general(nonlinear=True), "instances": inst, "numeric": num},
-                          "general proof (Kronecker algebra + index calculus); exact instances and numeric "
-                          "corroboration as cross-checks", corroboration=("instances", "numeric"),
-                          extra={"argument": "(d): W' - sum x~^T(gamma K_w - 2Q)x~ = sum x~^T Ric2 x~ - 2 sum w||B^T P "
-                                             "(x_i - x_k)||^2 - ||a - b||^2 + [F^T(U~U~^T (x) I)F - mu^2 "
-                                             "sum||x~_i||^2], "
-                                             "each bracket <= 0 by Ric2 <= 0, w > 0, squares, (25)",
-                                 "not the paper's proof": True})
+    return repair_outcome(ctx, nonlinear=True,
+                          argument="(d): W' - sum x~^T(gamma K_w - 2Q)x~ = sum x~^T Ric2 x~ - 2 sum w||B^T P "
+                                   "(x_i - x_k)||^2 - ||a - b||^2 + [F^T(U~U~^T (x) I)F - mu^2 sum||x~_i||^2], "
+                                   "each bracket <= 0 by Ric2 <= 0, w > 0, squares, (25)")
 
 
 # ======================================================================================
