@@ -265,16 +265,21 @@ def _to_sympy(node: ast.AST, xs: Sequence[sp.Symbol]) -> sp.Expr:
 
 
 def _to_numpy(node: ast.AST) -> Callable[[np.ndarray], np.ndarray]:
-    """Compile a validated AST into a closure over an (n, d) array (no eval/exec)."""
+    """Compile a validated AST into a closure over an (n, d) array (no eval/exec).
+
+    A closure returns an (n,) array, or a numpy scalar for a constant subexpression (broadcast by
+    the operations above it; numpy scalars, unlike Python floats, give ``inf`` for ``1/0`` as the
+    arrays do, so a singular ``f`` is still caught as a non-finite value, not as an exception).
+    """
     if isinstance(node, ast.Expression):
         return _to_numpy(node.body)
     if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)):
-        c = float(node.value)
-        return lambda X: np.full(X.shape[0], c)
+        c = np.float64(node.value)
+        return lambda X: c
     if isinstance(node, ast.Name):
         if node.id in _CONSTS:
-            c = _CONSTS[node.id][1]
-            return lambda X: np.full(X.shape[0], c)
+            c = np.float64(_CONSTS[node.id][1])
+            return lambda X: c
         j = int(node.id[1:]) - 1
         return lambda X: X[:, j]
     if isinstance(node, ast.UnaryOp):
@@ -333,11 +338,15 @@ class Nonlinearity:
 
     def numpy(self) -> Callable[[np.ndarray], np.ndarray]:
         """A vectorized ``F(X)`` mapping an (n, d) array of states to an (n, d) array."""
-        fs = [_to_numpy(t) for t in self._trees]
+        fs = tuple(enumerate(_to_numpy(t) for t in self._trees))
+        d = len(fs)
 
         def F(X: np.ndarray) -> np.ndarray:
             X = np.atleast_2d(X)
-            return np.stack([f(X) for f in fs], axis=1)
+            out = np.empty((X.shape[0], d))
+            for i, f in fs:
+                out[:, i] = f(X)                 # a constant component broadcasts over the rows
+            return out
 
         return F
 
