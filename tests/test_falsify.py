@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from gpc_verify.core import tolerances
+from gpc_verify.core.budget import work_budget
 from gpc_verify.core.verdict import Check
 from gpc_verify.design.methods import Design, design_for_spec, design_theorem1
 from gpc_verify.inputs.spec import load_spec
@@ -88,8 +89,14 @@ def test_broken_designs_are_caught(factory, tmp_path: Path) -> None:  # noqa: AN
 @pytest.mark.parametrize("factory", [_kw_scaled_down, _ku_zero], ids=["K_w->0.01K_w", "K_u->0"])
 def test_changes_that_keep_the_bound_valid_are_not_refuted(factory) -> None:  # noqa: ANN001
     """J_x <= J* holds for any K_w >= 0 and any K_u = c B^T R, c >= 0 (the coupling term only
-    helps), so these modified designs must not be reported as counterexamples."""
-    res = F.falsify("jx_le_jstar", budget=10, seed=1, design_factory=factory)
+    helps), so these modified designs must not be reported as counterexamples.
+
+    Without coupling (K_u = 0) two of the drawn cases run until any work budget ends them
+    ("timeout", not decided, whatever the budget); the decided cases need far fewer than
+    60 000 right-hand-side evaluations, so the smaller budget decides the same cases."""
+    with work_budget(60_000):
+        res = F.falsify("jx_le_jstar", budget=10, seed=1, design_factory=factory)
+    assert res.details["statuses"].get("ok", 0) >= 4, res.details["statuses"]
     assert not res.refuted
     assert math.isnan(res.best_margin) or res.best_margin >= -tolerances.J_TOL
 
