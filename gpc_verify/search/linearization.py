@@ -299,6 +299,25 @@ def _main_linearization(case: Any, A: np.ndarray, fn: Callable[[np.ndarray], np.
     return value
 
 
+_SAMPLE_CLASSIFICATIONS: dict[tuple, dict[str, Any]] = {}
+"""The agent trajectory of each ``x0`` sample seen in this process (:func:`_classify` without a
+history), keyed by ``A``, the components of ``f``, the start and the length: ``design`` and
+``simulate`` of one spec in one process (a report, a test session) follow the same eight or so
+trajectories, each a long high-accuracy integration."""
+
+
+def _sample_classification(case: Any, A: np.ndarray, fn: Callable[[np.ndarray], np.ndarray], s0: np.ndarray,
+                           T_ext: float) -> dict[str, Any]:
+    """:func:`_classify` of the agent trajectory from ``s0``, computed once per process and content."""
+    key = (A.shape, A.tobytes(), tuple(case.f.components), np.asarray(s0, float).tobytes(), float(T_ext))
+    info = _SAMPLE_CLASSIFICATIONS.get(key)
+    if info is None:
+        if len(_SAMPLE_CLASSIFICATIONS) >= 8 * _MAIN_LINEARIZATIONS_MAX:
+            _SAMPLE_CLASSIFICATIONS.clear()
+        info = _SAMPLE_CLASSIFICATIONS[key] = _classify(A, fn, s0, T_ext)
+    return info
+
+
 def consensus_linearization(case: Any, *, x0_samples: bool = True) -> tuple[Linearization, list[Linearization]]:
     """The linearization that governs consensus (module docstring) and those of the ``x0`` samples.
 
@@ -327,7 +346,7 @@ def consensus_linearization(case: Any, *, x0_samples: bool = True) -> tuple[Line
         for j in range(case.d):
             for sgn in (1.0, -1.0):
                 s0 = m + sgn * r * np.eye(case.d)[j]
-                info = _classify(A, fn, s0, T_ext)
+                info = _sample_classification(case, A, fn, s0, T_ext)
                 samples.append(_make_linearization(A, info, 0, {"source": "agent trajectory from a shifted mean",
                                                                 "start": s0.tolist(),
                                                                 "shift": (sgn * r * np.eye(case.d)[j]).tolist()}))
