@@ -24,11 +24,13 @@ report: $(VENV)/.installed   ## the main job: the paper's verification report on
 referee: report              ## the referee report (Markdown) from the report's run
 	$(VENV)/bin/gpc-verify referee --from reports/report.json --out reports/referee.md
 
+# The tests run on every core (pytest-xdist); TEST_WORKERS=0 runs them in this one process.
+TEST_WORKERS ?= auto
 test: $(VENV)/.installed     ## the default test run (hypothesis profile "ci")
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadgroup
 
 test-thorough: $(VENV)/.installed
-	GPC_HYPOTHESIS_PROFILE=thorough $(PY) -m pytest -q -m 'thorough or not thorough'
+	GPC_HYPOTHESIS_PROFILE=thorough $(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadgroup -m 'thorough or not thorough'
 
 bench: $(VENV)/.installed
 	$(PY) benchmarks/bench_simulate.py

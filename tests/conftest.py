@@ -69,11 +69,39 @@ settings.load_profile(_profile)
 def ci_ledger() -> list:
     """One ci-profile ledger run (the default seed), shared by every test that reads the ledger. The
     obligations run as independent tasks on the available cores (two at most), which gives the
-    verdicts and evidence of the serial run."""
+    verdicts and evidence of the serial run; in a pytest-xdist worker they run serially, since the
+    other workers keep the cores busy."""
     from gpc_verify.claims import ledger
 
-    workers = min(2, os.cpu_count() or 1)
+    workers = 1 if os.environ.get("PYTEST_XDIST_WORKER") else min(2, os.cpu_count() or 1)
     return ledger.run_ledger(profile="ci", workers=workers) if workers > 1 else ledger.run_ledger(profile="ci")
+
+
+@pytest.fixture(scope="session")
+def shares_ci_ledger() -> None:
+    """Requested by every fixture that reads the ledger through :func:`ci_results_for`, so that the
+    tests using it are known at collection time (they run with the ``ci_ledger`` tests)."""
+
+
+LEDGER_FIXTURES = frozenset({"ci_ledger", "report_run", "default_report", "shares_ci_ledger"})
+"""Fixtures that (directly or not) read the one ci ledger run of the session."""
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Under pytest-xdist (``make test``: ``-n auto --dist loadgroup``): the tests that read the
+    ci ledger form one group, scheduled first, so one worker computes the ledger (about 90 s of
+    CPU) while the others run the rest; every other test is grouped by file, so a module-scoped
+    fixture is computed once. A serial run keeps the collection order."""
+    if not os.environ.get("PYTEST_XDIST_WORKER"):
+        return
+    shared = [it for it in items if LEDGER_FIXTURES & set(getattr(it, "fixturenames", ()))]
+    rest = [it for it in items if not LEDGER_FIXTURES & set(getattr(it, "fixturenames", ()))]
+    for it in shared:
+        it.add_marker(pytest.mark.xdist_group("ci-ledger"))
+    for it in rest:
+        it.add_marker(pytest.mark.xdist_group(it.nodeid.split("::", 1)[0]))
+    items[:] = shared + rest
 
 
 @pytest.fixture(scope="session")
@@ -135,7 +163,9 @@ def ci_results_for(request: pytest.FixtureRequest, ids: list[str]) -> dict:
 
     When the session runs the whole ci ledger anyway (a selected test uses ``ci_ledger``), its
     results are taken from there, so that no obligation is decided twice; otherwise (a test file run
-    alone) only these obligations are run, in one context of their own."""
+    alone) only these obligations are run, in one context of their own. The calling fixture must
+    request ``shares_ci_ledger`` (see :data:`LEDGER_FIXTURES`)."""
+    assert "shares_ci_ledger" in request.fixturenames, "a fixture calling ci_results_for must request shares_ci_ledger"
     if any("ci_ledger" in getattr(item, "fixturenames", ()) for item in request.session.items):
         by_id = {r.obligation.id: r for r in request.getfixturevalue("ci_ledger")}
         missing = [oid for oid in ids if oid not in by_id]

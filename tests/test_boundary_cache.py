@@ -39,6 +39,7 @@ def counted(monkeypatch: pytest.MonkeyPatch) -> dict[str, Any]:
     monkeypatch.setattr(BD, "_simulated_mean", mean)
     monkeypatch.setattr(BD, "_classify", classify)
     monkeypatch.setattr(BD, "_MAIN_LINEARIZATIONS", {})
+    monkeypatch.setattr(BD, "_SAMPLE_CLASSIFICATIONS", {})
     return state
 
 
@@ -62,6 +63,18 @@ def test_equal_cases_share_the_main_linearization(counted: dict[str, Any]) -> No
     BD.consensus_linearization(replace(case, x0=np.asarray(case.x0, float) * 2.0), x0_samples=False)
     BD.consensus_linearization(replace(case, horizon=float(case.horizon) + 1.0), x0_samples=False)
     assert counted["mean"] == 4
+
+
+def test_the_x0_samples_trajectories_are_followed_once(counted: dict[str, Any]) -> None:
+    case = _case()
+    _, samples = BD.consensus_linearization(case, x0_samples=True)
+    first = counted["classify"]
+    assert first == 1 + len(samples) and len(samples) == 2 * case.d
+    _, again = BD.consensus_linearization(_case(), x0_samples=True)
+    assert counted["classify"] == first and len(again) == len(samples)
+    # a changed initial state moves the samples' starts: followed anew (and a new main run)
+    BD.consensus_linearization(replace(case, x0=np.asarray(case.x0, float) + 1.0), x0_samples=True)
+    assert counted["classify"] == 2 * first
 
 
 def test_the_error_that_ends_a_linearization_is_raised_again(counted: dict[str, Any]) -> None:

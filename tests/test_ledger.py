@@ -51,7 +51,7 @@ def _mine(ob) -> bool:
 
 
 @pytest.fixture(scope="module")
-def ci_results(request):
+def ci_results(request, shares_ci_ledger):
     return ci_results_for(request, [ob.id for ob in load_obligations() if _mine(ob)])
 
 

@@ -36,7 +36,7 @@ CEX_DIR = Path(TR.COUNTEREXAMPLES)
 
 
 @pytest.fixture(scope="module")
-def results(request):
+def results(request, shares_ci_ledger):
     return ci_results_for(request, list(TRAJ_IDS))
 
 

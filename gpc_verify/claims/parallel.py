@@ -74,7 +74,10 @@ def dask_client(workers: int = 2, scheduler: str | None = None, *, one_task_at_a
 
     config = {"distributed.scheduler.worker-saturation": 1.0} if one_task_at_a_time else {}
     with dask.config.set(config):
+        # no dashboard; the scheduler's own HTTP endpoint (health checks) on a free port, not 8787,
+        # so that clusters started side by side (test workers, two commands) never contend for it
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                               scheduler_kwargs={"dashboard_address": ":0"},
                                silence_logs=logging.ERROR, env=dict(WORKER_ENV))
     client = Client(cluster)
     try:
