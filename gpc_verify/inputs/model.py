@@ -264,7 +264,7 @@ def _to_sympy(node: ast.AST, xs: Sequence[sp.Symbol]) -> sp.Expr:
     raise AssertionError(f"unreachable: {node!r}")  # parser rejected everything else
 
 
-def _to_numpy(node: ast.AST) -> Callable[[np.ndarray], np.ndarray]:
+def _to_numpy(node: ast.AST) -> Callable[[np.ndarray], np.ndarray | np.float64]:
     """Compile a validated AST into a closure over an (n, d) array (no eval/exec).
 
     A closure returns an (n,) array, or a numpy scalar for a constant subexpression (broadcast by
