@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any
 
 from gpc_verify.cli.options import (
     DEFAULT_SEED,
@@ -19,6 +20,7 @@ from gpc_verify.cli.options import (
     overrides,
     run_options,
 )
+from gpc_verify.core.budget import LEDGER_MAX_RHS
 from gpc_verify.core.errors import SpecError
 from gpc_verify.core.outputs import default_output_dir
 
@@ -88,7 +90,18 @@ def falsify_arguments(p: argparse.ArgumentParser) -> None:
                         "(dwell >= the spec's) and x0")
     p.add_argument("--claim", dest="claim_opt", metavar="CLAIM",
                    help="with --spec: the claim to attack (default consensus)")
+    p.add_argument("--max-rhs", type=int, default=LEDGER_MAX_RHS, metavar="N",
+                   help=f"work per case: right-hand-side evaluations of its simulation (default {LEDGER_MAX_RHS}, "
+                        f"as in the ledger); a case past it counts as a timeout, on any machine and load")
     add_set_flag(p)
+
+
+def _work_budget(args: argparse.Namespace) -> Any:
+    """The deterministic work budget of a search (``--max-rhs``): cases are cut by work, never by the
+    wall clock, so the printed seed reproduces the verdict whatever the machine's load."""
+    from gpc_verify.core.budget import work_budget
+
+    return work_budget(args.max_rhs)
 
 
 def cmd_falsify(args: argparse.Namespace) -> int:
@@ -117,13 +130,16 @@ def cmd_falsify(args: argparse.Namespace) -> int:
         raise SpecError("claim", f"unknown claim {args.claim!r}; known claims: {', '.join(CLAIMS)}")
     if args.budget < 1:
         raise SpecError("--budget", f"must be >= 1, got {args.budget}")
+    if args.max_rhs < 1:
+        raise SpecError("--max-rhs", f"must be >= 1, got {args.max_rhs}")
     out = Path(args.out) if args.out else None
     if out is None:
         out = default_output_dir() / f"counterexample_{args.claim}_seed{args.seed}.toml"
         print(f"counterexample file (if one is found): {out} (choose another with --out)", file=sys.stderr)
     check_new_output(out, "--out")
-    res = falsify(args.claim, budget=args.budget, seed=args.seed, out=out)
-    print_falsify(console(), CLAIMS[args.claim], res, args.seed)
+    with _work_budget(args):
+        res = falsify(args.claim, budget=args.budget, seed=args.seed, out=out)
+    print_falsify(console(), CLAIMS[args.claim], res, args.seed, max_rhs=args.max_rhs)
     return 0
 
 
@@ -138,6 +154,8 @@ def cmd_falsify_spec(args: argparse.Namespace) -> int:
     claim = args.claim_opt or args.claim or "consensus"
     if args.budget < 1:
         raise SpecError("--budget", f"must be >= 1, got {args.budget}")
+    if args.max_rhs < 1:
+        raise SpecError("--max-rhs", f"must be >= 1, got {args.max_rhs}")
     spec = load_spec(args.spec, overrides=overrides(args))
     out = Path(args.out) if args.out else None
     if out is None:
@@ -148,10 +166,11 @@ def cmd_falsify_spec(args: argparse.Namespace) -> int:
     from gpc_verify.search.attack import falsify_spec
     from gpc_verify.search.margins import CLAIMS
 
-    res = falsify_spec(spec, claim, budget=args.budget, seed=args.seed, out=out)
+    with _work_budget(args):
+        res = falsify_spec(spec, claim, budget=args.budget, seed=args.seed, out=out)
     search = res.details.get("search", {})
     print(f"system: {spec.title or spec.source}; kept: {search.get('fixed')}; searched: {search.get('searched')}")
-    print_falsify(console(), CLAIMS[claim], res, args.seed)
+    print_falsify(console(), CLAIMS[claim], res, args.seed, max_rhs=args.max_rhs)
     if res.path is not None:
         print(f"re-decide: gpc-verify check {res.path}   |   gpc-verify simulate {res.path}")
     return 0

@@ -185,8 +185,9 @@ def print_ledger(out: Console, results: Sequence[Any], summary: dict[str, dict[s
     out.print(s)
 
 
-def print_falsify(out: Console, claim: Any, res: Any, seed: int) -> None:
-    """``gpc-verify falsify CLAIM``: the claim, the search, the best margin and the counterexample."""
+def print_falsify(out: Console, claim: Any, res: Any, seed: int, max_rhs: int | None = None) -> None:
+    """``gpc-verify falsify CLAIM``: the claim, the search (with its work per case ``max_rhs``), the
+    best margin and the counterexample."""
     bm = res.best_margin
     rows: list[tuple[str, Any]] = [
         ("claim", f"{claim.name} ({claim.location})"), ("statement", claim.description),
@@ -194,6 +195,8 @@ def print_falsify(out: Console, claim: Any, res: Any, seed: int) -> None:
         ("best margin", f"{num(bm)} (tolerance {num(claim.tolerance)}; below -tolerance is a counterexample)"
          if math.isfinite(bm) else "none (no case in scope was decided)"),
     ]
+    if max_rhs is not None:
+        rows.insert(4, ("work per case", f"at most {max_rhs} right-hand-side evaluations (past it: timeout)"))
     if res.refuted and res.path is not None:
         rows.append(("result", Text("COUNTEREXAMPLE (written to the file below)", style="bold red")))
     elif math.isfinite(bm) and bm < -claim.tolerance:
