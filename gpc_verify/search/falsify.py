@@ -26,7 +26,7 @@ from gpc_verify.core.verdict import Verdict, jsonable
 from gpc_verify.design.methods import Design
 from gpc_verify.inputs.method import Method
 from gpc_verify.search.cases import COROLLARY_METHODS, THEOREM_METHODS, Case, as_lists, case_design, search_space
-from gpc_verify.search.margins import CLAIMS, OUTCOMES, Evaluation, evaluate, outcome_of, search_verdict
+from gpc_verify.search.margins import CLAIMS, OUTCOMES, EvalStatus, Evaluation, evaluate, outcome_of, search_verdict
 
 if TYPE_CHECKING:
     from hypothesis import strategies as st
@@ -233,12 +233,12 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
     def run_eval(case: Case, phase: str) -> Evaluation:
         state.tries += 1
         ev = evaluate(cl, case, samples_per_interval=samples_per_interval, time_limit=time_limit)
-        if ev.status != "out_of_scope":
+        if ev.status != EvalStatus.OUT_OF_SCOPE:
             state.n += 1  # the budget counts simulations; out-of-scope cases cost no simulation
         state.statuses[ev.status] = state.statuses.get(ev.status, 0) + 1
         state.counts[outcome_of(ev)] += 1
         state.phases[phase] = state.phases.get(phase, 0) + 1
-        if ev.status in ("ok", "too_short") and math.isfinite(ev.margin):
+        if ev.status in (EvalStatus.OK, EvalStatus.TOO_SHORT) and math.isfinite(ev.margin):
             # rank decided cases first, undecided negative margins after them
             key = ev.margin if ev.decided else max(ev.margin, -cl.tolerance)
             if key < state.best_margin or state.best is None:
@@ -263,7 +263,7 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
         if state.n >= n_h:
             return
         ev = run_eval(case, "hypothesis.target")
-        if ev.status in ("ok", "too_short") and math.isfinite(ev.margin):
+        if ev.status in (EvalStatus.OK, EvalStatus.TOO_SHORT) and math.isfinite(ev.margin):
             target(float(np.clip(-ev.margin, -1e12, 1e12)), label=f"-margin[{claim}]")
 
     with controlled():
@@ -291,7 +291,7 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
                 except (SpecError, ValueError):
                     return 1e6
                 ev = run_eval(c, "differential_evolution")
-                if ev.status in ("ok", "too_short") and math.isfinite(ev.margin):
+                if ev.status in (EvalStatus.OK, EvalStatus.TOO_SHORT) and math.isfinite(ev.margin):
                     return float(ev.margin)
                 return 1e6
 

@@ -31,6 +31,7 @@ import threading
 import warnings
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import Any
 
 import numpy as np
@@ -101,6 +102,19 @@ def _time_limit(seconds: float | None) -> Iterator[None]:
         _signal.signal(_signal.SIGALRM, old)
 
 
+
+class EvalStatus(StrEnum):
+    """How one evaluation of a claim on a case ended (:attr:`Evaluation.status`). A member equals
+    its value, so details, counts and JSON hold the plain words."""
+
+    OK = "ok"                        # evaluated
+    TOO_SHORT = "too_short"          # consensus not decided within the horizon
+    OUT_OF_SCOPE = "out_of_scope"    # the theorem's hypotheses are not certified (no design, design.ok false)
+    TIMEOUT = "timeout"              # past the work budget (or the wall-clock limit outside the ledger)
+    NONFINITE = "nonfinite"          # a non-finite or divergent state
+    ERROR = "error"                  # an integrator failure
+
+
 @dataclass
 class Evaluation:
     """The outcome of one claim on one case.
@@ -110,7 +124,7 @@ class Evaluation:
     margin : float
         Robustness (relative): ``>= 0`` holds, ``< -tolerance`` violates. ``nan`` when the run
         is out of scope or failed.
-    status : str
+    status : EvalStatus
         ``ok`` (evaluated), ``out_of_scope`` (the theorem's hypotheses are not certified:
         no design, or ``design.ok`` false), ``timeout``, ``nonfinite``, ``error``
         (integrator failure), ``too_short`` (consensus not decided within the horizon).
@@ -120,18 +134,18 @@ class Evaluation:
     """
 
     margin: float
-    status: str
+    status: EvalStatus
     conclusive: bool
     details: dict[str, Any] = field(default_factory=dict)
     tolerance: float = 0.0
 
     @property
     def in_scope(self) -> bool:
-        return self.status != "out_of_scope"
+        return self.status != EvalStatus.OUT_OF_SCOPE
 
     @property
     def decided(self) -> bool:
-        return self.status == "ok" and self.conclusive
+        return self.status == EvalStatus.OK and self.conclusive
 
     @property
     def violated(self) -> bool:
@@ -239,12 +253,13 @@ def run_case(case: Case, *, samples_per_interval: int = 20, time_limit: float | 
     try:
         design = case_design(case)
     except (DesignError, SpecError, np.linalg.LinAlgError) as exc:
-        return Evaluation(math.nan, "out_of_scope", False, {"reason": f"{type(exc).__name__}: {exc}"})
+        return Evaluation(math.nan, EvalStatus.OUT_OF_SCOPE, False, {"reason": f"{type(exc).__name__}: {exc}"})
     if not design.ok:
         failed = [c.name for c in design.checks if not c.passed]
-        return Evaluation(math.nan, "out_of_scope", False, {"reason": "design checks failed", "failed": failed})
+        return Evaluation(math.nan, EvalStatus.OUT_OF_SCOPE, False,
+                          {"reason": "design checks failed", "failed": failed})
     if linear_only and case.f is not None:
-        return Evaluation(math.nan, "out_of_scope", False, {"reason": "claim is for the linear agent (1)"})
+        return Evaluation(math.nan, EvalStatus.OUT_OF_SCOPE, False, {"reason": "claim is for the linear agent (1)"})
     max_rhs = current_budget()
     if max_rhs is not None:  # a deterministic budget replaces the wall clock (see gpc_verify.core.budget)
         time_limit = None
@@ -255,15 +270,15 @@ def run_case(case: Case, *, samples_per_interval: int = 20, time_limit: float | 
                            samples_per_interval=samples_per_interval, reset=case.reset,
                            pair_weights=pair_weights, max_rhs=max_rhs)
     except _Timeout:
-        return Evaluation(math.nan, "timeout", False, {"time_limit": time_limit})
+        return Evaluation(math.nan, EvalStatus.TIMEOUT, False, {"time_limit": time_limit})
     except SimulationBudgetExceeded as exc:
-        return Evaluation(math.nan, "timeout", False, {"max_rhs": max_rhs, "reason": str(exc)})
+        return Evaluation(math.nan, EvalStatus.TIMEOUT, False, {"max_rhs": max_rhs, "reason": str(exc)})
     except SimulationDiverged as exc:
-        return Evaluation(math.nan, "nonfinite", False, {"reason": str(exc)})
+        return Evaluation(math.nan, EvalStatus.NONFINITE, False, {"reason": str(exc)})
     except (SimulationError, FloatingPointError, ValueError) as exc:
-        return Evaluation(math.nan, "error", False, {"reason": f"{type(exc).__name__}: {exc}"})
+        return Evaluation(math.nan, EvalStatus.ERROR, False, {"reason": f"{type(exc).__name__}: {exc}"})
     if not (np.all(np.isfinite(sim.e)) and np.all(np.isfinite(sim.J_x)) and np.all(np.isfinite(sim.w_tracked))):
-        return Evaluation(math.nan, "nonfinite", False, {"reason": "non-finite trajectory"})
+        return Evaluation(math.nan, EvalStatus.NONFINITE, False, {"reason": "non-finite trajectory"})
     return design, sim
 
 
@@ -272,9 +287,9 @@ def score(claim: Claim | str, case: Case, design: Design, sim: SimResult) -> Eva
     cl = CLAIMS[claim] if isinstance(claim, str) else claim
     m, conclusive, det = cl.margin(case, design, sim)
     if not math.isfinite(m):
-        return Evaluation(math.nan, "nonfinite", False, det, cl.tolerance)
+        return Evaluation(math.nan, EvalStatus.NONFINITE, False, det, cl.tolerance)
     too_short = bool(det.get("too_short"))
-    status = "too_short" if (too_short and not conclusive) else "ok"
+    status = EvalStatus.TOO_SHORT if (too_short and not conclusive) else EvalStatus.OK
     det.setdefault("design", {"method": design.method, "gamma": design.gamma, "epsilon": design.epsilon})
     return Evaluation(float(m), status, bool(conclusive), det, cl.tolerance)
 
@@ -290,7 +305,7 @@ def evaluate(claim: Claim | str, case: Case, *, samples_per_interval: int = 20,
     if cl.scope is not None:
         why = cl.scope(case)
         if why is not None:
-            return Evaluation(math.nan, "out_of_scope", False, {"reason": why}, cl.tolerance)
+            return Evaluation(math.nan, EvalStatus.OUT_OF_SCOPE, False, {"reason": why}, cl.tolerance)
     r = run_case(case, samples_per_interval=samples_per_interval, time_limit=time_limit,
                  linear_only=cl.linear_only)
     if isinstance(r, Evaluation):

@@ -31,6 +31,7 @@ from gpc_verify.search.cases import (
 from gpc_verify.search.margins import (
     CLAIMS,
     TEXT_VALUES,
+    EvalStatus,
     Evaluation,
     evaluate,
     expected_v_jumps,
@@ -126,7 +127,7 @@ def _eval_v_jumps(case: Case) -> Evaluation:
     det = {"bookkeeping_error": err, "increasing_jumps_expected": inc, "switching_instants": len(exp),
            "claim_margin": ev.margin, "claim_refuted_on_run": ev.violated,
            "verdict_consistent": bool(verdict_ok), "max_expected_jump": max((b["delta"] for b in exp), default=None)}
-    return Evaluation(margin, "ok", True, det, V_BOOKKEEPING_TOL)
+    return Evaluation(margin, EvalStatus.OK, True, det, V_BOOKKEEPING_TOL)
 
 
 def _eval_published(case: Case) -> Evaluation:
@@ -139,7 +140,7 @@ def _eval_published(case: Case) -> Evaluation:
         if ev.status != "ok" or not ev.conclusive:
             return ev
     # shift the J margin by its tolerance so that both margins are violated below 0
-    return Evaluation(min(a.margin + J_TOL, b.margin), "ok", True,
+    return Evaluation(min(a.margin + J_TOL, b.margin), EvalStatus.OK, True,
                       {"jx_le_jstar": a.details, "consensus": b.details,
                        "jx_margin": a.margin, "consensus_margin": b.margin}, 0.0)
 
@@ -148,7 +149,7 @@ def _eval_consensus_extending(case: Case) -> Evaluation:
     """Consensus with the horizon doubled (up to 4x) while the run is too short to decide."""
     ev = evaluate("consensus", case, samples_per_interval=4)
     h = case.horizon
-    while ev.status == "too_short" and h < 4 * case.horizon:
+    while ev.status == EvalStatus.TOO_SHORT and h < 4 * case.horizon:
         h *= 2
         ev = evaluate("consensus", replace(case, horizon=h), samples_per_interval=4)
         ev.details["horizon_used"] = h
