@@ -9,6 +9,7 @@ the run on a non-finite or divergent state.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -17,6 +18,11 @@ import numpy as np
 from gpc_verify.core.errors import SimulationBudgetExceeded
 from gpc_verify.run.sim_inputs import _Inputs
 from gpc_verify.run.weights import _Graph, _Weights
+
+_SMALL_MAX_ENTRIES = 4096
+"""The small-system path (dense operators on the flattened state, :meth:`_Dynamics.kernel`) is taken
+when each dense operator has at most this many entries; Python's per-call overhead then dominates
+the arithmetic, and one matrix product replaces several gathers."""
 
 
 class _Stop(Exception):
@@ -71,6 +77,16 @@ class _Dynamics:
         self._BT = inp.B.T.copy()
         # the accumulators are traces against the Gram matrix E^T E: (Q, M_xt, B B^T, K_w)
         self._acc_mats = np.stack([inp.Qs, inp.M_xt, inp.B @ inp.B.T, inp.Kws]).reshape(4, d * d)
+        Nd, p = N * d, inp.K_u.shape[0]
+        m_max = max((len(G.pos) for G in w.graphs), default=0)
+        self.small = max(r * w.M * Nd, Nd * (Nd + p * m_max)) <= _SMALL_MAX_ENTRIES
+        self._kernels: dict[int, Callable[[np.ndarray, np.ndarray], None]] = {}
+        if self.small:
+            # z = Pz e: the r numbers F (e_i - e_k) of every tracked pair i < k, (j, q) row-major
+            D = np.zeros((w.M, N))
+            D[np.arange(w.M), w.I_tr] = 1.0
+            D[np.arange(w.M), w.K_tr] = -1.0
+            self._Pz = np.einsum("ja,qi->jqia", self.Fw, D).reshape(r * w.M, Nd)
 
     def parts(self, y: np.ndarray, G: _Graph,
               out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -90,6 +106,9 @@ class _Dynamics:
         inp, d, N = self.inp, self.inp.d, self.inp.N
         if out is None:
             out = np.empty(self.ny)
+        if self.small:
+            self.kernel(G)(y, out)
+            return out[:d], out[self.oE:self.oW].reshape(N, d), out[self.oW:self.oA], out[self.oA:]
         xdot = out[:d]
         Edot = out[self.oE:self.oW].reshape(N, d)
         wdot = out[self.oW:self.oA]
@@ -135,6 +154,82 @@ class _Dynamics:
             acc[3] = 0.0 if G.mask is not None else N * acc[3] - wdot.sum()
         return xdot, Edot, wdot, acc
 
+    def kernel(self, G: _Graph) -> Callable[[np.ndarray, np.ndarray], None]:
+        """``kernel(y, out)``: :meth:`parts` for a small system, with dense operators on the flat state.
+
+        The same eq. (1)/(22) under protocol (2) and accumulators as :meth:`parts`, in fewer numpy
+        calls: ``z = P_z e`` gives ``F (e_i - e_k)`` for every tracked pair (``e`` the flattened
+        ``E``); ``e' = [I_N (x) A, -(Inc_sigma^T (x) B)] [e; K_u (e_i - e_k) w_ik]`` over the
+        graph's edges (eq. (3): ``L_w = Inc^T W Inc``) is one product with an operator built once
+        per graph. Used when every such operator has at most ``_SMALL_MAX_ENTRIES`` entries.
+        """
+        key = id(G)
+        if key in self._kernels:
+            return self._kernels[key]
+        inp, w = self.inp, self.w
+        d, N = inp.d, inp.N
+        Nd, p, M = N * d, inp.K_u.shape[0], w.M
+        oE, oW, oA, n_acc = self.oE, self.oW, self.oA, self.n_acc
+        m = len(G.pos)
+        inc_T = np.asarray(G.inc_T.toarray() if hasattr(G.inc_T, "toarray") else G.inc_T, float)
+        # [I_N (x) A, -(Inc^T (x) B)] acting on [e; v], v_(j, edge) = (K_u (e_i - e_k))_j w_ik
+        Lg = np.einsum("ie,aj->iaje", inc_T, inp.B).reshape(Nd, p * m)
+        Mg = np.ascontiguousarray(np.hstack([np.kron(np.eye(N), inp.A), -Lg]))
+        buf = np.zeros(Nd + p * m)
+        w_idx = oW + np.tile(G.pos, p)             # w_ik of the graph's edges, for each j
+        if self.shared:
+            z_idx = (np.arange(p)[:, None] * M + G.pos[None, :]).ravel()
+            Pg = None
+        else:
+            Dg = np.zeros((m, N))
+            Dg[np.arange(m), G.I] = 1.0
+            Dg[np.arange(m), G.K] = -1.0
+            Pg = np.einsum("ja,ei->jeia", inp.K_u, Dg).reshape(p * m, Nd)
+            z_idx = np.zeros(0, np.intp)
+        Pz, sw, r = self._Pz, self.sw, self.Fw.shape[0]
+        s0 = float(sw[0]) if r == 1 else 1.0
+        mask, F, A = G.mask, inp.F, inp.A
+        acc_mats = self._acc_mats[:n_acc]
+        z = np.empty(r * M)
+        zz = np.empty(r * M)
+        ev, vv = buf[:Nd], buf[Nd:]
+
+        def kernel(y: np.ndarray, out: np.ndarray) -> None:
+            e = y[oE:oW]
+            wdot = out[oW:oA]
+            np.matmul(Pz, e, out=z)                  # F (e_i - e_k), i < k
+            if r == 1:
+                np.multiply(z, z, out=wdot)          # w_ik' = (x_k - x_i)^T K_w (x_k - x_i), eq. (2)
+                if s0 != 1.0:
+                    wdot *= s0
+            else:
+                np.multiply(z, z, out=zz)
+                np.matmul(sw, zz.reshape(r, M), out=wdot)
+            if mask is not None:
+                wdot *= mask                         # reset "hold": absent edges do not adapt
+            ev[...] = e
+            np.multiply(z[z_idx] if Pg is None else Pg @ e, y[w_idx], out=vv)
+            Edot = out[oE:oW]
+            np.matmul(Mg, buf, out=Edot)             # e_i' = A e_i + B u_i, u_i = -K_u (L_w E)_i
+            xbar = y[:d]
+            xdot = out[:d]
+            E = e.reshape(N, d)
+            np.matmul(A, xbar, out=xdot)
+            if F is not None:
+                FX = F(xbar + E)
+                mF = np.add.reduce(FX, 0) / N
+                FX -= mF
+                Edot += FX.reshape(Nd)
+                xdot += mF
+            acc = out[oA:]
+            np.matmul(acc_mats, (E.T @ E).reshape(d * d), out=acc)   # sum_i e_i^T M e_i = trace(M E^T E)
+            if n_acc == 4:
+                # untracked pairs are never edges: under "hold" they do not adapt at all
+                acc[3] = 0.0 if mask is not None else N * acc[3] - np.add.reduce(wdot)
+
+        self._kernels[key] = kernel
+        return kernel
+
     def segment_rates(self, Ys: np.ndarray, G: _Graph) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """At the samples ``Ys`` (S, ny) of one interval on graph ``G``: ``E'`` (S, N, d), the rates
         ``w'`` of the graph's edges (S, m) and ``sum over all pairs of w'`` (S,), as :meth:`parts`
@@ -173,6 +268,10 @@ class _Dynamics:
     def rhs(self, G: _Graph) -> Callable[[float, np.ndarray], np.ndarray]:
         """``y' = rhs(t, y)`` on one graph; stops on a non-finite or divergent state."""
         oE, oA, ny, bound = self.oE, self.oA, self.ny, self.bound
+        zeros = np.zeros(ny)
+        bound2 = bound * bound if math.isfinite(bound * bound) else -1.0   # -1: always take the maximum
+        parts: Callable[[np.ndarray, np.ndarray], Any] = (
+            self.kernel(G) if self.small else lambda y, out: self.parts(y, G, out))
 
         def rhs(t: float, y: np.ndarray) -> np.ndarray:
             self.n_rhs += 1
@@ -180,11 +279,15 @@ class _Dynamics:
                 raise SimulationBudgetExceeded(f"the run needs more than {self.max_rhs} right-hand-side "
                                                f"evaluations (stopped at t = {t:.6g})")
             out = np.empty(ny)
-            self.parts(y, G, out)
-            if not np.isfinite(out).all():
+            parts(y, out)
+            # out . 0 is 0 for a finite out and nan otherwise (0 inf = nan): one product, no reduction
+            if not out @ zeros == 0.0:
                 raise _Stop(t, "non-finite state")
             body = y[oE:oA]
-            size = max(float(body.max()), -float(body.min())) if body.size else 0.0
+            # |body|^2 <= bound^2 implies max |body| <= bound; only otherwise is the maximum needed
+            if body @ body <= bound2:
+                return out
+            size = float(np.abs(body).max()) if body.size else 0.0
             if size > bound:
                 raise _Stop(t, f"state past the divergence bound {bound:.0e} (max |e_i|, |w_ik| = {size:.3e})")
             return out

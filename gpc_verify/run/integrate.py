@@ -10,10 +10,11 @@ largest increase between switches and the suprema ``gamma_ik`` are computed on e
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, OdeSolver, Radau
 
 from gpc_verify.core.errors import SimulationDiverged, SimulationError
 from gpc_verify.inputs.model import Topology
@@ -66,6 +67,54 @@ def _recording_plan(n_iv: int, spi: int, ny: int, max_samples: int) -> tuple[np.
     if k >= 2:
         return np.unique(np.round(np.linspace(0, spi, k)).astype(np.intp)), 1, k
     return np.array([0, spi], np.intp), math.ceil(2 * n_iv / cap), 2
+
+
+_SOLVERS: dict[str, type[OdeSolver]] = {"RK45": RK45, "RK23": RK23, "DOP853": DOP853, "Radau": Radau,
+                                       "BDF": BDF, "LSODA": LSODA}
+
+
+@dataclass
+class _Interval:
+    """What :func:`_solve_interval` returns: the samples ``t`` (k,), ``y`` (ny, k), as ``solve_ivp`` does."""
+
+    t: np.ndarray
+    y: np.ndarray
+    nfev: int
+    status: int
+    message: str | None
+
+
+def _solve_interval(fun: Callable[[float, np.ndarray], np.ndarray], t0: float, t1: float, y0: np.ndarray,
+                    method: str, t_eval: np.ndarray, rtol: float, atol: float) -> _Interval:
+    """``solve_ivp(fun, (t0, t1), y0, method, t_eval=t_eval, rtol, atol)`` for ``t0 < t1``, step for step.
+
+    The loop of :func:`scipy.integrate.solve_ivp` with its ``t_eval`` branch (the solver's steps,
+    the dense output of every step that holds samples, evaluated there), without its per-call
+    validation of arguments that are fixed here (one call per switching interval); the same steps,
+    samples and evaluation count.
+    """
+    solver = _SOLVERS[method](fun, t0, y0, t1, rtol=rtol, atol=atol)
+    ts: list[np.ndarray] = []
+    ys: list[np.ndarray] = []
+    i = 0
+    status = 0
+    message = None
+    while True:
+        message = solver.step()
+        if solver.status == "failed":
+            status = -1
+            break
+        i_new = int(np.searchsorted(t_eval, solver.t, side="right"))
+        if i_new > i:
+            step = t_eval[i:i_new]
+            ts.append(step)
+            ys.append(solver.dense_output()(step))
+            i = i_new
+        if solver.status == "finished":
+            break
+    if not ts:
+        return _Interval(np.zeros(0), np.zeros((len(y0), 0)), solver.nfev, status, message)
+    return _Interval(np.hstack(ts), np.hstack(ys), solver.nfev, status, message)
 
 
 def _v_partial(inp: _Inputs, dyn: _Dynamics, Yf: np.ndarray, G: _Graph) -> np.ndarray:
@@ -126,8 +175,7 @@ def _integrate(inp: _Inputs, w: _Weights, dyn: _Dynamics, topology: Topology, ma
                 reset_added_edges(y[oW:oA], added_cache[(prev, g)])
         t_eval = np.linspace(t0, t1, spi + 1)
         try:
-            sol = solve_ivp(dyn.rhs(G), (t0, t1), y, method=inp.method, t_eval=t_eval, rtol=inp.rtol,
-                            atol=inp.atol)
+            sol = _solve_interval(dyn.rhs(G), t0, t1, y, inp.method, t_eval, inp.rtol, inp.atol)
         except _Stop as stop:
             if stop.what == "non-finite state":
                 raise SimulationDiverged(f"non-finite state at t = {stop.t:.6g} (interval {m} "
