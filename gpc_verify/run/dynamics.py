@@ -285,7 +285,7 @@ class _Dynamics:
                 raise _Stop(t, "non-finite state")
             body = y[oE:oA]
             # |body|^2 <= bound^2 implies max |body| <= bound; only otherwise is the maximum needed
-            if body @ body <= bound2:
+            if bound2 > 0.0 and body @ body <= bound2:
                 return out
             size = float(np.abs(body).max()) if body.size else 0.0
             if size > bound:
