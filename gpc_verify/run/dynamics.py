@@ -79,7 +79,7 @@ class _Dynamics:
         self._acc_mats = np.stack([inp.Qs, inp.M_xt, inp.B @ inp.B.T, inp.Kws]).reshape(4, d * d)
         Nd, p = N * d, inp.K_u.shape[0]
         m_max = max((len(G.pos) for G in w.graphs), default=0)
-        self.small = max(r * w.M * Nd, Nd * (Nd + p * m_max)) <= _SMALL_MAX_ENTRIES
+        self.small = max(r * w.M * Nd, (d + Nd) * (d + 2 * Nd + p * m_max), self.n_acc * Nd * Nd) <= _SMALL_MAX_ENTRIES
         self._kernels: dict[int, Callable[[np.ndarray, np.ndarray], None]] = {}
         if self.small:
             # z = Pz e: the r numbers F (e_i - e_k) of every tracked pair i < k, (j, q) row-major
@@ -158,10 +158,18 @@ class _Dynamics:
         """``kernel(y, out)``: :meth:`parts` for a small system, with dense operators on the flat state.
 
         The same eq. (1)/(22) under protocol (2) and accumulators as :meth:`parts`, in fewer numpy
-        calls: ``z = P_z e`` gives ``F (e_i - e_k)`` for every tracked pair (``e`` the flattened
-        ``E``); ``e' = [I_N (x) A, -(Inc_sigma^T (x) B)] [e; K_u (e_i - e_k) w_ik]`` over the
-        graph's edges (eq. (3): ``L_w = Inc^T W Inc``) is one product with an operator built once
-        per graph. Used when every such operator has at most ``_SMALL_MAX_ENTRIES`` entries.
+        calls. With ``e`` the flattened ``E``, ``v_(j, edge) = (K_u (e_i - e_k))_j w_ik`` over the
+        graph's edges and ``f_i = f(xbar + e_i)``:
+
+        * ``z = P_z e`` gives ``F (e_i - e_k)`` for every tracked pair, so ``w_ik' = sum_j s_j z^2``;
+        * ``[xbar'; e'] = [[A, 0, 0, 1^T/N (x) I], [0, I_N (x) A, -(Inc_sigma^T (x) B), (I_N - 11^T/N)
+          (x) I]] [xbar; e; v; f]`` (eq. (3): ``L_w = Inc^T W Inc``) is one product with an operator
+          built once per graph;
+        * every accumulator is a quadratic form ``e^T Q_k e``: ``I_N (x) M`` for ``M`` in ``(Q, M_xt,
+          B B^T)``, and for the untracked pairs' rates ``(N I_N - D^T D) (x) K_w`` (``D`` the oriented
+          incidence of the tracked pairs; 0 under ``"hold"``), two products for all of them.
+
+        Used when every such operator has at most ``_SMALL_MAX_ENTRIES`` entries.
         """
         key = id(G)
         if key in self._kernels:
@@ -171,11 +179,20 @@ class _Dynamics:
         Nd, p, M = N * d, inp.K_u.shape[0], w.M
         oE, oW, oA, n_acc = self.oE, self.oW, self.oA, self.n_acc
         m = len(G.pos)
+        F, mask = inp.F, G.mask
+        nf = Nd if F is not None else 0
         inc_T = np.asarray(G.inc_T.toarray() if hasattr(G.inc_T, "toarray") else G.inc_T, float)
-        # [I_N (x) A, -(Inc^T (x) B)] acting on [e; v], v_(j, edge) = (K_u (e_i - e_k))_j w_ik
-        Lg = np.einsum("ie,aj->iaje", inc_T, inp.B).reshape(Nd, p * m)
-        Mg = np.ascontiguousarray(np.hstack([np.kron(np.eye(N), inp.A), -Lg]))
-        buf = np.zeros(Nd + p * m)
+        Id = np.eye(d)
+        big = np.zeros((d + Nd, d + Nd + p * m + nf))
+        big[:d, :d] = inp.A
+        big[d:, d:d + Nd] = np.kron(np.eye(N), inp.A)
+        big[d:, d + Nd:d + Nd + p * m] = -np.einsum("ie,aj->iaje", inc_T, inp.B).reshape(Nd, p * m)
+        if F is not None:
+            big[:d, d + Nd + p * m:] = np.kron(np.full((1, N), 1.0 / N), Id)
+            big[d:, d + Nd + p * m:] = np.kron(np.eye(N) - np.full((N, N), 1.0 / N), Id)
+        buf = np.zeros(d + Nd + p * m + nf)
+        vv = buf[d + Nd:d + Nd + p * m]
+        fbuf = buf[d + Nd + p * m:].reshape(N if nf else 0, d)
         w_idx = oW + np.tile(G.pos, p)             # w_ik of the graph's edges, for each j
         if self.shared:
             z_idx = (np.arange(p)[:, None] * M + G.pos[None, :]).ravel()
@@ -186,13 +203,21 @@ class _Dynamics:
             Dg[np.arange(m), G.K] = -1.0
             Pg = np.einsum("ja,ei->jeia", inp.K_u, Dg).reshape(p * m, Nd)
             z_idx = np.zeros(0, np.intp)
+        Dtr = np.zeros((M, N))
+        Dtr[np.arange(M), w.I_tr] = 1.0
+        Dtr[np.arange(M), w.K_tr] = -1.0
+        mats = [np.kron(np.eye(N), Mk) for Mk in (inp.Qs, inp.M_xt, inp.B @ inp.B.T)]
+        if n_acc == 4:
+            untracked = N * np.eye(N) - Dtr.T @ Dtr
+            mats.append(np.zeros((Nd, Nd)) if mask is not None else np.kron(untracked, inp.Kws))
+        Qstack = np.ascontiguousarray(np.concatenate(mats))       # (n_acc Nd, Nd)
+        qe = np.empty(n_acc * Nd)
+        qe2 = qe.reshape(n_acc, Nd)
         Pz, sw, r = self._Pz, self.sw, self.Fw.shape[0]
         s0 = float(sw[0]) if r == 1 else 1.0
-        mask, F, A = G.mask, inp.F, inp.A
-        acc_mats = self._acc_mats[:n_acc]
         z = np.empty(r * M)
         zz = np.empty(r * M)
-        ev, vv = buf[:Nd], buf[Nd:]
+        head = buf[:oW]
 
         def kernel(y: np.ndarray, out: np.ndarray) -> None:
             e = y[oE:oW]
@@ -207,25 +232,14 @@ class _Dynamics:
                 np.matmul(sw, zz.reshape(r, M), out=wdot)
             if mask is not None:
                 wdot *= mask                         # reset "hold": absent edges do not adapt
-            ev[...] = e
+            head[...] = y[:oW]
             np.multiply(z[z_idx] if Pg is None else Pg @ e, y[w_idx], out=vv)
-            Edot = out[oE:oW]
-            np.matmul(Mg, buf, out=Edot)             # e_i' = A e_i + B u_i, u_i = -K_u (L_w E)_i
-            xbar = y[:d]
-            xdot = out[:d]
-            E = e.reshape(N, d)
-            np.matmul(A, xbar, out=xdot)
             if F is not None:
-                FX = F(xbar + E)
-                mF = np.add.reduce(FX, 0) / N
-                FX -= mF
-                Edot += FX.reshape(Nd)
-                xdot += mF
-            acc = out[oA:]
-            np.matmul(acc_mats, (E.T @ E).reshape(d * d), out=acc)   # sum_i e_i^T M e_i = trace(M E^T E)
-            if n_acc == 4:
-                # untracked pairs are never edges: under "hold" they do not adapt at all
-                acc[3] = 0.0 if mask is not None else N * acc[3] - np.add.reduce(wdot)
+                fbuf[...] = F(y[:d] + e.reshape(N, d))
+            # xbar' = A xbar + mean f, e_i' = A e_i + B u_i + f_i - mean f, u_i = -K_u (L_w E)_i
+            np.matmul(big, buf, out=out[:oW])
+            np.matmul(Qstack, e, out=qe)
+            np.matmul(qe2, e, out=out[oA:])          # e^T Q_k e for every accumulator
 
         self._kernels[key] = kernel
         return kernel
