@@ -21,7 +21,7 @@ from gpc_verify.run.weights import _weights
 
 A3 = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, -2.0, -1.5]])
 F3 = ["0.3*sin(x2)", "0.2*tanh(x1) - 0.1", "2*x3/(1 + x1**2) + pi"]
-"""A nonlinearity with numbers on either side of ``+ - * /`` (folded into float operands)."""
+"""A nonlinearity with numbers on either side of ``+ - * /`` and a named constant."""
 GRAPHS5 = (((0, 1), (1, 2), (2, 3), (3, 4)), ((0, 2), (2, 4), (1, 4), (1, 3)), ((0, 4), (1, 2), (2, 3), (3, 4)))
 
 
