@@ -4,7 +4,9 @@ The state is ``(xbar, E, w, accumulators)`` with rows ``e_i = x_i - xbar`` of ``
 :mod:`gpc_verify.run.simulate`): eq. (1)/(22) under protocol (2), the adaptation law
 ``w_ik' = (x_k - x_i)^T K_w (x_k - x_i)`` of the tracked weights, and the integrands of ``J_x``
 (eq. (2), identity (14)), ``J*_{x(t)}`` (Theorem 1) and Corollary 1. The right-hand side stops
-the run on a non-finite or divergent state.
+the run on a non-finite or divergent state. A small system (every dense operator of at most
+``_SMALL_MAX_ENTRIES`` entries) is evaluated by :meth:`_Dynamics.kernel` with operators built once
+per graph, a large one by the gathers and the sparse incidence of :meth:`_Dynamics.parts`.
 """
 
 from __future__ import annotations
