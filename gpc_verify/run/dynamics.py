@@ -4,11 +4,14 @@ The state is ``(xbar, E, w, accumulators)`` with rows ``e_i = x_i - xbar`` of ``
 :mod:`gpc_verify.run.simulate`): eq. (1)/(22) under protocol (2), the adaptation law
 ``w_ik' = (x_k - x_i)^T K_w (x_k - x_i)`` of the tracked weights, and the integrands of ``J_x``
 (eq. (2), identity (14)), ``J*_{x(t)}`` (Theorem 1) and Corollary 1. The right-hand side stops
-the run on a non-finite or divergent state.
+the run on a non-finite or divergent state. A small system (every dense operator of at most
+``_SMALL_MAX_ENTRIES`` entries) is evaluated by :meth:`_Dynamics.kernel` with operators built once
+per graph, a large one by the gathers and the sparse incidence of :meth:`_Dynamics.parts`.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -17,6 +20,11 @@ import numpy as np
 from gpc_verify.core.errors import SimulationBudgetExceeded
 from gpc_verify.run.sim_inputs import _Inputs
 from gpc_verify.run.weights import _Graph, _Weights
+
+_SMALL_MAX_ENTRIES = 4096
+"""The small-system path (dense operators on the flattened state, :meth:`_Dynamics.kernel`) is taken
+when each dense operator has at most this many entries; Python's per-call overhead then dominates
+the arithmetic, and one matrix product replaces several gathers."""
 
 
 class _Stop(Exception):
@@ -71,6 +79,16 @@ class _Dynamics:
         self._BT = inp.B.T.copy()
         # the accumulators are traces against the Gram matrix E^T E: (Q, M_xt, B B^T, K_w)
         self._acc_mats = np.stack([inp.Qs, inp.M_xt, inp.B @ inp.B.T, inp.Kws]).reshape(4, d * d)
+        Nd, p = N * d, inp.K_u.shape[0]
+        m_max = max((len(G.pos) for G in w.graphs), default=0)
+        self.small = max(r * w.M * Nd, (d + Nd) * (d + 2 * Nd + p * m_max), self.n_acc * Nd * Nd) <= _SMALL_MAX_ENTRIES
+        self._kernels: dict[int, Callable[[np.ndarray, np.ndarray], None]] = {}
+        if self.small:
+            # z = Pz e: the r numbers F (e_i - e_k) of every tracked pair i < k, (j, q) row-major
+            D = np.zeros((w.M, N))
+            D[np.arange(w.M), w.I_tr] = 1.0
+            D[np.arange(w.M), w.K_tr] = -1.0
+            self._Pz = np.einsum("ja,qi->jqia", self.Fw, D).reshape(r * w.M, Nd)
 
     def parts(self, y: np.ndarray, G: _Graph,
               out: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -90,6 +108,9 @@ class _Dynamics:
         inp, d, N = self.inp, self.inp.d, self.inp.N
         if out is None:
             out = np.empty(self.ny)
+        if self.small:
+            self.kernel(G)(y, out)
+            return out[:d], out[self.oE:self.oW].reshape(N, d), out[self.oW:self.oA], out[self.oA:]
         xdot = out[:d]
         Edot = out[self.oE:self.oW].reshape(N, d)
         wdot = out[self.oW:self.oA]
@@ -135,6 +156,96 @@ class _Dynamics:
             acc[3] = 0.0 if G.mask is not None else N * acc[3] - wdot.sum()
         return xdot, Edot, wdot, acc
 
+    def kernel(self, G: _Graph) -> Callable[[np.ndarray, np.ndarray], None]:
+        """``kernel(y, out)``: :meth:`parts` for a small system, with dense operators on the flat state.
+
+        The same eq. (1)/(22) under protocol (2) and accumulators as :meth:`parts`, in fewer numpy
+        calls. With ``e`` the flattened ``E``, ``v_(j, edge) = (K_u (e_i - e_k))_j w_ik`` over the
+        graph's edges and ``f_i = f(xbar + e_i)``:
+
+        * ``z = P_z e`` gives ``F (e_i - e_k)`` for every tracked pair, so ``w_ik' = sum_j s_j z^2``;
+        * ``[xbar'; e'] = [[A, 0, 0, 1^T/N (x) I], [0, I_N (x) A, -(Inc_sigma^T (x) B), (I_N - 11^T/N)
+          (x) I]] [xbar; e; v; f]`` (eq. (3): ``L_w = Inc^T W Inc``) is one product with an operator
+          built once per graph;
+        * every accumulator is a quadratic form ``e^T Q_k e``: ``I_N (x) M`` for ``M`` in ``(Q, M_xt,
+          B B^T)``, and for the untracked pairs' rates ``(N I_N - D^T D) (x) K_w`` (``D`` the oriented
+          incidence of the tracked pairs; 0 under ``"hold"``), two products for all of them.
+
+        Used when every such operator has at most ``_SMALL_MAX_ENTRIES`` entries.
+        """
+        key = id(G)
+        if key in self._kernels:
+            return self._kernels[key]
+        inp, w = self.inp, self.w
+        d, N = inp.d, inp.N
+        Nd, p, M = N * d, inp.K_u.shape[0], w.M
+        oE, oW, oA, n_acc = self.oE, self.oW, self.oA, self.n_acc
+        m = len(G.pos)
+        F, mask = inp.F, G.mask
+        nf = Nd if F is not None else 0
+        inc_T = np.asarray(G.inc_T.toarray() if hasattr(G.inc_T, "toarray") else G.inc_T, float)
+        Id = np.eye(d)
+        big = np.zeros((d + Nd, d + Nd + p * m + nf))
+        big[:d, :d] = inp.A
+        big[d:, d:d + Nd] = np.kron(np.eye(N), inp.A)
+        big[d:, d + Nd:d + Nd + p * m] = -np.einsum("ie,aj->iaje", inc_T, inp.B).reshape(Nd, p * m)
+        if F is not None:
+            big[:d, d + Nd + p * m:] = np.kron(np.full((1, N), 1.0 / N), Id)
+            big[d:, d + Nd + p * m:] = np.kron(np.eye(N) - np.full((N, N), 1.0 / N), Id)
+        buf = np.zeros(d + Nd + p * m + nf)
+        vv = buf[d + Nd:d + Nd + p * m]
+        fbuf = buf[d + Nd + p * m:].reshape(N if nf else 0, d)
+        w_idx = oW + np.tile(G.pos, p)             # w_ik of the graph's edges, for each j
+        if self.shared:
+            z_idx = (np.arange(p)[:, None] * M + G.pos[None, :]).ravel()
+            Pg = None
+        else:
+            Dg = np.zeros((m, N))
+            Dg[np.arange(m), G.I] = 1.0
+            Dg[np.arange(m), G.K] = -1.0
+            Pg = np.einsum("ja,ei->jeia", inp.K_u, Dg).reshape(p * m, Nd)
+            z_idx = np.zeros(0, np.intp)
+        Dtr = np.zeros((M, N))
+        Dtr[np.arange(M), w.I_tr] = 1.0
+        Dtr[np.arange(M), w.K_tr] = -1.0
+        mats = [np.kron(np.eye(N), Mk) for Mk in (inp.Qs, inp.M_xt, inp.B @ inp.B.T)]
+        if n_acc == 4:
+            untracked = N * np.eye(N) - Dtr.T @ Dtr
+            mats.append(np.zeros((Nd, Nd)) if mask is not None else np.kron(untracked, inp.Kws))
+        Qstack = np.ascontiguousarray(np.concatenate(mats))       # (n_acc Nd, Nd)
+        qe = np.empty(n_acc * Nd)
+        qe2 = qe.reshape(n_acc, Nd)
+        Pz, sw, r = self._Pz, self.sw, self.Fw.shape[0]
+        s0 = float(sw[0]) if r == 1 else 1.0
+        z = np.empty(r * M)
+        zz = np.empty(r * M)
+        head = buf[:oW]
+
+        def kernel(y: np.ndarray, out: np.ndarray) -> None:
+            e = y[oE:oW]
+            wdot = out[oW:oA]
+            np.matmul(Pz, e, out=z)                  # F (e_i - e_k), i < k
+            if r == 1:
+                np.multiply(z, z, out=wdot)          # w_ik' = (x_k - x_i)^T K_w (x_k - x_i), eq. (2)
+                if s0 != 1.0:
+                    wdot *= s0
+            else:
+                np.multiply(z, z, out=zz)
+                np.matmul(sw, zz.reshape(r, M), out=wdot)
+            if mask is not None:
+                wdot *= mask                         # reset "hold": absent edges do not adapt
+            head[...] = y[:oW]
+            np.multiply(z[z_idx] if Pg is None else Pg @ e, y[w_idx], out=vv)
+            if F is not None:
+                fbuf[...] = F(y[:d] + e.reshape(N, d))
+            # xbar' = A xbar + mean f, e_i' = A e_i + B u_i + f_i - mean f, u_i = -K_u (L_w E)_i
+            np.matmul(big, buf, out=out[:oW])
+            np.matmul(Qstack, e, out=qe)
+            np.matmul(qe2, e, out=out[oA:])          # e^T Q_k e for every accumulator
+
+        self._kernels[key] = kernel
+        return kernel
+
     def segment_rates(self, Ys: np.ndarray, G: _Graph) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """At the samples ``Ys`` (S, ny) of one interval on graph ``G``: ``E'`` (S, N, d), the rates
         ``w'`` of the graph's edges (S, m) and ``sum over all pairs of w'`` (S,), as :meth:`parts`
@@ -173,6 +284,10 @@ class _Dynamics:
     def rhs(self, G: _Graph) -> Callable[[float, np.ndarray], np.ndarray]:
         """``y' = rhs(t, y)`` on one graph; stops on a non-finite or divergent state."""
         oE, oA, ny, bound = self.oE, self.oA, self.ny, self.bound
+        zeros = np.zeros(ny)
+        bound2 = bound * bound if math.isfinite(bound * bound) else -1.0   # -1: always take the maximum
+        parts: Callable[[np.ndarray, np.ndarray], Any] = (
+            self.kernel(G) if self.small else lambda y, out: self.parts(y, G, out))
 
         def rhs(t: float, y: np.ndarray) -> np.ndarray:
             self.n_rhs += 1
@@ -180,11 +295,15 @@ class _Dynamics:
                 raise SimulationBudgetExceeded(f"the run needs more than {self.max_rhs} right-hand-side "
                                                f"evaluations (stopped at t = {t:.6g})")
             out = np.empty(ny)
-            self.parts(y, G, out)
-            if not np.isfinite(out).all():
+            parts(y, out)
+            # out . 0 is 0 for a finite out and nan otherwise (0 inf = nan): one product, no reduction
+            if not out @ zeros == 0.0:
                 raise _Stop(t, "non-finite state")
             body = y[oE:oA]
-            size = max(float(body.max()), -float(body.min())) if body.size else 0.0
+            # |body|^2 <= bound^2 implies max |body| <= bound; only otherwise is the maximum needed
+            if bound2 > 0.0 and body @ body <= bound2:
+                return out
+            size = float(np.abs(body).max()) if body.size else 0.0
             if size > bound:
                 raise _Stop(t, f"state past the divergence bound {bound:.0e} (max |e_i|, |w_ik| = {size:.3e})")
             return out
