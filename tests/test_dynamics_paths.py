@@ -69,9 +69,11 @@ def test_small_and_general_paths_give_the_same_run(monkeypatch: pytest.MonkeyPat
     monkeypatch.setattr("gpc_verify.run.dynamics._SMALL_MAX_ENTRIES", 0)
     slow = simulate(agent, np.eye(3), des, top, x0, 2.4)
     np.testing.assert_array_equal(fast.t, slow.t)
-    np.testing.assert_allclose(fast.e, slow.e, rtol=1e-8, atol=1e-10)
-    np.testing.assert_allclose(fast.w_tracked, slow.w_tracked, rtol=1e-8, atol=1e-10)
-    np.testing.assert_allclose(fast.J_x, slow.J_x, rtol=1e-8, atol=1e-10)
+    # the two paths round differently; should that move one step of the adaptive integrator, the
+    # runs differ by the integrator's error, far below these bounds (a wrong term gives O(1))
+    np.testing.assert_allclose(fast.e, slow.e, rtol=1e-6, atol=1e-8)
+    np.testing.assert_allclose(fast.w_tracked, slow.w_tracked, rtol=1e-6, atol=1e-8)
+    np.testing.assert_allclose(fast.J_x, slow.J_x, rtol=1e-6, atol=1e-8)
 
 
 def test_large_systems_take_the_general_path() -> None:
