@@ -119,19 +119,30 @@ def test_a_report_json_of_the_suite_is_read_back(tmp_path: Path, capsys: pytest.
 
 
 def test_an_interrupt_waits_until_the_report_pair_is_in_place() -> None:
-    """index.html and report.json are renamed with SIGINT held: the interrupt arrives after both.
+    """index.html and report.json are renamed with SIGINT held: the interrupt reaches the handler in
+    force before the block only once the block (both renames) is done, and exactly once.
 
-    ``signal.raise_signal`` delivers to the calling (main) thread before it returns, so the
-    handler in force is the deferring one whatever the machine's load; ``os.kill`` would direct
-    the signal at the process, whose delivery to some thread may come after the block.
+    The test installs that handler itself: a process started from a non-interactive shell's
+    background job inherits SIGINT ignored, and Python then installs no KeyboardInterrupt handler.
+    ``signal.raise_signal`` delivers to the calling (main) thread before it returns, whatever the
+    machine's load.
     """
     import signal
 
     from gpc_verify.report import render
 
-    reached = []
-    with pytest.raises(KeyboardInterrupt):
+    seen: list[str] = []
+
+    def previous(signum: int, frame: object) -> None:
+        seen.append("handled")
+
+    old = signal.signal(signal.SIGINT, previous)
+    try:
         with render._signals_held():
             signal.raise_signal(signal.SIGINT)
-            reached.append("both renames")
-    assert reached == ["both renames"]
+            signal.raise_signal(signal.SIGINT)
+            seen.append("both renames")
+        assert signal.getsignal(signal.SIGINT) is previous      # the previous handler is back
+    finally:
+        signal.signal(signal.SIGINT, old)
+    assert seen == ["both renames", "handled"]

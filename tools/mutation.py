@@ -1076,6 +1076,12 @@ def _seed_list(text: str) -> list[int]:
 
 
 def main(argv: list[str] | None = None) -> int:
+    # started from a non-interactive shell's background job, this process has SIGINT ignored, and
+    # its test runs would inherit that (a test of interrupt handling would then fail for no mutant):
+    # a Python handler is reset to the default in every child started from here
+    import signal
+
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("--n", type=int, default=24, help="mutants sampled per seed (default 24)")
     ap.add_argument("--seeds", type=int, default=3, help="fresh seeds drawn (default 3)")

@@ -135,6 +135,9 @@ def run_case(case: Case) -> Result:
         env.update({k: _sub(v, tmp) for k, v in case.env.items()})
 
         def limits() -> None:
+            # SIGINT as a user's terminal gives it, also when this runs under a background job of a
+            # non-interactive shell (which starts its commands with SIGINT ignored)
+            signal.signal(signal.SIGINT, signal.SIG_DFL)
             resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
             if case.fsize is not None:
                 resource.setrlimit(resource.RLIMIT_FSIZE, (case.fsize, case.fsize))
