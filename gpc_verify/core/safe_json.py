@@ -125,13 +125,3 @@ def load(path: str | Path, field: str, *, max_bytes: int = MAX_JSON_BYTES, what:
         return loads(text, field, **kw)
     except SpecError as exc:
         raise SpecError(field, f"{path}: {exc.problem}") from None
-
-
-def require_object(data: Any, field: str, keys: tuple[str, ...] = ()) -> dict[str, Any]:
-    """``data`` as a JSON object with at least ``keys`` (a ``SpecError`` naming the first missing one)."""
-    if not isinstance(data, dict):
-        raise SpecError(field, f"expected a JSON object, got {type(data).__name__}")
-    for k in keys:
-        if k not in data:
-            raise SpecError(f"{field}.{k}", "missing")
-    return data

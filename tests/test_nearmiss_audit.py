@@ -1,0 +1,38 @@
+"""The audit of given gains (``method = "given"``, :func:`gpc_verify.design.audit.audit_given`): the
+note that no ``R = R^T > 0`` can have ``B^T R = K_u`` (since ``B^T R B = K_u B`` must then be
+symmetric positive definite) appears exactly when ``K_u B`` is not, on both sides of its symmetry
+tolerance."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from gpc_verify.design.audit import audit_given
+from gpc_verify.design.methods import design_theorem1
+
+A = np.array([[0.0, 1.0], [-1.0, 0.5]])
+B = np.eye(2)
+Q = np.eye(2)
+NOTE = "K_u B is not symmetric positive definite"
+
+
+def _noted(K_u: np.ndarray) -> bool:
+    return any(NOTE in n for n in audit_given(A, B, Q, K_u, 5.0).notes)
+
+
+def test_a_theorem_1_gain_is_not_noted() -> None:
+    K_u = design_theorem1(A, B, Q, 5.0).K_u          # B^T R with R > 0: K_u B = R, symmetric PD
+    assert not _noted(K_u)
+
+
+@pytest.mark.parametrize("skew, noted", [(1e-12, False), (1e-6, True), (0.3, True)])
+def test_an_asymmetric_k_u_b_is_noted_past_the_tolerance(skew: float, noted: bool) -> None:
+    R = design_theorem1(A, B, Q, 5.0).R
+    K_u = R + skew * np.array([[0.0, 1.0], [-1.0, 0.0]])   # K_u B = R + skew part
+    assert _noted(K_u) is noted
+
+
+def test_a_symmetric_but_indefinite_k_u_b_is_noted() -> None:
+    assert _noted(np.diag([1.0, -0.5]))
+    assert not _noted(np.diag([1.0, 0.5]))
