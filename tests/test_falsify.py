@@ -84,6 +84,8 @@ def test_broken_designs_are_caught(factory, tmp_path: Path) -> None:  # noqa: AN
     assert res.best_margin < -tolerances.J_TOL
     assert res.counterexample_spec is not None and res.path is not None and res.path.exists()
     assert res.counterexample_spec["design"]["method"] == "given"
+    # the spec records the supplied design's own translation factor, the one the run used
+    assert res.counterexample_spec["design"]["gamma"] == res.details["confirmed_details"]["design"]["gamma"]
 
 
 @pytest.mark.parametrize("factory", [_kw_scaled_down, _ku_zero], ids=["K_w->0.01K_w", "K_u->0"])

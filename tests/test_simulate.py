@@ -362,14 +362,19 @@ def test_divergence_bound_stops_the_run() -> None:
                  np.array([[1.0], [-1.0]]), 30.0, divergence_bound=1e6)
 
 
+@pytest.mark.parametrize("max_samples", [40, 20])    # 20: every 2nd of the 12 intervals, and the last
 def test_recording_is_decimated_with_exact_bookkeeping(example1: tuple[Agent, Design, Topology],
-                                                      example1_run) -> None:
+                                                      example1_run, max_samples: int) -> None:
     """With a cap on stored samples the trajectory is decimated, but V_jumps, gamma_ik and the
     largest increase of V (computed on every sample) are unchanged, and stored samples match."""
     agent, des, top = example1
     res = example1_run
-    small = simulate(agent, Q1, des, top, X01, 6.0, rtol=1e-10, atol=1e-12, pair_weights=True, max_samples=40)
-    assert small.integrator["recording"]["decimated"] and len(small.t) <= 40 < len(res.t)
+    small = simulate(agent, Q1, des, top, X01, 6.0, rtol=1e-10, atol=1e-12, pair_weights=True,
+                     max_samples=max_samples)
+    assert small.integrator["recording"]["decimated"] and len(small.t) <= max_samples + 3 < len(res.t)
+    # the last interval is always stored: the run ends at the horizon with the full run's state
+    assert small.t[-1] == res.t[-1] == 6.0
+    np.testing.assert_array_equal(small.x[-1], res.x[-1])
     assert small.V_jumps == res.V_jumps
     np.testing.assert_array_equal(small.gamma_ik, res.gamma_ik)
     assert small.max_increase_between_switches == res.max_increase_between_switches

@@ -358,8 +358,11 @@ def falsify(claim: str, budget: int = 60, seed: int = 0, out: Path | None = None
                 spec["notes"] += ("\nThe design was supplied in code (design_factory); the spec records its "
                                   "gains as method 'given', which `simulate` re-audits.")
                 des = case_design(cand)
-                spec["design"] = {"method": Method.GIVEN.value, "gamma": float(des.gamma) if des.gamma else 1.0,
-                                  "K_u": as_lists(des.K_u), "K_w": as_lists(des.K_w)}
+                # a design without a translation factor leaves gamma out: the audit of the given
+                # gains then searches the smallest certified gamma (no invented value)
+                spec["design"] = {"method": Method.GIVEN.value, "K_u": as_lists(des.K_u), "K_w": as_lists(des.K_w)}
+                if des.gamma is not None:
+                    spec["design"]["gamma"] = float(des.gamma)
                 if des.R is not None:
                     spec["design"]["R"] = as_lists(des.R)
             if out is not None:
