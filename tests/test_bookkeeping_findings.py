@@ -177,3 +177,24 @@ def test_findings_are_ordered_by_severity_then_conclusions_then_ledger_order() -
           entry("X", "refuted", corrected_by=["P"]), entry("P", "proved", "lemma")]
     assert [f["id"] for f in F.build_findings(es, LABELS)] == ["F-C", "F-S", "F-K", "F-X"]
     assert [f["severity"] for f in F.build_findings(es, LABELS)] == list(F.SEVERITIES)
+
+
+def test_the_counterexample_shown_is_a_refuted_members_never_an_undecided_ones() -> None:
+    """A finding's counterexample line comes from a refuted member with a counterexample, else
+    from a refuted member (its summary), and only when none is refuted from the root; an undecided
+    member's counterexample is never shown."""
+    es = [entry("S1", "inconclusive"), entry("S2", "refuted", depends_on=["S1"]),
+          entry("C", "inconclusive", "conclusion", depends_on=["S2"])]
+
+    def shown() -> tuple[str, str]:
+        (f,) = F.build_findings(es, LABELS)
+        assert f["obligations"] == ["S1", "S2", "C"]
+        return f["counterexample_of"], f["counterexample"]
+
+    assert shown() == ("S2", "S2: refuted")                   # no counterexample anywhere
+    es[0]["evidence"] = {"counterexample": {"y": 2}}          # the undecided root has one
+    assert shown()[0] == "S2"
+    es[1]["evidence"] = {"counterexample": {"x": 1}}          # the refuted member has one too
+    assert shown()[0] == "S2"
+    es[1]["verdict"] = "inconclusive"                         # nothing refuted: the root
+    assert shown()[0] == "S1"
