@@ -4,6 +4,8 @@ checked by the ``ci_ledger`` fixture's users and by CI)."""
 
 from __future__ import annotations
 
+import os
+
 import pytest
 
 from gpc_verify.claims import ledger, parallel
@@ -64,3 +66,17 @@ def test_one_worker_is_the_serial_run(monkeypatch: pytest.MonkeyPatch) -> None:
 def test_ledger_rejects_zero_workers(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["ledger", "--only", "M.LN", "--workers", "0"]) == 2
     assert "--workers" in capsys.readouterr().err
+
+
+def test_available_cores_reads_this_processs_affinity_mask() -> None:
+    """A process restricted to one core (its own affinity mask, not its parent's or another
+    process's) has one core available, whatever the machine has."""
+    import subprocess
+    import sys
+
+    if not hasattr(os, "sched_setaffinity"):
+        pytest.skip("no affinity masks on this platform")
+    code = ("import os; os.sched_setaffinity(0, {min(os.sched_getaffinity(0))}); "
+            "from gpc_verify.claims.parallel import available_cores; print(available_cores())")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, timeout=120)
+    assert out.stdout.strip() == "1"

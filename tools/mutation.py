@@ -103,8 +103,8 @@ _FALS = "gpc_verify/search/falsify.py"
 _CASES = "gpc_verify/search/cases.py"
 _MARG = "gpc_verify/search/margins.py"
 _PROPS = "gpc_verify/search/properties.py"
-_DECIDED_AND = "ev.status in ('ok', 'too_short') and math.isfinite(ev.margin)"
-_DECIDED_OR = "ev.status in ('ok', 'too_short') or math.isfinite(ev.margin)"
+_DECIDED_AND = "ev.status in (EvalStatus.OK, EvalStatus.TOO_SHORT) and math.isfinite(ev.margin)"
+_DECIDED_OR = "ev.status in (EvalStatus.OK, EvalStatus.TOO_SHORT) or math.isfinite(ev.margin)"
 _FINITE_IFF_DECIDED = ("every Evaluation that evaluate() returns has a finite margin exactly when its status is "
                        "'ok' or 'too_short' (run_case, the scopes and score give nan otherwise)")
 _UNUSED_DEFAULT = "a default never used: every construction of the dataclass passes this field"
@@ -139,11 +139,15 @@ EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
      "isinstance(v, Fraction) or isinstance(w, Fraction)", "isinstance(v, Fraction) and isinstance(w, Fraction)"):
         "both points come from the same rounding of the same variables: a name is a Fraction in both or in neither",
     # falsify.py
-    (_FALS, "falsify.run_eval", 'if ev.status in ("ok", "too_short") and math.isfinite(ev.margin):',
+    ("gpc_verify/exact/rational.py", "_ldl", "continue", "continue", "pass"):
+        "a zero multiplier f changes no entry of row i (exact Fractions: ri[j] - 0 * rk[j] = ri[j]), and the "
+        "mirror then rewrites the upper entries with the values they already hold (row i has not changed "
+        "since it was last mirrored): skipping the row is only faster",
+    (_FALS, "falsify.run_eval", 'if ev.status in (EvalStatus.OK, EvalStatus.TOO_SHORT) and math.isfinite(ev.margin):',
      _DECIDED_AND, _DECIDED_OR): _FINITE_IFF_DECIDED,
-    (_FALS, "falsify.search", 'if ev.status in ("ok", "too_short") and math.isfinite(ev.margin):',
+    (_FALS, "falsify.search", 'if ev.status in (EvalStatus.OK, EvalStatus.TOO_SHORT) and math.isfinite(ev.margin):',
      _DECIDED_AND, _DECIDED_OR): _FINITE_IFF_DECIDED,
-    (_FALS, "falsify.objective", 'if ev.status in ("ok", "too_short") and math.isfinite(ev.margin):',
+    (_FALS, "falsify.objective", 'if ev.status in (EvalStatus.OK, EvalStatus.TOO_SHORT) and math.isfinite(ev.margin):',
      _DECIDED_AND, _DECIDED_OR): _FINITE_IFF_DECIDED,
     (_FALS, "_params", "L = min(max(2, len(case.signal)), 6) if multi else 0",
      "min(max(2, len(case.signal)), 6) if multi else 0", "min(max(2, len(case.signal)), 6) if multi else 1"):
@@ -180,7 +184,7 @@ EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
         _OPTIMIZER_NEEDS_3,
     (_FALS, "falsify", "if optimizer and remaining > 0 and base is not None:", "remaining > 0", "remaining > 1"):
         _OPTIMIZER_NEEDS_3,
-    (_MARG, "score", 'status = "too_short" if (too_short and not conclusive) else "ok"',
+    (_MARG, "score", 'status = EvalStatus.TOO_SHORT if (too_short and not conclusive) else EvalStatus.OK',
      "too_short and (not conclusive)", "too_short or not conclusive"):
         "only the consensus margin sets too_short (margin < 0 and not conclusive) and it is inconclusive only "
         "when margin < 0; every other margin is conclusive whenever finite: too_short == not conclusive",
