@@ -490,8 +490,6 @@ class MethodSpec:
         The paper's result the method implements (``"Theorem 1"``).
     requires : tuple of str
         ``[design]`` fields the method cannot do without (``gamma``, ``epsilon``, ``K_u``).
-    lipschitz : bool
-        The method is for the Lipschitz agent (22) (needs ``agent.f``).
     summary : str
         One line: what is solved.
     run : callable
@@ -505,7 +503,6 @@ class MethodSpec:
     name: str
     result: str
     requires: tuple[str, ...]
-    lipschitz: bool
     summary: str
     run: Callable[[Spec], Design]
     solve: Callable[..., Design] | None = None
@@ -577,17 +574,17 @@ def _run_given(spec: Spec) -> Design:
 
 DESIGN_METHODS: dict[str, MethodSpec] = {
     m.name: m for m in (
-        MethodSpec(Method.THEOREM1.value, "Theorem 1", ("gamma",), False,
+        MethodSpec(Method.THEOREM1.value, "Theorem 1", ("gamma",),
                    "stabilizing solution of RA + A^T R - gamma R B B^T R + 2Q = 0", _run_theorem1,
                    _solve_theorem1),
-        MethodSpec(Method.THEOREM2.value, "Theorem 2", ("gamma",), True,
+        MethodSpec(Method.THEOREM2.value, "Theorem 2", ("gamma",),
                    "P > 0 with PA + A^T P - P(gamma BB^T - I)P + 2Q + mu^2 I <= 0 (Riccati, else LMI)",
                    _run_theorem2, _solve_theorem2),
-        MethodSpec(Method.COROLLARY1.value, "Corollary 1", ("epsilon",), False,
+        MethodSpec(Method.COROLLARY1.value, "Corollary 1", ("epsilon",),
                    "LMI Xi~ < 0 in (gamma, Rt), Rt >= I/epsilon", _run_corollary1, _solve_corollary1),
-        MethodSpec(Method.COROLLARY2.value, "Corollary 2", ("epsilon",), True,
+        MethodSpec(Method.COROLLARY2.value, "Corollary 2", ("epsilon",),
                    "LMI Xi^ < 0 in (gamma, Pt), Pt >= I/epsilon", _run_corollary2, _solve_corollary2),
-        MethodSpec(Method.GIVEN.value, "Theorem 1 / Theorem 2 (audit of given gains)", ("K_u",), False,
+        MethodSpec(Method.GIVEN.value, "Theorem 1 / Theorem 2 (audit of given gains)", ("K_u",),
                    "audit: some R > 0 with B^T R = K_u satisfies the theorem's inequality", _run_given),
     )
 }
