@@ -289,3 +289,10 @@ def test_shrinking_gives_readable_systems() -> None:
 def test_shrinking_gives_readable_nonlinearity() -> None:
     f = find(gs.lipschitz_nonlinearities(2), lambda f: True, settings=_FIND)
     assert f.components == ("0", "1.0*sin(x1)") and f.lipschitz == 1.0
+
+
+@pytest.mark.parametrize("kinds", [[], ["path", "no-such-kind"], ["no-such-kind"]])
+def test_graph_kinds_are_checked_before_drawing(kinds: list[str]) -> None:
+    """An empty or unknown list of graph kinds is refused when drawn, naming the kinds to choose from."""
+    with pytest.raises(ValueError, match="choose from"):
+        find(gg.connected_graphs(n=3, kinds=kinds), lambda g: True)
