@@ -669,6 +669,10 @@ def test_to_json_and_csv(example1_run, tmp_path) -> None:
                         "disagreement_final", "max_weight", "lyapunov", "signal", "seed", "integrator"}
     assert set(obj["lyapunov"]) == {"max_increase_between_switches", "jumps"}
     assert set(obj["integrator"]) == {"method", "rtol", "atol"}
+    # the run's own record of what it integrated: every pair tracked (pair_weights=True), none left over
+    N = res.x.shape[1]
+    assert res.integrator["tracked_weights"] == res.w_tracked.shape[1] == N * (N - 1) // 2
+    assert res.integrator["untracked_pairs"] == 0 and res.integrator["weights"] == "pairs"
     assert obj["J_star_corollary"] is None and obj["seed"] == 3 and obj["horizon"] == 6.0
     assert obj["J_x"] == float(res.J_x[-1]) and obj["max_weight"] == float(np.max(res.w))
     assert obj["disagreement_final"] == pytest.approx(np.max(np.abs(res.x[-1] - res.x[-1].mean(0))), rel=1e-9)

@@ -155,12 +155,13 @@ def check_gamma_Kw(ctx: Context) -> Outcome:
 @decides("T1.gamma.cost-weight")
 def check_gamma_cost_weight(ctx: Context) -> Outcome:
     a, b, q = sp.Integer(-1), sp.Integer(1), sp.Rational(1, 2)
-    vals = {}
+    vals, rs = {}, {}
     ok_are = True
     for g in (sp.Integer(3), sp.Integer(8)):
         r = sp.nsimplify(_are_scalar(a, b, q, g))
         ok_are = ok_are and sp.simplify(2 * a * r - g * b**2 * r**2 + 2 * q) == 0 and bool(r > 0)
         vals[int(g)] = sp.nsimplify(g * r**2 * b**2)
+        rs[str(int(g))] = str(r)
     exact_refuted = bool(ok_are and bool(vals[8] > vals[3]))
     tol = 1e-9
 
@@ -172,7 +173,7 @@ def check_gamma_cost_weight(ctx: Context) -> Outcome:
                     Evidence(method="exact scalar ARE", cases=1, failures=int(exact_refuted), tolerance=0.0,
                              counterexample={"A": [[-1]], "B": [[1]], "Q": [["1/2"]],
                                              "gamma K_w": {str(k): str(v) for k, v in vals.items()},
-                                             "R": {"3": "1/3", "8": "1/4"}} if exact_refuted else None),
+                                             "R": rs} if exact_refuted else None),
                     f"gamma K_w = {vals[3]} at gamma = 3 < {vals[8]} at gamma = 8")
     return merge_outcomes({"exact scalar": exact, "random systems": num}, "sympy + scipy")
 
