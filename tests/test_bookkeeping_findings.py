@@ -196,5 +196,10 @@ def test_the_counterexample_shown_is_a_refuted_members_never_an_undecided_ones()
     assert shown()[0] == "S2"
     es[1]["evidence"] = {"counterexample": {"x": 1}}          # the refuted member has one too
     assert shown()[0] == "S2"
-    es[1]["verdict"] = "inconclusive"                         # nothing refuted: the root
+    es[0]["verdict"] = "refuted"                              # the root refuted too, without one:
+    es[0]["evidence"] = {}                                    # the member with the counterexample
+    assert shown()[0] == "S2"
+    es[1]["evidence"] = {}                                    # neither has one: the first refuted
+    assert shown()[0] == "S1"
+    es[0]["verdict"] = es[1]["verdict"] = "inconclusive"      # nothing refuted: the root
     assert shown()[0] == "S1"
