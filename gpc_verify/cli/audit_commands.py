@@ -96,6 +96,25 @@ def falsify_arguments(p: argparse.ArgumentParser) -> None:
     add_set_flag(p)
 
 
+def _check_search_limits(args: argparse.Namespace) -> None:
+    """``--budget`` and ``--max-rhs`` of a falsifier search, checked before any work."""
+    if args.budget < 1:
+        raise SpecError("--budget", f"must be >= 1, got {args.budget}")
+    if args.max_rhs < 1:
+        raise SpecError("--max-rhs", f"must be >= 1, got {args.max_rhs}")
+
+
+def _counterexample_out(args: argparse.Namespace, default_name: str) -> Path:
+    """Where a search writes its counterexample: ``--out``, else ``default_name`` in the default
+    output directory (said on stderr); checked as a new file before the search starts."""
+    out = Path(args.out) if args.out else None
+    if out is None:
+        out = default_output_dir() / default_name
+        print(f"counterexample file (if one is found): {out} (choose another with --out)", file=sys.stderr)
+    check_new_output(out, "--out")
+    return out
+
+
 def _work_budget(args: argparse.Namespace) -> Any:
     """The deterministic work budget of a search (``--max-rhs``): cases are cut by work, never by the
     wall clock, so the printed seed reproduces the verdict whatever the machine's load."""
@@ -128,15 +147,8 @@ def cmd_falsify(args: argparse.Namespace) -> int:
         raise SpecError("claim", "give a claim to attack (names: gpc-verify falsify --list)")
     if args.claim not in CLAIMS:
         raise SpecError("claim", f"unknown claim {args.claim!r}; known claims: {', '.join(CLAIMS)}")
-    if args.budget < 1:
-        raise SpecError("--budget", f"must be >= 1, got {args.budget}")
-    if args.max_rhs < 1:
-        raise SpecError("--max-rhs", f"must be >= 1, got {args.max_rhs}")
-    out = Path(args.out) if args.out else None
-    if out is None:
-        out = default_output_dir() / f"counterexample_{args.claim}_seed{args.seed}.toml"
-        print(f"counterexample file (if one is found): {out} (choose another with --out)", file=sys.stderr)
-    check_new_output(out, "--out")
+    _check_search_limits(args)
+    out = _counterexample_out(args, f"counterexample_{args.claim}_seed{args.seed}.toml")
     with _work_budget(args):
         res = falsify(args.claim, budget=args.budget, seed=args.seed, out=out)
     print_falsify(console(), CLAIMS[args.claim], res, args.seed, max_rhs=args.max_rhs)
@@ -152,16 +164,9 @@ def cmd_falsify_spec(args: argparse.Namespace) -> int:
     if args.claim is not None and args.claim_opt is not None and args.claim != args.claim_opt:
         raise SpecError("--claim", f"two claims given: {args.claim!r} and {args.claim_opt!r}")
     claim = args.claim_opt or args.claim or "consensus"
-    if args.budget < 1:
-        raise SpecError("--budget", f"must be >= 1, got {args.budget}")
-    if args.max_rhs < 1:
-        raise SpecError("--max-rhs", f"must be >= 1, got {args.max_rhs}")
+    _check_search_limits(args)
     spec = load_spec(args.spec, overrides=overrides(args))
-    out = Path(args.out) if args.out else None
-    if out is None:
-        out = default_output_dir() / f"counterexample_{Path(str(spec.source)).stem}_{claim}_seed{args.seed}.toml"
-        print(f"counterexample file (if one is found): {out} (choose another with --out)", file=sys.stderr)
-    check_new_output(out, "--out")
+    out = _counterexample_out(args, f"counterexample_{Path(str(spec.source)).stem}_{claim}_seed{args.seed}.toml")
     from gpc_verify.cli.console import console, print_falsify
     from gpc_verify.search.attack import falsify_spec
     from gpc_verify.search.margins import CLAIMS
