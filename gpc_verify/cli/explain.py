@@ -62,7 +62,8 @@ def cli_explain(ident: str, report_json: Path | None, profile: str, seed: int) -
             from gpc_verify.report.commands import reproduction_commands
 
             commands, _ = reproduction_commands(entries, None, seed, profile)
-            data = {"findings": build_findings(entries, registry().labels, commands), "ledger": entries}
+            # only the findings: ``ident`` is no obligation id here, so no ledger entry can match it
+            data = {"findings": build_findings(entries, registry().labels, commands)}
         else:
             data = {"ledger": [], "findings": []}
             hit = None
