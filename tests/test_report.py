@@ -438,6 +438,21 @@ def test_graphs_cover_every_theorem_readably(data: dict[str, Any], report_run: d
         assert f'href="{g["file"]}"' in (report_run["html"]).read_text(encoding="utf-8")
 
 
+def test_graphs_do_not_depend_on_where_objects_live_in_memory(data: dict[str, Any]) -> None:
+    """The layout library keeps vertices and edges in sets; hashed by memory address, their order
+    (and with it a graph's width, and whether a theorem's graph is split into parts) changed from
+    run to run. Drawn again with other objects allocated in between, every graph is the same."""
+    from gpc_verify.report import proofgraph
+
+    labels = {t.key: t.label for t in registry().theorems}
+    first = proofgraph.graphs(data["ledger"], labels)
+    for n in (1, 997, 50_000):
+        junk = [object() for _ in range(n)]  # moves the next allocations elsewhere
+        again = proofgraph.graphs(data["ledger"], labels)
+        assert [(g["id"], g["width"], g["svg"]) for g in again] == [(g["id"], g["width"], g["svg"]) for g in first]
+        del junk
+
+
 def test_figures_are_numbered_in_page_order(data: dict[str, Any], page: str) -> None:
     """Captions start "Figure N." in the order the page shows the figures, and the page refers to
     figures by number, never by their internal ids."""

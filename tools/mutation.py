@@ -199,6 +199,11 @@ EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
     (_MARG, "consensus_monodromy_radius", "U = sla.null_space(np.ones((1, N)))", "np.ones((1, N))",
      "np.ones((2, N))"):
         "two rows of ones have the same null space; the radius does not depend on its orthonormal basis",
+    ("gpc_verify/core/safe_io.py", "read_regular_file", "chunk = os.read(fd, min(1 << 20, max_bytes + 1 - total))",
+     "max_bytes + 1", "max_bytes + 2"):
+        "a file whose size on disk exceeds max_bytes is refused before the read; one that grows while read is "
+        "refused once max_bytes + 1 bytes are in, and reading one byte more before that refusal changes neither "
+        "the refusal nor the bytes of an accepted file (read to its end either way)",
     (_CASES, "consensus_cases", "Q = q * np.eye(A.shape[0])", "A.shape[0]", "A.shape[1]"): "A is square",
     (_CASES, "consensus_cases", "x0 = draw(gs.initial_states(n, A.shape[0], bound=2.0))", "A.shape[0]",
      "A.shape[1]"): "A is square",

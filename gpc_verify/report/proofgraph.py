@@ -74,12 +74,31 @@ def _layout(ids: list[str], edges: list[tuple[str, str]], widths: dict[str, floa
     from grandalf.graphs import Edge, Graph, Vertex  # type: ignore[import-untyped]
     from grandalf.layouts import SugiyamaLayout  # type: ignore[import-untyped]
 
-    verts = {i: Vertex(i) for i in ids}
+    class _Vertex(Vertex):
+        # grandalf keeps vertices and edges in sets; hashed by position in the drawing instead of
+        # by memory address, their order (and so the layout, its width and whether a graph is
+        # split) is the same in every run
+        def __init__(self, data: str, order: int) -> None:
+            super().__init__(data)
+            self.order = order
+
+        def __hash__(self) -> int:
+            return self.order
+
+    class _Edge(Edge):
+        def __init__(self, x: Any, y: Any, order: int) -> None:
+            super().__init__(x, y)
+            self.order = order
+
+        def __hash__(self) -> int:
+            return self.order
+
+    verts = {i: _Vertex(i, k) for k, i in enumerate(ids)}
     for i, v in verts.items():
         v.view = _VertexView(widths[i], _H)
     es = []
-    for a, b in edges:
-        e = Edge(verts[a], verts[b])
+    for k, (a, b) in enumerate(edges):
+        e = _Edge(verts[a], verts[b], k)
         e.view = _EdgeView()
         es.append((a, b, e))
     g = Graph(list(verts.values()), [e for _, _, e in es])

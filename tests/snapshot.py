@@ -1,0 +1,129 @@
+"""The shape of a JSON output, stable across machines: what a report's reader and a machine rely on.
+
+A JSON output (report.json, a design, a simulation) is a contract with whoever reads it: its keys,
+its texts and its logical flags must not change unless the change is meant. :func:`tree` reduces a
+JSON value to what is the same on every machine and every run:
+
+- every key path (a list of objects with an ``id`` is indexed by the id, any other list by
+  position; a list of numbers is one leaf ``[numbers]``, its length left out, since an adaptive
+  integrator records more or fewer samples on another CPU);
+- every text, with its numbers replaced by ``#`` (the digits of a computed value differ in the last
+  places between BLAS kernels; the numbers themselves are pinned with tolerances elsewhere) and
+  absolute paths by ``<path>`` (temporary directories differ);
+- the note of a check that passes within its tolerance only (round-off on either side of a
+  tight bound) left out;
+- every boolean and null as its value; every number as ``int`` or ``float`` (its type, not its
+  value); a figure drawn by matplotlib as ``<matplotlib svg>`` (its drawing is pinned by the
+  figures' own tests; its digits and clip-path ids vary).
+
+A stored shape (``tests/fixtures/*.shape.json``) is compared with :func:`compare`; when an output
+is changed on purpose, ``GPC_UPDATE_SHAPES=1 pytest tests/test_output_shapes.py`` rewrites the
+stored shapes (review the diff before committing it).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import re
+from pathlib import Path
+from typing import Any
+
+UPDATE_ENV = "GPC_UPDATE_SHAPES"
+
+_NUMBER = re.compile(r"(?<![A-Za-z0-9_.])[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?(?![A-Za-z0-9_])")
+"""A number standing alone in a text (not part of a name such as ``T1`` or ``x_2``)."""
+_PATH = re.compile(r"(?<![\w.])(?:/[\w.+-]+){2,}/?")
+"""An absolute path of at least two components."""
+
+
+_ROUNDOFF_NOTE = re.compile(r"(?:; )?passes within tolerance only: the inequality itself fails by \S+, within the "
+                            r"tolerance \S+ \(an exact check of this value would fail\)")
+"""The note of a check whose value is above its bound by less than its tolerance: for a Riccati
+equation's solution the value is round-off on either side of 0, so whether the note is there
+differs between CPUs (the evidence key :data:`ROUNDOFF_KEYS` with it)."""
+ROUNDOFF_KEYS = frozenset({"within tolerance only"})
+
+
+def mask(text: str) -> str:
+    """``text`` with absolute paths as ``<path>``, stand-alone numbers as ``#`` and the
+    round-off-dependent "within tolerance only" note left out."""
+    return _NUMBER.sub("#", _PATH.sub("<path>", _ROUNDOFF_NOTE.sub("", text)))
+
+
+def _key(k: str) -> str:
+    return "#" if _NUMBER.fullmatch(k) else mask(k)
+
+
+LONG = 1000
+"""Texts longer than this (drawn SVG proof graphs) are stored as a digest of their masked text."""
+
+
+def _leaf(value: str) -> str:
+    if value.startswith("<svg") and "Matplotlib" in value:
+        return "<matplotlib svg>"
+    text = mask(value)
+    if len(text) > LONG:
+        return f"sha256:{hashlib.sha256(text.encode()).hexdigest()[:16]} ({len(text)} chars masked)"
+    return text
+
+
+def tree(value: Any, path: str = "$", skip: frozenset[str] = frozenset()) -> Any:
+    """The machine-independent shape of a JSON value as a tree (see the module): objects keep
+    their keys, a list becomes an object keyed ``[id]`` or ``[position]``, leaves are masked.
+
+    ``skip`` names key paths (as :func:`flatten` spells them) left out with everything below
+    them (a run's provenance, dates).
+    """
+    if isinstance(value, dict):
+        out: dict[str, Any] = {}
+        for k, v in value.items():
+            key = _key(str(k))
+            if f"{path}.{key}" not in skip and key not in ROUNDOFF_KEYS:
+                out[key] = tree(v, f"{path}.{key}", skip)
+        return out
+    if isinstance(value, list):
+        if value and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+            return "[numbers]"
+        ids = [v.get("id") for v in value if isinstance(v, dict)]
+        by_id = len(ids) == len(value) and all(isinstance(i, str) for i in ids) and len(set(ids)) == len(ids)
+        keys = [f"[{ids[i] if by_id else i}]" for i in range(len(value))]
+        return {k: tree(v, f"{path}{k}", skip) for k, v in zip(keys, value) if f"{path}{k}" not in skip} \
+            if value else "[]"
+    if isinstance(value, str):
+        return _leaf(value)
+    if isinstance(value, bool) or value is None:
+        return value
+    if isinstance(value, (int, float)):
+        return type(value).__name__
+    raise TypeError(f"{path}: not a JSON value ({type(value).__name__})")
+
+
+def flatten(shape_tree: Any, path: str = "$") -> dict[str, Any]:
+    """Key path -> leaf of a shape tree (list entries are the ``[...]`` keys :func:`tree` wrote)."""
+    if not isinstance(shape_tree, dict):
+        return {path: shape_tree}
+    out: dict[str, Any] = {}
+    for k, v in shape_tree.items():
+        out.update(flatten(v, f"{path}{k}" if k.startswith("[") else f"{path}.{k}"))
+    return out
+
+
+def compare(current: Any, stored_path: Path, limit: int = 25) -> list[str]:
+    """Differences between the shape tree ``current`` and the one stored at ``stored_path`` (at
+    most ``limit`` lines, then a count); rewrites the stored shape instead when
+    ``GPC_UPDATE_SHAPES=1``."""
+    if os.environ.get(UPDATE_ENV) == "1":
+        stored_path.write_text(json.dumps(current, indent=1, sort_keys=True, ensure_ascii=False) + "\n",
+                               encoding="utf-8")
+        return []
+    stored = flatten(json.loads(stored_path.read_text(encoding="utf-8")))
+    now = flatten(current)
+    diffs = [f"missing {p}: {stored[p]!r}" for p in sorted(set(stored) - set(now))]
+    diffs += [f"new {p}: {now[p]!r}" for p in sorted(set(now) - set(stored))]
+    diffs += [f"changed {p}: {stored[p]!r} -> {now[p]!r}"
+              for p in sorted(set(stored) & set(now)) if stored[p] != now[p]]
+    if len(diffs) > limit:
+        diffs = diffs[:limit] + [f"... and {len(diffs) - limit} more"]
+    return diffs

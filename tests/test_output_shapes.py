@@ -1,0 +1,147 @@
+"""The JSON outputs keep their shape: keys, texts and flags that readers and machines rely on.
+
+report.json is the machine twin of the verification report: a tool reading a verdict's evidence, a
+finding's severity or the referee data finds it under the same key path with the same text (its
+numbers aside) as long as the suite's behaviour does not change on purpose. Each stored shape
+(``tests/fixtures/*.shape.json``, see ``tests/snapshot.py``) was reviewed when written; after a
+deliberate change, rewrite it with ``GPC_UPDATE_SHAPES=1`` and review the diff.
+"""
+
+from __future__ import annotations
+
+import html.parser
+import json
+import re
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from .snapshot import UPDATE_ENV, compare, flatten, mask, tree
+
+FIXTURES = Path(__file__).parent / "fixtures"
+
+REPORT_VOLATILE = frozenset({"$.provenance", "$.meta.generated", "$.meta.run_seconds", "$.referee.made.generated",
+                             "$.referee.made.commit"})
+"""What differs between two runs of the same code: the machine and versions, the date, the run
+time, the commit."""
+
+
+def test_mask_hides_numbers_and_paths_but_keeps_names() -> None:
+    assert mask("T1.eq19 failed at 3 of 10 switches (margin -1.5e-03)") == \
+        "T1.eq19 failed at # of # switches (margin #)"
+    assert mask("x_2 and K_u, /tmp/pytest-of-u/run0/small.toml") == "x_2 and K_u, <path>"
+    assert mask("within 1e-9") == "within #"
+    assert mask("RA <= 0; tol = 1e-8; passes within tolerance only: the inequality itself fails by 3.28e-15, within "
+                "the tolerance 2e-08 (an exact check of this value would fail)") == "RA <= #; tol = #"
+
+
+def test_shape_keys_lists_by_id_and_leaves_by_type() -> None:
+    value = {"a": [{"id": "T1", "ok": True, "n": 3}, {"id": "T2", "ok": None, "n": 0.5}], "t": [0.0, 1, 2.5],
+             "b": [[1, 2], "x 2"], "e": [], "0.5": "z"}
+    assert flatten(tree(value)) == {"$.a[T1].id": "T1", "$.a[T1].ok": True, "$.a[T1].n": "int", "$.a[T2].id": "T2",
+                                    "$.a[T2].ok": None, "$.a[T2].n": "float", "$.t": "[numbers]",
+                                    "$.b[0]": "[numbers]", "$.b[1]": "x #", "$.e": "[]", "$.#": "z"}
+    assert tree(value, skip=frozenset({"$.a", "$.b[1]"})) == {"t": "[numbers]", "b": {"[0]": "[numbers]"}, "e": "[]",
+                                                             "#": "z"}
+    assert tree("<svg>" + "x" * 2000).startswith("sha256:")
+    assert tree({"within tolerance only": [1], "k": 1}) == {"k": "int"}
+
+
+def test_compare_names_missing_new_and_changed_paths(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv(UPDATE_ENV, raising=False)
+    stored = tmp_path / "s.shape.json"
+    stored.write_text(json.dumps({"a": "x", "b": True, "l": {"[T1]": "int"}}))
+    assert compare({"a": "x", "b": True, "l": {"[T1]": "int"}}, stored) == []
+    assert compare({"a": "y", "c": 1, "l": {"[T2]": "int"}}, stored) == [
+        "missing $.b: True", "missing $.l[T1]: 'int'", "new $.c: 1", "new $.l[T2]: 'int'", "changed $.a: 'x' -> 'y'"]
+
+
+def _check(current: Any, name: str) -> None:
+    diffs = compare(current, FIXTURES / f"{name}.shape.json")
+    assert not diffs, f"{name}: the output's shape changed ({len(diffs)} lines shown):\n" + "\n".join(diffs)
+
+
+@pytest.fixture(scope="module")
+def report_data(report_run: dict[str, Any]) -> dict[str, Any]:
+    """The session's report.json, as a machine (and the referee command) reads it."""
+    return json.loads(Path(report_run["json"]).read_text(encoding="utf-8"))
+
+
+def test_report_json_keeps_its_shape(report_data: dict[str, Any]) -> None:
+    """report.json of the ci ledger, Section V and two user specs (one simulated, one without a
+    design): every obligation's evidence, every finding, the referee data, the proof graphs."""
+    _check(tree(report_data, skip=REPORT_VOLATILE), "report")
+
+
+def _lines(text: str) -> dict[str, Any]:
+    return tree({"lines": [line for line in text.splitlines() if line.strip()]})
+
+
+def test_referee_reports_keep_their_text(report_data: dict[str, Any]) -> None:
+    """The referee report an editor sends, Markdown and LaTeX, line by line (numbers masked): a
+    changed sentence, a lost issue or a reordered section shows here."""
+    from gpc_verify.report.referee_render import referee_latex, referee_markdown
+
+    volatile = re.compile(r"commit \S+|generated \S+|\d{4}-\d\d-\d\dT[\d:+]+")
+    _check(_lines(volatile.sub("<run>", referee_markdown(report_data))), "referee_md")
+    _check(_lines(volatile.sub("<run>", referee_latex(report_data))), "referee_tex")
+
+
+class _Text(html.parser.HTMLParser):
+    """The visible text of an HTML page, one piece per line (scripts, styles and SVG left out:
+    the figures are pinned by report.json's shape and the figures' tests)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.parts: list[str] = []
+        self._hidden = 0
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        if tag in ("script", "style", "svg"):
+            self._hidden += 1
+
+    def handle_endtag(self, tag: str) -> None:
+        if tag in ("script", "style", "svg"):
+            self._hidden -= 1
+
+    def handle_data(self, data: str) -> None:
+        if not self._hidden and data.strip():
+            self.parts.append(" ".join(data.split()))
+
+
+def test_html_report_keeps_its_text(report_run: dict[str, Any]) -> None:
+    """The HTML report's visible text (numbers masked), its provenance section aside: what a
+    reviewer reads, in its order."""
+    page = Path(report_run["html"]).read_text(encoding="utf-8")
+    # the provenance section describes the machine, the install and the run (dates, versions)
+    start = page.index('<section id="provenance">')
+    page = page[:start] + page[page.index("</section>", start):]
+    parser = _Text()
+    parser.feed(page)
+    volatile = re.compile(r"\d{4}-\d\d-\d\dT[\d:+]+|\b[0-9a-f]{40}\b")
+    _check(_lines("\n".join(volatile.sub("<run>", p) for p in parser.parts)), "report_html")
+
+
+COMMANDS = {
+    "design_theorem1": ["design", "example:example1", "--json"],
+    "design_given": ["design", "example:example1_published", "--json"],
+    "design_corollary1": ["design", "counterexample:corollary1_jstar", "--json"],
+    "design_theorem2": ["design", "counterexample:theorem2_consensus", "--json"],
+    "design_corollary2": ["design", "counterexample:corollary2_jstar", "--json"],
+    "simulate_example1": ["simulate", "example:example1", "--json"],
+    # exit 1: Example 1's consensus under the reset rule is not guaranteed
+    "check_example1": ["check", "example:example1", "--json"],
+    "boundary_gamma": ["boundary", "counterexample:consensus_resets", "--parameter", "gamma", "--json"],
+}
+"""One ``--json`` output per design method (Theorem 1, the audit of given gains, Corollary 1,
+Theorem 2, Corollary 2), a simulation, a user's check and a boundary search: what a script
+reading the command's output gets."""
+
+
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_command_json_keeps_its_shape(name: str, capsys: pytest.CaptureFixture[str]) -> None:
+    from gpc_verify.cli.main import main
+
+    assert main(COMMANDS[name]) == (1 if name == "check_example1" else 0)
+    _check(tree(json.loads(capsys.readouterr().out)), name)
