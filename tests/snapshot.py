@@ -46,10 +46,33 @@ differs between CPUs (the evidence key :data:`ROUNDOFF_KEYS` with it)."""
 ROUNDOFF_KEYS = frozenset({"within tolerance only"})
 
 
+_TRUNCATED = re.compile(r"… \(\d+ more characters\)$")
+"""The end of a text the report cut at a fixed number of characters."""
+
+
 def mask(text: str) -> str:
     """``text`` with absolute paths as ``<path>``, stand-alone numbers as ``#`` and the
-    round-off-dependent "within tolerance only" note left out."""
+    round-off-dependent "within tolerance only" note left out. A text cut at a fixed length
+    (``… (N more characters)``) is kept up to its first number only: where the cut falls depends
+    on how many digits the numbers before it print with."""
+    cut = _TRUNCATED.search(text)
+    if cut:
+        first = _NUMBER.search(text, 0, cut.start())
+        text = text[:first.start() if first else cut.start()] + "… (cut)"
     return _NUMBER.sub("#", _PATH.sub("<path>", _ROUNDOFF_NOTE.sub("", text)))
+
+
+_BOX = re.compile(r"[\u2500-\u257f]")
+"""Box-drawing characters (the console's table borders)."""
+
+
+def words(text: str, per_line: int = 40) -> dict[str, Any]:
+    """The shape of a console text: its words in reading order, masked, ``per_line`` to an entry.
+    Table borders and line breaks are left out: where a table cell wraps depends on how many
+    digits a number prints with, which differs in the last places between CPUs; the words and
+    their order do not."""
+    ws = [w for w in mask(_BOX.sub(" ", text)).split() if w]
+    return tree({"words": [" ".join(ws[i:i + per_line]) for i in range(0, len(ws), per_line)]})
 
 
 def _key(k: str) -> str:

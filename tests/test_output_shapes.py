@@ -17,7 +17,7 @@ from typing import Any
 
 import pytest
 
-from .snapshot import UPDATE_ENV, compare, flatten, mask, tree
+from .snapshot import UPDATE_ENV, compare, flatten, mask, tree, words
 
 FIXTURES = Path(__file__).parent / "fixtures"
 
@@ -32,6 +32,8 @@ def test_mask_hides_numbers_and_paths_but_keeps_names() -> None:
         "T1.eq19 failed at # of # switches (margin #)"
     assert mask("x_2 and K_u, /tmp/pytest-of-u/run0/small.toml") == "x_2 and K_u, <path>"
     assert mask("within 1e-9") == "within #"
+    assert mask("J = 1.25 and then some… (40 more characters)") == "J = … (cut)"
+    assert mask("no number before the cut… (40 more characters)") == "no number before the cut… (cut)"
     assert mask("RA <= 0; tol = 1e-8; passes within tolerance only: the inequality itself fails by 3.28e-15, within "
                 "the tolerance 2e-08 (an exact check of this value would fail)") == "RA <= #; tol = #"
 
@@ -85,7 +87,8 @@ def test_referee_reports_keep_their_text(report_data: dict[str, Any]) -> None:
 
     volatile = re.compile(r"commit \S+|generated \S+|\d{4}-\d\d-\d\dT[\d:+]+")
     _check(_lines(volatile.sub("<run>", referee_markdown(report_data))), "referee_md")
-    _check(_lines(volatile.sub("<run>", referee_latex(report_data))), "referee_tex")
+    # LaTeX's line-break hints inside paths and commands are typesetting, not text
+    _check(_lines(volatile.sub("<run>", referee_latex(report_data).replace("\\allowbreak{}", ""))), "referee_tex")
 
 
 class _Text(html.parser.HTMLParser):
@@ -114,13 +117,14 @@ def test_html_report_keeps_its_text(report_run: dict[str, Any]) -> None:
     """The HTML report's visible text (numbers masked), its provenance section aside: what a
     reviewer reads, in its order."""
     page = Path(report_run["html"]).read_text(encoding="utf-8")
-    # the provenance section describes the machine, the install and the run (dates, versions)
+    # the provenance section and the meta line under the title describe the machine, the
+    # install and the run (date, commit, versions, run time), not what the suite found
     start = page.index('<section id="provenance">')
     page = page[:start] + page[page.index("</section>", start):]
+    page = re.sub(r'<p class="meta">.*?</p>', "", page, count=1, flags=re.S)
     parser = _Text()
     parser.feed(page)
-    volatile = re.compile(r"\d{4}-\d\d-\d\dT[\d:+]+|\b[0-9a-f]{40}\b")
-    _check(_lines("\n".join(volatile.sub("<run>", p) for p in parser.parts)), "report_html")
+    _check(_lines("\n".join(parser.parts)), "report_html")
 
 
 COMMANDS = {
@@ -145,3 +149,34 @@ def test_command_json_keeps_its_shape(name: str, capsys: pytest.CaptureFixture[s
 
     assert main(COMMANDS[name]) == (1 if name == "check_example1" else 0)
     _check(tree(json.loads(capsys.readouterr().out)), name)
+
+
+CONSOLE = {
+    "console_design_theorem1": ["design", "example:example1"],
+    "console_design_given": ["design", "example:example1_published"],
+    "console_simulate_example1": ["simulate", "example:example1"],
+    "console_check_example1": ["check", "example:example1"],
+    "console_boundary_gamma": ["boundary", "counterexample:consensus_resets", "--parameter", "gamma"],
+    "console_falsify": ["falsify", "jx_le_jstar", "--budget", "8"],
+    "console_falsify_list": ["falsify", "--list"],
+    "console_help": ["--help"],
+    "console_help_check": ["check", "--help"],
+    "console_help_design": ["design", "--help"],
+}
+"""What the commands print for a user to read: tables, verdict lines, guarantees, help."""
+
+
+@pytest.mark.parametrize("name", sorted(CONSOLE))
+def test_console_output_keeps_its_words(name: str, capsys: pytest.CaptureFixture[str],
+                                        monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    from gpc_verify.cli.main import main
+
+    monkeypatch.setenv("COLUMNS", "100")     # argparse wraps help at the terminal's width
+    monkeypatch.setenv("GPC_VERIFY_OUT", str(tmp_path))
+    try:
+        code = main(CONSOLE[name])
+    except SystemExit as exc:                # --help exits through argparse
+        code = exc.code
+    out = capsys.readouterr().out
+    assert code in (0, 1), out
+    _check(words(out), name)
