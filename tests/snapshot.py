@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import re
 from pathlib import Path
@@ -147,6 +148,52 @@ def compare(current: Any, stored_path: Path, limit: int = 25) -> list[str]:
     diffs += [f"new {p}: {now[p]!r}" for p in sorted(set(now) - set(stored))]
     diffs += [f"changed {p}: {stored[p]!r} -> {now[p]!r}"
               for p in sorted(set(stored) & set(now)) if stored[p] != now[p]]
+    if len(diffs) > limit:
+        diffs = diffs[:limit] + [f"... and {len(diffs) - limit} more"]
+    return diffs
+
+
+SUMMARIZED = 50
+"""A list of more numbers than this is pinned by its first and last entries, minimum and maximum
+(its length depends on the integrator's steps)."""
+
+
+def numbers(value: Any, path: str = "$", skip: frozenset[str] = frozenset()) -> dict[str, float]:
+    """Key path -> every number of a JSON value (booleans aside), for :func:`compare_numbers`."""
+    out: dict[str, float] = {}
+    if path in skip:
+        return out
+    if isinstance(value, dict):
+        for k, v in value.items():
+            out.update(numbers(v, f"{path}.{_key(str(k))}", skip))
+    elif isinstance(value, list):
+        nums = [v for v in value if isinstance(v, (int, float)) and not isinstance(v, bool)]
+        if len(value) > SUMMARIZED and len(nums) == len(value):
+            out.update({f"{path}.first": nums[0], f"{path}.last": nums[-1], f"{path}.min": min(nums),
+                        f"{path}.max": max(nums)})
+        else:
+            for i, v in enumerate(value):
+                out.update(numbers(v, f"{path}[{i}]", skip))
+    elif isinstance(value, (int, float)) and not isinstance(value, bool):
+        out[path] = float(value)
+    return out
+
+
+def compare_numbers(current: dict[str, float], stored_path: Path, rtol: float, atol: float,
+                    limit: int = 25) -> list[str]:
+    """Numbers of ``current`` that differ from the stored ones by more than ``atol + rtol |stored|``
+    (and paths present on one side only); rewrites the stored numbers when ``GPC_UPDATE_SHAPES=1``."""
+    if os.environ.get(UPDATE_ENV) == "1":
+        stored_path.write_text(json.dumps(current, indent=0, sort_keys=True) + "\n", encoding="utf-8")
+        return []
+    stored = json.loads(stored_path.read_text(encoding="utf-8"))
+    diffs = [f"missing {p}" for p in sorted(set(stored) - set(current))]
+    diffs += [f"new {p}" for p in sorted(set(current) - set(stored))]
+    for p in sorted(set(stored) & set(current)):
+        a, b = stored[p], current[p]
+        same = (a == b) or (math.isfinite(a) and math.isfinite(b) and abs(a - b) <= atol + rtol * abs(a))
+        if not same:
+            diffs.append(f"changed {p}: {a!r} -> {b!r}")
     if len(diffs) > limit:
         diffs = diffs[:limit] + [f"... and {len(diffs) - limit} more"]
     return diffs

@@ -17,7 +17,7 @@ from typing import Any
 
 import pytest
 
-from .snapshot import UPDATE_ENV, compare, flatten, mask, tree, words
+from .snapshot import UPDATE_ENV, compare, compare_numbers, flatten, mask, numbers, tree, words
 
 FIXTURES = Path(__file__).parent / "fixtures"
 
@@ -48,6 +48,20 @@ def test_shape_keys_lists_by_id_and_leaves_by_type() -> None:
                                                              "#": "z"}
     assert tree("<svg>" + "x" * 2000).startswith("sha256:")
     assert tree({"within tolerance only": [1], "k": 1}) == {"k": "int"}
+
+
+def test_numbers_are_compared_within_tolerance_and_long_lists_summarized(tmp_path: Path,
+                                                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv(UPDATE_ENV, raising=False)
+    value = {"J": 2.0, "r": 1e-15, "t": list(range(60)), "ok": True}
+    got = numbers(value)
+    assert got == {"$.J": 2.0, "$.r": 1e-15, "$.t.first": 0.0, "$.t.last": 59.0, "$.t.min": 0.0, "$.t.max": 59.0}
+    stored = tmp_path / "n.numbers.json"
+    stored.write_text(json.dumps(got))
+    assert compare_numbers({**got, "$.J": 2.0 * (1 + 1e-6), "$.r": -3e-15}, stored, 1e-5, 1e-8) == []
+    assert compare_numbers({**got, "$.J": 2.0 * (1 + 1e-4)}, stored, 1e-5, 1e-8) == [
+        f"changed $.J: 2.0 -> {2.0 * (1 + 1e-4)!r}"]
+    assert compare_numbers({"$.J": 2.0}, stored, 1e-5, 1e-8)[0] == "missing $.r"
 
 
 def test_compare_names_missing_new_and_changed_paths(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -148,7 +162,23 @@ def test_command_json_keeps_its_shape(name: str, capsys: pytest.CaptureFixture[s
     from gpc_verify.cli.main import main
 
     assert main(COMMANDS[name]) == (1 if name == "check_example1" else 0)
-    _check(tree(json.loads(capsys.readouterr().out)), name)
+    out = json.loads(capsys.readouterr().out)
+    _check(tree(out), name)
+    if name in PINNED_NUMBERS:
+        diffs = compare_numbers(numbers(out), FIXTURES / f"{name}.numbers.json", RTOL, ATOL)
+        assert not diffs, f"{name}: numbers changed beyond rtol {RTOL:g}, atol {ATOL:g}:\n" + "\n".join(diffs)
+
+
+RTOL, ATOL = 1e-5, 1e-8
+"""The numbers of an output are pinned to 5 significant digits (a value at round-off scale, such
+as a Riccati residual of 1e-15, within the absolute 1e-8): far above what another CPU or BLAS
+changes in a well-conditioned computation, far below what a changed formula changes."""
+
+PINNED_NUMBERS = frozenset({"design_theorem1", "design_theorem2", "simulate_example1", "check_example1",
+                            "boundary_gamma"})
+"""The outputs whose numbers are unique: the stabilizing solutions of Riccati equations, a
+simulation, a bisection. The LMI designs (Corollaries, the audit's certificate search) are left
+out: an interior-point solver may stop at another point of a flat optimum on another machine."""
 
 
 CONSOLE = {
