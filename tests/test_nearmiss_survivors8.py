@@ -43,6 +43,8 @@ from gpc_verify.search import cases as FC
 from gpc_verify.search import graph_strategies as gg
 from gpc_verify.search.linearization import radius_function
 
+from .toy_reports import toy_report
+
 CEX = Path(gpc_verify.__file__).resolve().parent / "counterexamples"
 
 
@@ -225,21 +227,10 @@ def _claim(cid: str, verdict: str, role: str, depends_on: tuple[str, ...] = (),
 
 
 def _report_with(counterexample: dict[str, Any]) -> dict[str, Any]:
-    from gpc_verify.report import findings as F
-    from gpc_verify.report.commands import reproduction_commands
-
     ledger = [_claim("C9.lemma", "proved", "lemma"),
               _claim("C9.step", "refuted", "step", ("C9.lemma",), counterexample),
               _claim("C9.concl", "refuted", "conclusion", ("C9.step",))]
-    labels = {"corollary1": "Corollary 1"}
-    commands, _ = reproduction_commands(ledger, None, 1, "ci")
-    found = F.build_findings(ledger, labels, commands)
-    counts = {v: sum(e["verdict"] == v for e in ledger) for v in ("proved", "holds", "refuted", "inconclusive")}
-    return {"meta": {"paper": "A toy paper", "profile": "ci", "seed": 1, "generated": "now", "tool_version": "0"},
-            "provenance": {"git_commit": "unknown"}, "ledger": ledger, "findings": found,
-            "verdicts": F.theorem_verdicts(ledger, found, labels), "commands": commands,
-            "summary": {"counts": {"total": counts}}, "severity_rule": F.SEVERITY_RULE,
-            "reproduction": {"rows": []}}
+    return toy_report(ledger, {"corollary1": "Corollary 1"})
 
 
 def test_the_referee_shows_the_epsilon_of_a_counterexample_design() -> None:

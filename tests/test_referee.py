@@ -33,6 +33,8 @@ from gpc_verify.report import referee as R
 from gpc_verify.report import referee_render as RR
 from gpc_verify.report import referee_text as RT
 
+from .toy_reports import toy_report
+
 # --------------------------------------------------------------------------------------
 # fixtures
 # --------------------------------------------------------------------------------------
@@ -427,9 +429,6 @@ def _toy_claim(id: str, verdict: str, role: str = "step", depends_on: tuple[str,
 
 
 def _toy_report() -> dict[str, Any]:
-    from gpc_verify.report import findings as F
-    from gpc_verify.report.commands import reproduction_commands
-
     ledger = [
         _toy_claim("T9.lemma", "proved", "lemma"),
         _toy_claim("T9.step", "refuted", "step", ("T9.lemma",), location="proof of Theorem 1, eq. (7)",
@@ -440,16 +439,9 @@ def _toy_report() -> dict[str, Any]:
         _toy_claim("T9.own", "inconclusive", "step", origin="suite", location="the suite's own check"),
         _toy_claim("T9.remark", "refuted", "remark", ("T9.lemma",), location="Remark 1"),
     ]
-    labels = {"theorem1": "Theorem 1"}
-    commands, _ = reproduction_commands(ledger, None, 1, "ci")
-    found = F.build_findings(ledger, labels, commands)
-    counts = {v: sum(e["verdict"] == v for e in ledger) for v in ("proved", "holds", "refuted", "inconclusive")}
-    return {"meta": {"paper": "A toy paper", "profile": "ci", "seed": 1, "generated": "now", "tool_version": "0"},
-            "provenance": {"git_commit": "unknown"}, "ledger": ledger, "findings": found,
-            "verdicts": F.theorem_verdicts(ledger, found, labels), "commands": commands,
-            "summary": {"counts": {"total": counts}}, "severity_rule": F.SEVERITY_RULE,
-            "reproduction": {"rows": [{"example": "Example 1", "quantity": "K_u", "verdict": "consistent",
-                                       "published": [[1.0, 2.0]], "recomputed": [[0.5, 1.0]], "note": ""}]}}
+    return toy_report(ledger, {"theorem1": "Theorem 1"},
+                      [{"example": "Example 1", "quantity": "K_u", "verdict": "consistent",
+                        "published": [[1.0, 2.0]], "recomputed": [[0.5, 1.0]], "note": ""}])
 
 
 def test_any_findings_list_gives_a_clean_report() -> None:
