@@ -308,6 +308,10 @@ def test_side_checks_at_a_wrong_threshold_contradict_it(spec: Any, gamma_star: f
     assert chk["offset"] == CHECK_OFFSET
     assert chk["inside"]["trend"] == trend and chk["outside"]["trend"] == trend
     assert chk["agree"] is False and chk["contradicts"] is True
+    # the reported ratio of the final to the initial disagreement says the same as the trend
+    for side in ("inside", "outside"):
+        ratio = chk[side]["disagreement_ratio_final"]
+        assert (ratio > 1.0) if trend == "growth" else (ratio < 1.0), (side, ratio)
 
 
 # ------------------------------------------------------------------ audit, Hamiltonian, corollary hypothesis
