@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import ast
 import importlib.util
+import shutil
+import subprocess
 import sys
 from pathlib import Path
 from types import ModuleType
@@ -286,3 +288,14 @@ def test_a_kill_by_a_test_the_mutant_created_is_confirmed(M: ModuleType, tmp_pat
     assert not M._passes_without_mutant(*failing)
     assert not M._passes_without_mutant("timeout", None, None)
     assert not M._passes_without_mutant("killed", 2, None)     # a collection error
+
+
+@pytest.mark.skipif(shutil.which("git") is None, reason="git is not installed")
+def test_the_copy_is_a_git_checkout_of_the_tracked_files(M: ModuleType, tmp_path: Path) -> None:
+    # as in CI's clean clone, the tests of a checkout's provenance run in the copy
+    dest = tmp_path / "copy"
+    M._copy_checkout(dest)
+    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=dest, capture_output=True, text=True, check=True)
+    assert len(head.stdout.strip()) == 40
+    tracked = subprocess.run(["git", "ls-files"], cwd=dest, capture_output=True, text=True, check=True).stdout.split()
+    assert "pyproject.toml" in tracked and "tools/mutation.py" in tracked

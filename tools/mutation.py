@@ -820,6 +820,11 @@ def _copy_checkout(dest: Path) -> None:
         if not (dest / rel).exists():
             (dest / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(REPO / rel, dest / rel)
+    # a git checkout of its own, as the clean clone CI tests: the tests of the provenance of a
+    # checkout (commit, constraints.txt) run there and are skipped outside one
+    git = ["git", "-c", "user.name=mutation", "-c", "user.email=mutation@localhost", "-c", "commit.gpgsign=false"]
+    for cmd in (["init", "-q"], ["add", "-A"], ["commit", "-q", "-m", "the unmutated copy"]):
+        subprocess.run([*git, *cmd], cwd=dest, capture_output=True, check=True)
 
 
 _PLUGIN = """
