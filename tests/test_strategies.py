@@ -208,6 +208,19 @@ def test_q_is_spd_with_bounded_condition_number(max_cond: float, data: st.DataOb
     np.linalg.cholesky(Q)
 
 
+@pytest.mark.parametrize("max_cond", [1.0, 1.5, 2.0, 10.0, 100.0])
+def test_q_shift_is_the_smallest_half_integer_that_bounds_the_condition_number(max_cond: float) -> None:
+    assert gs.smallest_shift(-1.0, 3.0, 2.0) == 5.0        # (3 + 5) / (-1 + 5) = 2 exactly
+    for lo in (-3.0, -1.5, 0.0, 0.5, 2.0):
+        # condition number 1 only for a multiple of I, which spd_matrices then draws
+        for hi in (lo,) if max_cond == 1.0 else (lo, lo + 0.5, lo + 3.0, lo + 7.0):
+            c = gs.smallest_shift(lo, hi, max_cond)
+            assert c * 2 == round(c * 2)
+            assert lo + c >= 1.0 and (hi + c) / (lo + c) <= max_cond * (1 + 1e-12)
+            c0 = c - 0.5                                  # half a step less fails one of the two
+            assert lo + c0 < 1.0 or (hi + c0) / (lo + c0) > max_cond * (1 + 1e-12), (lo, hi, c)
+
+
 @given(gs.gammas(), gs.epsilons())
 def test_gamma_epsilon_positive(gamma: float, eps: float) -> None:
     assert gamma > 0 and eps > 0 and math.isfinite(gamma) and math.isfinite(eps)

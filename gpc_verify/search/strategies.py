@@ -38,7 +38,7 @@ from gpc_verify.inputs.model import Agent, Nonlinearity, PairDims, is_stabilizab
 __all__ = [
     "SYSTEM_KINDS", "LIPSCHITZ_FUNCTIONS", "SystemSample", "grid_values",
     "controllability_matrix", "controllability_rank", "systems", "stabilizable_pairs",
-    "spd_matrices", "gammas", "epsilons", "initial_states",
+    "smallest_shift", "spd_matrices", "gammas", "epsilons", "initial_states",
     "lipschitz_nonlinearities", "lipschitz_agents",
 ]
 
@@ -316,6 +316,16 @@ def _ceil_half(v: float) -> float:
     return math.ceil(v * 2.0 - 1e-12) / 2.0
 
 
+def smallest_shift(lo: float, hi: float, max_cond: float) -> float:
+    """The smallest half-integer ``c`` with ``lo + c >= 1`` and ``(hi + c) / (lo + c) <= max_cond``
+    for a symmetric matrix with eigenvalues in ``[lo, hi]`` (the shift of :func:`spd_matrices`)."""
+    need = 1.0 - lo
+    if max_cond > 1.0:
+        need = max(need, (hi - max_cond * lo) / (max_cond - 1.0))
+    # the half-integer rounding only increases c, which only lowers the condition number
+    return _ceil_half(need)
+
+
 @st.composite
 def spd_matrices(draw: st.DrawFn, d: int, max_cond: float = 10.0, diagonal: bool | None = None,
                  scale: float | None = None) -> np.ndarray:
@@ -339,13 +349,7 @@ def spd_matrices(draw: st.DrawFn, d: int, max_cond: float = 10.0, diagonal: bool
     if max_cond == 1.0:
         S = np.diag(np.full(d, S[0, 0]))
     lam = np.linalg.eigvalsh(S)
-    lo, hi = float(lam[0]), float(lam[-1])
-    need = 1.0 - lo
-    if max_cond > 1.0:
-        need = max(need, (hi - max_cond * lo) / (max_cond - 1.0))
-    c = _ceil_half(need)
-    # the half-integer rounding only increases c, which only lowers the condition number
-    Q0 = S + c * np.eye(d)
+    Q0 = S + smallest_shift(float(lam[0]), float(lam[-1]), max_cond) * np.eye(d)
     s = scale if scale is not None else draw(st.sampled_from(_SCALE_GRID))
     return s * Q0
 
