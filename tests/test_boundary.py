@@ -365,3 +365,27 @@ def test_escaping_trajectory_without_a_limit_of_df_is_refused(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "agent.f" in err and ("no limit" in err or "oscillates too fast" in err), err
     assert "Traceback" not in err
+
+
+def test_the_threshold_tables_topologies_are_the_graphs_their_labels_name() -> None:
+    """Each named topology of the threshold table is drawn as its label says: "P4 {12,23,34}" and
+    "star {12,13,14}" list their edges, "paths 1-3-5-2-4" the order of a path's vertices; the
+    paths of one label are edge-disjoint and span the same agents (the table's claim that no edge
+    persists over a period rests on it)."""
+    import re
+
+    from gpc_verify.search.boundary import TABLE_TOPOLOGIES
+
+    def edge_set(g: list[tuple[int, int]]) -> set[frozenset[int]]:
+        return {frozenset((i + 1, k + 1)) for i, k in g}
+
+    for label, graphs in TABLE_TOPOLOGIES[1:]:
+        named = [{frozenset((int(e[0]), int(e[1]))) for e in part.split(",")}
+                 for part in re.findall(r"\{([\d,]+)\}", label)]
+        for path in re.findall(r"\b\d(?:-\d)+\b", label.replace("1-..-6", "1-2-3-4-5-6")):
+            nodes = [int(v) for v in path.split("-")]
+            named.append({frozenset(p) for p in zip(nodes, nodes[1:])})
+        assert [edge_set(g) for g in graphs] == named, label
+        if "edge-disjoint" in label:
+            assert all(not (a & b) for i, a in enumerate(named) for b in named[i + 1:]), label
+        assert len({v for g in named for e in g for v in e}) == int(label[2]), label
