@@ -35,8 +35,10 @@ def _copy_package(dst: Path) -> Path:
     pkg = dst / "site-packages" / "gpc_verify"
     shutil.copytree(REPO / "gpc_verify", pkg, symlinks=False,
                     ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
-    # the checkout's top-level proofs/ folder installs as gpc_verify.proofs
-    shutil.copytree(REPO / "proofs", pkg / "proofs", ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    # the checkout's top-level proofs/ folder installs as gpc_verify.proofs (already there when the
+    # checkout links it into the package, as the mutation tool's copies do)
+    shutil.copytree(REPO / "proofs", pkg / "proofs", ignore=shutil.ignore_patterns("__pycache__", "*.pyc"),
+                    dirs_exist_ok=True)
     return pkg
 
 
