@@ -292,10 +292,14 @@ def test_a_kill_by_a_test_the_mutant_created_is_confirmed(M: ModuleType, tmp_pat
 
 @pytest.mark.skipif(shutil.which("git") is None, reason="git is not installed")
 def test_the_copy_is_a_git_checkout_of_the_tracked_files(M: ModuleType, tmp_path: Path) -> None:
-    # as in CI's clean clone, the tests of a checkout's provenance run in the copy
+    # as in CI's clean clone, the tests of a checkout's provenance run in the copy, at the same commit
     dest = tmp_path / "copy"
     M._copy_checkout(dest)
-    head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=dest, capture_output=True, text=True, check=True)
-    assert len(head.stdout.strip()) == 40
+
+    def head(where: Path) -> str:
+        return subprocess.run(["git", "rev-parse", "HEAD"], cwd=where, capture_output=True, text=True,
+                              check=True).stdout.strip()
+
+    assert len(head(dest)) == 40 and head(dest) == head(M.REPO)
     tracked = subprocess.run(["git", "ls-files"], cwd=dest, capture_output=True, text=True, check=True).stdout.split()
     assert "pyproject.toml" in tracked and "tools/mutation.py" in tracked

@@ -807,6 +807,11 @@ def make_mutant(module: str, index: int) -> Mutant:
 
 
 def _copy_checkout(dest: Path) -> None:
+    """The checkout's working tree at ``dest``, as a git checkout of the same commit (a clone,
+    its tracked files then overwritten by the working tree's): as in CI's clean clone, the tests
+    of a checkout's provenance (commit, constraints.txt) run there, and are skipped outside one."""
+    subprocess.run(["git", "clone", "-q", "--no-checkout", str(REPO), str(dest)], capture_output=True, check=True)
+    subprocess.run(["git", "reset", "-q"], cwd=dest, capture_output=True, check=True)   # index = HEAD
     files = subprocess.run(["git", "ls-files"], cwd=REPO, capture_output=True, text=True, check=True).stdout.split()
     for f in files:
         src = REPO / f
@@ -820,11 +825,6 @@ def _copy_checkout(dest: Path) -> None:
         if not (dest / rel).exists():
             (dest / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(REPO / rel, dest / rel)
-    # a git checkout of its own, as the clean clone CI tests: the tests of the provenance of a
-    # checkout (commit, constraints.txt) run there and are skipped outside one
-    git = ["git", "-c", "user.name=mutation", "-c", "user.email=mutation@localhost", "-c", "commit.gpgsign=false"]
-    for cmd in (["init", "-q"], ["add", "-A"], ["commit", "-q", "-m", "the unmutated copy"]):
-        subprocess.run([*git, *cmd], cwd=dest, capture_output=True, check=True)
 
 
 _PLUGIN = """
