@@ -51,8 +51,12 @@ _TRUNCATED = re.compile(r"… \(\d+ more characters\)$")
 """The end of a text the report cut at a fixed number of characters."""
 
 
+_DATE = re.compile(r"\d{4}-\d\d-\d\d[T ]\d\d:\d\d(?::\d\d(?:\.\d+)?)?(?:[+-]\d\d:\d\d|Z)?")
+"""A date and time (ISO 8601), the moment of a run."""
+
+
 def mask(text: str) -> str:
-    """``text`` with absolute paths as ``<path>``, stand-alone numbers as ``#`` and the
+    """``text`` with dates as ``<date>``, absolute paths as ``<path>``, stand-alone numbers as ``#`` and the
     round-off-dependent "within tolerance only" note left out. A text cut at a fixed length
     (``… (N more characters)``) is kept up to its first number only: where the cut falls depends
     on how many digits the numbers before it print with."""
@@ -60,7 +64,7 @@ def mask(text: str) -> str:
     if cut:
         first = _NUMBER.search(text, 0, cut.start())
         text = text[:first.start() if first else cut.start()] + "… (cut)"
-    return _NUMBER.sub("#", _PATH.sub("<path>", _ROUNDOFF_NOTE.sub("", text)))
+    return _NUMBER.sub("#", _PATH.sub("<path>", _DATE.sub("<date>", _ROUNDOFF_NOTE.sub("", text))))
 
 
 _BOX = re.compile(r"[\u2500-\u257f]")

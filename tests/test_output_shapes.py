@@ -32,6 +32,7 @@ def test_mask_hides_numbers_and_paths_but_keeps_names() -> None:
         "T1.eq19 failed at # of # switches (margin #)"
     assert mask("x_2 and K_u, /tmp/pytest-of-u/run0/small.toml") == "x_2 and K_u, <path>"
     assert mask("within 1e-9") == "within #"
+    assert mask("made 2026-12-20T07:12:33+00:00 and 2026-12-21 06:00") == "made <date> and <date>"
     assert mask("J = 1.25 and then some… (40 more characters)") == "J = … (cut)"
     assert mask("no number before the cut… (40 more characters)") == "no number before the cut… (cut)"
     assert mask("RA <= 0; tol = 1e-8; passes within tolerance only: the inequality itself fails by 3.28e-15, within "
