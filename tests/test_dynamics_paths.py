@@ -108,3 +108,23 @@ def test_non_finite_derivative_stops() -> None:
     y[dyn.oE] = np.nan
     with pytest.raises(_Stop, match="non-finite"):
         rhs(0.0, y)
+
+
+def test_two_inputs_on_a_single_edge_graph() -> None:
+    """p = 2 inputs and one edge: the edge term K_u (e_i - e_k) w_ik is a p x 1 block, which the
+    general path must not read as one row of p edges."""
+    B = np.array([[0.0, 1.0], [0.0, 0.0], [1.0, 0.5]])
+    des = design_theorem1(A3, B, np.eye(3), 2.0)
+    top = Topology.random_signal(2, (((0, 1),),), 0.4, 1.2, seed=1)
+    x0 = np.array([[1.0, -0.5, 0.2], [-0.3, 0.8, 1.1]])
+    inp = _validate(Agent(A3, B, None), np.eye(3), des, top, x0, 1.2, 1e-9, 1e-11, "DOP853", 4, "one")
+    dyn = _Dynamics(inp, _weights(inp, top, False), 1e100)
+    (G,) = dyn.w.graphs
+    y = np.random.default_rng(3).normal(size=dyn.ny)
+    y[dyn.oW:dyn.oA] = 1.7
+    small = np.empty(dyn.ny)
+    dyn.kernel(G)(y, small)
+    dyn.small = False
+    general = np.concatenate([np.ravel(p) for p in dyn.parts(y, G)])
+    # the two paths sum in another order: equal far above round-off, a misread block is off by O(1)
+    np.testing.assert_allclose(general, small, rtol=1e-9, atol=1e-9 * np.max(np.abs(small)))
