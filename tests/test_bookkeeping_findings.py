@@ -203,3 +203,12 @@ def test_the_counterexample_shown_is_a_refuted_members_never_an_undecided_ones()
     assert shown()[0] == "S1"
     es[0]["verdict"] = es[1]["verdict"] = "inconclusive"      # nothing refuted: the root
     assert shown()[0] == "S1"
+
+
+def test_one_line_keeps_220_characters_and_cuts_longer_texts_to_220() -> None:
+    from gpc_verify.report.findings import _one_line
+
+    assert _one_line("a" * 220) == "a" * 220
+    assert _one_line("  a\n b  ") == "a b"
+    cut = _one_line("b" * 221)
+    assert cut == "b" * 219 + "…" and len(cut) == 220

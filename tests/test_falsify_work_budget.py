@@ -41,3 +41,21 @@ def test_the_default_is_the_ledgers_budget() -> None:
     assert args.max_rhs == LEDGER_MAX_RHS
     with _work_budget(p.parse_args(["consensus", "--max-rhs", "77"])):
         assert current_budget() == 77
+
+
+def test_the_spec_attack_draws_dwell_times_up_to_its_factor_and_no_further() -> None:
+    """``falsify --spec`` searches dwell times in [T_d, DWELL_FACTOR T_d] (the spec's T_d = 0.5
+    here): a dwell near the top of that range is drawn, none above it."""
+    from hypothesis import find, settings
+    from hypothesis.errors import NoSuchExample
+
+    from gpc_verify.inputs.spec import loads_spec
+    from gpc_verify.search.attack import DWELL_FACTOR, spec_space
+
+    spec = loads_spec((Path(__file__).parent / "fixtures" / "small.toml").read_text())
+    space = spec_space(spec)
+    top = DWELL_FACTOR * 0.5
+    few = settings(max_examples=300, database=None, derandomize=True)
+    assert find(space, lambda c: c.dwell > 0.9 * top, settings=few).dwell <= top
+    with pytest.raises(NoSuchExample):
+        find(space, lambda c: c.dwell > top or c.dwell < 0.5, settings=few)
