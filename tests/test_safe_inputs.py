@@ -146,3 +146,23 @@ def test_an_interrupt_waits_until_the_report_pair_is_in_place() -> None:
     finally:
         signal.signal(signal.SIGINT, old)
     assert seen == ["both renames", "handled"]
+
+
+@pytest.mark.parametrize("exc,code", [(BrokenPipeError(), 1), (KeyboardInterrupt(), 130),
+                                      (OSError(28, "No space left on device", "out.json"), 1)])
+def test_guarded_main_exit_codes(exc: BaseException, code: int, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A reader that closed the pipe, an interrupt and a failing write end the command with their
+    documented exit codes and no traceback."""
+    import io
+
+    from gpc_verify.core.outputs import guarded_main
+
+    err = io.StringIO()
+    monkeypatch.setattr("sys.stderr", err)
+
+    def run() -> int:
+        raise exc
+
+    assert guarded_main(run) == code
+    if isinstance(exc, OSError) and not isinstance(exc, BrokenPipeError):
+        assert "No space left on device (out.json)" in err.getvalue()
