@@ -12,9 +12,10 @@ JSON value to what is the same on every machine and every run:
   absolute paths by ``<path>`` (temporary directories differ);
 - the note of a check that passes within its tolerance only (round-off on either side of a
   tight bound) left out;
-- every boolean and null as its value; every number as ``int`` or ``float`` (its type, not its
-  value); a figure drawn by matplotlib as ``<matplotlib svg>`` (its drawing is pinned by the
-  figures' own tests; its digits and clip-path ids vary).
+- every boolean and null as its value, the counts ``cases`` and ``failures`` too; every other
+  number as ``int`` or ``float`` (its type, not its value); a figure drawn by matplotlib as
+  ``<matplotlib svg>`` (its drawing is pinned by the figures' own tests; its digits and clip-path
+  ids vary).
 
 A stored shape (``tests/fixtures/*.shape.json``) is compared with :func:`compare`; when an output
 is changed on purpose, ``GPC_UPDATE_SHAPES=1 pytest tests/test_output_shapes.py`` rewrites the
@@ -97,6 +98,11 @@ def _leaf(value: str) -> str:
     return text
 
 
+COUNTS = frozenset({"cases", "failures"})
+"""Integer keys kept as their value: how many cases an obligation decided and how many failed are
+fixed by the profile and the seed, the same on every machine."""
+
+
 def tree(value: Any, path: str = "$", skip: frozenset[str] = frozenset()) -> Any:
     """The machine-independent shape of a JSON value as a tree (see the module): objects keep
     their keys, a list becomes an object keyed ``[id]`` or ``[position]``, leaves are masked.
@@ -109,7 +115,8 @@ def tree(value: Any, path: str = "$", skip: frozenset[str] = frozenset()) -> Any
         for k, v in value.items():
             key = _key(str(k))
             if f"{path}.{key}" not in skip and key not in ROUNDOFF_KEYS:
-                out[key] = tree(v, f"{path}.{key}", skip)
+                count = key in COUNTS and isinstance(v, int) and not isinstance(v, bool)
+                out[key] = v if count else tree(v, f"{path}.{key}", skip)
         return out
     if isinstance(value, list):
         if value and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):

@@ -49,6 +49,7 @@ def test_shape_keys_lists_by_id_and_leaves_by_type() -> None:
                                                              "#": "z"}
     assert tree("<svg>" + "x" * 2000).startswith("sha256:")
     assert tree({"within tolerance only": [1], "k": 1}) == {"k": "int"}
+    assert tree({"cases": 17, "failures": 0, "n": 3}) == {"cases": 17, "failures": 0, "n": "int"}
 
 
 def test_numbers_are_compared_within_tolerance_and_long_lists_summarized(tmp_path: Path,

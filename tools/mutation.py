@@ -204,6 +204,10 @@ EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
         "a file whose size on disk exceeds max_bytes is refused before the read; one that grows while read is "
         "refused once max_bytes + 1 bytes are in, and reading one byte more before that refusal changes neither "
         "the refusal nor the bytes of an accepted file (read to its end either way)",
+    ("gpc_verify/run/sim_result.py", "SimResult.edge_weights", 'self.__dict__["_tracked_index"] = where',
+     "self.__dict__['_tracked_index']", "self.__dict__['_tracked_index_']"):
+        "the index is a cache: stored under another key it is never found and is rebuilt, identically, on "
+        "every call (only slower)",
     (_CASES, "consensus_cases", "Q = q * np.eye(A.shape[0])", "A.shape[0]", "A.shape[1]"): "A is square",
     (_CASES, "consensus_cases", "x0 = draw(gs.initial_states(n, A.shape[0], bound=2.0))", "A.shape[0]",
      "A.shape[1]"): "A is square",
