@@ -145,23 +145,34 @@ def flatten(shape_tree: Any, path: str = "$") -> dict[str, Any]:
     return out
 
 
+def _stored(current: Any, stored_path: Path, indent: int) -> Any:
+    """The value stored at ``stored_path``; with ``GPC_UPDATE_SHAPES=1`` ``current`` is stored
+    there instead and ``None`` returned."""
+    if os.environ.get(UPDATE_ENV) == "1":
+        stored_path.write_text(json.dumps(current, indent=indent, sort_keys=True, ensure_ascii=False) + "\n",
+                               encoding="utf-8")
+        return None
+    return json.loads(stored_path.read_text(encoding="utf-8"))
+
+
+def _clip(diffs: list[str], limit: int) -> list[str]:
+    """At most ``limit`` of ``diffs``, then a count of the rest."""
+    return diffs[:limit] + [f"... and {len(diffs) - limit} more"] if len(diffs) > limit else diffs
+
+
 def compare(current: Any, stored_path: Path, limit: int = 25) -> list[str]:
     """Differences between the shape tree ``current`` and the one stored at ``stored_path`` (at
     most ``limit`` lines, then a count); rewrites the stored shape instead when
     ``GPC_UPDATE_SHAPES=1``."""
-    if os.environ.get(UPDATE_ENV) == "1":
-        stored_path.write_text(json.dumps(current, indent=1, sort_keys=True, ensure_ascii=False) + "\n",
-                               encoding="utf-8")
+    tree_ = _stored(current, stored_path, indent=1)
+    if tree_ is None:
         return []
-    stored = flatten(json.loads(stored_path.read_text(encoding="utf-8")))
-    now = flatten(current)
+    stored, now = flatten(tree_), flatten(current)
     diffs = [f"missing {p}: {stored[p]!r}" for p in sorted(set(stored) - set(now))]
     diffs += [f"new {p}: {now[p]!r}" for p in sorted(set(now) - set(stored))]
     diffs += [f"changed {p}: {stored[p]!r} -> {now[p]!r}"
               for p in sorted(set(stored) & set(now)) if stored[p] != now[p]]
-    if len(diffs) > limit:
-        diffs = diffs[:limit] + [f"... and {len(diffs) - limit} more"]
-    return diffs
+    return _clip(diffs, limit)
 
 
 SUMMARIZED = 50
@@ -169,14 +180,12 @@ SUMMARIZED = 50
 (its length depends on the integrator's steps)."""
 
 
-def numbers(value: Any, path: str = "$", skip: frozenset[str] = frozenset()) -> dict[str, float]:
+def numbers(value: Any, path: str = "$") -> dict[str, float]:
     """Key path -> every number of a JSON value (booleans aside), for :func:`compare_numbers`."""
     out: dict[str, float] = {}
-    if path in skip:
-        return out
     if isinstance(value, dict):
         for k, v in value.items():
-            out.update(numbers(v, f"{path}.{_key(str(k))}", skip))
+            out.update(numbers(v, f"{path}.{_key(str(k))}"))
     elif isinstance(value, list):
         nums = [v for v in value if isinstance(v, (int, float)) and not isinstance(v, bool)]
         if len(value) > SUMMARIZED and len(nums) == len(value):
@@ -184,7 +193,7 @@ def numbers(value: Any, path: str = "$", skip: frozenset[str] = frozenset()) -> 
                         f"{path}.max": max(nums)})
         else:
             for i, v in enumerate(value):
-                out.update(numbers(v, f"{path}[{i}]", skip))
+                out.update(numbers(v, f"{path}[{i}]"))
     elif isinstance(value, (int, float)) and not isinstance(value, bool):
         out[path] = float(value)
     return out
@@ -194,10 +203,9 @@ def compare_numbers(current: dict[str, float], stored_path: Path, rtol: float, a
                     limit: int = 25) -> list[str]:
     """Numbers of ``current`` that differ from the stored ones by more than ``atol + rtol |stored|``
     (and paths present on one side only); rewrites the stored numbers when ``GPC_UPDATE_SHAPES=1``."""
-    if os.environ.get(UPDATE_ENV) == "1":
-        stored_path.write_text(json.dumps(current, indent=0, sort_keys=True) + "\n", encoding="utf-8")
+    stored = _stored(current, stored_path, indent=0)
+    if stored is None:
         return []
-    stored = json.loads(stored_path.read_text(encoding="utf-8"))
     diffs = [f"missing {p}" for p in sorted(set(stored) - set(current))]
     diffs += [f"new {p}" for p in sorted(set(current) - set(stored))]
     for p in sorted(set(stored) & set(current)):
@@ -205,6 +213,4 @@ def compare_numbers(current: dict[str, float], stored_path: Path, rtol: float, a
         same = (a == b) or (math.isfinite(a) and math.isfinite(b) and abs(a - b) <= atol + rtol * abs(a))
         if not same:
             diffs.append(f"changed {p}: {a!r} -> {b!r}")
-    if len(diffs) > limit:
-        diffs = diffs[:limit] + [f"... and {len(diffs) - limit} more"]
-    return diffs
+    return _clip(diffs, limit)

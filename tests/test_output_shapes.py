@@ -21,10 +21,9 @@ from .snapshot import UPDATE_ENV, compare, compare_numbers, flatten, mask, numbe
 
 FIXTURES = Path(__file__).parent / "fixtures"
 
-REPORT_VOLATILE = frozenset({"$.provenance", "$.meta.generated", "$.meta.run_seconds", "$.referee.made.generated",
-                             "$.referee.made.commit"})
-"""What differs between two runs of the same code: the machine and versions, the date, the run
-time, the commit."""
+REPORT_VOLATILE = frozenset({"$.provenance", "$.referee.made.commit"})
+"""What differs between two runs of the same code beyond what :func:`mask` hides (dates, numbers):
+the machine and versions, the commit."""
 
 
 def test_mask_hides_numbers_and_paths_but_keeps_names() -> None:
@@ -101,10 +100,11 @@ def test_referee_reports_keep_their_text(report_data: dict[str, Any]) -> None:
     changed sentence, a lost issue or a reordered section shows here."""
     from gpc_verify.report.referee_render import referee_latex, referee_markdown
 
-    volatile = re.compile(r"commit \S+|generated \S+|\d{4}-\d\d-\d\dT[\d:+]+")
-    _check(_lines(volatile.sub("<run>", referee_markdown(report_data))), "referee_md")
+    commit = re.compile(r"commit \S+")          # the date is masked with the numbers
+    _check(_lines(commit.sub("commit <run>", referee_markdown(report_data))), "referee_md")
     # LaTeX's line-break hints inside paths and commands are typesetting, not text
-    _check(_lines(volatile.sub("<run>", referee_latex(report_data).replace("\\allowbreak{}", ""))), "referee_tex")
+    _check(_lines(commit.sub("commit <run>", referee_latex(report_data).replace("\\allowbreak{}", ""))),
+           "referee_tex")
 
 
 class _Text(html.parser.HTMLParser):
