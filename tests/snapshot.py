@@ -98,6 +98,15 @@ def _leaf(value: str) -> str:
     return text
 
 
+def _list_keys(value: list[Any]) -> list[str]:
+    """The keys of a list's entries: ``[id]`` when every entry is an object with its own text
+    ``id`` (obligations, findings: a new entry elsewhere in the list does not rename the others),
+    ``[position]`` otherwise."""
+    ids = [v.get("id") for v in value if isinstance(v, dict)]
+    by_id = len(ids) == len(value) and all(isinstance(i, str) for i in ids) and len(set(ids)) == len(ids)
+    return [f"[{ids[i] if by_id else i}]" for i in range(len(value))]
+
+
 COUNTS = frozenset({"cases", "failures"})
 """Integer keys kept as their value: how many cases an obligation decided and how many failed are
 fixed by the profile and the seed, the same on every machine."""
@@ -121,11 +130,8 @@ def tree(value: Any, path: str = "$", skip: frozenset[str] = frozenset()) -> Any
     if isinstance(value, list):
         if value and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
             return "[numbers]"
-        ids = [v.get("id") for v in value if isinstance(v, dict)]
-        by_id = len(ids) == len(value) and all(isinstance(i, str) for i in ids) and len(set(ids)) == len(ids)
-        keys = [f"[{ids[i] if by_id else i}]" for i in range(len(value))]
-        return {k: tree(v, f"{path}{k}", skip) for k, v in zip(keys, value) if f"{path}{k}" not in skip} \
-            if value else "[]"
+        return {k: tree(v, f"{path}{k}", skip) for k, v in zip(_list_keys(value), value)
+                if f"{path}{k}" not in skip} if value else "[]"
     if isinstance(value, str):
         return _leaf(value)
     if isinstance(value, bool) or value is None:
@@ -181,19 +187,21 @@ SUMMARIZED = 50
 
 
 def numbers(value: Any, path: str = "$") -> dict[str, float]:
-    """Key path -> every number of a JSON value (booleans aside), for :func:`compare_numbers`."""
+    """Key path -> every number of a JSON value (booleans aside), for :func:`compare_numbers`; the
+    paths are spelled as :func:`flatten` spells them (a list of objects with ids indexed by id)."""
     out: dict[str, float] = {}
     if isinstance(value, dict):
         for k, v in value.items():
-            out.update(numbers(v, f"{path}.{_key(str(k))}"))
+            if k not in ROUNDOFF_KEYS:
+                out.update(numbers(v, f"{path}.{_key(str(k))}"))
     elif isinstance(value, list):
         nums = [v for v in value if isinstance(v, (int, float)) and not isinstance(v, bool)]
         if len(value) > SUMMARIZED and len(nums) == len(value):
             out.update({f"{path}.first": nums[0], f"{path}.last": nums[-1], f"{path}.min": min(nums),
                         f"{path}.max": max(nums)})
         else:
-            for i, v in enumerate(value):
-                out.update(numbers(v, f"{path}[{i}]"))
+            for k, v in zip(_list_keys(value), value):
+                out.update(numbers(v, f"{path}{k}"))
     elif isinstance(value, (int, float)) and not isinstance(value, bool):
         out[path] = float(value)
     return out

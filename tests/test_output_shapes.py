@@ -91,6 +91,54 @@ def test_report_json_keeps_its_shape(report_data: dict[str, Any]) -> None:
     _check(tree(report_data, skip=REPORT_VOLATILE), "report")
 
 
+REPORT_RTOL, REPORT_ATOL = 1e-3, 1e-7
+"""report.json's numbers are pinned to 3 significant digits, or within 1e-7 absolute: its values at
+round-off scale (residuals of exact identities, 1e-15) and the stopping points of the LMI solver
+(within its tolerance, 1e-8) lie inside the absolute part; a changed formula, constant or case
+moves a number by far more. Checked by building the report with other BLAS kernels and SIMD
+paths (OpenBLAS core types Prescott, SandyBridge and Zen, numpy without AVX2/FMA, two BLAS
+threads): apart from :data:`VOLATILE_NUMBERS`, no number moved by more than this."""
+
+VOLATILE_NUMBERS: dict[str, str] = {
+    "*.seconds": "how long an obligation ran",
+    "$.meta.run_seconds": "how long the report took",
+    "*.precision_digits": "the digits at which a certificate's rounded matrix first passes its exact check: the "
+                          "search stops on the last bits of the floating solution it rounds",
+    "$.ledger[T1.traj.vdot-identity].evidence.details.parts.*.t":
+        "the time of the largest residual of an identity that holds exactly: a maximum over round-off",
+    "$.ledger[T1.eq19].evidence.details.runs[3].*": "the pair with the largest sup-minus-final gap of a run whose "
+                                                    "gaps are all round-off (1e-15): a choice among ties",
+    "$.ledger[R1.small-gamma].evidence.details.parts.stored counterexamples re-run under the repair.details.runs[4]"
+    ".envelope_trend": "the trend fitted to a disagreement already at 1e-18: the fit of round-off",
+    "*at eps=# solution*": "an eigenvalue at the LMI solver's stopping point, on the boundary of its feasible set",
+}
+"""Numbers of report.json left out of the comparison (``*`` stands for any text), each with why it
+differs between machines for the same code."""
+
+
+def _volatile(path: str) -> bool:
+    return any(re.fullmatch(".*".join(map(re.escape, pattern.split("*"))), path) for pattern in VOLATILE_NUMBERS)
+
+
+def test_report_json_keeps_its_numbers(report_data: dict[str, Any]) -> None:
+    """Every number of report.json (evidence, thresholds, counterexamples, the referee data), to
+    :data:`REPORT_RTOL`: a result the report states does not change unless the suite does."""
+    data = {k: v for k, v in report_data.items() if k != "provenance"}
+    current = {p: v for p, v in numbers(data).items() if not _volatile(p)}
+    diffs = compare_numbers(current, FIXTURES / "report.numbers.json", REPORT_RTOL, REPORT_ATOL)
+    assert not diffs, f"report.json's numbers changed beyond rtol {REPORT_RTOL:g}, atol {REPORT_ATOL:g}:\n" + \
+        "\n".join(diffs)
+
+
+def test_volatile_numbers_name_paths_of_the_report(report_data: dict[str, Any]) -> None:
+    """Each volatile pattern still matches a number of report.json, and leaves the rest pinned."""
+    paths = list(numbers(report_data))
+    for pattern in VOLATILE_NUMBERS:
+        rx = ".*".join(map(re.escape, pattern.split("*")))
+        assert any(re.fullmatch(rx, p) for p in paths), f"{pattern} matches no number of report.json"
+    assert sum(map(_volatile, paths)) < len(paths) // 10
+
+
 def _lines(text: str) -> dict[str, Any]:
     return tree({"lines": [line for line in text.splitlines() if line.strip()]})
 
