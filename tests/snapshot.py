@@ -56,6 +56,16 @@ _DATE = re.compile(r"\d{4}-\d\d-\d\d[T ]\d\d:\d\d(?::\d\d(?:\.\d+)?)?(?:[+-]\d\d
 """A date and time (ISO 8601), the moment of a run."""
 
 
+_STATUS = r"(?:optimal|infeasible|unbounded|solved|solver_error|user_limit)(?:_inaccurate)?(?: x #)?"
+_STATUSES = re.compile(rf"\({_STATUS}(?:, {_STATUS})*;")
+"""The solvers' statuses with their counts at the head of a provenance line ("(solved x #, infeasible x #;
+scipy ..."). Whether Clarabel ends an infeasible instance near the feasibility boundary as
+``infeasible`` or ``infeasible_inaccurate`` differs between BLAS kernels for the same code (and the
+verdicts do not: an instance found infeasible either way is not designed), so the statuses are
+kept as ``<solver statuses>``; a ``status`` under a key of :data:`SOLVER_PARENTS` is kept so in JSON."""
+SOLVER_PARENTS = frozenset({"solver", "solvers"})
+
+
 def mask(text: str) -> str:
     """``text`` with dates as ``<date>``, absolute paths as ``<path>``, stand-alone numbers as ``#`` and the
     round-off-dependent "within tolerance only" note left out. A text cut at a fixed length
@@ -65,7 +75,8 @@ def mask(text: str) -> str:
     if cut:
         first = _NUMBER.search(text, 0, cut.start())
         text = text[:first.start() if first else cut.start()] + "… (cut)"
-    return _NUMBER.sub("#", _PATH.sub("<path>", _DATE.sub("<date>", _ROUNDOFF_NOTE.sub("", text))))
+    masked = _NUMBER.sub("#", _PATH.sub("<path>", _DATE.sub("<date>", _ROUNDOFF_NOTE.sub("", text))))
+    return _STATUSES.sub("(<solver statuses>;", masked)
 
 
 _BOX = re.compile(r"[\u2500-\u257f]")
@@ -125,7 +136,10 @@ def tree(value: Any, path: str = "$", skip: frozenset[str] = frozenset()) -> Any
             key = _key(str(k))
             if f"{path}.{key}" not in skip and key not in ROUNDOFF_KEYS:
                 count = key in COUNTS and isinstance(v, int) and not isinstance(v, bool)
-                out[key] = v if count else tree(v, f"{path}.{key}", skip)
+                if key == "status" and path.rsplit(".", 1)[-1].split("[")[0] in SOLVER_PARENTS and isinstance(v, str):
+                    out[key] = "<solver statuses>"
+                else:
+                    out[key] = v if count else tree(v, f"{path}.{key}", skip)
         return out
     if isinstance(value, list):
         if value and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):

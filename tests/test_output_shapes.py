@@ -36,6 +36,10 @@ def test_mask_hides_numbers_and_paths_but_keeps_names() -> None:
     assert mask("no number before the cut… (40 more characters)") == "no number before the cut… (cut)"
     assert mask("RA <= 0; tol = 1e-8; passes within tolerance only: the inequality itself fails by 3.28e-15, within "
                 "the tolerance 2e-08 (an exact check of this value would fail)") == "RA <= #; tol = #"
+    # Clarabel's status for an infeasible instance near the boundary differs between BLAS kernels
+    assert mask("CLARABEL (solved x 4, infeasible x 2, infeasible_inaccurate x 1; cvxpy 1.9) · 1 s") == \
+        mask("CLARABEL (solved x 4, infeasible x 3; cvxpy 1.9) · 1 s") == "CLARABEL (<solver statuses>; cvxpy #) · # s"
+    assert mask("the solver said infeasible (no design)") == "the solver said infeasible (no design)"
 
 
 def test_shape_keys_lists_by_id_and_leaves_by_type() -> None:
@@ -49,6 +53,8 @@ def test_shape_keys_lists_by_id_and_leaves_by_type() -> None:
     assert tree("<svg>" + "x" * 2000).startswith("sha256:")
     assert tree({"within tolerance only": [1], "k": 1}) == {"k": "int"}
     assert tree({"cases": 17, "failures": 0, "n": 3}) == {"cases": 17, "failures": 0, "n": "int"}
+    assert tree({"solver": {"status": "optimal x 2, infeasible_inaccurate x 1", "runs": 3}, "status": "refuted"}) == \
+        {"solver": {"status": "<solver statuses>", "runs": "int"}, "status": "refuted"}
 
 
 def test_numbers_are_compared_within_tolerance_and_long_lists_summarized(tmp_path: Path,
