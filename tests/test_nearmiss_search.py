@@ -1,0 +1,142 @@
+"""Near-miss tests of the search group: the user-system attack's space and refusals
+(``gpc_verify.search.attack``), the refutation records of a stored counterexample
+(``gpc_verify.search.refutes``) and the seeded hypothesis settings
+(``gpc_verify.search.reproducible``). Each test pins a boundary or a refusal a one-token change
+would move."""
+
+from __future__ import annotations
+
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import find, settings
+from hypothesis.errors import NoSuchExample
+
+from gpc_verify.core.errors import SpecError
+from gpc_verify.inputs.spec import dump_spec, loads_spec
+from gpc_verify.search import attack as ATK
+from gpc_verify.search import reproducible as R
+
+SMALL = (Path(__file__).parent / "fixtures" / "small.toml").read_text()
+FEW = settings(max_examples=300, database=None, derandomize=True)
+
+
+def _spec(edit: dict | None = None, drop: tuple[str, ...] = ()):  # type: ignore[no-untyped-def]
+    doc = tomllib.loads(SMALL)
+    for key in drop:
+        doc.pop(key)
+    for table, values in (edit or {}).items():
+        doc.setdefault(table, {}).update(values)
+    return loads_spec(dump_spec(doc))
+
+
+# --------------------------------------------------------------------------------------
+# attack: the searched space of ``falsify --spec``
+# --------------------------------------------------------------------------------------
+
+
+def test_base_case_without_x0_and_horizon_uses_a_placeholder_and_the_default_horizon() -> None:
+    case = ATK.base_case(_spec(drop=("initial", "simulation")))
+    assert case.horizon == ATK.DEFAULT_HORIZON == 20.0
+    x0 = np.asarray(case.x0)
+    assert x0.shape == (3, 2)
+    # agents spread symmetrically about 0 (not all equal), every state component the same per agent
+    assert np.array_equal(x0, np.array([[-1.0, -1.0], [0.0, 0.0], [1.0, 1.0]]))
+
+
+def test_base_case_keeps_the_specs_own_x0_and_horizon() -> None:
+    case = ATK.base_case(_spec())
+    assert case.horizon == 4.0
+    assert np.array_equal(np.asarray(case.x0), np.array([[1.0, 0.0], [-1.0, 2.0], [0.5, -1.5]]))
+
+
+def test_searched_signals_are_periods_of_two_to_max_signal_graph_indices() -> None:
+    space = ATK.spec_space(_spec())
+    longest = find(space, lambda c: len(c.signal) >= ATK.MAX_SIGNAL, settings=FEW)
+    assert len(longest.signal) == ATK.MAX_SIGNAL == 6
+    assert set(find(space, lambda c: 1 in c.signal, settings=FEW).signal) <= {0, 1}
+    with pytest.raises(NoSuchExample):
+        find(space, lambda c: not 2 <= len(c.signal) <= ATK.MAX_SIGNAL or not set(c.signal) <= {0, 1},
+             settings=FEW)
+
+
+def test_a_single_graph_spec_searches_only_the_constant_signal() -> None:
+    space = ATK.spec_space(_spec({"topology": {"graphs": [[[1, 2], [2, 3]]]}}))
+    with pytest.raises(NoSuchExample):
+        find(space, lambda c: tuple(c.signal) != (0,), settings=FEW)
+
+
+def test_searched_initial_states_stay_within_the_bound_and_reach_near_it() -> None:
+    space = ATK.spec_space(_spec())
+    bound = ATK.X0_BOUND
+    near = find(space, lambda c: float(np.max(np.abs(c.x0))) > 0.9 * bound, settings=FEW)
+    assert float(np.max(np.abs(near.x0))) <= bound
+    with pytest.raises(NoSuchExample):
+        find(space, lambda c: float(np.max(np.abs(c.x0))) > bound, settings=FEW)
+
+
+def test_the_spec_dwell_itself_is_searched() -> None:
+    space = ATK.spec_space(_spec())
+    assert find(space, lambda c: c.dwell == 0.5, settings=FEW).dwell == 0.5
+
+
+def test_base_case_and_check_claim_refuse_a_spec_without_topology() -> None:
+    spec = _spec(drop=("topology",))
+    for call in (lambda: ATK.base_case(spec), lambda: ATK.check_claim(spec, "consensus")):
+        with pytest.raises(SpecError) as e:
+            call()
+        assert e.value.field == "topology"
+
+
+def test_check_claim_refuses_a_claim_of_another_design_method_naming_the_option() -> None:
+    spec = _spec()  # theorem1
+    with pytest.raises(SpecError) as e:
+        ATK.check_claim(spec, "jx_le_jstar_corollary", option="--property")
+    assert e.value.field == "--property" and "theorem1" in str(e.value)
+    ATK.check_claim(spec, "jx_le_jstar")            # the theorem's own claim passes
+    ATK.check_claim(spec, "not_a_falsifier_claim")  # names without a falsifier claim pass
+
+
+def test_check_claim_refuses_a_linear_only_claim_for_an_agent_with_f() -> None:
+    nonlinear = _spec({"agent": {"f": ["0", "0.1*sin(x1)"], "lipschitz": 0.1}})
+    with pytest.raises(SpecError) as e:
+        ATK.check_claim(nonlinear, "vdot_identity")
+    assert e.value.field == "--claim" and "linear" in str(e.value)
+    ATK.check_claim(_spec(), "vdot_identity")   # the linear agent passes
+    ATK.check_claim(nonlinear, "consensus")     # a claim for every agent passes
+
+
+def test_falsify_spec_refuses_an_unknown_claim_naming_the_option() -> None:
+    with pytest.raises(SpecError) as e:
+        ATK.falsify_spec(_spec(), "no_such_claim", budget=1)
+    assert e.value.field == "--claim" and "consensus" in str(e.value)
+
+
+# --------------------------------------------------------------------------------------
+# reproducible: seeded settings and the re-entrant control
+# --------------------------------------------------------------------------------------
+
+
+def test_settings_for_never_runs_fewer_than_one_example() -> None:
+    assert R.settings_for(0).max_examples == 1
+    assert R.settings_for(1).max_examples == 1
+    assert R.settings_for(2).max_examples == 2
+
+
+def test_settings_for_extra_keys_override_the_defaults() -> None:
+    s = R.settings_for(3, max_examples=9)
+    assert s.max_examples == 9 and s.database is None
+
+
+def test_controlled_restores_the_pool_after_an_error_inside() -> None:
+    from hypothesis.internal.conjecture import providers
+
+    before = providers._get_local_constants
+    with pytest.raises(RuntimeError):
+        with R.controlled():
+            with R.controlled():
+                raise RuntimeError("boom")
+    assert providers._get_local_constants is before and not R.is_controlled()
+    assert R._depth == 0
