@@ -140,3 +140,45 @@ def test_controlled_restores_the_pool_after_an_error_inside() -> None:
                 raise RuntimeError("boom")
     assert providers._get_local_constants is before and not R.is_controlled()
     assert R._depth == 0
+
+
+# --------------------------------------------------------------------------------------
+# campaign: refusals and the shrinking of a failing case
+# --------------------------------------------------------------------------------------
+
+
+def test_campaign_refuses_an_out_path_that_is_a_file(tmp_path: Path) -> None:
+    from gpc_verify.search.campaign import run_campaign
+
+    f = tmp_path / "taken"
+    f.write_text("x")
+    with pytest.raises(SpecError) as e:
+        run_campaign("v_nonincreasing", 1, out=f)
+    assert e.value.field == "--out" and "not a directory" in str(e.value)
+    for bad in (True, 1.0, -1):
+        with pytest.raises(SpecError) as e:
+            run_campaign("v_nonincreasing", bad)  # type: ignore[arg-type]
+        assert e.value.field == "--cases"
+
+
+def test_shrinking_keeps_each_step_only_while_the_case_fails() -> None:
+    """Case 0 of seed 11 of ``v_nonincreasing`` fails (V jumps up on a reset edge); rounding, x0 to one
+    decimal and one halving of the horizon (0.6 -> 0.3, dwell 0.1) keep it failing, the next halving
+    (0.15) does not, so the shrunk spec's horizon is 0.3."""
+    from gpc_verify.search.campaign import draw_case, shrink_case
+
+    case = draw_case("v_nonincreasing", 11, 0)
+    assert case.dwell == pytest.approx(0.1) and case.horizon == pytest.approx(0.6)
+    s = shrink_case("v_nonincreasing", 11, 0)
+    assert s["still_fails"] is True
+    assert s["shrink_steps"] == ["rounded", "x0 to 1 decimal", "horizon 0.3"]
+    assert s["spec"]["simulation"]["horizon"] == pytest.approx(0.3)
+    assert s["margin"] < 0 and s["margin_before_shrink"] < 0
+    notes = s["spec"]["notes"]
+    assert "case 0 of seed 11" in notes and "after shrinking (rounded, x0 to 1 decimal" in notes
+
+
+def test_status_counts_are_sorted_by_status() -> None:
+    from gpc_verify.search.campaign import _count
+
+    assert list(_count(["too_short", "ok", "ok", "diverged"]).items()) == [("diverged", 1), ("ok", 2), ("too_short", 1)]
