@@ -182,3 +182,66 @@ def test_status_counts_are_sorted_by_status() -> None:
     from gpc_verify.search.campaign import _count
 
     assert list(_count(["too_short", "ok", "ok", "diverged"]).items()) == [("diverged", 1), ("ok", 2), ("too_short", 1)]
+
+
+# --------------------------------------------------------------------------------------
+# strategies: inclusive grid bounds and refusals
+# --------------------------------------------------------------------------------------
+
+
+def _values(strategy) -> set:  # type: ignore[no-untyped-def]
+    """Every value a sampled-from strategy draws (300 derandomized examples cover the small grids)."""
+    seen: set = set()
+
+    def collect(v) -> bool:  # type: ignore[no-untyped-def]
+        seen.add(v)
+        return False
+
+    with pytest.raises(NoSuchExample):
+        find(strategy, collect, settings=FEW)
+    return seen
+
+
+def test_grid_values_include_the_bound_itself_and_nothing_beyond() -> None:
+    from gpc_verify.search import strategies as gs
+
+    assert _values(gs.grid_values(1.0)) == {0.0, 1.0, -1.0, 0.5, -0.5}
+    assert _values(gs.grid_values(1.0, nonzero=True)) == {1.0, -1.0, 0.5, -0.5}
+    assert _values(gs.grid_values(1.0, positive=True)) == {1.0, 0.5}
+    assert _values(gs.grid_values(1.0, negative=True)) == {-1.0, -0.5}
+    with pytest.raises(ValueError, match="no grid value"):
+        gs.grid_values(0.4, positive=True)
+
+
+def test_gamma_and_epsilon_ranges_are_inclusive_and_an_empty_range_is_refused() -> None:
+    from gpc_verify.search import strategies as gs
+
+    assert _values(gs.gammas(0.1, 0.2)) == {0.1, 0.2}
+    assert _values(gs.gammas(20.0, 50.0)) == {20.0, 50.0}
+    assert _values(gs.epsilons(0.2, 0.5)) == {0.2, 0.5}
+    assert _values(gs.epsilons(20.0, 50.0)) == {20.0, 50.0}
+    with pytest.raises(ValueError, match="no gamma"):
+        gs.gammas(60.0, 70.0)
+    with pytest.raises(ValueError, match="no epsilon"):
+        gs.epsilons(0.3, 0.4)
+
+
+def test_initial_states_move_one_agent_off_a_consensus_draw_unless_allowed() -> None:
+    from gpc_verify.search import strategies as gs
+
+    moved = find(gs.initial_states(2, 1, bound=0.0), lambda x: True, settings=FEW)
+    assert np.array_equal(moved, np.array([[1.0], [0.0]]))
+    kept = find(gs.initial_states(2, 1, bound=0.0, nonconsensus=False), lambda x: True, settings=FEW)
+    assert np.array_equal(kept, np.zeros((2, 1)))
+
+
+def test_spd_matrices_refuse_a_condition_bound_below_one_and_give_a_scaled_identity_at_one() -> None:
+    from gpc_verify.search import strategies as gs
+
+    with pytest.raises(ValueError, match="max_cond"):
+        find(gs.spd_matrices(2, max_cond=0.5), lambda q: True, settings=FEW)
+    # condition number 1: S + cI is the identity whatever S is drawn (lambda_min shifted to 1)
+    with pytest.raises(NoSuchExample):
+        find(gs.spd_matrices(3, max_cond=1.0, scale=2.0), lambda q: not np.array_equal(q, 2.0 * np.eye(3)),
+             settings=FEW)
+    assert gs.smallest_shift(0.0, 0.0, 1.0) == 1.0 and gs.smallest_shift(2.0, 2.0, 1.0) == -1.0
