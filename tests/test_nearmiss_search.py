@@ -56,6 +56,7 @@ def test_searched_signals_are_periods_of_two_to_max_signal_graph_indices() -> No
     space = ATK.spec_space(_spec())
     longest = find(space, lambda c: len(c.signal) >= ATK.MAX_SIGNAL, settings=FEW)
     assert len(longest.signal) == ATK.MAX_SIGNAL == 6
+    assert len(find(space, lambda c: len(c.signal) <= 2, settings=FEW).signal) == 2
     assert set(find(space, lambda c: 1 in c.signal, settings=FEW).signal) <= {0, 1}
     with pytest.raises(NoSuchExample):
         find(space, lambda c: not 2 <= len(c.signal) <= ATK.MAX_SIGNAL or not set(c.signal) <= {0, 1},
@@ -70,7 +71,8 @@ def test_a_single_graph_spec_searches_only_the_constant_signal() -> None:
 
 def test_searched_initial_states_stay_within_the_bound_and_reach_near_it() -> None:
     space = ATK.spec_space(_spec())
-    bound = ATK.X0_BOUND
+    bound = 3.0  # the documented range [-3, 3] of ``falsify --spec``
+    assert ATK.X0_BOUND == bound
     near = find(space, lambda c: float(np.max(np.abs(c.x0))) > 0.9 * bound, settings=FEW)
     assert float(np.max(np.abs(near.x0))) <= bound
     with pytest.raises(NoSuchExample):
