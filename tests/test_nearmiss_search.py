@@ -247,3 +247,80 @@ def test_spd_matrices_refuse_a_condition_bound_below_one_and_give_a_scaled_ident
         find(gs.spd_matrices(3, max_cond=1.0, scale=2.0), lambda q: not np.array_equal(q, 2.0 * np.eye(3)),
              settings=FEW)
     assert gs.smallest_shift(0.0, 0.0, 1.0) == 1.0 and gs.smallest_shift(2.0, 2.0, 1.0) == -1.0
+
+
+# --------------------------------------------------------------------------------------
+# graph_strategies: refusals and boundaries of the graph, dwell and signal strategies
+# --------------------------------------------------------------------------------------
+
+
+def test_node_counts_accept_two_agents_and_refuse_fewer_or_an_empty_range() -> None:
+    from gpc_verify.search import graph_strategies as gg
+
+    assert _values(gg.node_counts(2, 2)) == {2}
+    assert _values(gg.node_counts(2, 3)) == {2, 3}
+    for lo, hi in ((1, 4), (4, 3)):
+        with pytest.raises(ValueError, match="min_n"):
+            gg.node_counts(lo, hi)
+
+
+def test_prufer_decode_refuses_a_sequence_of_the_wrong_length() -> None:
+    from gpc_verify.search import graph_strategies as gg
+
+    assert gg.prufer_decode([], 2) == ((0, 1),)
+    assert gg.prufer_decode([1], 3) == ((0, 1), (1, 2))
+    with pytest.raises(ValueError, match="length 1"):
+        gg.prufer_decode([0, 1], 3)
+
+
+def test_cycles_close_the_ring_from_three_agents_on() -> None:
+    from gpc_verify.search import graph_strategies as gg
+
+    assert _values(gg.cycles(n=2)) == {((0, 1),)}
+    assert _values(gg.cycles(n=3)) == {((0, 1), (0, 2), (1, 2))}
+    assert all(len(g) == 4 for g in _values(gg.cycles(n=4)))
+
+
+def test_random_graph_density_outside_zero_one_is_refused() -> None:
+    from gpc_verify.search import graph_strategies as gg
+
+    for bad in (-0.25, 1.25):
+        with pytest.raises(ValueError, match="density"):
+            find(gg.random_connected_graphs(n=4, density=bad), lambda g: True, settings=FEW)
+    # a half density adds some, never all, of the pairs missing from the tree over many draws
+    sizes = {len(g) for g in _values(gg.random_connected_graphs(n=5, density=0.5))}
+    assert min(sizes) == 4 and max(sizes) <= 10 and len(sizes) > 2
+
+
+def test_two_agent_switching_sets_are_a_single_graph_when_distinct() -> None:
+    from gpc_verify.search import graph_strategies as gg
+
+    assert {len(s) for s in _values(gg.graph_sets(n=2, min_size=2, max_size=3))} == {1}
+    assert {len(s) for s in _values(gg.graph_sets(n=2, min_size=2, max_size=2, distinct=False))} == {2}
+    assert max(len(s) for s in _values(gg.graph_sets(n=4, min_size=3, max_size=3))) == 3
+
+
+def test_dwell_time_grids_split_at_fast_switching_and_their_ranges_are_inclusive() -> None:
+    from gpc_verify.search import graph_strategies as gg
+
+    assert _values(gg.dwell_times(fast=True)) == {0.05, 0.1, 0.2}
+    assert _values(gg.dwell_times(fast=False)) == {0.5, 1.0, 2.0, 5.0}
+    assert _values(gg.dwell_times()) == {0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0}
+    assert _values(gg.dwell_times(min_dwell=0.1, max_dwell=0.5)) == {0.1, 0.2, 0.5}
+    with pytest.raises(ValueError, match="no dwell time"):
+        gg.dwell_times(min_dwell=0.3, max_dwell=0.4)
+
+
+def test_switching_signal_styles_and_refusals() -> None:
+    from gpc_verify.search import graph_strategies as gg
+
+    assert _values(gg.switching_signals(3, style="cyclic")) == {(0, 1, 2)}
+    assert _values(gg.switching_signals(2, style="single")) == {(0,), (1,)}
+    lengths = {len(s) for s in _values(gg.switching_signals(2, max_intervals=4, style="random"))}
+    assert lengths == {1, 2, 3, 4}
+    runs = _values(gg.switching_signals(1, style="long_runs"))
+    assert min(len(s) for s in runs) == 3 and max(len(s) for s in runs) <= 40
+    with pytest.raises(ValueError, match="n_graphs"):
+        find(gg.switching_signals(0, style="single"), lambda s: True, settings=FEW)
+    with pytest.raises(ValueError, match="unknown style"):
+        find(gg.switching_signals(2, style="zigzag"), lambda s: True, settings=FEW)
