@@ -287,6 +287,8 @@ def test_random_graph_density_outside_zero_one_is_refused() -> None:
     for bad in (-0.25, 1.25):
         with pytest.raises(ValueError, match="density"):
             find(gg.random_connected_graphs(n=4, density=bad), lambda g: True, settings=FEW)
+    assert {len(g) for g in _values(gg.random_connected_graphs(n=4, density=0.0))} == {3}   # trees only
+    assert _values(gg.random_connected_graphs(n=3, density=1.0)) == {((0, 1), (0, 2), (1, 2))}
     # a half density adds some, never all, of the pairs missing from the tree over many draws
     sizes = {len(g) for g in _values(gg.random_connected_graphs(n=5, density=0.5))}
     assert min(sizes) == 4 and max(sizes) <= 10 and len(sizes) > 2
