@@ -326,3 +326,23 @@ def test_switching_signal_styles_and_refusals() -> None:
         find(gg.switching_signals(0, style="single"), lambda s: True, settings=FEW)
     with pytest.raises(ValueError, match="unknown style"):
         find(gg.switching_signals(2, style="zigzag"), lambda s: True, settings=FEW)
+
+
+# --------------------------------------------------------------------------------------
+# falsify: the JSON record of a search (``gpc-verify falsify --json``)
+# --------------------------------------------------------------------------------------
+
+
+def test_falsify_result_json_names_every_field_a_reader_uses(tmp_path: Path) -> None:
+    from gpc_verify.search.falsify import FalsifyResult
+
+    counts = {"passed": 2, "failed": 1, "inconclusive": 0, "skipped": 0}
+    res = FalsifyResult("consensus", -0.5, 3, {"title": "t"}, 7, "theorem1", refuted=True, tolerance=1e-6,
+                        details={"search_margin": -0.5}, path=tmp_path / "c.toml", counts=counts, confirmed=True)
+    data = res.to_json()
+    assert data == {"claim": "consensus", "best_margin": -0.5, "evaluations": 3, "refuted": True,
+                    "verdict": "refuted", "counts": counts, "tolerance": 1e-6, "seed": 7, "method": "theorem1",
+                    "counterexample_spec": {"title": "t"}, "details": {"search_margin": -0.5},
+                    "path": str(tmp_path / "c.toml")}
+    none = FalsifyResult("consensus", 0.25, 1, None, 0, "m", counts={**counts, "failed": 0, "passed": 1}).to_json()
+    assert none["path"] is None and none["refuted"] is False and none["verdict"] == "holds"
