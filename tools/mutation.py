@@ -92,10 +92,16 @@ TARGETS: dict[str, list[str]] = {
     "gpc_verify/inputs/method.py": ["tests/test_spec.py"],
     "gpc_verify/inputs/lipschitz.py": ["tests/test_spec.py"],
     "gpc_verify/inputs/limits.py": ["tests/test_cli.py"],
-    "gpc_verify/search/falsify.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
+    "gpc_verify/search/falsify.py": ["tests/test_nearmiss_search.py", "tests/test_falsify_units.py",
+                                     "tests/test_falsify.py", "tests/test_hardening.py"],
     "gpc_verify/search/cases.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
     "gpc_verify/search/margins.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
     "gpc_verify/search/properties.py": ["tests/test_falsify_units.py", "tests/test_properties.py"],
+    "gpc_verify/search/attack.py": ["tests/test_nearmiss_search.py"],
+    "gpc_verify/search/campaign.py": ["tests/test_nearmiss_search.py"],
+    "gpc_verify/search/strategies.py": ["tests/test_nearmiss_search.py"],
+    "gpc_verify/search/graph_strategies.py": ["tests/test_nearmiss_search.py"],
+    "gpc_verify/search/reproducible.py": ["tests/test_nearmiss_search.py"],
 }
 """Module -> the test files run against its mutants (its own tests and the near-miss tests)."""
 
