@@ -346,3 +346,30 @@ def test_falsify_result_json_names_every_field_a_reader_uses(tmp_path: Path) -> 
                     "path": str(tmp_path / "c.toml")}
     none = FalsifyResult("consensus", 0.25, 1, None, 0, "m", counts={**counts, "failed": 0, "passed": 1}).to_json()
     assert none["path"] is None and none["refuted"] is False and none["verdict"] == "holds"
+
+
+# --------------------------------------------------------------------------------------
+# cases: a spec as a falsifier case
+# --------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("drop, field", [(("topology",), "topology"), (("initial",), "initial.x0"),
+                                         (("simulation",), "simulation.horizon")])
+def test_case_from_spec_names_the_missing_section(drop: tuple[str, ...], field: str) -> None:
+    from gpc_verify.search.cases import case_from_spec
+
+    with pytest.raises(SpecError) as e:
+        case_from_spec(_spec(drop=drop))
+    assert e.value.field == field and "section missing" in str(e.value)
+
+
+def test_case_from_spec_keeps_the_spec_and_takes_a_given_x0_and_horizon() -> None:
+    from gpc_verify.search.cases import case_from_spec
+
+    spec = _spec({"protocol": {"reset": "keep"}})
+    case = case_from_spec(spec)
+    assert case.horizon == 4.0 and case.dwell == 0.5 and case.method == "theorem1" and case.gamma == 2.0
+    assert case.reset == "keep" and case.graphs == tuple(tuple(g) for g in spec.topology.graphs)
+    x0 = np.zeros((3, 2))
+    moved = case_from_spec(_spec(drop=("initial", "simulation")), x0=x0, horizon=1.5)
+    assert moved.horizon == 1.5 and np.array_equal(moved.x0, x0)
