@@ -373,3 +373,28 @@ def test_case_from_spec_keeps_the_spec_and_takes_a_given_x0_and_horizon() -> Non
     x0 = np.zeros((3, 2))
     moved = case_from_spec(_spec(drop=("initial", "simulation")), x0=x0, horizon=1.5)
     assert moved.horizon == 1.5 and np.array_equal(moved.x0, x0)
+
+
+def test_a_cases_spec_records_a_reset_rule_other_than_the_papers() -> None:
+    """A case's spec file (the counterexample a reader re-runs) names ``[protocol] reset`` when the
+    rule is not the paper's ``w = 1`` (``one``), and only then; the file re-reads to the same rule."""
+    from gpc_verify.search.cases import case_from_spec
+
+    keep = case_from_spec(_spec({"protocol": {"reset": "keep"}})).spec_dict()
+    assert keep["protocol"] == {"reset": "keep"}
+    assert loads_spec(dump_spec(keep)).reset == "keep"
+    one = case_from_spec(_spec()).spec_dict()
+    assert "protocol" not in one and loads_spec(dump_spec(one)).reset == "one"
+
+
+def test_q_of_the_default_condition_bound_never_exceeds_ten() -> None:
+    """``spd_matrices`` draws ``Q`` with condition number at most 10 by default (its docstring); the
+    bound binds only for wide eigenvalue spreads of the grid matrix ``S``, so on six states."""
+    from gpc_verify.search import strategies as gs
+
+    def cond(q: np.ndarray) -> float:
+        lam = np.linalg.eigvalsh(q)
+        return float(lam[-1] / lam[0])
+
+    with pytest.raises(NoSuchExample):
+        find(gs.spd_matrices(6), lambda q: cond(q) > 10.0 * (1 + 1e-9), settings=FEW)
