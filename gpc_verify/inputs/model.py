@@ -238,7 +238,9 @@ def _to_sympy(node: ast.AST, xs: Sequence[sp.Symbol]) -> sp.Expr:
     if isinstance(node, ast.Expression):
         return _to_sympy(node.body, xs)
     if isinstance(node, ast.Constant):
-        return sp.nsimplify(repr(node.value)) if isinstance(node.value, float) else sp.Integer(node.value)
+        # a float literal enters as its shortest decimal, exactly (nsimplify would guess 1/3 for
+        # 0.3333333333333333 or sqrt(2) for 1.4142135623730951, and turn 1e-32 into 0)
+        return sp.Rational(repr(node.value)) if isinstance(node.value, float) else sp.Integer(node.value)
     if isinstance(node, ast.Name):
         if node.id in _CONSTS:
             return getattr(sp, str(_CONSTS[node.id][0]))
