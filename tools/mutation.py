@@ -134,6 +134,11 @@ EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
     ("gpc_verify/run/integrate.py", "_recording_plan",
      "cap = max(2, min(int(max_samples), int(_MAX_STORED_ENTRIES // max(ny, 1))))", "max(ny, 1)", "max(ny, 2)"):
         "the state size ny = d + N d + P + accumulators is at least 7",
+    ("gpc_verify/run/integrate.py", "_integrate",
+     "if row + len(sel) > len(Ystore):   # only if the integrator returned another grid",
+     "row + len(sel) > len(Ystore)", "row + len(sel) >= len(Ystore)"):
+        "at equality the store is rebuilt at its own size (its first row rows copied, the rest written "
+        "next): the same array, only reallocated",
     ("gpc_verify/run/weights.py", "_weights.positions",
      "return np.asarray(pair_position(N, arr[:, 0], arr[:, 1]), np.intp).reshape(-1)", "-1", "-2"):
         "numpy's reshape takes any negative size as the one inferred dimension",
