@@ -44,3 +44,88 @@ def test_the_rounded_bound_of_an_irrational_constant_just_inside_and_outside(exp
     """The bound of a constant that is not rational (50-digit value) is rounded outwards by
     1e-40 relative: a constant 1.5e-40 below the declared mu is proved, one above it never is."""
     assert (_status(expr, 2.0) == "proved") is proved
+
+
+# ------------------------------------------------------------------ resource limits
+
+
+def test_parse_size_units_and_refusals() -> None:
+    from gpc_verify.inputs.limits import parse_size
+
+    assert parse_size("2G") == 2 * 10**9
+    assert parse_size("500M") == 500 * 10**6
+    assert parse_size("10kB") == 10**4
+    assert parse_size("1T") == 10**12
+    assert parse_size("1e9") == 10**9
+    assert parse_size(" 7 ") == 7
+    for bad, msg in (("0", "must be > 0"), ("-1M", "must be > 0"), ("inf", "must be > 0"),
+                     ("lots", "not a size"), ("", "not a size")):
+        with pytest.raises(ValueError, match=msg):
+            parse_size(bad)
+
+
+def test_interval_count_saturates_and_is_at_least_one() -> None:
+    from gpc_verify.inputs.limits import n_intervals
+
+    assert n_intervals(0.1, 1.0) == 1
+    assert n_intervals(1.0, 1.0) == 1 and n_intervals(1.5, 1.0) == 2
+    assert n_intervals(1e31, 1.0) == 10**30
+    assert n_intervals(float("inf"), 1.0) == 10**30
+    assert n_intervals(1e29, 1.0) < 10**30
+
+
+@pytest.mark.parametrize("dwell, field", [(0.9e-6, "topology.dwell"), (1e-6, "simulation.horizon"),
+                                          (0.5, "simulation.horizon")])
+def test_too_many_intervals_blame_the_dwell_only_when_it_is_tiny(dwell: float, field: str) -> None:
+    """A sub-microsecond dwell time is named as the cause; otherwise the horizon is."""
+    from gpc_verify.core.errors import SpecError
+    from gpc_verify.inputs.limits import Limits, check_interval_count
+
+    limits = Limits(max_intervals=10)
+    check_interval_count(10 * dwell, dwell, limits)
+    with pytest.raises(SpecError, match="exceed the limit 10") as e:
+        check_interval_count(11 * dwell, dwell, limits)
+    assert e.value.field == field
+
+
+def test_estimate_counts_the_tracked_weights() -> None:
+    """The recorded state is ``d + N d + P + 3`` with ``P`` the union of the edges, or every pair."""
+    from gpc_verify.inputs.limits import estimate
+    from gpc_verify.inputs.resources import bundled_path
+    from gpc_verify.inputs.spec import load_spec
+
+    spec = load_spec(bundled_path("counterexample", "consensus_resets"))
+    N, d = int(spec.x0.shape[0]), int(spec.agent.d)
+    union = len({e for g in spec.topology.graphs for e in g})
+    est, pairs = estimate(spec), estimate(spec, pair_weights=True)
+    assert est.state_size == d + N * d + union + 3
+    assert pairs.state_size == d + N * d + N * (N - 1) // 2 + 3
+    assert est.samples == est.intervals * 21 and estimate(spec, samples_per_interval=4).samples == est.intervals * 5
+    assert est.memory_bytes == 8 * est.samples * (est.state_size + N * d + union + 8)
+    assert est.steps >= est.intervals
+
+
+# ------------------------------------------------------------------ bundled files
+
+
+def test_locators_of_bundled_files() -> None:
+    from pathlib import Path
+
+    from gpc_verify.core.errors import SpecError
+    from gpc_verify.inputs import resources as R
+
+    assert R.is_locator("example:example1") and R.is_locator("counterexample:consensus_resets")
+    for text in ("example:", "examples:example1", "example1.toml", "example:sub/x", "C:/specs/x.toml"):
+        assert not R.is_locator(text)
+    p = R.bundled_path("example", "example1.toml")
+    assert p == R.bundled_path("example", "example1") == R.resolve_spec_argument("example:example1")
+    assert R.locator(p) == "example:example1"
+    assert R.locator(Path("example1.toml")) is None
+    assert R.resolve_spec_argument("specs/mine.toml") == Path("specs/mine.toml")
+    names = [f.stem for f in R.bundled_files("counterexample")]
+    assert names == sorted(names) and "consensus_resets" in names
+    with pytest.raises(SpecError, match="no bundled example named 'nope'; known: example1") as e:
+        R.bundled_path("example", "nope")
+    assert e.value.field == "spec"
+    with pytest.raises(ValueError, match="unknown kind"):
+        R.bundled_files("figure")
