@@ -51,3 +51,54 @@ def test_decimated_recording_counts_the_samples_it_kept(max_samples: int) -> Non
     # the run still ends at the horizon with the full run's final state
     assert res.t[-1] == full.t[-1] == 2.0
     np.testing.assert_array_equal(res.x[-1], full.x[-1])
+
+
+def _design(**kw: object) -> Design:
+    args: dict = {"method": "given", "gamma": None, "epsilon": None, "R": None, "K_u": np.array([[1.0]]),
+                  "K_w": np.array([[1.0]]), "checks": [], "solver": {}}
+    args.update(kw)
+    return Design(**args)
+
+
+@pytest.mark.parametrize("change, field, message", [
+    ({"A": np.ones((1, 2))}, "agent.A", "square"),
+    ({"A": np.ones((0, 0))}, "agent.A", "square"),
+    ({"B": np.ones((2, 1))}, "agent.B", r"expected \(1, p\)"),
+    ({"B": np.ones((1, 0))}, "agent.B", r"expected \(1, p\)"),
+    ({"Q": np.eye(2)}, "cost.Q", "expected 1 x 1"),
+    ({"Q": [[float("nan")]]}, "cost.Q", "non-finite"),
+    ({"Q": "big"}, "cost.Q", "matrix of numbers"),
+    ({"design": _design(R=np.eye(2))}, "design.R", "expected 1 x 1"),
+    ({"design": _design(gamma=0.0)}, "design.gamma", "> 0"),
+    ({"design": _design(gamma="five")}, "design.gamma", "must be a number"),
+    ({"design": _design(epsilon=-1.0)}, "design.epsilon", "> 0"),
+    ({"design": _design(K_w=[[float("inf")]])}, "design.K_w", "non-finite"),
+    ({"x0": "far"}, "initial.x0", "N x d matrix"),
+    ({"horizon": "long"}, "simulation.horizon", "must be a number"),
+    ({"atol": float("inf")}, "simulation.atol", "> 0"),
+    ({"samples_per_interval": 0}, "simulation.samples_per_interval", ">= 1"),
+    ({"samples_per_interval": True}, "simulation.samples_per_interval", ">= 1"),
+    ({"samples_per_interval": 2.0}, "simulation.samples_per_interval", ">= 1"),
+    ({"reset": "never"}, "protocol.reset", "must be one of"),
+])
+def test_each_simulation_input_is_refused_by_name(change: dict, field: str, message: str) -> None:
+    from types import SimpleNamespace
+
+    from gpc_verify.core.errors import SpecError
+
+    args: dict = {"A": np.array([[0.1]]), "B": np.ones((1, 1)), "Q": np.eye(1), "design": _given(), "x0": X0,
+                  "horizon": 2.0}
+    opts: dict = {}
+    for k, v in change.items():
+        (args if k in args else opts)[k] = v
+    agent = SimpleNamespace(A=args["A"], B=args["B"], f=None)
+    with pytest.raises(SpecError, match=message) as e:
+        simulate(agent, args["Q"], args["design"], TOP, args["x0"], args["horizon"], **opts)  # type: ignore[arg-type]
+    assert e.value.field == field
+
+
+def test_one_row_gains_may_be_given_flat_and_the_boundaries_are_accepted() -> None:
+    """A 1 x d gain may be written as a flat list; samples_per_interval = 1 and a numpy integer work."""
+    res = simulate(Agent(np.array([[0.1]]), np.ones((1, 1))), np.eye(1), _design(K_u=[1.0]), TOP, X0, 2.0,
+                   samples_per_interval=np.int64(1))
+    assert len(res.t) == 4 * 2 and res.integrator["samples_per_interval"] == 1
