@@ -129,3 +129,53 @@ def test_locators_of_bundled_files() -> None:
     assert e.value.field == "spec"
     with pytest.raises(ValueError, match="unknown kind"):
         R.bundled_files("figure")
+
+
+# ------------------------------------------------------------------ matrix and number checks
+
+
+@pytest.mark.parametrize("scale", [1.0, 1e-3, 1e4])
+def test_symmetry_tolerance_just_inside_and_just_outside(scale: float) -> None:
+    """A float matrix is symmetric to ``rtol * max(1, max|M|)``: an asymmetry of half that passes
+    (and the symmetric part is returned), twice that is refused, naming the field."""
+    import numpy as np
+
+    from gpc_verify.core.errors import SpecError
+    from gpc_verify.core.tolerances import INPUT_SYMMETRY_RTOL as RTOL
+    from gpc_verify.core.validate import check_spd, check_symmetric
+
+    M = scale * np.array([[2.0, 1.0], [1.0, 2.0]])
+    allowed = RTOL * max(1.0, 2.0 * scale)
+    inside = M.copy()
+    inside[1, 0] += allowed / 2
+    S = check_symmetric("cost.Q", inside)
+    assert np.array_equal(S, S.T) and S[0, 1] == (inside[0, 1] + inside[1, 0]) / 2
+    check_spd("cost.Q", inside)
+    outside = M.copy()
+    outside[1, 0] += 2 * allowed
+    with pytest.raises(SpecError, match=r"must be symmetric \(Q\^T = Q\)") as e:
+        check_symmetric("cost.Q", outside)
+    assert e.value.field == "cost.Q"
+
+
+def test_positive_definite_boundary_and_number_boundaries() -> None:
+    import numpy as np
+
+    from gpc_verify.core.errors import SpecError
+    from gpc_verify.core.validate import check_number, check_spd
+
+    check_spd("cost.Q", np.diag([1.0, 1e-9]))
+    with pytest.raises(SpecError, match="positive definite; smallest eigenvalue is 0") as e:
+        check_spd("cost.Q", np.diag([1.0, 0.0]))
+    assert e.value.field == "cost.Q"
+    assert check_number("design.gamma", 1e-300, positive=True) == 1e-300
+    assert check_number("agent.lipschitz", 0.0, nonneg=True) == 0.0
+    assert check_number("x", -1.0) == -1.0 and check_number("x", np.int64(3)) == 3.0
+    with pytest.raises(SpecError, match="must be > 0, got 0"):
+        check_number("design.gamma", 0.0, positive=True)
+    with pytest.raises(SpecError, match="must be >= 0, got -1e-300"):
+        check_number("agent.lipschitz", -1e-300, nonneg=True)
+    with pytest.raises(SpecError, match="must be finite"):
+        check_number("design.gamma", float("-inf"))
+    with pytest.raises(SpecError, match="must be a number, got bool"):
+        check_number("design.gamma", False)

@@ -100,6 +100,7 @@ TARGETS: dict[str, list[str]] = {
     "gpc_verify/inputs/lipschitz.py": ["tests/test_spec.py", "tests/test_nearmiss_inputs.py"],
     "gpc_verify/inputs/limits.py": ["tests/test_cli.py", "tests/test_nearmiss_inputs.py"],
     "gpc_verify/inputs/resources.py": ["tests/test_nearmiss_inputs.py"],
+    "gpc_verify/core/validate.py": ["tests/test_validate.py", "tests/test_nearmiss_inputs.py"],
     "gpc_verify/search/falsify.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
     "gpc_verify/search/cases.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
     "gpc_verify/search/margins.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
