@@ -102,3 +102,49 @@ def test_one_row_gains_may_be_given_flat_and_the_boundaries_are_accepted() -> No
     res = simulate(Agent(np.array([[0.1]]), np.ones((1, 1))), np.eye(1), _design(K_u=[1.0]), TOP, X0, 2.0,
                    samples_per_interval=np.int64(1))
     assert len(res.t) == 4 * 2 and res.integrator["samples_per_interval"] == 1
+
+
+_SPEC = """
+[agent]
+A = [[0.1]]
+B = [[1.0]]
+[cost]
+Q = [[1.0]]
+[design]
+method = "theorem1"
+gamma = 2.0
+[topology]
+graphs = [[[1, 2], [2, 3]], [[1, 2], [2, 3], [1, 3]]]
+dwell = 0.5
+signal = [0, 1]
+[initial]
+x0 = [[1.0], [-2.0], [0.5]]
+[simulation]
+horizon = 2.0
+"""
+
+
+def test_the_pipeline_passes_the_spec_tolerances_and_reset_rule() -> None:
+    """``gpc-verify simulate`` integrates with the spec's ``[simulation]`` tolerances and its
+    ``protocol.reset``; without them, with the simulator's defaults."""
+    from gpc_verify.run.pipeline import run_text
+
+    plain = run_text(_SPEC).simulation.integrator
+    assert (plain["rtol"], plain["atol"], plain["reset"]) == (1e-9, 1e-11, "one")
+    text = _SPEC + "rtol = 1e-7\natol = 1e-10\n[protocol]\nreset = \"hold\"\n"
+    given = run_text(text).simulation.integrator
+    assert (given["rtol"], given["atol"], given["reset"]) == (1e-7, 1e-10, "hold")
+
+
+def test_run_file_caches_by_path_and_content(tmp_path) -> None:
+    from gpc_verify.run.pipeline import clear, run_file
+
+    p = tmp_path / "s.toml"
+    p.write_text(_SPEC)
+    first = run_file(p)
+    assert run_file(p) is first
+    p.write_text(_SPEC.replace("horizon = 2.0", "horizon = 1.0"))
+    second = run_file(p)
+    assert second is not first and second.spec.horizon == 1.0
+    clear()
+    assert run_file(p) is not second
