@@ -96,6 +96,9 @@ TARGETS: dict[str, list[str]] = {
     "gpc_verify/search/cases.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
     "gpc_verify/search/margins.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
     "gpc_verify/search/properties.py": ["tests/test_falsify_units.py", "tests/test_properties.py"],
+    "gpc_verify/search/boundary.py": ["tests/test_nearmiss_boundary.py", "tests/test_boundary.py"],
+    "gpc_verify/search/linearization.py": ["tests/test_nearmiss_boundary.py", "tests/test_boundary.py"],
+    "gpc_verify/search/side_checks.py": ["tests/test_nearmiss_boundary.py", "tests/test_boundary.py"],
 }
 """Module -> the test files run against its mutants (its own tests and the near-miss tests)."""
 
