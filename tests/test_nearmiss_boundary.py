@@ -31,7 +31,7 @@ import scipy.linalg as sla
 import gpc_verify
 from gpc_verify.core.errors import SpecError
 from gpc_verify.core.tolerances import SETTLE_CHECK_TOL
-from gpc_verify.inputs.spec import load_spec
+from gpc_verify.inputs.spec import load_spec, loads_spec
 from gpc_verify.search import cases as FC
 from gpc_verify.search.boundary import _search, boundary
 from gpc_verify.search.linearization import (
@@ -79,6 +79,26 @@ def test_synchronous_record_names_the_linearization_the_radius_used(coarse: Any)
     assert coarse.synchronous["description"].startswith("A (linear agents (1))")
     out = coarse.to_json()
     assert out["synchronous_trajectory"]["linearization"] == out["linearization"] == "constant"
+
+
+def test_each_x0_sample_names_its_own_linearization_and_trajectory() -> None:
+    # x' = x - 1.5 tanh(x): the run's mean settles at the stable equilibrium 0 (Df = -1.5), a
+    # mean shifted by the spread of x0 (r = 1.5) escapes (Df -> 0): two attractors, both limits
+    text = (CEX / "theorem2_consensus.toml").read_text()
+    for old, new in {'f = ["0.05*tanh(x1)"]': 'f = ["-1.5*tanh(x1)"]', "lipschitz = 0.05": "lipschitz = 1.5",
+                     "x0 = [[1.0], [-1.0], [0.5], [-0.5]]": "x0 = [[1.75], [-1.25], [0.75], [-0.25]]"}.items():
+        assert old in text
+        text = text.replace(old, new)
+    res = boundary(loads_spec(text), "gamma", 1.0, 100.0, tolerance=0.1, n_grid=4)
+    assert res.synchronous["linearization"] == res.linearization == "limit"
+    rows = res.to_json()["x0_samples"]
+    assert [row["start"] for row in rows] == [pytest.approx([1.75]), pytest.approx([-1.25])]   # 0.25 +- 1.5
+    for row in rows:
+        assert row["linearization"] == "limit", row
+        assert set(row) >= {"start", "linearization", "trajectory", "Df_limit", "radius_in_spec", "same_as_run"}
+    escaped = [row for row in rows if row["same_as_run"] is False]
+    assert escaped and all(row["trajectory"] == "leaves every compact set" for row in escaped)
+    assert all("threshold" in row and row["side"] == "below" for row in escaped)
 
 
 @pytest.mark.parametrize("lo,hi", [(0.0, 10.0), (-1.0, 10.0), (3.0, 3.0), (4.0, 3.0), (1.0, math.inf),
@@ -183,9 +203,9 @@ def test_settle_time_is_read_at_the_tolerance_times_the_scale_of_A(a: float, exp
     lin = Linearization("limit", np.array([[a]]), "limit", J_inf=np.zeros((1, 1)))
     case = SimpleNamespace(A=[[a]], f=_Tanh())
     t = np.arange(5.0)
-    # Df - J_inf along the mean: 1, 3 x tol, 0.5 x tol, then ~0: off the limit for |A| = 1 until
+    # Df - J_inf along the mean: 1, 1.2 x tol, 0.5 x tol, then ~0: off the limit for |A| = 1 until
     # t = 2, for |A| = 5 (tolerance 5 x tol) until t = 1
-    xbar = np.array([[0.0], [_df_at(3 * SETTLE_CHECK_TOL)], [_df_at(0.5 * SETTLE_CHECK_TOL)], [40.0], [50.0]])
+    xbar = np.array([[0.0], [_df_at(1.2 * SETTLE_CHECK_TOL)], [_df_at(0.5 * SETTLE_CHECK_TOL)], [40.0], [50.0]])
     assert _settle_time(case, lin, t, xbar) == float(expected)
 
 
