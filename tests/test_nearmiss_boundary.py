@@ -215,6 +215,8 @@ def test_settle_time_of_a_mean_that_never_or_always_follows_the_limit() -> None:
     t = np.arange(3.0) + 7.0
     assert _settle_time(case, lin, t, np.array([[30.0], [40.0], [50.0]])) == 7.0
     assert _settle_time(case, lin, t, np.array([[30.0], [40.0], [0.0]])) is None
+    # off the limit up to the last sample but one: the mean follows it from the last sample on
+    assert _settle_time(case, lin, t, np.array([[30.0], [0.0], [50.0]])) == 9.0
     const = Linearization("constant", np.array([[1.0]]), "A")
     assert _settle_time(case, const, t, np.array([[0.0], [0.0], [0.0]])) == 0.0
 
