@@ -278,3 +278,30 @@ def test_each_searched_parameter_sets_its_own_field(spec: Any) -> None:
     with pytest.raises(SpecError) as e:
         _with_parameter(case, "mu", 1.0)
     assert e.value.field == "--parameter"
+
+
+# ------------------------------------------------------------------ side checks: the trend's quarters
+
+
+@pytest.mark.parametrize("direction,level,trend", [("decay", 3e-3, "decay"), ("decay", 5e-3, "undecided"),
+                                                   ("decay", 0.5 ** 8, "undecided"),
+                                                   ("growth", 5000.0, "growth"), ("growth", 3000.0, "undecided")])
+def test_trend_needs_the_last_quarter_beyond_the_third(direction: str, level: float, trend: str) -> None:
+    from gpc_verify.search.side_checks import _trend
+
+    # 16 periods of length 1: the envelope 2^-k (2^k) for 12 periods, then a plateau at `level` for the
+    # last quarter; the third quarter's largest envelope is 2^-8 = 3.9e-3 (2^12 = 4096), the trend
+    # is decided only when the plateau is below (above) it
+    base = 0.5 if direction == "decay" else 2.0
+    t = np.linspace(0.0, 16.0, 16 * 20 + 1)
+    dis = np.where(t <= 12.0, base ** t, level)
+    out = _trend(t, dis, 0.0, 1.0)
+    assert out["periods"] == 16 and out["trend"] == trend, out
+    q3 = base ** 8 if direction == "decay" else base ** 12
+    assert out["envelope_q3"] == pytest.approx(q3, rel=1e-12)
+    # the sample at t = 12 belongs to periods 11 and 12: a growing envelope's plateau below 2^12
+    # leaves the last quarter's largest envelope equal to the third's, not above it
+    assert out["envelope_last"] == level and out["envelope_q4"] == max(level, base ** 12)
+    assert out["envelope_first"] == pytest.approx(1.0 if direction == "decay" else 2.0, rel=1e-12)
+    assert out["window_factor"] == pytest.approx(out["envelope_last"] / out["envelope_first"], rel=1e-12)
+    assert (out["rho_sim"] < 1.0) is (direction == "decay")
