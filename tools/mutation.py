@@ -112,6 +112,9 @@ TARGETS: dict[str, list[str]] = {
     "gpc_verify/search/strategies.py": ["tests/test_nearmiss_search.py"],
     "gpc_verify/search/graph_strategies.py": ["tests/test_nearmiss_search.py"],
     "gpc_verify/search/reproducible.py": ["tests/test_nearmiss_search.py"],
+    "gpc_verify/search/boundary.py": ["tests/test_nearmiss_boundary.py", "tests/test_boundary.py"],
+    "gpc_verify/search/linearization.py": ["tests/test_nearmiss_boundary.py", "tests/test_boundary.py"],
+    "gpc_verify/search/side_checks.py": ["tests/test_nearmiss_boundary.py", "tests/test_boundary.py"],
 }
 """Module -> the test files run against its mutants (its own tests and the near-miss tests)."""
 
