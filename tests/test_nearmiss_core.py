@@ -1,11 +1,16 @@
-"""Near misses of the package's public face: the names the README and the docs use are exported
-under their own names and resolve to the functions of their home modules."""
+"""Near misses of the core: the names the README and the docs use are exported under their own
+names from their home modules; the strict JSON and file readers' limits hold just inside and
+just outside, and every refusal names the field."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import pytest
 
 import gpc_verify
+from gpc_verify.core import safe_io, safe_json
+from gpc_verify.core.errors import SpecError
 
 DOCUMENTED = {"run_ledger": "gpc_verify.claims.ledger", "load_obligations": "gpc_verify.claims.ledger",
               "decides": "gpc_verify.claims.ledger", "run_file": "gpc_verify.run.pipeline",
@@ -18,3 +23,60 @@ def test_documented_names_are_exported_from_their_homes(name: str, home: str) ->
     assert name in gpc_verify.__all__
     obj = getattr(gpc_verify, name)
     assert obj.__module__ == home and obj.__name__ == name
+
+
+# --------------------------------------------------------------------------------------------
+# the strict JSON reader and the file reader: every limit just inside and just outside
+# --------------------------------------------------------------------------------------------
+
+
+
+
+def test_nesting_at_the_limit_is_read_and_one_more_level_is_refused() -> None:
+    assert safe_json.loads("[" * 3 + "]" * 3, "f", max_depth=3) == [[[]]]
+    assert safe_json.loads('{"a": [{"b": 1}]}', "f", max_depth=3) == {"a": [{"b": 1}]}
+    with pytest.raises(SpecError, match=r"^f: .*nested 4 levels deep \(limit 3\)"):
+        safe_json.loads('{"a": [{"b": [1]}]}', "f", max_depth=3)
+    assert safe_json.nesting_depth('[[], [[]], {"x": "[[[["}]') == 3
+
+
+def test_a_number_at_the_length_limit_is_read_and_one_digit_more_is_refused() -> None:
+    assert safe_json.loads("[" + "9" * 12 + "]", "f", max_number_chars=12) == [10**12 - 1]
+    with pytest.raises(SpecError, match=r"^f: 9{13} is longer than the limit of 12 characters"):
+        safe_json.loads("[" + "9" * 13 + "]", "f", max_number_chars=12)
+    assert safe_json.loads("[2, 2.5, -1e3]", "f") == [2, 2.5, -1000.0]
+    assert type(safe_json.loads("[2]", "f")[0]) is int
+
+
+def test_a_number_is_shown_whole_up_to_40_characters() -> None:
+    assert safe_json.describe_number("1" * 40) == "1" * 40
+    assert safe_json.describe_number("-" + "1" * 40) == "a number with 40 digits"
+
+
+def test_parse_number_builds_every_number_from_its_text() -> None:
+    assert safe_json.loads('{"a": 1.5, "b": [7]}', "f", parse_number=lambda s: ("n", s)) == \
+        {"a": ("n", "1.5"), "b": [("n", "7")]}
+
+
+def test_a_file_of_exactly_the_limit_is_read_and_one_byte_more_is_refused(tmp_path: Path) -> None:
+    p = tmp_path / "x.json"
+    p.write_bytes(b"[1234]")
+    assert safe_io.read_regular_file(p, "--from", 6) == b"[1234]"
+    with pytest.raises(SpecError, match=r"^--from: .*has 6 bytes, more than the limit of 5 for a report"):
+        safe_io.read_regular_file(p, "--from", 5, "report")
+    assert safe_json.load(p, "--from", max_bytes=6) == [1234]
+
+
+def test_missing_directory_and_non_utf8_files_are_refused_by_field(tmp_path: Path) -> None:
+    with pytest.raises(SpecError, match=r"^cert: cannot read .*nope.json: no such file"):
+        safe_io.read_regular_file(tmp_path / "nope.json", "cert", 100)
+    with pytest.raises(SpecError, match=r"^cert: .* is a directory, not a certificate"):
+        safe_io.read_regular_file(tmp_path, "cert", 100, "certificate")
+    bad = tmp_path / "bad.json"
+    bad.write_bytes(b'["ab\xff"]')
+    with pytest.raises(SpecError, match=r"^cert: .*bad.json is not UTF-8 text \(byte 4: b'\\xff'\)"):
+        safe_io.read_text(bad, "cert", 100)
+    dup = tmp_path / "dup.json"
+    dup.write_text('{"k": 1, "k": 2}')
+    with pytest.raises(SpecError, match=r"^cert: .*dup.json: duplicate key 'k'"):
+        safe_json.load(dup, "cert")
