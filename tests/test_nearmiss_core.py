@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 import gpc_verify
+from gpc_verify.core import outputs as O
 from gpc_verify.core import safe_io, safe_json
 from gpc_verify.core.errors import SpecError
 
@@ -80,3 +81,97 @@ def test_missing_directory_and_non_utf8_files_are_refused_by_field(tmp_path: Pat
     dup.write_text('{"k": 1, "k": 2}')
     with pytest.raises(SpecError, match=r"^cert: .*dup.json: duplicate key 'k'"):
         safe_json.load(dup, "cert")
+
+
+# --------------------------------------------------------------------------------------------
+# outputs: written whole or not at all, refusals name the option
+# --------------------------------------------------------------------------------------------
+
+def test_the_default_output_directory_follows_the_environment(monkeypatch: pytest.MonkeyPatch,
+                                                              tmp_path: Path) -> None:
+    monkeypatch.setenv("GPC_VERIFY_OUT", str(tmp_path / "out"))
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    assert O.default_output_dir() == tmp_path / "out"
+    monkeypatch.setenv("GPC_VERIFY_OUT", "")
+    assert O.default_output_dir() == tmp_path / "cache" / "gpc-verify"
+    monkeypatch.delenv("XDG_CACHE_HOME")
+    assert O.default_output_dir() == Path.home() / ".cache" / "gpc-verify"
+
+
+def test_a_destination_is_refused_by_its_option_unless_it_is_a_new_file(tmp_path: Path) -> None:
+    old = tmp_path / "old.json"
+    old.write_text("old")
+    assert O.check_destination(tmp_path / "new.json", "--out") == tmp_path / "new.json"
+    assert O.check_destination(old, "--out", force=True) == old
+    with pytest.raises(SpecError, match=r"^--out: .*old.json exists; choose a new file name or pass --force"):
+        O.check_destination(old, "--out")
+    with pytest.raises(SpecError, match=r"^--out: .* is a directory; give a file name"):
+        O.check_destination(tmp_path, "--out")
+    link = tmp_path / "link.json"
+    link.symlink_to(tmp_path / "elsewhere.json")
+    with pytest.raises(SpecError, match=r"^--out: .*link.json is a symbolic link"):
+        O.check_destination(link, "--out", force=True)
+    with pytest.raises(O.OutputError, match=r"^--out: directory .*missing does not exist"):
+        O.check_destination(tmp_path / "missing" / "x.json", "--out")
+
+
+def test_write_atomic_writes_text_and_bytes_and_never_replaces_without_force(tmp_path: Path) -> None:
+    p = tmp_path / "a.txt"
+    assert O.write_atomic(p, "ä text", "--out") == p and p.read_text(encoding="utf-8") == "ä text"
+    with pytest.raises(SpecError, match=r"^--out: .*a.txt exists"):
+        O.write_atomic(p, "new", "--out")
+    assert p.read_text(encoding="utf-8") == "ä text"
+    O.write_atomic(p, b"\x00bytes", "--out", force=True)
+    assert p.read_bytes() == b"\x00bytes"
+    assert sorted(x.name for x in tmp_path.iterdir()) == ["a.txt"]   # no temporary file is left
+
+
+def test_a_directory_destination_refuses_a_taken_name_or_a_file(tmp_path: Path) -> None:
+    (tmp_path / "taken").mkdir()
+    (tmp_path / "taken" / "b.txt").write_text("x")
+    assert O.check_directory_destination(tmp_path / "taken", ("a.txt",), "--dir") == tmp_path / "taken"
+    assert O.check_directory_destination(tmp_path / "fresh" / "sub", ("a.txt",), "--dir") == \
+        tmp_path / "fresh" / "sub"
+    with pytest.raises(SpecError, match=r"^--dir: .*taken/b.txt exists; choose a new directory"):
+        O.check_directory_destination(tmp_path / "taken", ("a.txt", "b.txt"), "--dir")
+    with pytest.raises(SpecError, match=r"^--dir: .*b.txt exists and is not a directory"):
+        O.check_directory_destination(tmp_path / "taken" / "b.txt", ("a.txt",), "--dir")
+
+
+def test_write_files_atomic_links_every_file_or_leaves_nothing(tmp_path: Path) -> None:
+    def both(d: Path) -> None:
+        (d / "a.txt").write_text("A")
+        (d / "b.txt").write_text("B")
+
+    out = tmp_path / "ok"
+    assert O.write_files_atomic(out, ("a.txt", "b.txt"), both, "--dir") == [out / "a.txt", out / "b.txt"]
+    assert sorted(p.name for p in out.iterdir()) == ["a.txt", "b.txt"]
+    assert (out / "b.txt").read_text() == "B"
+
+    def one(d: Path) -> None:            # b.txt is never written: a.txt must not be left either
+        (d / "a.txt").write_text("A")
+
+    bad = tmp_path / "bad"
+    with pytest.raises(O.OutputError, match=r"^--dir: cannot write into .*bad.*no file was left"):
+        O.write_files_atomic(bad, ("a.txt", "b.txt"), one, "--dir")
+    assert not bad.exists()
+
+
+def test_guarded_main_turns_interrupts_and_output_errors_into_exit_codes(capsys: pytest.CaptureFixture[str]
+                                                                       ) -> None:
+    def interrupted() -> int:
+        raise KeyboardInterrupt
+
+    def unwritable() -> int:
+        raise O.OutputError("--out: directory d does not exist")
+
+    def oserror() -> int:
+        raise PermissionError(13, "Permission denied", "/x/y")
+
+    assert O.guarded_main(lambda: 0) == 0
+    assert O.guarded_main(interrupted) == 130
+    assert "interrupted" in capsys.readouterr().err
+    assert O.guarded_main(unwritable) == 1
+    assert "error: --out: directory d does not exist" in capsys.readouterr().err
+    assert O.guarded_main(oserror) == 1
+    assert "could not complete: Permission denied (/x/y)" in capsys.readouterr().err

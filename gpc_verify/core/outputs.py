@@ -193,6 +193,7 @@ def write_files_atomic(directory: str | Path, names: tuple[str, ...], write: Cal
     created = not d.exists()
     linked: list[Path] = []
     tmp: Path | None = None
+    done = False
     try:
         d.mkdir(parents=True, exist_ok=True)
         tmp = Path(tempfile.mkdtemp(prefix=".gpc-verify-", dir=d))
@@ -200,6 +201,7 @@ def write_files_atomic(directory: str | Path, names: tuple[str, ...], write: Cal
         for n in names:
             os.link(tmp / n, d / n)
             linked.append(d / n)
+        done = True
         return linked
     except BaseException as exc:
         for p in linked:
@@ -216,6 +218,6 @@ def write_files_atomic(directory: str | Path, names: tuple[str, ...], write: Cal
             import shutil
 
             shutil.rmtree(tmp, ignore_errors=True)
-        if created and not linked:
+        if created and not done:  # the files linked so far are gone: so is the directory
             with suppress(OSError):
                 d.rmdir()
