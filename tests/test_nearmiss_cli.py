@@ -1,14 +1,21 @@
-"""Near misses of the console's tables: a check's name wraps at the documented column width (60
-characters), so a long a-posteriori check stays readable in ``gpc-verify design`` and friends."""
+"""Near misses of the command line: a check's name wraps at the console's column width (60
+characters); the shared limit flags accept 1 and refuse 0 by the flag's name; an output that would
+overwrite a file is refused by its option."""
 
 from __future__ import annotations
 
+import argparse
 import io
+from pathlib import Path
 
+import pytest
 from rich.console import Console
 
+from gpc_verify.cli import options as OPT
 from gpc_verify.cli.console import checks_table
+from gpc_verify.core.errors import SpecError
 from gpc_verify.core.verdict import check_le
+from gpc_verify.inputs.limits import DEFAULT
 
 
 def _rendered(name: str) -> list[str]:
@@ -29,3 +36,60 @@ def test_a_long_check_name_folds_at_sixty_characters() -> None:
 def test_a_name_of_sixty_characters_stays_on_one_line() -> None:
     name = "".join(chr(ord("A") + i % 26) for i in range(60))
     assert any(name in line for line in _rendered(name))
+
+
+# --------------------------------------------------------------------------------------------
+# shared options: the limit flags' counts and sizes, output paths that would overwrite
+# --------------------------------------------------------------------------------------------
+
+
+class _Refused(Exception):
+    pass
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise _Refused(message)
+
+
+def _limit_parser() -> _Parser:
+    p = _Parser(prog="t")
+    OPT.add_limit_flags(p)
+    OPT.run_options(p)
+    return p
+
+
+def test_a_count_flag_takes_one_and_refuses_zero_by_name() -> None:
+    p = _limit_parser()
+    args = p.parse_args(["--max-agents", "1", "--max-dim", "7", "--max-memory", "2K"])
+    lim = OPT.limits(args)
+    assert (lim.max_agents, lim.max_dim, lim.max_memory) == (1, 7, 2000)
+    assert lim.max_steps == DEFAULT.max_steps and lim.max_intervals == DEFAULT.max_intervals
+    with pytest.raises(_Refused, match=r"--max-agents: must be >= 1, got 0"):
+        p.parse_args(["--max-agents", "0"])
+    with pytest.raises(_Refused, match=r"--max-steps: not an integer: '2.5'"):
+        p.parse_args(["--max-steps", "2.5"])
+    with pytest.raises(_Refused, match=r"--max-memory: not a size: 'lots'"):
+        p.parse_args(["--max-memory", "lots"])
+
+
+def test_the_run_options_default_to_the_ci_profile_and_the_fixed_seed() -> None:
+    args = _limit_parser().parse_args([])
+    assert (args.profile, args.seed) == ("ci", OPT.DEFAULT_SEED)
+    with pytest.raises(_Refused, match="--profile"):
+        _limit_parser().parse_args(["--profile", "fast"])
+
+
+def test_an_output_that_would_overwrite_is_refused_by_its_option(tmp_path: Path) -> None:
+    OPT.check_new_output(tmp_path / "new.json", "--out")
+    OPT.check_new_output(tmp_path / "newdir", "--csv", directory=True)
+    OPT.check_new_output(tmp_path, "--csv", directory=True)       # an empty directory is fine
+    (tmp_path / "weights.csv").write_text("x")
+    with pytest.raises(SpecError, match=r"^--csv: .*weights.csv exists; choose a new directory"):
+        OPT.check_new_output(tmp_path, "--csv", directory=True)
+    with pytest.raises(SpecError, match=r"^--csv: .*weights.csv exists and is not a directory"):
+        OPT.check_new_output(tmp_path / "weights.csv", "--csv", directory=True)
+    with pytest.raises(SpecError, match=r"^--out: .*weights.csv exists; choose a new file name"):
+        OPT.check_new_output(tmp_path / "weights.csv", "--out")
+    with pytest.raises(SpecError, match=r"^--out: .* is a directory; give a file name"):
+        OPT.check_new_output(tmp_path, "--out")
