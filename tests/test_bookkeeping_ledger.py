@@ -223,3 +223,25 @@ def test_context_profile_scales_cases_and_seeds_are_reproducible() -> None:
     assert a.rng("x").integers(1 << 30) == ledger.Context(seed=1).rng("x").integers(1 << 30)
     assert a.rng("x").integers(1 << 30) != b.rng("x").integers(1 << 30)
     assert a.rng("x").integers(1 << 30) != a.rng("y").integers(1 << 30)
+
+
+def test_a_check_runs_under_the_ledgers_work_budget(toy: None) -> None:
+    """Simulated cases inside a check are cut by work done, never by wall clock: the check sees
+    the ledger's budget of right-hand-side evaluations, and the budget ends with the check."""
+    from gpc_verify.core.budget import LEDGER_MAX_RHS, current_budget, work_budget
+
+    with work_budget(None):  # the tests' own budget lifted: the ledger sets its own
+        out = _run(lambda ctx: Outcome(Verdict.HOLDS, Evidence(method="m", details={"budget": current_budget()}),
+                                       "s"))
+        assert current_budget() is None
+    assert out.verdict == Verdict.HOLDS and out.evidence.details["budget"] == LEDGER_MAX_RHS
+
+
+def test_the_context_scales_case_counts_by_profile_and_seeds_each_check_apart() -> None:
+    ci, thorough = ledger.Context(), ledger.Context(profile="thorough")
+    assert (ci.n_cases(3, 300), thorough.n_cases(3, 300)) == (3, 300)
+    a, b = ledger.Context(seed=5), ledger.Context(seed=5)
+    assert (a.rng("T1").integers(0, 2**62, 4) == b.rng("T1").integers(0, 2**62, 4)).all()
+    assert (a.rng("ab").integers(0, 2**62, 4) == a.rng(1 * 97 + 2 * 98).integers(0, 2**62, 4)).all()
+    assert (a.rng("ab").integers(0, 2**62, 4) != a.rng("ba").integers(0, 2**62, 4)).any()
+    assert (a.rng(1).integers(0, 2**62, 4) != ledger.Context(seed=6).rng(1).integers(0, 2**62, 4)).any()

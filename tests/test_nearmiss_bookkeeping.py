@@ -38,3 +38,13 @@ def test_a_long_list_is_named_by_its_length(tmp_path: Path) -> None:
     assert "paper.modules: must be a list of strings, got a list of 25 entries" in msg
     short = _message(tmp_path, "[1, 2]")
     assert "paper.modules: must be a list of strings, got [1, 2]" in short
+
+
+def test_an_embedded_cluster_of_zero_workers_is_refused_by_the_option() -> None:
+    from gpc_verify.claims.parallel import dask_client
+    from gpc_verify.core.errors import SpecError
+
+    for bad in (0, -1, 1.5):
+        with pytest.raises(SpecError, match=r"^--workers: must be an integer >= 1, got "), \
+                dask_client(workers=bad):  # type: ignore[arg-type]
+            pass
