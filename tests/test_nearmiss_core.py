@@ -10,7 +10,7 @@ import pytest
 
 import gpc_verify
 from gpc_verify.core import outputs as O
-from gpc_verify.core import safe_io, safe_json
+from gpc_verify.core import safe_io, safe_json, solverlog
 from gpc_verify.core.errors import SpecError
 
 DOCUMENTED = {"run_ledger": "gpc_verify.claims.ledger", "load_obligations": "gpc_verify.claims.ledger",
@@ -175,3 +175,47 @@ def test_guarded_main_turns_interrupts_and_output_errors_into_exit_codes(capsys:
     assert "error: --out: directory d does not exist" in capsys.readouterr().err
     assert O.guarded_main(oserror) == 1
     assert "could not complete: Permission denied (/x/y)" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------------------------
+# the solver log: descriptions, summaries and counting once per capture
+# --------------------------------------------------------------------------------------------
+
+def test_a_solver_is_described_by_name_version_and_status() -> None:
+    assert solverlog.describe(None) is None and solverlog.describe({}) is None
+    schur = solverlog.describe({"solver": "schur"})
+    assert schur is not None and schur["name"] == "schur" and schur["status"] == "solved"
+    assert schur["version"].startswith("scipy ")
+    sdp = solverlog.describe({"name": "CLARABEL", "status": "optimal_inaccurate"})
+    assert sdp is not None and sdp["status"] == "optimal_inaccurate"
+    assert sdp["version"].startswith("cvxpy ") and ", clarabel " in sdp["version"]
+    assert solverlog.solver_version("hand-made") == "unknown"
+
+
+def test_several_runs_are_summarized_with_their_status_counts() -> None:
+    run = {"name": "a", "version": "v1", "status": "optimal"}
+    assert solverlog.summarize([]) is None
+    assert solverlog.summarize([run]) == {"name": "a", "version": "v1", "status": "optimal", "runs": 1}
+    two = solverlog.summarize([run, run])
+    assert two is not None and two["status"] == "optimal x 2" and two["runs"] == 2
+    mixed = solverlog.summarize([run, {**run, "status": "infeasible"}, run, {"name": "b", "version": "v2",
+                                                                             "status": "infeasible"}])
+    assert mixed == {"name": "a; b", "version": "v1; v2", "status": "optimal x 2, infeasible x 2", "runs": 4}
+
+
+def test_a_cached_computation_counts_once_per_capture() -> None:
+    solverlog.record({"name": "schur"})                    # no capture open: nothing is kept
+    cache: dict = {}
+
+    def solve() -> int:
+        solverlog.record({"name": "schur"})
+        return 7
+
+    with solverlog.capture() as outer:
+        with solverlog.capture() as inner:
+            assert solverlog.cached(cache, "k", solve) == 7
+            assert solverlog.cached(cache, "k", solve) == 7    # a hit in the same capture: not again
+        assert [r["name"] for r in inner] == ["schur"] and len(outer) == 1
+    with solverlog.capture() as later:
+        assert solverlog.cached(cache, "k", solve) == 7        # a hit in a new capture names the run
+    assert [r["name"] for r in later] == ["schur"]
