@@ -198,6 +198,8 @@ def test_several_runs_are_summarized_with_their_status_counts() -> None:
     assert solverlog.summarize([run]) == {"name": "a", "version": "v1", "status": "optimal", "runs": 1}
     two = solverlog.summarize([run, run])
     assert two is not None and two["status"] == "optimal x 2" and two["runs"] == 2
+    three = solverlog.summarize([run, run, {**run, "status": "infeasible"}])
+    assert three is not None and three["status"] == "optimal x 2, infeasible x 1"
     mixed = solverlog.summarize([run, {**run, "status": "infeasible"}, run, {"name": "b", "version": "v2",
                                                                              "status": "infeasible"}])
     assert mixed == {"name": "a; b", "version": "v1; v2", "status": "optimal x 2, infeasible x 2", "runs": 4}
