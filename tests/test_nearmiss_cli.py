@@ -93,3 +93,29 @@ def test_an_output_that_would_overwrite_is_refused_by_its_option(tmp_path: Path)
         OPT.check_new_output(tmp_path / "weights.csv", "--out")
     with pytest.raises(SpecError, match=r"^--out: .* is a directory; give a file name"):
         OPT.check_new_output(tmp_path, "--out")
+
+
+# --------------------------------------------------------------------------------------------
+# explain: which record an id names, and the refusals (exit 2, the field named)
+# --------------------------------------------------------------------------------------------
+
+
+def test_lookup_finds_a_finding_or_an_obligation_by_its_exact_id() -> None:
+    from gpc_verify.cli.explain import lookup
+
+    data = {"findings": [{"id": "F-T1.a", "n": 1}], "ledger": [{"id": "T1.a", "n": 2}, {"id": "T1.b", "n": 3}]}
+    assert lookup("F-T1.a", data) == ("finding", {"id": "F-T1.a", "n": 1})
+    assert lookup("T1.b", data) == ("obligation", {"id": "T1.b", "n": 3})
+    assert lookup("T1", data) is None and lookup("T1.a", {}) is None
+
+
+def test_explain_refuses_an_unknown_id_and_an_unreadable_report(tmp_path: Path,
+                                                                capsys: pytest.CaptureFixture[str]) -> None:
+    from gpc_verify.cli.explain import cli_explain
+
+    for ident in ("NO.such-claim", "F-NO.such-claim"):
+        assert cli_explain(ident, None, "ci", 1) == 2
+        err = capsys.readouterr().err
+        assert f"error: id: unknown obligation or finding {ident!r}" in err and "F-<root obligation>" in err
+    assert cli_explain("T1.x", tmp_path / "none.json", "ci", 1) == 2
+    assert "gpc-verify explain: error: --from: cannot read" in capsys.readouterr().err
