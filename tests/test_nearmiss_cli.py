@@ -119,3 +119,29 @@ def test_explain_refuses_an_unknown_id_and_an_unreadable_report(tmp_path: Path,
         assert f"error: id: unknown obligation or finding {ident!r}" in err and "F-<root obligation>" in err
     assert cli_explain("T1.x", tmp_path / "none.json", "ci", 1) == 2
     assert "gpc-verify explain: error: --from: cannot read" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------------------------
+# the console's number and verdict formatting
+# --------------------------------------------------------------------------------------------
+
+
+def test_numbers_are_shown_rounded_with_their_special_values() -> None:
+    import numpy as np
+
+    from gpc_verify.cli.console import matrix_text, num
+
+    assert (num(None), num(float("nan")), num(float("inf")), num(float("-inf"))) == ("—", "—", "∞", "-∞")
+    assert (num(True), num(False), num(np.int64(12345678)), num(7)) == ("yes", "no", "12345678", "7")
+    assert (num(3.14159265), num(3.14159265, 6), num("n/a"), num(np.float64(2.5e-7))) == \
+        ("3.142", "3.14159", "n/a", "2.5e-07")
+    assert matrix_text(None) == "n/a"
+    assert matrix_text([[1.0, -22.5], [3.0, 4.0]]).splitlines() == ["[     1  -22.5 ]", "[     3      4 ]"]
+
+
+def test_verdicts_are_styled_by_their_meaning() -> None:
+    from gpc_verify.cli.console import verdict_text
+
+    assert verdict_text("refuted").style == "bold red" and verdict_text("FAIL").style == "bold red"
+    assert verdict_text("proved on 12 instances").style == "green"
+    assert verdict_text("holds").style == "blue" and verdict_text("whatever").style == ""
