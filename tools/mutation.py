@@ -96,6 +96,15 @@ TARGETS: dict[str, list[str]] = {
     "gpc_verify/search/cases.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
     "gpc_verify/search/margins.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
     "gpc_verify/search/properties.py": ["tests/test_falsify_units.py", "tests/test_properties.py"],
+    "gpc_verify/__init__.py": ["tests/test_public_api.py", "tests/test_nearmiss_core.py"],
+    "gpc_verify/core/outputs.py": ["tests/test_nearmiss_core.py"],
+    "gpc_verify/core/safe_io.py": ["tests/test_nearmiss_core.py", "tests/test_safe_inputs.py"],
+    "gpc_verify/core/safe_json.py": ["tests/test_nearmiss_core.py", "tests/test_safe_inputs.py"],
+    "gpc_verify/core/solverlog.py": ["tests/test_nearmiss_core.py", "tests/test_solver_provenance.py"],
+    "gpc_verify/claims/registry.py": ["tests/test_nearmiss_bookkeeping.py", "tests/test_registry_hostile.py"],
+    "gpc_verify/cli/console.py": ["tests/test_nearmiss_cli.py", "tests/test_nearmiss_console.py"],
+    "gpc_verify/cli/options.py": ["tests/test_nearmiss_cli.py"],
+    "gpc_verify/cli/explain.py": ["tests/test_nearmiss_cli.py"],
 }
 """Module -> the test files run against its mutants (its own tests and the near-miss tests)."""
 
