@@ -189,8 +189,10 @@ def graph_sets(draw: st.DrawFn, n: int | None = None, min_n: int = 2, max_n: int
                distinct: bool = True) -> tuple[tuple[Edge, ...], ...]:
     """A switching set: ``min_size..max_size`` connected graphs on the same ``N`` nodes.
 
-    With ``distinct`` the graphs have different edge sets whenever ``N`` admits that many
-    (``N = 2`` has a single connected simple graph, so the set is then a singleton).
+    With ``distinct`` the graphs have different edge sets, as many of the drawn size as
+    ``10 * size`` draws find: a set can then hold fewer than ``min_size`` graphs when ``N`` has few
+    connected graphs or the drawn kinds repeat (``N = 2`` has a single connected simple graph, so
+    the set is then a singleton). The bound keeps every draw finite, as hypothesis needs.
     """
     n = _n(draw, n, min_n, max_n)
     size = draw(st.integers(min_size, max_size))
