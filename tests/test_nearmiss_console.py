@@ -33,3 +33,23 @@ def test_the_table_is_titled_by_the_specs_title_else_its_path() -> None:
     assert "My run" in titled and "dir/my.toml" not in titled
     untitled = _printed(SimpleNamespace(title="", source="dir/my.toml"), {})
     assert "dir/my.toml" in untitled
+
+
+def _claims_list(width: int) -> str:
+    from gpc_verify.cli.console import print_claims
+    from gpc_verify.search.margins import CLAIMS
+
+    buf = io.StringIO()
+    print_claims(Console(file=buf, width=width, highlight=False, soft_wrap=False), CLAIMS.values())
+    return buf.getvalue()
+
+
+def test_the_claims_list_keeps_each_claims_name_on_one_line_in_a_narrow_terminal() -> None:
+    """``falsify --list``: a claim's name is what the user types after ``falsify``, so it is never
+    broken across lines, however narrow the terminal (the other columns fold instead)."""
+    from gpc_verify.search.margins import CLAIMS
+
+    for width in (60, 100):
+        lines = _claims_list(width).splitlines()
+        for name in CLAIMS:
+            assert any(name in line for line in lines), f"{name!r} broken at width {width}"
