@@ -49,6 +49,19 @@ def test_a_number_at_the_length_limit_is_read_and_one_digit_more_is_refused() ->
     assert type(safe_json.loads("[2]", "f")[0]) is int
 
 
+def test_the_default_limits_read_400_digits_and_64_levels_and_refuse_one_more() -> None:
+    """The defaults every reader of the suite's files uses (certificates, counterexamples,
+    report.json): a certificate's exact rationals stay far below 400 digits and its files below 64
+    levels, and one digit or level more is refused rather than parsed."""
+    assert safe_json.loads("[" + "9" * 400 + "]", "f") == [10**400 - 1]
+    with pytest.raises(SpecError, match=r"^f: a number with 401 digits is longer than the limit of 400 characters"):
+        safe_json.loads("[" + "9" * 401 + "]", "f")
+    assert safe_json.nesting_depth("[" * 64 + "]" * 64) == 64
+    assert safe_json.loads("[" * 64 + "]" * 64, "f") is not None
+    with pytest.raises(SpecError, match=r"nested 65 levels deep \(limit 64\)"):
+        safe_json.loads("[" * 65 + "]" * 65, "f")
+
+
 def test_a_number_is_shown_whole_up_to_40_characters() -> None:
     assert safe_json.describe_number("1" * 40) == "1" * 40
     assert safe_json.describe_number("-" + "1" * 40) == "a number with 40 digits"
