@@ -152,6 +152,9 @@ _INCONCLUSIVE_IS_NEGATIVE = ("the run is inconclusive only when margin < 0 (marg
                              "the comparison adds nothing to 'not conclusive'")
 
 EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
+    ("gpc_verify/exact/kinds.py", "_var_a1", "n = A.shape[0]", "A.shape[0]", "A.shape[1]"):
+        "A is square here: certify() and check_certificate() both run check_shapes (inputs.A square) before a "
+        "kind's claims are built",
     ("gpc_verify/run/integrate.py", "_recording_plan",
      "cap = max(2, min(int(max_samples), int(_MAX_STORED_ENTRIES // max(ny, 1))))", "max(ny, 1)", "max(ny, 2)"):
         "the state size ny = d + N d + P + accumulators is at least 7",
