@@ -18,3 +18,17 @@ def test_the_exact_part_refutes_with_the_hand_computed_roots() -> None:
     assert ce["R"] == {"3": "1/3", "8": "1/4"}
     assert ce["gamma K_w"] == {"3": "1/3", "8": "1/2"}
     assert out.verdict == Verdict.REFUTED
+
+
+def test_loewner_decrease_tolerates_round_off_relative_to_the_larger_of_one_and_max_m1() -> None:
+    """The monotonicity checks of R, K_w and gamma K_w in gamma accept ``M1 - M2`` with
+    ``lambda_min >= -tol * max(1, max|M1|)`` and report anything below, with its eigenvalue."""
+    import numpy as np
+
+    tol = 1e-8
+    for size in (0.25, 5.0):
+        scale = max(1.0, size)
+        M1 = np.diag([size, size / 2])
+        assert T._loewner_decrease(M1, M1 + np.diag([0.5 * tol * scale, 0.0]), tol, "lam") is None
+        bad = T._loewner_decrease(M1, M1 + np.diag([2 * tol * scale, 0.0]), tol, "lam", {"k": 1})
+        assert bad is not None and bad["k"] == 1 and -3 * tol * scale < bad["lam"] < -tol * scale
