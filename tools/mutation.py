@@ -153,6 +153,8 @@ _INCONCLUSIVE_IS_NEGATIVE = ("the run is inconclusive only when margin < 0 (marg
                              "the comparison adds nothing to 'not conclusive'")
 
 EQUIVALENT: dict[tuple[str, str, str, str, str], str] = {
+    ("gpc_verify/design/methods.py", "design_theorem2", "d = A.shape[0]", "A.shape[0]", "A.shape[1]"):
+        "A is square here: check_system (agent.A square) runs first",
     ("gpc_verify/exact/kinds.py", "_var_a1", "n = A.shape[0]", "A.shape[0]", "A.shape[1]"):
         "A is square here: certify() and check_certificate() both run check_shapes (inputs.A square) before a "
         "kind's claims are built",
