@@ -79,6 +79,7 @@ REPO = Path(__file__).resolve().parents[1]
 TARGETS: dict[str, list[str]] = {
     "gpc_verify/design/methods.py": ["tests/test_nearmiss_design.py", "tests/test_design.py",
                                      "tests/test_hardening.py"],
+    "gpc_verify/design/audit.py": ["tests/test_nearmiss_design.py", "tests/test_nearmiss_audit.py"],
     "gpc_verify/run/pipeline.py": ["tests/test_nearmiss_run.py"],
     "gpc_verify/run/simulate.py": ["tests/test_simulate.py", "tests/test_budget.py",
                                 "tests/test_nearmiss_run.py"],
