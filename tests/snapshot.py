@@ -135,11 +135,13 @@ def tree(value: Any, path: str = "$", skip: frozenset[str] = frozenset()) -> Any
         for k, v in value.items():
             key = _key(str(k))
             if f"{path}.{key}" not in skip and key not in ROUNDOFF_KEYS:
-                count = key in COUNTS and isinstance(v, int) and not isinstance(v, bool)
-                if key == "status" and path.rsplit(".", 1)[-1].split("[")[0] in SOLVER_PARENTS and isinstance(v, str):
+                parent = path.rsplit(".", 1)[-1].split("[")[0]      # the key this object sits under
+                if key == "status" and parent in SOLVER_PARENTS and isinstance(v, str):
                     out[key] = "<solver statuses>"
+                elif key in COUNTS and isinstance(v, int) and not isinstance(v, bool):
+                    out[key] = v
                 else:
-                    out[key] = v if count else tree(v, f"{path}.{key}", skip)
+                    out[key] = tree(v, f"{path}.{key}", skip)
         return out
     if isinstance(value, list):
         if value and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):

@@ -122,15 +122,22 @@ VOLATILE_NUMBERS: dict[str, str] = {
 differs between machines for the same code."""
 
 
+_VOLATILE_RX = {pattern: re.compile(".*".join(map(re.escape, pattern.split("*")))) for pattern in VOLATILE_NUMBERS}
+
+
 def _volatile(path: str) -> bool:
-    return any(re.fullmatch(".*".join(map(re.escape, pattern.split("*"))), path) for pattern in VOLATILE_NUMBERS)
+    return any(rx.fullmatch(path) for rx in _VOLATILE_RX.values())
+
+
+def _report_numbers(report_data: dict[str, Any]) -> dict[str, float]:
+    """Every number of report.json, its provenance (machine, versions, run time) aside."""
+    return numbers({k: v for k, v in report_data.items() if k != "provenance"})
 
 
 def test_report_json_keeps_its_numbers(report_data: dict[str, Any]) -> None:
     """Every number of report.json (evidence, thresholds, counterexamples, the referee data), to
     :data:`REPORT_RTOL`: a result the report states does not change unless the suite does."""
-    data = {k: v for k, v in report_data.items() if k != "provenance"}
-    current = {p: v for p, v in numbers(data).items() if not _volatile(p)}
+    current = {p: v for p, v in _report_numbers(report_data).items() if not _volatile(p)}
     diffs = compare_numbers(current, FIXTURES / "report.numbers.json", REPORT_RTOL, REPORT_ATOL)
     assert not diffs, f"report.json's numbers changed beyond rtol {REPORT_RTOL:g}, atol {REPORT_ATOL:g}:\n" + \
         "\n".join(diffs)
@@ -138,10 +145,9 @@ def test_report_json_keeps_its_numbers(report_data: dict[str, Any]) -> None:
 
 def test_volatile_numbers_name_paths_of_the_report(report_data: dict[str, Any]) -> None:
     """Each volatile pattern still matches a number of report.json, and leaves the rest pinned."""
-    paths = list(numbers(report_data))
-    for pattern in VOLATILE_NUMBERS:
-        rx = ".*".join(map(re.escape, pattern.split("*")))
-        assert any(re.fullmatch(rx, p) for p in paths), f"{pattern} matches no number of report.json"
+    paths = list(_report_numbers(report_data))
+    for pattern, rx in _VOLATILE_RX.items():
+        assert any(rx.fullmatch(p) for p in paths), f"{pattern} matches no number of report.json"
     assert sum(map(_volatile, paths)) < len(paths) // 10
 
 
