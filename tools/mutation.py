@@ -76,27 +76,20 @@ from typing import Any
 
 REPO = Path(__file__).resolve().parents[1]
 
+_RUN_TESTS = ["tests/test_simulate.py", "tests/test_budget.py", "tests/test_nearmiss_run.py"]
+_SEARCH_NEARMISS = ["tests/test_nearmiss_search.py"]
+_BOUNDARY_TESTS = ["tests/test_nearmiss_boundary.py", "tests/test_boundary.py"]
+_FALSIFY_TESTS = ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"]
+
 TARGETS: dict[str, list[str]] = {
     "gpc_verify/design/methods.py": ["tests/test_nearmiss_design.py", "tests/test_design.py",
                                      "tests/test_hardening.py"],
     "gpc_verify/design/audit.py": ["tests/test_nearmiss_design.py", "tests/test_nearmiss_audit.py"],
     "gpc_verify/run/pipeline.py": ["tests/test_nearmiss_run.py"],
-    "gpc_verify/run/simulate.py": ["tests/test_simulate.py", "tests/test_budget.py",
-                                "tests/test_nearmiss_run.py"],
-    "gpc_verify/run/sim_inputs.py": ["tests/test_simulate.py", "tests/test_budget.py",
-                                  "tests/test_nearmiss_run.py"],
-    "gpc_verify/run/weights.py": ["tests/test_simulate.py", "tests/test_budget.py",
-                               "tests/test_nearmiss_run.py"],
-    "gpc_verify/run/dynamics.py": ["tests/test_simulate.py", "tests/test_budget.py",
-                                "tests/test_nearmiss_run.py"],
-    "gpc_verify/run/integrate.py": ["tests/test_simulate.py", "tests/test_budget.py",
-                                 "tests/test_nearmiss_run.py"],
-    "gpc_verify/run/bookkeeping.py": ["tests/test_simulate.py", "tests/test_budget.py",
-                                   "tests/test_nearmiss_run.py"],
-    "gpc_verify/run/sim_result.py": ["tests/test_simulate.py", "tests/test_budget.py",
-                                  "tests/test_nearmiss_run.py"],
+    **{f"gpc_verify/run/{m}.py": list(_RUN_TESTS)
+       for m in ("simulate", "sim_inputs", "weights", "dynamics", "integrate", "bookkeeping", "sim_result")},
     "gpc_verify/exact/certificates.py": ["tests/test_certificates.py", "tests/test_hardening.py",
-                                   "tests/test_counterexamples_exact.py"],
+                                         "tests/test_counterexamples_exact.py"],
     "gpc_verify/inputs/model.py": ["tests/test_spec.py", "tests/test_nearmiss_inputs.py"],
     "gpc_verify/inputs/spec.py": ["tests/test_spec.py"],
     "gpc_verify/inputs/method.py": ["tests/test_spec.py"],
@@ -104,19 +97,13 @@ TARGETS: dict[str, list[str]] = {
     "gpc_verify/inputs/limits.py": ["tests/test_cli.py", "tests/test_nearmiss_inputs.py"],
     "gpc_verify/inputs/resources.py": ["tests/test_nearmiss_inputs.py"],
     "gpc_verify/core/validate.py": ["tests/test_validate.py", "tests/test_nearmiss_inputs.py"],
-    "gpc_verify/search/falsify.py": ["tests/test_nearmiss_search.py", "tests/test_falsify_units.py",
-                                     "tests/test_falsify.py", "tests/test_hardening.py"],
-    "gpc_verify/search/cases.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
-    "gpc_verify/search/margins.py": ["tests/test_falsify_units.py", "tests/test_falsify.py", "tests/test_hardening.py"],
+    "gpc_verify/search/falsify.py": [*_SEARCH_NEARMISS, *_FALSIFY_TESTS],
+    "gpc_verify/search/cases.py": list(_FALSIFY_TESTS),
+    "gpc_verify/search/margins.py": list(_FALSIFY_TESTS),
     "gpc_verify/search/properties.py": ["tests/test_falsify_units.py", "tests/test_properties.py"],
-    "gpc_verify/search/attack.py": ["tests/test_nearmiss_search.py"],
-    "gpc_verify/search/campaign.py": ["tests/test_nearmiss_search.py"],
-    "gpc_verify/search/strategies.py": ["tests/test_nearmiss_search.py"],
-    "gpc_verify/search/graph_strategies.py": ["tests/test_nearmiss_search.py"],
-    "gpc_verify/search/reproducible.py": ["tests/test_nearmiss_search.py"],
-    "gpc_verify/search/boundary.py": ["tests/test_nearmiss_boundary.py", "tests/test_boundary.py"],
-    "gpc_verify/search/linearization.py": ["tests/test_nearmiss_boundary.py", "tests/test_boundary.py"],
-    "gpc_verify/search/side_checks.py": ["tests/test_nearmiss_boundary.py", "tests/test_boundary.py"],
+    **{f"gpc_verify/search/{m}.py": list(_SEARCH_NEARMISS)
+       for m in ("attack", "campaign", "strategies", "graph_strategies", "reproducible")},
+    **{f"gpc_verify/search/{m}.py": list(_BOUNDARY_TESTS) for m in ("boundary", "linearization", "side_checks")},
     "gpc_verify/__init__.py": ["tests/test_public_api.py", "tests/test_nearmiss_core.py"],
     "gpc_verify/core/outputs.py": ["tests/test_nearmiss_core.py"],
     "gpc_verify/core/safe_io.py": ["tests/test_nearmiss_core.py", "tests/test_safe_inputs.py"],
