@@ -16,13 +16,16 @@ X0 = np.array([[1.0], [-2.0], [0.5]])
 SPI = 5
 
 
-def _given() -> Design:
-    return Design(method="given", gamma=None, epsilon=None, R=None, K_u=np.array([[1.0]]),
-                  K_w=np.array([[1.0]]), checks=[], solver={})
+def _design(**kw: object) -> Design:
+    """A given scalar design (K_u = K_w = 1), with ``kw`` replacing its fields."""
+    args: dict = {"method": "given", "gamma": None, "epsilon": None, "R": None, "K_u": np.array([[1.0]]),
+                  "K_w": np.array([[1.0]]), "checks": [], "solver": {}}
+    args.update(kw)
+    return Design(**args)
 
 
 def _run(**kw: object):
-    return simulate(Agent(np.array([[0.1]]), np.ones((1, 1))), np.eye(1), _given(), TOP, X0, 2.0,
+    return simulate(Agent(np.array([[0.1]]), np.ones((1, 1))), np.eye(1), _design(), TOP, X0, 2.0,
                     samples_per_interval=SPI, **kw)
 
 
@@ -53,13 +56,6 @@ def test_decimated_recording_counts_the_samples_it_kept(max_samples: int) -> Non
     np.testing.assert_array_equal(res.x[-1], full.x[-1])
 
 
-def _design(**kw: object) -> Design:
-    args: dict = {"method": "given", "gamma": None, "epsilon": None, "R": None, "K_u": np.array([[1.0]]),
-                  "K_w": np.array([[1.0]]), "checks": [], "solver": {}}
-    args.update(kw)
-    return Design(**args)
-
-
 @pytest.mark.parametrize("change, field, message", [
     ({"A": np.ones((1, 2))}, "agent.A", "square"),
     ({"A": np.ones((0, 0))}, "agent.A", "square"),
@@ -86,7 +82,7 @@ def test_each_simulation_input_is_refused_by_name(change: dict, field: str, mess
 
     from gpc_verify.core.errors import SpecError
 
-    args: dict = {"A": np.array([[0.1]]), "B": np.ones((1, 1)), "Q": np.eye(1), "design": _given(), "x0": X0,
+    args: dict = {"A": np.array([[0.1]]), "B": np.ones((1, 1)), "Q": np.eye(1), "design": _design(), "x0": X0,
                   "horizon": 2.0}
     opts: dict = {}
     for k, v in change.items():
